@@ -1,0 +1,302 @@
+//! The command-line edge: parses arguments (clap), reads files, calls the core and
+//! prints JSON. Every failure becomes one `error: ...` line on stderr and a
+//! non-zero exit; nothing here panics on bad input.
+
+use crate::geometry::Point;
+use crate::grid::Grid;
+use crate::import::{movingai, sdf, ImportError};
+use crate::metrics::{MetricsError, Scorer};
+use crate::search::{Algorithm, SearchError};
+use crate::world::{self, World, WorldError};
+use clap::{Parser, Subcommand, ValueEnum};
+use serde_json::json;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+/// Lengths within this of a benchmark's optimum count as optimal (SPEC §5).
+pub const OPTIMAL_TOLERANCE: f64 = 1e-3;
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "pathlab",
+    version,
+    about = "Path-planning experiments for mobile robots"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+enum Poses {
+    /// The <state> block's poses, where Gazebo last saw the boxes.
+    State,
+    /// The models' own <pose> elements (what the paper's code read).
+    Model,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Imports a Gazebo SDF world (.world, .sdf), a Moving AI map (.map) or a world
+    /// JSON file, validates it and prints the world JSON.
+    Import {
+        /// The file to import.
+        file: PathBuf,
+        /// The world's name (default: the SDF world name or the file stem).
+        #[arg(long)]
+        name: Option<String>,
+        /// Start point "x,y" (default: the paper's -4.5,-4.5 for SDF).
+        #[arg(long, value_parser = parse_point, allow_hyphen_values = true)]
+        start: Option<Point>,
+        /// Goal point "x,y" (default: the paper's 4.5,4.5 for SDF).
+        #[arg(long, value_parser = parse_point, allow_hyphen_values = true)]
+        goal: Option<Point>,
+        /// Which SDF poses place the models.
+        #[arg(long, value_enum, default_value = "state")]
+        poses: Poses,
+        /// Cell size in metres for Moving AI maps.
+        #[arg(long, default_value_t = 1.0)]
+        cell_size: f64,
+    },
+    /// Lists the built-in worlds.
+    Worlds,
+    /// Scores a path in a world with both metric sets.
+    Evaluate {
+        /// A built-in world name, a world JSON file, an SDF .world or a .map file.
+        #[arg(long)]
+        world: String,
+        /// The path as JSON: [[x, y], ...].
+        #[arg(long, allow_hyphen_values = true)]
+        path: String,
+    },
+    /// Solves every problem of a Moving AI scenario and checks the optimal lengths.
+    Grid {
+        /// The octile .map file.
+        #[arg(long)]
+        map: PathBuf,
+        /// The .scen file.
+        #[arg(long)]
+        scen: PathBuf,
+        /// The search algorithm.
+        #[arg(long, default_value = "astar")]
+        algo: Algorithm,
+    },
+}
+
+/// Every way a command can fail.
+#[derive(Debug, thiserror::Error)]
+enum CliError {
+    #[error("cannot read {path}: {source}")]
+    Read {
+        path: String,
+        source: std::io::Error,
+    },
+    #[error("{path}: {source}")]
+    Import { path: String, source: ImportError },
+    #[error("{0}")]
+    World(#[from] WorldError),
+    #[error("{0}")]
+    Metrics(#[from] MetricsError),
+    #[error("{0}")]
+    Search(#[from] SearchError),
+    #[error("{0}")]
+    Usage(String),
+}
+
+fn parse_point(s: &str) -> Result<Point, String> {
+    let parts: Vec<&str> = s.split(',').collect();
+    match parts.as_slice() {
+        [x, y] => match (x.trim().parse::<f64>(), y.trim().parse::<f64>()) {
+            (Ok(x), Ok(y)) if x.is_finite() && y.is_finite() => Ok([x, y]),
+            _ => Err(format!("{s:?} is not two finite numbers")),
+        },
+        _ => Err(format!("{s:?} must be \"x,y\"")),
+    }
+}
+
+fn read(path: &Path) -> Result<String, CliError> {
+    std::fs::read_to_string(path).map_err(|source| CliError::Read {
+        path: path.display().to_string(),
+        source,
+    })
+}
+
+fn file_stem(path: &Path) -> String {
+    path.file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "world".into())
+}
+
+struct ImportOptions {
+    name: Option<String>,
+    start: Option<Point>,
+    goal: Option<Point>,
+    poses: sdf::PoseSource,
+    cell_size: f64,
+}
+
+impl Default for ImportOptions {
+    fn default() -> Self {
+        ImportOptions {
+            name: None,
+            start: None,
+            goal: None,
+            poses: sdf::PoseSource::State,
+            cell_size: 1.0,
+        }
+    }
+}
+
+/// Reads a world from a file, choosing the importer by extension.
+fn import_file(path: &Path, o: &ImportOptions) -> Result<World, CliError> {
+    let text = read(path)?;
+    let ext = path.extension().map(|e| e.to_string_lossy().to_lowercase());
+    let wrap = |source| CliError::Import {
+        path: path.display().to_string(),
+        source,
+    };
+    let mut world = match ext.as_deref() {
+        Some("world") | Some("sdf") | Some("xml") => {
+            let defaults = sdf::SdfOptions::default();
+            let opts = sdf::SdfOptions {
+                name: o.name.clone(),
+                start: o.start.unwrap_or(defaults.start),
+                goal: o.goal.unwrap_or(defaults.goal),
+                poses: o.poses,
+                ..defaults
+            };
+            sdf::import_sdf(&text, &opts).map_err(wrap)?
+        }
+        Some("map") => {
+            let name = o.name.clone().unwrap_or_else(|| file_stem(path));
+            movingai::map_to_world(&text, &name, o.cell_size, o.start, o.goal).map_err(wrap)?
+        }
+        _ => World::from_json(&text).map_err(|e| wrap(ImportError::World(e)))?,
+    };
+    if ext.as_deref() == Some("json")
+        || !matches!(ext.as_deref(), Some("world" | "sdf" | "xml" | "map"))
+    {
+        if let Some(n) = &o.name {
+            world.name = n.clone();
+        }
+        if let Some(s) = o.start {
+            world.start = s;
+        }
+        if let Some(g) = o.goal {
+            world.goal = g;
+        }
+        world.validate(crate::burger::FOOTPRINT_RADIUS)?;
+    }
+    Ok(world)
+}
+
+/// A built-in world's name, or a file to import.
+fn resolve_world(spec: &str) -> Result<World, CliError> {
+    if let Some(w) = world::builtin(spec) {
+        return Ok(w);
+    }
+    let path = Path::new(spec);
+    if !path.exists() {
+        let names: Vec<_> = world::builtin_names().collect();
+        return Err(CliError::Usage(format!(
+            "--world {spec:?} is neither a built-in world ({}) nor a file",
+            names.join(", ")
+        )));
+    }
+    import_file(path, &ImportOptions::default())
+}
+
+fn parse_path(text: &str) -> Result<Vec<Point>, CliError> {
+    // serde_json rejects NaN and infinities, so only finite numbers get through.
+    serde_json::from_str::<Vec<Point>>(text)
+        .map_err(|e| CliError::Usage(format!("--path must be a JSON list of [x, y] pairs: {e}")))
+}
+
+fn run(cli: Cli) -> Result<(), CliError> {
+    match cli.command {
+        Command::Import {
+            file,
+            name,
+            start,
+            goal,
+            poses,
+            cell_size,
+        } => {
+            let opts = ImportOptions {
+                name,
+                start,
+                goal,
+                poses: match poses {
+                    Poses::State => sdf::PoseSource::State,
+                    Poses::Model => sdf::PoseSource::Model,
+                },
+                cell_size,
+            };
+            println!("{}", import_file(&file, &opts)?.to_json_pretty());
+        }
+        Command::Worlds => {
+            for name in world::builtin_names() {
+                let w = world::builtin(name).expect("listed names exist");
+                println!(
+                    "{name}\t{} obstacles\t{} walls\tstart {:?}\tgoal {:?}",
+                    w.obstacles.len(),
+                    w.walls.len(),
+                    w.start,
+                    w.goal
+                );
+            }
+        }
+        Command::Evaluate { world, path } => {
+            let world = resolve_world(&world)?;
+            let path = parse_path(&path)?;
+            let m = Scorer::new(&world).evaluate(&path)?;
+            println!("{}", serde_json::to_string(&m).expect("metrics serialise"));
+        }
+        Command::Grid { map, scen, algo } => {
+            let grid: Grid =
+                movingai::parse_map(&read(&map)?).map_err(|source| CliError::Import {
+                    path: map.display().to_string(),
+                    source,
+                })?;
+            let problems =
+                movingai::parse_scen(&read(&scen)?).map_err(|source| CliError::Import {
+                    path: scen.display().to_string(),
+                    source,
+                })?;
+            let mut optimal = 0;
+            for p in &problems {
+                let r = algo.run(&grid, p.start, p.goal)?;
+                let length = r.path.as_ref().map(|path| path.cost);
+                let ok = match length {
+                    Some(l) => (l - p.optimal).abs() <= OPTIMAL_TOLERANCE,
+                    None => p.optimal == 0.0,
+                };
+                optimal += usize::from(ok);
+                println!(
+                    "{}",
+                    json!({
+                        "start": [p.start.x, p.start.y],
+                        "goal": [p.goal.x, p.goal.y],
+                        "length": length,
+                        "expected": p.optimal,
+                        "expanded": r.expanded,
+                    })
+                );
+            }
+            println!("{optimal}/{} optimal", problems.len());
+        }
+    }
+    Ok(())
+}
+
+/// Runs the command line; the binary's `main`.
+pub fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,33 @@
+//! pathlab: path-planning experiments for mobile robots.
+//!
+//! pathlab reproduces, and goes beyond, the PSOFS paper (Ab Wahab et al., IEEE
+//! Access 2020): a TurtleBot3 Burger crossing unknown indoor worlds while hybrid
+//! PSO planners choose its path, scored on length, smoothness and safety.
+//!
+//! # Layout
+//!
+//! The crate is a pure core with thin edges. The core does no I/O and no async:
+//!
+//! * [`burger`]: the robot's physical figures (SPEC §2).
+//! * [`geometry`]: points, oriented boxes, exact distances (via `parry2d`).
+//! * [`world`]: the world model, its validation, and the built-in worlds.
+//! * [`import`]: Gazebo SDF and Moving AI importers, text in, world out.
+//! * [`metrics`]: the paper's metrics and the exact ones (SPEC §3).
+//! * [`analysis`]: Pareto fronts, the paper's best rule, t-tests.
+//! * [`grid`]: the 8-connected occupancy grid, rasterised from a world or a map.
+//! * [`search`]: A*, Fringe Search and D* Lite, one file each, one signature.
+//!
+//! The edge so far is [`cli`], which reads files, calls the core and prints JSON.
+//! Each layer has its own `thiserror` error type; only the edge turns them into
+//! messages and exit codes. See `ARCHITECTURE.md` for the invariants that hold
+//! across modules.
+
+pub mod analysis;
+pub mod burger;
+pub mod cli;
+pub mod geometry;
+pub mod grid;
+pub mod import;
+pub mod metrics;
+pub mod search;
+pub mod world;

@@ -1,0 +1,309 @@
+//! D* Lite (Koenig and Likhachev, 2002), the optimised version: an incremental
+//! search from the goal back to the robot, which repairs its previous solution when
+//! cells change instead of searching again.
+//!
+//! Keys are `[min(g, rhs) + h(start, s) + km, min(g, rhs)]`; `km` grows by
+//! `h(last, start)` each time the robot moves so that old keys stay valid lower
+//! bounds. The priority queue is a binary heap with lazy deletion: each cell
+//! remembers the key it was last queued with, and a popped entry that disagrees is
+//! stale and dropped.
+//!
+//! Edge costs follow [`Grid`]: when cell `x` changes, every edge that changes cost
+//! joins two cells of `{x} ∪ neighbours(x)` (a diagonal edge past `x` joins two of
+//! its neighbours), so only those cells' `rhs` are recomputed.
+
+use super::{check_endpoint, key, GridPath, Search, SearchError};
+use crate::grid::{octile, Cell, Grid, MOVES};
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
+
+type Key = (u64, u64);
+
+/// An incremental D* Lite planner that owns its map.
+#[derive(Clone, Debug)]
+pub struct DStarLite {
+    grid: Grid,
+    start: usize,
+    goal: usize,
+    last: usize,
+    km: f64,
+    g: Vec<f64>,
+    rhs: Vec<f64>,
+    /// The key a cell is queued with, or `None` when it is not in the queue.
+    queued: Vec<Option<Key>>,
+    heap: BinaryHeap<Reverse<(Key, u32)>>,
+}
+
+impl DStarLite {
+    /// Sets up a search on `grid` from `start` to `goal`; nothing is expanded until
+    /// [`compute`](Self::compute).
+    pub fn new(grid: Grid, start: Cell, goal: Cell) -> Result<DStarLite, SearchError> {
+        let s = check_endpoint(&grid, "start", start)?;
+        let t = check_endpoint(&grid, "goal", goal)?;
+        let n = grid.width() * grid.height();
+        let mut d = DStarLite {
+            grid,
+            start: s,
+            goal: t,
+            last: s,
+            km: 0.0,
+            g: vec![f64::INFINITY; n],
+            rhs: vec![f64::INFINITY; n],
+            queued: vec![None; n],
+            heap: BinaryHeap::new(),
+        };
+        d.rhs[t] = 0.0;
+        let k = d.calculate_key(t);
+        d.enqueue(t, k);
+        Ok(d)
+    }
+
+    /// The planner's current map.
+    pub fn grid(&self) -> &Grid {
+        &self.grid
+    }
+
+    /// The robot's current cell.
+    pub fn start(&self) -> Cell {
+        self.grid.cell(self.start)
+    }
+
+    #[inline]
+    fn h(&self, a: usize, b: usize) -> f64 {
+        octile(self.grid.cell(a), self.grid.cell(b))
+    }
+
+    fn calculate_key(&self, s: usize) -> Key {
+        let m = self.g[s].min(self.rhs[s]);
+        (key(m + self.h(self.start, s) + self.km), key(m))
+    }
+
+    fn enqueue(&mut self, s: usize, k: Key) {
+        self.queued[s] = Some(k);
+        self.heap.push(Reverse((k, s as u32)));
+    }
+
+    /// Drops stale entries and returns the smallest live key.
+    fn top_key(&mut self) -> Option<Key> {
+        while let Some(&Reverse((k, s))) = self.heap.peek() {
+            if self.queued[s as usize] == Some(k) {
+                return Some(k);
+            }
+            self.heap.pop();
+        }
+        None
+    }
+
+    /// The best `c(u, s') + g(s')` over u's successors.
+    fn best_successor_value(&self, u: usize) -> f64 {
+        if self.grid.is_blocked(self.grid.cell(u)) {
+            return f64::INFINITY;
+        }
+        let mut best = f64::INFINITY;
+        self.grid
+            .for_each_successor(u, |v, c| best = best.min(c + self.g[v]));
+        best
+    }
+
+    fn update_vertex(&mut self, u: usize) {
+        if u != self.goal {
+            self.rhs[u] = self.best_successor_value(u);
+        }
+        self.queued[u] = None;
+        if self.g[u] != self.rhs[u] {
+            let k = self.calculate_key(u);
+            self.enqueue(u, k);
+        }
+    }
+
+    /// All on-grid neighbours of `u`, legal moves or not (a superset of its
+    /// predecessors, for when u's own cell has just become blocked).
+    fn neighbours(&self, u: usize) -> impl Iterator<Item = usize> + '_ {
+        let c = self.grid.cell(u);
+        MOVES.iter().filter_map(move |&(dx, dy, _)| {
+            let (x, y) = (c.x as i64 + dx as i64, c.y as i64 + dy as i64);
+            let n = Cell::new(x.try_into().ok()?, y.try_into().ok()?);
+            self.grid.contains(n).then(|| self.grid.index(n))
+        })
+    }
+
+    /// Brings g and rhs up to date for the current start; returns the expansions.
+    fn compute_shortest_path(&mut self) -> usize {
+        let mut expanded = 0;
+        while let Some(top) = self.top_key() {
+            let start_key = self.calculate_key(self.start);
+            if top >= start_key && self.rhs[self.start] == self.g[self.start] {
+                break;
+            }
+            let Some(Reverse((k_old, u))) = self.heap.pop() else {
+                break;
+            };
+            let u = u as usize;
+            let k_new = self.calculate_key(u);
+            if k_old < k_new {
+                self.enqueue(u, k_new);
+                continue;
+            }
+            self.queued[u] = None;
+            expanded += 1;
+            if self.g[u] > self.rhs[u] {
+                self.g[u] = self.rhs[u];
+                let mut preds = [0usize; 8];
+                let mut n = 0;
+                self.grid.for_each_successor(u, |v, _| {
+                    preds[n] = v;
+                    n += 1;
+                });
+                for &p in &preds[..n] {
+                    self.update_vertex(p);
+                }
+            } else {
+                self.g[u] = f64::INFINITY;
+                let preds: Vec<usize> = self.neighbours(u).collect();
+                for p in preds {
+                    self.update_vertex(p);
+                }
+                self.update_vertex(u);
+            }
+        }
+        expanded
+    }
+
+    /// Plans (or repairs the plan) from the current start; `expanded` counts only
+    /// this call's expansions.
+    pub fn compute(&mut self) -> Search {
+        let expanded = self.compute_shortest_path();
+        Search {
+            path: self.extract_path(),
+            expanded,
+        }
+    }
+
+    /// Follows the cheapest successor from the start to the goal.
+    fn extract_path(&self) -> Option<GridPath> {
+        if !self.g[self.start].is_finite() {
+            return None;
+        }
+        let mut cells = vec![self.grid.cell(self.start)];
+        let mut cost = 0.0;
+        let mut u = self.start;
+        while u != self.goal {
+            let mut best = (f64::INFINITY, f64::INFINITY, usize::MAX);
+            self.grid.for_each_successor(u, |v, c| {
+                let total = c + self.g[v];
+                if total < best.0 {
+                    best = (total, c, v);
+                }
+            });
+            if !best.0.is_finite() || cells.len() > self.g.len() {
+                return None;
+            }
+            cost += best.1;
+            u = best.2;
+            cells.push(self.grid.cell(u));
+        }
+        Some(GridPath { cells, cost })
+    }
+
+    /// Moves the robot to `start` (it need not be adjacent); the next
+    /// [`compute`](Self::compute) plans from there.
+    pub fn set_start(&mut self, start: Cell) -> Result<(), SearchError> {
+        let s = check_endpoint(&self.grid, "start", start)?;
+        self.km += self.h(self.last, s);
+        self.last = s;
+        self.start = s;
+        Ok(())
+    }
+
+    /// Applies cell changes `(cell, blocked)`; cells off the grid or unchanged are
+    /// ignored. Returns how many cells changed. Call [`compute`](Self::compute) next.
+    pub fn update_cells(&mut self, changes: &[(Cell, bool)]) -> usize {
+        let mut touched = Vec::new();
+        let mut changed = 0;
+        for &(c, blocked) in changes {
+            if self.grid.set_blocked(c, blocked) {
+                changed += 1;
+                let i = self.grid.index(c);
+                touched.push(i);
+                touched.extend(self.neighbours(i));
+            }
+        }
+        touched.sort_unstable();
+        touched.dedup();
+        for u in touched {
+            self.update_vertex(u);
+        }
+        changed
+    }
+}
+
+/// Finds an optimal path with a fresh D* Lite search (the uniform signature).
+pub fn dstar_lite(grid: &Grid, start: Cell, goal: Cell) -> Result<Search, SearchError> {
+    Ok(DStarLite::new(grid.clone(), start, goal)?.compute())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::search::astar;
+
+    #[test]
+    fn repairs_instead_of_replanning() {
+        // A 60x60 room with a wall across the middle, a gap at each end.
+        let mut grid = Grid::empty(60, 60);
+        for x in 3..57 {
+            grid.set_blocked(Cell::new(x, 30), true);
+        }
+        let (start, goal) = (Cell::new(30, 2), Cell::new(30, 57));
+        let mut d = DStarLite::new(grid.clone(), start, goal).unwrap();
+        let first = d.compute();
+        let fresh_cost = astar(&grid, start, goal).unwrap().path.unwrap().cost;
+        assert!((first.path.as_ref().unwrap().cost - fresh_cost).abs() < 1e-9);
+
+        // The robot walks four cells along its path and then sees a small new obstacle
+        // right ahead of it.
+        let path = first.path.unwrap().cells;
+        let here = path[4];
+        d.set_start(here).unwrap();
+        let ahead = path[6];
+        let changes: Vec<(Cell, bool)> = (0..3)
+            .map(|k| (Cell::new(ahead.x - 1 + k, ahead.y), true))
+            .collect();
+        assert_eq!(d.update_cells(&changes), 3);
+        let repaired = d.compute();
+        for (c, b) in &changes {
+            grid.set_blocked(*c, *b);
+        }
+        let fresh = astar(&grid, here, goal).unwrap();
+        let fresh_dstar = dstar_lite(&grid, here, goal).unwrap();
+        let (rc, fc) = (
+            repaired.path.as_ref().unwrap().cost,
+            fresh.path.unwrap().cost,
+        );
+        assert!((rc - fc).abs() < 1e-9, "repaired {rc} vs fresh {fc}");
+        assert_eq!(grid.path_cost(&repaired.path.unwrap().cells), Some(rc));
+        assert!(
+            repaired.expanded * 10 < fresh_dstar.expanded && repaired.expanded * 5 < fresh.expanded,
+            "repair expanded {}, fresh D* Lite {}, fresh A* {}",
+            repaired.expanded,
+            fresh_dstar.expanded,
+            fresh.expanded
+        );
+    }
+
+    #[test]
+    fn unblocking_and_blocking_the_only_gap() {
+        let mut grid = Grid::empty(9, 9);
+        for x in 0..9 {
+            grid.set_blocked(Cell::new(x, 4), x != 8);
+        }
+        let (s, t) = (Cell::new(0, 0), Cell::new(0, 8));
+        let mut d = DStarLite::new(grid, s, t).unwrap();
+        assert!(d.compute().path.is_some());
+        d.update_cells(&[(Cell::new(8, 4), true)]);
+        assert!(d.compute().path.is_none());
+        d.update_cells(&[(Cell::new(0, 4), false)]);
+        let p = d.compute().path.unwrap();
+        assert!((p.cost - 8.0).abs() < 1e-9);
+    }
+}

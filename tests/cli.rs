@@ -1,0 +1,120 @@
+//! The binary, run as a user would run it.
+
+mod common;
+
+use std::process::Command;
+
+fn pathlab(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_pathlab"))
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8(out.stdout).unwrap(),
+        String::from_utf8(out.stderr).unwrap(),
+    )
+}
+
+#[test]
+fn evaluate_prints_both_metric_sets() {
+    let (code, out, err) = pathlab(&[
+        "evaluate",
+        "--world",
+        "easy",
+        "--path",
+        "[[-4.5,-4.5],[0,-4.5],[4.5,4.5]]",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    let len = 4.5 + (4.5f64.powi(2) + 9.0f64.powi(2)).sqrt();
+    assert_eq!(v["paper"]["length"].as_f64().unwrap(), len);
+    for k in ["length", "smoothness", "max_turn", "clearance", "margin"] {
+        assert!(v["exact"][k].is_f64(), "{k} missing in {out}");
+    }
+    assert!(v["paper"]["safety"].is_f64());
+}
+
+#[test]
+fn bad_input_exits_non_zero_with_a_message() {
+    for (args, needle) in [
+        (
+            vec!["evaluate", "--world", "easy", "--path", "[[1,1]]"],
+            "at least 2 points",
+        ),
+        (
+            vec!["evaluate", "--world", "easy", "--path", "[[1,1],[1,1]]"],
+            "all 2 points",
+        ),
+        (
+            vec!["evaluate", "--world", "easy", "--path", "[[1,NaN],[2,2]]"],
+            "--path must be",
+        ),
+        (
+            vec!["evaluate", "--world", "nowhere", "--path", "[[1,1],[2,2]]"],
+            "neither a built-in",
+        ),
+        (vec!["import", "/nonexistent.world"], "cannot read"),
+    ] {
+        let (code, _, err) = pathlab(&args);
+        assert_ne!(code, 0, "{args:?}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn import_round_trips_and_rejects_bad_sdf() {
+    let dir = std::env::temp_dir().join(format!("pathlab-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let bad = dir.join("bad.world");
+    std::fs::write(&bad, "<sdf><world name='w'><model name='m'><link name='l'><collision name='c'><geometry><sphere><radius>1</radius></sphere></geometry></collision></link></model></world></sdf>").unwrap();
+    let (code, _, err) = pathlab(&["import", bad.to_str().unwrap()]);
+    assert_ne!(code, 0);
+    assert!(
+        err.contains("model 'm'") && err.contains("<sphere>"),
+        "{err}"
+    );
+
+    let (code, out, err) = pathlab(&["worlds"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.starts_with("easy\t8 obstacles"), "{out}");
+
+    let map = dir.join("tiny.map");
+    std::fs::write(&map, "type octile\nheight 2\nwidth 3\nmap\n.@.\n...\n").unwrap();
+    let (code, out, err) = pathlab(&["import", map.to_str().unwrap(), "--name", "tiny"]);
+    assert_eq!(code, 0, "{err}");
+    let json_file = dir.join("tiny.json");
+    std::fs::write(&json_file, &out).unwrap();
+    let (code, out2, err) = pathlab(&["import", json_file.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(out, out2);
+    std::fs::remove_dir_all(dir).ok();
+}
+
+#[test]
+fn grid_command_on_the_arena_benchmark() {
+    let (Some(map), Some(scen)) = (
+        common::shared_data("movingai/arena.map"),
+        common::shared_data("movingai/arena.map.scen"),
+    ) else {
+        return;
+    };
+    for algo in ["astar", "fringe", "dstar-lite"] {
+        let (code, out, err) = pathlab(&[
+            "grid",
+            "--map",
+            map.to_str().unwrap(),
+            "--scen",
+            scen.to_str().unwrap(),
+            "--algo",
+            algo,
+        ]);
+        assert_eq!(code, 0, "{err}");
+        let lines: Vec<&str> = out.lines().collect();
+        assert_eq!(lines.last(), Some(&"160/160 optimal"), "{algo}");
+        let first: serde_json::Value = serde_json::from_str(lines[0]).unwrap();
+        assert_eq!(first["start"], serde_json::json!([1, 11]));
+        assert!(first["expanded"].as_u64().unwrap() > 0);
+    }
+}

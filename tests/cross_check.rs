@@ -1,0 +1,64 @@
+//! Our searches against the `pathfinding` crate's, on random grids: same optimal
+//! cost, every time.
+
+use pathfinding::prelude::{astar as pf_astar, dijkstra};
+use pathlab::grid::{Cell, Grid};
+use pathlab::search::Algorithm;
+use proptest::prelude::*;
+
+/// Integer costs for the peer (it needs `Ord`): 1e6 per unit, √2 rounded.
+const SCALE: f64 = 1e6;
+
+fn peer_cost(grid: &Grid, start: Cell, goal: Cell) -> Option<f64> {
+    let succ = |c: &Cell| {
+        let mut v = vec![];
+        grid.for_each_successor(grid.index(*c), |n, cost| {
+            v.push((grid.cell(n), (cost * SCALE).round() as u64))
+        });
+        v
+    };
+    let a = pf_astar(
+        &start,
+        succ,
+        |c| (pathlab::grid::octile(*c, goal) * SCALE).floor() as u64 / 2,
+        |c| *c == goal,
+    )
+    .map(|(_, c)| c as f64 / SCALE);
+    let d = dijkstra(&start, succ, |c| *c == goal).map(|(_, c)| c as f64 / SCALE);
+    assert_eq!(a, d, "the peer disagrees with itself");
+    a
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+    #[test]
+    fn same_costs_as_pathfinding(
+        w in 2usize..24,
+        h in 2usize..24,
+        density in 0u32..45,
+        seed in any::<u64>(),
+    ) {
+        let mut grid = Grid::empty(w, h);
+        let mut s = seed | 1;
+        for y in 0..h as u32 {
+            for x in 0..w as u32 {
+                s ^= s << 13; s ^= s >> 7; s ^= s << 17;
+                if (s % 100) < u64::from(density) {
+                    grid.set_blocked(Cell::new(x, y), true);
+                }
+            }
+        }
+        let (start, goal) = (Cell::new(0, 0), Cell::new(w as u32 - 1, h as u32 - 1));
+        grid.set_blocked(start, false);
+        grid.set_blocked(goal, false);
+        let peer = peer_cost(&grid, start, goal);
+        for algo in Algorithm::ALL {
+            let ours = algo.run(&grid, start, goal).unwrap().path.map(|p| p.cost);
+            match (ours, peer) {
+                (Some(a), Some(b)) => prop_assert!((a - b).abs() < 1e-4, "{algo}: {a} vs {b}"),
+                (None, None) => {}
+                (a, b) => prop_assert!(false, "{algo}: {a:?} vs peer {b:?}"),
+            }
+        }
+    }
+}

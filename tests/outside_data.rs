@@ -1,0 +1,152 @@
+//! Checks against data no one here wrote: the paper's Gazebo worlds and worked
+//! example, and the Moving AI arena benchmark. Reads `../shared/data/`; each test
+//! says so and skips when the files are absent.
+
+mod common;
+
+use common::shared_data;
+use pathlab::import::movingai::{parse_map, parse_scen};
+use pathlab::import::sdf::{import_sdf, PoseSource, SdfOptions};
+use pathlab::metrics::evaluate;
+use pathlab::search::Algorithm;
+use std::collections::HashMap;
+
+/// The `<state>` block's model poses (x, y), read with plain string scanning so that
+/// the check does not share code with the importer.
+fn state_poses(text: &str) -> HashMap<String, (f64, f64)> {
+    let state = &text[text.find("<state").unwrap()..text.find("</state>").unwrap()];
+    let mut out = HashMap::new();
+    for chunk in state.split("<model name='").skip(1) {
+        let name = chunk[..chunk.find('\'').unwrap()].to_string();
+        let pose = &chunk[chunk.find("<pose").unwrap()..];
+        let body = &pose[pose.find('>').unwrap() + 1..pose.find("</pose>").unwrap()];
+        let v: Vec<f64> = body
+            .split_whitespace()
+            .map(|s| s.parse().unwrap())
+            .collect();
+        out.insert(name, (v[0], v[1]));
+    }
+    out
+}
+
+/// Names of the models whose material is Gazebo/Wood, outside the state block.
+fn wood_models(text: &str) -> Vec<String> {
+    let before_state = &text[..text.find("<state").unwrap()];
+    let after_state = &text[text.find("</state>").unwrap()..];
+    let mut names = vec![];
+    for part in [before_state, after_state] {
+        for chunk in part.split("<model name='").skip(1) {
+            let name = chunk[..chunk.find('\'').unwrap()].to_string();
+            let body = &chunk[..chunk.find("</model>").unwrap_or(chunk.len())];
+            if body.contains("Gazebo/Wood") {
+                names.push(name);
+            }
+        }
+    }
+    names
+}
+
+#[test]
+fn gazebo_worlds_import_with_state_poses() {
+    for (file, name, count) in [
+        ("easy", "easy", 8),
+        ("medium", "medium", 12),
+        ("hard", "hard", 14),
+    ] {
+        let Some(path) = shared_data(&format!("gazebo/{file}_10x10_wall_world.world")) else {
+            return;
+        };
+        let text = std::fs::read_to_string(&path).unwrap();
+        let world = import_sdf(&text, &SdfOptions::default()).unwrap();
+        assert_eq!(world.obstacles.len(), count, "{name}");
+        let state = state_poses(&text);
+        let wood = wood_models(&text);
+        assert_eq!(wood.len(), count, "{name}");
+        for model in &wood {
+            let (x, y) = state[model];
+            assert!(
+                world
+                    .obstacles
+                    .iter()
+                    .any(|o| (o.center[0] - x).abs() < 1e-4 && (o.center[1] - y).abs() < 1e-4),
+                "{name}: no obstacle at {model}'s state pose ({x}, {y})"
+            );
+        }
+        // The wall ring: 44 boxes whose inner faces sit at about ±5 m.
+        assert_eq!(world.walls.len(), 44, "{name}");
+        for w in &world.walls {
+            let r = w.center[0].abs().max(w.center[1].abs());
+            assert!((r - 5.5).abs() < 0.1, "{name}: wall at {:?}", w.center);
+        }
+        // The committed built-in world is exactly this importer's output.
+        let builtin = pathlab::world::builtin(name).unwrap();
+        let renamed = pathlab::world::World {
+            name: name.into(),
+            ..world
+        };
+        assert_eq!(
+            builtin, renamed,
+            "worlds/{name}.json is stale: re-run pathlab import"
+        );
+    }
+}
+
+#[test]
+fn paper_worked_example_table_2() {
+    let Some(path) = shared_data("gazebo/easy_10x10_wall_world.world") else {
+        return;
+    };
+    let text = std::fs::read_to_string(path).unwrap();
+    // The paper's code read the models' own poses, not the state block's.
+    let opts = SdfOptions {
+        poses: PoseSource::Model,
+        ..Default::default()
+    };
+    let world = import_sdf(&text, &opts).unwrap();
+    let path = [
+        [-4.5, -4.5],
+        [-1.2, -3.3],
+        [1.6, 4.0],
+        [2.3, 4.4],
+        [2.6, 4.5],
+        [4.5, 4.5],
+        [4.5, 4.5],
+    ];
+    let m = evaluate(&world, &path).unwrap();
+    let round2 = |v: f64| (v * 100.0).round() / 100.0;
+    assert_eq!(round2(m.paper.length), 14.35);
+    assert_eq!(round2(m.paper.smoothness), 6.19);
+    assert_eq!(round2(m.paper.safety.unwrap()), 0.58);
+}
+
+#[test]
+fn arena_optimal_lengths_all_algorithms() {
+    let (Some(map), Some(scen)) = (
+        shared_data("movingai/arena.map"),
+        shared_data("movingai/arena.map.scen"),
+    ) else {
+        return;
+    };
+    let grid = parse_map(&std::fs::read_to_string(map).unwrap()).unwrap();
+    let problems = parse_scen(&std::fs::read_to_string(scen).unwrap()).unwrap();
+    assert_eq!(problems.len(), 160);
+    for algo in Algorithm::ALL {
+        for p in &problems {
+            let r = algo.run(&grid, p.start, p.goal).unwrap();
+            let path = r
+                .path
+                .unwrap_or_else(|| panic!("{algo}: no path for {p:?}"));
+            assert!(
+                (path.cost - p.optimal).abs() <= 1e-3,
+                "{algo}: {} vs {} for {p:?}",
+                path.cost,
+                p.optimal
+            );
+            assert_eq!(
+                grid.path_cost(&path.cells)
+                    .map(|c| (c - path.cost).abs() < 1e-9),
+                Some(true)
+            );
+        }
+    }
+}
