@@ -272,11 +272,12 @@ impl Grid {
         }
     }
 
-    /// Calls `f(neighbour index, move cost)` for each legal move out of free cell
-    /// index `i`: on the grid, into a free cell, and for diagonals with both
-    /// side cells free.
+    /// Calls `f(neighbour index, neighbour cell, move cost)` for each legal move out
+    /// of cell index `i`: on the grid, into a free cell, and for diagonals with both
+    /// side cells free. (The cell is passed along so that callers computing a
+    /// heuristic need not divide the index again.)
     #[inline]
-    pub fn for_each_successor(&self, i: usize, mut f: impl FnMut(usize, f64)) {
+    pub fn for_each_successor(&self, i: usize, mut f: impl FnMut(usize, Cell, f64)) {
         let (w, h) = (self.width as i64, self.height as i64);
         let (x, y) = ((i % self.width) as i64, (i / self.width) as i64);
         let free = |x: i64, y: i64| {
@@ -295,7 +296,11 @@ impl Grid {
                 straight[a] && straight[(a + 1) % 4] && free(nx, ny)
             };
             if ok {
-                f((ny * w + nx) as usize, cost);
+                f(
+                    (ny * w + nx) as usize,
+                    Cell::new(nx as u32, ny as u32),
+                    cost,
+                );
             }
         }
     }
@@ -338,8 +343,10 @@ mod tests {
         let mut g = Grid::empty(2, 2);
         g.set_blocked(Cell::new(1, 0), true);
         let mut out = vec![];
-        g.for_each_successor(g.index(Cell::new(0, 0)), |n, c| out.push((g.cell(n), c)));
-        assert_eq!(out, vec![(Cell::new(0, 1), 1.0)]);
+        g.for_each_successor(g.index(Cell::new(0, 0)), |n, cell, c| {
+            out.push((g.cell(n), cell, c))
+        });
+        assert_eq!(out, vec![(Cell::new(0, 1), Cell::new(0, 1), 1.0)]);
         assert_eq!(g.move_cost(Cell::new(0, 0), Cell::new(1, 1)), None);
         assert_eq!(g.move_cost(Cell::new(0, 1), Cell::new(1, 1)), Some(1.0));
         g.set_blocked(Cell::new(1, 0), false);

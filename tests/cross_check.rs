@@ -3,7 +3,7 @@
 
 use pathfinding::prelude::{astar as pf_astar, dijkstra};
 use pathlab::grid::{Cell, Grid};
-use pathlab::search::Algorithm;
+use pathlab::search::{fringe_search_with_slack, Algorithm};
 use proptest::prelude::*;
 
 /// Integer costs for the peer (it needs `Ord`): 1e6 per unit, √2 rounded.
@@ -12,8 +12,8 @@ const SCALE: f64 = 1e6;
 fn peer_cost(grid: &Grid, start: Cell, goal: Cell) -> Option<f64> {
     let succ = |c: &Cell| {
         let mut v = vec![];
-        grid.for_each_successor(grid.index(*c), |n, cost| {
-            v.push((grid.cell(n), (cost * SCALE).round() as u64))
+        grid.for_each_successor(grid.index(*c), |_, n, cost| {
+            v.push((n, (cost * SCALE).round() as u64))
         });
         v
     };
@@ -30,7 +30,7 @@ fn peer_cost(grid: &Grid, start: Cell, goal: Cell) -> Option<f64> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(64))]
+    #![proptest_config(ProptestConfig::with_cases(256))]
     #[test]
     fn same_costs_as_pathfinding(
         w in 2usize..24,
@@ -52,6 +52,14 @@ proptest! {
         grid.set_blocked(start, false);
         grid.set_blocked(goal, false);
         let peer = peer_cost(&grid, start, goal);
+        for slack in [0.0, 0.1, 1.0, 3.0] {
+            let ours = fringe_search_with_slack(&grid, start, goal, slack).unwrap().path.map(|p| p.cost);
+            match (ours, peer) {
+                (Some(a), Some(b)) => prop_assert!((a - b).abs() < 1e-4, "fringe slack {slack}: {a} vs {b}"),
+                (None, None) => {}
+                (a, b) => prop_assert!(false, "fringe slack {slack}: {a:?} vs peer {b:?}"),
+            }
+        }
         for algo in Algorithm::ALL {
             let ours = algo.run(&grid, start, goal).unwrap().path.map(|p| p.cost);
             match (ours, peer) {

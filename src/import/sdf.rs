@@ -225,9 +225,11 @@ pub fn import_sdf(text: &str, options: &SdfOptions) -> Result<World, ImportError
                 match shape.tag_name().name() {
                     "plane" => continue,
                     "box" => {}
-                    other => return Err(ImportError::Sdf(format!(
+                    other => {
+                        return Err(ImportError::Sdf(format!(
                         "{cwhat}: unsupported geometry <{other}> (only <box> and <plane> are read)"
-                    ))),
+                    )))
+                    }
                 }
                 let size_node = child(shape, "size")
                     .ok_or_else(|| ImportError::Sdf(format!("{cwhat}: <box> has no <size>")))?;

@@ -36,12 +36,12 @@ pub fn astar(grid: &Grid, start: Cell, goal: Cell) -> Result<Search, SearchError
             });
         }
         let gu = g[u];
-        grid.for_each_successor(u, |v, cost| {
+        grid.for_each_successor(u, |v, cell, cost| {
             let gv = gu + cost;
             if gv < g[v] {
                 g[v] = gv;
                 parent[v] = u as u32;
-                let f = gv + octile(grid.cell(v), goal);
+                let f = gv + octile(cell, goal);
                 open.push(Reverse((key(f), u64::MAX - key(gv), v as u32)));
             }
         });

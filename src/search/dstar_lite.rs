@@ -101,7 +101,7 @@ impl DStarLite {
         }
         let mut best = f64::INFINITY;
         self.grid
-            .for_each_successor(u, |v, c| best = best.min(c + self.g[v]));
+            .for_each_successor(u, |v, _, c| best = best.min(c + self.g[v]));
         best
     }
 
@@ -150,7 +150,7 @@ impl DStarLite {
                 self.g[u] = self.rhs[u];
                 let mut preds = [0usize; 8];
                 let mut n = 0;
-                self.grid.for_each_successor(u, |v, _| {
+                self.grid.for_each_successor(u, |v, _, _| {
                     preds[n] = v;
                     n += 1;
                 });
@@ -189,7 +189,7 @@ impl DStarLite {
         let mut u = self.start;
         while u != self.goal {
             let mut best = (f64::INFINITY, f64::INFINITY, usize::MAX);
-            self.grid.for_each_successor(u, |v, c| {
+            self.grid.for_each_successor(u, |v, _, c| {
                 let total = c + self.g[v];
                 if total < best.0 {
                     best = (total, c, v);

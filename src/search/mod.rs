@@ -27,7 +27,7 @@ mod fringe;
 
 pub use astar::astar;
 pub use dstar_lite::{dstar_lite, DStarLite};
-pub use fringe::fringe_search;
+pub use fringe::{fringe_search, fringe_search_with_slack, DEFAULT_SLACK as FRINGE_DEFAULT_SLACK};
 
 use crate::grid::{Cell, Grid};
 use serde::Serialize;
