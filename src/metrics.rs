@@ -340,3 +340,33 @@ mod tests {
         );
     }
 }
+
+#[cfg(test)]
+mod kd_stress {
+    use super::*;
+
+    #[test]
+    fn many_obstacles_on_one_line_do_not_break_the_tree() {
+        // 10,000 boxes sharing one x coordinate (and duplicates): the k-d tree must
+        // cope with a split axis on which every point is equal.
+        let mut w = World {
+            name: "line".into(),
+            bounds: Bounds {
+                min: [-1.0, -1.0],
+                max: [20001.0, 20001.0],
+            },
+            start: [-0.5, -0.5],
+            goal: [20000.5, 20000.5],
+            obstacles: vec![],
+            walls: vec![],
+        };
+        for i in 0..5000 {
+            let b = OrientedBox::axis_aligned([5.0, 2.0 * i as f64 + 1.0], [0.5, 0.5]);
+            w.obstacles.push(b);
+            w.obstacles.push(b);
+        }
+        w.validate(FOOTPRINT_RADIUS).unwrap();
+        let m = evaluate(&w, &[[0.0, 0.0], [10.0, 0.0]]).unwrap();
+        assert!((m.paper.safety.unwrap() - 1.0).abs() < 1e-12);
+    }
+}

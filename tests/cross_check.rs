@@ -70,3 +70,52 @@ proptest! {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(128))]
+    /// D* Lite, repairing after each batch of changes while the robot walks its
+    /// path, always agrees with a fresh A* on the current map from the current cell.
+    #[test]
+    fn dstar_lite_repairs_match_fresh_astar(
+        seed in any::<u64>(),
+        rounds in 1usize..6,
+    ) {
+        use pathlab::search::{astar, DStarLite};
+        let (w, h) = (16u32, 12u32);
+        let mut s = seed | 1;
+        let mut rnd = move |m: u64| { s ^= s << 13; s ^= s >> 7; s ^= s << 17; s % m };
+        let mut grid = Grid::empty(w as usize, h as usize);
+        for y in 0..h { for x in 0..w { if rnd(100) < 25 { grid.set_blocked(Cell::new(x, y), true); } } }
+        let (start, goal) = (Cell::new(0, 0), Cell::new(w - 1, h - 1));
+        grid.set_blocked(start, false);
+        grid.set_blocked(goal, false);
+        let mut d = DStarLite::new(grid.clone(), start, goal).unwrap();
+        let mut here = start;
+        for _ in 0..rounds {
+            let r = d.compute();
+            let fresh = astar(&grid, here, goal).unwrap();
+            match (&r.path, &fresh.path) {
+                (Some(a), Some(b)) => {
+                    prop_assert!((a.cost - b.cost).abs() < 1e-9, "{} vs {}", a.cost, b.cost);
+                    prop_assert_eq!(grid.path_cost(&a.cells).map(|c| (c - a.cost).abs() < 1e-9), Some(true));
+                    // Walk a few cells along the path.
+                    here = a.cells[a.cells.len().min(4) - 1];
+                    d.set_start(here).unwrap();
+                }
+                (None, None) => break,
+                (a, b) => prop_assert!(false, "D* Lite {:?} vs A* {:?}", a.is_some(), b.is_some()),
+            }
+            // Toggle a few cells, never the robot's or the goal's.
+            let mut changes = vec![];
+            for _ in 0..1 + rnd(6) {
+                let c = Cell::new(rnd(u64::from(w)) as u32, rnd(u64::from(h)) as u32);
+                if c != here && c != goal {
+                    let blocked = !grid.is_blocked(c);
+                    grid.set_blocked(c, blocked);
+                    changes.push((c, blocked));
+                }
+            }
+            d.update_cells(&changes);
+        }
+    }
+}

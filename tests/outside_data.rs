@@ -150,3 +150,31 @@ fn arena_optimal_lengths_all_algorithms() {
         }
     }
 }
+
+/// SPEC §4 gives oracle lengths measured outside this project (visibility graph over
+/// the inflated boxes): Easy 12.90 m at 0.105 m clearance, Medium 12.90, Hard 13.17.
+/// An optimal 8-connected grid path on the rasterised, inflated world can only be
+/// longer (octile moves), by at most the octile/Euclidean ratio of about 8%.
+#[test]
+fn grid_paths_on_builtin_worlds_bracket_the_oracle() {
+    use pathlab::grid::Grid;
+    for (name, oracle) in [("easy", 12.90), ("medium", 12.90), ("hard", 13.17)] {
+        let world = pathlab::world::builtin(name).unwrap();
+        let res = 0.05;
+        let grid = Grid::from_world(&world, res, pathlab::burger::FOOTPRINT_RADIUS).unwrap();
+        let s = grid.cell_at(world.start).unwrap();
+        let t = grid.cell_at(world.goal).unwrap();
+        let r = Algorithm::AStar.run(&grid, s, t).unwrap();
+        let len = r.path.unwrap().cost * res;
+        eprintln!("{name}: grid path {len:.3} m, oracle {oracle} m");
+        // Half a cell at each end may be saved by the grid's snapping.
+        assert!(
+            len >= oracle - 0.01 - res,
+            "{name}: grid {len} below the oracle {oracle}"
+        );
+        assert!(
+            len <= oracle * 1.0824,
+            "{name}: grid {len} far above the oracle {oracle}"
+        );
+    }
+}

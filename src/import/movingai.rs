@@ -48,6 +48,13 @@ pub fn parse_map(text: &str) -> Result<Grid, ImportError> {
     let height = parse_dim(header("height")?, "height")?;
     let width = parse_dim(header("width")?, "width")?;
     header("map")?;
+    if width * height > crate::grid::DEFAULT_MAX_CELLS {
+        return Err(err(format!(
+            "a {width}x{height} map holds {} cells; the limit is {}",
+            width * height,
+            crate::grid::DEFAULT_MAX_CELLS
+        )));
+    }
     let mut blocked = Vec::with_capacity(width * height);
     for row in 0..height {
         let (no, line) = lines
