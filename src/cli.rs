@@ -69,6 +69,27 @@ enum Command {
         #[arg(long, allow_hyphen_values = true)]
         path: String,
     },
+    /// Runs one simulated run and prints it as JSON.
+    Run {
+        /// A built-in world name, a world JSON file, an SDF .world or a .map file.
+        #[arg(long)]
+        world: String,
+        /// The planner (psofs, psoa, psod, astar, fringe, dstar-lite, oracle).
+        #[arg(long, default_value = "psofs")]
+        planner: String,
+        /// The experiment seed.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// The run's index within its (world, planner) group.
+        #[arg(long, default_value_t = 0)]
+        run_index: u32,
+        /// Parameter overrides as JSON, e.g. '{"sim": {"safety_margin": 0.2}}'.
+        #[arg(long)]
+        params: Option<String>,
+        /// Leave the trajectory out of the output.
+        #[arg(long)]
+        no_trajectory: bool,
+    },
     /// Solves every problem of a Moving AI scenario and checks the optimal lengths.
     Grid {
         /// The octile .map file.
@@ -212,6 +233,19 @@ fn parse_path(text: &str) -> Result<Vec<Point>, CliError> {
         .map_err(|e| CliError::Usage(format!("--path must be a JSON list of [x, y] pairs: {e}")))
 }
 
+fn parse_params(text: Option<&str>) -> Result<crate::run::Params, CliError> {
+    let params: crate::run::Params = match text {
+        Some(t) => {
+            serde_json::from_str(t).map_err(|e| CliError::Usage(format!("--params: {e}")))?
+        }
+        None => Default::default(),
+    };
+    params
+        .validate()
+        .map_err(|e| CliError::Usage(format!("--params: {e}")))?;
+    Ok(params)
+}
+
 fn run(cli: Cli) -> Result<(), CliError> {
     match cli.command {
         Command::Import {
@@ -251,6 +285,28 @@ fn run(cli: Cli) -> Result<(), CliError> {
             let path = parse_path(&path)?;
             let m = Scorer::new(&world).evaluate(&path)?;
             println!("{}", serde_json::to_string(&m).expect("metrics serialise"));
+        }
+        Command::Run {
+            world,
+            planner,
+            seed,
+            run_index,
+            params,
+            no_trajectory,
+        } => {
+            let world = resolve_world(&world)?;
+            let params = parse_params(params.as_deref())?;
+            let oracle = crate::run::oracle_length(&world, &params.planner);
+            let mut record =
+                crate::run::execute(&world, &planner, seed, run_index, &params, oracle)
+                    .map_err(|e| CliError::Usage(e.to_string()))?;
+            if no_trajectory {
+                record.trajectory.clear();
+            }
+            println!(
+                "{}",
+                serde_json::to_string(&record).expect("records serialise")
+            );
         }
         Command::Grid { map, scen, algo } => {
             let grid: Grid =

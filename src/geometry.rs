@@ -93,6 +93,55 @@ impl OrientedBox {
         outside + lx.max(ly).min(0.0)
     }
 
+    /// Distance along a ray from `origin` in unit direction `dir` to the box's
+    /// surface, or `None` if the ray misses. An origin inside the box gives 0.
+    pub fn ray_distance(&self, origin: Point, dir: Point) -> Option<f64> {
+        let (s, c) = self.yaw.sin_cos();
+        let (dx, dy) = (origin[0] - self.center[0], origin[1] - self.center[1]);
+        // Origin and direction in the box's frame.
+        let o = [c * dx + s * dy, -s * dx + c * dy];
+        let d = [c * dir[0] + s * dir[1], -s * dir[0] + c * dir[1]];
+        let half = [0.5 * self.size[0], 0.5 * self.size[1]];
+        let (mut t_min, mut t_max) = (f64::NEG_INFINITY, f64::INFINITY);
+        for a in 0..2 {
+            if d[a].abs() < 1e-15 {
+                if o[a].abs() > half[a] {
+                    return None;
+                }
+            } else {
+                let t1 = (-half[a] - o[a]) / d[a];
+                let t2 = (half[a] - o[a]) / d[a];
+                t_min = t_min.max(t1.min(t2));
+                t_max = t_max.min(t1.max(t2));
+            }
+        }
+        (t_max >= t_min.max(0.0)).then(|| t_min.max(0.0))
+    }
+
+    /// Unsigned distance from the segment `a`–`b` to the box (0 when they touch),
+    /// in closed form: for disjoint convex shapes in the plane the minimum is
+    /// attained at a vertex of one of them, so it is the least of the segment's end
+    /// distances and the corners' distances to the segment. Cheaper than
+    /// [`signed_distance_to_segment`](Self::signed_distance_to_segment), for hot loops.
+    pub fn distance_to_segment(&self, a: Point, b: Point) -> f64 {
+        let len = dist(a, b);
+        if len > 0.0 {
+            let dir = [(b[0] - a[0]) / len, (b[1] - a[1]) / len];
+            if self.ray_distance(a, dir).is_some_and(|t| t <= len) {
+                return 0.0;
+            }
+        } else if self.signed_distance_to_point(a) <= 0.0 {
+            return 0.0;
+        }
+        let mut d = self
+            .signed_distance_to_point(a)
+            .min(self.signed_distance_to_point(b));
+        for c in self.corners() {
+            d = d.min(point_segment_distance(c, a, b));
+        }
+        d.max(0.0)
+    }
+
     fn parry(&self) -> (Isometry2<f64>, Cuboid) {
         (
             Isometry2::new(Vector2::new(self.center[0], self.center[1]), self.yaw),
@@ -158,6 +207,43 @@ mod tests {
         // Straight through the middle: penetration depth is half the short side.
         let d = b.signed_distance_to_segment([-3.0, 0.0], [3.0, 0.0]);
         assert!((d + 0.5).abs() < 1e-6, "{d}");
+    }
+
+    #[test]
+    fn closed_form_segment_distance_agrees_with_parry() {
+        let b = OrientedBox {
+            center: [0.3, -0.2],
+            size: [1.2, 0.7],
+            yaw: 0.4,
+        };
+        let mut s = 12345u64;
+        let mut next = || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s % 10_000) as f64 / 1000.0 - 5.0
+        };
+        for _ in 0..2000 {
+            let (a, c) = ([next(), next()], [next(), next()]);
+            let fast = b.distance_to_segment(a, c);
+            let exact = b.signed_distance_to_segment(a, c).max(0.0);
+            assert!(
+                (fast - exact).abs() < 1e-9,
+                "{a:?} {c:?}: {fast} vs {exact}"
+            );
+        }
+    }
+
+    #[test]
+    fn ray_hits_and_misses() {
+        let b = OrientedBox::axis_aligned([2.0, 0.0], [1.0, 1.0]);
+        assert_eq!(b.ray_distance([0.0, 0.0], [1.0, 0.0]), Some(1.5));
+        assert_eq!(b.ray_distance([0.0, 0.0], [-1.0, 0.0]), None);
+        assert_eq!(b.ray_distance([0.0, 0.0], [0.0, 1.0]), None);
+        assert_eq!(b.ray_distance([2.0, 0.0], [0.0, 1.0]), Some(0.0));
+        let r = std::f64::consts::FRAC_1_SQRT_2;
+        let t = b.ray_distance([0.0, -1.0], [r, r]).unwrap();
+        assert!((t - 1.5 * 2f64.sqrt()).abs() < 1e-12, "{t}");
     }
 
     #[test]

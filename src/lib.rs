@@ -16,6 +16,11 @@
 //! * [`analysis`]: Pareto fronts, the paper's best rule, t-tests.
 //! * [`grid`]: the 8-connected occupancy grid, rasterised from a world or a map.
 //! * [`search`]: A*, Fringe Search and D* Lite, one file each, one signature.
+//! * [`visibility`]: exact shortest paths among boxes (the oracle).
+//! * [`seed`]: per-run random generators derived from the run's identity.
+//! * [`sim`]: the Burger: kinematics, controller, LiDAR, occupancy mapping.
+//! * [`planners`]: the `Planner` trait, PSOFS / PSOA / PSOD, grid baselines, oracle.
+//! * [`run`]: one run, the loop that ties robot, map and planner together.
 //!
 //! The edge so far is [`cli`], which reads files, calls the core and prints JSON.
 //! Each layer has its own `thiserror` error type; only the edge turns them into
@@ -29,5 +34,10 @@ pub mod geometry;
 pub mod grid;
 pub mod import;
 pub mod metrics;
+pub mod planners;
+pub mod run;
 pub mod search;
+pub mod seed;
+pub mod sim;
+pub mod visibility;
 pub mod world;

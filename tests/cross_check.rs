@@ -72,16 +72,17 @@ proptest! {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(128))]
+    #![proptest_config(ProptestConfig::with_cases(512))]
     /// D* Lite, repairing after each batch of changes while the robot walks its
     /// path, always agrees with a fresh A* on the current map from the current cell.
     #[test]
     fn dstar_lite_repairs_match_fresh_astar(
         seed in any::<u64>(),
-        rounds in 1usize..6,
+        rounds in 1usize..8,
+        big in any::<bool>(),
     ) {
         use pathlab::search::{astar, DStarLite};
-        let (w, h) = (16u32, 12u32);
+        let (w, h) = if big { (40u32, 30u32) } else { (16u32, 12u32) };
         let mut s = seed | 1;
         let mut rnd = move |m: u64| { s ^= s << 13; s ^= s >> 7; s ^= s << 17; s % m };
         let mut grid = Grid::empty(w as usize, h as usize);
@@ -99,7 +100,8 @@ proptest! {
                     prop_assert!((a.cost - b.cost).abs() < 1e-9, "{} vs {}", a.cost, b.cost);
                     prop_assert_eq!(grid.path_cost(&a.cells).map(|c| (c - a.cost).abs() < 1e-9), Some(true));
                     // Walk a few cells along the path.
-                    here = a.cells[a.cells.len().min(4) - 1];
+                    let step = if big { 15 } else { 4 };
+                    here = a.cells[a.cells.len().min(step) - 1];
                     d.set_start(here).unwrap();
                 }
                 (None, None) => break,
@@ -107,7 +109,7 @@ proptest! {
             }
             // Toggle a few cells, never the robot's or the goal's.
             let mut changes = vec![];
-            for _ in 0..1 + rnd(6) {
+            for _ in 0..1 + rnd(if big { 120 } else { 6 }) {
                 let c = Cell::new(rnd(u64::from(w)) as u32, rnd(u64::from(h)) as u32);
                 if c != here && c != goal {
                     let blocked = !grid.is_blocked(c);

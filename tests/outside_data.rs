@@ -178,3 +178,30 @@ fn grid_paths_on_builtin_worlds_bracket_the_oracle() {
         );
     }
 }
+
+/// SPEC §4's oracle lengths, measured outside this project with a visibility graph
+/// over the inflated boxes (arcs as 64-gons): Easy 12.90 / 13.04 m, Medium 12.90 /
+/// 13.04, Hard 13.17 / 13.29 at 0.105 / 0.3 m clearance. The built-in worlds are
+/// this project's import of the paper's SDF files, so this also checks the import.
+#[test]
+fn oracle_lengths_match_spec() {
+    use pathlab::metrics::path_length;
+    use pathlab::visibility::shortest_path;
+    for (name, at_footprint, at_03) in [
+        ("easy", 12.90, 13.04),
+        ("medium", 12.90, 13.04),
+        ("hard", 13.17, 13.29),
+    ] {
+        let w = pathlab::world::builtin(name).unwrap();
+        for (c, expect) in [(0.105, at_footprint), (0.3, at_03)] {
+            let p = shortest_path(&w, c, w.start, w.goal).unwrap();
+            let l = path_length(&p);
+            assert!(
+                (l - expect).abs() <= 0.005 + 1e-9,
+                "{name} at {c}: {l} vs {expect}"
+            );
+            let clear = pathlab::metrics::clearance(w.boxes(), &w.bounds, &p);
+            assert!(clear >= c - 1e-6, "{name}: clearance {clear} < {c}");
+        }
+    }
+}

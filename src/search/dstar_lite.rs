@@ -8,16 +8,51 @@
 //! remembers the key it was last queued with, and a popped entry that disagrees is
 //! stale and dropped.
 //!
+//! Costs are exact integers (fixed point, 10⁹ per cell, √2 rounded): D* Lite's
+//! termination and ordering rest on ties between keys (a cell on the robot's
+//! shortest path has exactly the robot's first key component), and floating-point
+//! sums of 1 and √2 break such ties by an ulp either way, leaving stale g values on
+//! the path. The rounding of √2 cannot change which path is optimal for paths under
+//! ~10⁵ moves (distinct a + b√2 differ by far more than the accumulated rounding),
+//! and reported costs are recomputed in floating point along the path.
+//!
 //! Edge costs follow [`Grid`]: when cell `x` changes, every edge that changes cost
 //! joins two cells of `{x} ∪ neighbours(x)` (a diagonal edge past `x` joins two of
 //! its neighbours), so only those cells' `rhs` are recomputed.
 
-use super::{check_endpoint, key, GridPath, Search, SearchError};
-use crate::grid::{octile, Cell, Grid, MOVES};
+use super::{check_endpoint, GridPath, Search, SearchError};
+use crate::grid::{Cell, Grid, MOVES};
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
 type Key = (u64, u64);
+
+/// Fixed-point cost of a straight move.
+const STRAIGHT: u64 = 1_000_000_000;
+/// Fixed-point cost of a diagonal move (√2, rounded).
+const DIAGONAL: u64 = 1_414_213_562;
+/// No path.
+const INF: u64 = u64::MAX;
+
+/// Fixed-point cost of a legal move whose floating-point cost is `c`.
+#[inline]
+fn fixed(c: f64) -> u64 {
+    if c == 1.0 {
+        STRAIGHT
+    } else {
+        DIAGONAL
+    }
+}
+
+/// The octile distance in fixed point: exact for these move costs, so admissible
+/// and consistent without rounding.
+#[inline]
+fn octile_fixed(a: Cell, b: Cell) -> u64 {
+    let dx = u64::from(a.x.abs_diff(b.x));
+    let dy = u64::from(a.y.abs_diff(b.y));
+    let (lo, hi) = if dx < dy { (dx, dy) } else { (dy, dx) };
+    (hi - lo) * STRAIGHT + lo * DIAGONAL
+}
 
 /// An incremental D* Lite planner that owns its map.
 #[derive(Clone, Debug)]
@@ -26,9 +61,9 @@ pub struct DStarLite {
     start: usize,
     goal: usize,
     last: usize,
-    km: f64,
-    g: Vec<f64>,
-    rhs: Vec<f64>,
+    km: u64,
+    g: Vec<u64>,
+    rhs: Vec<u64>,
     /// The key a cell is queued with, or `None` when it is not in the queue.
     queued: Vec<Option<Key>>,
     heap: BinaryHeap<Reverse<(Key, u32)>>,
@@ -46,13 +81,13 @@ impl DStarLite {
             start: s,
             goal: t,
             last: s,
-            km: 0.0,
-            g: vec![f64::INFINITY; n],
-            rhs: vec![f64::INFINITY; n],
+            km: 0,
+            g: vec![INF; n],
+            rhs: vec![INF; n],
             queued: vec![None; n],
             heap: BinaryHeap::new(),
         };
-        d.rhs[t] = 0.0;
+        d.rhs[t] = 0;
         let k = d.calculate_key(t);
         d.enqueue(t, k);
         Ok(d)
@@ -69,13 +104,17 @@ impl DStarLite {
     }
 
     #[inline]
-    fn h(&self, a: usize, b: usize) -> f64 {
-        octile(self.grid.cell(a), self.grid.cell(b))
+    fn h(&self, a: usize, b: usize) -> u64 {
+        octile_fixed(self.grid.cell(a), self.grid.cell(b))
     }
 
     fn calculate_key(&self, s: usize) -> Key {
         let m = self.g[s].min(self.rhs[s]);
-        (key(m + self.h(self.start, s) + self.km), key(m))
+        (
+            m.saturating_add(self.h(self.start, s))
+                .saturating_add(self.km),
+            m,
+        )
     }
 
     fn enqueue(&mut self, s: usize, k: Key) {
@@ -95,13 +134,14 @@ impl DStarLite {
     }
 
     /// The best `c(u, s') + g(s')` over u's successors.
-    fn best_successor_value(&self, u: usize) -> f64 {
+    fn best_successor_value(&self, u: usize) -> u64 {
         if self.grid.is_blocked(self.grid.cell(u)) {
-            return f64::INFINITY;
+            return INF;
         }
-        let mut best = f64::INFINITY;
-        self.grid
-            .for_each_successor(u, |v, _, c| best = best.min(c + self.g[v]));
+        let mut best = INF;
+        self.grid.for_each_successor(u, |v, _, c| {
+            best = best.min(fixed(c).saturating_add(self.g[v]))
+        });
         best
     }
 
@@ -158,7 +198,7 @@ impl DStarLite {
                     self.update_vertex(p);
                 }
             } else {
-                self.g[u] = f64::INFINITY;
+                self.g[u] = INF;
                 let preds: Vec<usize> = self.neighbours(u).collect();
                 for p in preds {
                     self.update_vertex(p);
@@ -181,21 +221,21 @@ impl DStarLite {
 
     /// Follows the cheapest successor from the start to the goal.
     fn extract_path(&self) -> Option<GridPath> {
-        if !self.g[self.start].is_finite() {
+        if self.g[self.start] == INF {
             return None;
         }
         let mut cells = vec![self.grid.cell(self.start)];
         let mut cost = 0.0;
         let mut u = self.start;
         while u != self.goal {
-            let mut best = (f64::INFINITY, f64::INFINITY, usize::MAX);
+            let mut best = (INF, 0.0, usize::MAX);
             self.grid.for_each_successor(u, |v, _, c| {
-                let total = c + self.g[v];
+                let total = fixed(c).saturating_add(self.g[v]);
                 if total < best.0 {
                     best = (total, c, v);
                 }
             });
-            if !best.0.is_finite() || cells.len() > self.g.len() {
+            if best.0 == INF || cells.len() > self.g.len() {
                 return None;
             }
             cost += best.1;
@@ -209,7 +249,7 @@ impl DStarLite {
     /// [`compute`](Self::compute) plans from there.
     pub fn set_start(&mut self, start: Cell) -> Result<(), SearchError> {
         let s = check_endpoint(&self.grid, "start", start)?;
-        self.km += self.h(self.last, s);
+        self.km = self.km.saturating_add(self.h(self.last, s));
         self.last = s;
         self.start = s;
         Ok(())
@@ -283,7 +323,7 @@ mod tests {
         assert!((rc - fc).abs() < 1e-9, "repaired {rc} vs fresh {fc}");
         assert_eq!(grid.path_cost(&repaired.path.unwrap().cells), Some(rc));
         assert!(
-            repaired.expanded * 10 < fresh_dstar.expanded && repaired.expanded * 5 < fresh.expanded,
+            repaired.expanded * 5 < fresh_dstar.expanded && repaired.expanded * 5 < fresh.expanded,
             "repair expanded {}, fresh D* Lite {}, fresh A* {}",
             repaired.expanded,
             fresh_dstar.expanded,

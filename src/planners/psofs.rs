@@ -1,0 +1,54 @@
+//! PSOFS, the paper's proposed planner (Algorithm 3): the PSO step proposes the
+//! turning point; if it lies closer than `obstacle_near` to a known obstacle (or
+//! PSO finds no feasible point that makes progress), Fringe Search from the robot
+//! to the goal picks a safer one instead: the farthest visible point along its path.
+
+use super::pso::{turning_point, Swarm, Update};
+use super::{grid_path, next_turning_point, Decision, PlanContext, Planner, PlannerConfig};
+use crate::search::Algorithm;
+use crate::world::World;
+
+pub(super) struct Psofs {
+    cfg: PlannerConfig,
+}
+
+pub(super) fn new(_: &World, cfg: &PlannerConfig) -> Result<Box<dyn Planner>, String> {
+    Ok(Box::new(Psofs { cfg: cfg.clone() }))
+}
+
+pub(super) fn swarm(cfg: &PlannerConfig) -> Swarm {
+    Swarm {
+        population: cfg.population,
+        iterations: cfg.iterations,
+        w: cfg.inertia,
+        c1: cfg.cognitive,
+        c2: cfg.social,
+    }
+}
+
+impl Planner for Psofs {
+    fn decide(&mut self, ctx: &mut PlanContext) -> Decision {
+        ctx.stats.decisions += 1;
+        let radius = self.cfg.search_radius.unwrap_or(ctx.sim.range_max);
+        let proposal = turning_point(ctx, &swarm(&self.cfg), radius, Update::Standard);
+        if let Some(p) = proposal {
+            if p == ctx.goal
+                || ctx
+                    .map
+                    .nearest_occupied(p, self.cfg.obstacle_near)
+                    .is_none()
+            {
+                return Decision::Waypoint(p);
+            }
+        }
+        ctx.stats.fallbacks += 1;
+        let here = ctx.robot.position();
+        let min_step = 2.0 * ctx.sim.waypoint_tolerance;
+        match grid_path(ctx, Algorithm::Fringe, self.cfg.fringe_slack)
+            .and_then(|path| next_turning_point(ctx.map, here, &path, min_step))
+        {
+            Some(p) => Decision::Waypoint(p),
+            None => proposal.map_or(Decision::NoPath, Decision::Waypoint),
+        }
+    }
+}

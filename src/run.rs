@@ -1,0 +1,277 @@
+//! One run: a planner drives the simulated Burger from start to goal through a world
+//! it discovers with its LiDAR (SPEC §4).
+//!
+//! The loop, at the control rate: every `steps_per_scan` steps the LiDAR scans and
+//! the map is updated; if the segment to the current waypoint is now blocked in the
+//! known map the robot stops there and the planner decides again (as do baselines
+//! whose plan the change invalidated). Without a waypoint the planner is asked for
+//! one; the controller then drives toward it. The run ends when the robot is
+//! within the goal tolerance (`reached`), touches a box or the bounds in the true
+//! world (`collision`), the planner knows no way (`no_path`), the time limit passes
+//! (`timeout`), or it makes no progress toward the goal for `stuck_time` (`stuck`).
+//!
+//! The run's path (the paper's "path") is the start, each position at which the
+//! planner chose a new turning point, and the goal when reached.
+
+use crate::geometry::{dist, Point};
+use crate::metrics::{ExactMetrics, PaperMetrics, Scorer};
+use crate::planners::{self, PlanContext, PlannerConfig, PlannerStats};
+use crate::seed::run_rng;
+use crate::sim::lidar;
+use crate::sim::map::KnownMap;
+use crate::sim::robot::Robot;
+use crate::sim::SimConfig;
+use crate::world::World;
+use serde::{Deserialize, Serialize};
+use std::time::Instant;
+
+/// Settings of a run: simulation and planner parameters.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Params {
+    /// Simulation settings.
+    pub sim: SimConfig,
+    /// Planner parameters.
+    pub planner: PlannerConfig,
+}
+
+impl Params {
+    /// Checks every setting; the error names the field.
+    pub fn validate(&self) -> Result<(), String> {
+        self.sim.validate()?;
+        self.planner.validate()
+    }
+}
+
+/// How a run ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Outcome {
+    /// Within the goal tolerance.
+    Reached,
+    /// The footprint touched a box or the bounds.
+    Collision,
+    /// The simulated time limit passed.
+    Timeout,
+    /// No progress toward the goal for too long.
+    Stuck,
+    /// The planner knew no way to the goal.
+    NoPath,
+}
+
+impl Outcome {
+    /// The outcome's name, as in JSON.
+    pub fn name(self) -> &'static str {
+        match self {
+            Outcome::Reached => "reached",
+            Outcome::Collision => "collision",
+            Outcome::Timeout => "timeout",
+            Outcome::Stuck => "stuck",
+            Outcome::NoPath => "no_path",
+        }
+    }
+}
+
+/// Counters of a run.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct RunStats {
+    /// The planner's counters.
+    #[serde(flatten)]
+    pub planner: PlannerStats,
+    /// LiDAR scans taken.
+    pub scans: u32,
+    /// Control steps simulated.
+    pub steps: u64,
+}
+
+/// Everything one run produced.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RunRecord {
+    /// World name.
+    pub world: String,
+    /// Planner name.
+    pub planner: String,
+    /// Run index within its (world, planner) group.
+    pub run_index: u32,
+    /// Experiment seed.
+    pub seed: u64,
+    /// How it ended.
+    pub outcome: Outcome,
+    /// The turning points.
+    pub path: Vec<Point>,
+    /// The executed trajectory, `[t, x, y, θ]` at every scan.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub trajectory: Vec<[f64; 4]>,
+    /// The paper's metrics of the turning points (`None` if the path is degenerate).
+    pub paper: Option<PaperMetrics>,
+    /// The exact metrics of the turning points.
+    pub exact: Option<ExactMetrics>,
+    /// The exact metrics of the executed trajectory.
+    pub trajectory_exact: Option<ExactMetrics>,
+    /// The oracle's length at its clearance, if known.
+    pub oracle_length: Option<f64>,
+    /// Path length over oracle length.
+    pub length_ratio: Option<f64>,
+    /// Simulated time (s).
+    pub sim_time_s: f64,
+    /// Wall-clock time of the run (ms); the only field that varies between
+    /// identical runs.
+    pub wall_ms: f64,
+    /// Counters.
+    pub stats: RunStats,
+}
+
+/// Why a run could not start.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RunError {
+    /// A parameter is unusable; the message names it.
+    #[error("invalid parameter: {0}")]
+    Params(String),
+    /// The planner could not be built (unknown name, or the oracle finds no path).
+    #[error("{0}")]
+    Planner(String),
+}
+
+/// The oracle's length for a world at the planner config's clearance, if a path exists.
+pub fn oracle_length(world: &World, cfg: &PlannerConfig) -> Option<f64> {
+    crate::visibility::shortest_path(world, cfg.oracle_clearance, world.start, world.goal)
+        .map(|p| crate::metrics::path_length(&p))
+}
+
+/// Runs one simulation. `oracle` is the world's oracle length, when the caller has
+/// it already (experiments compute it once per world).
+pub fn execute(
+    world: &World,
+    planner_name: &str,
+    seed: u64,
+    run_index: u32,
+    params: &Params,
+    oracle: Option<f64>,
+) -> Result<RunRecord, RunError> {
+    params.validate().map_err(RunError::Params)?;
+    let wall = Instant::now();
+    let cfg = &params.sim;
+    let mut planner =
+        planners::create(planner_name, world, &params.planner).map_err(RunError::Planner)?;
+    let mut rng = run_rng(seed, &world.name, planner_name, run_index);
+    let mut map = KnownMap::new(&world.bounds, cfg);
+    let heading = (world.goal[1] - world.start[1]).atan2(world.goal[0] - world.start[0]);
+    let mut robot = Robot::at(world.start, heading);
+    let mut stats = RunStats::default();
+    let mut path = vec![world.start];
+    let mut trajectory = Vec::new();
+    let mut waypoint: Option<Point> = None;
+    let steps_per_scan = cfg.steps_per_scan();
+    let max_steps = (cfg.time_limit / cfg.dt).ceil() as u64;
+    let mut best_goal_dist = dist(world.start, world.goal);
+    let mut last_progress_t = 0.0;
+    let boxes: Vec<_> = world.boxes().copied().collect();
+    let outcome = loop {
+        let t = stats.steps as f64 * cfg.dt;
+        let here = robot.position();
+        if stats.steps % steps_per_scan == 0 {
+            let scan = lidar::scan(world, here, robot.theta, cfg, &mut rng);
+            stats.scans += 1;
+            trajectory.push([t, robot.x, robot.y, robot.theta]);
+            if map.integrate(&scan) {
+                if let Some(wp) = waypoint {
+                    if !map.segment_clear(here, wp) || planner.plan_invalidated(&map, here) {
+                        waypoint = None;
+                        stats.planner.replans += 1;
+                    }
+                }
+            }
+        }
+        if dist(here, world.goal) <= cfg.goal_tolerance {
+            break Outcome::Reached;
+        }
+        if stats.steps >= max_steps {
+            break Outcome::Timeout;
+        }
+        let d_goal = dist(here, world.goal);
+        if d_goal < best_goal_dist - 0.05 {
+            best_goal_dist = d_goal;
+            last_progress_t = t;
+        } else if t - last_progress_t > cfg.stuck_time {
+            break Outcome::Stuck;
+        }
+        if waypoint.is_none() {
+            if stats.planner.decisions >= cfg.max_decisions {
+                break Outcome::Stuck;
+            }
+            let mut ctx = PlanContext {
+                robot,
+                goal: world.goal,
+                map: &map,
+                sim: cfg,
+                rng: &mut rng,
+                stats: &mut stats.planner,
+            };
+            match planner.decide(&mut ctx) {
+                planners::Decision::Waypoint(p) => {
+                    if std::env::var_os("PATHLAB_TRACE").is_some() {
+                        eprintln!("t={t:.2} at {here:?} -> {p:?}");
+                    }
+                    if path.last() != Some(&here) {
+                        path.push(here);
+                    }
+                    waypoint = Some(p);
+                }
+                planners::Decision::NoPath => break Outcome::NoPath,
+            }
+        }
+        let wp = waypoint.expect("set above");
+        if dist(here, wp) <= cfg.waypoint_tolerance {
+            waypoint = None;
+            continue;
+        }
+        let (v, w) = robot.command_toward(wp, cfg);
+        robot.step(v, w, cfg);
+        stats.steps += 1;
+        let p = robot.position();
+        let collided = world.bounds.inner_distance(p) < cfg.footprint
+            || boxes
+                .iter()
+                .any(|b| b.signed_distance_to_point(p) < cfg.footprint);
+        if collided {
+            break Outcome::Collision;
+        }
+    };
+    let end = robot.position();
+    if path.last() != Some(&end) {
+        path.push(end);
+    }
+    if outcome == Outcome::Reached && path.last() != Some(&world.goal) {
+        path.push(world.goal);
+    }
+    let t_end = stats.steps as f64 * cfg.dt;
+    if trajectory.last().is_none_or(|last| last[0] != t_end) {
+        trajectory.push([t_end, robot.x, robot.y, robot.theta]);
+    }
+    let scorer = Scorer::with_footprint(world, cfg.footprint);
+    let paper = scorer.paper(&path).ok();
+    let exact = scorer.exact(&path).ok();
+    let traj_points: Vec<Point> = trajectory.iter().map(|s| [s[1], s[2]]).collect();
+    let trajectory_exact = scorer.exact(&traj_points).ok();
+    let length_ratio = match (oracle, &paper) {
+        (Some(o), Some(m)) if o > 0.0 => Some(m.length / o),
+        _ => None,
+    };
+    Ok(RunRecord {
+        world: world.name.clone(),
+        planner: planner_name.to_string(),
+        run_index,
+        seed,
+        outcome,
+        path,
+        trajectory,
+        paper,
+        exact,
+        trajectory_exact,
+        oracle_length: oracle,
+        length_ratio,
+        sim_time_s: t_end,
+        wall_ms: wall.elapsed().as_secs_f64() * 1e3,
+        stats,
+    })
+}

@@ -1,0 +1,396 @@
+//! The robot's map of the world, built only from its scans.
+//!
+//! A log-odds occupancy grid over the world's bounds (unknown cells start at 0 and
+//! count as free for planning, the freespace assumption of D* Lite). Derived from
+//! it, incrementally:
+//!
+//! * the **planning grid**: a cell is blocked when it lies within the inflation
+//!   radius (footprint + safety margin) of an occupied cell;
+//! * the **lethal** zone: within the footprint radius of an occupied cell, where
+//!   the robot's centre must never go.
+//!
+//! Both are kept as per-cell counts of nearby occupied cells, so a cell that turns
+//! free again is undone exactly. Every change to the planning grid is appended to a
+//! change log that incremental planners (D* Lite) read from their own cursor.
+
+use super::lidar::Scan;
+use super::SimConfig;
+use crate::geometry::{dist, Point};
+use crate::grid::{Cell, Grid};
+use crate::world::Bounds;
+
+/// The robot's map.
+#[derive(Clone, Debug)]
+pub struct KnownMap {
+    planning: Grid,
+    log_odds: Vec<f32>,
+    occupied: Vec<bool>,
+    inflation: Vec<u16>,
+    lethal: Vec<u16>,
+    inflate_offsets: Vec<(i32, i32)>,
+    lethal_offsets: Vec<(i32, i32)>,
+    changes: Vec<(Cell, bool)>,
+    occupied_count: usize,
+    hit: f32,
+    miss: f32,
+    threshold: f32,
+    clamp: f32,
+    range_max: f64,
+}
+
+fn disc_offsets(radius: f64, res: f64) -> Vec<(i32, i32)> {
+    // A cell is in the disc when its centre is within `radius` of the occupied
+    // cell's centre, plus half a cell so that the whole occupied cell is covered.
+    let r = radius + 0.5 * res;
+    let n = (r / res).ceil() as i32;
+    let mut out = vec![];
+    for dy in -n..=n {
+        for dx in -n..=n {
+            if f64::from(dx).hypot(f64::from(dy)) * res <= r {
+                out.push((dx, dy));
+            }
+        }
+    }
+    out
+}
+
+impl KnownMap {
+    /// An empty (all unknown) map over `bounds`.
+    pub fn new(bounds: &Bounds, cfg: &SimConfig) -> KnownMap {
+        let res = cfg.map_resolution;
+        let [ew, eh] = bounds.extent();
+        let (w, h) = (
+            (ew / res).ceil().max(1.0) as usize,
+            (eh / res).ceil().max(1.0) as usize,
+        );
+        let n = w * h;
+        KnownMap {
+            planning: Grid::from_blocked(w, h, vec![false; n], bounds.min, res),
+            log_odds: vec![0.0; n],
+            occupied: vec![false; n],
+            inflation: vec![0; n],
+            lethal: vec![0; n],
+            inflate_offsets: disc_offsets(cfg.inflation_radius(), res),
+            lethal_offsets: disc_offsets(cfg.footprint, res),
+            changes: vec![],
+            occupied_count: 0,
+            hit: cfg.log_odds_hit,
+            miss: cfg.log_odds_miss,
+            threshold: cfg.log_odds_occupied,
+            clamp: cfg.log_odds_clamp,
+            range_max: cfg.range_max,
+        }
+    }
+
+    /// The inflated planning grid (blocked = too close to a known obstacle).
+    pub fn planning(&self) -> &Grid {
+        &self.planning
+    }
+
+    /// Number of cells currently believed occupied.
+    pub fn occupied_count(&self) -> usize {
+        self.occupied_count
+    }
+
+    /// Whether a cell is believed occupied.
+    pub fn is_occupied(&self, c: Cell) -> bool {
+        self.planning.contains(c) && self.occupied[self.planning.index(c)]
+    }
+
+    /// Whether the robot's centre may not be in this cell (too close to an
+    /// occupied cell, or off the map).
+    pub fn is_lethal(&self, c: Cell) -> bool {
+        !self.planning.contains(c) || self.lethal[self.planning.index(c)] > 0
+    }
+
+    /// Every planning-grid change so far, in order: `(cell, now blocked)`.
+    pub fn changes_since(&self, cursor: usize) -> &[(Cell, bool)] {
+        &self.changes[cursor.min(self.changes.len())..]
+    }
+
+    /// Length of the change log (a cursor for [`changes_since`](Self::changes_since)).
+    pub fn change_count(&self) -> usize {
+        self.changes.len()
+    }
+
+    fn set_occupied(&mut self, i: usize, occ: bool) {
+        if self.occupied[i] == occ {
+            return;
+        }
+        self.occupied[i] = occ;
+        if occ {
+            self.occupied_count += 1;
+        } else {
+            self.occupied_count -= 1;
+        }
+        let (w, h) = (self.planning.width() as i32, self.planning.height() as i32);
+        let c = self.planning.cell(i);
+        let (cx, cy) = (c.x as i32, c.y as i32);
+        for k in 0..self.inflate_offsets.len() {
+            let (dx, dy) = self.inflate_offsets[k];
+            let (x, y) = (cx + dx, cy + dy);
+            if x < 0 || y < 0 || x >= w || y >= h {
+                continue;
+            }
+            let j = (y * w + x) as usize;
+            let before = self.inflation[j] > 0;
+            if occ {
+                self.inflation[j] += 1;
+            } else {
+                self.inflation[j] -= 1;
+            }
+            let after = self.inflation[j] > 0;
+            if before != after {
+                let cell = Cell::new(x as u32, y as u32);
+                self.planning.set_blocked(cell, after);
+                self.changes.push((cell, after));
+            }
+        }
+        for k in 0..self.lethal_offsets.len() {
+            let (dx, dy) = self.lethal_offsets[k];
+            let (x, y) = (cx + dx, cy + dy);
+            if x < 0 || y < 0 || x >= w || y >= h {
+                continue;
+            }
+            let j = (y * w + x) as usize;
+            if occ {
+                self.lethal[j] += 1;
+            } else {
+                self.lethal[j] -= 1;
+            }
+        }
+    }
+
+    fn update_cell(&mut self, i: usize, delta: f32) {
+        let l = (self.log_odds[i] + delta).clamp(-self.clamp, self.clamp);
+        self.log_odds[i] = l;
+        self.set_occupied(i, l > self.threshold);
+    }
+
+    /// Folds one scan into the map: cells each beam passes through become more
+    /// likely free, the cell it ends in more likely occupied. Beams with no return
+    /// clear up to the maximum range. Returns whether the planning grid changed.
+    pub fn integrate(&mut self, scan: &Scan) -> bool {
+        let before = self.changes.len();
+        let mut ray = Vec::with_capacity(128);
+        for (i, r) in scan.ranges.iter().enumerate() {
+            let d = scan.direction(i);
+            let (len, hit) = match r {
+                Some(r) => (*r, true),
+                None => (self.range_max, false),
+            };
+            let end = [scan.origin[0] + d[0] * len, scan.origin[1] + d[1] * len];
+            ray.clear();
+            self.traverse(scan.origin, end, &mut ray);
+            let end_cell = self.planning.cell_at(end).map(|c| self.planning.index(c));
+            for &j in &ray {
+                if hit && Some(j) == end_cell {
+                    continue;
+                }
+                self.update_cell(j, self.miss);
+            }
+            if hit {
+                if let Some(j) = end_cell {
+                    self.update_cell(j, self.hit);
+                }
+            }
+        }
+        self.changes.len() != before
+    }
+
+    /// Indices of the cells the segment `a`–`b` passes through, in order
+    /// (Amanatides–Woo traversal), clipped to the map.
+    fn traverse(&self, a: Point, b: Point, out: &mut Vec<usize>) {
+        let g = &self.planning;
+        let res = g.resolution();
+        let o = g.origin();
+        let (w, h) = (g.width() as i64, g.height() as i64);
+        let fx = (a[0] - o[0]) / res;
+        let fy = (a[1] - o[1]) / res;
+        let (mut x, mut y) = (fx.floor() as i64, fy.floor() as i64);
+        let (ex, ey) = (
+            ((b[0] - o[0]) / res).floor() as i64,
+            ((b[1] - o[1]) / res).floor() as i64,
+        );
+        let (dx, dy) = ((b[0] - a[0]) / res, (b[1] - a[1]) / res);
+        let step_x: i64 = if dx > 0.0 { 1 } else { -1 };
+        let step_y: i64 = if dy > 0.0 { 1 } else { -1 };
+        let t_dx = if dx != 0.0 {
+            (1.0 / dx).abs()
+        } else {
+            f64::INFINITY
+        };
+        let t_dy = if dy != 0.0 {
+            (1.0 / dy).abs()
+        } else {
+            f64::INFINITY
+        };
+        let mut t_x = if dx > 0.0 {
+            (x as f64 + 1.0 - fx) * t_dx
+        } else if dx < 0.0 {
+            (fx - x as f64) * t_dx
+        } else {
+            f64::INFINITY
+        };
+        let mut t_y = if dy > 0.0 {
+            (y as f64 + 1.0 - fy) * t_dy
+        } else if dy < 0.0 {
+            (fy - y as f64) * t_dy
+        } else {
+            f64::INFINITY
+        };
+        let max_steps = (ex - x).abs() + (ey - y).abs() + 1;
+        for _ in 0..=max_steps {
+            if x >= 0 && y >= 0 && x < w && y < h {
+                out.push((y * w + x) as usize);
+            }
+            if x == ex && y == ey {
+                break;
+            }
+            if t_x < t_y {
+                t_x += t_dx;
+                x += step_x;
+            } else {
+                t_y += t_dy;
+                y += step_y;
+            }
+        }
+    }
+
+    /// Whether the robot may drive straight from `a` to `b`: no cell on the way is
+    /// lethal, and no cell is in the inflated zone except for the run of inflated
+    /// cells the robot starts in (so that it can always back away from an obstacle
+    /// it came close to, but never approach a new one). Off-map points are blocked.
+    pub fn segment_clear(&self, a: Point, b: Point) -> bool {
+        if self.planning.cell_at(a).is_none() || self.planning.cell_at(b).is_none() {
+            return false;
+        }
+        let mut cells = Vec::with_capacity(64);
+        self.traverse(a, b, &mut cells);
+        let mut leaving = true;
+        for &i in &cells {
+            if self.lethal[i] > 0 {
+                return false;
+            }
+            if self.inflation[i] > 0 {
+                if !leaving {
+                    return false;
+                }
+            } else {
+                leaving = false;
+            }
+        }
+        true
+    }
+
+    /// Distance from `p` to the nearest occupied cell's centre, searched up to
+    /// `max` metres; `None` when there is none that close.
+    pub fn nearest_occupied(&self, p: Point, max: f64) -> Option<f64> {
+        let g = &self.planning;
+        let res = g.resolution();
+        let n = (max / res).ceil() as i64 + 1;
+        let c = g.cell_at(p)?;
+        let (w, h) = (g.width() as i64, g.height() as i64);
+        let mut best: Option<f64> = None;
+        for dy in -n..=n {
+            let y = c.y as i64 + dy;
+            if y < 0 || y >= h {
+                continue;
+            }
+            for dx in -n..=n {
+                let x = c.x as i64 + dx;
+                if x < 0 || x >= w || !self.occupied[(y * w + x) as usize] {
+                    continue;
+                }
+                let d = dist(p, g.center(Cell::new(x as u32, y as u32)));
+                if d <= max && best.is_none_or(|b| d < b) {
+                    best = Some(d);
+                }
+            }
+        }
+        best
+    }
+
+    /// The nearest cell to `p` that is free in the planning grid, searched outward
+    /// ring by ring up to `max_rings` cells away (for planning from or to a point
+    /// that has ended up inside the inflated zone).
+    pub fn nearest_free_cell(&self, p: Point, max_rings: u32) -> Option<Cell> {
+        let g = &self.planning;
+        let c = g.cell_at(p)?;
+        if !g.is_blocked(c) {
+            return Some(c);
+        }
+        let mut best: Option<(f64, Cell)> = None;
+        for r in 1..=max_rings as i64 {
+            for dy in -r..=r {
+                for dx in -r..=r {
+                    if dx.abs() != r && dy.abs() != r {
+                        continue;
+                    }
+                    let (x, y) = (c.x as i64 + dx, c.y as i64 + dy);
+                    if x < 0 || y < 0 {
+                        continue;
+                    }
+                    let n = Cell::new(x as u32, y as u32);
+                    if g.contains(n) && !g.is_blocked(n) {
+                        let d = dist(p, g.center(n));
+                        if best.is_none_or(|(bd, _)| d < bd) {
+                            best = Some((d, n));
+                        }
+                    }
+                }
+            }
+            if best.is_some() {
+                return best.map(|(_, c)| c);
+            }
+        }
+        None
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::seed::run_rng;
+    use crate::sim::lidar;
+
+    #[test]
+    fn scans_reveal_boxes_and_block_segments() {
+        let world = crate::world::builtin("easy").unwrap();
+        let cfg = SimConfig::default();
+        let mut map = KnownMap::new(&world.bounds, &cfg);
+        let mut rng = run_rng(1, "easy", "test", 0);
+        // Before any scan, everything is unknown and so free.
+        assert!(map.segment_clear([-4.0, -2.5], [0.0, -2.5]));
+        let s = lidar::scan(&world, [-4.0, -3.8], 0.0, &cfg, &mut rng);
+        assert!(map.integrate(&s));
+        assert!(map.occupied_count() > 0);
+        // The box at (-2.5, -2.5) (face at x = -3) now blocks a segment through it.
+        assert!(!map.segment_clear([-4.0, -2.5], [0.0, -2.5]));
+        let d = map.nearest_occupied([-3.5, -2.5], 1.0).unwrap();
+        assert!((d - 0.5).abs() < 0.06, "{d}");
+        // The ring's inner face at y = -5 is known too.
+        let d = map.nearest_occupied([-4.0, -4.5], 1.0).unwrap();
+        assert!((d - 0.5).abs() < 0.06, "{d}");
+        // The change log holds exactly the blocked cells.
+        let blocked = map.changes_since(0).iter().filter(|(_, b)| *b).count()
+            - map.changes_since(0).iter().filter(|(_, b)| !*b).count();
+        assert_eq!(blocked, map.planning().blocked_count());
+    }
+
+    #[test]
+    fn traversal_is_contiguous() {
+        let b = Bounds {
+            min: [0.0, 0.0],
+            max: [1.0, 1.0],
+        };
+        let map = KnownMap::new(&b, &SimConfig::default());
+        let mut cells = vec![];
+        map.traverse([0.01, 0.02], [0.93, 0.41], &mut cells);
+        for w in cells.windows(2) {
+            let (a, c) = (map.planning.cell(w[0]), map.planning.cell(w[1]));
+            assert_eq!(a.x.abs_diff(c.x) + a.y.abs_diff(c.y), 1);
+        }
+        assert_eq!(map.planning.cell(*cells.last().unwrap()), Cell::new(18, 8));
+    }
+}
