@@ -90,6 +90,40 @@ enum Command {
         #[arg(long)]
         no_trajectory: bool,
     },
+    /// Runs the paper's whole experiment (or any worlds x planners x runs) and prints
+    /// the paper's tables, or one JSON document with --json.
+    Reproduce {
+        /// Runs per (world, planner).
+        #[arg(long, default_value_t = 20)]
+        runs: u32,
+        /// The experiment seed.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Comma-separated worlds: built-in names or files.
+        #[arg(long, default_value = "easy,medium,hard", value_delimiter = ',')]
+        worlds: Vec<String>,
+        /// Comma-separated planners.
+        #[arg(long, default_value = "psofs,psoa,psod", value_delimiter = ',')]
+        planners: Vec<String>,
+        /// Worker threads (0: one per core).
+        #[arg(long, default_value_t = 0)]
+        threads: usize,
+        /// The planner the t-tests compare every other planner against.
+        #[arg(long, default_value = "psofs")]
+        reference: String,
+        /// Significance level for the summary.
+        #[arg(long, default_value_t = 0.05)]
+        alpha: f64,
+        /// Parameter overrides as JSON, e.g. '{"planner": {"population": 30}}'.
+        #[arg(long)]
+        params: Option<String>,
+        /// Print one JSON document (runs without trajectories, Pareto fronts, t-tests).
+        #[arg(long)]
+        json: bool,
+        /// Report wall times as 0, so that identical experiments print identical bytes.
+        #[arg(long)]
+        no_timing: bool,
+    },
     /// Solves every problem of a Moving AI scenario and checks the optimal lengths.
     Grid {
         /// The octile .map file.
@@ -307,6 +341,46 @@ fn run(cli: Cli) -> Result<(), CliError> {
                 "{}",
                 serde_json::to_string(&record).expect("records serialise")
             );
+        }
+        Command::Reproduce {
+            runs,
+            seed,
+            worlds,
+            planners,
+            threads,
+            reference,
+            alpha,
+            params,
+            json,
+            no_timing,
+        } => {
+            let worlds = worlds
+                .iter()
+                .map(|w| resolve_world(w))
+                .collect::<Result<Vec<_>, _>>()?;
+            if !planners.contains(&reference) {
+                return Err(CliError::Usage(format!(
+                    "--reference {reference:?} is not among --planners {}",
+                    planners.join(",")
+                )));
+            }
+            if !(alpha > 0.0 && alpha < 1.0) {
+                return Err(CliError::Usage(format!(
+                    "--alpha {alpha} must be in (0, 1)"
+                )));
+            }
+            let experiment = crate::experiment::Experiment {
+                worlds,
+                planners,
+                runs,
+                seed,
+                params: parse_params(params.as_deref())?,
+            };
+            experiment
+                .validate()
+                .map_err(|e| CliError::Usage(e.to_string()))?;
+            crate::report::reproduce(&experiment, threads, &reference, alpha, json, no_timing)
+                .map_err(|e| CliError::Usage(e.to_string()))?;
         }
         Command::Grid { map, scen, algo } => {
             let grid: Grid =

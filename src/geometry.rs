@@ -12,9 +12,12 @@ use serde::{Deserialize, Serialize};
 /// A point or vector in the plane, in metres.
 pub type Point = [f64; 2];
 
-/// Euclidean distance between two points.
+/// Euclidean distance between two points. (A plain square root: `hypot`'s guard
+/// against overflow costs several times more and coordinates here are metres.)
+#[inline]
 pub fn dist(a: Point, b: Point) -> f64 {
-    (a[0] - b[0]).hypot(a[1] - b[1])
+    let (dx, dy) = (a[0] - b[0], a[1] - b[1]);
+    (dx * dx + dy * dy).sqrt()
 }
 
 /// Distance from `p` to the closed segment `a`–`b` (a point-to-point distance when

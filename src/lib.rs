@@ -30,11 +30,13 @@
 pub mod analysis;
 pub mod burger;
 pub mod cli;
+pub mod experiment;
 pub mod geometry;
 pub mod grid;
 pub mod import;
 pub mod metrics;
 pub mod planners;
+pub mod report;
 pub mod run;
 pub mod search;
 pub mod seed;

@@ -166,11 +166,12 @@ pub fn execute(
     let mut best_goal_dist = dist(world.start, world.goal);
     let mut last_progress_t = 0.0;
     let boxes: Vec<_> = world.boxes().copied().collect();
+    let lidar = lidar::Lidar::new(world, cfg);
     let outcome = loop {
         let t = stats.steps as f64 * cfg.dt;
         let here = robot.position();
         if stats.steps % steps_per_scan == 0 {
-            let scan = lidar::scan(world, here, robot.theta, cfg, &mut rng);
+            let scan = lidar.scan(here, robot.theta, &mut rng);
             stats.scans += 1;
             trajectory.push([t, robot.x, robot.y, robot.theta]);
             if map.integrate(&scan) {

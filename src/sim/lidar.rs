@@ -1,12 +1,17 @@
 //! The LiDAR: beams ray-cast against the true world (boxes and bounds), with
 //! Gaussian range noise.
+//!
+//! Speed matters here (a run takes about 300 scans of 360 beams), so a [`Lidar`]
+//! is built once per run: it keeps each box's rotation and the beams' unit vectors,
+//! and a scan visits each nearby box only for the beams inside the angular sector
+//! the box covers, instead of testing every beam against every box.
 
 use super::SimConfig;
 use crate::geometry::{dist, OrientedBox, Point};
 use crate::seed::RunRng;
-use crate::world::World;
+use crate::world::{Bounds, World};
 use rand_distr::{Distribution, Normal};
-use std::f64::consts::TAU;
+use std::f64::consts::{PI, TAU};
 
 /// One scan: the sensor pose and each beam's range (`None`: no return within range).
 #[derive(Clone, Debug, PartialEq)]
@@ -15,22 +20,80 @@ pub struct Scan {
     pub origin: Point,
     /// Sensor heading (rad); beam `i` points at `heading + i * 2π / n`.
     pub heading: f64,
+    /// Unit vector of each beam.
+    pub directions: Vec<Point>,
     /// Ranges (m); `None` for no return within `range_max` or a return closer than
     /// `range_min` (which the LDS-01 reports as invalid).
     pub ranges: Vec<Option<f64>>,
 }
 
-impl Scan {
-    /// Direction of beam `i` (unit vector).
-    pub fn direction(&self, i: usize) -> Point {
-        let a = self.heading + TAU * i as f64 / self.ranges.len() as f64;
-        [a.cos(), a.sin()]
+/// A box with its rotation precomputed.
+#[derive(Clone, Copy, Debug)]
+struct Frame {
+    shape: OrientedBox,
+    cos: f64,
+    sin: f64,
+    half: [f64; 2],
+}
+
+impl Frame {
+    fn new(shape: OrientedBox) -> Frame {
+        let (sin, cos) = shape.yaw.sin_cos();
+        Frame {
+            shape,
+            cos,
+            sin,
+            half: [0.5 * shape.size[0], 0.5 * shape.size[1]],
+        }
+    }
+
+    /// Slab test in the box's frame; see [`OrientedBox::ray_distance`].
+    #[inline]
+    fn ray(&self, origin: Point, dir: Point) -> Option<f64> {
+        let (dx, dy) = (
+            origin[0] - self.shape.center[0],
+            origin[1] - self.shape.center[1],
+        );
+        let o = [
+            self.cos * dx + self.sin * dy,
+            -self.sin * dx + self.cos * dy,
+        ];
+        let d = [
+            self.cos * dir[0] + self.sin * dir[1],
+            -self.sin * dir[0] + self.cos * dir[1],
+        ];
+        let (mut t_min, mut t_max) = (f64::NEG_INFINITY, f64::INFINITY);
+        for a in 0..2 {
+            if d[a].abs() < 1e-15 {
+                if o[a].abs() > self.half[a] {
+                    return None;
+                }
+            } else {
+                let inv = 1.0 / d[a];
+                let t1 = (-self.half[a] - o[a]) * inv;
+                let t2 = (self.half[a] - o[a]) * inv;
+                t_min = t_min.max(t1.min(t2));
+                t_max = t_max.min(t1.max(t2));
+            }
+        }
+        (t_max >= t_min.max(0.0)).then(|| t_min.max(0.0))
     }
 }
 
+/// A LiDAR mounted at the robot's centre, in one world.
+#[derive(Clone, Debug)]
+pub struct Lidar {
+    frames: Vec<Frame>,
+    bounds: Bounds,
+    /// (cos, sin) of each beam's angle relative to the heading.
+    beams: Vec<(f64, f64)>,
+    range_min: f64,
+    range_max: f64,
+    noise: Normal<f64>,
+}
+
 /// Distance from `origin` along unit `dir` to the inside of the bounds.
-fn bounds_distance(world: &World, origin: Point, dir: Point) -> f64 {
-    let b = &world.bounds;
+fn bounds_distance(b: &Bounds, origin: Point, dir: Point) -> f64 {
     let mut t = f64::INFINITY;
     for a in 0..2 {
         if dir[a] > 1e-15 {
@@ -42,35 +105,82 @@ fn bounds_distance(world: &World, origin: Point, dir: Point) -> f64 {
     t.max(0.0)
 }
 
-/// Casts one scan from `origin` at `heading`. Only boxes that could be within range
-/// are tested.
-pub fn scan(world: &World, origin: Point, heading: f64, cfg: &SimConfig, rng: &mut RunRng) -> Scan {
-    let near: Vec<&OrientedBox> = world
-        .boxes()
-        .filter(|b| dist(origin, b.center) - b.circumradius() < cfg.range_max)
-        .collect();
-    let noise = Normal::new(0.0, cfg.range_noise_sd).expect("validated: sd is finite and >= 0");
-    let mut ranges = Vec::with_capacity(cfg.beams);
-    for i in 0..cfg.beams {
-        let a = heading + TAU * i as f64 / cfg.beams as f64;
-        let dir = [a.cos(), a.sin()];
-        let mut t = bounds_distance(world, origin, dir);
-        for b in &near {
-            if let Some(d) = b.ray_distance(origin, dir) {
-                t = t.min(d);
+impl Lidar {
+    /// A LiDAR with `cfg`'s beams, range and noise, sensing `world`.
+    pub fn new(world: &World, cfg: &SimConfig) -> Lidar {
+        let n = cfg.beams;
+        Lidar {
+            frames: world.boxes().map(|b| Frame::new(*b)).collect(),
+            bounds: world.bounds,
+            beams: (0..n)
+                .map(|i| (TAU * i as f64 / n as f64).sin_cos())
+                .map(|(s, c)| (c, s))
+                .collect(),
+            range_min: cfg.range_min,
+            range_max: cfg.range_max,
+            noise: Normal::new(0.0, cfg.range_noise_sd).expect("validated: sd is finite and >= 0"),
+        }
+    }
+
+    /// Casts one scan from `origin` at `heading`; noise is drawn from `rng`, one
+    /// draw per beam in beam order whatever the beams hit.
+    pub fn scan(&self, origin: Point, heading: f64, rng: &mut RunRng) -> Scan {
+        let n = self.beams.len();
+        let (hs, hc) = heading.sin_cos();
+        let directions: Vec<Point> = self
+            .beams
+            .iter()
+            .map(|&(c, s)| [hc * c - hs * s, hs * c + hc * s])
+            .collect();
+        let mut t: Vec<f64> = directions
+            .iter()
+            .map(|d| bounds_distance(&self.bounds, origin, *d))
+            .collect();
+        let step = TAU / n as f64;
+        for f in &self.frames {
+            let b = &f.shape;
+            if dist(origin, b.center) - b.circumradius() >= self.range_max {
+                continue;
+            }
+            if b.signed_distance_to_point(origin) <= 0.0 {
+                // Inside a box (only after a collision): every beam sees it at 0.
+                t.iter_mut().for_each(|v| *v = 0.0);
+                continue;
+            }
+            // The sector of beam angles the box can cover, from its corners.
+            let base = (b.center[1] - origin[1]).atan2(b.center[0] - origin[0]);
+            let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+            for c in b.corners() {
+                let a = (c[1] - origin[1]).atan2(c[0] - origin[0]) - base;
+                let a = (a + PI).rem_euclid(TAU) - PI;
+                lo = lo.min(a);
+                hi = hi.max(a);
+            }
+            let first = ((base + lo - heading) / step).floor() as i64;
+            let last = ((base + hi - heading) / step).ceil() as i64;
+            for k in first..=last.min(first + n as i64 - 1) {
+                let i = k.rem_euclid(n as i64) as usize;
+                if let Some(d) = f.ray(origin, directions[i]) {
+                    if d < t[i] {
+                        t[i] = d;
+                    }
+                }
             }
         }
-        // Noise is drawn for every beam, hit or not, so that the stream of draws
-        // does not depend on what the beams hit.
-        let measured = t + noise.sample(rng);
-        ranges.push(
-            (t <= cfg.range_max && measured >= cfg.range_min).then(|| measured.min(cfg.range_max)),
-        );
-    }
-    Scan {
-        origin,
-        heading,
-        ranges,
+        let ranges = t
+            .iter()
+            .map(|&true_range| {
+                let measured = true_range + self.noise.sample(rng);
+                (true_range <= self.range_max && measured >= self.range_min)
+                    .then(|| measured.min(self.range_max))
+            })
+            .collect();
+        Scan {
+            origin,
+            heading,
+            directions,
+            ranges,
+        }
     }
 }
 
@@ -78,6 +188,46 @@ pub fn scan(world: &World, origin: Point, heading: f64, cfg: &SimConfig, rng: &m
 mod tests {
     use super::*;
     use crate::seed::run_rng;
+
+    /// Every beam against every box, the slow obvious way.
+    fn brute_force(world: &World, origin: Point, dir: Point) -> f64 {
+        let mut t = bounds_distance(&world.bounds, origin, dir);
+        for b in world.boxes() {
+            if let Some(d) = b.ray_distance(origin, dir) {
+                t = t.min(d);
+            }
+        }
+        t
+    }
+
+    #[test]
+    fn sector_casting_matches_brute_force() {
+        let cfg = SimConfig {
+            range_noise_sd: 0.0,
+            range_max: 100.0,
+            ..SimConfig::default()
+        };
+        for name in ["easy", "hard"] {
+            let world = crate::world::builtin(name).unwrap();
+            let lidar = Lidar::new(&world, &cfg);
+            let mut rng = run_rng(1, name, "test", 0);
+            for (origin, heading) in [
+                ([-4.5, -4.5], 0.3),
+                ([0.0, -1.5], -2.0),
+                ([4.0, -1.0], 3.1),
+                ([-2.0, 2.5], 1.0),
+            ] {
+                let s = lidar.scan(origin, heading, &mut rng);
+                for (i, r) in s.ranges.iter().enumerate() {
+                    let expect = brute_force(&world, origin, s.directions[i]);
+                    assert!(
+                        (r.unwrap() - expect).abs() < 1e-9,
+                        "{name} {origin:?} beam {i}: {r:?} vs {expect}"
+                    );
+                }
+            }
+        }
+    }
 
     #[test]
     fn ranges_match_the_geometry() {
@@ -89,13 +239,13 @@ mod tests {
         let mut rng = run_rng(1, "easy", "test", 0);
         // From the start (-4.5, -4.5) facing +x: the wall ring's inner face at
         // y = -5 is 0.5 m straight down (beam 270).
-        let s = scan(&world, [-4.5, -4.5], 0.0, &cfg, &mut rng);
+        let s = Lidar::new(&world, &cfg).scan([-4.5, -4.5], 0.0, &mut rng);
         let down = s.ranges[270].unwrap();
         assert!((down - 0.5).abs() < 0.01, "{down}");
         // Straight ahead along y = -4.5 nothing is within 3.5 m (the wall is 9.5 m away).
         assert_eq!(s.ranges[0], None);
         // With noise, the mean error over many beams stays small.
-        let noisy = scan(&world, [-4.5, -4.5], 0.0, &SimConfig::default(), &mut rng);
+        let noisy = Lidar::new(&world, &SimConfig::default()).scan([-4.5, -4.5], 0.0, &mut rng);
         let hits: Vec<(f64, f64)> = s
             .ranges
             .iter()

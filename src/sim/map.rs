@@ -30,6 +30,10 @@ pub struct KnownMap {
     inflate_offsets: Vec<(i32, i32)>,
     lethal_offsets: Vec<(i32, i32)>,
     changes: Vec<(Cell, bool)>,
+    /// Per cell, the last scan that updated it, so that a scan updates each cell
+    /// once however many beams cross it (as OctoMap does).
+    stamp: Vec<u32>,
+    scans: u32,
     occupied_count: usize,
     hit: f32,
     miss: f32,
@@ -73,6 +77,8 @@ impl KnownMap {
             inflate_offsets: disc_offsets(cfg.inflation_radius(), res),
             lethal_offsets: disc_offsets(cfg.footprint, res),
             changes: vec![],
+            stamp: vec![0; n],
+            scans: 0,
             occupied_count: 0,
             hit: cfg.log_odds_hit,
             miss: cfg.log_odds_miss,
@@ -167,52 +173,107 @@ impl KnownMap {
         self.set_occupied(i, l > self.threshold);
     }
 
-    /// Folds one scan into the map: cells each beam passes through become more
-    /// likely free, the cell it ends in more likely occupied. Beams with no return
-    /// clear up to the maximum range. Returns whether the planning grid changed.
+    /// Folds one scan into the map: each cell the scan's beams end in becomes more
+    /// likely occupied, each other cell they pass through more likely free, once per
+    /// scan. Beams with no return clear up to the maximum range. Returns whether the
+    /// planning grid changed.
     pub fn integrate(&mut self, scan: &Scan) -> bool {
         let before = self.changes.len();
-        let mut ray = Vec::with_capacity(128);
+        self.scans += 1;
+        let id = self.scans;
+        let mut hits: Vec<usize> = Vec::with_capacity(scan.ranges.len());
         for (i, r) in scan.ranges.iter().enumerate() {
-            let d = scan.direction(i);
-            let (len, hit) = match r {
-                Some(r) => (*r, true),
-                None => (self.range_max, false),
-            };
+            if let Some(r) = r {
+                let d = scan.directions[i];
+                let end = [scan.origin[0] + d[0] * r, scan.origin[1] + d[1] * r];
+                if let Some(c) = self.planning.cell_at(end) {
+                    let j = self.planning.index(c);
+                    if self.stamp[j] != id {
+                        self.stamp[j] = id;
+                        hits.push(j);
+                    }
+                }
+            }
+        }
+        let mut stamp = std::mem::take(&mut self.stamp);
+        let mut misses: Vec<usize> = Vec::with_capacity(4096);
+        for (i, r) in scan.ranges.iter().enumerate() {
+            let d = scan.directions[i];
+            let len = r.unwrap_or(self.range_max);
             let end = [scan.origin[0] + d[0] * len, scan.origin[1] + d[1] * len];
-            ray.clear();
-            self.traverse(scan.origin, end, &mut ray);
-            let end_cell = self.planning.cell_at(end).map(|c| self.planning.index(c));
-            for &j in &ray {
-                if hit && Some(j) == end_cell {
-                    continue;
+            self.for_each_cell(scan.origin, end, |j| {
+                if stamp[j] != id {
+                    stamp[j] = id;
+                    misses.push(j);
                 }
-                self.update_cell(j, self.miss);
-            }
-            if hit {
-                if let Some(j) = end_cell {
-                    self.update_cell(j, self.hit);
-                }
-            }
+            });
+        }
+        self.stamp = stamp;
+        for j in misses {
+            self.update_cell(j, self.miss);
+        }
+        for j in hits {
+            self.update_cell(j, self.hit);
         }
         self.changes.len() != before
     }
 
-    /// Indices of the cells the segment `a`–`b` passes through, in order
-    /// (Amanatides–Woo traversal), clipped to the map.
+    /// Indices of the cells the segment `a`–`b` passes through, in order.
+    #[cfg(test)]
     fn traverse(&self, a: Point, b: Point, out: &mut Vec<usize>) {
+        self.for_each_cell(a, b, |j| out.push(j));
+    }
+
+    /// Calls `f` with the index of each cell the segment `a`–`b` passes through, in
+    /// order (Amanatides–Woo traversal), clipped to the map.
+    #[inline]
+    fn for_each_cell(&self, a: Point, b: Point, mut f: impl FnMut(usize)) {
+        self.walk(a, b, |j| {
+            f(j);
+            true
+        });
+    }
+
+    /// The traversal behind [`for_each_cell`](Self::for_each_cell); `f` returns
+    /// false to stop early. Returns false if it was stopped. The segment is first
+    /// clipped to the map (Liang–Barsky), so the walk itself needs no bounds checks.
+    #[inline]
+    fn walk(&self, a: Point, b: Point, mut f: impl FnMut(usize) -> bool) -> bool {
         let g = &self.planning;
         let res = g.resolution();
         let o = g.origin();
         let (w, h) = (g.width() as i64, g.height() as i64);
-        let fx = (a[0] - o[0]) / res;
-        let fy = (a[1] - o[1]) / res;
-        let (mut x, mut y) = (fx.floor() as i64, fy.floor() as i64);
-        let (ex, ey) = (
-            ((b[0] - o[0]) / res).floor() as i64,
-            ((b[1] - o[1]) / res).floor() as i64,
-        );
+        // In cell units, relative to the map's corner.
+        let (ax, ay) = ((a[0] - o[0]) / res, (a[1] - o[1]) / res);
         let (dx, dy) = ((b[0] - a[0]) / res, (b[1] - a[1]) / res);
+        // Clip the parameter range [0, 1] to the map rectangle, just inside it.
+        let (mut t0, mut t1) = (0.0f64, 1.0f64);
+        let hi = [w as f64 - 1e-9, h as f64 - 1e-9];
+        for (p, d, top) in [(ax, dx, hi[0]), (ay, dy, hi[1])] {
+            if d == 0.0 {
+                if p < 0.0 || p > top {
+                    return true;
+                }
+            } else {
+                let (ta, tb) = ((0.0 - p) / d, (top - p) / d);
+                let (lo_t, hi_t) = if ta < tb { (ta, tb) } else { (tb, ta) };
+                t0 = t0.max(lo_t);
+                t1 = t1.min(hi_t);
+            }
+        }
+        if t0 > t1 {
+            return true;
+        }
+        let (fx, fy) = (ax + t0 * dx, ay + t0 * dy);
+        let (bx, by) = (ax + t1 * dx, ay + t1 * dy);
+        let (mut x, mut y) = (
+            (fx.floor() as i64).clamp(0, w - 1),
+            (fy.floor() as i64).clamp(0, h - 1),
+        );
+        let (ex, ey) = (
+            (bx.floor() as i64).clamp(0, w - 1),
+            (by.floor() as i64).clamp(0, h - 1),
+        );
         let step_x: i64 = if dx > 0.0 { 1 } else { -1 };
         let step_y: i64 = if dy > 0.0 { 1 } else { -1 };
         let t_dx = if dx != 0.0 {
@@ -239,22 +300,27 @@ impl KnownMap {
         } else {
             f64::INFINITY
         };
-        let max_steps = (ex - x).abs() + (ey - y).abs() + 1;
-        for _ in 0..=max_steps {
-            if x >= 0 && y >= 0 && x < w && y < h {
-                out.push((y * w + x) as usize);
-            }
-            if x == ex && y == ey {
-                break;
+        let steps = (ex - x).abs() + (ey - y).abs();
+        let mut idx = y * w + x;
+        for _ in 0..=steps {
+            if !f(idx as usize) {
+                return false;
             }
             if t_x < t_y {
                 t_x += t_dx;
                 x += step_x;
+                idx += step_x;
             } else {
                 t_y += t_dy;
                 y += step_y;
+                idx += step_y * w;
+            }
+            // Rounding at a corner can step one cell past the end: stop there.
+            if x < 0 || y < 0 || x >= w || y >= h {
+                break;
             }
         }
+        true
     }
 
     /// Whether the robot may drive straight from `a` to `b`: no cell on the way is
@@ -265,22 +331,18 @@ impl KnownMap {
         if self.planning.cell_at(a).is_none() || self.planning.cell_at(b).is_none() {
             return false;
         }
-        let mut cells = Vec::with_capacity(64);
-        self.traverse(a, b, &mut cells);
         let mut leaving = true;
-        for &i in &cells {
+        self.walk(a, b, |i| {
             if self.lethal[i] > 0 {
                 return false;
             }
             if self.inflation[i] > 0 {
-                if !leaving {
-                    return false;
-                }
+                leaving
             } else {
                 leaving = false;
+                true
             }
-        }
-        true
+        })
     }
 
     /// Distance from `p` to the nearest occupied cell's centre, searched up to
@@ -362,7 +424,7 @@ mod tests {
         let mut rng = run_rng(1, "easy", "test", 0);
         // Before any scan, everything is unknown and so free.
         assert!(map.segment_clear([-4.0, -2.5], [0.0, -2.5]));
-        let s = lidar::scan(&world, [-4.0, -3.8], 0.0, &cfg, &mut rng);
+        let s = lidar::Lidar::new(&world, &cfg).scan([-4.0, -3.8], 0.0, &mut rng);
         assert!(map.integrate(&s));
         assert!(map.occupied_count() > 0);
         // The box at (-2.5, -2.5) (face at x = -3) now blocks a segment through it.

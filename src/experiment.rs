@@ -1,0 +1,440 @@
+//! Experiments: worlds x planners x runs with one seed and one parameter set, run
+//! in parallel, then summarised as the paper does: per (world, planner) the Pareto
+//! front of the solutions and the best one, per world t-tests of a reference
+//! planner against each other planner on each metric (SPEC §1).
+//!
+//! Runs are independent and seeded from their own identity, so the records do not
+//! depend on the number of threads or the order in which runs finish; results are
+//! always returned in plan order (world, planner, run index).
+
+use crate::analysis::pareto::{best_paper, pareto_front, PAPER_SENSES};
+use crate::analysis::ttest::{paired, student, welch, TTest};
+use crate::geometry::Point;
+use crate::run::{execute, oracle_length, Outcome, Params, RunError, RunRecord};
+use crate::world::World;
+use rayon::prelude::*;
+use serde::Serialize;
+
+/// What to run.
+#[derive(Clone, Debug)]
+pub struct Experiment {
+    /// The worlds, each validated.
+    pub worlds: Vec<World>,
+    /// Planner names (see [`crate::planners::names`]).
+    pub planners: Vec<String>,
+    /// Runs per (world, planner).
+    pub runs: u32,
+    /// Experiment seed.
+    pub seed: u64,
+    /// Simulation and planner parameters.
+    pub params: Params,
+}
+
+/// One planned run: indices into the experiment's worlds and planners.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct RunSlot {
+    /// Index into `worlds`.
+    pub world: usize,
+    /// Index into `planners`.
+    pub planner: usize,
+    /// Run index.
+    pub run_index: u32,
+}
+
+/// Why an experiment cannot run.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ExperimentError {
+    /// The experiment's shape is unusable; the message names the field.
+    #[error("{0}")]
+    Invalid(String),
+    /// A run could not start.
+    #[error(transparent)]
+    Run(#[from] RunError),
+}
+
+impl Experiment {
+    /// Checks the experiment before anything runs.
+    pub fn validate(&self) -> Result<(), ExperimentError> {
+        if self.worlds.is_empty() {
+            return Err(ExperimentError::Invalid("worlds must not be empty".into()));
+        }
+        if self.planners.is_empty() {
+            return Err(ExperimentError::Invalid(
+                "planners must not be empty".into(),
+            ));
+        }
+        if self.runs == 0 {
+            return Err(ExperimentError::Invalid("runs must be > 0".into()));
+        }
+        for (i, p) in self.planners.iter().enumerate() {
+            if !crate::planners::names().any(|n| n == p) {
+                return Err(ExperimentError::Invalid(format!(
+                    "planners[{i}] {p:?} is not a planner; expected one of {}",
+                    crate::planners::names().collect::<Vec<_>>().join(", ")
+                )));
+            }
+        }
+        self.params.validate().map_err(ExperimentError::Invalid)
+    }
+
+    /// Every run, in plan order.
+    pub fn slots(&self) -> Vec<RunSlot> {
+        let mut out = Vec::new();
+        for world in 0..self.worlds.len() {
+            for planner in 0..self.planners.len() {
+                for run_index in 0..self.runs {
+                    out.push(RunSlot {
+                        world,
+                        planner,
+                        run_index,
+                    });
+                }
+            }
+        }
+        out
+    }
+
+    /// The oracle length of each world at the configured clearance.
+    pub fn oracle_lengths(&self) -> Vec<Option<f64>> {
+        self.worlds
+            .par_iter()
+            .map(|w| oracle_length(w, &self.params.planner))
+            .collect()
+    }
+
+    /// Runs one slot.
+    pub fn run_slot(&self, slot: RunSlot, oracle: Option<f64>) -> Result<RunRecord, RunError> {
+        execute(
+            &self.worlds[slot.world],
+            &self.planners[slot.planner],
+            self.seed,
+            slot.run_index,
+            &self.params,
+            oracle,
+        )
+    }
+
+    /// Runs everything on a pool of `threads` threads (0 = one per core), calling
+    /// `on_done` as each run finishes; returns the records in plan order.
+    pub fn run(
+        &self,
+        threads: usize,
+        on_done: impl Fn(&RunRecord) + Sync,
+    ) -> Result<Vec<RunRecord>, ExperimentError> {
+        self.validate()?;
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .map_err(|e| {
+                ExperimentError::Invalid(format!("cannot start {threads} threads: {e}"))
+            })?;
+        pool.install(|| {
+            let oracles = self.oracle_lengths();
+            self.slots()
+                .par_iter()
+                .map(|slot| {
+                    let r = self.run_slot(*slot, oracles[slot.world])?;
+                    on_done(&r);
+                    Ok(r)
+                })
+                .collect()
+        })
+    }
+}
+
+/// Which metric set a summary uses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MetricSet {
+    /// The paper's: length, smoothness, safety.
+    Paper,
+    /// The exact ones: length, smoothness, clearance (in the "safety" slot).
+    Exact,
+}
+
+impl MetricSet {
+    /// Both, paper first.
+    pub const ALL: [MetricSet; 2] = [MetricSet::Paper, MetricSet::Exact];
+
+    /// The set's name.
+    pub fn name(self) -> &'static str {
+        match self {
+            MetricSet::Paper => "paper",
+            MetricSet::Exact => "exact",
+        }
+    }
+
+    /// A run's `[length, smoothness, safety]` in this set, if the run reached the
+    /// goal and has them (failed runs are not solutions).
+    pub fn solution(self, r: &RunRecord) -> Option<[f64; 3]> {
+        if r.outcome != Outcome::Reached {
+            return None;
+        }
+        match self {
+            MetricSet::Paper => {
+                let m = r.paper?;
+                Some([m.length, m.smoothness, m.safety?])
+            }
+            MetricSet::Exact => {
+                let m = r.exact?;
+                Some([m.length, m.smoothness, m.clearance])
+            }
+        }
+    }
+}
+
+/// The three metrics, in solution order.
+pub const METRICS: [&str; 3] = ["length", "smoothness", "safety"];
+
+/// One (world, planner) group's Pareto front.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Front {
+    /// World name.
+    pub world: String,
+    /// Planner name.
+    pub planner: String,
+    /// Run indices on the front.
+    pub front: Vec<u32>,
+    /// The best run by the paper's rule, if any run succeeded.
+    pub best: Option<u32>,
+    /// The best run's `[length, smoothness, safety]`.
+    pub solution: Option<[f64; 3]>,
+    /// The best run's turning points.
+    pub path: Option<Vec<Point>>,
+}
+
+/// The Pareto fronts of every (world, planner) group present in `runs`.
+pub fn pareto_fronts(runs: &[RunRecord], set: MetricSet) -> Vec<Front> {
+    let mut out = Vec::new();
+    for (world, planner) in groups(runs) {
+        let members: Vec<&RunRecord> = runs
+            .iter()
+            .filter(|r| r.world == world && r.planner == planner)
+            .filter(|r| set.solution(r).is_some())
+            .collect();
+        let sols: Vec<[f64; 3]> = members.iter().filter_map(|r| set.solution(r)).collect();
+        let front = pareto_front(&sols, PAPER_SENSES).expect("solutions are finite");
+        let best = best_paper(&sols, &front);
+        out.push(Front {
+            world,
+            planner,
+            front: front.iter().map(|&i| members[i].run_index).collect(),
+            best: best.map(|i| members[i].run_index),
+            solution: best.map(|i| sols[i]),
+            path: best.map(|i| members[i].path.clone()),
+        });
+    }
+    out
+}
+
+/// (world, planner) pairs in first-seen order.
+fn groups(runs: &[RunRecord]) -> Vec<(String, String)> {
+    let mut seen: Vec<(String, String)> = Vec::new();
+    for r in runs {
+        if !seen.iter().any(|(w, p)| *w == r.world && *p == r.planner) {
+            seen.push((r.world.clone(), r.planner.clone()));
+        }
+    }
+    seen
+}
+
+/// A t-test's numbers, or why there are none.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct TestResult {
+    /// t statistic.
+    pub t: Option<f64>,
+    /// Degrees of freedom.
+    pub df: Option<f64>,
+    /// Two-sided p-value.
+    pub p: Option<f64>,
+    /// Why the test could not be computed, if it could not.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub error: Option<String>,
+}
+
+impl From<Result<TTest, crate::analysis::StatsError>> for TestResult {
+    fn from(r: Result<TTest, crate::analysis::StatsError>) -> Self {
+        match r {
+            Ok(t) => TestResult {
+                t: Some(t.t),
+                df: Some(t.df),
+                p: Some(t.p),
+                error: None,
+            },
+            Err(e) => TestResult {
+                t: None,
+                df: None,
+                p: None,
+                error: Some(e.to_string()),
+            },
+        }
+    }
+}
+
+/// One row of the t-test table: the reference against one opponent on one metric.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct TTestRow {
+    /// World name.
+    pub world: String,
+    /// `length`, `smoothness` or `safety` (the clearance in the exact set).
+    pub metric: &'static str,
+    /// The other planner.
+    pub opponent: String,
+    /// Mean of the reference's successful runs.
+    pub reference_mean: Option<f64>,
+    /// Their standard deviation.
+    pub reference_sd: Option<f64>,
+    /// Mean of the opponent's successful runs.
+    pub opponent_mean: Option<f64>,
+    /// Their standard deviation.
+    pub opponent_sd: Option<f64>,
+    /// Student's pooled test over all successful runs.
+    pub student: TestResult,
+    /// Welch's test over all successful runs.
+    pub welch: TestResult,
+    /// Paired test over the run indices both planners completed.
+    pub paired: TestResult,
+}
+
+/// How often the reference came out significantly better or worse.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct TTestSummary {
+    /// The reference planner.
+    pub reference: String,
+    /// Significance level.
+    pub alpha: f64,
+    /// Number of (world, metric, opponent) comparisons.
+    pub tests: usize,
+    /// Comparisons where the reference is significantly better, per test kind.
+    pub better: KindCounts,
+    /// Comparisons where the reference is significantly worse, per test kind.
+    pub worse: KindCounts,
+    /// One line in the paper's words per test kind.
+    pub text: Vec<String>,
+}
+
+/// Counts per t-test kind.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+pub struct KindCounts {
+    /// Student's pooled test.
+    pub student: usize,
+    /// Welch's test.
+    pub welch: usize,
+    /// The paired test.
+    pub paired: usize,
+}
+
+/// The t-test table and its summary.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct TTests {
+    /// Metric set used.
+    pub metrics: MetricSet,
+    /// Reference planner.
+    pub reference: String,
+    /// One row per (world, metric, opponent).
+    pub rows: Vec<TTestRow>,
+    /// Counts of significant results.
+    pub summary: TTestSummary,
+}
+
+fn mean_sd(x: &[f64]) -> (Option<f64>, Option<f64>) {
+    if x.is_empty() {
+        return (None, None);
+    }
+    let n = x.len() as f64;
+    let m = x.iter().sum::<f64>() / n;
+    let sd =
+        (x.len() > 1).then(|| (x.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (n - 1.0)).sqrt());
+    (Some(m), sd)
+}
+
+/// t-tests of `reference` against every other planner, per world and metric.
+pub fn ttests(runs: &[RunRecord], set: MetricSet, reference: &str, alpha: f64) -> TTests {
+    let mut rows = Vec::new();
+    let mut worlds: Vec<String> = Vec::new();
+    let mut planners: Vec<String> = Vec::new();
+    for r in runs {
+        if !worlds.contains(&r.world) {
+            worlds.push(r.world.clone());
+        }
+        if !planners.contains(&r.planner) {
+            planners.push(r.planner.clone());
+        }
+    }
+    let solutions = |world: &str, planner: &str| -> Vec<(u32, [f64; 3])> {
+        runs.iter()
+            .filter(|r| r.world == world && r.planner == planner)
+            .filter_map(|r| Some((r.run_index, set.solution(r)?)))
+            .collect()
+    };
+    let (mut better, mut worse) = (KindCounts::default(), KindCounts::default());
+    for world in &worlds {
+        let refs = solutions(world, reference);
+        for opponent in planners.iter().filter(|p| *p != reference) {
+            let opps = solutions(world, opponent);
+            for (k, metric) in METRICS.iter().enumerate() {
+                let a: Vec<f64> = refs.iter().map(|(_, s)| s[k]).collect();
+                let b: Vec<f64> = opps.iter().map(|(_, s)| s[k]).collect();
+                let (pa, pb): (Vec<f64>, Vec<f64>) = refs
+                    .iter()
+                    .filter_map(|(i, s)| {
+                        opps.iter().find(|(j, _)| j == i).map(|(_, o)| (s[k], o[k]))
+                    })
+                    .unzip();
+                let (ma, sa) = mean_sd(&a);
+                let (mb, sb) = mean_sd(&b);
+                let row = TTestRow {
+                    world: world.clone(),
+                    metric,
+                    opponent: opponent.clone(),
+                    reference_mean: ma,
+                    reference_sd: sa,
+                    opponent_mean: mb,
+                    opponent_sd: sb,
+                    student: student(&a, &b).into(),
+                    welch: welch(&a, &b).into(),
+                    paired: paired(&pa, &pb).into(),
+                };
+                // Safety is maximised, length and smoothness minimised.
+                let reference_ahead = match (ma, mb) {
+                    (Some(x), Some(y)) if k == 2 => Some(x > y),
+                    (Some(x), Some(y)) => Some(x < y),
+                    _ => None,
+                };
+                let mut tally = |res: &TestResult, pick: fn(&mut KindCounts) -> &mut usize| {
+                    if let (Some(p), Some(ahead)) = (res.p, reference_ahead) {
+                        if p < alpha {
+                            *pick(if ahead { &mut better } else { &mut worse }) += 1;
+                        }
+                    }
+                };
+                tally(&row.student, |c| &mut c.student);
+                tally(&row.welch, |c| &mut c.welch);
+                tally(&row.paired, |c| &mut c.paired);
+                rows.push(row);
+            }
+        }
+    }
+    let n = rows.len();
+    let text = [
+        ("Student", better.student),
+        ("Welch", better.welch),
+        ("paired", better.paired),
+    ]
+    .iter()
+    .map(|(kind, k)| format!("{reference} better in {k} of {n} tests at alpha {alpha} ({kind})"))
+    .collect();
+    TTests {
+        metrics: set,
+        reference: reference.to_string(),
+        rows,
+        summary: TTestSummary {
+            reference: reference.to_string(),
+            alpha,
+            tests: n,
+            better,
+            worse,
+            text,
+        },
+    }
+}

@@ -1,0 +1,231 @@
+//! `pathlab reproduce`'s output: the paper's tables as text, or one JSON document.
+//! An edge module: it prints, and shows a progress bar on stderr.
+
+use crate::experiment::{
+    pareto_fronts, ttests, Experiment, ExperimentError, Front, MetricSet, TTests,
+};
+use crate::run::{Outcome, RunRecord};
+use indicatif::{ProgressBar, ProgressStyle};
+use serde_json::json;
+use std::fmt::Write as _;
+
+/// Runs the experiment and prints its report to stdout.
+pub fn reproduce(
+    experiment: &Experiment,
+    threads: usize,
+    reference: &str,
+    alpha: f64,
+    as_json: bool,
+    no_timing: bool,
+) -> Result<(), ExperimentError> {
+    let total = experiment.slots().len() as u64;
+    let bar = ProgressBar::new(total);
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{spinner} {elapsed_precise} [{bar:40}] {pos}/{len} runs {msg}",
+        )
+        .expect("a valid template")
+        .progress_chars("=> "),
+    );
+    let started = std::time::Instant::now();
+    let mut runs = experiment.run(threads, |_| bar.inc(1))?;
+    bar.finish_and_clear();
+    let wall_s = started.elapsed().as_secs_f64();
+    if no_timing {
+        runs.iter_mut().for_each(|r| r.wall_ms = 0.0);
+    }
+    let oracles = experiment.oracle_lengths();
+    if as_json {
+        println!(
+            "{}",
+            serde_json::to_string(&document(experiment, &runs, &oracles, reference, alpha))
+                .expect("serialises")
+        );
+    } else {
+        print!(
+            "{}",
+            text_report(experiment, &runs, &oracles, reference, alpha)
+        );
+        if !no_timing {
+            println!("{} runs in {:.2} s wall time", runs.len(), wall_s);
+        }
+    }
+    Ok(())
+}
+
+/// The `--json` document.
+pub fn document(
+    experiment: &Experiment,
+    runs: &[RunRecord],
+    oracles: &[Option<f64>],
+    reference: &str,
+    alpha: f64,
+) -> serde_json::Value {
+    let light: Vec<RunRecord> = runs
+        .iter()
+        .map(|r| RunRecord {
+            trajectory: vec![],
+            ..r.clone()
+        })
+        .collect();
+    let oracle: serde_json::Map<String, serde_json::Value> = experiment
+        .worlds
+        .iter()
+        .zip(oracles)
+        .map(|(w, o)| (w.name.clone(), json!(o)))
+        .collect();
+    json!({
+        "experiment": {
+            "worlds": experiment.worlds.iter().map(|w| &w.name).collect::<Vec<_>>(),
+            "planners": experiment.planners,
+            "runs": experiment.runs,
+            "seed": experiment.seed,
+            "params": experiment.params,
+        },
+        "oracle": oracle,
+        "runs": light,
+        "pareto": {
+            "paper": pareto_fronts(runs, MetricSet::Paper),
+            "exact": pareto_fronts(runs, MetricSet::Exact),
+        },
+        "ttests": {
+            "paper": ttests(runs, MetricSet::Paper, reference, alpha),
+            "exact": ttests(runs, MetricSet::Exact, reference, alpha),
+        },
+    })
+}
+
+fn fmt_path(p: &[[f64; 2]]) -> String {
+    p.iter()
+        .map(|q| format!("({:.2}, {:.2})", q[0], q[1]))
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+fn opt(v: Option<f64>, digits: usize) -> String {
+    v.map_or("-".into(), |x| format!("{x:.digits$}"))
+}
+
+fn p_cell(v: Option<f64>, alpha: f64) -> String {
+    match v {
+        Some(p) if p < alpha => format!("{p:.4}*"),
+        Some(p) => format!("{p:.4}"),
+        None => "-".into(),
+    }
+}
+
+/// The text report: per world, the paper's table in both metric sets, the oracle,
+/// success rates and the t-tests.
+pub fn text_report(
+    experiment: &Experiment,
+    runs: &[RunRecord],
+    oracles: &[Option<f64>],
+    reference: &str,
+    alpha: f64,
+) -> String {
+    let mut out = String::new();
+    let fronts: Vec<(MetricSet, Vec<Front>)> = MetricSet::ALL
+        .iter()
+        .map(|s| (*s, pareto_fronts(runs, *s)))
+        .collect();
+    let tests: Vec<TTests> = MetricSet::ALL
+        .iter()
+        .map(|s| ttests(runs, *s, reference, alpha))
+        .collect();
+    for (wi, world) in experiment.worlds.iter().enumerate() {
+        let oracle = oracles[wi];
+        let _ = writeln!(
+            out,
+            "== {} == oracle length {} m at {} m clearance",
+            world.name,
+            opt(oracle, 3),
+            experiment.params.planner.oracle_clearance
+        );
+        let mut rates = vec![];
+        for p in &experiment.planners {
+            let group: Vec<&RunRecord> = runs
+                .iter()
+                .filter(|r| r.world == world.name && &r.planner == p)
+                .collect();
+            let ok = group
+                .iter()
+                .filter(|r| r.outcome == Outcome::Reached)
+                .count();
+            let mut fails: Vec<String> = vec![];
+            for o in [
+                Outcome::Collision,
+                Outcome::Timeout,
+                Outcome::Stuck,
+                Outcome::NoPath,
+            ] {
+                let n = group.iter().filter(|r| r.outcome == o).count();
+                if n > 0 {
+                    fails.push(format!("{n} {}", o.name()));
+                }
+            }
+            let extra = if fails.is_empty() {
+                String::new()
+            } else {
+                format!(" ({})", fails.join(", "))
+            };
+            rates.push(format!("{p} {ok}/{}{extra}", group.len()));
+        }
+        let _ = writeln!(out, "success: {}", rates.join(", "));
+        for (set, fs) in &fronts {
+            let safety = if *set == MetricSet::Paper {
+                "safety"
+            } else {
+                "clearance"
+            };
+            let _ = writeln!(out, "\n{} metrics: algorithm | best run | [length, smoothness, {safety}] | length/oracle | best path", set.name());
+            for f in fs.iter().filter(|f| f.world == world.name) {
+                let (sol, ratio) = match f.solution {
+                    Some(s) => (
+                        format!("[{:.2}, {:.2}, {:.2}]", s[0], s[1], s[2]),
+                        opt(oracle.map(|o| s[0] / o), 3),
+                    ),
+                    None => ("-".into(), "-".into()),
+                };
+                let _ = writeln!(
+                    out,
+                    "  {:<10} | {:>4} | {} | {} | {}",
+                    f.planner,
+                    f.best.map_or("-".into(), |b| b.to_string()),
+                    sol,
+                    ratio,
+                    f.path.as_deref().map_or("-".into(), fmt_path)
+                );
+            }
+        }
+        for t in &tests {
+            let _ = writeln!(
+                out,
+                "\nt-tests, {} metrics, {reference} vs: metric | opponent | {reference} mean (sd) | opponent mean (sd) | Student p | Welch p | paired p   (* p < {alpha})",
+                t.metrics.name()
+            );
+            for r in t.rows.iter().filter(|r| r.world == world.name) {
+                let _ = writeln!(
+                    out,
+                    "  {:<10} | {:<10} | {} ({}) | {} ({}) | {} | {} | {}",
+                    r.metric,
+                    r.opponent,
+                    opt(r.reference_mean, 3),
+                    opt(r.reference_sd, 3),
+                    opt(r.opponent_mean, 3),
+                    opt(r.opponent_sd, 3),
+                    p_cell(r.student.p, alpha),
+                    p_cell(r.welch.p, alpha),
+                    p_cell(r.paired.p, alpha)
+                );
+            }
+        }
+        out.push('\n');
+    }
+    for t in &tests {
+        let _ = writeln!(out, "summary, {} metrics:", t.metrics.name());
+        for line in &t.summary.text {
+            let _ = writeln!(out, "  {line}");
+        }
+    }
+    out
+}
