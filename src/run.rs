@@ -210,9 +210,6 @@ pub fn execute(
             };
             match planner.decide(&mut ctx) {
                 planners::Decision::Waypoint(p) => {
-                    if std::env::var_os("PATHLAB_TRACE").is_some() {
-                        eprintln!("t={t:.2} at {here:?} -> {p:?}");
-                    }
                     if path.last() != Some(&here) {
                         path.push(here);
                     }

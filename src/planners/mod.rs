@@ -206,6 +206,7 @@ type Factory = fn(&World, &PlannerConfig) -> Result<Box<dyn Planner>, String>;
 /// Every planner by name. Add a line here to add a planner.
 pub const REGISTRY: &[(&str, Factory)] = &[
     ("psofs", psofs::new),
+    ("psofs+", psofs::new_plus),
     ("psoa", psoa::new),
     ("psod", psod::new),
     ("astar", |_, c| {
@@ -269,18 +270,15 @@ pub fn cells_to_points(map: &KnownMap, cells: &[crate::grid::Cell], goal: Point)
     pts
 }
 
-/// The farthest point of `path` that `from` can see before the first one it
-/// cannot (line-of-sight shortening's first step); the first point if none.
+/// The farthest point along `path` (by position in the path) that `from` can see;
+/// the first point if none. Every point is tried, so a plan that staircases along
+/// the grid still yields its farthest visible corner.
 pub fn farthest_visible(map: &KnownMap, from: Point, path: &[Point]) -> Option<Point> {
-    let mut best = None;
-    for &p in path {
-        if map.segment_clear(from, p) {
-            best = Some(p);
-        } else if best.is_some() {
-            break;
-        }
-    }
-    best.or_else(|| path.first().copied())
+    path.iter()
+        .rev()
+        .find(|p| map.segment_clear(from, **p))
+        .or(path.first())
+        .copied()
 }
 
 /// The next turning point along `path` (a grid plan from near the robot): the

@@ -22,6 +22,7 @@ pub(super) fn new(world: &World, cfg: &PlannerConfig) -> Result<Box<dyn Planner>
             )
         })?;
     Ok(Box::new(Oracle { path, next: 1 }))
+    // `next` indexes the vertex being driven to; it advances only on arrival.
 }
 
 impl Planner for Oracle {
@@ -33,12 +34,8 @@ impl Planner for Oracle {
         {
             self.next += 1;
         }
-        match self.path.get(self.next) {
-            Some(p) => {
-                self.next += 1;
-                Decision::Waypoint(*p)
-            }
-            None => Decision::Waypoint(ctx.goal),
-        }
+        // The first vertex not yet reached: asked again after a stop, the oracle
+        // resumes toward the same corner rather than cutting it.
+        Decision::Waypoint(self.path.get(self.next).copied().unwrap_or(ctx.goal))
     }
 }

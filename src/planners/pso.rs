@@ -32,6 +32,19 @@ pub enum Update {
     },
 }
 
+/// What a particle's position is scored by (lower is better; blocked is infinite).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Fitness {
+    /// The paper's: distance from the point to the goal.
+    DistanceToGoal,
+    /// `psofs+`: the length of the two-segment path robot → point → goal, plus the
+    /// search radius when the point's segment on to the goal crosses a known
+    /// obstacle; ties (points on the straight line to the goal) go to the farther
+    /// point. Unlike the paper's score this counts the cost of getting to the point,
+    /// so the best point is the corner a taut path would turn at.
+    ViaPoint,
+}
+
 /// PSO coefficients.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Swarm {
@@ -80,6 +93,7 @@ pub fn turning_point(
     swarm: &Swarm,
     radius: f64,
     update: Update,
+    score: Fitness,
 ) -> Option<Point> {
     let here = ctx.robot.position();
     let goal = ctx.goal;
@@ -88,10 +102,20 @@ pub fn turning_point(
     }
     let map = ctx.map;
     let fitness = |p: Point| {
-        if map.segment_clear(here, p) {
-            dist(p, goal)
-        } else {
-            f64::INFINITY
+        if !map.segment_clear(here, p) {
+            return f64::INFINITY;
+        }
+        match score {
+            Fitness::DistanceToGoal => dist(p, goal),
+            Fitness::ViaPoint => {
+                let step = dist(here, p);
+                let detour = if map.segment_clear(p, goal) {
+                    0.0
+                } else {
+                    radius
+                };
+                step + dist(p, goal) + detour - 1e-3 * step
+            }
         }
     };
     let rng = &mut *ctx.rng;
@@ -146,5 +170,5 @@ pub fn turning_point(
         ctx.stats.pso_iterations += 1;
     }
     // A point that does not bring the robot closer is no progress.
-    (gfit < dist(here, goal) - 0.05).then_some(gbest)
+    (gfit.is_finite() && dist(gbest, goal) < dist(here, goal) - 0.05).then_some(gbest)
 }

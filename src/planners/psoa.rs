@@ -2,7 +2,7 @@
 //! when a known obstacle is within `obstacle_near` of the robot, A* continues the
 //! path (the farthest visible point along the A* path).
 
-use super::pso::{turning_point, Update};
+use super::pso::{turning_point, Fitness, Update};
 use super::psofs::swarm;
 use super::{grid_path, next_turning_point, Decision, PlanContext, Planner, PlannerConfig};
 use crate::search::Algorithm;
@@ -31,7 +31,13 @@ impl Planner for Psoa {
                 low: self.cfg.diversity_low,
                 high: self.cfg.diversity_high,
             };
-            proposal = turning_point(ctx, &swarm(&self.cfg), radius, update);
+            proposal = turning_point(
+                ctx,
+                &swarm(&self.cfg),
+                radius,
+                update,
+                Fitness::DistanceToGoal,
+            );
             if let Some(p) = proposal {
                 return Decision::Waypoint(p);
             }

@@ -3,17 +3,36 @@
 //! PSO finds no feasible point that makes progress), Fringe Search from the robot
 //! to the goal picks a safer one instead: the farthest visible point along its path.
 
-use super::pso::{turning_point, Swarm, Update};
+use super::pso::{turning_point, Fitness, Swarm, Update};
 use super::{grid_path, next_turning_point, Decision, PlanContext, Planner, PlannerConfig};
 use crate::search::Algorithm;
 use crate::world::World;
 
 pub(super) struct Psofs {
     cfg: PlannerConfig,
+    /// How PSO scores a point: the paper's distance to goal, or `psofs+`'s
+    /// two-segment path length.
+    fitness: Fitness,
 }
 
 pub(super) fn new(_: &World, cfg: &PlannerConfig) -> Result<Box<dyn Planner>, String> {
-    Ok(Box::new(Psofs { cfg: cfg.clone() }))
+    Ok(Box::new(Psofs {
+        cfg: cfg.clone(),
+        fitness: Fitness::DistanceToGoal,
+    }))
+}
+
+/// `psofs+`: PSOFS whose PSO step scores a point by the length of the path through
+/// it (robot → point → goal, penalised when the second leg is known to be blocked)
+/// instead of its distance to the goal alone; everything else, the 1 m rule and the
+/// Fringe Search fallback included, is PSOFS. The paper's score is greedy: the disc
+/// point nearest the goal wins even when reaching it costs a detour, which is where
+/// PSOFS's extra length comes from (see the README's results).
+pub(super) fn new_plus(_: &World, cfg: &PlannerConfig) -> Result<Box<dyn Planner>, String> {
+    Ok(Box::new(Psofs {
+        cfg: cfg.clone(),
+        fitness: Fitness::ViaPoint,
+    }))
 }
 
 pub(super) fn swarm(cfg: &PlannerConfig) -> Swarm {
@@ -30,7 +49,13 @@ impl Planner for Psofs {
     fn decide(&mut self, ctx: &mut PlanContext) -> Decision {
         ctx.stats.decisions += 1;
         let radius = self.cfg.search_radius.unwrap_or(ctx.sim.range_max);
-        let proposal = turning_point(ctx, &swarm(&self.cfg), radius, Update::Standard);
+        let proposal = turning_point(
+            ctx,
+            &swarm(&self.cfg),
+            radius,
+            Update::Standard,
+            self.fitness,
+        );
         if let Some(p) = proposal {
             if p == ctx.goal
                 || ctx

@@ -1,0 +1,206 @@
+//! The paper's experiment end to end: every planner on the three built-in worlds,
+//! the quality bar, determinism across thread counts, and each way a run can end.
+
+use pathlab::experiment::Experiment;
+use pathlab::geometry::OrientedBox;
+use pathlab::run::{execute, Outcome, Params};
+use pathlab::world::{builtin, Bounds, World};
+use std::collections::BTreeMap;
+use std::process::Command;
+
+fn worlds() -> Vec<World> {
+    ["easy", "medium", "hard"]
+        .iter()
+        .map(|n| builtin(n).unwrap())
+        .collect()
+}
+
+/// 20 runs of every planner on every built-in world (SPEC §1's experiment, all
+/// planners): every run reaches the goal with a positive exact margin, and the
+/// improved PSOFS keeps its mean length within 5% of the oracle at 0.3 m. The
+/// faithful PSOFS's ratios are printed, not asserted: as the paper describes it,
+/// it does not meet 5% on Easy (see the README).
+#[test]
+fn every_planner_reaches_every_goal_and_psofs_plus_is_near_the_oracle() {
+    let planners: Vec<String> = pathlab::planners::names().map(String::from).collect();
+    let exp = Experiment {
+        worlds: worlds(),
+        planners: planners.clone(),
+        runs: 20,
+        seed: 1,
+        params: Params::default(),
+    };
+    let runs = exp.run(0, |_| {}).unwrap();
+    assert_eq!(runs.len(), 3 * planners.len() * 20);
+    let oracle: Vec<f64> = exp
+        .oracle_lengths()
+        .into_iter()
+        .map(Option::unwrap)
+        .collect();
+    let mut ratios: BTreeMap<(String, String), f64> = BTreeMap::new();
+    for (wi, w) in exp.worlds.iter().enumerate() {
+        for p in &planners {
+            let group: Vec<_> = runs
+                .iter()
+                .filter(|r| r.world == w.name && &r.planner == p)
+                .collect();
+            for r in &group {
+                assert_eq!(
+                    r.outcome,
+                    Outcome::Reached,
+                    "{} {} run {}",
+                    w.name,
+                    p,
+                    r.run_index
+                );
+                let margin = r.exact.unwrap().margin;
+                assert!(
+                    margin > 0.0,
+                    "{} {} run {}: margin {margin}",
+                    w.name,
+                    p,
+                    r.run_index
+                );
+                assert!(r.trajectory_exact.unwrap().margin > 0.0);
+            }
+            let mean =
+                group.iter().map(|r| r.paper.unwrap().length).sum::<f64>() / group.len() as f64;
+            ratios.insert((w.name.clone(), p.clone()), mean / oracle[wi]);
+        }
+    }
+    for ((w, p), ratio) in &ratios {
+        eprintln!("{w} {p}: mean length / oracle = {ratio:.4}");
+    }
+    for w in ["easy", "medium", "hard"] {
+        let r = ratios[&(w.to_string(), "psofs+".to_string())];
+        assert!(r <= 1.05, "psofs+ on {w}: mean length {r:.4} x the oracle");
+    }
+}
+
+fn reproduce(threads: &str) -> String {
+    let out = Command::new(env!("CARGO_BIN_EXE_pathlab"))
+        .args([
+            "reproduce",
+            "--runs",
+            "5",
+            "--json",
+            "--no-timing",
+            "--threads",
+            threads,
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
+#[test]
+fn reproduce_is_identical_on_one_and_two_threads() {
+    let one = reproduce("1");
+    let two = reproduce("2");
+    assert_eq!(one, two);
+    let doc: serde_json::Value = serde_json::from_str(&one).unwrap();
+    assert_eq!(doc["runs"].as_array().unwrap().len(), 45);
+    assert!(doc["runs"][0].get("trajectory").is_none());
+    assert_eq!(doc["pareto"]["paper"].as_array().unwrap().len(), 9);
+    assert_eq!(doc["ttests"]["exact"]["rows"].as_array().unwrap().len(), 18);
+}
+
+#[test]
+fn the_same_run_twice_is_the_same_run() {
+    let w = builtin("medium").unwrap();
+    let p = Params::default();
+    let mut a = execute(&w, "psod", 9, 3, &p, None).unwrap();
+    let mut b = execute(&w, "psod", 9, 3, &p, None).unwrap();
+    a.wall_ms = 0.0;
+    b.wall_ms = 0.0;
+    assert_eq!(
+        serde_json::to_string(&a).unwrap(),
+        serde_json::to_string(&b).unwrap()
+    );
+    let c = execute(&w, "psod", 9, 4, &p, None).unwrap();
+    assert_ne!(
+        a.path, c.path,
+        "a different run index draws different numbers"
+    );
+}
+
+fn params(f: impl FnOnce(&mut Params)) -> Params {
+    let mut p = Params::default();
+    f(&mut p);
+    p
+}
+
+#[test]
+fn each_ending() {
+    let easy = builtin("easy").unwrap();
+    // An oracle that keeps only 5 cm from the boxes drives the 10.5 cm robot into one.
+    let p = params(|p| p.planner.oracle_clearance = 0.05);
+    assert_eq!(
+        execute(&easy, "oracle", 1, 0, &p, None).unwrap().outcome,
+        Outcome::Collision
+    );
+    // Not enough time.
+    let p = params(|p| p.sim.time_limit = 5.0);
+    let r = execute(&easy, "astar", 1, 0, &p, None).unwrap();
+    assert_eq!(r.outcome, Outcome::Timeout);
+    assert!((r.sim_time_s - 5.0).abs() < 0.06);
+    // Turning on the spot at the start takes longer than the allowed stall.
+    let p = params(|p| p.sim.stuck_time = 0.2);
+    let world = World {
+        goal: [-4.5, 4.5],
+        ..easy.clone()
+    };
+    let r = execute(&world, "astar", 1, 0, &p, None).unwrap();
+    assert_eq!(r.outcome, Outcome::Stuck);
+    // A goal walled in on every side: once the robot has seen the walls, no path.
+    let ring = |c: [f64; 2]| {
+        vec![
+            OrientedBox::axis_aligned([c[0], c[1] + 0.6], [1.4, 0.2]),
+            OrientedBox::axis_aligned([c[0], c[1] - 0.6], [1.4, 0.2]),
+            OrientedBox::axis_aligned([c[0] + 0.6, c[1]], [0.2, 1.4]),
+            OrientedBox::axis_aligned([c[0] - 0.6, c[1]], [0.2, 1.4]),
+        ]
+    };
+    let closed = World {
+        name: "closed".into(),
+        bounds: Bounds {
+            min: [0.0, 0.0],
+            max: [6.0, 4.0],
+        },
+        start: [1.0, 2.0],
+        goal: [4.5, 2.0],
+        obstacles: vec![],
+        walls: ring([4.5, 2.0]),
+    };
+    for planner in ["astar", "psofs", "psod"] {
+        let r = execute(&closed, planner, 1, 0, &Params::default(), None).unwrap();
+        assert_eq!(r.outcome, Outcome::NoPath, "{planner}");
+        assert!(r.exact.unwrap().margin > 0.0);
+    }
+}
+
+#[test]
+fn bad_parameters_and_planners_are_errors() {
+    let easy = builtin("easy").unwrap();
+    let e = execute(&easy, "rrt", 1, 0, &Params::default(), None).unwrap_err();
+    assert!(e.to_string().contains("unknown planner \"rrt\""), "{e}");
+    let e = execute(&easy, "psofs", 1, 0, &params(|p| p.sim.dt = 0.0), None).unwrap_err();
+    assert!(e.to_string().contains("sim.dt"), "{e}");
+    let e = execute(
+        &easy,
+        "psofs",
+        1,
+        0,
+        &params(|p| p.planner.population = 0),
+        None,
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("planner.population"), "{e}");
+    let bad: Result<Params, _> = serde_json::from_str(r#"{"sim": {"speed": 1}}"#);
+    assert!(bad.unwrap_err().to_string().contains("speed"));
+}
