@@ -121,7 +121,23 @@ impl Experiment {
         threads: usize,
         on_done: impl Fn(&RunRecord) + Sync,
     ) -> Result<Vec<RunRecord>, ExperimentError> {
+        self.run_with_oracles(threads, None, on_done)
+    }
+
+    /// [`run`](Self::run) with the worlds' oracle lengths already known (from
+    /// [`oracle_lengths`](Self::oracle_lengths)); `None` computes them.
+    pub fn run_with_oracles(
+        &self,
+        threads: usize,
+        oracles: Option<&[Option<f64>]>,
+        on_done: impl Fn(&RunRecord) + Sync,
+    ) -> Result<Vec<RunRecord>, ExperimentError> {
         self.validate()?;
+        if oracles.is_some_and(|o| o.len() != self.worlds.len()) {
+            return Err(ExperimentError::Invalid(
+                "one oracle length per world is needed".into(),
+            ));
+        }
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
@@ -129,7 +145,14 @@ impl Experiment {
                 ExperimentError::Invalid(format!("cannot start {threads} threads: {e}"))
             })?;
         pool.install(|| {
-            let oracles = self.oracle_lengths();
+            let computed;
+            let oracles = match oracles {
+                Some(o) => o,
+                None => {
+                    computed = self.oracle_lengths();
+                    &computed
+                }
+            };
             self.slots()
                 .par_iter()
                 .map(|slot| {

@@ -20,6 +20,29 @@ pub fn dist(a: Point, b: Point) -> f64 {
     (dx * dx + dy * dy).sqrt()
 }
 
+/// `x.floor() as i64`, without the libm call `floor` becomes on baseline x86-64
+/// (exact for |x| < 2⁶³; the map code calls it for every cell it visits).
+#[inline]
+pub fn floor_i64(x: f64) -> i64 {
+    let i = x as i64;
+    if (i as f64) > x {
+        i - 1
+    } else {
+        i
+    }
+}
+
+/// `x.ceil() as i64`, likewise.
+#[inline]
+pub fn ceil_i64(x: f64) -> i64 {
+    let i = x as i64;
+    if (i as f64) < x {
+        i + 1
+    } else {
+        i
+    }
+}
+
 /// Distance from `p` to the closed segment `a`–`b` (a point-to-point distance when
 /// the segment has zero length).
 pub fn point_segment_distance(p: Point, a: Point, b: Point) -> f64 {
@@ -57,7 +80,7 @@ impl OrientedBox {
 
     /// Radius of the circle around the centre that holds the whole box.
     pub fn circumradius(&self) -> f64 {
-        0.5 * self.size[0].hypot(self.size[1])
+        0.5 * (self.size[0] * self.size[0] + self.size[1] * self.size[1]).sqrt()
     }
 
     /// The four corners, counter-clockwise.
@@ -92,7 +115,8 @@ impl OrientedBox {
         // Into the box's frame, then the standard box SDF.
         let lx = (c * dx + s * dy).abs() - 0.5 * self.size[0];
         let ly = (-s * dx + c * dy).abs() - 0.5 * self.size[1];
-        let outside = lx.max(0.0).hypot(ly.max(0.0));
+        let (ox, oy) = (lx.max(0.0), ly.max(0.0));
+        let outside = (ox * ox + oy * oy).sqrt();
         outside + lx.max(ly).min(0.0)
     }
 
@@ -180,6 +204,14 @@ impl OrientedBox {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn fast_floor_and_ceil() {
+        for x in [-2.5, -2.0, -0.3, 0.0, 0.7, 3.0, 1e15 + 0.5, -1e15 - 0.5] {
+            assert_eq!(floor_i64(x), x.floor() as i64, "{x}");
+            assert_eq!(ceil_i64(x), x.ceil() as i64, "{x}");
+        }
+    }
 
     #[test]
     fn point_segment_distance_cases() {

@@ -28,13 +28,14 @@ pub fn reproduce(
         .progress_chars("=> "),
     );
     let started = std::time::Instant::now();
-    let mut runs = experiment.run(threads, |_| bar.inc(1))?;
+    let oracles = experiment.oracle_lengths();
+    let oracle_s = started.elapsed().as_secs_f64();
+    let mut runs = experiment.run_with_oracles(threads, Some(&oracles), |_| bar.inc(1))?;
     bar.finish_and_clear();
     let wall_s = started.elapsed().as_secs_f64();
     if no_timing {
         runs.iter_mut().for_each(|r| r.wall_ms = 0.0);
     }
-    let oracles = experiment.oracle_lengths();
     if as_json {
         println!(
             "{}",
@@ -47,7 +48,12 @@ pub fn reproduce(
             text_report(experiment, &runs, &oracles, reference, alpha)
         );
         if !no_timing {
-            println!("{} runs in {:.2} s wall time", runs.len(), wall_s);
+            println!(
+                "{} runs in {:.2} s wall time ({:.2} s of it for the oracles)",
+                runs.len(),
+                wall_s,
+                oracle_s
+            );
         }
     }
     Ok(())

@@ -22,8 +22,8 @@ pub struct Scan {
     pub heading: f64,
     /// Unit vector of each beam.
     pub directions: Vec<Point>,
-    /// Ranges (m); `None` for no return within `range_max` or a return closer than
-    /// `range_min` (which the LDS-01 reports as invalid).
+    /// Ranges (m); `None` for no return within `range_max`, and `Some(0.0)` for a
+    /// return closer than `range_min`, which the LDS-01 reports as 0 (invalid).
     pub ranges: Vec<Option<f64>>,
 }
 

@@ -15,7 +15,7 @@
 
 use super::lidar::Scan;
 use super::SimConfig;
-use crate::geometry::{dist, Point};
+use crate::geometry::{ceil_i64, dist, floor_i64, Point};
 use crate::grid::{Cell, Grid};
 use crate::world::Bounds;
 
@@ -34,6 +34,8 @@ pub struct KnownMap {
     /// once however many beams cross it (as OctoMap does).
     stamp: Vec<u32>,
     scans: u32,
+    /// Scratch for the scan polygon's row crossings, reused across scans.
+    crossings: Vec<Vec<f64>>,
     occupied_count: usize,
     hit: f32,
     miss: f32,
@@ -79,6 +81,7 @@ impl KnownMap {
             changes: vec![],
             stamp: vec![0; n],
             scans: 0,
+            crossings: vec![],
             occupied_count: 0,
             hit: cfg.log_odds_hit,
             miss: cfg.log_odds_miss,
@@ -173,21 +176,36 @@ impl KnownMap {
         self.set_occupied(i, l > self.threshold);
     }
 
-    /// Folds one scan into the map: each cell the scan's beams end in becomes more
-    /// likely occupied, each other cell they pass through more likely free, once per
-    /// scan. Beams with no return clear up to the maximum range. Returns whether the
-    /// planning grid changed.
+    /// Folds one scan into the map, once per cell per scan (as OctoMap does): each
+    /// cell a beam ends in becomes more likely occupied; each other cell inside the
+    /// scan's free region becomes more likely free. The free region is the polygon
+    /// through the beam end points (a beam with no return ends at the maximum range,
+    /// an invalid one at the sensor), star-shaped around the sensor, and is filled by
+    /// scanlines over cell centres; that visits each cell once where tracing every
+    /// beam would visit the cells near the sensor many times over. Returns whether
+    /// the planning grid changed.
     pub fn integrate(&mut self, scan: &Scan) -> bool {
         let before = self.changes.len();
         self.scans += 1;
         let id = self.scans;
+        let g = &self.planning;
+        let res = g.resolution();
+        let o = g.origin();
+        let (w, h) = (g.width() as i64, g.height() as i64);
         let mut hits: Vec<usize> = Vec::with_capacity(scan.ranges.len());
+        // End points in cell units.
+        let mut poly: Vec<Point> = Vec::with_capacity(scan.ranges.len());
         for (i, r) in scan.ranges.iter().enumerate() {
-            if let Some(r) = r {
-                let d = scan.directions[i];
-                let end = [scan.origin[0] + d[0] * r, scan.origin[1] + d[1] * r];
-                if let Some(c) = self.planning.cell_at(end) {
-                    let j = self.planning.index(c);
+            let d = scan.directions[i];
+            let len = match r {
+                Some(r) => *r,
+                None => self.range_max,
+            };
+            let end = [scan.origin[0] + d[0] * len, scan.origin[1] + d[1] * len];
+            poly.push([(end[0] - o[0]) / res, (end[1] - o[1]) / res]);
+            if matches!(r, Some(r) if *r > 0.0) {
+                if let Some(c) = g.cell_at(end) {
+                    let j = g.index(c);
                     if self.stamp[j] != id {
                         self.stamp[j] = id;
                         hits.push(j);
@@ -195,20 +213,55 @@ impl KnownMap {
                 }
             }
         }
-        let mut stamp = std::mem::take(&mut self.stamp);
-        let mut misses: Vec<usize> = Vec::with_capacity(4096);
-        for (i, r) in scan.ranges.iter().enumerate() {
-            let d = scan.directions[i];
-            let len = r.unwrap_or(self.range_max);
-            let end = [scan.origin[0] + d[0] * len, scan.origin[1] + d[1] * len];
-            self.for_each_cell(scan.origin, end, |j| {
-                if stamp[j] != id {
-                    stamp[j] = id;
-                    misses.push(j);
-                }
-            });
+        // Row crossings of every edge, at cell-centre heights (half-open in y, so a
+        // vertex on a row is counted once).
+        let (mut row_lo, mut row_hi) = (i64::MAX, i64::MIN);
+        for p in &poly {
+            row_lo = row_lo.min(ceil_i64(p[1] - 0.5));
+            row_hi = row_hi.max(floor_i64(p[1] - 0.5));
         }
-        self.stamp = stamp;
+        let row_lo = row_lo.max(0);
+        let row_hi = row_hi.min(h - 1);
+        let mut misses: Vec<usize> = Vec::with_capacity(8192);
+        if row_lo <= row_hi {
+            let rows = (row_hi - row_lo + 1) as usize;
+            if self.crossings.len() < rows {
+                self.crossings.resize(rows, Vec::new());
+            }
+            self.crossings.iter_mut().take(rows).for_each(Vec::clear);
+            for k in 0..poly.len() {
+                let (a, b) = (poly[k], poly[(k + 1) % poly.len()]);
+                if a[1] == b[1] {
+                    continue;
+                }
+                let (lo, hi) = if a[1] < b[1] { (a, b) } else { (b, a) };
+                let first = (ceil_i64(lo[1] - 0.5)).max(row_lo);
+                let last = (ceil_i64(hi[1] - 0.5) - 1).min(row_hi);
+                let slope = (hi[0] - lo[0]) / (hi[1] - lo[1]);
+                for row in first..=last {
+                    let yc = row as f64 + 0.5;
+                    self.crossings[(row - row_lo) as usize].push(lo[0] + (yc - lo[1]) * slope);
+                }
+            }
+            for (ri, xs) in self.crossings.iter_mut().take(rows).enumerate() {
+                xs.sort_unstable_by(f64::total_cmp);
+                let row = row_lo + ri as i64;
+                for pair in xs.chunks_exact(2) {
+                    let c0 = (ceil_i64(pair[0] - 0.5)).max(0);
+                    let c1 = (ceil_i64(pair[1] - 0.5) - 1).min(w - 1);
+                    for col in c0..=c1 {
+                        let j = (row * w + col) as usize;
+                        if self.stamp[j] != id {
+                            self.stamp[j] = id;
+                            // A cell at the free clamp that is not occupied cannot change.
+                            if self.log_odds[j] > -self.clamp || self.occupied[j] {
+                                misses.push(j);
+                            }
+                        }
+                    }
+                }
+            }
+        }
         for j in misses {
             self.update_cell(j, self.miss);
         }
@@ -221,22 +274,16 @@ impl KnownMap {
     /// Indices of the cells the segment `a`–`b` passes through, in order.
     #[cfg(test)]
     fn traverse(&self, a: Point, b: Point, out: &mut Vec<usize>) {
-        self.for_each_cell(a, b, |j| out.push(j));
-    }
-
-    /// Calls `f` with the index of each cell the segment `a`–`b` passes through, in
-    /// order (Amanatides–Woo traversal), clipped to the map.
-    #[inline]
-    fn for_each_cell(&self, a: Point, b: Point, mut f: impl FnMut(usize)) {
         self.walk(a, b, |j| {
-            f(j);
+            out.push(j);
             true
         });
     }
 
-    /// The traversal behind [`for_each_cell`](Self::for_each_cell); `f` returns
-    /// false to stop early. Returns false if it was stopped. The segment is first
-    /// clipped to the map (Liang–Barsky), so the walk itself needs no bounds checks.
+    /// Calls `f` with the index of each cell the segment `a`–`b` passes through, in
+    /// order (Amanatides–Woo traversal), clipped to the map; `f` returns false to
+    /// stop early, and then so does `walk`. The segment is first clipped to the map
+    /// (Liang–Barsky), so the walk itself needs no bounds checks.
     #[inline]
     fn walk(&self, a: Point, b: Point, mut f: impl FnMut(usize) -> bool) -> bool {
         let g = &self.planning;
@@ -350,7 +397,7 @@ impl KnownMap {
     pub fn nearest_occupied(&self, p: Point, max: f64) -> Option<f64> {
         let g = &self.planning;
         let res = g.resolution();
-        let n = (max / res).ceil() as i64 + 1;
+        let n = ceil_i64(max / res) + 1;
         let c = g.cell_at(p)?;
         let (w, h) = (g.width() as i64, g.height() as i64);
         let mut best: Option<f64> = None;
