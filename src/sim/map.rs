@@ -243,20 +243,31 @@ impl KnownMap {
                     self.crossings[(row - row_lo) as usize].push(lo[0] + (yc - lo[1]) * slope);
                 }
             }
+            // The spans of a simple polygon do not overlap, so each cell is met
+            // once; the stamp only marks this scan's hit cells, which get no miss.
+            let stamp = &self.stamp[..];
+            let log_odds = &self.log_odds[..];
+            let free_clamp = -self.clamp;
             for (ri, xs) in self.crossings.iter_mut().take(rows).enumerate() {
                 xs.sort_unstable_by(f64::total_cmp);
                 let row = row_lo + ri as i64;
                 for pair in xs.chunks_exact(2) {
                     let c0 = (ceil_i64(pair[0] - 0.5)).max(0);
                     let c1 = (ceil_i64(pair[1] - 0.5) - 1).min(w - 1);
-                    for col in c0..=c1 {
-                        let j = (row * w + col) as usize;
-                        if self.stamp[j] != id {
-                            self.stamp[j] = id;
-                            // A cell at the free clamp that is not occupied cannot change.
-                            if self.log_odds[j] > -self.clamp || self.occupied[j] {
-                                misses.push(j);
-                            }
+                    if c0 > c1 {
+                        continue;
+                    }
+                    let base = (row * w) as usize;
+                    let span = base + c0 as usize..=base + c1 as usize;
+                    for (j, (&st, &l)) in stamp[span.clone()]
+                        .iter()
+                        .zip(&log_odds[span.clone()])
+                        .enumerate()
+                    {
+                        // Occupied cells have log-odds above the threshold, so only
+                        // a cell already at the free clamp is skipped: it cannot change.
+                        if st != id && l > free_clamp {
+                            misses.push(*span.start() + j);
                         }
                     }
                 }
@@ -313,14 +324,8 @@ impl KnownMap {
         }
         let (fx, fy) = (ax + t0 * dx, ay + t0 * dy);
         let (bx, by) = (ax + t1 * dx, ay + t1 * dy);
-        let (mut x, mut y) = (
-            (fx.floor() as i64).clamp(0, w - 1),
-            (fy.floor() as i64).clamp(0, h - 1),
-        );
-        let (ex, ey) = (
-            (bx.floor() as i64).clamp(0, w - 1),
-            (by.floor() as i64).clamp(0, h - 1),
-        );
+        let (mut x, mut y) = (floor_i64(fx).clamp(0, w - 1), floor_i64(fy).clamp(0, h - 1));
+        let (ex, ey) = (floor_i64(bx).clamp(0, w - 1), floor_i64(by).clamp(0, h - 1));
         let step_x: i64 = if dx > 0.0 { 1 } else { -1 };
         let step_y: i64 = if dy > 0.0 { 1 } else { -1 };
         let t_dx = if dx != 0.0 {
