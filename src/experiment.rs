@@ -461,3 +461,90 @@ pub fn ttests(runs: &[RunRecord], set: MetricSet, reference: &str, alpha: f64) -
         },
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::metrics::{ExactMetrics, PaperMetrics};
+    use crate::run::RunStats;
+
+    fn record(planner: &str, i: u32, sol: [f64; 3], outcome: Outcome) -> RunRecord {
+        RunRecord {
+            world: "w".into(),
+            planner: planner.into(),
+            run_index: i,
+            seed: 1,
+            outcome,
+            path: vec![[0.0, 0.0], [sol[0], 0.0]],
+            trajectory: vec![],
+            paper: Some(PaperMetrics {
+                length: sol[0],
+                smoothness: sol[1],
+                safety: Some(sol[2]),
+            }),
+            exact: Some(ExactMetrics {
+                length: sol[0],
+                smoothness: sol[1],
+                max_turn: sol[1],
+                clearance: sol[2],
+                margin: sol[2] - 0.105,
+            }),
+            trajectory_exact: None,
+            oracle_length: None,
+            length_ratio: None,
+            sim_time_s: 1.0,
+            wall_ms: 1.0,
+            stats: RunStats::default(),
+        }
+    }
+
+    /// R's `sleep` data (SPEC §5) as the two planners' lengths: the table's Student,
+    /// Welch and paired p-values are R's.
+    #[test]
+    fn ttest_rows_carry_r_values() {
+        let a = [0.7, -1.6, -0.2, -1.2, -0.1, 3.4, 3.7, 0.8, 0.0, 2.0];
+        let b = [1.9, 0.8, 1.1, 0.1, -0.1, 4.4, 5.5, 1.6, 4.6, 3.4];
+        let mut runs = vec![];
+        for i in 0..10 {
+            runs.push(record(
+                "ref",
+                i,
+                [a[i as usize], 0.1 * f64::from(i), 1.0],
+                Outcome::Reached,
+            ));
+            runs.push(record(
+                "other",
+                i,
+                [b[i as usize], 0.1 * f64::from(i), 1.0],
+                Outcome::Reached,
+            ));
+        }
+        let t = ttests(&runs, MetricSet::Paper, "ref", 0.05);
+        let row = t.rows.iter().find(|r| r.metric == "length").unwrap();
+        assert!((row.student.p.unwrap() - 0.0791867).abs() < 1e-6);
+        assert!((row.welch.p.unwrap() - 0.0793941).abs() < 1e-6);
+        assert!((row.paired.p.unwrap() - 0.00283289).abs() < 1e-6);
+        // Lengths are minimised: "ref" is shorter, significantly so only when paired.
+        assert_eq!(t.summary.better.paired, 1);
+        assert_eq!(t.summary.better.student, 0);
+        // Identical smoothness and safety: p = 1 for the unpaired tests, and the
+        // paired test reports its zero-variance case instead of a NaN.
+        let s = t.rows.iter().find(|r| r.metric == "safety").unwrap();
+        assert_eq!(s.student.p, Some(1.0));
+        assert_eq!(t.summary.tests, 3);
+    }
+
+    #[test]
+    fn fronts_keep_only_successful_runs_and_pick_the_safest() {
+        let runs = vec![
+            record("p", 0, [13.0, 0.2, 0.9], Outcome::Reached),
+            record("p", 1, [14.0, 0.1, 1.2], Outcome::Reached),
+            record("p", 2, [15.0, 0.3, 0.8], Outcome::Reached),
+            record("p", 3, [10.0, 0.0, 2.0], Outcome::Collision),
+        ];
+        let f = &pareto_fronts(&runs, MetricSet::Paper)[0];
+        assert_eq!(f.front, vec![0, 1]);
+        assert_eq!(f.best, Some(1));
+        assert_eq!(f.solution, Some([14.0, 0.1, 1.2]));
+    }
+}
