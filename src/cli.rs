@@ -108,9 +108,10 @@ enum Command {
         /// Worker threads (0: one per core).
         #[arg(long, default_value_t = 0)]
         threads: usize,
-        /// The planner the t-tests compare every other planner against.
-        #[arg(long, default_value = "psofs")]
-        reference: String,
+        /// The planner the t-tests compare every other planner against (default:
+        /// psofs if it runs, else the first planner).
+        #[arg(long)]
+        reference: Option<String>,
         /// Significance level for the summary.
         #[arg(long, default_value_t = 0.05)]
         alpha: f64,
@@ -358,6 +359,14 @@ fn run(cli: Cli) -> Result<(), CliError> {
                 .iter()
                 .map(|w| resolve_world(w))
                 .collect::<Result<Vec<_>, _>>()?;
+            let reference = reference.unwrap_or_else(|| {
+                let psofs = "psofs".to_string();
+                if planners.contains(&psofs) {
+                    psofs
+                } else {
+                    planners.first().cloned().unwrap_or(psofs)
+                }
+            });
             if !planners.contains(&reference) {
                 return Err(CliError::Usage(format!(
                     "--reference {reference:?} is not among --planners {}",

@@ -259,14 +259,12 @@ impl Grid {
 
     /// The cell holding world point `p`, if it is on the grid.
     pub fn cell_at(&self, p: Point) -> Option<Cell> {
-        let fx = ((p[0] - self.origin[0]) / self.resolution).floor();
-        let fy = ((p[1] - self.origin[1]) / self.resolution).floor();
-        if fx.is_finite() && fy.is_finite() && fx >= 0.0 && fy >= 0.0 {
-            let c = Cell::new(
-                fx.min(u32::MAX as f64) as u32,
-                fy.min(u32::MAX as f64) as u32,
-            );
-            self.contains(c).then_some(c)
+        let fx = (p[0] - self.origin[0]) / self.resolution;
+        let fy = (p[1] - self.origin[1]) / self.resolution;
+        // Truncation is floor for the non-negative values that pass; negative, NaN
+        // and too-large values fail the tests (NaN compares false).
+        if fx >= 0.0 && fy >= 0.0 && fx < self.width as f64 && fy < self.height as f64 {
+            Some(Cell::new(fx as u32, fy as u32))
         } else {
             None
         }

@@ -101,21 +101,29 @@ pub fn turning_point(
         return Some(goal);
     }
     let map = ctx.map;
-    let fitness = |p: Point| {
+    // Fitness of a point, exact when it is below `bound`; otherwise some value at
+    // or above `bound`. The swarm only ever asks whether a point beats its own best
+    // (and the global best is never worse than that), so the line-of-sight checks,
+    // the expensive part, are skipped for points that cannot win: the result is the
+    // same as always computing them.
+    let fitness = |p: Point, bound: f64| {
+        let lower = match score {
+            Fitness::DistanceToGoal => dist(p, goal),
+            Fitness::ViaPoint => {
+                let step = dist(here, p);
+                step + dist(p, goal) - 1e-3 * step
+            }
+        };
+        if lower >= bound {
+            return lower;
+        }
         if !map.segment_clear(here, p) {
             return f64::INFINITY;
         }
         match score {
-            Fitness::DistanceToGoal => dist(p, goal),
-            Fitness::ViaPoint => {
-                let step = dist(here, p);
-                let detour = if map.segment_clear(p, goal) {
-                    0.0
-                } else {
-                    radius
-                };
-                step + dist(p, goal) + detour - 1e-3 * step
-            }
+            Fitness::DistanceToGoal => lower,
+            Fitness::ViaPoint if map.segment_clear(p, goal) => lower,
+            Fitness::ViaPoint => lower + radius,
         }
     };
     let rng = &mut *ctx.rng;
@@ -124,7 +132,7 @@ pub fn turning_point(
         .collect();
     let mut v = vec![[0.0, 0.0]; swarm.population];
     let mut pbest = x.clone();
-    let mut pfit: Vec<f64> = x.iter().map(|p| fitness(*p)).collect();
+    let mut pfit: Vec<f64> = x.iter().map(|p| fitness(*p, f64::INFINITY)).collect();
     let mut g = 0;
     for i in 1..swarm.population {
         if pfit[i] < pfit[g] {
@@ -157,7 +165,7 @@ pub fn turning_point(
                 x[i][k] += v[i][k];
             }
             x[i] = clamp_to_disc(x[i], here, radius);
-            let f = fitness(x[i]);
+            let f = fitness(x[i], pfit[i]);
             if f < pfit[i] {
                 pfit[i] = f;
                 pbest[i] = x[i];

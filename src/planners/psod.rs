@@ -80,16 +80,20 @@ impl Psod {
     fn optimise(&self, ctx: &mut PlanContext, knots: Vec<Point>) -> Vec<Point> {
         let map = ctx.map;
         let per_span = self.cfg.spline_samples;
-        let score = |k: &[Point]| {
+        // Length of the spline through `k` if it is collision-free, exact when below
+        // `bound`; at or above `bound` the collision check is skipped, since such a
+        // candidate can beat neither its particle's best nor the overall best.
+        let score = |k: &[Point], bound: f64| {
             let s = catmull_rom(k, per_span);
-            if clear_polyline(map, &s) {
-                (polyline_length(&s), s)
+            let len = polyline_length(&s);
+            if len >= bound || clear_polyline(map, &s) {
+                (len, s)
             } else {
                 (f64::INFINITY, s)
             }
         };
         let mut best = (polyline_length(&knots), knots.clone());
-        let (len, s) = score(&knots);
+        let (len, s) = score(&knots, f64::INFINITY);
         if len < best.0 {
             best = (len, s);
         }
@@ -134,7 +138,7 @@ impl Psod {
         let mut pbest = x.clone();
         let mut pfit: Vec<f64> = Vec::with_capacity(sw.population);
         for xi in &x {
-            let (f, s) = score(&place(xi));
+            let (f, s) = score(&place(xi), f64::INFINITY);
             if f < best.0 {
                 best = (f, s);
             }
@@ -156,7 +160,7 @@ impl Psod {
                         x[i][j][k] = (x[i][j][k] + v[i][j][k]).clamp(-4.0 * spread, 4.0 * spread);
                     }
                 }
-                let (f, s) = score(&place(&x[i]));
+                let (f, s) = score(&place(&x[i]), pfit[i]);
                 if f < pfit[i] {
                     pfit[i] = f;
                     pbest[i] = x[i].clone();
