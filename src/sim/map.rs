@@ -33,6 +33,9 @@ pub struct KnownMap {
     /// Per cell, the last scan that updated it, so that a scan updates each cell
     /// once however many beams cross it (as OctoMap does).
     stamp: Vec<u32>,
+    /// 1 where a cell is at the free clamp (so a miss cannot change it), else 0:
+    /// lets the scan fill skip settled free space eight cells at a time.
+    settled: Vec<u8>,
     scans: u32,
     /// Scratch for the scan polygon's row crossings, reused across scans.
     crossings: Vec<Vec<f64>>,
@@ -80,6 +83,7 @@ impl KnownMap {
             lethal_offsets: disc_offsets(cfg.footprint, res),
             changes: vec![],
             stamp: vec![0; n],
+            settled: vec![0; n],
             scans: 0,
             crossings: vec![],
             occupied_count: 0,
@@ -173,6 +177,7 @@ impl KnownMap {
     fn update_cell(&mut self, i: usize, delta: f32) {
         let l = (self.log_odds[i] + delta).clamp(-self.clamp, self.clamp);
         self.log_odds[i] = l;
+        self.settled[i] = u8::from(l <= -self.clamp);
         self.set_occupied(i, l > self.threshold);
     }
 
@@ -244,10 +249,15 @@ impl KnownMap {
                 }
             }
             // The spans of a simple polygon do not overlap, so each cell is met
-            // once; the stamp only marks this scan's hit cells, which get no miss.
-            let stamp = &self.stamp[..];
-            let log_odds = &self.log_odds[..];
-            let free_clamp = -self.clamp;
+            // once. Hit cells get no miss: they are marked settled for the fill and
+            // restored after it. Settled cells (at the free clamp; occupied cells are
+            // never settled) cannot change and are skipped, eight at a time.
+            let saved: Vec<u8> = hits.iter().map(|&j| self.settled[j]).collect();
+            for &j in &hits {
+                self.settled[j] = 1;
+            }
+            let settled = &self.settled[..];
+            const ALL: u64 = 0x0101_0101_0101_0101;
             for (ri, xs) in self.crossings.iter_mut().take(rows).enumerate() {
                 xs.sort_unstable_by(f64::total_cmp);
                 let row = row_lo + ri as i64;
@@ -257,20 +267,29 @@ impl KnownMap {
                     if c0 > c1 {
                         continue;
                     }
-                    let base = (row * w) as usize;
-                    let span = base + c0 as usize..=base + c1 as usize;
-                    for (j, (&st, &l)) in stamp[span.clone()]
-                        .iter()
-                        .zip(&log_odds[span.clone()])
-                        .enumerate()
-                    {
-                        // Occupied cells have log-odds above the threshold, so only
-                        // a cell already at the free clamp is skipped: it cannot change.
-                        if st != id && l > free_clamp {
-                            misses.push(*span.start() + j);
+                    let start = (row * w + c0) as usize;
+                    let span = &settled[start..=(row * w + c1) as usize];
+                    let mut k = 0;
+                    for chunk in span.chunks_exact(8) {
+                        let word = u64::from_ne_bytes(chunk.try_into().expect("8 bytes"));
+                        if word != ALL {
+                            for (b, &flag) in chunk.iter().enumerate() {
+                                if flag == 0 {
+                                    misses.push(start + k + b);
+                                }
+                            }
+                        }
+                        k += 8;
+                    }
+                    for (b, &flag) in span[k..].iter().enumerate() {
+                        if flag == 0 {
+                            misses.push(start + k + b);
                         }
                     }
                 }
+            }
+            for (&j, &was) in hits.iter().zip(&saved) {
+                self.settled[j] = was;
             }
         }
         for j in misses {
