@@ -15,6 +15,9 @@ use crate::world::World;
 use rayon::prelude::*;
 use serde::Serialize;
 
+/// The most runs one experiment may plan.
+pub const MAX_RUNS: u64 = 1_000_000;
+
 /// What to run.
 #[derive(Clone, Debug)]
 pub struct Experiment {
@@ -65,6 +68,18 @@ impl Experiment {
         }
         if self.runs == 0 {
             return Err(ExperimentError::Invalid("runs must be > 0".into()));
+        }
+        let total = self.worlds.len() as u64 * self.planners.len() as u64 * u64::from(self.runs);
+        if total > MAX_RUNS {
+            return Err(ExperimentError::Invalid(format!(
+                "worlds x planners x runs = {total} runs; the limit is {MAX_RUNS}"
+            )));
+        }
+        for (i, w) in self.worlds.iter().enumerate() {
+            self.params
+                .sim
+                .check_map_size(&w.bounds)
+                .map_err(|e| ExperimentError::Invalid(format!("worlds[{i}]: {e}")))?;
         }
         for (i, p) in self.planners.iter().enumerate() {
             if !crate::planners::names().any(|n| n == p) {

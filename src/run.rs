@@ -149,6 +149,10 @@ pub fn execute(
     oracle: Option<f64>,
 ) -> Result<RunRecord, RunError> {
     params.validate().map_err(RunError::Params)?;
+    params
+        .sim
+        .check_map_size(&world.bounds)
+        .map_err(RunError::Params)?;
     let wall = Instant::now();
     let cfg = &params.sim;
     let mut planner =

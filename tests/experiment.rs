@@ -201,6 +201,27 @@ fn bad_parameters_and_planners_are_errors() {
     )
     .unwrap_err();
     assert!(e.to_string().contains("planner.population"), "{e}");
+    let huge = World {
+        bounds: Bounds {
+            min: [-5.0, -5.0],
+            max: [5000.0, 5000.0],
+        },
+        ..easy.clone()
+    };
+    let e = execute(&huge, "psofs", 1, 0, &Params::default(), None).unwrap_err();
+    assert!(e.to_string().contains("the limit is 4000000"), "{e}");
+    let exp = Experiment {
+        worlds: vec![easy.clone()],
+        planners: vec!["psofs".into()],
+        runs: u32::MAX,
+        seed: 1,
+        params: Params::default(),
+    };
+    assert!(exp
+        .validate()
+        .unwrap_err()
+        .to_string()
+        .contains("the limit is 1000000"));
     let bad: Result<Params, _> = serde_json::from_str(r#"{"sim": {"speed": 1}}"#);
     assert!(bad.unwrap_err().to_string().contains("speed"));
 }

@@ -15,6 +15,10 @@ pub mod robot;
 use crate::burger;
 use serde::{Deserialize, Serialize};
 
+/// The most cells the robot's map may have (about 64 bytes each across the map
+/// and an incremental search): 100 m x 100 m at 0.05 m.
+pub const MAX_MAP_CELLS: f64 = 4_000_000.0;
+
 /// Every simulation setting, with the Burger's figures as defaults.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -167,6 +171,19 @@ impl SimConfig {
         }
         if self.max_decisions == 0 {
             return Err("sim.max_decisions must be > 0".into());
+        }
+        Ok(())
+    }
+
+    /// Checks that the map of a world with these `bounds` fits [`MAX_MAP_CELLS`].
+    pub fn check_map_size(&self, bounds: &crate::world::Bounds) -> Result<(), String> {
+        let [w, h] = bounds.extent();
+        let cells = (w / self.map_resolution).ceil() * (h / self.map_resolution).ceil();
+        if cells > MAX_MAP_CELLS {
+            return Err(format!(
+                "a {w} m x {h} m world at sim.map_resolution {} m makes {cells} map cells; the limit is {MAX_MAP_CELLS}",
+                self.map_resolution
+            ));
         }
         Ok(())
     }
