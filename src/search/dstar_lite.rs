@@ -5,8 +5,8 @@
 //! Keys are `[min(g, rhs) + h(start, s) + km, min(g, rhs)]`; `km` grows by
 //! `h(last, start)` each time the robot moves so that old keys stay valid lower
 //! bounds. The priority queue is a binary heap with lazy deletion: each cell
-//! remembers the key it was last queued with, and a popped entry that disagrees is
-//! stale and dropped.
+//! counts its enqueues, an entry carries the count it was pushed with, and an entry
+//! whose cell has been queued again (or taken out) since is stale and dropped.
 //!
 //! Costs are exact integers (fixed point, 10⁹ per cell, √2 rounded): D* Lite's
 //! termination and ordering rest on ties between keys (a cell on the robot's
@@ -64,9 +64,11 @@ pub struct DStarLite {
     km: u64,
     g: Vec<u64>,
     rhs: Vec<u64>,
-    /// The key a cell is queued with, or `None` when it is not in the queue.
-    queued: Vec<Option<Key>>,
-    heap: BinaryHeap<Reverse<(Key, u32)>>,
+    /// Whether a cell is in the queue.
+    queued: Vec<bool>,
+    /// How often each cell has been pushed: only its latest entry is live.
+    pushes: Vec<u32>,
+    heap: BinaryHeap<Reverse<(Key, u32, u32)>>,
 }
 
 impl DStarLite {
@@ -84,7 +86,8 @@ impl DStarLite {
             km: 0,
             g: vec![INF; n],
             rhs: vec![INF; n],
-            queued: vec![None; n],
+            queued: vec![false; n],
+            pushes: vec![0; n],
             heap: BinaryHeap::new(),
         };
         d.rhs[t] = 0;
@@ -118,14 +121,15 @@ impl DStarLite {
     }
 
     fn enqueue(&mut self, s: usize, k: Key) {
-        self.queued[s] = Some(k);
-        self.heap.push(Reverse((k, s as u32)));
+        self.queued[s] = true;
+        self.pushes[s] = self.pushes[s].wrapping_add(1);
+        self.heap.push(Reverse((k, s as u32, self.pushes[s])));
     }
 
     /// Drops stale entries and returns the smallest live key.
     fn top_key(&mut self) -> Option<Key> {
-        while let Some(&Reverse((k, s))) = self.heap.peek() {
-            if self.queued[s as usize] == Some(k) {
+        while let Some(&Reverse((k, s, n))) = self.heap.peek() {
+            if self.queued[s as usize] && self.pushes[s as usize] == n {
                 return Some(k);
             }
             self.heap.pop();
@@ -149,7 +153,7 @@ impl DStarLite {
         if u != self.goal {
             self.rhs[u] = self.best_successor_value(u);
         }
-        self.queued[u] = None;
+        self.queued[u] = false;
         if self.g[u] != self.rhs[u] {
             let k = self.calculate_key(u);
             self.enqueue(u, k);
@@ -175,7 +179,7 @@ impl DStarLite {
             if top >= start_key && self.rhs[self.start] == self.g[self.start] {
                 break;
             }
-            let Some(Reverse((k_old, u))) = self.heap.pop() else {
+            let Some(Reverse((k_old, u, _))) = self.heap.pop() else {
                 break;
             };
             let u = u as usize;
@@ -184,7 +188,7 @@ impl DStarLite {
                 self.enqueue(u, k_new);
                 continue;
             }
-            self.queued[u] = None;
+            self.queued[u] = false;
             expanded += 1;
             if self.g[u] > self.rhs[u] {
                 self.g[u] = self.rhs[u];

@@ -30,13 +30,9 @@ pub struct KnownMap {
     inflate_offsets: Vec<(i32, i32)>,
     lethal_offsets: Vec<(i32, i32)>,
     changes: Vec<(Cell, bool)>,
-    /// Per cell, the last scan that updated it, so that a scan updates each cell
-    /// once however many beams cross it (as OctoMap does).
-    stamp: Vec<u32>,
     /// 1 where a cell is at the free clamp (so a miss cannot change it), else 0:
     /// lets the scan fill skip settled free space eight cells at a time.
     settled: Vec<u8>,
-    scans: u32,
     /// Scratch for the scan polygon's row crossings, reused across scans.
     crossings: Vec<Vec<f64>>,
     occupied_count: usize,
@@ -82,9 +78,7 @@ impl KnownMap {
             inflate_offsets: disc_offsets(cfg.inflation_radius(), res),
             lethal_offsets: disc_offsets(cfg.footprint, res),
             changes: vec![],
-            stamp: vec![0; n],
             settled: vec![0; n],
-            scans: 0,
             crossings: vec![],
             occupied_count: 0,
             hit: cfg.log_odds_hit,
@@ -174,11 +168,15 @@ impl KnownMap {
         }
     }
 
+    #[inline]
     fn update_cell(&mut self, i: usize, delta: f32) {
         let l = (self.log_odds[i] + delta).clamp(-self.clamp, self.clamp);
         self.log_odds[i] = l;
         self.settled[i] = u8::from(l <= -self.clamp);
-        self.set_occupied(i, l > self.threshold);
+        let occ = l > self.threshold;
+        if self.occupied[i] != occ {
+            self.set_occupied(i, occ);
+        }
     }
 
     /// Folds one scan into the map, once per cell per scan (as OctoMap does): each
@@ -191,8 +189,6 @@ impl KnownMap {
     /// the planning grid changed.
     pub fn integrate(&mut self, scan: &Scan) -> bool {
         let before = self.changes.len();
-        self.scans += 1;
-        let id = self.scans;
         let g = &self.planning;
         let res = g.resolution();
         let o = g.origin();
@@ -210,14 +206,13 @@ impl KnownMap {
             poly.push([(end[0] - o[0]) / res, (end[1] - o[1]) / res]);
             if matches!(r, Some(r) if *r > 0.0) {
                 if let Some(c) = g.cell_at(end) {
-                    let j = g.index(c);
-                    if self.stamp[j] != id {
-                        self.stamp[j] = id;
-                        hits.push(j);
-                    }
+                    hits.push(g.index(c));
                 }
             }
         }
+        // Each hit cell is updated once per scan, however many beams end in it.
+        hits.sort_unstable();
+        hits.dedup();
         // Row crossings of every edge, at cell-centre heights (half-open in y, so a
         // vertex on a row is counted once).
         let (mut row_lo, mut row_hi) = (i64::MAX, i64::MIN);
