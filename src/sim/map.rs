@@ -27,6 +27,9 @@ pub struct KnownMap {
     occupied: Vec<bool>,
     inflation: Vec<u16>,
     lethal: Vec<u16>,
+    /// Per cell [`FREE`], [`INFLATED`] or [`LETHAL`], derived from the two counts:
+    /// one byte for the line-of-sight walk to read.
+    zone: Vec<u8>,
     inflate_offsets: Vec<(i32, i32)>,
     lethal_offsets: Vec<(i32, i32)>,
     changes: Vec<(Cell, bool)>,
@@ -41,6 +44,21 @@ pub struct KnownMap {
     threshold: f32,
     clamp: f32,
     range_max: f64,
+}
+
+/// `zone` values: free, inflated only, lethal.
+const FREE: u8 = 0;
+const INFLATED: u8 = 1;
+const LETHAL: u8 = 2;
+
+fn zone_of(inflation: u16, lethal: u16) -> u8 {
+    if lethal > 0 {
+        LETHAL
+    } else if inflation > 0 {
+        INFLATED
+    } else {
+        FREE
+    }
 }
 
 fn disc_offsets(radius: f64, res: f64) -> Vec<(i32, i32)> {
@@ -75,6 +93,7 @@ impl KnownMap {
             occupied: vec![false; n],
             inflation: vec![0; n],
             lethal: vec![0; n],
+            zone: vec![FREE; n],
             inflate_offsets: disc_offsets(cfg.inflation_radius(), res),
             lethal_offsets: disc_offsets(cfg.footprint, res),
             changes: vec![],
@@ -147,6 +166,7 @@ impl KnownMap {
                 self.inflation[j] -= 1;
             }
             let after = self.inflation[j] > 0;
+            self.zone[j] = zone_of(self.inflation[j], self.lethal[j]);
             if before != after {
                 let cell = Cell::new(x as u32, y as u32);
                 self.planning.set_blocked(cell, after);
@@ -165,6 +185,7 @@ impl KnownMap {
             } else {
                 self.lethal[j] -= 1;
             }
+            self.zone[j] = zone_of(self.inflation[j], self.lethal[j]);
         }
     }
 
@@ -398,16 +419,14 @@ impl KnownMap {
             return false;
         }
         let mut leaving = true;
-        self.walk(a, b, |i| {
-            if self.lethal[i] > 0 {
-                return false;
-            }
-            if self.inflation[i] > 0 {
-                leaving
-            } else {
+        let zone = &self.zone[..];
+        self.walk(a, b, |i| match zone[i] {
+            FREE => {
                 leaving = false;
                 true
             }
+            INFLATED => leaving,
+            _ => false,
         })
     }
 
