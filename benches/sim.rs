@@ -6,6 +6,11 @@
 //! second of one run).
 
 use criterion::{criterion_group, criterion_main, Criterion};
+
+// The same allocator as the `pathlab` binary (see src/main.rs), so that the
+// benchmark measures what `pathlab reproduce` does.
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
 use pathlab::experiment::Experiment;
 use pathlab::run::{execute, Params};
 use pathlab::world::builtin;
