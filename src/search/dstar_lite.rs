@@ -68,7 +68,12 @@ pub struct DStarLite {
     queued: Vec<bool>,
     /// How often each cell has been pushed: only its latest entry is live.
     pushes: Vec<u32>,
+    /// Cells in the queue (live heap entries).
+    live: usize,
     heap: BinaryHeap<Reverse<(Key, u32, u32)>>,
+    /// Per cell, the last `update_cells` call that touched it (deduplication).
+    mark: Vec<u32>,
+    epoch: u32,
 }
 
 impl DStarLite {
@@ -88,7 +93,10 @@ impl DStarLite {
             rhs: vec![INF; n],
             queued: vec![false; n],
             pushes: vec![0; n],
+            live: 0,
             heap: BinaryHeap::new(),
+            mark: vec![0; n],
+            epoch: 0,
         };
         d.rhs[t] = 0;
         let k = d.calculate_key(t);
@@ -121,9 +129,27 @@ impl DStarLite {
     }
 
     fn enqueue(&mut self, s: usize, k: Key) {
-        self.queued[s] = true;
+        if !self.queued[s] {
+            self.queued[s] = true;
+            self.live += 1;
+        }
         self.pushes[s] = self.pushes[s].wrapping_add(1);
         self.heap.push(Reverse((k, s as u32, self.pushes[s])));
+        // Stale entries pile up (every re-queue leaves one behind, and entries
+        // keyed above the robot's may never be popped). Dropping them changes no
+        // pop: live entries are all distinct, so their order is fixed by the set.
+        if self.heap.len() > 4 * self.live + 4096 {
+            let (queued, pushes) = (&self.queued, &self.pushes);
+            self.heap
+                .retain(|Reverse((_, c, n))| queued[*c as usize] && pushes[*c as usize] == *n);
+        }
+    }
+
+    fn dequeue(&mut self, s: usize) {
+        if self.queued[s] {
+            self.queued[s] = false;
+            self.live -= 1;
+        }
     }
 
     /// Drops stale entries and returns the smallest live key.
@@ -153,7 +179,7 @@ impl DStarLite {
         if u != self.goal {
             self.rhs[u] = self.best_successor_value(u);
         }
-        self.queued[u] = false;
+        self.dequeue(u);
         if self.g[u] != self.rhs[u] {
             let k = self.calculate_key(u);
             self.enqueue(u, k);
@@ -188,7 +214,7 @@ impl DStarLite {
                 self.enqueue(u, k_new);
                 continue;
             }
-            self.queued[u] = false;
+            self.dequeue(u);
             expanded += 1;
             if self.g[u] > self.rhs[u] {
                 self.g[u] = self.rhs[u];
@@ -264,16 +290,30 @@ impl DStarLite {
     pub fn update_cells(&mut self, changes: &[(Cell, bool)]) -> usize {
         let mut touched = Vec::new();
         let mut changed = 0;
+        self.epoch = self.epoch.wrapping_add(1);
+        if self.epoch == 0 {
+            self.mark.iter_mut().for_each(|m| *m = 0);
+            self.epoch = 1;
+        }
         for &(c, blocked) in changes {
             if self.grid.set_blocked(c, blocked) {
                 changed += 1;
                 let i = self.grid.index(c);
-                touched.push(i);
-                touched.extend(self.neighbours(i));
+                let mut near = [0usize; 9];
+                let mut k = 0;
+                for u in std::iter::once(i).chain(self.neighbours(i)) {
+                    near[k] = u;
+                    k += 1;
+                }
+                for &u in &near[..k] {
+                    if self.mark[u] != self.epoch {
+                        self.mark[u] = self.epoch;
+                        touched.push(u);
+                    }
+                }
             }
         }
-        touched.sort_unstable();
-        touched.dedup();
+        // The order does not matter: each update reads g values, which none changes.
         for u in touched {
             self.update_vertex(u);
         }
