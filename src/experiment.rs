@@ -376,14 +376,14 @@ pub struct TTests {
 }
 
 fn mean_sd(x: &[f64]) -> (Option<f64>, Option<f64>) {
-    if x.is_empty() {
-        return (None, None);
+    match x.len() {
+        0 => (None, None),
+        1 => (Some(x[0]), None),
+        _ => {
+            let (m, v) = crate::analysis::ttest::mean_var(x);
+            (Some(m), Some(v.sqrt()))
+        }
     }
-    let n = x.len() as f64;
-    let m = x.iter().sum::<f64>() / n;
-    let sd =
-        (x.len() > 1).then(|| (x.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (n - 1.0)).sqrt());
-    (Some(m), sd)
 }
 
 /// t-tests of `reference` against every other planner, per world and metric.

@@ -124,8 +124,15 @@ impl OrientedBox {
     /// surface, or `None` if the ray misses. An origin inside the box gives 0.
     pub fn ray_distance(&self, origin: Point, dir: Point) -> Option<f64> {
         let (s, c) = self.yaw.sin_cos();
+        self.ray_distance_rotated(c, s, origin, dir)
+    }
+
+    /// [`ray_distance`](Self::ray_distance) with the box's `cos(yaw)` and `sin(yaw)`
+    /// supplied, for callers that cast many rays at one box.
+    #[inline]
+    pub fn ray_distance_rotated(&self, c: f64, s: f64, origin: Point, dir: Point) -> Option<f64> {
         let (dx, dy) = (origin[0] - self.center[0], origin[1] - self.center[1]);
-        // Origin and direction in the box's frame.
+        // Origin and direction in the box's frame, then the slab test.
         let o = [c * dx + s * dy, -s * dx + c * dy];
         let d = [c * dir[0] + s * dir[1], -s * dir[0] + c * dir[1]];
         let half = [0.5 * self.size[0], 0.5 * self.size[1]];
@@ -136,8 +143,9 @@ impl OrientedBox {
                     return None;
                 }
             } else {
-                let t1 = (-half[a] - o[a]) / d[a];
-                let t2 = (half[a] - o[a]) / d[a];
+                let inv = 1.0 / d[a];
+                let t1 = (-half[a] - o[a]) * inv;
+                let t2 = (half[a] - o[a]) * inv;
                 t_min = t_min.max(t1.min(t2));
                 t_max = t_max.min(t1.max(t2));
             }

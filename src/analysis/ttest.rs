@@ -53,8 +53,8 @@ fn check(which: &'static str, x: &[f64]) -> Result<(), StatsError> {
     Ok(())
 }
 
-/// (mean, sample variance)
-fn mean_var(x: &[f64]) -> (f64, f64) {
+/// (mean, sample variance) of at least 2 values.
+pub(crate) fn mean_var(x: &[f64]) -> (f64, f64) {
     let n = x.len() as f64;
     let mean = x.iter().sum::<f64>() / n;
     let var = x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0);

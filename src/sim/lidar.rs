@@ -33,50 +33,18 @@ struct Frame {
     shape: OrientedBox,
     cos: f64,
     sin: f64,
-    half: [f64; 2],
 }
 
 impl Frame {
     fn new(shape: OrientedBox) -> Frame {
         let (sin, cos) = shape.yaw.sin_cos();
-        Frame {
-            shape,
-            cos,
-            sin,
-            half: [0.5 * shape.size[0], 0.5 * shape.size[1]],
-        }
+        Frame { shape, cos, sin }
     }
 
-    /// Slab test in the box's frame; see [`OrientedBox::ray_distance`].
     #[inline]
     fn ray(&self, origin: Point, dir: Point) -> Option<f64> {
-        let (dx, dy) = (
-            origin[0] - self.shape.center[0],
-            origin[1] - self.shape.center[1],
-        );
-        let o = [
-            self.cos * dx + self.sin * dy,
-            -self.sin * dx + self.cos * dy,
-        ];
-        let d = [
-            self.cos * dir[0] + self.sin * dir[1],
-            -self.sin * dir[0] + self.cos * dir[1],
-        ];
-        let (mut t_min, mut t_max) = (f64::NEG_INFINITY, f64::INFINITY);
-        for a in 0..2 {
-            if d[a].abs() < 1e-15 {
-                if o[a].abs() > self.half[a] {
-                    return None;
-                }
-            } else {
-                let inv = 1.0 / d[a];
-                let t1 = (-self.half[a] - o[a]) * inv;
-                let t2 = (self.half[a] - o[a]) * inv;
-                t_min = t_min.max(t1.min(t2));
-                t_max = t_max.min(t1.max(t2));
-            }
-        }
-        (t_max >= t_min.max(0.0)).then(|| t_min.max(0.0))
+        self.shape
+            .ray_distance_rotated(self.cos, self.sin, origin, dir)
     }
 }
 

@@ -118,17 +118,6 @@ impl KnownMap {
         self.occupied_count
     }
 
-    /// Whether a cell is believed occupied.
-    pub fn is_occupied(&self, c: Cell) -> bool {
-        self.planning.contains(c) && self.occupied[self.planning.index(c)]
-    }
-
-    /// Whether the robot's centre may not be in this cell (too close to an
-    /// occupied cell, or off the map).
-    pub fn is_lethal(&self, c: Cell) -> bool {
-        !self.planning.contains(c) || self.lethal[self.planning.index(c)] > 0
-    }
-
     /// Every planning-grid change so far, in order: `(cell, now blocked)`.
     pub fn changes_since(&self, cursor: usize) -> &[(Cell, bool)] {
         &self.changes[cursor.min(self.changes.len())..]
