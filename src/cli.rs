@@ -35,6 +35,14 @@ enum Poses {
     Model,
 }
 
+#[derive(Clone, Copy, Debug, ValueEnum)]
+enum LogFormat {
+    /// Human-readable lines.
+    Text,
+    /// One JSON object per event.
+    Json,
+}
+
 #[derive(Subcommand, Debug)]
 enum Command {
     /// Imports a Gazebo SDF world (.world, .sdf), a Moving AI map (.map) or a world
@@ -124,6 +132,42 @@ enum Command {
         /// Report wall times as 0, so that identical experiments print identical bytes.
         #[arg(long)]
         no_timing: bool,
+    },
+    /// Serves the REST API (under /v1) and the gRPC API, with a pool of workers
+    /// running submitted experiments and a SQLite store.
+    Serve {
+        /// HTTP listen address; port 0 (or just "0") picks a free port.
+        #[arg(long, default_value = "127.0.0.1:8080")]
+        http: String,
+        /// gRPC listen address; port 0 (or just "0") picks a free port.
+        #[arg(long, default_value = "127.0.0.1:50051")]
+        grpc: String,
+        /// SQLite database file, or sqlite::memory: for a throwaway one.
+        #[arg(long, default_value = "pathlab.db")]
+        db: String,
+        /// Workers running experiment runs (0: one per core).
+        #[arg(long, default_value_t = 0)]
+        workers: usize,
+        /// Bearer token required on every mutating request (POST, DELETE; gRPC
+        /// CreateWorld, Submit, Cancel, Plan, Evaluate).
+        #[arg(long, env = "PATHLAB_TOKEN", hide_env_values = true)]
+        token: Option<String>,
+        /// Largest request body in bytes.
+        #[arg(long, default_value_t = 2 * 1024 * 1024)]
+        max_body_bytes: usize,
+        /// Most runs one experiment may plan.
+        #[arg(long, default_value_t = 10_000)]
+        max_runs: u64,
+        /// Most runs waiting or running at once, over all experiments.
+        #[arg(long, default_value_t = 1_000_000)]
+        max_queued_runs: u64,
+        /// Seconds shutdown waits for runs in flight before it leaves them to the
+        /// next start.
+        #[arg(long, default_value_t = 30.0)]
+        shutdown_grace: f64,
+        /// Log as text lines or as JSON objects (one per line, on stderr).
+        #[arg(long, value_enum, default_value = "text")]
+        log_format: LogFormat,
     },
     /// Solves every problem of a Moving AI scenario and checks the optimal lengths.
     Grid {
@@ -391,6 +435,45 @@ fn run(cli: Cli) -> Result<(), CliError> {
             crate::report::reproduce(&experiment, threads, &reference, alpha, json, no_timing)
                 .map_err(|e| CliError::Usage(e.to_string()))?;
         }
+        Command::Serve {
+            http,
+            grpc,
+            db,
+            workers,
+            token,
+            max_body_bytes,
+            max_runs,
+            max_queued_runs,
+            shutdown_grace,
+            log_format,
+        } => {
+            if !(shutdown_grace.is_finite() && shutdown_grace >= 0.0) {
+                return Err(CliError::Usage(
+                    "--shutdown-grace must be a number of seconds >= 0".into(),
+                ));
+            }
+            init_logging(log_format);
+            let config = crate::server::ServeConfig {
+                http: listen_address(&http),
+                grpc: listen_address(&grpc),
+                db,
+                workers,
+                token: token.filter(|t| !t.is_empty()),
+                limits: crate::api::Limits {
+                    body_bytes: max_body_bytes,
+                    runs_per_experiment: max_runs,
+                    queued_runs: max_queued_runs,
+                },
+                shutdown_grace: std::time::Duration::from_secs_f64(shutdown_grace),
+            };
+            let runtime = tokio::runtime::Builder::new_multi_thread()
+                .enable_all()
+                .build()
+                .map_err(|e| CliError::Usage(format!("cannot start the runtime: {e}")))?;
+            runtime
+                .block_on(crate::server::serve(config))
+                .map_err(|e| CliError::Usage(e.to_string()))?;
+        }
         Command::Grid { map, scen, algo } => {
             let grid: Grid =
                 movingai::parse_map(&read(&map)?).map_err(|source| CliError::Import {
@@ -426,6 +509,31 @@ fn run(cli: Cli) -> Result<(), CliError> {
         }
     }
     Ok(())
+}
+
+/// A bare port ("8080", "0") listens on loopback.
+fn listen_address(a: &str) -> String {
+    if a.parse::<u16>().is_ok() {
+        format!("127.0.0.1:{a}")
+    } else {
+        a.to_string()
+    }
+}
+
+/// Structured logs on stderr: `RUST_LOG` filters (default `info`).
+fn init_logging(format: LogFormat) {
+    use std::io::IsTerminal;
+    let filter = tracing_subscriber::EnvFilter::try_from_default_env()
+        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info"));
+    let builder = tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::io::stderr);
+    let _ = match format {
+        LogFormat::Json => builder.json().try_init(),
+        LogFormat::Text => builder
+            .with_ansi(std::io::stderr().is_terminal())
+            .try_init(),
+    };
 }
 
 /// Runs the command line; the binary's `main`.

@@ -28,6 +28,7 @@
 //! across modules.
 
 pub mod analysis;
+pub mod api;
 pub mod burger;
 pub mod cli;
 pub mod experiment;
@@ -40,6 +41,9 @@ pub mod report;
 pub mod run;
 pub mod search;
 pub mod seed;
+pub mod server;
 pub mod sim;
+pub mod store;
 pub mod visibility;
+pub mod worker;
 pub mod world;
