@@ -157,7 +157,8 @@ async fn sdf_world_experiment_and_summaries_match_the_library() {
     assert_eq!(ids, ["easy", "medium", "hard", "lab"]);
 
     // A small experiment, watched to the end over server-sent events.
-    let spec = json!({"worlds": ["lab", "easy"], "planners": ["psofs", "astar"], "runs": 3, "seed": 7});
+    let spec =
+        json!({"worlds": ["lab", "easy"], "planners": ["psofs", "astar"], "runs": 3, "seed": 7});
     let r = c
         .post(server.url("/v1/experiments"))
         .json(&spec)
@@ -180,12 +181,18 @@ async fn sdf_world_experiment_and_summaries_match_the_library() {
     let (last_name, last) = events.last().unwrap();
     assert_eq!(last_name, "end");
     assert_eq!(last["status"], "done");
-    assert_eq!(last["progress"], json!({"planned": 12, "done": 12, "failed": 0}));
+    assert_eq!(
+        last["progress"],
+        json!({"planned": 12, "done": 12, "failed": 0})
+    );
     let done: Vec<u64> = events
         .iter()
         .map(|(_, e)| e["progress"]["done"].as_u64().unwrap())
         .collect();
-    assert!(done.windows(2).all(|w| w[0] < w[1]), "progress only grows: {done:?}");
+    assert!(
+        done.windows(2).all(|w| w[0] < w[1]),
+        "progress only grows: {done:?}"
+    );
     let status: Value = c
         .get(server.url(&location))
         .send()
@@ -213,7 +220,9 @@ async fn sdf_world_experiment_and_summaries_match_the_library() {
     assert_eq!(stored, library);
     let filtered = all_runs(&c, &server, &id, "&world=lab&planner=astar").await;
     assert_eq!(filtered.len(), 3);
-    assert!(filtered.iter().all(|r| r.world == "lab" && r.planner == "astar"));
+    assert!(filtered
+        .iter()
+        .all(|r| r.world == "lab" && r.planner == "astar"));
     let with_trajectory = all_runs(&c, &server, &id, "&include=trajectory").await;
     assert!(with_trajectory.iter().all(|r| !r.trajectory.is_empty()));
 
@@ -228,7 +237,10 @@ async fn sdf_world_experiment_and_summaries_match_the_library() {
             .await
             .unwrap();
         assert_eq!(p["metrics"], name);
-        assert_eq!(p["fronts"], serde_json::to_value(pareto_fronts(&stored, set)).unwrap());
+        assert_eq!(
+            p["fronts"],
+            serde_json::to_value(pareto_fronts(&stored, set)).unwrap()
+        );
         assert_eq!(p["fronts"].as_array().unwrap().len(), 4);
         let t: Value = c
             .get(server.url(&format!(
@@ -240,7 +252,10 @@ async fn sdf_world_experiment_and_summaries_match_the_library() {
             .json()
             .await
             .unwrap();
-        assert_eq!(t, serde_json::to_value(ttests(&stored, set, "astar", 0.05)).unwrap());
+        assert_eq!(
+            t,
+            serde_json::to_value(ttests(&stored, set, "astar", 0.05)).unwrap()
+        );
         assert_eq!(t["rows"].as_array().unwrap().len(), 2 * 3);
     }
     let t: Value = c
@@ -343,4 +358,500 @@ async fn the_real_gazebo_world_uploads_as_the_importer_reads_it() {
     .unwrap();
     assert_eq!(body["world"], serde_json::to_value(expected).unwrap());
     assert_eq!(body["world"]["obstacles"].as_array().unwrap().len(), 14);
+}
+
+/// One bad request and what the server must answer.
+struct Bad {
+    method: &'static str,
+    path: String,
+    content_type: Option<&'static str>,
+    body: String,
+    token: Option<&'static str>,
+    status: u16,
+    code: &'static str,
+    needle: &'static str,
+}
+
+fn bad(method: &'static str, path: &str, body: &str, status: u16, needle: &'static str) -> Bad {
+    let code = match status {
+        400 => "bad_request",
+        401 => "unauthorized",
+        404 => "not_found",
+        405 => "method_not_allowed",
+        409 => "conflict",
+        413 => "too_large",
+        415 => "unsupported_media_type",
+        422 => "invalid",
+        429 => "queue_full",
+        _ => panic!("no code for {status}"),
+    };
+    Bad {
+        method,
+        path: path.to_string(),
+        content_type: Some("application/json"),
+        body: body.to_string(),
+        token: Some("s3cret"),
+        status,
+        code,
+        needle,
+    }
+}
+
+fn world_json(start: [f64; 2], obstacles: usize) -> String {
+    let boxes: Vec<Value> = (0..obstacles)
+        .map(|i| json!({"center": [-4.0 + (i % 80) as f64 * 0.1, -4.0 + (i / 80) as f64 * 0.05], "size": [0.01, 0.01]}))
+        .collect();
+    json!({"name": "room", "bounds": {"min": [-5, -5], "max": [5, 5]}, "start": start,
+           "goal": [4, 4], "obstacles": boxes, "walls": [{"center": [0, 0], "size": [1, 1]}]})
+    .to_string()
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn bad_requests_get_clear_errors_and_change_nothing() {
+    let server = Server::start(
+        "sqlite::memory:",
+        &["--token", "s3cret", "--max-queued-runs", "50"],
+    );
+    let c = reqwest::Client::new();
+    let auth = |rb: reqwest::RequestBuilder| rb.bearer_auth("s3cret");
+    // One finished experiment to aim at.
+    let r = auth(c.post(server.url("/v1/experiments")))
+        .json(&json!({"worlds": ["easy"], "planners": ["astar"], "runs": 1}))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), StatusCode::ACCEPTED);
+    let id = r.json::<Value>().await.unwrap()["id"]
+        .as_str()
+        .unwrap()
+        .to_string();
+    read_events(
+        c.get(server.url(&format!("/v1/experiments/{id}/events")))
+            .send()
+            .await
+            .unwrap(),
+    )
+    .await;
+    let snapshot = |c: reqwest::Client, s: String| async move {
+        let w: Value = c
+            .get(format!("{s}/v1/worlds"))
+            .send()
+            .await
+            .unwrap()
+            .json()
+            .await
+            .unwrap();
+        let e: Value = c
+            .get(format!("{s}/v1/experiments"))
+            .send()
+            .await
+            .unwrap()
+            .json()
+            .await
+            .unwrap();
+        (w, e)
+    };
+    let before = snapshot(c.clone(), server.http.clone()).await;
+
+    let exp = |body: &str| bad("POST", "/v1/experiments", body, 422, "");
+    let mut cases = vec![
+        Bad {
+            token: None,
+            ..bad(
+                "POST",
+                "/v1/experiments",
+                r#"{"worlds":["easy"],"planners":["astar"]}"#,
+                401,
+                "bearer token",
+            )
+        },
+        Bad {
+            token: Some("wrong"),
+            ..bad(
+                "POST",
+                "/v1/worlds",
+                &world_json([0.0, 0.0], 1),
+                401,
+                "token is wrong",
+            )
+        },
+        Bad {
+            token: None,
+            ..bad(
+                "DELETE",
+                &format!("/v1/experiments/{id}"),
+                "",
+                401,
+                "bearer token",
+            )
+        },
+        bad(
+            "POST",
+            "/v1/experiments",
+            r#"{"worlds": ["easy"], "planners": ["#,
+            400,
+            "malformed JSON",
+        ),
+        bad(
+            "POST",
+            "/v1/experiments",
+            r#"{"worlds":["easy"],"planners":["astar"],"runs":NaN}"#,
+            400,
+            "malformed JSON",
+        ),
+        bad(
+            "POST",
+            "/v1/experiments",
+            r#"{"worlds":["easy"],"planners":["astar"]} trailing"#,
+            400,
+            "malformed JSON",
+        ),
+        Bad {
+            needle: "runs",
+            ..exp(r#"{"worlds":["easy"],"planners":["astar"],"runs":"three"}"#)
+        },
+        Bad {
+            needle: "runs",
+            ..exp(r#"{"worlds":["easy"],"planners":["astar"],"runs":-1}"#)
+        },
+        Bad {
+            needle: "colour",
+            ..exp(r#"{"worlds":["easy"],"planners":["astar"],"colour":"red"}"#)
+        },
+        Bad {
+            needle: "planners",
+            ..exp(r#"{"worlds":["easy"]}"#)
+        },
+        Bad {
+            needle: "\"rrt\" is not a planner",
+            ..exp(r#"{"worlds":["easy"],"planners":["rrt"]}"#)
+        },
+        Bad {
+            needle: "atlantis",
+            ..exp(r#"{"worlds":["atlantis"],"planners":["astar"]}"#)
+        },
+        Bad {
+            needle: "runs must be > 0",
+            ..exp(r#"{"worlds":["easy"],"planners":["astar"],"runs":0}"#)
+        },
+        Bad {
+            needle: "the limit per experiment is 10000",
+            ..exp(r#"{"worlds":["easy"],"planners":["astar"],"runs":10001}"#)
+        },
+        Bad {
+            needle: "listed twice",
+            ..exp(r#"{"worlds":["easy","easy"],"planners":["astar"]}"#)
+        },
+        Bad {
+            needle: "sim.dt",
+            ..exp(r#"{"worlds":["easy"],"planners":["astar"],"params":{"sim":{"dt":-1}}}"#)
+        },
+        Bad {
+            needle: "params.sim.warp",
+            ..exp(r#"{"worlds":["easy"],"planners":["astar"],"params":{"sim":{"warp":9}}}"#)
+        },
+        bad(
+            "POST",
+            "/v1/experiments",
+            r#"{"worlds":["easy","medium"],"planners":["astar"],"runs":30}"#,
+            429,
+            "limit of 50",
+        ),
+        bad(
+            "POST",
+            "/v1/worlds",
+            &world_json([-4.0, -4.0], 3),
+            422,
+            "start",
+        ),
+        bad(
+            "POST",
+            "/v1/worlds",
+            &world_json([0.0, 3.0], 10_001),
+            422,
+            "10000",
+        ),
+        bad(
+            "POST",
+            "/v1/worlds",
+            r#"{"name":"w","bounds":{"min":[0,0],"max":[1e999,1]},"start":[0.5,0.5],"goal":[0.6,0.6]}"#,
+            400,
+            "malformed JSON",
+        ),
+        bad(
+            "POST",
+            "/v1/worlds",
+            r#"{"name":"w","bounds":{"min":[0,0],"max":[5000,5000]},"start":[1,1],"goal":[2,2]}"#,
+            422,
+            "the limit is",
+        ),
+        bad(
+            "POST",
+            "/v1/worlds",
+            r#"{"name":"../etc","bounds":{"min":[0,0],"max":[5,5]},"start":[1,1],"goal":[2,2]}"#,
+            422,
+            "name",
+        ),
+        bad(
+            "POST",
+            "/v1/worlds",
+            &world_json([0.0, 3.0], 1).replace("room", "easy"),
+            409,
+            "built-in",
+        ),
+        Bad {
+            content_type: Some("application/xml"),
+            ..bad("POST", "/v1/worlds", "<sdf><world name='w'>", 422, "SDF")
+        },
+        Bad {
+            content_type: Some("application/xml"),
+            ..bad("POST", "/v1/worlds?start=1", LAB_SDF, 400, "start")
+        },
+        Bad {
+            content_type: Some("text/plain"),
+            ..bad("POST", "/v1/worlds", "hello", 415, "application/json")
+        },
+        bad(
+            "POST",
+            "/v1/experiments",
+            &format!("{{\"worlds\":[\"{}\"]}}", "x".repeat(3 * 1024 * 1024)),
+            413,
+            "2097152 bytes",
+        ),
+        bad(
+            "GET",
+            "/v1/experiments/0000000000000000",
+            "",
+            404,
+            "no experiment",
+        ),
+        bad("GET", "/v1/worlds/atlantis", "", 404, "no world"),
+        bad("GET", "/v1/nowhere", "", 404, "no route GET /v1/nowhere"),
+        bad("PUT", "/v1/worlds", "{}", 405, "PUT"),
+        bad(
+            "GET",
+            &format!("/v1/experiments/{id}/pareto?metrics=fancy"),
+            "",
+            400,
+            "\"fancy\"",
+        ),
+        bad(
+            "GET",
+            &format!("/v1/experiments/{id}/ttests?reference=rrt"),
+            "",
+            400,
+            "rrt",
+        ),
+        bad(
+            "GET",
+            &format!("/v1/experiments/{id}/runs?limit=0"),
+            "",
+            400,
+            "limit",
+        ),
+        bad(
+            "GET",
+            &format!("/v1/experiments/{id}/runs?cursor=abc"),
+            "",
+            400,
+            "cursor",
+        ),
+        bad(
+            "GET",
+            &format!("/v1/experiments/{id}/runs?color=red"),
+            "",
+            400,
+            "color",
+        ),
+        bad(
+            "DELETE",
+            &format!("/v1/experiments/{id}"),
+            "",
+            409,
+            "already done",
+        ),
+        bad("DELETE", "/v1/experiments/nope", "", 404, "no experiment"),
+        bad(
+            "POST",
+            "/v1/plan",
+            r#"{"world":"easy","planner":"teleport"}"#,
+            422,
+            "teleport",
+        ),
+        bad(
+            "POST",
+            "/v1/plan",
+            r#"{"world":"easy","start":[-5.5,0.5]}"#,
+            422,
+            "start",
+        ),
+        bad("POST", "/v1/plan", r#"{"world":42}"#, 422, "world must be"),
+        bad(
+            "POST",
+            "/v1/plan",
+            r#"{"world":{"name":"w"}}"#,
+            422,
+            "bounds",
+        ),
+        bad(
+            "POST",
+            "/v1/evaluate",
+            r#"{"world":"easy","path":[[0,0]]}"#,
+            422,
+            "path",
+        ),
+        bad(
+            "POST",
+            "/v1/evaluate",
+            r#"{"world":"easy","path":[[0,"a"]]}"#,
+            422,
+            "path[0][1]",
+        ),
+    ];
+    assert!(cases.len() >= 20);
+    for case in cases.drain(..) {
+        let method = reqwest::Method::from_bytes(case.method.as_bytes()).unwrap();
+        let mut rb = c.request(method, server.url(&case.path));
+        if let Some(t) = case.content_type {
+            rb = rb.header("content-type", t);
+        }
+        if let Some(t) = case.token {
+            rb = rb.bearer_auth(t);
+        }
+        let what = format!(
+            "{} {} {}",
+            case.method,
+            case.path,
+            &case.body[..case.body.len().min(80)]
+        );
+        let r = rb.body(case.body).send().await.unwrap();
+        assert_eq!(r.status().as_u16(), case.status, "{what}");
+        let body: Value = r.json().await.unwrap_or_else(|e| panic!("{what}: {e}"));
+        assert_eq!(body["error"]["code"], case.code, "{what}: {body}");
+        let message = body["error"]["message"].as_str().unwrap();
+        eprintln!("{} -> {message}", case.status);
+        assert!(
+            message.contains(case.needle),
+            "{what}: {message:?} lacks {:?}",
+            case.needle
+        );
+    }
+    // Nothing changed, and the server is well.
+    assert_eq!(snapshot(c.clone(), server.http.clone()).await, before);
+    assert_eq!(
+        c.get(server.url("/healthz")).send().await.unwrap().status(),
+        StatusCode::OK
+    );
+    let r = auth(c.post(server.url("/v1/evaluate")))
+        .json(&json!({"world": "easy", "path": [[-4.5, -4.5], [4.5, 4.5]]}))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), StatusCode::OK);
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn cancelling_stops_an_experiment() {
+    let server = Server::start("sqlite::memory:", &["--workers", "1"]);
+    let c = reqwest::Client::new();
+    let r = c
+        .post(server.url("/v1/experiments"))
+        .json(&json!({"worlds": ["hard"], "planners": ["psod"], "runs": 40}))
+        .send()
+        .await
+        .unwrap();
+    let id = r.json::<Value>().await.unwrap()["id"]
+        .as_str()
+        .unwrap()
+        .to_string();
+    let r = c
+        .delete(server.url(&format!("/v1/experiments/{id}")))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), StatusCode::OK);
+    let v: Value = r.json().await.unwrap();
+    assert_eq!(v["status"], "cancelled");
+    // The stream of a cancelled experiment ends at once.
+    let events = read_events(
+        c.get(server.url(&format!("/v1/experiments/{id}/events")))
+            .send()
+            .await
+            .unwrap(),
+    )
+    .await;
+    assert_eq!(events.len(), 1);
+    assert_eq!(events[0].1["status"], "cancelled");
+    tokio::time::sleep(std::time::Duration::from_millis(1500)).await;
+    let v: Value = c
+        .get(server.url(&format!("/v1/experiments/{id}")))
+        .send()
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap();
+    assert_eq!(v["status"], "cancelled");
+    let done = v["progress"]["done"].as_u64().unwrap();
+    assert!(done < 40, "{v}");
+    assert_eq!(all_runs(&c, &server, &id, "").await.len() as u64, done);
+    let again = c
+        .delete(server.url(&format!("/v1/experiments/{id}")))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(again.status(), StatusCode::CONFLICT);
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_server_shutting_down_refuses_new_work() {
+    use pathlab::api::{Limits, Service};
+    use pathlab::store::Store;
+    use pathlab::worker::Signals;
+    let store = Store::open("sqlite::memory:").await.unwrap();
+    let (tx, rx) = tokio::sync::watch::channel(false);
+    let signals = Signals {
+        wake: Default::default(),
+        progress: tokio::sync::broadcast::channel(16).0,
+        shutdown: rx,
+        busy: Default::default(),
+    };
+    let service = Service::new(store, signals, Limits::default(), None);
+    let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
+    let addr = listener.local_addr().unwrap();
+    tokio::spawn(async move {
+        axum::serve(listener, pathlab::api::http::router(service))
+            .await
+            .unwrap()
+    });
+    let c = reqwest::Client::new();
+    let url = |p: &str| format!("http://{addr}{p}");
+    assert_eq!(
+        c.get(url("/readyz")).send().await.unwrap().status(),
+        StatusCode::OK
+    );
+    tx.send(true).unwrap();
+    let r = c
+        .post(url("/v1/experiments"))
+        .json(&json!({"worlds": ["easy"], "planners": ["astar"]}))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), StatusCode::SERVICE_UNAVAILABLE);
+    let body: Value = r.json().await.unwrap();
+    assert_eq!(body["error"]["code"], "unavailable");
+    assert!(body["error"]["message"]
+        .as_str()
+        .unwrap()
+        .contains("shutting down"));
+    let ready = c.get(url("/readyz")).send().await.unwrap();
+    assert_eq!(ready.status(), StatusCode::SERVICE_UNAVAILABLE);
+    assert_eq!(
+        c.get(url("/healthz")).send().await.unwrap().status(),
+        StatusCode::OK
+    );
+    assert_eq!(
+        c.get(url("/v1/worlds")).send().await.unwrap().status(),
+        StatusCode::OK
+    );
 }
