@@ -5,6 +5,7 @@
 use std::path::PathBuf;
 
 /// `../shared/data/<rel>`, if present; otherwise prints why the test is skipped.
+#[allow(dead_code)]
 pub fn shared_data(rel: &str) -> Option<PathBuf> {
     let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("../shared/data")
