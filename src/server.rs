@@ -126,10 +126,17 @@ pub async fn serve(config: ServeConfig) -> Result<(), ServeError> {
     health
         .set_serving::<grpc::proto::planning_server::PlanningServer<grpc::GrpcApi>>()
         .await;
+    // Both reflection versions describe every service, themselves included, so a
+    // client of either version sees the whole server.
     fn reflection() -> tonic_reflection::server::Builder<'static> {
         tonic_reflection::server::Builder::configure()
+            .include_reflection_service(false)
             .register_encoded_file_descriptor_set(grpc::FILE_DESCRIPTOR_SET)
             .register_encoded_file_descriptor_set(tonic_health::pb::FILE_DESCRIPTOR_SET)
+            .register_encoded_file_descriptor_set(tonic_reflection::pb::v1::FILE_DESCRIPTOR_SET)
+            .register_encoded_file_descriptor_set(
+                tonic_reflection::pb::v1alpha::FILE_DESCRIPTOR_SET,
+            )
     }
     let reflection_v1 = reflection()
         .build_v1()

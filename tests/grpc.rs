@@ -1,0 +1,423 @@
+//! The gRPC API on a real socket: the `pathlab serve` binary driven by tonic
+//! clients generated from the same proto, the standard health client, and the
+//! reflection clients of both protocol versions.
+
+mod common;
+
+use common::Server;
+use pathlab::api::grpc::proto;
+use pathlab::api::grpc::proto::experiments_client::ExperimentsClient;
+use pathlab::api::grpc::proto::planning_client::PlanningClient;
+use pathlab::api::grpc::proto::worlds_client::WorldsClient;
+use pathlab::experiment::{pareto_fronts, ttests, MetricSet};
+use pathlab::run::{Params, RunRecord};
+use prost::Message as _;
+use tokio_stream::StreamExt;
+use tonic::service::interceptor::InterceptedService;
+use tonic::transport::Channel;
+use tonic::{Code, Request, Status};
+
+type Auth = fn(Request<()>) -> Result<Request<()>, Status>;
+
+fn with_token(mut r: Request<()>) -> Result<Request<()>, Status> {
+    r.metadata_mut()
+        .insert("authorization", "Bearer t0k".parse().unwrap());
+    Ok(r)
+}
+
+async fn channel(s: &Server) -> Channel {
+    Channel::from_shared(s.grpc.clone())
+        .unwrap()
+        .connect()
+        .await
+        .unwrap()
+}
+
+fn point(p: [f64; 2]) -> proto::Point {
+    proto::Point { x: p[0], y: p[1] }
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn grpc_mirrors_rest_and_the_library() {
+    let server = Server::start("sqlite::memory:", &["--token", "t0k", "--workers", "2"]);
+    let ch = channel(&server).await;
+    let mut worlds = WorldsClient::with_interceptor(ch.clone(), with_token as Auth);
+    let mut planning = PlanningClient::with_interceptor(ch.clone(), with_token as Auth);
+    let mut experiments: ExperimentsClient<InterceptedService<Channel, Auth>> =
+        ExperimentsClient::with_interceptor(ch.clone(), with_token as Auth);
+
+    // Worlds: the built-ins, an inline world, errors.
+    let list = worlds
+        .list_worlds(proto::ListWorldsRequest {})
+        .await
+        .unwrap()
+        .into_inner();
+    let easy = list.worlds.iter().find(|w| w.id == "easy").unwrap();
+    assert!(easy.builtin);
+    let easy_world = pathlab::world::builtin("easy").unwrap();
+    assert_eq!(
+        easy.world.as_ref().unwrap(),
+        &pathlab::api::grpc::world_out(&easy_world)
+    );
+    let mut room = easy_world.clone();
+    room.name = "room".into();
+    room.goal = [4.5, -4.5];
+    let created = worlds
+        .create_world(proto::CreateWorldRequest {
+            source: Some(proto::create_world_request::Source::World(
+                pathlab::api::grpc::world_out(&room),
+            )),
+            ..Default::default()
+        })
+        .await
+        .unwrap()
+        .into_inner();
+    assert_eq!(created.id, "room");
+    let fetched = worlds
+        .get_world(proto::GetWorldRequest { id: "room".into() })
+        .await
+        .unwrap()
+        .into_inner();
+    assert_eq!(fetched.world, created.world);
+    let missing = worlds
+        .get_world(proto::GetWorldRequest {
+            id: "atlantis".into(),
+        })
+        .await
+        .unwrap_err();
+    assert_eq!(missing.code(), Code::NotFound);
+    let bad_sdf = worlds
+        .create_world(proto::CreateWorldRequest {
+            source: Some(proto::create_world_request::Source::Sdf("<sdf>".into())),
+            ..Default::default()
+        })
+        .await
+        .unwrap_err();
+    assert_eq!(bad_sdf.code(), Code::InvalidArgument);
+    assert!(bad_sdf.message().contains("SDF"), "{}", bad_sdf.message());
+
+    // Planning: the library's run and metrics.
+    let run = planning
+        .plan(proto::PlanRequest {
+            world_ref: Some(proto::plan_request::WorldRef::WorldId("room".into())),
+            planner: "astar".into(),
+            seed: 4,
+            run_index: 2,
+            ..Default::default()
+        })
+        .await
+        .unwrap()
+        .into_inner();
+    let oracle = pathlab::run::oracle_length(&room, &Params::default().planner);
+    let mut expected =
+        pathlab::run::execute(&room, "astar", 4, 2, &Params::default(), oracle).unwrap();
+    expected.trajectory.clear();
+    let mut got: RunRecord = serde_json::from_str(&run.record_json).unwrap();
+    got.wall_ms = 0.0;
+    expected.wall_ms = 0.0;
+    assert_eq!(got, expected);
+    assert_eq!(run.outcome, "reached");
+    assert_eq!(
+        run.path,
+        expected.path.iter().map(|p| point(*p)).collect::<Vec<_>>()
+    );
+    assert_eq!(run.exact.unwrap().margin, expected.exact.unwrap().margin);
+    let metrics = planning
+        .evaluate(proto::EvaluateRequest {
+            world_ref: Some(proto::evaluate_request::WorldRef::WorldId("room".into())),
+            path: run.path.clone(),
+        })
+        .await
+        .unwrap()
+        .into_inner();
+    let m = pathlab::metrics::evaluate(&room, &expected.path).unwrap();
+    assert_eq!(metrics.paper.unwrap().safety, m.paper.safety);
+    assert_eq!(metrics.exact.unwrap().clearance, m.exact.clearance);
+    let short = planning
+        .evaluate(proto::EvaluateRequest {
+            world_ref: Some(proto::evaluate_request::WorldRef::WorldId("room".into())),
+            path: vec![point([0.0, 0.0])],
+        })
+        .await
+        .unwrap_err();
+    assert_eq!(short.code(), Code::InvalidArgument);
+
+    // Experiments: submit, watch to the end, read runs, fronts and t-tests.
+    let submitted = experiments
+        .submit(proto::SubmitRequest {
+            worlds: vec!["room".into()],
+            planners: vec!["astar".into(), "fringe".into()],
+            runs: 3,
+            seed: 5,
+            params_json: String::new(),
+        })
+        .await
+        .unwrap()
+        .into_inner();
+    assert_eq!(submitted.progress.unwrap().planned, 6);
+    let mut watch = experiments
+        .watch(proto::GetExperimentRequest {
+            id: submitted.id.clone(),
+        })
+        .await
+        .unwrap()
+        .into_inner();
+    let mut seen = Vec::new();
+    while let Some(update) = watch.next().await {
+        seen.push(update.unwrap());
+    }
+    let last = seen.last().unwrap();
+    assert_eq!(last.status, "done");
+    assert_eq!(last.progress.unwrap().done, 6);
+    let done: Vec<u64> = seen.iter().map(|e| e.progress.unwrap().done).collect();
+    assert!(done.windows(2).all(|w| w[0] < w[1]), "{done:?}");
+
+    let mut runs = Vec::new();
+    let mut cursor = String::new();
+    loop {
+        let page = experiments
+            .list_runs(proto::ListRunsRequest {
+                id: submitted.id.clone(),
+                limit: 4,
+                cursor: cursor.clone(),
+                ..Default::default()
+            })
+            .await
+            .unwrap()
+            .into_inner();
+        runs.extend(page.runs);
+        if page.next.is_empty() {
+            break;
+        }
+        cursor = page.next;
+    }
+    assert_eq!(runs.len(), 6);
+    let records: Vec<RunRecord> = runs
+        .iter()
+        .map(|r| serde_json::from_str(&r.record_json).unwrap())
+        .collect();
+    let fronts = experiments
+        .get_pareto_front(proto::ParetoRequest {
+            id: submitted.id.clone(),
+            metrics: "exact".into(),
+        })
+        .await
+        .unwrap()
+        .into_inner();
+    assert_eq!(fronts.metrics, "exact");
+    let library = pareto_fronts(&records, MetricSet::Exact);
+    assert_eq!(fronts.fronts.len(), library.len());
+    for (g, l) in fronts.fronts.iter().zip(&library) {
+        assert_eq!(
+            (g.world.as_str(), g.planner.as_str()),
+            (l.world.as_str(), l.planner.as_str())
+        );
+        assert_eq!(g.front, l.front);
+        assert_eq!(g.best, l.best);
+        assert_eq!(g.solution, l.solution.unwrap().to_vec());
+        assert_eq!(g.path.len(), l.path.as_ref().unwrap().len());
+    }
+    let t = experiments
+        .get_t_tests(proto::TTestsRequest {
+            id: submitted.id.clone(),
+            metrics: "paper".into(),
+            reference: "astar".into(),
+        })
+        .await
+        .unwrap()
+        .into_inner();
+    let library = ttests(&records, MetricSet::Paper, "astar", 0.05);
+    assert_eq!(t.rows.len(), library.rows.len());
+    for (g, l) in t.rows.iter().zip(&library.rows) {
+        assert_eq!(g.metric, l.metric);
+        assert_eq!(g.opponent, l.opponent);
+        assert_eq!(g.reference_mean, l.reference_mean);
+        assert_eq!(g.welch.as_ref().unwrap().t, l.welch.t);
+        assert_eq!(g.paired.as_ref().unwrap().p, l.paired.p);
+    }
+    assert_eq!(t.summary.unwrap().text, library.summary.text);
+
+    // Errors map to the right codes.
+    let unknown = experiments
+        .get(proto::GetExperimentRequest { id: "nope".into() })
+        .await
+        .unwrap_err();
+    assert_eq!(unknown.code(), Code::NotFound);
+    let bad = experiments
+        .submit(proto::SubmitRequest {
+            worlds: vec!["room".into()],
+            planners: vec!["rrt".into()],
+            runs: 1,
+            seed: 1,
+            params_json: String::new(),
+        })
+        .await
+        .unwrap_err();
+    assert_eq!(bad.code(), Code::InvalidArgument);
+    assert!(bad.message().contains("rrt"));
+    let bad_params = experiments
+        .submit(proto::SubmitRequest {
+            worlds: vec!["room".into()],
+            planners: vec!["astar".into()],
+            runs: 1,
+            seed: 1,
+            params_json: r#"{"sim": {"dt": "fast"}}"#.into(),
+        })
+        .await
+        .unwrap_err();
+    assert_eq!(bad_params.code(), Code::InvalidArgument);
+    assert!(
+        bad_params.message().contains("sim.dt"),
+        "{}",
+        bad_params.message()
+    );
+    let too_many = experiments
+        .submit(proto::SubmitRequest {
+            worlds: vec!["room".into()],
+            planners: vec!["astar".into()],
+            runs: 20_000,
+            seed: 1,
+            params_json: String::new(),
+        })
+        .await
+        .unwrap_err();
+    assert_eq!(too_many.code(), Code::InvalidArgument);
+    assert!(too_many.message().contains("10000"));
+    let finished = experiments
+        .cancel(proto::GetExperimentRequest {
+            id: submitted.id.clone(),
+        })
+        .await
+        .unwrap_err();
+    assert_eq!(finished.code(), Code::FailedPrecondition);
+    // No token: refused on mutating calls, reads still work.
+    let mut anonymous = PlanningClient::new(ch.clone());
+    let refused = anonymous
+        .plan(proto::PlanRequest {
+            world_ref: Some(proto::plan_request::WorldRef::WorldId("easy".into())),
+            ..Default::default()
+        })
+        .await
+        .unwrap_err();
+    assert_eq!(refused.code(), Code::Unauthenticated);
+    let mut reader = ExperimentsClient::new(ch.clone());
+    assert_eq!(
+        reader
+            .list(proto::ListExperimentsRequest {})
+            .await
+            .unwrap()
+            .into_inner()
+            .experiments
+            .len(),
+        1
+    );
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn queue_full_is_resource_exhausted() {
+    let server = Server::start("sqlite::memory:", &["--max-queued-runs", "3"]);
+    let mut experiments = ExperimentsClient::new(channel(&server).await);
+    let full = experiments
+        .submit(proto::SubmitRequest {
+            worlds: vec!["easy".into()],
+            planners: vec!["astar".into()],
+            runs: 4,
+            seed: 1,
+            params_json: String::new(),
+        })
+        .await
+        .unwrap_err();
+    assert_eq!(full.code(), Code::ResourceExhausted);
+    assert!(full.message().contains("limit of 3"), "{}", full.message());
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn health_and_both_reflection_versions_describe_every_service() {
+    use tonic_health::pb::health_check_response::ServingStatus;
+    use tonic_health::pb::health_client::HealthClient;
+    use tonic_health::pb::HealthCheckRequest;
+    let server = Server::start("sqlite::memory:", &[]);
+    let ch = channel(&server).await;
+    let mut health = HealthClient::new(ch.clone());
+    for service in [
+        "",
+        "pathlab.v1.Worlds",
+        "pathlab.v1.Experiments",
+        "pathlab.v1.Planning",
+    ] {
+        let r = health
+            .check(HealthCheckRequest {
+                service: service.into(),
+            })
+            .await
+            .unwrap()
+            .into_inner();
+        assert_eq!(r.status, ServingStatus::Serving as i32, "{service:?}");
+    }
+
+    let expected = [
+        "grpc.health.v1.Health",
+        "grpc.reflection.v1.ServerReflection",
+        "grpc.reflection.v1alpha.ServerReflection",
+        "pathlab.v1.Experiments",
+        "pathlab.v1.Planning",
+        "pathlab.v1.Worlds",
+    ];
+    macro_rules! check_reflection {
+        ($pb:path) => {{
+            use pb::server_reflection_request::MessageRequest;
+            use pb::server_reflection_response::MessageResponse;
+            use $pb as pb;
+            let mut client = pb::server_reflection_client::ServerReflectionClient::new(ch.clone());
+            let ask = |m: MessageRequest| pb::ServerReflectionRequest {
+                host: String::new(),
+                message_request: Some(m),
+            };
+            let requests = vec![
+                ask(MessageRequest::ListServices(String::new())),
+                ask(MessageRequest::FileContainingSymbol(
+                    "pathlab.v1.Planning".into(),
+                )),
+                ask(MessageRequest::FileContainingSymbol(
+                    "grpc.health.v1.Health".into(),
+                )),
+            ];
+            let mut responses = client
+                .server_reflection_info(tokio_stream::iter(requests))
+                .await
+                .unwrap()
+                .into_inner();
+            let mut answers = Vec::new();
+            while let Some(r) = responses.next().await {
+                answers.push(r.unwrap().message_response.unwrap());
+            }
+            assert_eq!(answers.len(), 3);
+            let MessageResponse::ListServicesResponse(list) = &answers[0] else {
+                panic!("{:?}", answers[0]);
+            };
+            let mut names: Vec<&str> = list.service.iter().map(|s| s.name.as_str()).collect();
+            names.sort();
+            assert_eq!(names, expected);
+            for (answer, file, service) in [
+                (&answers[1], "pathlab/v1/pathlab.proto", "Planning"),
+                (&answers[2], "health.proto", "Health"),
+            ] {
+                let MessageResponse::FileDescriptorResponse(files) = answer else {
+                    panic!("{answer:?}");
+                };
+                let protos: Vec<prost_types::FileDescriptorProto> = files
+                    .file_descriptor_proto
+                    .iter()
+                    .map(|b| prost_types::FileDescriptorProto::decode(b.as_slice()).unwrap())
+                    .collect();
+                let f = protos
+                    .iter()
+                    .find(|p| p.service.iter().any(|s| s.name() == service))
+                    .unwrap_or_else(|| panic!("{service} not described"));
+                assert!(f.name().ends_with(file), "{}", f.name());
+            }
+        }};
+    }
+    check_reflection!(tonic_reflection::pb::v1);
+    check_reflection!(tonic_reflection::pb::v1alpha);
+}
