@@ -161,6 +161,9 @@ enum Command {
         /// Most runs waiting or running at once, over all experiments.
         #[arg(long, default_value_t = 1_000_000)]
         max_queued_runs: u64,
+        /// Most synchronous plans computing at once (more get 429).
+        #[arg(long, default_value_t = 16)]
+        max_concurrent_plans: usize,
         /// Seconds shutdown waits for runs in flight before it leaves them to the
         /// next start.
         #[arg(long, default_value_t = 30.0)]
@@ -444,6 +447,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
             max_body_bytes,
             max_runs,
             max_queued_runs,
+            max_concurrent_plans,
             shutdown_grace,
             log_format,
         } => {
@@ -463,6 +467,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
                     body_bytes: max_body_bytes,
                     runs_per_experiment: max_runs,
                     queued_runs: max_queued_runs,
+                    concurrent_plans: max_concurrent_plans,
                 },
                 shutdown_grace: std::time::Duration::from_secs_f64(shutdown_grace),
             };

@@ -22,9 +22,19 @@
 //! * [`planners`]: the `Planner` trait, PSOFS / PSOA / PSOD, grid baselines, oracle.
 //! * [`run`]: one run, the loop that ties robot, map and planner together.
 //!
-//! The edge so far is [`cli`], which reads files, calls the core and prints JSON.
-//! Each layer has its own `thiserror` error type; only the edge turns them into
-//! messages and exit codes. See `ARCHITECTURE.md` for the invariants that hold
+//! The edges translate and call in; they alone do I/O and async:
+//!
+//! * [`cli`] and [`report`]: the command line, files in, JSON and tables out.
+//! * [`store`]: SQLite (sqlx): worlds, experiments, runs; the runs table is the
+//!   durable job queue.
+//! * [`worker`]: the worker pool that claims queued runs, executes them off the
+//!   async runtime and stores each at once.
+//! * [`api`]: the service's operations shared by [`api::http`] (axum, REST under
+//!   `/v1`) and [`api::grpc`] (tonic, with health and reflection).
+//! * [`server`]: `pathlab serve`: start-up, listeners, and shutdown in one place.
+//!
+//! Each layer has its own `thiserror` error type; only the edges turn them into
+//! messages, exit codes, HTTP statuses and gRPC codes. See `ARCHITECTURE.md` for the invariants that hold
 //! across modules.
 
 pub mod analysis;

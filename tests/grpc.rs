@@ -421,3 +421,57 @@ async fn health_and_both_reflection_versions_describe_every_service() {
     check_reflection!(tonic_reflection::pb::v1);
     check_reflection!(tonic_reflection::pb::v1alpha);
 }
+
+#[test]
+fn python_grpcio_works_from_reflection_alone() {
+    use std::process::Command;
+    let script = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/clients/reflection_client.py"
+    );
+    let has_grpcio = Command::new("python3")
+        .args(["-c", "import grpc, grpc_reflection.v1alpha"])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if !has_grpcio {
+        eprintln!(
+            "SKIPPED: python3 with grpcio and grpcio-reflection is absent (.ci/run installs them)"
+        );
+        return;
+    }
+    let server = Server::start("sqlite::memory:", &[]);
+    let out = Command::new("python3")
+        .arg(script)
+        .arg(server.grpc.trim_start_matches("http://"))
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(
+        v["services"],
+        serde_json::json!([
+            "grpc.health.v1.Health",
+            "grpc.reflection.v1.ServerReflection",
+            "grpc.reflection.v1alpha.ServerReflection",
+            "pathlab.v1.Experiments",
+            "pathlab.v1.Planning",
+            "pathlab.v1.Worlds"
+        ])
+    );
+    assert_eq!(v["health"]["status"], "SERVING");
+    let easy = pathlab::world::builtin("easy").unwrap();
+    let oracle = pathlab::run::oracle_length(&easy, &Params::default().planner);
+    let expected = pathlab::run::execute(&easy, "astar", 3, 0, &Params::default(), oracle).unwrap();
+    assert_eq!(v["plan"]["outcome"], "reached");
+    let path: Vec<[f64; 2]> = v["plan"]["path"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| [p["x"].as_f64().unwrap(), p["y"].as_f64().unwrap()])
+        .collect();
+    assert_eq!(path, expected.path);
+}

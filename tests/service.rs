@@ -855,3 +855,29 @@ async fn a_server_shutting_down_refuses_new_work() {
         StatusCode::OK
     );
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn plans_beyond_the_concurrency_limit_get_429() {
+    let server = Server::start("sqlite::memory:", &["--max-concurrent-plans", "1"]);
+    let c = reqwest::Client::new();
+    let body = json!({"world": "hard", "planner": "psod", "trajectory": false});
+    // All four in flight at once.
+    let sends: Vec<_> = (0..4)
+        .map(|_| tokio::spawn(c.post(server.url("/v1/plan")).json(&body).send()))
+        .collect();
+    let mut statuses = Vec::new();
+    for send in sends {
+        let r = send.await.unwrap().unwrap();
+        let status = r.status().as_u16();
+        let v: Value = r.json().await.unwrap();
+        if status == 429 {
+            assert_eq!(v["error"]["code"], "queue_full");
+            assert!(v["error"]["message"].as_str().unwrap().contains("1 plans"));
+        }
+        statuses.push(status);
+    }
+    assert!(
+        statuses.contains(&200) && statuses.contains(&429),
+        "{statuses:?}"
+    );
+}

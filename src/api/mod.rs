@@ -112,6 +112,8 @@ pub struct Limits {
     pub runs_per_experiment: u64,
     /// Most runs waiting or running over all experiments.
     pub queued_runs: u64,
+    /// Most synchronous plans (`POST /v1/plan`, `Planning/Plan`) computing at once.
+    pub concurrent_plans: usize,
 }
 
 impl Default for Limits {
@@ -120,6 +122,7 @@ impl Default for Limits {
             body_bytes: 2 * 1024 * 1024,
             runs_per_experiment: 10_000,
             queued_runs: 1_000_000,
+            concurrent_plans: 16,
         }
     }
 }
@@ -248,6 +251,7 @@ pub const RUN_PAGE: (u32, u32) = (100, 1000);
 pub struct Service {
     store: Store,
     signals: Signals,
+    plans: std::sync::Arc<tokio::sync::Semaphore>,
     /// Request limits.
     pub limits: Limits,
     /// The bearer token mutating requests must carry, if set.
@@ -260,6 +264,7 @@ impl Service {
         Service {
             store,
             signals,
+            plans: std::sync::Arc::new(tokio::sync::Semaphore::new(limits.concurrent_plans)),
             limits,
             token,
         }
@@ -690,7 +695,19 @@ impl Service {
                 crate::planners::names().collect::<Vec<_>>().join(", ")
             )));
         }
+        // A bounded number of plans compute at once; more are refused, not queued, so
+        // that a caller learns at once that the server is saturated.
+        let permit = self.plans.clone().try_acquire_owned().map_err(|_| {
+            ApiError::new(
+                ErrorKind::QueueFull,
+                format!(
+                    "{} plans are computing, the limit; try again shortly",
+                    self.limits.concurrent_plans
+                ),
+            )
+        })?;
         let joined = tokio::task::spawn_blocking(move || {
+            let _permit = permit;
             let oracle = crate::run::oracle_length(&world, &req.params.planner);
             crate::run::execute(
                 &world,
