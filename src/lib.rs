@@ -21,6 +21,8 @@
 //! * [`sim`]: the Burger: kinematics, controller, LiDAR, occupancy mapping.
 //! * [`planners`]: the `Planner` trait, PSOFS / PSOA / PSOD, grid baselines, oracle.
 //! * [`run`]: one run, the loop that ties robot, map and planner together.
+//! * [`experiment`]: worlds x planners x runs, Pareto fronts and t-test tables.
+//! * [`plots`]: maps, paths, Pareto projections and box plots as SVG text.
 //!
 //! The edges translate and call in; they alone do I/O and async:
 //!
@@ -47,6 +49,7 @@ pub mod grid;
 pub mod import;
 pub mod metrics;
 pub mod planners;
+pub mod plots;
 pub mod report;
 pub mod run;
 pub mod search;

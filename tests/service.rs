@@ -881,3 +881,125 @@ async fn plans_beyond_the_concurrency_limit_get_429() {
         "{statuses:?}"
     );
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn plots_are_svg_drawn_to_scale_from_the_stored_runs() {
+    let server = Server::start("sqlite::memory:", &[]);
+    let c = reqwest::Client::new();
+    let r = c
+        .post(server.url("/v1/worlds?start=-2,-2&goal=2,2"))
+        .header("content-type", "application/xml")
+        .body(LAB_SDF)
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), StatusCode::CREATED);
+    let id = c
+        .post(server.url("/v1/experiments"))
+        .json(&json!({"worlds": ["lab"], "planners": ["astar", "psofs"], "runs": 3}))
+        .send()
+        .await
+        .unwrap()
+        .json::<Value>()
+        .await
+        .unwrap()["id"]
+        .as_str()
+        .unwrap()
+        .to_string();
+    read_events(
+        c.get(server.url(&format!("/v1/experiments/{id}/events")))
+            .send()
+            .await
+            .unwrap(),
+    )
+    .await;
+    let get_svg = |path: String| {
+        let c = c.clone();
+        let url = server.url(&path);
+        async move {
+            let r = c.get(url).send().await.unwrap();
+            assert_eq!(r.status(), StatusCode::OK, "{path}");
+            assert_eq!(r.headers()["content-type"], "image/svg+xml; charset=utf-8");
+            r.text().await.unwrap()
+        }
+    };
+    let size = |svg: &str| -> (f64, f64) {
+        let doc = roxmltree::Document::parse(svg).expect("well-formed SVG");
+        let root = doc.root_element();
+        assert_eq!(root.tag_name().name(), "svg");
+        (
+            root.attribute("width").unwrap().parse().unwrap(),
+            root.attribute("height").unwrap().parse().unwrap(),
+        )
+    };
+    let texts = |svg: &str| -> Vec<String> {
+        roxmltree::Document::parse(svg)
+            .unwrap()
+            .descendants()
+            .filter_map(|n| n.text())
+            .map(|t| t.trim().to_string())
+            .filter(|t| !t.is_empty())
+            .collect()
+    };
+    // Maps scale with the bounds: the 6.1 m room is about half the 12 m easy world.
+    let (lab_w, _) = size(&get_svg("/v1/worlds/lab/map.svg".into()).await);
+    let (easy_w, _) = size(&get_svg("/v1/worlds/easy/map.svg".into()).await);
+    let ratio = (lab_w - 70.0) / (easy_w - 70.0);
+    assert!((ratio - 6.1 / 12.03).abs() < 0.02, "{lab_w} / {easy_w}");
+
+    let paths = get_svg(format!("/v1/experiments/{id}/plots/paths.svg?world=lab")).await;
+    size(&paths);
+    let t = texts(&paths);
+    assert!(t.iter().any(|s| s.starts_with("astar (best: run")), "{t:?}");
+    assert!(t.iter().any(|s| s.starts_with("psofs (best: run")));
+    let one = get_svg(format!(
+        "/v1/experiments/{id}/plots/paths.svg?world=lab&planner=psofs&trajectory=1"
+    ))
+    .await;
+    let t = texts(&one);
+    assert!(
+        t.iter().any(|s| s.starts_with("psofs (best")) && !t.iter().any(|s| s.starts_with("astar"))
+    );
+    let pareto = get_svg(format!(
+        "/v1/experiments/{id}/plots/pareto.svg?world=lab&planner=astar&metrics=exact"
+    ))
+    .await;
+    let t = texts(&pareto);
+    assert!(t.iter().any(|s| s.contains("Pareto front (exact metrics)")));
+    for i in ["0", "1", "2"] {
+        assert!(t.iter().any(|s| s == i), "run {i} numbered");
+    }
+    let boxes = get_svg(format!(
+        "/v1/experiments/{id}/plots/metrics.svg?world=lab&metric=length"
+    ))
+    .await;
+    let t = texts(&boxes);
+    assert!(t.iter().any(|s| s.starts_with("oracle ")), "{t:?}");
+    assert!(t.iter().any(|s| s == "astar") && t.iter().any(|s| s == "psofs"));
+    for (path, status) in [
+        (format!("/v1/experiments/{id}/plots/paths.svg"), 400),
+        (
+            format!("/v1/experiments/{id}/plots/paths.svg?world=hard"),
+            404,
+        ),
+        (
+            format!("/v1/experiments/{id}/plots/pareto.svg?world=lab"),
+            400,
+        ),
+        (
+            format!("/v1/experiments/{id}/plots/pareto.svg?world=lab&planner=psod"),
+            404,
+        ),
+        (
+            format!("/v1/experiments/{id}/plots/metrics.svg?world=lab&metric=speed"),
+            400,
+        ),
+        (format!("/v1/experiments/{id}/plots/pie.svg?world=lab"), 404),
+        ("/v1/worlds/atlantis/map.svg".to_string(), 404),
+    ] {
+        let r = c.get(server.url(&path)).send().await.unwrap();
+        assert_eq!(r.status().as_u16(), status, "{path}");
+        let v: Value = r.json().await.unwrap();
+        assert!(v["error"]["message"].as_str().unwrap().len() > 10);
+    }
+}

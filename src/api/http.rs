@@ -31,6 +31,7 @@ pub fn router(service: Service) -> Router {
         .route("/readyz", get(readyz))
         .route("/v1/worlds", get(list_worlds).post(create_world))
         .route("/v1/worlds/{id}", get(get_world))
+        .route("/v1/worlds/{id}/map.svg", get(world_map))
         .route(
             "/v1/experiments",
             get(list_experiments).post(submit_experiment),
@@ -44,6 +45,7 @@ pub fn router(service: Service) -> Router {
         .route("/v1/experiments/{id}/runs.csv", get(runs_csv))
         .route("/v1/experiments/{id}/pareto", get(pareto))
         .route("/v1/experiments/{id}/ttests", get(ttests))
+        .route("/v1/experiments/{id}/plots/{plot}", get(plot))
         .route("/v1/plan", axum::routing::post(plan))
         .route("/v1/evaluate", axum::routing::post(evaluate))
         .fallback(no_route)
@@ -525,6 +527,76 @@ async fn ttests(
             .ttests(&id, q.metrics.as_deref(), q.reference.as_deref())
             .await?,
     ))
+}
+
+// ---- plots ----
+
+fn svg(body: String) -> Response {
+    (
+        [(header::CONTENT_TYPE, "image/svg+xml; charset=utf-8")],
+        body,
+    )
+        .into_response()
+}
+
+async fn world_map(State(service): State<Service>, Path(id): Path<String>) -> ApiResult<Response> {
+    Ok(svg(service.map_svg(&id).await?))
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PlotQuery {
+    world: Option<String>,
+    planner: Option<String>,
+    metric: Option<String>,
+    metrics: Option<String>,
+    trajectory: Option<String>,
+}
+
+async fn plot(
+    State(service): State<Service>,
+    Path((id, name)): Path<(String, String)>,
+    q: Result<Query<PlotQuery>, QueryRejection>,
+) -> ApiResult<Response> {
+    let q = query(q)?;
+    let need = |v: Option<String>, what: &str| {
+        v.filter(|s| !s.is_empty())
+            .ok_or_else(|| ApiError::new(ErrorKind::BadRequest, format!("{name} needs ?{what}=")))
+    };
+    let world = need(q.world, "world")?;
+    let request = match name.as_str() {
+        "paths.svg" => super::PlotRequest::Paths {
+            world,
+            planner: q.planner.filter(|p| !p.is_empty()),
+            trajectory: match q.trajectory.as_deref() {
+                None | Some("") | Some("0") | Some("false") => false,
+                Some("1") | Some("true") => true,
+                Some(other) => {
+                    return Err(ApiError::new(
+                        ErrorKind::BadRequest,
+                        format!("trajectory {other:?} must be 1 or 0"),
+                    ))
+                }
+            },
+        },
+        "pareto.svg" => super::PlotRequest::Pareto {
+            world,
+            planner: need(q.planner, "planner")?,
+        },
+        "metrics.svg" => super::PlotRequest::Metrics {
+            world,
+            metric: need(q.metric, "metric")?,
+        },
+        other => {
+            return Err(ApiError::new(
+                ErrorKind::NotFound,
+                format!("no plot {other:?}; the plots are paths.svg, pareto.svg and metrics.svg"),
+            ))
+        }
+    };
+    Ok(svg(service
+        .plot_svg(&id, request, q.metrics.as_deref())
+        .await?))
 }
 
 // ---- planning ----

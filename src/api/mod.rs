@@ -745,6 +745,137 @@ impl Service {
     }
 }
 
+/// Which plot of an experiment, and of what.
+#[derive(Clone, Debug)]
+pub enum PlotRequest {
+    /// Paths (or trajectories) over the map of `world`, optionally one planner's.
+    Paths {
+        /// World id.
+        world: String,
+        /// Only this planner.
+        planner: Option<String>,
+        /// Executed trajectories instead of turning points.
+        trajectory: bool,
+    },
+    /// The Pareto projections of one (world, planner) group.
+    Pareto {
+        /// World id.
+        world: String,
+        /// Planner.
+        planner: String,
+    },
+    /// Box plots of one metric per planner in one world.
+    Metrics {
+        /// World id.
+        world: String,
+        /// length, smoothness or safety.
+        metric: String,
+    },
+}
+
+impl Service {
+    /// A world's map as SVG.
+    pub async fn map_svg(&self, id: &str) -> Result<String, ApiError> {
+        let world = self.world(id).await?.world;
+        blocking(move || crate::plots::map_svg(&world)).await
+    }
+
+    /// One of an experiment's plots as SVG, from its stored runs.
+    pub async fn plot_svg(
+        &self,
+        id: &str,
+        plot: PlotRequest,
+        metrics: Option<&str>,
+    ) -> Result<String, ApiError> {
+        let set = metric_set(metrics)?;
+        let view = self.experiment(id).await?;
+        let world_id = match &plot {
+            PlotRequest::Paths { world, .. }
+            | PlotRequest::Pareto { world, .. }
+            | PlotRequest::Metrics { world, .. } => world.clone(),
+        };
+        if !view.spec.worlds.contains(&world_id) {
+            return Err(ApiError::not_found(format!(
+                "world {world_id:?} is not in experiment {id} (its worlds: {})",
+                view.spec.worlds.join(", ")
+            )));
+        }
+        let planner = match &plot {
+            PlotRequest::Paths { planner, .. } => planner.clone(),
+            PlotRequest::Pareto { planner, .. } => Some(planner.clone()),
+            PlotRequest::Metrics { .. } => None,
+        };
+        if let Some(p) = &planner {
+            if !view.spec.planners.contains(p) {
+                return Err(ApiError::not_found(format!(
+                    "planner {p:?} is not in experiment {id} (its planners: {})",
+                    view.spec.planners.join(", ")
+                )));
+            }
+        }
+        let trajectory = matches!(
+            plot,
+            PlotRequest::Paths {
+                trajectory: true,
+                ..
+            }
+        );
+        let filter = RunFilter {
+            world: Some(world_id.clone()),
+            planner: planner.clone(),
+            trajectory,
+            ..RunFilter::default()
+        };
+        let runs: Vec<RunRecord> = self
+            .store
+            .runs(id, &filter)
+            .await?
+            .into_iter()
+            .map(|(_, r)| r)
+            .collect();
+        let world = self
+            .store
+            .experiment_worlds(id)
+            .await?
+            .unwrap_or_default()
+            .into_iter()
+            .find(|w| w.name == world_id)
+            .ok_or_else(|| StoreError::Corrupt(format!("experiment {id} lost world {world_id}")))?;
+        blocking(move || match plot {
+            PlotRequest::Paths { trajectory, .. } => {
+                crate::plots::paths_svg(&world, &runs, set, trajectory)
+            }
+            PlotRequest::Pareto { world, planner } => {
+                crate::plots::pareto_svg(&runs, &world, &planner, set)
+            }
+            PlotRequest::Metrics { world, metric } => {
+                let oracle = runs.iter().find_map(|r| r.oracle_length);
+                crate::plots::metrics_svg(&runs, &world, &metric, set, oracle)
+            }
+        })
+        .await
+    }
+}
+
+/// Renders off the async runtime; a plot's own complaint is a 404 (nothing stored
+/// to draw yet) or 400 (a bad metric name).
+async fn blocking(
+    f: impl FnOnce() -> Result<String, crate::plots::PlotError> + Send + 'static,
+) -> Result<String, ApiError> {
+    match tokio::task::spawn_blocking(f).await {
+        Ok(Ok(svg)) => Ok(svg),
+        Ok(Err(crate::plots::PlotError::Invalid(m))) if m.starts_with("metric") => {
+            Err(ApiError::bad_request(m))
+        }
+        Ok(Err(crate::plots::PlotError::Invalid(m))) => Err(ApiError::not_found(m)),
+        Ok(Err(e)) => Err(ApiError::new(ErrorKind::Internal, e.to_string())),
+        Err(e) => Err(ApiError::new(
+            ErrorKind::Internal,
+            format!("plotting failed: {e}"),
+        )),
+    }
+}
+
 fn entry(id: String, world: World, builtin: bool) -> WorldEntry {
     WorldEntry { id, world, builtin }
 }

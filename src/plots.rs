@@ -1,0 +1,556 @@
+//! Plots as SVG text (plotters' SVG backend): the world map, paths over it, Pareto
+//! projections and per-planner box plots. Pure functions of a world and run
+//! records; the edges serve or embed the strings.
+//!
+//! Maps are drawn to scale: one metre is the same number of pixels on both axes,
+//! and the picture grows with the world's bounds (within limits).
+
+use crate::experiment::{pareto_fronts, MetricSet, METRICS};
+use crate::geometry::OrientedBox;
+use crate::planners;
+use crate::run::RunRecord;
+use crate::world::World;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+/// Why a plot could not be drawn.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PlotError {
+    /// Nothing to plot, or the request does not fit the data; the message says why.
+    #[error("{0}")]
+    Invalid(String),
+    /// The drawing backend failed.
+    #[error("drawing failed: {0}")]
+    Draw(String),
+}
+
+fn draw_err<E: std::fmt::Debug>(e: E) -> PlotError {
+    PlotError::Draw(format!("{e:?}"))
+}
+
+type Result<T> = std::result::Result<T, PlotError>;
+
+/// Planner colours: fixed per registry position, so a planner has one colour in
+/// every plot.
+const PALETTE: [RGBColor; 8] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(23, 190, 207),
+];
+
+/// The colour of a planner.
+pub fn planner_colour(name: &str) -> RGBColor {
+    let i = planners::names().position(|n| n == name).unwrap_or(7);
+    PALETTE[i % PALETTE.len()]
+}
+
+/// The colour of a planner as `#rrggbb`, for HTML.
+pub fn planner_colour_hex(name: &str) -> String {
+    let RGBColor(r, g, b) = planner_colour(name);
+    format!("#{r:02x}{g:02x}{b:02x}")
+}
+
+const OBSTACLE: RGBColor = RGBColor(181, 136, 84);
+const WALL: RGBColor = RGBColor(110, 110, 110);
+
+/// Pixels per metre and picture size for a world: about 60 px/m, the longer side
+/// between 360 and 1000 px.
+fn map_size(world: &World) -> (u32, u32, f64) {
+    let [w, h] = world.bounds.extent();
+    let long = w.max(h).max(1e-9);
+    let scale = (60.0f64).clamp(360.0 / long, 1000.0 / long);
+    let px = |m: f64| ((m * scale).round() as u32).max(60);
+    // Room for the axis labels and the title.
+    (px(w) + 70, px(h) + 70, scale)
+}
+
+fn box_corners(b: &OrientedBox) -> Vec<(f64, f64)> {
+    let (s, c) = b.yaw.sin_cos();
+    let (hx, hy) = (b.size[0] / 2.0, b.size[1] / 2.0);
+    [(-hx, -hy), (hx, -hy), (hx, hy), (-hx, hy)]
+        .iter()
+        .map(|&(x, y)| (b.center[0] + c * x - s * y, b.center[1] + s * x + c * y))
+        .collect()
+}
+
+type MapChart<'a, 'b> = ChartContext<
+    'a,
+    SVGBackend<'b>,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+/// Draws the world (1 m grid, walls, obstacles, start, goal) into a chart whose
+/// axes are metres on both sides.
+fn world_chart<'a, 'b>(
+    area: &'a DrawingArea<SVGBackend<'b>, Shift>,
+    world: &World,
+    caption: &str,
+) -> Result<MapChart<'a, 'b>> {
+    let b = world.bounds;
+    let mut chart = ChartBuilder::on(area)
+        .caption(caption, ("sans-serif", 16))
+        .margin(8)
+        .x_label_area_size(28)
+        .y_label_area_size(36)
+        .build_cartesian_2d(b.min[0]..b.max[0], b.min[1]..b.max[1])
+        .map_err(draw_err)?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc("x (m)")
+        .y_desc("y (m)")
+        .label_style(("sans-serif", 11))
+        .draw()
+        .map_err(draw_err)?;
+    let grid = RGBColor(225, 225, 225);
+    let lines_x = (b.min[0].ceil() as i64..=b.max[0].floor() as i64)
+        .map(|x| vec![(x as f64, b.min[1]), (x as f64, b.max[1])]);
+    let lines_y = (b.min[1].ceil() as i64..=b.max[1].floor() as i64)
+        .map(|y| vec![(b.min[0], y as f64), (b.max[0], y as f64)]);
+    chart
+        .draw_series(lines_x.chain(lines_y).map(|l| PathElement::new(l, grid)))
+        .map_err(draw_err)?;
+    chart
+        .draw_series(
+            world
+                .walls
+                .iter()
+                .map(|w| Polygon::new(box_corners(w), WALL.filled())),
+        )
+        .map_err(draw_err)?;
+    chart
+        .draw_series(
+            world
+                .obstacles
+                .iter()
+                .map(|o| Polygon::new(box_corners(o), OBSTACLE.filled())),
+        )
+        .map_err(draw_err)?;
+    let (s, g) = (world.start, world.goal);
+    chart
+        .draw_series([
+            Circle::new((s[0], s[1]), 6, GREEN.filled()),
+            Circle::new((g[0], g[1]), 6, RED.filled()),
+        ])
+        .map_err(draw_err)?;
+    chart
+        .draw_series([
+            Text::new("start", (s[0], s[1]), ("sans-serif", 12)),
+            Text::new("goal", (g[0], g[1]), ("sans-serif", 12)),
+        ])
+        .map_err(draw_err)?;
+    Ok(chart)
+}
+
+/// The world alone, to scale.
+pub fn map_svg(world: &World) -> Result<String> {
+    let (w, h, _) = map_size(world);
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area();
+        root.fill(&WHITE).map_err(draw_err)?;
+        world_chart(&root, world, &world.name)?;
+        root.present().map_err(draw_err)?;
+    }
+    Ok(svg)
+}
+
+/// Every run's path (or executed trajectory) faint, each planner's best path by
+/// the paper's rule (in `set`) bold, with a legend. `runs` may hold several
+/// planners; only runs of `world` are drawn.
+pub fn paths_svg(
+    world: &World,
+    runs: &[RunRecord],
+    set: MetricSet,
+    trajectory: bool,
+) -> Result<String> {
+    let runs: Vec<&RunRecord> = runs.iter().filter(|r| r.world == world.name).collect();
+    if runs.is_empty() {
+        return Err(PlotError::Invalid(format!(
+            "no stored runs in world {:?}",
+            world.name
+        )));
+    }
+    let owned: Vec<RunRecord> = runs.iter().map(|r| (*r).clone()).collect();
+    let fronts = pareto_fronts(&owned, set);
+    let line = |r: &RunRecord| -> Vec<(f64, f64)> {
+        if trajectory && !r.trajectory.is_empty() {
+            r.trajectory.iter().map(|t| (t[1], t[2])).collect()
+        } else {
+            r.path.iter().map(|p| (p[0], p[1])).collect()
+        }
+    };
+    let (w, h, _) = map_size(world);
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (w + 150, h)).into_drawing_area();
+        root.fill(&WHITE).map_err(draw_err)?;
+        let what = if trajectory { "trajectories" } else { "paths" };
+        let mut chart = world_chart(
+            &root,
+            world,
+            &format!("{}: {what} ({} runs)", world.name, runs.len()),
+        )?;
+        for r in &runs {
+            let c = planner_colour(&r.planner);
+            chart
+                .draw_series(std::iter::once(PathElement::new(line(r), c.mix(0.25))))
+                .map_err(draw_err)?;
+        }
+        for f in &fronts {
+            let Some(best) = f.best else { continue };
+            let Some(r) = runs
+                .iter()
+                .find(|r| r.planner == f.planner && r.run_index == best)
+            else {
+                continue;
+            };
+            let c = planner_colour(&f.planner);
+            chart
+                .draw_series(std::iter::once(PathElement::new(
+                    line(r),
+                    c.stroke_width(3),
+                )))
+                .map_err(draw_err)?
+                .label(format!("{} (best: run {best})", f.planner))
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(3))
+                });
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 12))
+            .draw()
+            .map_err(draw_err)?;
+        root.present().map_err(draw_err)?;
+    }
+    Ok(svg)
+}
+
+fn padded(values: impl Iterator<Item = f64> + Clone) -> (f64, f64) {
+    let lo = values.clone().fold(f64::INFINITY, f64::min);
+    let hi = values.fold(f64::NEG_INFINITY, f64::max);
+    if !lo.is_finite() || !hi.is_finite() {
+        return (0.0, 1.0);
+    }
+    let pad = ((hi - lo) * 0.08).max(1e-3 * hi.abs().max(1.0));
+    (lo - pad, hi + pad)
+}
+
+/// The three 2-D projections of one (world, planner) group's solutions: every run
+/// numbered, the Pareto front's members circled, the best one starred.
+pub fn pareto_svg(
+    runs: &[RunRecord],
+    world: &str,
+    planner: &str,
+    set: MetricSet,
+) -> Result<String> {
+    let group: Vec<RunRecord> = runs
+        .iter()
+        .filter(|r| r.world == world && r.planner == planner)
+        .cloned()
+        .collect();
+    let solutions: Vec<(u32, [f64; 3])> = group
+        .iter()
+        .filter_map(|r| Some((r.run_index, set.solution(r)?)))
+        .collect();
+    if solutions.is_empty() {
+        return Err(PlotError::Invalid(format!(
+            "no successful runs of {planner:?} in world {world:?}"
+        )));
+    }
+    let front = pareto_fronts(&group, set)
+        .into_iter()
+        .next()
+        .expect("one group");
+    let safety = if set == MetricSet::Exact {
+        "clearance (m)"
+    } else {
+        "safety (m)"
+    };
+    let labels = ["length (m)", "smoothness (rad)", safety];
+    let pairs = [(0usize, 1usize), (1, 2), (0, 2)];
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (1260, 440)).into_drawing_area();
+        root.fill(&WHITE).map_err(draw_err)?;
+        let root = root
+            .titled(
+                &format!("{world} / {planner}: Pareto front ({} metrics)", set.name()),
+                ("sans-serif", 18),
+            )
+            .map_err(draw_err)?;
+        let colour = planner_colour(planner);
+        for (area, (a, b)) in root.split_evenly((1, 3)).iter().zip(pairs) {
+            let (x0, x1) = padded(solutions.iter().map(|(_, s)| s[a]));
+            let (y0, y1) = padded(solutions.iter().map(|(_, s)| s[b]));
+            let mut chart = ChartBuilder::on(area)
+                .caption(
+                    format!("{} vs {}", METRICS[b], METRICS[a]),
+                    ("sans-serif", 14),
+                )
+                .margin(10)
+                .x_label_area_size(34)
+                .y_label_area_size(50)
+                .build_cartesian_2d(x0..x1, y0..y1)
+                .map_err(draw_err)?;
+            chart
+                .configure_mesh()
+                .x_desc(labels[a])
+                .y_desc(labels[b])
+                .x_labels(5)
+                .y_labels(5)
+                .label_style(("sans-serif", 10))
+                .light_line_style(RGBColor(240, 240, 240))
+                .draw()
+                .map_err(draw_err)?;
+            for (i, s) in &solutions {
+                let p = (s[a], s[b]);
+                let on_front = front.front.contains(i);
+                let style = if on_front {
+                    colour.filled()
+                } else {
+                    colour.mix(0.35).filled()
+                };
+                chart
+                    .draw_series(std::iter::once(Circle::new(p, 4, style)))
+                    .map_err(draw_err)?;
+                if on_front {
+                    chart
+                        .draw_series(std::iter::once(Circle::new(p, 7, BLACK.stroke_width(1))))
+                        .map_err(draw_err)?;
+                }
+                if front.best == Some(*i) {
+                    chart
+                        .draw_series(std::iter::once(Cross::new(p, 9, RED.stroke_width(2))))
+                        .map_err(draw_err)?;
+                }
+                chart
+                    .draw_series(std::iter::once(Text::new(
+                        i.to_string(),
+                        p,
+                        ("sans-serif", 10),
+                    )))
+                    .map_err(draw_err)?;
+            }
+        }
+        root.present().map_err(draw_err)?;
+    }
+    Ok(svg)
+}
+
+/// Box plots of one metric per planner in one world (successful runs), with the
+/// oracle's length as a line on the length plot.
+pub fn metrics_svg(
+    runs: &[RunRecord],
+    world: &str,
+    metric: &str,
+    set: MetricSet,
+    oracle: Option<f64>,
+) -> Result<String> {
+    let k = METRICS.iter().position(|m| *m == metric).ok_or_else(|| {
+        PlotError::Invalid(format!(
+            "metric {metric:?} must be one of {}",
+            METRICS.join(", ")
+        ))
+    })?;
+    let mut planners: Vec<String> = Vec::new();
+    for r in runs.iter().filter(|r| r.world == world) {
+        if !planners.contains(&r.planner) {
+            planners.push(r.planner.clone());
+        }
+    }
+    let values: Vec<Vec<f64>> = planners
+        .iter()
+        .map(|p| {
+            runs.iter()
+                .filter(|r| r.world == world && r.planner == *p)
+                .filter_map(|r| set.solution(r).map(|s| s[k]))
+                .collect()
+        })
+        .collect();
+    if values.iter().all(|v| v.is_empty()) {
+        return Err(PlotError::Invalid(format!(
+            "no successful runs in world {world:?}"
+        )));
+    }
+    let all = values
+        .iter()
+        .flatten()
+        .copied()
+        .chain(oracle.filter(|_| k == 0));
+    let (lo, hi) = padded(all);
+    let mut svg = String::new();
+    {
+        let width = (160 + 110 * planners.len() as u32).max(420);
+        let root = SVGBackend::with_string(&mut svg, (width, 420)).into_drawing_area();
+        root.fill(&WHITE).map_err(draw_err)?;
+        let unit = if k == 1 { "rad" } else { "m" };
+        let mut chart = ChartBuilder::on(&root)
+            .caption(
+                format!("{world}: {metric} per planner ({} metrics)", set.name()),
+                ("sans-serif", 16),
+            )
+            .margin(12)
+            .x_label_area_size(34)
+            .y_label_area_size(56)
+            .build_cartesian_2d(planners[..].into_segmented(), lo as f32..hi as f32)
+            .map_err(draw_err)?;
+        chart
+            .configure_mesh()
+            .y_desc(format!("{metric} ({unit})"))
+            .x_label_formatter(&|v| match v {
+                SegmentValue::CenterOf(p) | SegmentValue::Exact(p) => p.to_string(),
+                SegmentValue::Last => String::new(),
+            })
+            .label_style(("sans-serif", 11))
+            .light_line_style(RGBColor(240, 240, 240))
+            .draw()
+            .map_err(draw_err)?;
+        for (p, v) in planners.iter().zip(&values) {
+            if v.is_empty() {
+                continue;
+            }
+            let q = plotters::data::Quartiles::new(v);
+            let c = planner_colour(p);
+            chart
+                .draw_series(std::iter::once(
+                    Boxplot::new_vertical(SegmentValue::CenterOf(p), &q)
+                        .width(36)
+                        .whisker_width(0.5)
+                        .style(c.stroke_width(2)),
+                ))
+                .map_err(draw_err)?;
+        }
+        if let (0, Some(o)) = (k, oracle) {
+            let o = o as f32;
+            chart
+                .draw_series(std::iter::once(PathElement::new(
+                    vec![
+                        (SegmentValue::Exact(&planners[0]), o),
+                        (SegmentValue::Last, o),
+                    ],
+                    RED.stroke_width(2),
+                )))
+                .map_err(draw_err)?
+                .label(format!("oracle {:.3} m", o))
+                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], RED.stroke_width(2)));
+            chart
+                .configure_series_labels()
+                .position(SeriesLabelPosition::UpperRight)
+                .background_style(WHITE.mix(0.85))
+                .border_style(BLACK)
+                .label_font(("sans-serif", 12))
+                .draw()
+                .map_err(draw_err)?;
+        }
+        root.present().map_err(draw_err)?;
+    }
+    Ok(svg)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::experiment::Experiment;
+    use crate::run::Params;
+
+    fn parse(svg: &str) -> roxmltree::Document<'_> {
+        roxmltree::Document::parse(svg).expect("well-formed SVG")
+    }
+
+    #[test]
+    fn map_is_to_scale_and_grows_with_the_world() {
+        let easy = crate::world::builtin("easy").unwrap();
+        let svg = map_svg(&easy).unwrap();
+        let doc = parse(&svg);
+        let root = doc.root_element();
+        assert_eq!(root.tag_name().name(), "svg");
+        let w: f64 = root.attribute("width").unwrap().parse().unwrap();
+        let h: f64 = root.attribute("height").unwrap().parse().unwrap();
+        // 12 m x 12 m at 60 px/m, plus the label margins.
+        assert!((w - (12.03 * 60.0 + 70.0)).abs() < 2.0, "{w}");
+        assert!((w - h).abs() < 2.0);
+        let boxes = easy.obstacles.len() + easy.walls.len();
+        let polygons = doc
+            .descendants()
+            .filter(|n| n.has_tag_name("polygon"))
+            .count();
+        assert_eq!(polygons, boxes);
+        let mut small = easy.clone();
+        small.bounds.min = [-5.0, -5.0];
+        small.bounds.max = [5.0, 0.0];
+        small.walls.clear();
+        small.obstacles.clear();
+        small.start = [-4.0, -4.0];
+        small.goal = [4.0, -1.0];
+        let doc2 = map_svg(&small).unwrap();
+        let r = parse(&doc2);
+        let w2: f64 = r
+            .root_element()
+            .attribute("width")
+            .unwrap()
+            .parse()
+            .unwrap();
+        let h2: f64 = r
+            .root_element()
+            .attribute("height")
+            .unwrap()
+            .parse()
+            .unwrap();
+        assert!(
+            ((w2 - 70.0) / (h2 - 70.0) - 2.0).abs() < 0.02,
+            "{w2} x {h2}"
+        );
+    }
+
+    #[test]
+    fn run_plots_parse_and_mark_the_best() {
+        let e = Experiment {
+            worlds: vec![crate::world::builtin("easy").unwrap()],
+            planners: vec!["astar".into(), "fringe".into()],
+            runs: 3,
+            seed: 2,
+            params: Params::default(),
+        };
+        let runs = e.run(1, |_| {}).unwrap();
+        let world = &e.worlds[0];
+        for trajectory in [false, true] {
+            let svg = paths_svg(world, &runs, MetricSet::Paper, trajectory).unwrap();
+            let doc = parse(&svg);
+            let text: String = doc.descendants().filter_map(|n| n.text()).collect();
+            assert!(text.contains("astar (best: run"), "{text}");
+            assert!(text.contains("fringe (best: run"));
+        }
+        let svg = pareto_svg(&runs, "easy", "astar", MetricSet::Exact).unwrap();
+        let doc = parse(&svg);
+        let labels: Vec<&str> = doc
+            .descendants()
+            .filter_map(|n| n.text())
+            .map(str::trim)
+            .collect();
+        for i in ["0", "1", "2"] {
+            assert!(labels.contains(&i), "run {i} numbered: {labels:?}");
+        }
+        let svg = metrics_svg(&runs, "easy", "length", MetricSet::Paper, Some(13.04)).unwrap();
+        let text: String = parse(&svg).descendants().filter_map(|n| n.text()).collect();
+        assert!(text.contains("oracle 13.040 m"));
+        assert!(metrics_svg(&runs, "easy", "speed", MetricSet::Paper, None).is_err());
+        assert!(paths_svg(
+            &crate::world::builtin("hard").unwrap(),
+            &runs,
+            MetricSet::Paper,
+            false
+        )
+        .is_err());
+        assert!(pareto_svg(&runs, "easy", "psod", MetricSet::Paper).is_err());
+    }
+}
