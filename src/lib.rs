@@ -23,6 +23,7 @@
 //! * [`run`]: one run, the loop that ties robot, map and planner together.
 //! * [`experiment`]: worlds x planners x runs, Pareto fronts and t-test tables.
 //! * [`plots`]: maps, paths, Pareto projections and box plots as SVG text.
+//! * [`html`]: the experiment report as HTML (dashboard and `reproduce --html`).
 //!
 //! The edges translate and call in; they alone do I/O and async:
 //!
@@ -46,6 +47,7 @@ pub mod cli;
 pub mod experiment;
 pub mod geometry;
 pub mod grid;
+pub mod html;
 pub mod import;
 pub mod metrics;
 pub mod planners;

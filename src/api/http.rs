@@ -48,6 +48,7 @@ pub fn router(service: Service) -> Router {
         .route("/v1/experiments/{id}/plots/{plot}", get(plot))
         .route("/v1/plan", axum::routing::post(plan))
         .route("/v1/evaluate", axum::routing::post(evaluate))
+        .merge(super::dashboard::routes())
         .fallback(no_route)
         .method_not_allowed_fallback(no_method)
         .layer(middleware::from_fn_with_state(service.clone(), guard))

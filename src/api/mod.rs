@@ -6,6 +6,7 @@
 //! Validation lives here, once: world and experiment checks come from the core
 //! (`World::validate`, `Experiment::validate`), the service adds its limits.
 
+pub mod dashboard;
 pub mod grpc;
 pub mod http;
 
@@ -640,6 +641,14 @@ impl Service {
             .into_iter()
             .map(|(_, r)| r)
             .collect())
+    }
+
+    /// The worlds an experiment runs in, as they were at submission.
+    pub async fn experiment_worlds(&self, id: &str) -> Result<Vec<World>, ApiError> {
+        self.store
+            .experiment_worlds(id)
+            .await?
+            .ok_or_else(|| ApiError::not_found(format!("no experiment with id {id:?}")))
     }
 
     /// Pareto fronts over the finished runs.

@@ -1,0 +1,343 @@
+//! HTML for the dashboard and `pathlab reproduce --html`: one function renders an
+//! experiment's per-world tables (best solutions in both metric sets, oracle
+//! length and length/oracle ratios, success rates, t-tests with p < alpha
+//! marked), its plots inline as SVG, and its run table. Pure text in, text out.
+
+use crate::experiment::{pareto_fronts, ttests, MetricSet, TestResult, METRICS};
+use crate::plots;
+use crate::run::{Outcome, RunRecord};
+use crate::world::World;
+use std::fmt::Write as _;
+
+/// The dashboard's stylesheet.
+pub const STYLE: &str = include_str!("../assets/style.css");
+/// The dashboard's script (live progress, cancel, run filter, submit form).
+pub const SCRIPT: &str = include_str!("../assets/app.js");
+
+/// Escapes text for HTML content and attribute values.
+pub fn esc(s: &str) -> String {
+    let mut out = String::with_capacity(s.len());
+    for c in s.chars() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            '\'' => out.push_str("&#39;"),
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+/// A whole page. With `inline` the stylesheet and script are embedded (a
+/// self-contained file); otherwise they are linked from `/assets/`.
+pub fn page(title: &str, body: &str, inline: bool) -> String {
+    let (style, script) = if inline {
+        (
+            format!("<style>\n{STYLE}</style>"),
+            format!("<script>\n{SCRIPT}</script>"),
+        )
+    } else {
+        (
+            "<link rel=\"stylesheet\" href=\"/assets/style.css\">".to_string(),
+            "<script src=\"/assets/app.js\" defer></script>".to_string(),
+        )
+    };
+    format!(
+        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n\
+         <meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n\
+         <title>{}</title>\n{style}\n{script}\n</head>\n<body>\n{body}\n</body>\n</html>\n",
+        esc(title)
+    )
+}
+
+fn num(v: Option<f64>, digits: usize) -> String {
+    v.map_or_else(|| "–".to_string(), |x| format!("{x:.digits$}"))
+}
+
+fn p_cell(t: &TestResult, alpha: f64) -> String {
+    match (t.t, t.p) {
+        (Some(tv), Some(p)) if p < alpha => {
+            format!("<td class=\"sig\" title=\"p &lt; {alpha}\">{tv:.2} / {p:.4}*</td>")
+        }
+        (Some(tv), Some(p)) => format!("<td>{tv:.2} / {p:.4}</td>"),
+        _ => format!(
+            "<td class=\"na\" title=\"{}\">–</td>",
+            esc(t.error.as_deref().unwrap_or(""))
+        ),
+    }
+}
+
+/// What an experiment report shows.
+pub struct Report<'a> {
+    /// The worlds, in order.
+    pub worlds: &'a [World],
+    /// The planners, in order.
+    pub planners: &'a [String],
+    /// Every finished run (trajectories optional).
+    pub runs: &'a [RunRecord],
+    /// Each world's oracle length.
+    pub oracles: &'a [Option<f64>],
+    /// The oracle's clearance (m).
+    pub clearance: f64,
+    /// The t-tests' reference planner.
+    pub reference: &'a str,
+    /// Significance level.
+    pub alpha: f64,
+    /// Draws each plot the report shows (SVG text, inlined), or `None` to leave it
+    /// out; [`draw_plot`] draws them from the runs.
+    pub plot: &'a dyn Fn(PlotKind<'_>) -> Option<String>,
+}
+
+/// A plot the report wants.
+#[derive(Clone, Copy, Debug)]
+pub enum PlotKind<'a> {
+    /// Paths of every planner in a world.
+    Paths(&'a World),
+    /// Box plots of a metric in a world.
+    Metric(&'a World, &'a str),
+    /// A (world, planner) group's Pareto projections.
+    Pareto(&'a World, &'a str),
+}
+
+/// Draws a plot from the runs themselves (what `reproduce --html` uses).
+pub fn draw_plot(
+    runs: &[RunRecord],
+    oracles: &[(String, Option<f64>)],
+    kind: PlotKind<'_>,
+) -> Option<String> {
+    match kind {
+        PlotKind::Paths(w) => plots::paths_svg(w, runs, MetricSet::Paper, false).ok(),
+        PlotKind::Metric(w, m) => {
+            let oracle = oracles
+                .iter()
+                .find(|(n, _)| *n == w.name)
+                .and_then(|(_, o)| *o);
+            plots::metrics_svg(runs, &w.name, m, MetricSet::Paper, oracle).ok()
+        }
+        PlotKind::Pareto(w, p) => plots::pareto_svg(runs, &w.name, p, MetricSet::Paper).ok(),
+    }
+}
+
+/// The per-world sections: tables, plots.
+pub fn report(r: &Report<'_>) -> String {
+    let mut out = String::new();
+    let fronts: Vec<(MetricSet, Vec<crate::experiment::Front>)> = MetricSet::ALL
+        .iter()
+        .map(|s| (*s, pareto_fronts(r.runs, *s)))
+        .collect();
+    let tests: Vec<crate::experiment::TTests> = MetricSet::ALL
+        .iter()
+        .map(|s| ttests(r.runs, *s, r.reference, r.alpha))
+        .collect();
+    for (wi, world) in r.worlds.iter().enumerate() {
+        let oracle = r.oracles.get(wi).copied().flatten();
+        let _ = writeln!(
+            out,
+            "<section class=\"world\" id=\"world-{0}\">\n<h2>{0}</h2>\n<p>Oracle length \
+             <b>{1} m</b> at {2} m clearance.</p>",
+            esc(&world.name),
+            num(oracle, 3),
+            r.clearance
+        );
+        // Success rates and mean length ratio.
+        out.push_str(
+            "<table class=\"success\"><caption>Success</caption><thead><tr><th>planner</th>\
+             <th>reached</th><th>other endings</th><th>mean length / oracle</th></tr></thead><tbody>\n",
+        );
+        for p in r.planners {
+            let group: Vec<&RunRecord> = r
+                .runs
+                .iter()
+                .filter(|x| x.world == world.name && &x.planner == p)
+                .collect();
+            let ok = group
+                .iter()
+                .filter(|x| x.outcome == Outcome::Reached)
+                .count();
+            let others: Vec<String> = [
+                Outcome::Collision,
+                Outcome::Timeout,
+                Outcome::Stuck,
+                Outcome::NoPath,
+            ]
+            .iter()
+            .filter_map(|o| {
+                let n = group.iter().filter(|x| x.outcome == *o).count();
+                (n > 0).then(|| format!("{n} {}", o.name()))
+            })
+            .collect();
+            let ratios: Vec<f64> = group
+                .iter()
+                .filter(|x| x.outcome == Outcome::Reached)
+                .filter_map(|x| x.length_ratio)
+                .collect();
+            let mean =
+                (!ratios.is_empty()).then(|| ratios.iter().sum::<f64>() / ratios.len() as f64);
+            let _ = writeln!(
+                out,
+                "<tr><td><span class=\"swatch\" style=\"background:{}\"></span>{}</td>\
+                 <td>{ok}/{}</td><td>{}</td><td>{}</td></tr>",
+                plots::planner_colour_hex(p),
+                esc(p),
+                group.len(),
+                if others.is_empty() {
+                    "–".into()
+                } else {
+                    others.join(", ")
+                },
+                num(mean, 3)
+            );
+        }
+        out.push_str("</tbody></table>\n");
+        // Best solutions by the paper's rule, in both metric sets.
+        for (set, fs) in &fronts {
+            let safety = if *set == MetricSet::Paper {
+                "safety"
+            } else {
+                "clearance"
+            };
+            let _ = writeln!(
+                out,
+                "<table class=\"best\" data-metrics=\"{0}\"><caption>Best solutions, {0} metrics \
+                 (Pareto front, the paper's rule)</caption><thead><tr><th>planner</th><th>best run</th>\
+                 <th>front</th><th>length (m)</th><th>smoothness (rad)</th><th>{safety} (m)</th>\
+                 <th>length / oracle</th></tr></thead><tbody>",
+                set.name()
+            );
+            for f in fs.iter().filter(|f| f.world == world.name) {
+                let s = f.solution;
+                let _ = writeln!(
+                    out,
+                    "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+                    esc(&f.planner),
+                    f.best.map_or("–".into(), |b| b.to_string()),
+                    f.front.iter().map(|i| i.to_string()).collect::<Vec<_>>().join(" "),
+                    num(s.map(|s| s[0]), 3),
+                    num(s.map(|s| s[1]), 3),
+                    num(s.map(|s| s[2]), 3),
+                    num(s.and_then(|s| oracle.map(|o| s[0] / o)), 3),
+                );
+            }
+            out.push_str("</tbody></table>\n");
+        }
+        // t-tests.
+        for t in &tests {
+            let _ = writeln!(
+                out,
+                "<table class=\"ttests\" data-metrics=\"{0}\"><caption>t-tests, {0} metrics: {1} \
+                 against each planner (t / p; * p &lt; {2})</caption><thead><tr><th>metric</th>\
+                 <th>opponent</th><th>{1} mean (sd)</th><th>opponent mean (sd)</th><th>Student</th>\
+                 <th>Welch</th><th>paired</th></tr></thead><tbody>",
+                t.metrics.name(),
+                esc(r.reference),
+                r.alpha
+            );
+            for row in t.rows.iter().filter(|x| x.world == world.name) {
+                let _ = writeln!(
+                    out,
+                    "<tr><td>{}</td><td>{}</td><td>{} ({})</td><td>{} ({})</td>{}{}{}</tr>",
+                    row.metric,
+                    esc(&row.opponent),
+                    num(row.reference_mean, 3),
+                    num(row.reference_sd, 3),
+                    num(row.opponent_mean, 3),
+                    num(row.opponent_sd, 3),
+                    p_cell(&row.student, r.alpha),
+                    p_cell(&row.welch, r.alpha),
+                    p_cell(&row.paired, r.alpha),
+                );
+            }
+            out.push_str("</tbody></table>\n");
+        }
+        // Plots.
+        out.push_str("<div class=\"plots\">\n");
+        let mut figure = |svg: Option<String>, caption: &str| {
+            if let Some(svg) = svg {
+                let _ = writeln!(
+                    out,
+                    "<figure>{svg}<figcaption>{}</figcaption></figure>",
+                    esc(caption)
+                );
+            }
+        };
+        figure(
+            (r.plot)(PlotKind::Paths(world)),
+            "paths: every run faint, each planner's best bold",
+        );
+        for m in METRICS {
+            figure(
+                (r.plot)(PlotKind::Metric(world, m)),
+                &format!("{m} per planner"),
+            );
+        }
+        for p in r.planners {
+            figure(
+                (r.plot)(PlotKind::Pareto(world, p)),
+                &format!("{p}: Pareto front (paper metrics)"),
+            );
+        }
+        out.push_str("</div>\n</section>\n");
+    }
+    for t in &tests {
+        let _ = writeln!(
+            out,
+            "<section class=\"summary\"><h2>Summary, {} metrics</h2><ul>{}</ul></section>",
+            t.metrics.name(),
+            t.summary
+                .text
+                .iter()
+                .map(|l| format!("<li>{}</li>", esc(l)))
+                .collect::<String>()
+        );
+    }
+    out
+}
+
+/// The filterable table of every run.
+pub fn runs_table(runs: &[RunRecord]) -> String {
+    let mut out = String::from(
+        "<section class=\"runs\"><h2>Runs</h2>\n<p><input type=\"search\" id=\"run-filter\" \
+         placeholder=\"filter runs (world, planner, outcome...)\"> <span id=\"run-count\"></span></p>\n\
+         <table id=\"runs\" class=\"runs\"><thead><tr><th>world</th><th>planner</th><th>run</th>\
+         <th>outcome</th><th>length</th><th>paper smoothness</th><th>paper safety</th>\
+         <th>exact smoothness</th><th>clearance</th><th>margin</th><th>length / oracle</th>\
+         <th>sim time (s)</th><th>wall (ms)</th></tr></thead><tbody>\n",
+    );
+    for r in runs {
+        let _ = writeln!(
+            out,
+            "<tr><td>{}</td><td>{}</td><td>{}</td><td class=\"outcome-{outcome}\">{outcome}</td><td>{}</td><td>{}</td>\
+             <td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.2}</td><td>{:.1}</td></tr>",
+            esc(&r.world),
+            esc(&r.planner),
+            r.run_index,
+            num(r.paper.map(|m| m.length), 3),
+            num(r.paper.map(|m| m.smoothness), 3),
+            num(r.paper.and_then(|m| m.safety), 3),
+            num(r.exact.map(|m| m.smoothness), 3),
+            num(r.exact.map(|m| m.clearance), 3),
+            num(r.exact.map(|m| m.margin), 3),
+            num(r.length_ratio, 3),
+            r.sim_time_s,
+            r.wall_ms,
+            outcome = r.outcome.name(),
+        );
+    }
+    out.push_str("</tbody></table></section>\n");
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn escapes_markup() {
+        assert_eq!(
+            esc("<a href='x'>&\"</a>"),
+            "&lt;a href=&#39;x&#39;&gt;&amp;&quot;&lt;/a&gt;"
+        );
+    }
+}
