@@ -132,6 +132,9 @@ enum Command {
         /// Report wall times as 0, so that identical experiments print identical bytes.
         #[arg(long)]
         no_timing: bool,
+        /// Also write the tables and plots as one self-contained HTML file.
+        #[arg(long)]
+        html: Option<PathBuf>,
     },
     /// Serves the REST API (under /v1) and the gRPC API, with a pool of workers
     /// running submitted experiments and a SQLite store.
@@ -401,6 +404,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
             params,
             json,
             no_timing,
+            html,
         } => {
             let worlds = worlds
                 .iter()
@@ -435,8 +439,24 @@ fn run(cli: Cli) -> Result<(), CliError> {
             experiment
                 .validate()
                 .map_err(|e| CliError::Usage(e.to_string()))?;
-            crate::report::reproduce(&experiment, threads, &reference, alpha, json, no_timing)
-                .map_err(|e| CliError::Usage(e.to_string()))?;
+            // Open the HTML file first, so that a bad path fails before the runs.
+            let html_file = match &html {
+                Some(path) => Some(
+                    std::fs::File::create(path)
+                        .map_err(|e| CliError::Usage(format!("--html {}: {e}", path.display())))?,
+                ),
+                None => None,
+            };
+            let (runs, oracles) =
+                crate::report::reproduce(&experiment, threads, &reference, alpha, json, no_timing)
+                    .map_err(|e| CliError::Usage(e.to_string()))?;
+            if let (Some(mut file), Some(path)) = (html_file, &html) {
+                use std::io::Write;
+                let doc =
+                    crate::report::html_document(&experiment, &runs, &oracles, &reference, alpha);
+                file.write_all(doc.as_bytes())
+                    .map_err(|e| CliError::Usage(format!("--html {}: {e}", path.display())))?;
+            }
         }
         Command::Serve {
             http,

@@ -9,7 +9,8 @@ use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::json;
 use std::fmt::Write as _;
 
-/// Runs the experiment and prints its report to stdout.
+/// Runs the experiment and prints its report to stdout; returns the runs and the
+/// worlds' oracle lengths.
 pub fn reproduce(
     experiment: &Experiment,
     threads: usize,
@@ -17,7 +18,7 @@ pub fn reproduce(
     alpha: f64,
     as_json: bool,
     no_timing: bool,
-) -> Result<(), ExperimentError> {
+) -> Result<(Vec<RunRecord>, Vec<Option<f64>>), ExperimentError> {
     let total = experiment.slots().len() as u64;
     let bar = ProgressBar::new(total);
     bar.set_style(
@@ -56,7 +57,47 @@ pub fn reproduce(
             );
         }
     }
-    Ok(())
+    Ok((runs, oracles))
+}
+
+/// The `--html` document: the dashboard's experiment report (tables, plots, run
+/// table) as one self-contained file.
+pub fn html_document(
+    experiment: &Experiment,
+    runs: &[RunRecord],
+    oracles: &[Option<f64>],
+    reference: &str,
+    alpha: f64,
+) -> String {
+    use crate::html;
+    let named: Vec<(String, Option<f64>)> = experiment
+        .worlds
+        .iter()
+        .zip(oracles)
+        .map(|(w, o)| (w.name.clone(), *o))
+        .collect();
+    let plot = |k: html::PlotKind<'_>| html::draw_plot(runs, &named, k);
+    let names: Vec<&str> = experiment.worlds.iter().map(|w| w.name.as_str()).collect();
+    let head = format!(
+        "<h1>pathlab experiment</h1><p>{} runs per (world, planner), seed {}; worlds {}; \
+         planners {}. Made by <code>pathlab reproduce</code>.</p>",
+        experiment.runs,
+        experiment.seed,
+        html::esc(&names.join(", ")),
+        html::esc(&experiment.planners.join(", "))
+    );
+    let report = html::report(&html::Report {
+        worlds: &experiment.worlds,
+        planners: &experiment.planners,
+        runs,
+        oracles,
+        clearance: experiment.params.planner.oracle_clearance,
+        reference,
+        alpha,
+        plot: &plot,
+    });
+    let body = format!("{head}{report}{}", html::runs_table(runs));
+    html::page("pathlab experiment", &body, true)
 }
 
 /// The `--json` document.

@@ -118,3 +118,49 @@ fn grid_command_on_the_arena_benchmark() {
         assert!(first["expanded"].as_u64().unwrap() > 0);
     }
 }
+
+#[test]
+fn reproduce_writes_a_self_contained_html_report() {
+    let dir = std::env::temp_dir().join(format!("pathlab-html-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("report.html");
+    let (code, stdout, stderr) = pathlab(&[
+        "reproduce",
+        "--runs",
+        "2",
+        "--worlds",
+        "easy",
+        "--planners",
+        "astar,fringe",
+        "--no-timing",
+        "--html",
+        file.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stdout.contains("== easy =="));
+    let html = std::fs::read_to_string(&file).unwrap();
+    assert!(html.starts_with("<!DOCTYPE html>"));
+    for needle in [
+        "<table class=\"best\" data-metrics=\"paper\"",
+        "<table class=\"best\" data-metrics=\"exact\"",
+        "<table class=\"ttests\"",
+        "<table class=\"success\"",
+        "<table id=\"runs\"",
+        "<style>",
+        "<script>",
+        "astar (best: run",
+    ] {
+        assert!(html.contains(needle), "report lacks {needle}");
+    }
+    assert!(html.matches("<svg").count() >= 6);
+    // Self-contained: nothing to fetch.
+    assert!(!html.contains("/assets/") && !html.contains("src=\"http"));
+    let _ = std::fs::remove_dir_all(dir);
+
+    let (code, _, stderr) = pathlab(&["reproduce", "--html", "/nonexistent-dir/report.html"]);
+    assert_ne!(code, 0);
+    assert!(
+        stderr.contains("--html /nonexistent-dir/report.html"),
+        "{stderr}"
+    );
+}
