@@ -58,6 +58,7 @@ fn start(db: &str) -> Running {
         progress: tokio::sync::broadcast::channel(1024).0,
         shutdown: tokio::sync::watch::channel(false).1,
         busy: Arc::new(AtomicUsize::new(0)),
+        telemetry: Default::default(),
     };
     let service = Service::new(store.clone(), signals.clone(), Limits::default(), None);
     let (http_addr, grpc_addr) = rt.block_on(async {

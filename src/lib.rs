@@ -35,6 +35,7 @@
 //! * [`api`]: the service's operations shared by [`api::http`] (axum, REST under
 //!   `/v1`) and [`api::grpc`] (tonic, with health and reflection).
 //! * [`server`]: `pathlab serve`: start-up, listeners, and shutdown in one place.
+//! * [`telemetry`]: the Prometheus metrics behind `GET /metrics`.
 //!
 //! Each layer has its own `thiserror` error type; only the edges turn them into
 //! messages, exit codes, HTTP statuses and gRPC codes. See `ARCHITECTURE.md` for the invariants that hold
@@ -59,6 +60,7 @@ pub mod seed;
 pub mod server;
 pub mod sim;
 pub mod store;
+pub mod telemetry;
 pub mod visibility;
 pub mod worker;
 pub mod world;

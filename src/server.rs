@@ -99,6 +99,7 @@ pub async fn serve(config: ServeConfig) -> Result<(), ServeError> {
         progress: broadcast::channel(1024).0,
         shutdown: shutdown_rx,
         busy: Arc::new(AtomicUsize::new(0)),
+        telemetry: Default::default(),
     };
     let workers = if config.workers == 0 {
         std::thread::available_parallelism().map_or(1, |n| n.get())

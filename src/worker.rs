@@ -56,6 +56,8 @@ pub struct Signals {
     pub shutdown: watch::Receiver<bool>,
     /// Workers executing a run now.
     pub busy: Arc<AtomicUsize>,
+    /// Counters and histograms for `/metrics`.
+    pub telemetry: Arc<crate::telemetry::Telemetry>,
 }
 
 /// One experiment, loaded for execution, with its worlds' oracle lengths computed
@@ -212,6 +214,16 @@ async fn work(n: usize, store: Store, mut signals: Signals, jobs: Arc<Jobs>) {
         }
         match store.finish(&claim, &result).await {
             Ok(true) => {
+                match &result {
+                    Ok(r) => signals.telemetry.run_finished(
+                        &claim.planner,
+                        r.outcome.name(),
+                        Some(r.wall_ms / 1e3),
+                    ),
+                    Err(_) => signals
+                        .telemetry
+                        .run_finished(&claim.planner, "failed", None),
+                }
                 let _ = signals.progress.send(claim.experiment_id.clone());
             }
             Ok(false) => tracing::info!(

@@ -815,6 +815,7 @@ async fn a_server_shutting_down_refuses_new_work() {
         progress: tokio::sync::broadcast::channel(16).0,
         shutdown: rx,
         busy: Default::default(),
+        telemetry: Default::default(),
     };
     let service = Service::new(store, signals, Limits::default(), None);
     let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
@@ -1002,4 +1003,93 @@ async fn plots_are_svg_drawn_to_scale_from_the_stored_runs() {
         let v: Value = r.json().await.unwrap();
         assert!(v["error"]["message"].as_str().unwrap().len() > 10);
     }
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn metrics_count_runs_requests_and_the_queue() {
+    let server = Server::start("sqlite::memory:", &[]);
+    let c = reqwest::Client::new();
+    let id = c
+        .post(server.url("/v1/experiments"))
+        .json(&json!({"worlds": ["easy"], "planners": ["astar", "fringe"], "runs": 2}))
+        .send()
+        .await
+        .unwrap()
+        .json::<Value>()
+        .await
+        .unwrap()["id"]
+        .as_str()
+        .unwrap()
+        .to_string();
+    read_events(
+        c.get(server.url(&format!("/v1/experiments/{id}/events")))
+            .send()
+            .await
+            .unwrap(),
+    )
+    .await;
+    for _ in 0..3 {
+        c.get(server.url(&format!("/v1/experiments/{id}")))
+            .send()
+            .await
+            .unwrap();
+    }
+    c.get(server.url("/v1/experiments/nope"))
+        .send()
+        .await
+        .unwrap();
+    let r = c.get(server.url("/metrics")).send().await.unwrap();
+    assert_eq!(r.status(), StatusCode::OK);
+    assert!(r.headers()["content-type"]
+        .to_str()
+        .unwrap()
+        .starts_with("application/openmetrics-text"));
+    let text = r.text().await.unwrap();
+    assert!(text.trim_end().ends_with("# EOF"));
+    // Every sample line is `name{labels} value` with a number for the value.
+    let mut samples = std::collections::HashMap::new();
+    for line in text.lines().filter(|l| !l.starts_with('#')) {
+        let (key, value) = line.rsplit_once(' ').unwrap();
+        let v: f64 = value.parse().unwrap_or_else(|_| panic!("{line}"));
+        samples.insert(key.to_string(), v);
+    }
+    let get = |k: &str| {
+        samples
+            .get(k)
+            .copied()
+            .unwrap_or_else(|| panic!("no {k} in\n{text}"))
+    };
+    assert_eq!(
+        get(r#"pathlab_runs_finished_total{planner="astar",outcome="reached"}"#),
+        2.0
+    );
+    assert_eq!(
+        get(r#"pathlab_runs_finished_total{planner="fringe",outcome="reached"}"#),
+        2.0
+    );
+    assert_eq!(get("pathlab_run_wall_seconds_count"), 4.0);
+    assert_eq!(get("pathlab_queue_depth"), 0.0);
+    assert_eq!(get("pathlab_workers_busy"), 0.0);
+    assert_eq!(
+        get(
+            r#"pathlab_http_requests_total{route="/v1/experiments/{id}",method="GET",status="200"}"#
+        ),
+        3.0
+    );
+    assert_eq!(
+        get(
+            r#"pathlab_http_requests_total{route="/v1/experiments/{id}",method="GET",status="404"}"#
+        ),
+        1.0
+    );
+    assert_eq!(
+        get(r#"pathlab_http_requests_total{route="/v1/experiments",method="POST",status="202"}"#),
+        1.0
+    );
+    assert_eq!(
+        get(
+            r#"pathlab_http_request_duration_seconds_count{route="/v1/experiments/{id}",method="GET"}"#
+        ),
+        4.0
+    );
 }

@@ -29,6 +29,7 @@ pub fn router(service: Service) -> Router {
     Router::new()
         .route("/healthz", get(healthz))
         .route("/readyz", get(readyz))
+        .route("/metrics", get(metrics))
         .route("/v1/worlds", get(list_worlds).post(create_world))
         .route("/v1/worlds/{id}", get(get_world))
         .route("/v1/worlds/{id}/map.svg", get(world_map))
@@ -52,6 +53,7 @@ pub fn router(service: Service) -> Router {
         .fallback(no_route)
         .method_not_allowed_fallback(no_method)
         .layer(middleware::from_fn_with_state(service.clone(), guard))
+        .layer(middleware::from_fn_with_state(service.clone(), count))
         .layer(DefaultBodyLimit::max(limit))
         .with_state(service)
 }
@@ -104,6 +106,36 @@ async fn guard(State(service): State<Service>, request: Request, next: Next) -> 
         }
     }
     next.run(request).await
+}
+
+/// Counts every request by its matched route (or `unmatched`) and status.
+async fn count(State(service): State<Service>, request: Request, next: Next) -> Response {
+    let started = std::time::Instant::now();
+    let route = request
+        .extensions()
+        .get::<axum::extract::MatchedPath>()
+        .map_or("unmatched", |m| m.as_str())
+        .to_string();
+    let method = request.method().to_string();
+    let response = next.run(request).await;
+    service.telemetry().request(
+        &route,
+        &method,
+        response.status().as_u16(),
+        started.elapsed().as_secs_f64(),
+    );
+    response
+}
+
+async fn metrics(State(service): State<Service>) -> ApiResult<Response> {
+    Ok((
+        [(
+            header::CONTENT_TYPE,
+            "application/openmetrics-text; version=1.0.0; charset=utf-8",
+        )],
+        service.metrics_text().await?,
+    )
+        .into_response())
 }
 
 async fn no_route(method: Method, uri: axum::http::Uri) -> ApiError {

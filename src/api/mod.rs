@@ -316,6 +316,17 @@ impl Service {
         Ok(())
     }
 
+    /// The Prometheus text exposition.
+    pub async fn metrics_text(&self) -> Result<String, ApiError> {
+        let queued = self.store.queued_runs().await?;
+        Ok(self.signals.telemetry.render(queued, self.busy_workers()))
+    }
+
+    /// The telemetry, for the transports' request counters.
+    pub fn telemetry(&self) -> &crate::telemetry::Telemetry {
+        &self.signals.telemetry
+    }
+
     /// Whether the store answers.
     pub async fn ready(&self) -> Result<(), ApiError> {
         self.accepting()?;

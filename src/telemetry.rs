@@ -1,0 +1,143 @@
+//! Service telemetry in the Prometheus text format (`GET /metrics`), with the
+//! official `prometheus-client`: runs finished by planner and outcome, run wall
+//! time, queue depth, busy workers, and HTTP requests by route and status with
+//! their latency.
+
+use prometheus_client::encoding::EncodeLabelSet;
+use prometheus_client::metrics::counter::Counter;
+use prometheus_client::metrics::family::Family;
+use prometheus_client::metrics::gauge::Gauge;
+use prometheus_client::metrics::histogram::{exponential_buckets, Histogram};
+use prometheus_client::registry::Registry;
+
+#[derive(Clone, Debug, Hash, PartialEq, Eq, EncodeLabelSet)]
+struct RunLabels {
+    planner: String,
+    outcome: String,
+}
+
+#[derive(Clone, Debug, Hash, PartialEq, Eq, EncodeLabelSet)]
+struct RequestLabels {
+    route: String,
+    method: String,
+    status: u16,
+}
+
+#[derive(Clone, Debug, Hash, PartialEq, Eq, EncodeLabelSet)]
+struct RouteLabels {
+    route: String,
+    method: String,
+}
+
+/// The registry and its metrics.
+pub struct Telemetry {
+    registry: Registry,
+    runs: Family<RunLabels, Counter>,
+    run_seconds: Histogram,
+    queue_depth: Gauge,
+    workers_busy: Gauge,
+    requests: Family<RequestLabels, Counter>,
+    request_seconds: Family<RouteLabels, Histogram>,
+}
+
+impl std::fmt::Debug for Telemetry {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("Telemetry")
+    }
+}
+
+impl Default for Telemetry {
+    fn default() -> Self {
+        let mut registry = Registry::with_prefix("pathlab");
+        let runs = Family::<RunLabels, Counter>::default();
+        registry.register(
+            "runs_finished",
+            "Runs finished, by planner and outcome (failed: the run errored)",
+            runs.clone(),
+        );
+        let run_seconds = Histogram::new(exponential_buckets(0.005, 2.0, 14));
+        registry.register(
+            "run_wall_seconds",
+            "Wall-clock time of one run",
+            run_seconds.clone(),
+        );
+        let queue_depth = Gauge::default();
+        registry.register(
+            "queue_depth",
+            "Runs waiting or running, over all experiments",
+            queue_depth.clone(),
+        );
+        let workers_busy = Gauge::default();
+        registry.register(
+            "workers_busy",
+            "Workers executing a run now",
+            workers_busy.clone(),
+        );
+        let requests = Family::<RequestLabels, Counter>::default();
+        registry.register(
+            "http_requests",
+            "HTTP requests, by route, method and status",
+            requests.clone(),
+        );
+        let request_seconds = Family::<RouteLabels, Histogram>::new_with_constructor(|| {
+            Histogram::new(exponential_buckets(0.0005, 2.0, 16))
+        });
+        registry.register(
+            "http_request_duration_seconds",
+            "HTTP request latency, by route and method",
+            request_seconds.clone(),
+        );
+        Telemetry {
+            registry,
+            runs,
+            run_seconds,
+            queue_depth,
+            workers_busy,
+            requests,
+            request_seconds,
+        }
+    }
+}
+
+impl Telemetry {
+    /// Counts a finished run; `outcome` is its ending, or `failed`.
+    pub fn run_finished(&self, planner: &str, outcome: &str, wall_seconds: Option<f64>) {
+        self.runs
+            .get_or_create(&RunLabels {
+                planner: planner.to_string(),
+                outcome: outcome.to_string(),
+            })
+            .inc();
+        if let Some(s) = wall_seconds {
+            self.run_seconds.observe(s);
+        }
+    }
+
+    /// Counts one HTTP request; `route` is the matched route pattern, never the raw
+    /// path (so ids do not multiply the series).
+    pub fn request(&self, route: &str, method: &str, status: u16, seconds: f64) {
+        self.requests
+            .get_or_create(&RequestLabels {
+                route: route.to_string(),
+                method: method.to_string(),
+                status,
+            })
+            .inc();
+        self.request_seconds
+            .get_or_create(&RouteLabels {
+                route: route.to_string(),
+                method: method.to_string(),
+            })
+            .observe(seconds);
+    }
+
+    /// The text exposition, with the gauges read now.
+    pub fn render(&self, queue_depth: u64, workers_busy: usize) -> String {
+        self.queue_depth.set(queue_depth as i64);
+        self.workers_busy.set(workers_busy as i64);
+        let mut out = String::new();
+        prometheus_client::encoding::text::encode(&mut out, &self.registry)
+            .expect("writing to a String cannot fail");
+        out
+    }
+}
