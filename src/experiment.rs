@@ -181,7 +181,7 @@ impl Experiment {
 }
 
 /// Which metric set a summary uses.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, utoipa::ToSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum MetricSet {
     /// The paper's: length, smoothness, safety.
@@ -225,7 +225,7 @@ impl MetricSet {
 pub const METRICS: [&str; 3] = ["length", "smoothness", "safety"];
 
 /// One (world, planner) group's Pareto front.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, utoipa::ToSchema)]
 pub struct Front {
     /// World name.
     pub world: String,
@@ -238,6 +238,7 @@ pub struct Front {
     /// The best run's `[length, smoothness, safety]`.
     pub solution: Option<[f64; 3]>,
     /// The best run's turning points.
+    #[schema(value_type = Option<Vec<[f64; 2]>>)]
     pub path: Option<Vec<Point>>,
 }
 
@@ -277,7 +278,7 @@ fn groups(runs: &[RunRecord]) -> Vec<(String, String)> {
 }
 
 /// A t-test's numbers, or why there are none.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, utoipa::ToSchema)]
 pub struct TestResult {
     /// t statistic.
     pub t: Option<f64>,
@@ -310,7 +311,7 @@ impl From<Result<TTest, crate::analysis::StatsError>> for TestResult {
 }
 
 /// One row of the t-test table: the reference against one opponent on one metric.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, utoipa::ToSchema)]
 pub struct TTestRow {
     /// World name.
     pub world: String,
@@ -335,7 +336,7 @@ pub struct TTestRow {
 }
 
 /// How often the reference came out significantly better or worse.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, utoipa::ToSchema)]
 pub struct TTestSummary {
     /// The reference planner.
     pub reference: String,
@@ -352,7 +353,7 @@ pub struct TTestSummary {
 }
 
 /// Counts per t-test kind.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, utoipa::ToSchema)]
 pub struct KindCounts {
     /// Student's pooled test.
     pub student: usize,
@@ -363,7 +364,7 @@ pub struct KindCounts {
 }
 
 /// The t-test table and its summary.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, utoipa::ToSchema)]
 pub struct TTests {
     /// Metric set used.
     pub metrics: MetricSet,

@@ -56,10 +56,11 @@ pub fn point_segment_distance(p: Point, a: Point, b: Point) -> f64 {
 }
 
 /// A rectangle of any orientation: the shape of every obstacle and wall.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct OrientedBox {
     /// Centre of the box (m).
+    #[schema(value_type = [f64; 2])]
     pub center: Point,
     /// Full width and height along the box's own axes (m).
     pub size: [f64; 2],

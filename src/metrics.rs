@@ -17,7 +17,7 @@ use serde::{Deserialize, Serialize};
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
 /// The paper's three numbers for a path.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct PaperMetrics {
     /// Sum of segment lengths (m), eq. 6.
     pub length: f64,
@@ -29,7 +29,7 @@ pub struct PaperMetrics {
 }
 
 /// The exact metrics for a path.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct ExactMetrics {
     /// Sum of segment lengths (m).
     pub length: f64,
@@ -46,7 +46,7 @@ pub struct ExactMetrics {
 }
 
 /// Both metric sets, as `pathlab evaluate` prints them.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct Metrics {
     /// The paper's metrics.
     pub paper: PaperMetrics,

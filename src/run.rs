@@ -26,7 +26,7 @@ use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
 /// Settings of a run: simulation and planner parameters.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct Params {
     /// Simulation settings.
@@ -44,7 +44,7 @@ impl Params {
 }
 
 /// How a run ended.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum Outcome {
     /// Within the goal tolerance.
@@ -73,7 +73,7 @@ impl Outcome {
 }
 
 /// Counters of a run.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct RunStats {
     /// The planner's counters.
     #[serde(flatten)]
@@ -85,7 +85,7 @@ pub struct RunStats {
 }
 
 /// Everything one run produced.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct RunRecord {
     /// World name.
     pub world: String,
@@ -98,6 +98,7 @@ pub struct RunRecord {
     /// How it ended.
     pub outcome: Outcome,
     /// The turning points.
+    #[schema(value_type = Vec<[f64; 2]>)]
     pub path: Vec<Point>,
     /// The executed trajectory, `[t, x, y, θ]` at every scan.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]

@@ -19,7 +19,7 @@ use tokio::task::JoinHandle;
 
 /// An experiment as submitted: what `POST /v1/experiments` takes and what the store
 /// keeps as the experiment's spec.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ExperimentSpec {
     /// World ids.

@@ -13,12 +13,14 @@ use serde::{Deserialize, Serialize};
 pub const MAX_BOXES: usize = 10_000;
 
 /// An axis-aligned rectangle that bounds the world.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Bounds {
     /// Lower-left corner (m).
+    #[schema(value_type = [f64; 2])]
     pub min: Point,
     /// Upper-right corner (m).
+    #[schema(value_type = [f64; 2])]
     pub max: Point,
 }
 
@@ -46,7 +48,7 @@ impl Bounds {
 }
 
 /// A world in pathlab's JSON form.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct World {
     /// Name, used in run identities and seeds.
@@ -54,8 +56,10 @@ pub struct World {
     /// The rectangle the robot may not leave.
     pub bounds: Bounds,
     /// Where every run starts (m).
+    #[schema(value_type = [f64; 2])]
     pub start: Point,
     /// Where every run should end (m).
+    #[schema(value_type = [f64; 2])]
     pub goal: Point,
     /// Interior boxes.
     #[serde(default)]

@@ -1093,3 +1093,94 @@ async fn metrics_count_runs_requests_and_the_queue() {
         4.0
     );
 }
+
+/// The (path, methods) of every `.route(...)` in the REST router's source.
+fn router_routes() -> Vec<(String, Vec<String>)> {
+    let src = include_str!("../src/api/http.rs");
+    let start = src.find("pub fn router(").unwrap();
+    let end = start + src[start..].find("\n}\n").unwrap();
+    let body = &src[start..end];
+    let mut out = Vec::new();
+    for chunk in body.split(".route(").skip(1) {
+        let path = chunk.split('"').nth(1).unwrap().to_string();
+        let call = chunk.split("\n        .").next().unwrap();
+        let methods: Vec<String> = ["get", "post", "delete", "put", "patch"]
+            .iter()
+            .filter(|m| call.contains(&format!("{m}(")))
+            .map(|m| m.to_string())
+            .collect();
+        out.push((path, methods));
+    }
+    out
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn openapi_documents_every_route_of_the_router() {
+    let server = Server::start("sqlite::memory:", &[]);
+    let doc: Value = reqwest::get(server.url("/openapi.json"))
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap();
+    assert!(
+        doc["openapi"].as_str().unwrap().starts_with("3.1"),
+        "{}",
+        doc["openapi"]
+    );
+    let paths = doc["paths"].as_object().unwrap();
+    let routes = router_routes();
+    let operations: usize = routes.iter().map(|(_, m)| m.len()).sum();
+    assert!(operations >= 20, "{routes:?}");
+    for (path, methods) in &routes {
+        let documented = paths
+            .get(path)
+            .unwrap_or_else(|| panic!("{path} is routed but not documented"));
+        for m in methods {
+            assert!(
+                documented.get(m).is_some(),
+                "{m} {path} is routed but not documented"
+            );
+        }
+    }
+    // And nothing is documented that is not routed.
+    for (path, item) in paths {
+        let routed = routes
+            .iter()
+            .find(|(p, _)| p == path)
+            .unwrap_or_else(|| panic!("{path} is documented but not routed"));
+        for m in item.as_object().unwrap().keys() {
+            assert!(routed.1.contains(m), "{m} {path} documented but not routed");
+        }
+    }
+    // Request and response schemas are there.
+    let schemas = doc["components"]["schemas"].as_object().unwrap();
+    for name in [
+        "World",
+        "ExperimentSpec",
+        "ExperimentView",
+        "RunRecord",
+        "TTests",
+        "Front",
+        "ErrorBody",
+        "Params",
+        "SimConfig",
+    ] {
+        assert!(schemas.contains_key(name), "no schema {name}");
+    }
+    let submit = &paths["/v1/experiments"]["post"];
+    assert_eq!(
+        submit["requestBody"]["content"]["application/json"]["schema"]["$ref"],
+        "#/components/schemas/ExperimentSpec"
+    );
+    assert!(submit["responses"]["422"].is_object());
+    assert_eq!(
+        doc["components"]["securitySchemes"]["bearer"]["scheme"],
+        "bearer"
+    );
+    // The World schema knows the fields the server accepts.
+    let world = &schemas["World"]["properties"];
+    for f in ["name", "bounds", "start", "goal", "obstacles", "walls"] {
+        assert!(world.get(f).is_some(), "World.{f}");
+    }
+}

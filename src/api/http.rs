@@ -4,7 +4,9 @@
 //! (`serde_path_to_error`): malformed JSON is 400, JSON of the wrong shape 422.
 
 use super::{ApiError, ErrorKind, PlanRequest, SdfImport, Service, WorldRef};
+use crate::experiment::TTests;
 use crate::geometry::Point;
+use crate::metrics::Metrics;
 use crate::run::{Params, RunRecord};
 use crate::worker::ExperimentSpec;
 use crate::world::World;
@@ -46,7 +48,10 @@ pub fn router(service: Service) -> Router {
         .route("/v1/experiments/{id}/runs.csv", get(runs_csv))
         .route("/v1/experiments/{id}/pareto", get(pareto))
         .route("/v1/experiments/{id}/ttests", get(ttests))
-        .route("/v1/experiments/{id}/plots/{plot}", get(plot))
+        .route("/v1/experiments/{id}/plots/paths.svg", get(paths_plot))
+        .route("/v1/experiments/{id}/plots/pareto.svg", get(pareto_plot))
+        .route("/v1/experiments/{id}/plots/metrics.svg", get(metrics_plot))
+        .route("/openapi.json", get(openapi_json))
         .route("/v1/plan", axum::routing::post(plan))
         .route("/v1/evaluate", axum::routing::post(evaluate))
         .merge(super::dashboard::routes())
@@ -72,7 +77,12 @@ impl IntoResponse for ApiError {
             ErrorKind::Unavailable => StatusCode::SERVICE_UNAVAILABLE,
             ErrorKind::Internal => StatusCode::INTERNAL_SERVER_ERROR,
         };
-        let body = json!({"error": {"code": self.kind.code(), "message": self.message}});
+        let body = ErrorBody {
+            error: ErrorDetail {
+                code: self.kind.code().to_string(),
+                message: self.message,
+            },
+        };
         let mut response = (status, Json(body)).into_response();
         if self.kind == ErrorKind::Unauthorized {
             response
@@ -84,6 +94,105 @@ impl IntoResponse for ApiError {
 }
 
 type ApiResult<T> = Result<T, ApiError>;
+
+// ---- response bodies (their shapes are what clients rely on; see the README) ----
+
+/// `{"error": {"code", "message"}}`.
+#[derive(serde::Serialize, utoipa::ToSchema)]
+pub struct ErrorBody {
+    error: ErrorDetail,
+}
+
+/// An error's code and message.
+#[derive(serde::Serialize, utoipa::ToSchema)]
+pub struct ErrorDetail {
+    /// bad_request, unauthorized, not_found, conflict, too_large,
+    /// unsupported_media_type, invalid, queue_full, unavailable, internal.
+    code: String,
+    /// What was wrong, naming the field or limit.
+    message: String,
+}
+
+/// `{"status": ...}`.
+#[derive(serde::Serialize, utoipa::ToSchema)]
+pub struct StatusBody {
+    status: &'static str,
+}
+
+/// Every world.
+#[derive(serde::Serialize, utoipa::ToSchema)]
+pub struct WorldList {
+    worlds: Vec<super::WorldEntry>,
+}
+
+/// Every experiment.
+#[derive(serde::Serialize, utoipa::ToSchema)]
+pub struct ExperimentList {
+    experiments: Vec<super::ExperimentView>,
+}
+
+/// The answer to a submission.
+#[derive(serde::Serialize, utoipa::ToSchema)]
+pub struct Submitted {
+    id: String,
+    status: &'static str,
+    progress: super::Progress,
+}
+
+/// One page of runs.
+#[derive(serde::Serialize, utoipa::ToSchema)]
+pub struct RunPageBody {
+    runs: Vec<RunRecord>,
+    /// The cursor of the next page, or null on the last.
+    next: Option<String>,
+}
+
+/// The Pareto fronts.
+#[derive(serde::Serialize, utoipa::ToSchema)]
+pub struct ParetoBody {
+    metrics: String,
+    fronts: Vec<crate::experiment::Front>,
+}
+
+/// The OpenAPI 3.1 document of every REST route (the dashboard's HTML pages and
+/// assets are not part of the API).
+#[derive(utoipa::OpenApi)]
+#[openapi(
+    info(title = "pathlab", description = "Path-planning experiments for mobile robots: worlds, \
+        experiment jobs, stored runs, Pareto fronts, t-tests, plots. Mutating routes need \
+        `Authorization: Bearer <token>` when the server has a token."),
+    paths(healthz, readyz, metrics, openapi_json, list_worlds, create_world, get_world, world_map,
+        list_experiments, submit_experiment, get_experiment, cancel_experiment, experiment_events,
+        list_runs, runs_csv, pareto, ttests, paths_plot, pareto_plot, metrics_plot, plan, evaluate),
+    modifiers(&BearerAuth)
+)]
+pub struct ApiDoc;
+
+struct BearerAuth;
+
+impl utoipa::Modify for BearerAuth {
+    fn modify(&self, openapi: &mut utoipa::openapi::OpenApi) {
+        use utoipa::openapi::security::{HttpAuthScheme, HttpBuilder, SecurityScheme};
+        let components = openapi.components.get_or_insert_with(Default::default);
+        components.add_security_scheme(
+            "bearer",
+            SecurityScheme::Http(HttpBuilder::new().scheme(HttpAuthScheme::Bearer).build()),
+        );
+    }
+}
+
+#[utoipa::path(get, path = "/openapi.json", tag = "operations",
+    responses((status = 200, description = "This document", content_type = "application/json", body = Object)))]
+async fn openapi_json() -> Response {
+    use utoipa::OpenApi as _;
+    (
+        [(header::CONTENT_TYPE, "application/json")],
+        ApiDoc::openapi()
+            .to_json()
+            .expect("the document serialises"),
+    )
+        .into_response()
+}
 
 /// Bearer token on every mutating request when one is set; no new work once
 /// shutdown has started.
@@ -127,6 +236,8 @@ async fn count(State(service): State<Service>, request: Request, next: Next) -> 
     response
 }
 
+#[utoipa::path(get, path = "/metrics", tag = "operations",
+    responses((status = 200, description = "Prometheus / OpenMetrics text", content_type = "application/openmetrics-text", body = String)))]
 async fn metrics(State(service): State<Service>) -> ApiResult<Response> {
     Ok((
         [(
@@ -249,13 +360,18 @@ fn require_json(headers: &HeaderMap) -> ApiResult<()> {
     ))
 }
 
-async fn healthz() -> Json<serde_json::Value> {
-    Json(json!({"status": "ok"}))
+#[utoipa::path(get, path = "/healthz", tag = "operations",
+    responses((status = 200, description = "The process is alive", body = StatusBody)))]
+async fn healthz() -> Json<StatusBody> {
+    Json(StatusBody { status: "ok" })
 }
 
-async fn readyz(State(service): State<Service>) -> ApiResult<Json<serde_json::Value>> {
+#[utoipa::path(get, path = "/readyz", tag = "operations",
+    responses((status = 200, description = "The store answers and the server takes work", body = StatusBody),
+        (status = 503, description = "Shutting down", body = ErrorBody)))]
+async fn readyz(State(service): State<Service>) -> ApiResult<Json<StatusBody>> {
     service.ready().await?;
-    Ok(Json(json!({"status": "ready"})))
+    Ok(Json(StatusBody { status: "ready" }))
 }
 
 // ---- worlds ----
@@ -285,6 +401,18 @@ fn parse_point(text: &str, what: &str) -> ApiResult<Point> {
     Ok([nums[0], nums[1]])
 }
 
+#[utoipa::path(post, path = "/v1/worlds", tag = "worlds",
+    request_body(description = "A world as JSON, or a Gazebo SDF world as XML (then name, start, goal and poses may be given in the query)",
+        content((World = "application/json"), (String = "application/xml"))),
+    params(("name" = Option<String>, Query, description = "SDF only: the world's name (its id)"),
+        ("start" = Option<String>, Query, description = "SDF only: start as x,y"),
+        ("goal" = Option<String>, Query, description = "SDF only: goal as x,y"),
+        ("poses" = Option<String>, Query, description = "SDF only: state (default) or model")),
+    responses((status = 201, description = "Stored", body = super::WorldEntry),
+        (status = 200, description = "The same world was already stored", body = super::WorldEntry),
+        (status = 400, description = "Malformed JSON or query", body = ErrorBody), (status = 401, description = "Token missing or wrong", body = ErrorBody), (status = 409, description = "A different world has that name", body = ErrorBody),
+        (status = 413, description = "Body over the limit", body = ErrorBody), (status = 415, description = "Neither JSON nor XML", body = ErrorBody), (status = 422, description = "Invalid world or SDF", body = ErrorBody)),
+    security((), ("bearer" = [])))]
 async fn create_world(
     State(service): State<Service>,
     headers: HeaderMap,
@@ -339,10 +467,17 @@ async fn create_world(
     Ok((status, [(header::LOCATION, location)], Json(entry)).into_response())
 }
 
-async fn list_worlds(State(service): State<Service>) -> ApiResult<Json<serde_json::Value>> {
-    Ok(Json(json!({"worlds": service.worlds().await?})))
+#[utoipa::path(get, path = "/v1/worlds", tag = "worlds",
+    responses((status = 200, description = "Built-in worlds, then stored ones", body = WorldList)))]
+async fn list_worlds(State(service): State<Service>) -> ApiResult<Json<WorldList>> {
+    Ok(Json(WorldList {
+        worlds: service.worlds().await?,
+    }))
 }
 
+#[utoipa::path(get, path = "/v1/worlds/{id}", tag = "worlds",
+    params(("id" = String, Path, description = "World id")),
+    responses((status = 200, description = "The world", body = super::WorldEntry), (status = 404, description = "No such world", body = ErrorBody)))]
 async fn get_world(
     State(service): State<Service>,
     Path(id): Path<String>,
@@ -352,6 +487,12 @@ async fn get_world(
 
 // ---- experiments ----
 
+#[utoipa::path(post, path = "/v1/experiments", tag = "experiments",
+    request_body(content = ExperimentSpec, content_type = "application/json"),
+    responses((status = 202, description = "Stored with all its runs queued; Location names it", body = Submitted),
+        (status = 400, description = "Malformed JSON", body = ErrorBody), (status = 401, description = "Token missing or wrong", body = ErrorBody), (status = 413, description = "Body over the limit", body = ErrorBody),
+        (status = 422, description = "Invalid job: unknown world or planner, bad parameter, too many runs", body = ErrorBody), (status = 429, description = "Queue full", body = ErrorBody), (status = 503, description = "Shutting down", body = ErrorBody)),
+    security((), ("bearer" = [])))]
 async fn submit_experiment(
     State(service): State<Service>,
     headers: HeaderMap,
@@ -365,15 +506,25 @@ async fn submit_experiment(
     Ok((
         StatusCode::ACCEPTED,
         [(header::LOCATION, location)],
-        Json(json!({"id": view.id, "status": view.status, "progress": view.progress})),
+        Json(Submitted {
+            id: view.id,
+            status: view.status,
+            progress: view.progress,
+        }),
     )
         .into_response())
 }
 
-async fn list_experiments(State(service): State<Service>) -> ApiResult<Json<serde_json::Value>> {
-    Ok(Json(json!({"experiments": service.experiments().await?})))
+#[utoipa::path(get, path = "/v1/experiments", tag = "experiments",
+    responses((status = 200, description = "Every experiment, newest first", body = ExperimentList)))]
+async fn list_experiments(State(service): State<Service>) -> ApiResult<Json<ExperimentList>> {
+    Ok(Json(ExperimentList {
+        experiments: service.experiments().await?,
+    }))
 }
 
+#[utoipa::path(get, path = "/v1/experiments/{id}", tag = "experiments", params(("id" = String, Path, description = "Experiment id")),
+    responses((status = 200, description = "Status, progress and spec", body = super::ExperimentView), (status = 404, description = "No such experiment", body = ErrorBody)))]
 async fn get_experiment(
     State(service): State<Service>,
     Path(id): Path<String>,
@@ -381,6 +532,10 @@ async fn get_experiment(
     Ok(Json(service.experiment(&id).await?))
 }
 
+#[utoipa::path(delete, path = "/v1/experiments/{id}", tag = "experiments", params(("id" = String, Path, description = "Experiment id")),
+    responses((status = 200, description = "Cancelled", body = super::ExperimentView), (status = 401, description = "Token missing or wrong", body = ErrorBody),
+        (status = 404, description = "No such experiment", body = ErrorBody), (status = 409, description = "Already finished or cancelled", body = ErrorBody)),
+    security((), ("bearer" = [])))]
 async fn cancel_experiment(
     State(service): State<Service>,
     Path(id): Path<String>,
@@ -388,6 +543,9 @@ async fn cancel_experiment(
     Ok(Json(service.cancel(&id).await?))
 }
 
+#[utoipa::path(get, path = "/v1/experiments/{id}/events", tag = "experiments", params(("id" = String, Path, description = "Experiment id")),
+    responses((status = 200, description = "Server-sent events: `progress` with the experiment each time a run finishes, then `end`", content_type = "text/event-stream", body = super::ExperimentView),
+        (status = 404, description = "No such experiment", body = ErrorBody)))]
 async fn experiment_events(
     State(service): State<Service>,
     Path(id): Path<String>,
@@ -414,11 +572,19 @@ struct RunsQuery {
     include: Option<String>,
 }
 
+#[utoipa::path(get, path = "/v1/experiments/{id}/runs", tag = "results",
+    params(("id" = String, Path, description = "Experiment id"), ("world" = Option<String>, Query, description = "Only this world"),
+        ("planner" = Option<String>, Query, description = "Only this planner"),
+        ("limit" = Option<u32>, Query, description = "Page size, 1 to 1000 (default 100)"),
+        ("cursor" = Option<String>, Query, description = "The previous page's next"),
+        ("include" = Option<String>, Query, description = "trajectory: include executed trajectories")),
+    responses((status = 200, description = "One page of finished runs in plan order", body = RunPageBody),
+        (status = 400, description = "Bad query", body = ErrorBody), (status = 404, description = "No such experiment", body = ErrorBody)))]
 async fn list_runs(
     State(service): State<Service>,
     Path(id): Path<String>,
     q: Result<Query<RunsQuery>, QueryRejection>,
-) -> ApiResult<Json<serde_json::Value>> {
+) -> ApiResult<Json<RunPageBody>> {
     let q = query(q)?;
     let trajectory = match q.include.as_deref() {
         None | Some("") => false,
@@ -440,7 +606,10 @@ async fn list_runs(
             trajectory,
         )
         .await?;
-    Ok(Json(json!({"runs": page.runs, "next": page.next})))
+    Ok(Json(RunPageBody {
+        runs: page.runs,
+        next: page.next,
+    }))
 }
 
 /// The CSV columns of one run.
@@ -497,6 +666,9 @@ fn csv_row(r: &RunRecord) -> Vec<String> {
     ]
 }
 
+#[utoipa::path(get, path = "/v1/experiments/{id}/runs.csv", tag = "results", params(("id" = String, Path, description = "Experiment id")),
+    responses((status = 200, description = "Every finished run, one CSV row each", content_type = "text/csv", body = String),
+        (status = 404, description = "No such experiment", body = ErrorBody)))]
 async fn runs_csv(State(service): State<Service>, Path(id): Path<String>) -> ApiResult<Response> {
     let runs = service.all_runs(&id).await?;
     let mut w = csv::Writer::from_writer(Vec::new());
@@ -532,11 +704,15 @@ struct SummaryQuery {
     reference: Option<String>,
 }
 
+#[utoipa::path(get, path = "/v1/experiments/{id}/pareto", tag = "results",
+    params(("id" = String, Path, description = "Experiment id"), ("metrics" = Option<String>, Query, description = "paper (default) or exact")),
+    responses((status = 200, description = "Per (world, planner): front, best run, its solution and path", body = ParetoBody),
+        (status = 400, description = "Bad query", body = ErrorBody), (status = 404, description = "No such experiment", body = ErrorBody)))]
 async fn pareto(
     State(service): State<Service>,
     Path(id): Path<String>,
     q: Result<Query<SummaryQuery>, QueryRejection>,
-) -> ApiResult<Json<serde_json::Value>> {
+) -> ApiResult<Json<ParetoBody>> {
     let q = query(q)?;
     if q.reference.is_some() {
         return Err(ApiError::new(
@@ -546,9 +722,14 @@ async fn pareto(
     }
     let fronts = service.pareto(&id, q.metrics.as_deref()).await?;
     let metrics = q.metrics.unwrap_or_else(|| "paper".into());
-    Ok(Json(json!({"metrics": metrics, "fronts": fronts})))
+    Ok(Json(ParetoBody { metrics, fronts }))
 }
 
+#[utoipa::path(get, path = "/v1/experiments/{id}/ttests", tag = "results",
+    params(("id" = String, Path, description = "Experiment id"), ("metrics" = Option<String>, Query, description = "paper (default) or exact"),
+        ("reference" = Option<String>, Query, description = "The reference planner (default psofs if it ran, else the first)")),
+    responses((status = 200, description = "Student, Welch and paired t-tests per world, metric and opponent", body = TTests),
+        (status = 400, description = "Bad query", body = ErrorBody), (status = 404, description = "No such experiment", body = ErrorBody)))]
 async fn ttests(
     State(service): State<Service>,
     Path(id): Path<String>,
@@ -572,6 +753,9 @@ fn svg(body: String) -> Response {
         .into_response()
 }
 
+#[utoipa::path(get, path = "/v1/worlds/{id}/map.svg", tag = "plots",
+    params(("id" = String, Path, description = "World id")),
+    responses((status = 200, description = "The world to scale", content_type = "image/svg+xml", body = String), (status = 404, description = "No such world", body = ErrorBody)))]
 async fn world_map(State(service): State<Service>, Path(id): Path<String>) -> ApiResult<Response> {
     Ok(svg(service.map_svg(&id).await?))
 }
@@ -586,46 +770,83 @@ struct PlotQuery {
     trajectory: Option<String>,
 }
 
-async fn plot(
+fn need(v: Option<String>, plot: &str, what: &str) -> ApiResult<String> {
+    v.filter(|s| !s.is_empty())
+        .ok_or_else(|| ApiError::new(ErrorKind::BadRequest, format!("{plot} needs ?{what}=")))
+}
+
+#[utoipa::path(get, path = "/v1/experiments/{id}/plots/paths.svg", tag = "plots",
+    params(("id" = String, Path, description = "Experiment id"),
+        ("world" = String, Query, description = "World id"),
+        ("planner" = Option<String>, Query, description = "Only this planner"),
+        ("trajectory" = Option<String>, Query, description = "1: executed trajectories instead of turning points"),
+        ("metrics" = Option<String>, Query, description = "Which set picks the best paths: paper (default) or exact")),
+    responses((status = 200, description = "Every run faint, each planner's best bold", content_type = "image/svg+xml", body = String),
+        (status = 400, description = "Bad query", body = ErrorBody), (status = 404, description = "No such experiment, world or planner, or no runs yet", body = ErrorBody)))]
+async fn paths_plot(
     State(service): State<Service>,
-    Path((id, name)): Path<(String, String)>,
+    Path(id): Path<String>,
     q: Result<Query<PlotQuery>, QueryRejection>,
 ) -> ApiResult<Response> {
     let q = query(q)?;
-    let need = |v: Option<String>, what: &str| {
-        v.filter(|s| !s.is_empty())
-            .ok_or_else(|| ApiError::new(ErrorKind::BadRequest, format!("{name} needs ?{what}=")))
-    };
-    let world = need(q.world, "world")?;
-    let request = match name.as_str() {
-        "paths.svg" => super::PlotRequest::Paths {
-            world,
-            planner: q.planner.filter(|p| !p.is_empty()),
-            trajectory: match q.trajectory.as_deref() {
-                None | Some("") | Some("0") | Some("false") => false,
-                Some("1") | Some("true") => true,
-                Some(other) => {
-                    return Err(ApiError::new(
-                        ErrorKind::BadRequest,
-                        format!("trajectory {other:?} must be 1 or 0"),
-                    ))
-                }
-            },
-        },
-        "pareto.svg" => super::PlotRequest::Pareto {
-            world,
-            planner: need(q.planner, "planner")?,
-        },
-        "metrics.svg" => super::PlotRequest::Metrics {
-            world,
-            metric: need(q.metric, "metric")?,
-        },
-        other => {
+    let trajectory = match q.trajectory.as_deref() {
+        None | Some("") | Some("0") | Some("false") => false,
+        Some("1") | Some("true") => true,
+        Some(other) => {
             return Err(ApiError::new(
-                ErrorKind::NotFound,
-                format!("no plot {other:?}; the plots are paths.svg, pareto.svg and metrics.svg"),
+                ErrorKind::BadRequest,
+                format!("trajectory {other:?} must be 1 or 0"),
             ))
         }
+    };
+    let request = super::PlotRequest::Paths {
+        world: need(q.world, "paths.svg", "world")?,
+        planner: q.planner.filter(|p| !p.is_empty()),
+        trajectory,
+    };
+    Ok(svg(service
+        .plot_svg(&id, request, q.metrics.as_deref())
+        .await?))
+}
+
+#[utoipa::path(get, path = "/v1/experiments/{id}/plots/pareto.svg", tag = "plots",
+    params(("id" = String, Path, description = "Experiment id"),
+        ("world" = String, Query, description = "World id"),
+        ("planner" = String, Query, description = "Planner"),
+        ("metrics" = Option<String>, Query, description = "paper (default) or exact")),
+    responses((status = 200, description = "Length-smoothness, smoothness-safety and length-safety, runs numbered, front and best marked", content_type = "image/svg+xml", body = String),
+        (status = 400, description = "Bad query", body = ErrorBody), (status = 404, description = "No such experiment, world or planner, or no runs yet", body = ErrorBody)))]
+async fn pareto_plot(
+    State(service): State<Service>,
+    Path(id): Path<String>,
+    q: Result<Query<PlotQuery>, QueryRejection>,
+) -> ApiResult<Response> {
+    let q = query(q)?;
+    let request = super::PlotRequest::Pareto {
+        world: need(q.world, "pareto.svg", "world")?,
+        planner: need(q.planner, "pareto.svg", "planner")?,
+    };
+    Ok(svg(service
+        .plot_svg(&id, request, q.metrics.as_deref())
+        .await?))
+}
+
+#[utoipa::path(get, path = "/v1/experiments/{id}/plots/metrics.svg", tag = "plots",
+    params(("id" = String, Path, description = "Experiment id"),
+        ("world" = String, Query, description = "World id"),
+        ("metric" = String, Query, description = "length, smoothness or safety"),
+        ("metrics" = Option<String>, Query, description = "paper (default) or exact")),
+    responses((status = 200, description = "Box plots per planner; the oracle length as a line on the length plot", content_type = "image/svg+xml", body = String),
+        (status = 400, description = "Bad query", body = ErrorBody), (status = 404, description = "No such experiment or world, or no runs yet", body = ErrorBody)))]
+async fn metrics_plot(
+    State(service): State<Service>,
+    Path(id): Path<String>,
+    q: Result<Query<PlotQuery>, QueryRejection>,
+) -> ApiResult<Response> {
+    let q = query(q)?;
+    let request = super::PlotRequest::Metrics {
+        world: need(q.world, "metrics.svg", "world")?,
+        metric: need(q.metric, "metrics.svg", "metric")?,
     };
     Ok(svg(service
         .plot_svg(&id, request, q.metrics.as_deref())
@@ -645,9 +866,11 @@ fn world_ref(value: serde_json::Value) -> ApiResult<WorldRef> {
     }
 }
 
-#[derive(Deserialize)]
+/// `POST /v1/plan`: one run now.
+#[derive(Deserialize, utoipa::ToSchema)]
 #[serde(deny_unknown_fields)]
-struct PlanBody {
+pub struct PlanBody {
+    /// A world id, or a world object.
     world: serde_json::Value,
     #[serde(default = "default_planner")]
     planner: String,
@@ -655,7 +878,9 @@ struct PlanBody {
     seed: u64,
     #[serde(default)]
     run_index: u32,
+    #[schema(value_type = Option<[f64; 2]>)]
     start: Option<Point>,
+    #[schema(value_type = Option<[f64; 2]>)]
     goal: Option<Point>,
     #[serde(default)]
     params: Params,
@@ -675,6 +900,12 @@ fn default_true() -> bool {
     true
 }
 
+#[utoipa::path(post, path = "/v1/plan", tag = "planning",
+    request_body(content = PlanBody, content_type = "application/json"),
+    responses((status = 200, description = "One run, as pathlab run prints it", body = RunRecord),
+        (status = 400, description = "Malformed JSON", body = ErrorBody), (status = 401, description = "Token missing or wrong", body = ErrorBody), (status = 404, description = "No such world", body = ErrorBody), (status = 422, description = "Invalid world, planner or parameter", body = ErrorBody),
+        (status = 429, description = "Too many plans computing", body = ErrorBody)),
+    security((), ("bearer" = [])))]
 async fn plan(
     State(service): State<Service>,
     headers: HeaderMap,
@@ -700,13 +931,21 @@ async fn plan(
     Ok(Json(record))
 }
 
-#[derive(Deserialize)]
+/// `POST /v1/evaluate`: score a path.
+#[derive(Deserialize, utoipa::ToSchema)]
 #[serde(deny_unknown_fields)]
-struct EvaluateBody {
+pub struct EvaluateBody {
+    /// A world id, or a world object.
     world: serde_json::Value,
+    #[schema(value_type = Vec<[f64; 2]>)]
     path: Vec<Point>,
 }
 
+#[utoipa::path(post, path = "/v1/evaluate", tag = "planning",
+    request_body(content = EvaluateBody, content_type = "application/json"),
+    responses((status = 200, description = "Both metric sets", body = Metrics),
+        (status = 400, description = "Malformed JSON", body = ErrorBody), (status = 404, description = "No such world", body = ErrorBody), (status = 422, description = "Invalid path or world", body = ErrorBody)),
+    security((), ("bearer" = [])))]
 async fn evaluate(
     State(service): State<Service>,
     headers: HeaderMap,

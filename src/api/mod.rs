@@ -129,7 +129,7 @@ impl Default for Limits {
 }
 
 /// A world and its id.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, utoipa::ToSchema)]
 pub struct WorldEntry {
     /// Id (the world's name).
     pub id: String,
@@ -140,7 +140,7 @@ pub struct WorldEntry {
 }
 
 /// Planned, finished and failed runs.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, utoipa::ToSchema)]
 pub struct Progress {
     /// Runs planned.
     pub planned: u64,
@@ -151,7 +151,7 @@ pub struct Progress {
 }
 
 /// A failed run and why.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, utoipa::ToSchema)]
 pub struct RunFailure {
     /// World.
     pub world: String,
@@ -164,7 +164,7 @@ pub struct RunFailure {
 }
 
 /// An experiment as the APIs show it.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, utoipa::ToSchema)]
 pub struct ExperimentView {
     /// Id.
     pub id: String,

@@ -36,7 +36,7 @@ pub enum Decision {
 }
 
 /// Counters a planner keeps over a run.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct PlannerStats {
     /// Decisions taken.
     pub decisions: u32,
@@ -82,7 +82,7 @@ pub trait Planner: Send {
 }
 
 /// Planner parameters; the defaults are the paper's (Table 1) where it gives them.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct PlannerConfig {
     /// PSO swarm size.

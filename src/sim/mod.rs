@@ -20,7 +20,7 @@ use serde::{Deserialize, Serialize};
 pub const MAX_MAP_CELLS: f64 = 4_000_000.0;
 
 /// Every simulation setting, with the Burger's figures as defaults.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct SimConfig {
     /// Integration and control step (s); 20 Hz as in the paper's code.
