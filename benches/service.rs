@@ -66,6 +66,11 @@ fn start(db: &str) -> Running {
         let g = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
         let (ha, ga) = (h.local_addr().unwrap(), g.local_addr().unwrap());
         let router = http::router(service.clone());
+        // As `pathlab serve` does (src/server.rs): TCP_NODELAY on both listeners.
+        use axum::serve::ListenerExt as _;
+        let h = h.tap_io(|tcp| {
+            let _ = tcp.set_nodelay(true);
+        });
         tokio::spawn(async move { axum::serve(h, router).await.unwrap() });
         let (worlds, experiments, planning) = grpc::services(service.clone());
         tokio::spawn(
@@ -73,7 +78,9 @@ fn start(db: &str) -> Running {
                 .add_service(worlds)
                 .add_service(experiments)
                 .add_service(planning)
-                .serve_with_incoming(tokio_stream::wrappers::TcpListenerStream::new(g)),
+                .serve_with_incoming(
+                    tonic::transport::server::TcpIncoming::from(g).with_nodelay(Some(true)),
+                ),
         );
         (ha, ga)
     });

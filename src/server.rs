@@ -153,6 +153,12 @@ pub async fn serve(config: ServeConfig) -> Result<(), ServeError> {
     );
 
     let mut http_shutdown = signals.shutdown.clone();
+    // TCP_NODELAY on both: a response written in several pieces must not wait for
+    // the client's delayed ACK (40 ms per plan over gRPC before this).
+    use axum::serve::ListenerExt as _;
+    let http_listener = http_listener.tap_io(|tcp| {
+        let _ = tcp.set_nodelay(true);
+    });
     let http_server = axum::serve(http_listener, http::router(service.clone()))
         .with_graceful_shutdown(async move {
             let _ = http_shutdown.wait_for(|s| *s).await;
@@ -166,7 +172,7 @@ pub async fn serve(config: ServeConfig) -> Result<(), ServeError> {
         .add_service(experiments)
         .add_service(planning)
         .serve_with_incoming_shutdown(
-            tokio_stream::wrappers::TcpListenerStream::new(grpc_listener),
+            tonic::transport::server::TcpIncoming::from(grpc_listener).with_nodelay(Some(true)),
             async move {
                 let _ = grpc_shutdown.wait_for(|s| *s).await;
             },
