@@ -84,6 +84,13 @@ impl IntoResponse for ApiError {
             },
         };
         let mut response = (status, Json(body)).into_response();
+        if self.kind == ErrorKind::TooLarge {
+            // The rest of the body is never read, so this connection cannot carry
+            // another request; say so, or a client may reuse it and fail.
+            response
+                .headers_mut()
+                .insert(header::CONNECTION, HeaderValue::from_static("close"));
+        }
         if self.kind == ErrorKind::Unauthorized {
             response
                 .headers_mut()
