@@ -154,14 +154,12 @@ impl WorkerPool {
     /// Waits for every worker to stop (they stop once shutdown is signalled and
     /// their run in flight is stored), at most `grace`; returns whether all stopped.
     pub async fn join(self, grace: Duration) -> bool {
-        let all = futures_join_all(self.handles);
+        let all = async {
+            for h in self.handles {
+                let _ = h.await;
+            }
+        };
         tokio::time::timeout(grace, all).await.is_ok()
-    }
-}
-
-async fn futures_join_all(handles: Vec<JoinHandle<()>>) {
-    for h in handles {
-        let _ = h.await;
     }
 }
 
