@@ -295,6 +295,37 @@ pub fn report(r: &Report<'_>) -> String {
     out
 }
 
+/// The whole report of an experiment: per-world sections with plots drawn from
+/// the runs ([`draw_plot`]), the summary, and the run table. What the dashboard's
+/// experiment page and `reproduce --html` both show.
+pub fn experiment_report(
+    worlds: &[World],
+    planners: &[String],
+    runs: &[RunRecord],
+    oracles: &[Option<f64>],
+    clearance: f64,
+    reference: &str,
+    alpha: f64,
+) -> String {
+    let named: Vec<(String, Option<f64>)> = worlds
+        .iter()
+        .zip(oracles)
+        .map(|(w, o)| (w.name.clone(), *o))
+        .collect();
+    let plot = |k: PlotKind<'_>| draw_plot(runs, &named, k);
+    let body = report(&Report {
+        worlds,
+        planners,
+        runs,
+        oracles,
+        clearance,
+        reference,
+        alpha,
+        plot: &plot,
+    });
+    format!("{body}{}", runs_table(runs))
+}
+
 /// The filterable table of every run.
 pub fn runs_table(runs: &[RunRecord]) -> String {
     let mut out = String::from(

@@ -70,13 +70,6 @@ pub fn html_document(
     alpha: f64,
 ) -> String {
     use crate::html;
-    let named: Vec<(String, Option<f64>)> = experiment
-        .worlds
-        .iter()
-        .zip(oracles)
-        .map(|(w, o)| (w.name.clone(), *o))
-        .collect();
-    let plot = |k: html::PlotKind<'_>| html::draw_plot(runs, &named, k);
     let names: Vec<&str> = experiment.worlds.iter().map(|w| w.name.as_str()).collect();
     let head = format!(
         "<h1>pathlab experiment</h1><p>{} runs per (world, planner), seed {}; worlds {}; \
@@ -86,17 +79,16 @@ pub fn html_document(
         html::esc(&names.join(", ")),
         html::esc(&experiment.planners.join(", "))
     );
-    let report = html::report(&html::Report {
-        worlds: &experiment.worlds,
-        planners: &experiment.planners,
+    let report = html::experiment_report(
+        &experiment.worlds,
+        &experiment.planners,
         runs,
         oracles,
-        clearance: experiment.params.planner.oracle_clearance,
+        experiment.params.planner.oracle_clearance,
         reference,
         alpha,
-        plot: &plot,
-    });
-    let body = format!("{head}{report}{}", html::runs_table(runs));
+    );
+    let body = format!("{head}{report}");
     html::page("pathlab experiment", &body, true)
 }
 

@@ -4,7 +4,7 @@
 //! adds live progress, cancel, the run filter and the submit form.
 
 use super::{ApiError, ExperimentView, Service};
-use crate::html::{self, esc, Report};
+use crate::html::{self, esc};
 use axum::extract::{Path, State};
 use axum::http::header;
 use axum::response::{Html, IntoResponse, Response};
@@ -211,28 +211,21 @@ async fn experiment_page(
                     .and_then(|r| r.oracle_length)
             })
             .collect();
-        let named: Vec<(String, Option<f64>)> = worlds
-            .iter()
-            .zip(&oracles)
-            .map(|(w, o)| (w.name.clone(), *o))
-            .collect();
         let reference = if spec.planners.iter().any(|p| p == "psofs") {
             "psofs".to_string()
         } else {
             spec.planners[0].clone()
         };
-        let plot = |k: html::PlotKind<'_>| html::draw_plot(&runs, &named, k);
-        let report = html::report(&Report {
-            worlds: &worlds,
-            planners: &spec.planners,
-            runs: &runs,
-            oracles: &oracles,
-            clearance: spec.params.planner.oracle_clearance,
-            reference: &reference,
-            alpha: 0.05,
-            plot: &plot,
-        });
-        format!("{head}{report}{}", html::runs_table(&runs))
+        let report = html::experiment_report(
+            &worlds,
+            &spec.planners,
+            &runs,
+            &oracles,
+            spec.params.planner.oracle_clearance,
+            &reference,
+            0.05,
+        );
+        format!("{head}{report}")
     })
     .await
     .map_err(|e| ApiError::new(super::ErrorKind::Internal, format!("rendering failed: {e}")))?;
