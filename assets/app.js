@@ -42,8 +42,8 @@
 
   document.querySelectorAll("button[data-cancel]").forEach((button) => {
     button.addEventListener("click", async () => {
-      const r = await fetch("/v1/experiments/" + button.dataset.cancel, {
-        method: "DELETE",
+      const r = await fetch("/v1/experiments/" + button.dataset.cancel + "/cancel", {
+        method: "POST",
         headers: headers(false),
       });
       if (r.ok) {

@@ -12,11 +12,12 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use pathlab::api::grpc::proto;
+use pathlab::api::ExperimentSpec;
 use pathlab::api::{grpc, http, Limits, Service};
 use pathlab::experiment::Experiment;
 use pathlab::run::{execute, oracle_length, Params};
 use pathlab::store::Store;
-use pathlab::worker::{ExperimentSpec, Signals, WorkerPool};
+use pathlab::worker::{Signals, WorkerPool};
 use pathlab::world::builtin;
 use serde_json::json;
 use std::hint::black_box;

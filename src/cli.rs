@@ -151,7 +151,7 @@ enum Command {
         /// Workers running experiment runs (0: one per core).
         #[arg(long, default_value_t = 0)]
         workers: usize,
-        /// Bearer token required on every mutating request (POST, DELETE; gRPC
+        /// Bearer token required on every mutating request (POST; gRPC
         /// CreateWorld, Submit, Cancel, Plan, Evaluate).
         #[arg(long, env = "PATHLAB_TOKEN", hide_env_values = true)]
         token: Option<String>,
@@ -205,6 +205,20 @@ enum CliError {
     Metrics(#[from] MetricsError),
     #[error("{0}")]
     Search(#[from] SearchError),
+    #[error("{0}")]
+    Run(#[from] crate::run::RunError),
+    #[error("{0}")]
+    Experiment(#[from] crate::experiment::ExperimentError),
+    #[error("{0}")]
+    Serve(#[from] crate::server::ServeError),
+    #[error("cannot start the async runtime: {0}")]
+    Runtime(std::io::Error),
+    #[error("{what} {path}: {source}")]
+    Write {
+        what: &'static str,
+        path: String,
+        source: std::io::Error,
+    },
     #[error("{0}")]
     Usage(String),
 }
@@ -383,8 +397,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
             let params = parse_params(params.as_deref())?;
             let oracle = crate::run::oracle_length(&world, &params.planner);
             let mut record =
-                crate::run::execute(&world, &planner, seed, run_index, &params, oracle)
-                    .map_err(|e| CliError::Usage(e.to_string()))?;
+                crate::run::execute(&world, &planner, seed, run_index, &params, oracle)?;
             if no_trajectory {
                 record.trajectory.clear();
             }
@@ -436,26 +449,38 @@ fn run(cli: Cli) -> Result<(), CliError> {
                 seed,
                 params: parse_params(params.as_deref())?,
             };
-            experiment
-                .validate()
-                .map_err(|e| CliError::Usage(e.to_string()))?;
+            experiment.validate()?;
             // Open the HTML file first, so that a bad path fails before the runs.
             let html_file = match &html {
-                Some(path) => Some(
-                    std::fs::File::create(path)
-                        .map_err(|e| CliError::Usage(format!("--html {}: {e}", path.display())))?,
-                ),
+                Some(path) => {
+                    Some(
+                        std::fs::File::create(path).map_err(|source| CliError::Write {
+                            what: "--html",
+                            path: path.display().to_string(),
+                            source,
+                        })?,
+                    )
+                }
                 None => None,
             };
-            let (runs, oracles) =
-                crate::report::reproduce(&experiment, threads, &reference, alpha, json, no_timing)
-                    .map_err(|e| CliError::Usage(e.to_string()))?;
+            let options = crate::report::ReproduceOptions {
+                threads,
+                reference: reference.clone(),
+                alpha,
+                json,
+                no_timing,
+            };
+            let (runs, oracles) = crate::report::reproduce(&experiment, &options)?;
             if let (Some(mut file), Some(path)) = (html_file, &html) {
                 use std::io::Write;
                 let doc =
                     crate::report::html_document(&experiment, &runs, &oracles, &reference, alpha);
                 file.write_all(doc.as_bytes())
-                    .map_err(|e| CliError::Usage(format!("--html {}: {e}", path.display())))?;
+                    .map_err(|source| CliError::Write {
+                        what: "--html",
+                        path: path.display().to_string(),
+                        source,
+                    })?;
             }
         }
         Command::Serve {
@@ -494,10 +519,8 @@ fn run(cli: Cli) -> Result<(), CliError> {
             let runtime = tokio::runtime::Builder::new_multi_thread()
                 .enable_all()
                 .build()
-                .map_err(|e| CliError::Usage(format!("cannot start the runtime: {e}")))?;
-            runtime
-                .block_on(crate::server::serve(config))
-                .map_err(|e| CliError::Usage(e.to_string()))?;
+                .map_err(CliError::Runtime)?;
+            runtime.block_on(crate::server::serve(config))?;
         }
         Command::Grid { map, scen, algo } => {
             let grid: Grid =

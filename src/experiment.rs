@@ -181,7 +181,7 @@ impl Experiment {
 }
 
 /// Which metric set a summary uses.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, utoipa::ToSchema)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, serde::Deserialize, utoipa::ToSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum MetricSet {
     /// The paper's: length, smoothness, safety.
@@ -238,7 +238,7 @@ pub struct Front {
     /// The best run's `[length, smoothness, safety]`.
     pub solution: Option<[f64; 3]>,
     /// The best run's turning points.
-    #[schema(value_type = Option<Vec<[f64; 2]>>)]
+    #[schema(value_type = Option<Vec<crate::geometry::PointSchema>>)]
     pub path: Option<Vec<Point>>,
 }
 

@@ -12,6 +12,53 @@ use serde::{Deserialize, Serialize};
 /// A point or vector in the plane, in metres.
 pub type Point = [f64; 2];
 
+/// The OpenAPI schema of a [`Point`]: exactly two numbers, `[x, y]` in metres.
+/// (`[f64; 2]` alone documents an array of any length.)
+pub struct PointSchema;
+
+impl utoipa::PartialSchema for PointSchema {
+    fn schema() -> utoipa::openapi::RefOr<utoipa::openapi::schema::Schema> {
+        use utoipa::openapi::schema::{ArrayBuilder, ObjectBuilder, Type};
+        ArrayBuilder::new()
+            .items(ObjectBuilder::new().schema_type(Type::Number))
+            .min_items(Some(2))
+            .max_items(Some(2))
+            .description(Some("[x, y] (m)"))
+            .into()
+    }
+}
+
+impl utoipa::ToSchema for PointSchema {
+    fn name() -> std::borrow::Cow<'static, str> {
+        "Point".into()
+    }
+}
+
+/// The OpenAPI schema of a box's size: exactly two numbers, both > 0.
+pub struct SizeSchema;
+
+impl utoipa::PartialSchema for SizeSchema {
+    fn schema() -> utoipa::openapi::RefOr<utoipa::openapi::schema::Schema> {
+        use utoipa::openapi::schema::{ArrayBuilder, ObjectBuilder, Type};
+        ArrayBuilder::new()
+            .items(
+                ObjectBuilder::new()
+                    .schema_type(Type::Number)
+                    .exclusive_minimum(Some(0.0)),
+            )
+            .min_items(Some(2))
+            .max_items(Some(2))
+            .description(Some("[width, height] (m), both > 0"))
+            .into()
+    }
+}
+
+impl utoipa::ToSchema for SizeSchema {
+    fn name() -> std::borrow::Cow<'static, str> {
+        "Size".into()
+    }
+}
+
 /// Euclidean distance between two points. (A plain square root: `hypot`'s guard
 /// against overflow costs several times more and coordinates here are metres.)
 #[inline]
@@ -60,9 +107,10 @@ pub fn point_segment_distance(p: Point, a: Point, b: Point) -> f64 {
 #[serde(deny_unknown_fields)]
 pub struct OrientedBox {
     /// Centre of the box (m).
-    #[schema(value_type = [f64; 2])]
+    #[schema(value_type = PointSchema)]
     pub center: Point,
-    /// Full width and height along the box's own axes (m).
+    /// Full width and height along the box's own axes (m), both > 0.
+    #[schema(value_type = SizeSchema)]
     pub size: [f64; 2],
     /// Rotation about the centre, counter-clockwise (rad).
     #[serde(default)]

@@ -18,6 +18,7 @@
 //! * [`search`]: A*, Fringe Search and D* Lite, one file each, one signature.
 //! * [`visibility`]: exact shortest paths among boxes (the oracle).
 //! * [`seed`]: per-run random generators derived from the run's identity.
+//! * [`integral`]: JSON integers as JSON Schema counts them (`5.0` is 5).
 //! * [`sim`]: the Burger: kinematics, controller, LiDAR, occupancy mapping.
 //! * [`planners`]: the `Planner` trait, PSOFS / PSOA / PSOD, grid baselines, oracle.
 //! * [`run`]: one run, the loop that ties robot, map and planner together.
@@ -50,6 +51,7 @@ pub mod geometry;
 pub mod grid;
 pub mod html;
 pub mod import;
+pub mod integral;
 pub mod metrics;
 pub mod planners;
 pub mod plots;

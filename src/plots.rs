@@ -16,9 +16,13 @@ use plotters::prelude::*;
 /// Why a plot could not be drawn.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum PlotError {
-    /// Nothing to plot, or the request does not fit the data; the message says why.
+    /// Nothing stored to draw yet (no runs, or none successful); the message says
+    /// of what.
     #[error("{0}")]
-    Invalid(String),
+    NothingToPlot(String),
+    /// The metric is not one of `METRICS`.
+    #[error("metric {0:?} must be one of length, smoothness, safety")]
+    UnknownMetric(String),
     /// The drawing backend failed.
     #[error("drawing failed: {0}")]
     Draw(String),
@@ -171,7 +175,7 @@ pub fn paths_svg(
 ) -> Result<String> {
     let runs: Vec<&RunRecord> = runs.iter().filter(|r| r.world == world.name).collect();
     if runs.is_empty() {
-        return Err(PlotError::Invalid(format!(
+        return Err(PlotError::NothingToPlot(format!(
             "no stored runs in world {:?}",
             world.name
         )));
@@ -263,7 +267,7 @@ pub fn pareto_svg(
         .filter_map(|r| Some((r.run_index, set.solution(r)?)))
         .collect();
     if solutions.is_empty() {
-        return Err(PlotError::Invalid(format!(
+        return Err(PlotError::NothingToPlot(format!(
             "no successful runs of {planner:?} in world {world:?}"
         )));
     }
@@ -356,12 +360,10 @@ pub fn metrics_svg(
     set: MetricSet,
     oracle: Option<f64>,
 ) -> Result<String> {
-    let k = METRICS.iter().position(|m| *m == metric).ok_or_else(|| {
-        PlotError::Invalid(format!(
-            "metric {metric:?} must be one of {}",
-            METRICS.join(", ")
-        ))
-    })?;
+    let k = METRICS
+        .iter()
+        .position(|m| *m == metric)
+        .ok_or_else(|| PlotError::UnknownMetric(metric.to_string()))?;
     let mut planners: Vec<String> = Vec::new();
     for r in runs.iter().filter(|r| r.world == world) {
         if !planners.contains(&r.planner) {
@@ -378,7 +380,7 @@ pub fn metrics_svg(
         })
         .collect();
     if values.iter().all(|v| v.is_empty()) {
-        return Err(PlotError::Invalid(format!(
+        return Err(PlotError::NothingToPlot(format!(
             "no successful runs in world {world:?}"
         )));
     }

@@ -9,16 +9,34 @@ use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::json;
 use std::fmt::Write as _;
 
+/// How `pathlab reproduce` runs and prints.
+#[derive(Clone, Debug)]
+pub struct ReproduceOptions {
+    /// Worker threads (0: rayon's default).
+    pub threads: usize,
+    /// The t-tests' reference planner.
+    pub reference: String,
+    /// The t-tests' significance level.
+    pub alpha: f64,
+    /// Print one JSON document instead of the text tables.
+    pub json: bool,
+    /// Zero every run's wall time, for byte-identical output.
+    pub no_timing: bool,
+}
+
 /// Runs the experiment and prints its report to stdout; returns the runs and the
 /// worlds' oracle lengths.
 pub fn reproduce(
     experiment: &Experiment,
-    threads: usize,
-    reference: &str,
-    alpha: f64,
-    as_json: bool,
-    no_timing: bool,
+    options: &ReproduceOptions,
 ) -> Result<(Vec<RunRecord>, Vec<Option<f64>>), ExperimentError> {
+    let ReproduceOptions {
+        threads,
+        ref reference,
+        alpha,
+        json: as_json,
+        no_timing,
+    } = *options;
     let total = experiment.slots().len() as u64;
     let bar = ProgressBar::new(total);
     bar.set_style(

@@ -98,7 +98,7 @@ pub struct RunRecord {
     /// How it ended.
     pub outcome: Outcome,
     /// The turning points.
-    #[schema(value_type = Vec<[f64; 2]>)]
+    #[schema(value_type = Vec<crate::geometry::PointSchema>)]
     pub path: Vec<Point>,
     /// The executed trajectory, `[t, x, y, θ]` at every scan.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]

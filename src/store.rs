@@ -70,7 +70,10 @@ pub struct ExperimentRow {
 }
 
 /// An experiment's lifecycle state.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize, utoipa::ToSchema,
+)]
+#[serde(rename_all = "snake_case")]
 pub enum Status {
     /// No run claimed yet.
     Queued,
@@ -160,6 +163,21 @@ pub struct RunFilter {
     pub limit: Option<u32>,
     /// Load the trajectories too.
     pub trajectory: bool,
+}
+
+/// Which experiments to list.
+#[derive(Clone, Debug, Default)]
+pub struct ExperimentFilter {
+    /// Only experiments before this (created_at, id) in the newest-first order
+    /// (the paging cursor).
+    pub before: Option<(String, String)>,
+    /// Only experiments in this state.
+    pub status: Option<Status>,
+    /// Only experiments submitted at or after this time, in the store's form
+    /// (`YYYY-MM-DDTHH:MM:SS.mmmZ`).
+    pub since: Option<String>,
+    /// At most this many.
+    pub limit: Option<u32>,
 }
 
 /// The SQLite store.
@@ -345,11 +363,34 @@ impl Store {
         Ok(row.as_ref().map(experiment_row))
     }
 
-    /// Every experiment, newest first.
-    pub async fn experiments(&self) -> Result<Vec<ExperimentRow>> {
+    /// A page of experiments, newest first (submission time, then id).
+    pub async fn experiments(&self, f: &ExperimentFilter) -> Result<Vec<ExperimentRow>> {
+        let status = match f.status {
+            None => "1",
+            Some(Status::Cancelled) => "cancelled_at IS NOT NULL",
+            Some(Status::Done) => {
+                "cancelled_at IS NULL AND done + failed >= planned AND failed = 0"
+            }
+            Some(Status::Failed) => {
+                "cancelled_at IS NULL AND done + failed >= planned AND failed > 0"
+            }
+            Some(Status::Running) => {
+                "cancelled_at IS NULL AND done + failed < planned AND started_at IS NOT NULL"
+            }
+            Some(Status::Queued) => {
+                "cancelled_at IS NULL AND done + failed < planned AND started_at IS NULL"
+            }
+        };
         let rows = sqlx::query(&format!(
-            "{EXPERIMENT_COLUMNS} ORDER BY created_at DESC, id DESC"
+            "{EXPERIMENT_COLUMNS}
+             WHERE (?1 IS NULL OR (created_at, id) < (?1, ?2))
+               AND (?3 IS NULL OR created_at >= ?3) AND ({status})
+             ORDER BY created_at DESC, id DESC LIMIT ?4"
         ))
+        .bind(f.before.as_ref().map(|b| &b.0))
+        .bind(f.before.as_ref().map(|b| &b.1))
+        .bind(&f.since)
+        .bind(f.limit.map_or(-1, i64::from))
         .fetch_all(&self.pool)
         .await?;
         Ok(rows.iter().map(experiment_row).collect())
@@ -433,15 +474,6 @@ impl Store {
             .execute(&self.pool)
             .await?;
         Ok(r.rows_affected())
-    }
-
-    /// Returns one claimed run to the queue (a worker stopping before it ran it).
-    pub async fn release(&self, claim: &Claim) -> Result<()> {
-        sqlx::query("UPDATE runs SET state = 'pending' WHERE id = ? AND state = 'running'")
-            .bind(claim.id)
-            .execute(&self.pool)
-            .await?;
-        Ok(())
     }
 
     /// Claims the oldest pending run, if any.

@@ -6,10 +6,10 @@
 //! the same record; the store keeps only the first. On shutdown a worker stops
 //! claiming, lets its run in flight finish and stores it, then exits.
 
+use crate::api::ExperimentSpec;
 use crate::experiment::{Experiment, RunSlot};
-use crate::run::{oracle_length, Params, RunRecord};
-use crate::store::{Claim, Store};
-use serde::{Deserialize, Serialize};
+use crate::run::{oracle_length, RunError, RunRecord};
+use crate::store::{Claim, Store, StoreError};
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex, OnceLock};
@@ -17,32 +17,35 @@ use std::time::Duration;
 use tokio::sync::{broadcast, watch, Notify};
 use tokio::task::JoinHandle;
 
-/// An experiment as submitted: what `POST /v1/experiments` takes and what the store
-/// keeps as the experiment's spec.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
-#[serde(deny_unknown_fields)]
-pub struct ExperimentSpec {
-    /// World ids.
-    pub worlds: Vec<String>,
-    /// Planner names.
-    pub planners: Vec<String>,
-    /// Runs per (world, planner).
-    #[serde(default = "default_runs")]
-    pub runs: u32,
-    /// The experiment seed.
-    #[serde(default = "default_seed")]
-    pub seed: u64,
-    /// Simulation and planner parameters (defaults: the paper's).
-    #[serde(default)]
-    pub params: Params,
-}
-
-fn default_runs() -> u32 {
-    20
-}
-
-fn default_seed() -> u64 {
-    1
+/// Why a claimed run produced no record; its text is stored as the run's error.
+#[derive(Debug, thiserror::Error)]
+pub enum WorkerError {
+    /// The store failed while loading the run's experiment.
+    #[error(transparent)]
+    Store(#[from] StoreError),
+    /// The experiment of a claimed run is not stored.
+    #[error("experiment {0} is not stored")]
+    MissingExperiment(String),
+    /// The stored spec does not parse.
+    #[error("stored spec of experiment {id}: {source}")]
+    Spec {
+        /// The experiment.
+        id: String,
+        /// Why it does not parse.
+        source: serde_json::Error,
+    },
+    /// The claimed run names a world the experiment does not have.
+    #[error("world {0:?} is not in the experiment")]
+    UnknownWorld(String),
+    /// The claimed run names a planner the experiment does not have.
+    #[error("planner {0:?} is not in the experiment")]
+    UnknownPlanner(String),
+    /// The run could not start.
+    #[error(transparent)]
+    Run(#[from] RunError),
+    /// The run panicked; the message is the panic's.
+    #[error("the run panicked: {0}")]
+    Panicked(String),
 }
 
 /// The state shared between the workers and the API.
@@ -68,18 +71,18 @@ struct Job {
 }
 
 impl Job {
-    fn run(&self, claim: &Claim) -> Result<RunRecord, String> {
+    fn run(&self, claim: &Claim) -> Result<RunRecord, WorkerError> {
         let e = &self.experiment;
         let world = e
             .worlds
             .iter()
             .position(|w| w.name == claim.world)
-            .ok_or_else(|| format!("world {:?} is not in the experiment", claim.world))?;
+            .ok_or_else(|| WorkerError::UnknownWorld(claim.world.clone()))?;
         let planner = e
             .planners
             .iter()
             .position(|p| *p == claim.planner)
-            .ok_or_else(|| format!("planner {:?} is not in the experiment", claim.planner))?;
+            .ok_or_else(|| WorkerError::UnknownPlanner(claim.planner.clone()))?;
         let oracle =
             *self.oracles[world].get_or_init(|| oracle_length(&e.worlds[world], &e.params.planner));
         let slot = RunSlot {
@@ -87,7 +90,7 @@ impl Job {
             planner,
             run_index: claim.run_index,
         };
-        e.run_slot(slot, oracle).map_err(|err| err.to_string())
+        Ok(e.run_slot(slot, oracle)?)
     }
 }
 
@@ -98,22 +101,20 @@ struct Jobs(Mutex<HashMap<String, Arc<Job>>>);
 const JOB_CACHE: usize = 64;
 
 impl Jobs {
-    async fn get(&self, store: &Store, id: &str) -> Result<Arc<Job>, String> {
+    async fn get(&self, store: &Store, id: &str) -> Result<Arc<Job>, WorkerError> {
         if let Some(job) = self.0.lock().expect("job cache").get(id) {
             return Ok(job.clone());
         }
         let row = store
             .experiment(id)
-            .await
-            .map_err(|e| e.to_string())?
-            .ok_or_else(|| format!("experiment {id} is not stored"))?;
-        let spec: ExperimentSpec = serde_json::from_str(&row.spec_json)
-            .map_err(|e| format!("stored spec of experiment {id}: {e}"))?;
-        let worlds = store
-            .experiment_worlds(id)
-            .await
-            .map_err(|e| e.to_string())?
-            .unwrap_or_default();
+            .await?
+            .ok_or_else(|| WorkerError::MissingExperiment(id.to_string()))?;
+        let spec: ExperimentSpec =
+            serde_json::from_str(&row.spec_json).map_err(|source| WorkerError::Spec {
+                id: id.to_string(),
+                source,
+            })?;
+        let worlds = store.experiment_worlds(id).await?.unwrap_or_default();
         let job = Arc::new(Job {
             oracles: worlds.iter().map(|_| OnceLock::new()).collect(),
             experiment: Experiment {
@@ -193,7 +194,7 @@ async fn work(n: usize, store: Store, mut signals: Signals, jobs: Arc<Jobs>) {
                 signals.busy.fetch_sub(1, Ordering::SeqCst);
                 match joined {
                     Ok(r) => r,
-                    Err(e) => Err(format!("the run panicked: {e}")),
+                    Err(e) => Err(WorkerError::Panicked(e.to_string())),
                 }
             }
             Err(e) => Err(e),
@@ -210,6 +211,7 @@ async fn work(n: usize, store: Store, mut signals: Signals, jobs: Arc<Jobs>) {
                 error = %e, "run failed"
             ),
         }
+        let result = result.map_err(|e| e.to_string());
         match store.finish(&claim, &result).await {
             Ok(true) => {
                 match &result {

@@ -17,10 +17,10 @@ pub const MAX_BOXES: usize = 10_000;
 #[serde(deny_unknown_fields)]
 pub struct Bounds {
     /// Lower-left corner (m).
-    #[schema(value_type = [f64; 2])]
+    #[schema(value_type = crate::geometry::PointSchema)]
     pub min: Point,
     /// Upper-right corner (m).
-    #[schema(value_type = [f64; 2])]
+    #[schema(value_type = crate::geometry::PointSchema)]
     pub max: Point,
 }
 
@@ -51,21 +51,24 @@ impl Bounds {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct World {
-    /// Name, used in run identities and seeds.
+    /// Name, used in run identities and seeds; the service's id of the world.
+    #[schema(pattern = "^[A-Za-z0-9][A-Za-z0-9._-]{0,63}$")]
     pub name: String,
     /// The rectangle the robot may not leave.
     pub bounds: Bounds,
     /// Where every run starts (m).
-    #[schema(value_type = [f64; 2])]
+    #[schema(value_type = crate::geometry::PointSchema)]
     pub start: Point,
     /// Where every run should end (m).
-    #[schema(value_type = [f64; 2])]
+    #[schema(value_type = crate::geometry::PointSchema)]
     pub goal: Point,
-    /// Interior boxes.
+    /// Interior boxes (obstacles and walls hold at most 10,000 boxes together).
     #[serde(default)]
+    #[schema(max_items = 10000)]
     pub obstacles: Vec<OrientedBox>,
     /// Boxes that bound or partition the space (the wall ring of the paper's worlds).
     #[serde(default)]
+    #[schema(max_items = 10000)]
     pub walls: Vec<OrientedBox>,
 }
 

@@ -87,9 +87,15 @@ async fn sigkill_and_sigterm_lose_and_repeat_nothing() {
     let mut stored: Vec<RunRecord> = Vec::new();
     let mut cursor = String::new();
     loop {
+        // The first page has no cursor (an empty one is refused like any bad value).
+        let after = if cursor.is_empty() {
+            String::new()
+        } else {
+            format!("&cursor={cursor}")
+        };
         let page: Value = c
             .get(third.url(&format!(
-                "/v1/experiments/{id}/runs?include=trajectory&limit=7&cursor={cursor}"
+                "/v1/experiments/{id}/runs?include=trajectory&limit=7{after}"
             )))
             .send()
             .await

@@ -303,7 +303,7 @@ async fn grpc_mirrors_rest_and_the_library() {
     let mut reader = ExperimentsClient::new(ch.clone());
     assert_eq!(
         reader
-            .list(proto::ListExperimentsRequest {})
+            .list(proto::ListExperimentsRequest::default())
             .await
             .unwrap()
             .into_inner()

@@ -478,8 +478,8 @@ async fn bad_requests_get_clear_errors_and_change_nothing() {
         Bad {
             token: None,
             ..bad(
-                "DELETE",
-                &format!("/v1/experiments/{id}"),
+                "POST",
+                &format!("/v1/experiments/{id}/cancel"),
                 "",
                 401,
                 "bearer token",
@@ -633,7 +633,7 @@ async fn bad_requests_get_clear_errors_and_change_nothing() {
             &format!("/v1/experiments/{id}/pareto?metrics=fancy"),
             "",
             400,
-            "\"fancy\"",
+            "fancy",
         ),
         bad(
             "GET",
@@ -664,13 +664,19 @@ async fn bad_requests_get_clear_errors_and_change_nothing() {
             "color",
         ),
         bad(
-            "DELETE",
-            &format!("/v1/experiments/{id}"),
+            "POST",
+            &format!("/v1/experiments/{id}/cancel"),
             "",
             409,
             "already done",
         ),
-        bad("DELETE", "/v1/experiments/nope", "", 404, "no experiment"),
+        bad(
+            "POST",
+            "/v1/experiments/nope/cancel",
+            "",
+            404,
+            "no experiment",
+        ),
         bad(
             "POST",
             "/v1/plan",
@@ -765,7 +771,7 @@ async fn cancelling_stops_an_experiment() {
         .unwrap()
         .to_string();
     let r = c
-        .delete(server.url(&format!("/v1/experiments/{id}")))
+        .post(server.url(&format!("/v1/experiments/{id}/cancel")))
         .send()
         .await
         .unwrap();
@@ -796,7 +802,7 @@ async fn cancelling_stops_an_experiment() {
     assert!(done < 40, "{v}");
     assert_eq!(all_runs(&c, &server, &id, "").await.len() as u64, done);
     let again = c
-        .delete(server.url(&format!("/v1/experiments/{id}")))
+        .post(server.url(&format!("/v1/experiments/{id}/cancel")))
         .send()
         .await
         .unwrap();
@@ -1094,23 +1100,37 @@ async fn metrics_count_runs_requests_and_the_queue() {
     );
 }
 
-/// The (path, methods) of every `.route(...)` in the REST router's source.
+/// The (path, methods) of every `.route(...)` in the REST routers' sources: each
+/// resource file under `src/api/http/` has its own `fn router()` (the dashboard's
+/// HTML pages are not part of the API).
 fn router_routes() -> Vec<(String, Vec<String>)> {
-    let src = include_str!("../src/api/http.rs");
-    let start = src.find("pub fn router(").unwrap();
-    let end = start + src[start..].find("\n}\n").unwrap();
-    let body = &src[start..end];
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("src/api/http");
     let mut out = Vec::new();
-    for chunk in body.split(".route(").skip(1) {
-        let path = chunk.split('"').nth(1).unwrap().to_string();
-        let call = chunk.split("\n        .").next().unwrap();
-        let methods: Vec<String> = ["get", "post", "delete", "put", "patch"]
-            .iter()
-            .filter(|m| call.contains(&format!("{m}(")))
-            .map(|m| m.to_string())
-            .collect();
-        out.push((path, methods));
+    let mut files = 0;
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.file_name().unwrap() == "dashboard.rs" {
+            continue;
+        }
+        let src = std::fs::read_to_string(&path).unwrap();
+        let Some(start) = src.find("fn router(") else {
+            continue;
+        };
+        files += 1;
+        let end = start + src[start..].find("\n}\n").unwrap();
+        let body = &src[start..end];
+        for chunk in body.split(".route(").skip(1) {
+            let path = chunk.split('"').nth(1).unwrap().to_string();
+            let call = chunk.split("\n        .").next().unwrap();
+            let methods: Vec<String> = ["get", "post", "delete", "put", "patch"]
+                .iter()
+                .filter(|m| call.contains(&format!("{m}(")))
+                .map(|m| m.to_string())
+                .collect();
+            out.push((path, methods));
+        }
     }
+    assert!(files >= 6, "{files} router files");
     out
 }
 

@@ -86,33 +86,53 @@ pub trait Planner: Send {
 #[serde(default, deny_unknown_fields)]
 pub struct PlannerConfig {
     /// PSO swarm size.
+    #[schema(minimum = 1, maximum = 1000)]
+    #[serde(deserialize_with = "crate::integral::unsigned")]
     pub population: usize,
     /// PSO iterations per decision.
+    #[schema(minimum = 1, maximum = 1000)]
+    #[serde(deserialize_with = "crate::integral::unsigned")]
     pub iterations: usize,
     /// PSO inertia weight w.
+    #[schema(minimum = 0.0)]
     pub inertia: f64,
     /// PSO cognitive coefficient c1.
+    #[schema(minimum = 0.0)]
     pub cognitive: f64,
     /// PSO social coefficient c2.
+    #[schema(minimum = 0.0)]
     pub social: f64,
     /// Radius of the disc PSO searches around the robot (m); `None` = sensor range.
+    #[schema(exclusive_minimum = 0.0)]
     pub search_radius: Option<f64>,
     /// A known obstacle closer than this makes PSOFS and PSOA turn to their grid
     /// search (m).
+    #[schema(minimum = 0.0)]
     pub obstacle_near: f64,
     /// PSOA: diversity below which the swarm is repelled (attractive-repulsive PSO).
+    #[schema(minimum = 0.0)]
     pub diversity_low: f64,
     /// PSOA: diversity above which the swarm is attracted.
+    #[schema(minimum = 0.0)]
     pub diversity_high: f64,
     /// PSOD: via points PSO moves on the D* Lite path.
+    #[schema(minimum = 1, maximum = 16)]
+    #[serde(deserialize_with = "crate::integral::unsigned")]
     pub via_points: usize,
     /// PSOD: initial spread of the particles around each via point (m).
+    #[schema(minimum = 0.0)]
     pub via_spread: f64,
     /// PSOD: spline samples per path span.
+    #[schema(minimum = 1, maximum = 64)]
+    #[serde(deserialize_with = "crate::integral::unsigned")]
     pub spline_samples: usize,
     /// Oracle: clearance kept from every box (m).
+    #[schema(exclusive_minimum = 0.0)]
     pub oracle_clearance: f64,
-    /// Fringe Search slack (see `search::fringe_search_with_slack`).
+    /// Fringe Search slack (see `search::fringe_search_with_slack`), at most 10:
+    /// the work of a pass grows steeply with it (a run took 0.6 s at 10, 39 s at
+    /// 100, in a debug build), and past a few cells it buys nothing.
+    #[schema(minimum = 0.0, maximum = 10.0)]
     pub fringe_slack: f64,
 }
 
@@ -168,6 +188,12 @@ impl PlannerConfig {
                     "planner.{name} must be a finite number >= 0 (got {v})"
                 ));
             }
+        }
+        if self.fringe_slack > 10.0 {
+            return Err(format!(
+                "planner.fringe_slack must be at most 10 (got {})",
+                self.fringe_slack
+            ));
         }
         if self.oracle_clearance <= 0.0 {
             return Err(format!(

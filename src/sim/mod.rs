@@ -24,55 +24,82 @@ pub const MAX_MAP_CELLS: f64 = 4_000_000.0;
 #[serde(default, deny_unknown_fields)]
 pub struct SimConfig {
     /// Integration and control step (s); 20 Hz as in the paper's code.
+    #[schema(exclusive_minimum = 0.0)]
     pub dt: f64,
     /// LiDAR scans per second.
+    #[schema(exclusive_minimum = 0.0)]
     pub scan_rate_hz: f64,
     /// LiDAR beams per scan, evenly spaced over 360°.
+    #[schema(minimum = 1, maximum = 4096)]
+    #[serde(deserialize_with = "crate::integral::unsigned")]
     pub beams: usize,
     /// Minimum valid range (m).
+    #[schema(minimum = 0.0)]
     pub range_min: f64,
     /// Maximum range (m).
+    #[schema(exclusive_minimum = 0.0)]
     pub range_max: f64,
     /// Standard deviation of the range noise (m).
+    #[schema(minimum = 0.0)]
     pub range_noise_sd: f64,
     /// Occupancy grid cell size (m).
+    #[schema(exclusive_minimum = 0.0)]
     pub map_resolution: f64,
     /// Log-odds added to a cell a beam ends in.
+    #[schema(exclusive_minimum = 0.0, maximum = 3.4028235e38)]
     pub log_odds_hit: f32,
     /// Log-odds added to a cell a beam passes through (negative).
+    #[schema(exclusive_maximum = 0.0, minimum = -3.4028235e38)]
     pub log_odds_miss: f32,
     /// Log-odds above which a cell counts as occupied.
+    #[schema(minimum = -3.4028235e38, maximum = 3.4028235e38)]
     pub log_odds_occupied: f32,
     /// Clamp for log-odds, both signs.
+    #[schema(exclusive_minimum = 0.0, maximum = 3.4028235e38)]
     pub log_odds_clamp: f32,
     /// Robot footprint radius (m).
+    #[schema(exclusive_minimum = 0.0)]
     pub footprint: f64,
     /// Extra clearance the planners keep beyond the footprint (m): occupied cells
     /// are inflated by `footprint + safety_margin`.
+    #[schema(minimum = 0.0)]
     pub safety_margin: f64,
     /// Maximum linear speed (m/s).
+    #[schema(exclusive_minimum = 0.0)]
     pub max_speed: f64,
     /// Maximum angular speed (rad/s).
+    #[schema(exclusive_minimum = 0.0)]
     pub max_turn_rate: f64,
     /// Linear acceleration limit (m/s²).
+    #[schema(exclusive_minimum = 0.0)]
     pub max_accel: f64,
     /// Angular acceleration limit (rad/s²).
+    #[schema(exclusive_minimum = 0.0)]
     pub max_turn_accel: f64,
     /// Distance to the goal that counts as arrival (m).
+    #[schema(exclusive_minimum = 0.0)]
     pub goal_tolerance: f64,
     /// Distance to a waypoint that counts as reaching it (m).
+    #[schema(exclusive_minimum = 0.0)]
     pub waypoint_tolerance: f64,
     /// Heading error above which the robot turns on the spot (rad).
+    #[schema(exclusive_minimum = 0.0)]
     pub turn_in_place: f64,
     /// Proportional gain from heading error to turn rate (1/s).
+    #[schema(exclusive_minimum = 0.0)]
     pub heading_gain: f64,
     /// Distance from a waypoint at which the robot starts to slow down (m).
+    #[schema(exclusive_minimum = 0.0)]
     pub slow_radius: f64,
     /// Simulated time limit (s).
+    #[schema(exclusive_minimum = 0.0)]
     pub time_limit: f64,
     /// A run with no 0.05 m of progress toward the goal for this long is stuck (s).
+    #[schema(exclusive_minimum = 0.0)]
     pub stuck_time: f64,
     /// Most planner decisions per run before the run counts as stuck.
+    #[schema(minimum = 1, maximum = 4294967295_u64)]
+    #[serde(deserialize_with = "crate::integral::unsigned")]
     pub max_decisions: u32,
 }
 

@@ -3,7 +3,7 @@
 //! without JavaScript), plus the stylesheet and script they link. The script only
 //! adds live progress, cancel, the run filter and the submit form.
 
-use super::{ApiError, ExperimentView, Service};
+use crate::api::{ApiError, ExperimentQuery, ExperimentView, Service};
 use crate::html::{self, esc};
 use axum::extract::{Path, State};
 use axum::http::header;
@@ -13,7 +13,7 @@ use axum::Router;
 use std::fmt::Write as _;
 
 /// The dashboard's routes.
-pub fn routes() -> Router<Service> {
+pub(super) fn router() -> Router<Service> {
     Router::new()
         .route("/", get(index))
         .route("/experiments/{id}", get(experiment_page))
@@ -57,7 +57,7 @@ fn progress(v: &ExperimentView, reload: bool) -> String {
          <span class=\"count\">{}/{}{failed}</span></span>",
         esc(&v.id),
         v.is_final(),
-        v.status,
+        v.status.name(),
         p.planned,
         p.done + p.failed,
         p.done,
@@ -66,7 +66,10 @@ fn progress(v: &ExperimentView, reload: bool) -> String {
 }
 
 async fn index(State(service): State<Service>) -> Result<Html<String>, ApiError> {
-    let experiments = service.experiments().await?;
+    let experiments = service
+        .experiments(&ExperimentQuery::default())
+        .await?
+        .experiments;
     let worlds = service.worlds().await?;
     let mut body = String::from(top());
     body.push_str("<h1>Experiments</h1>\n<section id=\"experiments\">");
@@ -211,11 +214,7 @@ async fn experiment_page(
                     .and_then(|r| r.oracle_length)
             })
             .collect();
-        let reference = if spec.planners.iter().any(|p| p == "psofs") {
-            "psofs".to_string()
-        } else {
-            spec.planners[0].clone()
-        };
+        let reference = crate::api::results::default_reference(&spec.planners);
         let report = html::experiment_report(
             &worlds,
             &spec.planners,
@@ -228,7 +227,7 @@ async fn experiment_page(
         format!("{head}{report}")
     })
     .await
-    .map_err(|e| ApiError::new(super::ErrorKind::Internal, format!("rendering failed: {e}")))?;
+    .map_err(|e| ApiError::internal(format!("rendering failed: {e}")))?;
     Ok(Html(html::page(
         &format!("pathlab: experiment {id}"),
         &body,

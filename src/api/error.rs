@@ -1,0 +1,122 @@
+//! The service's error: a kind, which each transport maps to its own status, and a
+//! message that names what was wrong. An [`ErrorKind::Internal`] message is for the
+//! log only: the transports answer a generic message with a request id instead.
+
+use crate::store::StoreError;
+
+/// What kind of failure an [`ApiError`] is; each transport maps it to a status.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ErrorKind {
+    /// The request cannot be parsed (malformed JSON, bad query).
+    BadRequest,
+    /// A bearer token is required and was missing or wrong.
+    Unauthorized,
+    /// No such world, experiment or route.
+    NotFound,
+    /// The request contradicts what is stored.
+    Conflict,
+    /// The request body is over the size limit.
+    TooLarge,
+    /// The body's media type is not accepted.
+    UnsupportedMediaType,
+    /// The request parses but describes an invalid world, job or path.
+    Invalid,
+    /// The queue (or the synchronous planner) cannot take more work now.
+    QueueFull,
+    /// The server is shutting down.
+    Unavailable,
+    /// Something failed on the server's side; the message is internal.
+    Internal,
+}
+
+impl ErrorKind {
+    /// The kind's name in error bodies.
+    pub fn code(self) -> &'static str {
+        match self {
+            ErrorKind::BadRequest => "bad_request",
+            ErrorKind::Unauthorized => "unauthorized",
+            ErrorKind::NotFound => "not_found",
+            ErrorKind::Conflict => "conflict",
+            ErrorKind::TooLarge => "too_large",
+            ErrorKind::UnsupportedMediaType => "unsupported_media_type",
+            ErrorKind::Invalid => "invalid",
+            ErrorKind::QueueFull => "queue_full",
+            ErrorKind::Unavailable => "unavailable",
+            ErrorKind::Internal => "internal",
+        }
+    }
+
+    /// Every kind, for documentation and tests.
+    pub const ALL: [ErrorKind; 10] = [
+        ErrorKind::BadRequest,
+        ErrorKind::Unauthorized,
+        ErrorKind::NotFound,
+        ErrorKind::Conflict,
+        ErrorKind::TooLarge,
+        ErrorKind::UnsupportedMediaType,
+        ErrorKind::Invalid,
+        ErrorKind::QueueFull,
+        ErrorKind::Unavailable,
+        ErrorKind::Internal,
+    ];
+}
+
+/// A failed request: its kind and a message that names what was wrong.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{message}")]
+pub struct ApiError {
+    /// The kind.
+    pub kind: ErrorKind,
+    /// What was wrong (for `Internal`: the detail that goes to the log only).
+    pub message: String,
+}
+
+impl ApiError {
+    /// An error of `kind`.
+    pub fn new(kind: ErrorKind, message: impl Into<String>) -> Self {
+        ApiError {
+            kind,
+            message: message.into(),
+        }
+    }
+
+    pub(crate) fn invalid(message: impl Into<String>) -> Self {
+        ApiError::new(ErrorKind::Invalid, message)
+    }
+
+    pub(crate) fn not_found(message: impl Into<String>) -> Self {
+        ApiError::new(ErrorKind::NotFound, message)
+    }
+
+    pub(crate) fn bad_request(message: impl Into<String>) -> Self {
+        ApiError::new(ErrorKind::BadRequest, message)
+    }
+
+    pub(crate) fn internal(message: impl Into<String>) -> Self {
+        ApiError::new(ErrorKind::Internal, message)
+    }
+
+    /// The message a client may see: the message itself, or for an internal error
+    /// a generic one that carries only the request id (the detail is logged).
+    pub fn public_message(&self, request_id: &str) -> String {
+        if self.kind == ErrorKind::Internal {
+            format!(
+                "the server failed to answer this request; its log has the detail under \
+                 request id {request_id}"
+            )
+        } else {
+            self.message.clone()
+        }
+    }
+}
+
+impl From<StoreError> for ApiError {
+    fn from(e: StoreError) -> Self {
+        ApiError::internal(format!("the store failed: {e}"))
+    }
+}
+
+/// A fresh request id: 16 random hex digits.
+pub fn new_request_id() -> String {
+    format!("{:016x}", rand::random::<u64>())
+}

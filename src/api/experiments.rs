@@ -1,0 +1,326 @@
+//! Experiments: submit (validate, store with every run queued, wake the workers),
+//! look up, list a page at a time, cancel, watch.
+
+use super::{
+    ApiError, ErrorKind, ExperimentPage, ExperimentQuery, ExperimentSpec, ExperimentView, Progress,
+    RunFailure, Service, PAGE,
+};
+use crate::experiment::Experiment;
+use crate::store::{CancelOutcome, ExperimentFilter, ExperimentRow, StoreError};
+
+impl Service {
+    /// Validates an experiment, stores it with all its runs pending, wakes the
+    /// workers.
+    pub async fn submit(&self, spec: ExperimentSpec) -> Result<ExperimentView, ApiError> {
+        self.accepting()?;
+        let mut worlds = Vec::with_capacity(spec.worlds.len());
+        for (i, id) in spec.worlds.iter().enumerate() {
+            if spec.worlds[..i].contains(id) {
+                return Err(ApiError::invalid(format!(
+                    "worlds[{i}] {id:?} is listed twice"
+                )));
+            }
+            match self.world(id).await {
+                Ok(e) => worlds.push(e.world),
+                Err(e) if e.kind == ErrorKind::NotFound => {
+                    return Err(ApiError::invalid(format!(
+                        "worlds[{i}]: no world with id {id:?} (GET /v1/worlds lists them)"
+                    )))
+                }
+                Err(e) => return Err(e),
+            }
+        }
+        for (i, p) in spec.planners.iter().enumerate() {
+            if spec.planners[..i].contains(p) {
+                return Err(ApiError::invalid(format!(
+                    "planners[{i}] {p:?} is listed twice"
+                )));
+            }
+        }
+        let total = spec.worlds.len() as u64 * spec.planners.len() as u64 * u64::from(spec.runs);
+        if total > self.limits.runs_per_experiment {
+            return Err(ApiError::invalid(format!(
+                "worlds x planners x runs = {total} runs; the limit per experiment is {}",
+                self.limits.runs_per_experiment
+            )));
+        }
+        let experiment = Experiment {
+            worlds,
+            planners: spec.planners.clone(),
+            runs: spec.runs,
+            seed: spec.seed,
+            params: spec.params.clone(),
+        };
+        experiment
+            .validate()
+            .map_err(|e| ApiError::invalid(e.to_string()))?;
+        let runs: Vec<(String, String, u32)> = experiment
+            .slots()
+            .iter()
+            .map(|s| {
+                (
+                    experiment.worlds[s.world].name.clone(),
+                    experiment.planners[s.planner].clone(),
+                    s.run_index,
+                )
+            })
+            .collect();
+        let id = new_id();
+        let spec_json = serde_json::to_string(&spec).expect("specs serialise");
+        let worlds_json = serde_json::to_string(&experiment.worlds).expect("worlds serialise");
+        if let Err(queued) = self
+            .store
+            .insert_experiment(
+                &id,
+                &spec_json,
+                &worlds_json,
+                &runs,
+                self.limits.queued_runs,
+            )
+            .await?
+        {
+            return Err(ApiError::new(
+                ErrorKind::QueueFull,
+                format!(
+                    "the queue holds {queued} runs; {} more would pass its limit of {}; \
+                     try again when some have finished",
+                    runs.len(),
+                    self.limits.queued_runs
+                ),
+            ));
+        }
+        tracing::info!(experiment = %id, runs = runs.len(), "experiment submitted");
+        self.signals.wake.notify_waiters();
+        self.experiment(&id).await
+    }
+
+    /// An experiment's status and progress.
+    pub async fn experiment(&self, id: &str) -> Result<ExperimentView, ApiError> {
+        let row = self
+            .store
+            .experiment(id)
+            .await?
+            .ok_or_else(|| ApiError::not_found(format!("no experiment with id {id:?}")))?;
+        let failures = if row.failed > 0 {
+            self.store
+                .run_errors(id, 10)
+                .await?
+                .into_iter()
+                .map(|(c, error)| RunFailure {
+                    world: c.world,
+                    planner: c.planner,
+                    run_index: c.run_index,
+                    error,
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
+        view(row, failures)
+    }
+
+    /// One page of experiments, newest first.
+    pub async fn experiments(&self, q: &ExperimentQuery) -> Result<ExperimentPage, ApiError> {
+        let limit = page_limit(q.limit)?;
+        let before = q.cursor.as_deref().map(parse_cursor).transpose()?;
+        let since = q.since.as_deref().map(normalise_time).transpose()?;
+        let filter = ExperimentFilter {
+            before,
+            status: q.status,
+            since,
+            limit: Some(limit + 1),
+        };
+        let mut rows = self.store.experiments(&filter).await?;
+        let next = if rows.len() > limit as usize {
+            rows.truncate(limit as usize);
+            rows.last().map(|r| format!("{}_{}", r.created_at, r.id))
+        } else {
+            None
+        };
+        Ok(ExperimentPage {
+            experiments: rows
+                .into_iter()
+                .map(|r| view(r, Vec::new()))
+                .collect::<Result<_, _>>()?,
+            next,
+        })
+    }
+
+    /// Cancels an unfinished experiment.
+    pub async fn cancel(&self, id: &str) -> Result<ExperimentView, ApiError> {
+        self.accepting()?;
+        match self.store.cancel(id).await? {
+            CancelOutcome::Cancelled => {
+                tracing::info!(experiment = %id, "experiment cancelled");
+                let _ = self.signals.progress.send(id.to_string());
+                self.experiment(id).await
+            }
+            CancelOutcome::NotFound => {
+                Err(ApiError::not_found(format!("no experiment with id {id:?}")))
+            }
+            CancelOutcome::AlreadyFinal => {
+                let v = self.experiment(id).await?;
+                Err(ApiError::new(
+                    ErrorKind::Conflict,
+                    format!("experiment {id} is already {}", v.status.name()),
+                ))
+            }
+        }
+    }
+
+    /// The experiment now, then each time it changes, until it is final or the
+    /// server shuts down.
+    pub async fn watch(
+        &self,
+        id: &str,
+    ) -> Result<impl futures_core::Stream<Item = ExperimentView> + Send + 'static, ApiError> {
+        // Subscribe before the first read, so that no change falls between them.
+        let mut changes = self.signals.progress.subscribe();
+        let first = self.experiment(id).await?;
+        let service = self.clone();
+        let id = id.to_string();
+        let mut shutdown = self.signals.shutdown.clone();
+        Ok(async_stream::stream! {
+            let mut last = first.clone();
+            yield first;
+            while !last.is_final() && !*shutdown.borrow() {
+                tokio::select! {
+                    msg = changes.recv() => match msg {
+                        Ok(changed) if changed != id => continue,
+                        Ok(_) | Err(tokio::sync::broadcast::error::RecvError::Lagged(_)) => {}
+                        Err(tokio::sync::broadcast::error::RecvError::Closed) => break,
+                    },
+                    _ = shutdown.changed() => break,
+                }
+                match service.experiment(&id).await {
+                    Ok(now) if now != last => {
+                        last = now.clone();
+                        yield now;
+                    }
+                    Ok(_) => {}
+                    Err(_) => break,
+                }
+            }
+        })
+    }
+}
+
+/// A page size: the default, or 1 to the largest page.
+pub(super) fn page_limit(limit: Option<u32>) -> Result<u32, ApiError> {
+    let limit = limit.unwrap_or(PAGE.0);
+    if limit == 0 || limit > PAGE.1 {
+        return Err(ApiError::bad_request(format!(
+            "limit {limit} must be between 1 and {}",
+            PAGE.1
+        )));
+    }
+    Ok(limit)
+}
+
+/// Splits an experiment page cursor, the last experiment's submission time and id
+/// (`2026-01-31T12:00:00.000Z_0123456789abcdef`, the pattern the OpenAPI document
+/// gives), into (created_at, id). A cursor is a position, so any well-formed one
+/// is good.
+fn parse_cursor(c: &str) -> Result<(String, String), ApiError> {
+    let refuse =
+        || ApiError::bad_request(format!("cursor {c:?} is not a cursor this server gave out"));
+    let (time, id) = c.split_once('_').ok_or_else(refuse)?;
+    let digit = |b: u8| b.is_ascii_digit();
+    let time_ok = time.len() == 24
+        && time.bytes().enumerate().all(|(i, b)| match i {
+            4 | 7 => b == b'-',
+            10 => b == b'T',
+            13 | 16 => b == b':',
+            19 => b == b'.',
+            23 => b == b'Z',
+            _ => digit(b),
+        });
+    let id_ok = id.len() == 16 && id.bytes().all(|b| matches!(b, b'0'..=b'9' | b'a'..=b'f'));
+    if !(time_ok && id_ok) {
+        return Err(refuse());
+    }
+    Ok((time.to_string(), id.to_string()))
+}
+
+/// An RFC 3339 time as the store writes times (UTC, milliseconds), rounded up to
+/// the next millisecond so that `created_at >= since` keeps its meaning.
+fn normalise_time(text: &str) -> Result<String, ApiError> {
+    use time::format_description::well_known::Rfc3339;
+    let t = time::OffsetDateTime::parse(text, &Rfc3339).map_err(|e| {
+        ApiError::bad_request(format!(
+            "since {text:?} is not an RFC 3339 time such as 2026-01-31T12:00:00Z: {e}"
+        ))
+    })?;
+    let utc = t.to_offset(time::UtcOffset::UTC);
+    let nanos = utc.nanosecond();
+    let ms_up = utc
+        .replace_nanosecond(0)
+        .map_err(|e| ApiError::bad_request(format!("since {text:?}: {e}")))?
+        + time::Duration::milliseconds(i64::from(nanos.div_ceil(1_000_000)));
+    let format = time::macros::format_description!(
+        "[year]-[month]-[day]T[hour]:[minute]:[second].[subsecond digits:3]Z"
+    );
+    ms_up
+        .format(&format)
+        .map_err(|e| ApiError::bad_request(format!("since {text:?}: {e}")))
+}
+
+fn view(row: ExperimentRow, failures: Vec<RunFailure>) -> Result<ExperimentView, ApiError> {
+    let spec: ExperimentSpec = serde_json::from_str(&row.spec_json)
+        .map_err(|e| StoreError::Corrupt(format!("experiment {} spec: {e}", row.id)))?;
+    Ok(ExperimentView {
+        status: row.status(),
+        progress: Progress {
+            planned: row.planned,
+            done: row.done,
+            failed: row.failed,
+        },
+        id: row.id,
+        spec,
+        created_at: row.created_at,
+        started_at: row.started_at,
+        finished_at: row.finished_at,
+        cancelled_at: row.cancelled_at,
+        failures,
+    })
+}
+
+/// A new experiment id: 16 random hex digits (ids need no determinism; runs do).
+fn new_id() -> String {
+    format!("{:016x}", rand::random::<u64>())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{normalise_time, parse_cursor};
+
+    #[test]
+    fn since_is_normalised_to_the_stores_form() {
+        assert_eq!(
+            normalise_time("2026-01-31T12:00:00Z").unwrap(),
+            "2026-01-31T12:00:00.000Z"
+        );
+        assert_eq!(
+            normalise_time("2026-01-31T13:30:00.0001+01:30").unwrap(),
+            "2026-01-31T12:00:00.001Z"
+        );
+        assert_eq!(
+            parse_cursor("2026-01-31T12:00:00.000Z_0123456789abcdef").unwrap(),
+            (
+                "2026-01-31T12:00:00.000Z".to_string(),
+                "0123456789abcdef".to_string()
+            )
+        );
+        for bad in [
+            "",
+            "0123456789abcdef",
+            "2026-01-31T12:00:00Z_0123456789abcdef",
+        ] {
+            assert!(parse_cursor(bad).is_err(), "{bad}");
+        }
+        assert!(normalise_time("yesterday")
+            .unwrap_err()
+            .message
+            .contains("since"));
+    }
+}

@@ -1,0 +1,242 @@
+//! Protobuf messages to and from the core's types; a missing required field is
+//! INVALID_ARGUMENT naming it.
+
+use super::{invalid, proto};
+use crate::api::{ExperimentView, WorldEntry, WorldRef};
+use crate::experiment::{Front, MetricSet, TTests, TestResult};
+use crate::geometry::OrientedBox;
+use crate::run::{Params, RunRecord};
+use crate::world::{Bounds, World};
+use tonic::Status;
+
+pub(super) fn point_in(p: Option<proto::Point>, field: &str) -> Result<[f64; 2], Status> {
+    let p = p.ok_or_else(|| invalid(format!("{field} is required")))?;
+    Ok([p.x, p.y])
+}
+
+pub(super) fn point_out(p: [f64; 2]) -> proto::Point {
+    proto::Point { x: p[0], y: p[1] }
+}
+
+fn box_in(b: proto::OrientedBox, field: &str) -> Result<OrientedBox, Status> {
+    Ok(OrientedBox {
+        center: point_in(b.center, &format!("{field}.center"))?,
+        size: [b.width, b.height],
+        yaw: b.yaw,
+    })
+}
+
+fn box_out(b: &OrientedBox) -> proto::OrientedBox {
+    proto::OrientedBox {
+        center: Some(point_out(b.center)),
+        width: b.size[0],
+        height: b.size[1],
+        yaw: b.yaw,
+    }
+}
+
+pub(super) fn world_in(w: proto::World) -> Result<World, Status> {
+    let bounds = w
+        .bounds
+        .ok_or_else(|| invalid("world.bounds is required"))?;
+    let boxes = |list: Vec<proto::OrientedBox>, field: &str| {
+        list.into_iter()
+            .enumerate()
+            .map(|(i, b)| box_in(b, &format!("world.{field}[{i}]")))
+            .collect::<Result<Vec<_>, _>>()
+    };
+    Ok(World {
+        name: w.name,
+        bounds: Bounds {
+            min: point_in(bounds.min, "world.bounds.min")?,
+            max: point_in(bounds.max, "world.bounds.max")?,
+        },
+        start: point_in(w.start, "world.start")?,
+        goal: point_in(w.goal, "world.goal")?,
+        obstacles: boxes(w.obstacles, "obstacles")?,
+        walls: boxes(w.walls, "walls")?,
+    })
+}
+
+/// A world as a protobuf message.
+pub fn world_out(w: &World) -> proto::World {
+    proto::World {
+        name: w.name.clone(),
+        bounds: Some(proto::Bounds {
+            min: Some(point_out(w.bounds.min)),
+            max: Some(point_out(w.bounds.max)),
+        }),
+        start: Some(point_out(w.start)),
+        goal: Some(point_out(w.goal)),
+        obstacles: w.obstacles.iter().map(box_out).collect(),
+        walls: w.walls.iter().map(box_out).collect(),
+    }
+}
+
+pub(super) fn entry_out(e: WorldEntry) -> proto::WorldEntry {
+    proto::WorldEntry {
+        world: Some(world_out(&e.world)),
+        id: e.id,
+        builtin: e.builtin,
+    }
+}
+
+pub(super) fn params_in(json: &str) -> Result<Params, Status> {
+    if json.trim().is_empty() {
+        return Ok(Params::default());
+    }
+    let mut de = serde_json::Deserializer::from_str(json);
+    serde_path_to_error::deserialize(&mut de).map_err(|e| {
+        let path = e.path().to_string();
+        invalid(format!("params_json at {path}: {}", e.into_inner()))
+    })
+}
+
+pub(super) fn experiment_out(v: ExperimentView) -> proto::Experiment {
+    proto::Experiment {
+        status: v.status.name().to_string(),
+        progress: Some(proto::Progress {
+            planned: v.progress.planned,
+            done: v.progress.done,
+            failed: v.progress.failed,
+        }),
+        worlds: v.spec.worlds.clone(),
+        planners: v.spec.planners.clone(),
+        runs: v.spec.runs,
+        seed: v.spec.seed,
+        spec_json: serde_json::to_string(&v.spec).expect("specs serialise"),
+        created_at: v.created_at,
+        id: v.id,
+    }
+}
+
+/// A run record as a protobuf message.
+pub fn run_out(r: &RunRecord) -> proto::Run {
+    proto::Run {
+        world: r.world.clone(),
+        planner: r.planner.clone(),
+        run_index: r.run_index,
+        seed: r.seed,
+        outcome: r.outcome.name().to_string(),
+        path: r.path.iter().map(|p| point_out(*p)).collect(),
+        paper: r.paper.map(|m| proto::PaperMetrics {
+            length: m.length,
+            smoothness: m.smoothness,
+            safety: m.safety,
+        }),
+        exact: r.exact.map(exact_out),
+        oracle_length: r.oracle_length,
+        length_ratio: r.length_ratio,
+        sim_time_s: r.sim_time_s,
+        wall_ms: r.wall_ms,
+        record_json: serde_json::to_string(r).expect("records serialise"),
+    }
+}
+
+pub(super) fn exact_out(m: crate::metrics::ExactMetrics) -> proto::ExactMetrics {
+    proto::ExactMetrics {
+        length: m.length,
+        smoothness: m.smoothness,
+        max_turn: m.max_turn,
+        clearance: m.clearance,
+        margin: m.margin,
+    }
+}
+
+pub(super) fn front_out(f: Front) -> proto::Front {
+    proto::Front {
+        world: f.world,
+        planner: f.planner,
+        front: f.front,
+        best: f.best,
+        solution: f.solution.map(|s| s.to_vec()).unwrap_or_default(),
+        path: f
+            .path
+            .unwrap_or_default()
+            .into_iter()
+            .map(point_out)
+            .collect(),
+    }
+}
+
+fn test_out(t: TestResult) -> proto::TestResult {
+    proto::TestResult {
+        t: t.t,
+        df: t.df,
+        p: t.p,
+        error: t.error.unwrap_or_default(),
+    }
+}
+
+fn counts_out(c: crate::experiment::KindCounts) -> proto::KindCounts {
+    proto::KindCounts {
+        student: c.student as u64,
+        welch: c.welch as u64,
+        paired: c.paired as u64,
+    }
+}
+
+pub(super) fn ttests_out(t: TTests) -> proto::TTestsResponse {
+    proto::TTestsResponse {
+        metrics: t.metrics.name().to_string(),
+        reference: t.reference,
+        rows: t
+            .rows
+            .into_iter()
+            .map(|r| proto::TTestRow {
+                world: r.world,
+                metric: r.metric.to_string(),
+                opponent: r.opponent,
+                reference_mean: r.reference_mean,
+                reference_sd: r.reference_sd,
+                opponent_mean: r.opponent_mean,
+                opponent_sd: r.opponent_sd,
+                student: Some(test_out(r.student)),
+                welch: Some(test_out(r.welch)),
+                paired: Some(test_out(r.paired)),
+            })
+            .collect(),
+        summary: Some(proto::TTestSummary {
+            reference: t.summary.reference,
+            alpha: t.summary.alpha,
+            tests: t.summary.tests as u64,
+            better: Some(counts_out(t.summary.better)),
+            worse: Some(counts_out(t.summary.worse)),
+            text: t.summary.text,
+        }),
+    }
+}
+
+pub(super) fn world_ref_in(r: Option<proto::plan_request::WorldRef>) -> Result<WorldRef, Status> {
+    match r {
+        Some(proto::plan_request::WorldRef::WorldId(id)) => Ok(WorldRef::Id(id)),
+        Some(proto::plan_request::WorldRef::World(w)) => {
+            Ok(WorldRef::Inline(Box::new(world_in(w)?)))
+        }
+        None => Err(invalid("world_id or world is required")),
+    }
+}
+
+/// A metric set by name (empty: paper).
+pub(super) fn metric_set_in(name: &str) -> Result<MetricSet, Status> {
+    match name {
+        "" | "paper" => Ok(MetricSet::Paper),
+        "exact" => Ok(MetricSet::Exact),
+        other => Err(invalid(format!(
+            "metrics {other:?} must be \"paper\" or \"exact\""
+        ))),
+    }
+}
+
+/// A world given by id or whole, in either request's oneof.
+pub(super) fn evaluate_world_in(
+    r: Option<proto::evaluate_request::WorldRef>,
+) -> Result<WorldRef, Status> {
+    match r {
+        Some(proto::evaluate_request::WorldRef::WorldId(id)) => Ok(WorldRef::Id(id)),
+        Some(proto::evaluate_request::WorldRef::World(w)) => {
+            Ok(WorldRef::Inline(Box::new(world_in(w)?)))
+        }
+        None => Err(invalid("world_id or world is required")),
+    }
+}

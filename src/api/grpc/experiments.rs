@@ -1,0 +1,149 @@
+//! `pathlab.v1.Experiments`: submit, get, list (paged), cancel, watch, runs and
+//! summaries.
+
+use super::convert::{experiment_out, front_out, metric_set_in, params_in, run_out, ttests_out};
+use super::proto::experiments_server::Experiments;
+use super::{invalid, proto, GrpcApi};
+use crate::api::{ExperimentQuery, ExperimentSpec, RunQuery};
+use crate::store::Status as ExperimentStatus;
+use std::pin::Pin;
+use tokio_stream::{Stream, StreamExt as _};
+use tonic::{Request, Response, Status};
+
+type WatchStream = Pin<Box<dyn Stream<Item = Result<proto::Experiment, Status>> + Send>>;
+
+fn nonempty(s: String) -> Option<String> {
+    (!s.is_empty()).then_some(s)
+}
+
+#[tonic::async_trait]
+impl Experiments for GrpcApi {
+    async fn submit(
+        &self,
+        request: Request<proto::SubmitRequest>,
+    ) -> Result<Response<proto::Experiment>, Status> {
+        self.authorize(&request)?;
+        let r = request.into_inner();
+        let spec = ExperimentSpec {
+            worlds: r.worlds,
+            planners: r.planners,
+            runs: r.runs,
+            seed: r.seed,
+            params: params_in(&r.params_json)?,
+        };
+        Ok(Response::new(experiment_out(
+            self.service.submit(spec).await?,
+        )))
+    }
+
+    async fn get(
+        &self,
+        request: Request<proto::GetExperimentRequest>,
+    ) -> Result<Response<proto::Experiment>, Status> {
+        let v = self.service.experiment(&request.into_inner().id).await?;
+        Ok(Response::new(experiment_out(v)))
+    }
+
+    async fn list(
+        &self,
+        request: Request<proto::ListExperimentsRequest>,
+    ) -> Result<Response<proto::ListExperimentsResponse>, Status> {
+        let r = request.into_inner();
+        let status = match r.status.as_str() {
+            "" => None,
+            s => Some(
+                serde_json::from_value::<ExperimentStatus>(serde_json::Value::String(s.into()))
+                    .map_err(|_| {
+                        invalid(format!(
+                            "status {s:?} must be queued, running, done, failed or cancelled"
+                        ))
+                    })?,
+            ),
+        };
+        let page = self
+            .service
+            .experiments(&ExperimentQuery {
+                limit: (r.page_size > 0).then_some(r.page_size),
+                cursor: nonempty(r.page_token),
+                status,
+                since: nonempty(r.since),
+            })
+            .await?;
+        Ok(Response::new(proto::ListExperimentsResponse {
+            experiments: page.experiments.into_iter().map(experiment_out).collect(),
+            next_page_token: page.next.unwrap_or_default(),
+        }))
+    }
+
+    async fn cancel(
+        &self,
+        request: Request<proto::GetExperimentRequest>,
+    ) -> Result<Response<proto::Experiment>, Status> {
+        self.authorize(&request)?;
+        let v = self.service.cancel(&request.into_inner().id).await?;
+        Ok(Response::new(experiment_out(v)))
+    }
+
+    type WatchStream = WatchStream;
+
+    async fn watch(
+        &self,
+        request: Request<proto::GetExperimentRequest>,
+    ) -> Result<Response<WatchStream>, Status> {
+        let stream = self.service.watch(&request.into_inner().id).await?;
+        Ok(Response::new(Box::pin(
+            stream.map(|v| Ok(experiment_out(v))),
+        )))
+    }
+
+    async fn list_runs(
+        &self,
+        request: Request<proto::ListRunsRequest>,
+    ) -> Result<Response<proto::ListRunsResponse>, Status> {
+        let r = request.into_inner();
+        let page = self
+            .service
+            .runs(
+                &r.id,
+                RunQuery {
+                    world: nonempty(r.world),
+                    planner: nonempty(r.planner),
+                    limit: (r.limit > 0).then_some(r.limit),
+                    cursor: nonempty(r.cursor),
+                    trajectory: r.include_trajectory,
+                },
+            )
+            .await?;
+        Ok(Response::new(proto::ListRunsResponse {
+            runs: page.runs.iter().map(run_out).collect(),
+            next: page.next.unwrap_or_default(),
+        }))
+    }
+
+    async fn get_pareto_front(
+        &self,
+        request: Request<proto::ParetoRequest>,
+    ) -> Result<Response<proto::ParetoResponse>, Status> {
+        let r = request.into_inner();
+        let set = metric_set_in(&r.metrics)?;
+        let fronts = self.service.pareto(&r.id, set).await?;
+        Ok(Response::new(proto::ParetoResponse {
+            metrics: set.name().to_string(),
+            fronts: fronts.into_iter().map(front_out).collect(),
+        }))
+    }
+
+    async fn get_t_tests(
+        &self,
+        request: Request<proto::TTestsRequest>,
+    ) -> Result<Response<proto::TTestsResponse>, Status> {
+        let r = request.into_inner();
+        let set = metric_set_in(&r.metrics)?;
+        let reference = nonempty(r.reference);
+        let t = self
+            .service
+            .ttests(&r.id, set, reference.as_deref())
+            .await?;
+        Ok(Response::new(ttests_out(t)))
+    }
+}

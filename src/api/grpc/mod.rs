@@ -1,0 +1,99 @@
+//! The gRPC edge (tonic): `pathlab.v1.Worlds`, `Experiments` and `Planning`, the
+//! same operations as REST through the same [`Service`]. [`ApiError`] kinds map
+//! to gRPC codes here; an internal error's detail is logged under a request id and
+//! the client gets a generic message with that id (also in the `x-request-id`
+//! metadata).
+//!
+//! * `convert`: protobuf messages to and from the core's types.
+//! * `worlds`, `experiments`, `planning`: one service each.
+
+mod convert;
+mod experiments;
+mod planning;
+mod worlds;
+
+pub use convert::{run_out, world_out};
+
+use crate::api::error::new_request_id;
+use crate::api::{ApiError, ErrorKind, Service};
+use tonic::{Request, Status};
+
+/// The code generated from `proto/pathlab/v1/pathlab.proto`.
+#[allow(missing_docs, clippy::all)]
+pub mod proto {
+    tonic::include_proto!("pathlab.v1");
+}
+
+/// The encoded descriptor set of pathlab's proto, for server reflection.
+pub const FILE_DESCRIPTOR_SET: &[u8] =
+    include_bytes!(concat!(env!("OUT_DIR"), "/pathlab_descriptor.bin"));
+
+use proto::experiments_server::ExperimentsServer;
+use proto::planning_server::PlanningServer;
+use proto::worlds_server::WorldsServer;
+
+impl From<ApiError> for Status {
+    fn from(e: ApiError) -> Status {
+        let code = match e.kind {
+            ErrorKind::BadRequest | ErrorKind::Invalid | ErrorKind::UnsupportedMediaType => {
+                tonic::Code::InvalidArgument
+            }
+            ErrorKind::Unauthorized => tonic::Code::Unauthenticated,
+            ErrorKind::NotFound => tonic::Code::NotFound,
+            ErrorKind::Conflict => tonic::Code::FailedPrecondition,
+            ErrorKind::TooLarge | ErrorKind::QueueFull => tonic::Code::ResourceExhausted,
+            ErrorKind::Unavailable => tonic::Code::Unavailable,
+            ErrorKind::Internal => tonic::Code::Internal,
+        };
+        if e.kind != ErrorKind::Internal {
+            return Status::new(code, e.message);
+        }
+        let id = new_request_id();
+        tracing::error!(request_id = %id, detail = %e.message, "internal error");
+        let mut status = Status::new(code, e.public_message(&id));
+        if let Ok(v) = id.parse() {
+            status.metadata_mut().insert("x-request-id", v);
+        }
+        status
+    }
+}
+
+/// The three services over one [`Service`], each accepting messages up to the
+/// body limit.
+pub fn services(
+    service: Service,
+) -> (
+    WorldsServer<GrpcApi>,
+    ExperimentsServer<GrpcApi>,
+    PlanningServer<GrpcApi>,
+) {
+    let limit = service.limits.body_bytes;
+    let api = GrpcApi { service };
+    (
+        WorldsServer::new(api.clone()).max_decoding_message_size(limit),
+        ExperimentsServer::new(api.clone()).max_decoding_message_size(limit),
+        PlanningServer::new(api).max_decoding_message_size(limit),
+    )
+}
+
+/// The tonic service implementations.
+#[derive(Clone, Debug)]
+pub struct GrpcApi {
+    service: Service,
+}
+
+impl GrpcApi {
+    fn authorize<T>(&self, request: &Request<T>) -> Result<(), Status> {
+        let presented = request
+            .metadata()
+            .get("authorization")
+            .and_then(|v| v.to_str().ok())
+            .map(|v| v.strip_prefix("Bearer ").unwrap_or("").trim());
+        self.service.authorize(presented)?;
+        Ok(())
+    }
+}
+
+fn invalid(message: impl Into<String>) -> Status {
+    Status::invalid_argument(message)
+}

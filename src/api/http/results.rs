@@ -1,0 +1,175 @@
+//! An experiment's results: stored runs (JSON pages, CSV), Pareto fronts, t-tests.
+
+use super::extract::{planner_param, world_param, NoParams, Path, Query};
+use super::{ApiResult, ErrorBody};
+use crate::api::{ApiError, RunQuery, Service};
+use crate::experiment::{Front, MetricSet, TTests};
+use crate::run::RunRecord;
+use axum::extract::State;
+use axum::http::header;
+use axum::response::{IntoResponse, Response};
+use axum::routing::get;
+use axum::{Json, Router};
+use serde::Deserialize;
+
+pub(super) fn router() -> Router<Service> {
+    Router::new()
+        .route("/v1/experiments/{id}/runs", get(list_runs))
+        .route("/v1/experiments/{id}/runs.csv", get(runs_csv))
+        .route("/v1/experiments/{id}/pareto", get(pareto))
+        .route("/v1/experiments/{id}/ttests", get(ttests))
+}
+
+/// One page of runs.
+#[derive(serde::Serialize, utoipa::ToSchema)]
+pub struct RunPageBody {
+    /// In plan order.
+    runs: Vec<RunRecord>,
+    /// The cursor of the next page, or null on the last.
+    next: Option<String>,
+}
+
+/// The Pareto fronts.
+#[derive(serde::Serialize, utoipa::ToSchema)]
+pub struct ParetoBody {
+    /// The metric set the fronts are in.
+    metrics: MetricSet,
+    /// One per (world, planner).
+    fronts: Vec<Front>,
+}
+
+/// What to include beyond the record.
+#[derive(Clone, Copy, Debug, Deserialize, utoipa::ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub(super) enum Include {
+    /// The executed trajectories.
+    Trajectory,
+}
+
+/// The query of the run list.
+#[derive(Deserialize, utoipa::IntoParams)]
+#[serde(deny_unknown_fields)]
+#[into_params(parameter_in = Query)]
+pub(super) struct RunsQuery {
+    /// Only this world.
+    #[param(value_type = Option<crate::api::types::WorldId>)]
+    world: Option<String>,
+    /// Only this planner.
+    #[param(value_type = Option<crate::api::types::PlannerName>)]
+    planner: Option<String>,
+    /// Page size, 1 to 1000 (default 100).
+    #[param(minimum = 1, maximum = 1000)]
+    limit: Option<u32>,
+    /// The previous page's `next`.
+    #[param(pattern = "^[0-9]{1,18}$")]
+    cursor: Option<String>,
+    /// `trajectory`: include the executed trajectories.
+    include: Option<Include>,
+}
+
+#[utoipa::path(get, path = "/v1/experiments/{id}/runs", tag = "results",
+    params(("id" = String, Path, description = "Experiment id"), RunsQuery),
+    responses((status = 200, description = "One page of finished runs in plan order", body = RunPageBody),
+        (status = 400, description = "Unknown parameter, or a bad limit, cursor, world or planner", body = ErrorBody), (status = 404, description = "No such experiment", body = ErrorBody)))]
+pub(super) async fn list_runs(
+    State(service): State<Service>,
+    Path(id): Path<String>,
+    Query(q): Query<RunsQuery>,
+) -> ApiResult<Json<RunPageBody>> {
+    let page = service
+        .runs(
+            &id,
+            RunQuery {
+                world: world_param(q.world, "world")?,
+                planner: planner_param(q.planner, "planner")?,
+                limit: q.limit,
+                cursor: q.cursor,
+                trajectory: matches!(q.include, Some(Include::Trajectory)),
+            },
+        )
+        .await?;
+    Ok(Json(RunPageBody {
+        runs: page.runs,
+        next: page.next,
+    }))
+}
+
+#[utoipa::path(get, path = "/v1/experiments/{id}/runs.csv", tag = "results", params(("id" = String, Path, description = "Experiment id")),
+    responses((status = 200, description = "Every finished run, one CSV row each", content_type = "text/csv", body = String),
+        (status = 404, description = "No such experiment", body = ErrorBody)))]
+pub(super) async fn runs_csv(
+    State(service): State<Service>,
+    Path(id): Path<String>,
+    _: Query<NoParams>,
+) -> ApiResult<Response> {
+    let runs = service.all_runs(&id).await?;
+    let bytes = super::csv::runs_csv(&runs).map_err(|e| ApiError::internal(format!("CSV: {e}")))?;
+    Ok((
+        [
+            (header::CONTENT_TYPE, "text/csv; charset=utf-8".to_string()),
+            (
+                header::CONTENT_DISPOSITION,
+                format!("attachment; filename=\"{id}-runs.csv\""),
+            ),
+        ],
+        bytes,
+    )
+        .into_response())
+}
+
+/// The query of the Pareto fronts.
+#[derive(Deserialize, utoipa::IntoParams)]
+#[serde(deny_unknown_fields)]
+#[into_params(parameter_in = Query)]
+pub(super) struct ParetoQuery {
+    /// `paper` (default) or `exact`.
+    metrics: Option<MetricSet>,
+}
+
+#[utoipa::path(get, path = "/v1/experiments/{id}/pareto", tag = "results",
+    params(("id" = String, Path, description = "Experiment id"), ParetoQuery),
+    responses((status = 200, description = "Per (world, planner): front, best run, its solution and path", body = ParetoBody),
+        (status = 400, description = "Unknown parameter or bad metrics", body = ErrorBody), (status = 404, description = "No such experiment", body = ErrorBody)))]
+pub(super) async fn pareto(
+    State(service): State<Service>,
+    Path(id): Path<String>,
+    Query(q): Query<ParetoQuery>,
+) -> ApiResult<Json<ParetoBody>> {
+    let metrics = q.metrics.unwrap_or(MetricSet::Paper);
+    let fronts = service.pareto(&id, metrics).await?;
+    Ok(Json(ParetoBody { metrics, fronts }))
+}
+
+/// The query of the t-tests.
+#[derive(Deserialize, utoipa::IntoParams)]
+#[serde(deny_unknown_fields)]
+#[into_params(parameter_in = Query)]
+pub(super) struct TTestsQuery {
+    /// `paper` (default) or `exact`.
+    metrics: Option<MetricSet>,
+    /// The reference planner (default psofs if it ran, else the first).
+    #[param(value_type = Option<crate::api::types::PlannerName>)]
+    reference: Option<String>,
+}
+
+#[utoipa::path(get, path = "/v1/experiments/{id}/ttests", tag = "results",
+    params(("id" = String, Path, description = "Experiment id"), TTestsQuery),
+    responses((status = 200, description = "Student, Welch and paired t-tests per world, metric and opponent", body = TTests),
+        (status = 400, description = "Unknown parameter, bad metrics or not a planner", body = ErrorBody), (status = 404, description = "No such experiment", body = ErrorBody),
+        (status = 422, description = "The reference planner is not in the experiment", body = ErrorBody)))]
+pub(super) async fn ttests(
+    State(service): State<Service>,
+    Path(id): Path<String>,
+    Query(q): Query<TTestsQuery>,
+) -> ApiResult<Json<TTests>> {
+    let reference = planner_param(q.reference, "reference")?;
+    Ok(Json(
+        service
+            .ttests(
+                &id,
+                q.metrics.unwrap_or(MetricSet::Paper),
+                reference.as_deref(),
+            )
+            .await?,
+    ))
+}

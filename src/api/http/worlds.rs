@@ -1,0 +1,168 @@
+//! `/v1/worlds`: list, get, and create from a JSON world or a Gazebo SDF world.
+
+use super::extract::{self, NoParams, Path, Query};
+use super::{ApiResult, ErrorBody};
+use crate::api::{ApiError, ErrorKind, SdfImport, Service, WorldEntry};
+use crate::geometry::Point;
+use crate::import::sdf::PoseSource;
+use crate::world::World;
+use axum::extract::{Request, State};
+use axum::http::{header, StatusCode};
+use axum::response::{IntoResponse, Response};
+use axum::routing::get;
+use axum::{Json, Router};
+use serde::Deserialize;
+
+pub(super) fn router() -> Router<Service> {
+    Router::new()
+        .route("/v1/worlds", get(list_worlds).post(create_world))
+        .route("/v1/worlds/{id}", get(get_world))
+}
+
+/// Every world.
+#[derive(serde::Serialize, utoipa::ToSchema)]
+pub struct WorldList {
+    /// Built-in worlds, then stored ones.
+    worlds: Vec<WorldEntry>,
+}
+
+/// Which poses place an SDF world's models.
+#[derive(Clone, Copy, Debug, Deserialize, utoipa::ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub(super) enum Poses {
+    /// The `<state>` block's poses where present (where the boxes really are).
+    State,
+    /// The models' own `<pose>` elements (what the paper's code read).
+    Model,
+}
+
+/// The query of an SDF upload.
+#[derive(Deserialize, utoipa::IntoParams)]
+#[serde(deny_unknown_fields)]
+#[into_params(parameter_in = Query)]
+pub(super) struct SdfQuery {
+    /// SDF only: the world's name, its id (default: the SDF world's name).
+    #[param(pattern = "^[A-Za-z0-9][A-Za-z0-9._-]{0,63}$")]
+    name: Option<String>,
+    /// SDF only: the start as `x,y` (default -4.5,-4.5).
+    #[param(pattern = r"^ *-?[0-9]+(\.[0-9]+)? *, *-?[0-9]+(\.[0-9]+)? *$")]
+    start: Option<String>,
+    /// SDF only: the goal as `x,y` (default 4.5,4.5).
+    #[param(pattern = r"^ *-?[0-9]+(\.[0-9]+)? *, *-?[0-9]+(\.[0-9]+)? *$")]
+    goal: Option<String>,
+    /// SDF only: `state` (default) or `model`.
+    poses: Option<Poses>,
+}
+
+impl SdfQuery {
+    fn is_empty(&self) -> bool {
+        self.name.is_none() && self.start.is_none() && self.goal.is_none() && self.poses.is_none()
+    }
+}
+
+/// A plain decimal (`-?digits(.digits)?` within spaces): exactly what the
+/// documented pattern of `start` and `goal` allows.
+fn plain_decimal(text: &str) -> Option<f64> {
+    let t = text.trim_matches(' ');
+    let digits = t.strip_prefix('-').unwrap_or(t);
+    let (int, frac) = digits.split_once('.').unwrap_or((digits, "0"));
+    let all_digits = |s: &str| !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit());
+    if !(all_digits(int) && all_digits(frac)) {
+        return None;
+    }
+    t.parse::<f64>().ok().filter(|v| v.is_finite())
+}
+
+fn parse_point(text: &str, what: &str) -> ApiResult<Point> {
+    let parts: Vec<&str> = text.split(',').collect();
+    let nums: Vec<f64> = parts.iter().filter_map(|p| plain_decimal(p)).collect();
+    if parts.len() != 2 || nums.len() != 2 {
+        return Err(ApiError::bad_request(format!(
+            "{what} {text:?} must be \"x,y\" with two finite numbers"
+        )));
+    }
+    Ok([nums[0], nums[1]])
+}
+
+#[utoipa::path(post, path = "/v1/worlds", tag = "worlds",
+    request_body(description = "A world as JSON, or a Gazebo SDF world as XML (then name, start, goal and poses may be given in the query; with a JSON body they are refused)",
+        content((World = "application/json"), (String = "application/xml"))),
+    params(SdfQuery),
+    responses((status = 201, description = "Stored; Location names it", body = WorldEntry),
+        (status = 200, description = "The same world was already stored", body = WorldEntry),
+        (status = 400, description = "Malformed JSON or query", body = ErrorBody), (status = 409, description = "A different world has that name, or it is a built-in world's", body = ErrorBody),
+        (status = 413, description = "Body over the limit", body = ErrorBody), (status = 415, description = "Neither JSON nor XML", body = ErrorBody), (status = 422, description = "Invalid world (start or goal blocked, too many boxes, too large) or SDF, or SDF options with a JSON body", body = ErrorBody)),
+    security(("bearer" = [])))]
+pub(super) async fn create_world(
+    State(service): State<Service>,
+    Query(q): Query<SdfQuery>,
+    request: Request,
+) -> ApiResult<Response> {
+    let ct = extract::content_type(request.headers()).map(|t| t.to_ascii_lowercase());
+    let bytes = extract::body(request, &service).await?;
+    let is_xml = ct
+        .as_deref()
+        .is_some_and(|t| t.starts_with("application/xml") || t.starts_with("text/xml"));
+    let world: World = if is_xml {
+        let text = std::str::from_utf8(&bytes)
+            .map_err(|e| ApiError::bad_request(format!("the SDF body is not UTF-8: {e}")))?;
+        let options = SdfImport {
+            name: q.name,
+            start: q.start.map(|s| parse_point(&s, "start")).transpose()?,
+            goal: q.goal.map(|s| parse_point(&s, "goal")).transpose()?,
+            poses: match q.poses {
+                None | Some(Poses::State) => PoseSource::State,
+                Some(Poses::Model) => PoseSource::Model,
+            },
+        };
+        service.import_sdf(text, &options)?
+    } else if extract::is_json_type(ct.as_deref()) {
+        // Refused as invalid (422) rather than malformed: the query is well formed,
+        // it just does not go with this body, which a schema cannot say.
+        if !q.is_empty() {
+            return Err(ApiError::invalid(
+                "name, start, goal and poses are SDF import options; a JSON world carries its own",
+            ));
+        }
+        extract::parse_json(&bytes, "world")?
+    } else {
+        return Err(ApiError::new(
+            ErrorKind::UnsupportedMediaType,
+            format!(
+                "Content-Type {:?} is not accepted; send a world as application/json or a \
+                 Gazebo SDF world as application/xml",
+                ct.unwrap_or_default()
+            ),
+        ));
+    };
+    let (created, entry) = service.create_world(world).await?;
+    let status = if created {
+        StatusCode::CREATED
+    } else {
+        StatusCode::OK
+    };
+    let location = format!("/v1/worlds/{}", entry.id);
+    Ok((status, [(header::LOCATION, location)], Json(entry)).into_response())
+}
+
+#[utoipa::path(get, path = "/v1/worlds", tag = "worlds",
+    responses((status = 200, description = "Built-in worlds, then stored ones", body = WorldList)))]
+pub(super) async fn list_worlds(
+    State(service): State<Service>,
+    _: Query<NoParams>,
+) -> ApiResult<Json<WorldList>> {
+    Ok(Json(WorldList {
+        worlds: service.worlds().await?,
+    }))
+}
+
+#[utoipa::path(get, path = "/v1/worlds/{id}", tag = "worlds",
+    params(("id" = String, Path, description = "World id")),
+    responses((status = 200, description = "The world", body = WorldEntry), (status = 404, description = "No such world", body = ErrorBody)))]
+pub(super) async fn get_world(
+    State(service): State<Service>,
+    Path(id): Path<String>,
+    _: Query<NoParams>,
+) -> ApiResult<Json<WorldEntry>> {
+    Ok(Json(service.world(&id).await?))
+}

@@ -1,0 +1,106 @@
+//! Results of an experiment: its stored runs a page at a time, and the summaries
+//! computed from them (Pareto fronts, t-tests).
+
+use super::experiments::page_limit;
+use super::{ApiError, RunPage, RunQuery, Service};
+use crate::experiment::{pareto_fronts, ttests, Front, MetricSet, TTests};
+use crate::run::RunRecord;
+use crate::store::RunFilter;
+use crate::world::World;
+
+impl Service {
+    /// One page of an experiment's finished runs.
+    pub async fn runs(&self, id: &str, q: RunQuery) -> Result<RunPage, ApiError> {
+        self.experiment(id).await?;
+        let limit = page_limit(q.limit)?;
+        let after = match q.cursor.as_deref() {
+            None => None,
+            Some(c) => Some(
+                Some(c)
+                    .filter(|c| {
+                        (1..=18).contains(&c.len()) && c.bytes().all(|b| b.is_ascii_digit())
+                    })
+                    .and_then(|c| c.parse::<i64>().ok())
+                    .ok_or_else(|| {
+                        ApiError::bad_request(format!(
+                            "cursor {c:?} is not a cursor this server gave out"
+                        ))
+                    })?,
+            ),
+        };
+        let filter = RunFilter {
+            world: q.world,
+            planner: q.planner,
+            after,
+            limit: Some(limit + 1),
+            trajectory: q.trajectory,
+        };
+        let mut rows = self.store.runs(id, &filter).await?;
+        let next = if rows.len() > limit as usize {
+            rows.truncate(limit as usize);
+            rows.last().map(|(rowid, _)| rowid.to_string())
+        } else {
+            None
+        };
+        Ok(RunPage {
+            runs: rows.into_iter().map(|(_, r)| r).collect(),
+            next,
+        })
+    }
+
+    /// Every finished run of an experiment, without trajectories.
+    pub async fn all_runs(&self, id: &str) -> Result<Vec<RunRecord>, ApiError> {
+        self.experiment(id).await?;
+        Ok(self
+            .store
+            .runs(id, &RunFilter::default())
+            .await?
+            .into_iter()
+            .map(|(_, r)| r)
+            .collect())
+    }
+
+    /// The worlds an experiment runs in, as they were at submission.
+    pub async fn experiment_worlds(&self, id: &str) -> Result<Vec<World>, ApiError> {
+        self.store
+            .experiment_worlds(id)
+            .await?
+            .ok_or_else(|| ApiError::not_found(format!("no experiment with id {id:?}")))
+    }
+
+    /// Pareto fronts over the finished runs.
+    pub async fn pareto(&self, id: &str, set: MetricSet) -> Result<Vec<Front>, ApiError> {
+        Ok(pareto_fronts(&self.all_runs(id).await?, set))
+    }
+
+    /// t-tests over the finished runs, `reference` (default: psofs if it ran, else
+    /// the first planner) against each other planner.
+    pub async fn ttests(
+        &self,
+        id: &str,
+        set: MetricSet,
+        reference: Option<&str>,
+    ) -> Result<TTests, ApiError> {
+        let spec = self.experiment(id).await?.spec;
+        let reference = match reference {
+            Some(r) => r.to_string(),
+            None => default_reference(&spec.planners),
+        };
+        if !spec.planners.contains(&reference) {
+            return Err(ApiError::invalid(format!(
+                "reference {reference:?} is not among the experiment's planners ({})",
+                spec.planners.join(", ")
+            )));
+        }
+        Ok(ttests(&self.all_runs(id).await?, set, &reference, 0.05))
+    }
+}
+
+/// The t-tests' default reference: psofs if it ran, else the first planner.
+pub(crate) fn default_reference(planners: &[String]) -> String {
+    if planners.iter().any(|p| p == "psofs") {
+        "psofs".to_string()
+    } else {
+        planners[0].clone()
+    }
+}

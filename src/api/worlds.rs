@@ -1,0 +1,105 @@
+//! Worlds: built-in ones, stored ones, SDF import. A world's id is its name (it
+//! seeds runs), and a stored world never changes under its id.
+
+use super::{ApiError, ErrorKind, SdfImport, Service, WorldEntry, WorldRef};
+use crate::burger::FOOTPRINT_RADIUS;
+use crate::import::sdf;
+use crate::store::WorldInsert;
+use crate::world::{self, World};
+
+impl Service {
+    /// Validates and stores a world under its name; returns whether it was new.
+    pub async fn create_world(&self, world: World) -> Result<(bool, WorldEntry), ApiError> {
+        self.accepting()?;
+        check_world(&world)?;
+        let id = world.name.clone();
+        if let Some(builtin) = world::builtin(&id) {
+            return if builtin == world {
+                Ok((false, entry(id, world, true)))
+            } else {
+                Err(ApiError::new(
+                    ErrorKind::Conflict,
+                    format!("{id:?} is a built-in world's name; give the world another name"),
+                ))
+            };
+        }
+        match self.store.insert_world(&id, &world).await? {
+            WorldInsert::Created => Ok((true, entry(id, world, false))),
+            WorldInsert::Unchanged => Ok((false, entry(id, world, false))),
+            WorldInsert::Conflict => Err(ApiError::new(
+                ErrorKind::Conflict,
+                format!(
+                    "a different world named {id:?} is already stored; worlds are immutable, \
+                     give this one another name"
+                ),
+            )),
+        }
+    }
+
+    /// Parses a Gazebo SDF world.
+    pub fn import_sdf(&self, text: &str, o: &SdfImport) -> Result<World, ApiError> {
+        let defaults = sdf::SdfOptions::default();
+        let opts = sdf::SdfOptions {
+            name: o.name.clone(),
+            start: o.start.unwrap_or(defaults.start),
+            goal: o.goal.unwrap_or(defaults.goal),
+            poses: o.poses,
+            ..defaults
+        };
+        sdf::import_sdf(text, &opts).map_err(|e| ApiError::invalid(format!("SDF world: {e}")))
+    }
+
+    /// A world by id.
+    pub async fn world(&self, id: &str) -> Result<WorldEntry, ApiError> {
+        if let Some(w) = world::builtin(id) {
+            return Ok(entry(id.to_string(), w, true));
+        }
+        match self.store.world(id).await? {
+            Some(w) => Ok(entry(id.to_string(), w, false)),
+            None => Err(ApiError::not_found(format!("no world with id {id:?}"))),
+        }
+    }
+
+    /// Built-in worlds, then stored ones.
+    pub async fn worlds(&self) -> Result<Vec<WorldEntry>, ApiError> {
+        let mut out: Vec<WorldEntry> = world::builtin_names()
+            .map(|n| entry(n.to_string(), world::builtin(n).expect("built in"), true))
+            .collect();
+        for (id, w) in self.store.worlds().await? {
+            out.push(entry(id, w, false));
+        }
+        Ok(out)
+    }
+
+    /// The world a request names or carries, validated.
+    pub(super) async fn resolve(&self, r: WorldRef) -> Result<World, ApiError> {
+        match r {
+            WorldRef::Id(id) => Ok(self.world(&id).await?.world),
+            WorldRef::Inline(w) => {
+                check_world(&w)?;
+                Ok(*w)
+            }
+        }
+    }
+}
+
+fn entry(id: String, world: World, builtin: bool) -> WorldEntry {
+    WorldEntry { id, world, builtin }
+}
+
+/// World names are ids: in URLs, file names and run identities.
+pub(super) fn check_world(world: &World) -> Result<(), ApiError> {
+    let name = &world.name;
+    if !super::types::is_world_id(name) {
+        return Err(ApiError::invalid(format!(
+            "name {name:?} must be 1 to 64 letters, digits, '.', '_' or '-', starting with a \
+             letter or digit (it is the world's id)"
+        )));
+    }
+    world
+        .validate(FOOTPRINT_RADIUS)
+        .map_err(|e| ApiError::invalid(format!("world: {e}")))?;
+    crate::sim::SimConfig::default()
+        .check_map_size(&world.bounds)
+        .map_err(|e| ApiError::invalid(format!("world: {e}")))
+}
