@@ -21,8 +21,6 @@ use pathlab::worker::{Signals, WorkerPool};
 use pathlab::world::builtin;
 use serde_json::json;
 use std::hint::black_box;
-use std::sync::atomic::AtomicUsize;
-use std::sync::Arc;
 use std::time::Duration;
 
 // The binary's allocator (see src/main.rs).
@@ -54,13 +52,7 @@ fn start(db: &str) -> Running {
         .build()
         .unwrap();
     let store = rt.block_on(Store::open(db)).unwrap();
-    let signals = Signals {
-        wake: Default::default(),
-        progress: tokio::sync::broadcast::channel(1024).0,
-        shutdown: tokio::sync::watch::channel(false).1,
-        busy: Arc::new(AtomicUsize::new(0)),
-        telemetry: Default::default(),
-    };
+    let signals = Signals::new(tokio::sync::watch::channel(false).1);
     let service = Service::new(store.clone(), signals.clone(), Limits::default(), None);
     let (http_addr, grpc_addr) = rt.block_on(async {
         let h = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();

@@ -42,6 +42,8 @@
 //! messages, exit codes, HTTP statuses and gRPC codes. See `ARCHITECTURE.md` for the invariants that hold
 //! across modules.
 
+#![warn(missing_docs)]
+
 pub mod analysis;
 pub mod api;
 pub mod burger;

@@ -195,12 +195,14 @@ pub fn paths_svg(
         let root = SVGBackend::with_string(&mut svg, (w + 150, h)).into_drawing_area();
         root.fill(&WHITE).map_err(draw_err)?;
         let what = if trajectory { "trajectories" } else { "paths" };
-        let mut chart = world_chart(
-            &root,
-            world,
-            &format!("{}: {what} ({} runs)", world.name, runs.len()),
-        )?;
-        for r in &runs {
+        let faint = faint_sample(&runs);
+        let drawn = if faint.len() < runs.len() {
+            format!("{} runs, {} drawn faint", runs.len(), faint.len())
+        } else {
+            format!("{} runs", runs.len())
+        };
+        let mut chart = world_chart(&root, world, &format!("{}: {what} ({drawn})", world.name))?;
+        for r in &faint {
             let c = planner_colour(&r.planner);
             chart
                 .draw_series(std::iter::once(PathElement::new(line(r), c.mix(0.25))))
@@ -237,6 +239,29 @@ pub fn paths_svg(
         root.present().map_err(draw_err)?;
     }
     Ok(svg)
+}
+
+/// The most faint paths drawn per planner: beyond a few hundred they are one
+/// smear, and drawing 10,000 made the experiment page take seconds.
+pub const MAX_FAINT_PER_PLANNER: usize = 100;
+
+/// Each planner's runs, thinned to [`MAX_FAINT_PER_PLANNER`] evenly spaced ones in
+/// plan order (deterministic: the same runs give the same plot).
+fn faint_sample<'a>(runs: &[&'a RunRecord]) -> Vec<&'a RunRecord> {
+    let mut planners: Vec<&str> = Vec::new();
+    for r in runs {
+        if !planners.contains(&r.planner.as_str()) {
+            planners.push(&r.planner);
+        }
+    }
+    let mut out = Vec::new();
+    for p in planners {
+        let group: Vec<&RunRecord> = runs.iter().copied().filter(|r| r.planner == p).collect();
+        let n = group.len();
+        let k = n.min(MAX_FAINT_PER_PLANNER);
+        out.extend((0..k).map(|i| group[i * n / k]));
+    }
+    out
 }
 
 fn padded(values: impl Iterator<Item = f64> + Clone) -> (f64, f64) {

@@ -7,11 +7,9 @@ use crate::api::{grpc, http, Limits, Service};
 use crate::store::{Store, StoreError};
 use crate::worker::{Signals, WorkerPool};
 use std::net::SocketAddr;
-use std::sync::atomic::AtomicUsize;
-use std::sync::Arc;
 use std::time::Duration;
 use tokio::net::TcpListener;
-use tokio::sync::{broadcast, watch, Notify};
+use tokio::sync::watch;
 
 /// How to serve.
 #[derive(Clone, Debug)]
@@ -94,13 +92,7 @@ pub async fn serve(config: ServeConfig) -> Result<(), ServeError> {
         );
     }
     let (shutdown_tx, shutdown_rx) = watch::channel(false);
-    let signals = Signals {
-        wake: Arc::new(Notify::new()),
-        progress: broadcast::channel(1024).0,
-        shutdown: shutdown_rx,
-        busy: Arc::new(AtomicUsize::new(0)),
-        telemetry: Default::default(),
-    };
+    let signals = Signals::new(shutdown_rx);
     let workers = if config.workers == 0 {
         std::thread::available_parallelism().map_or(1, |n| n.get())
     } else {

@@ -63,6 +63,19 @@ pub struct Signals {
     pub telemetry: Arc<crate::telemetry::Telemetry>,
 }
 
+impl Signals {
+    /// Fresh signals that follow `shutdown`.
+    pub fn new(shutdown: watch::Receiver<bool>) -> Signals {
+        Signals {
+            wake: Arc::new(Notify::new()),
+            progress: broadcast::channel(1024).0,
+            shutdown,
+            busy: Arc::new(AtomicUsize::new(0)),
+            telemetry: Default::default(),
+        }
+    }
+}
+
 /// One experiment, loaded for execution, with its worlds' oracle lengths computed
 /// once, by whichever run needs them first.
 struct Job {

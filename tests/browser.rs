@@ -1,7 +1,11 @@
-//! The dashboard in a real browser: headless Chromium loads the experiment page
-//! of a finished experiment; the rendered DOM must hold the tables and the SVG
-//! plots, and the page's script must have run. A screenshot is saved beside the
-//! test's target directory. `.ci/run` installs Debian's chromium.
+//! The dashboard in a real browser. Headless Chromium loads the experiment page of
+//! a finished experiment: the rendered DOM must hold the tables and the SVG plots,
+//! and the page's script must have run. And a user's clicks, through chromedriver
+//! and Selenium (`tests/clients/dashboard_clicks.py`): submit with the form, watch
+//! the progress bar reach done over SSE, filter the run table, cancel a running
+//! experiment. Screenshots are saved under the test's target directory.
+//! `.ci/run` installs Debian's chromium and chromium-driver and Python's selenium,
+//! and sets `PATHLAB_REQUIRE_TOOLS=1` so that a missing one fails the test there.
 
 mod common;
 
@@ -10,6 +14,15 @@ use serde_json::{json, Value};
 use std::path::PathBuf;
 use std::process::Command;
 use tokio_stream::StreamExt;
+
+/// Skips the test, unless the tools are required (CI), where it fails instead.
+fn skip(why: &str) {
+    assert!(
+        std::env::var_os("PATHLAB_REQUIRE_TOOLS").is_none(),
+        "required here: {why}"
+    );
+    eprintln!("SKIPPED: {why}");
+}
 
 fn chromium() -> Option<&'static str> {
     ["chromium", "chromium-browser", "google-chrome"]
@@ -54,7 +67,7 @@ fn headless(browser: &str, args: &[&str], url: &str) -> String {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn the_experiment_page_renders_tables_and_plots_in_chromium() {
     let Some(browser) = chromium() else {
-        eprintln!("SKIPPED: no chromium on this machine (.ci/run installs Debian's chromium)");
+        skip("no chromium on this machine (.ci/run installs Debian's chromium)");
         return;
     };
     let server = Server::start("sqlite::memory:", &[]);
@@ -130,4 +143,78 @@ async fn the_experiment_page_renders_tables_and_plots_in_chromium() {
     assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
     assert!(png.len() > 50_000, "screenshot of {} bytes", png.len());
     eprintln!("screenshot: {}", shot.display());
+}
+
+fn selenium_and_driver() -> bool {
+    let selenium = Command::new("python3")
+        .args(["-c", "import selenium"])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    let driver = Command::new("chromedriver")
+        .arg("--version")
+        .output()
+        .is_ok_and(|o| o.status.success());
+    selenium && driver
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_user_submits_watches_filters_and_cancels_in_chromium() {
+    if chromium().is_none() || !selenium_and_driver() {
+        skip("chromium, chromedriver or selenium missing (.ci/run installs them)");
+        return;
+    }
+    // One worker, so that the second experiment is still running when cancelled.
+    let server = Server::start("sqlite::memory:", &["--token", "click", "--workers", "1"]);
+    let shots = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("dashboard-clicks");
+    let _ = std::fs::remove_dir_all(&shots);
+    let script =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/clients/dashboard_clicks.py");
+    // The server is another process, so blocking this thread while Python clicks
+    // holds nothing up.
+    let out = Command::new("python3")
+        .arg(&script)
+        .arg(&server.http)
+        .arg("click")
+        .arg(&shots)
+        .output()
+        .expect("python3 runs");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "the clicks failed: {stdout}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let seen: Value = serde_json::from_str(stdout.trim()).unwrap();
+    eprintln!("seen: {seen}\nscreenshots: {}", shots.display());
+    // The form's experiment: 1 world x 2 planners x 2 runs, all done, and the bar full.
+    assert_eq!(seen["progress"], json!(["4", "4"]));
+    assert_eq!(seen["count"], "4/4");
+    assert_eq!(seen["runs_before"], "4 of 4 runs");
+    assert_eq!(seen["runs_filtered"], "2 of 4 runs");
+    assert_eq!(seen["visible_planners"], json!(["fringe"]));
+    assert_eq!(seen["second_status"], "cancelled");
+    assert_eq!(seen["cancel_buttons_left"], 0);
+    // The API agrees: the form sent what was filled in, with the token.
+    let c = reqwest::Client::new();
+    let experiment =
+        |key: &str| server.url(&format!("/v1/experiments/{}", seen[key].as_str().unwrap()));
+    let first = common::get_json(&c, &experiment("submitted")).await;
+    assert_eq!(first["status"], "done");
+    assert_eq!(first["spec"]["worlds"], json!(["easy"]));
+    assert_eq!(first["spec"]["planners"], json!(["astar", "fringe"]));
+    assert_eq!(first["spec"]["seed"], 7);
+    let second = common::get_json(&c, &experiment("second")).await;
+    assert_eq!(second["status"], "cancelled");
+    assert!(second["progress"]["done"].as_u64().unwrap() < 200);
+    let pngs = std::fs::read_dir(&shots)
+        .unwrap()
+        .filter(|e| {
+            e.as_ref()
+                .unwrap()
+                .path()
+                .extension()
+                .is_some_and(|x| x == "png")
+        })
+        .count();
+    assert_eq!(pngs, 6, "screenshots in {}", shots.display());
 }

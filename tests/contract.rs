@@ -29,6 +29,22 @@ fn schemathesis() -> bool {
         .is_ok_and(|o| o.status.success())
 }
 
+/// Whether `GET /healthz` answers 200 within 5 s (plain HTTP/1.0 on a socket).
+fn answers_health(http: &str) -> bool {
+    use std::io::{Read, Write};
+    let addr = http.trim_start_matches("http://");
+    let Ok(mut s) = std::net::TcpStream::connect(addr) else {
+        return false;
+    };
+    let _ = s.set_read_timeout(Some(std::time::Duration::from_secs(5)));
+    if s.write_all(b"GET /healthz HTTP/1.0\r\n\r\n").is_err() {
+        return false;
+    }
+    let mut reply = String::new();
+    let _ = s.read_to_string(&mut reply);
+    reply.starts_with("HTTP/1.0 200") || reply.starts_with("HTTP/1.1 200")
+}
+
 #[test]
 fn schemathesis_finds_nothing() {
     if !schemathesis() {
@@ -75,6 +91,15 @@ fn schemathesis_finds_nothing() {
     let stdout = String::from_utf8_lossy(&out.stdout);
     eprintln!("{stdout}{}", String::from_utf8_lossy(&out.stderr));
     eprintln!("reports: {}", reports.display());
+    let alive = answers_health(&server.http);
+    if !out.status.success() || !alive {
+        let log = server.log.lock().unwrap();
+        let tail: Vec<&String> = log.iter().rev().take(60).collect();
+        for line in tail.into_iter().rev() {
+            eprintln!("server: {line}");
+        }
+    }
+    assert!(alive, "the server stopped answering");
     assert!(
         out.status.success(),
         "schemathesis found problems (see above)"

@@ -816,13 +816,7 @@ async fn a_server_shutting_down_refuses_new_work() {
     use pathlab::worker::Signals;
     let store = Store::open("sqlite::memory:").await.unwrap();
     let (tx, rx) = tokio::sync::watch::channel(false);
-    let signals = Signals {
-        wake: Default::default(),
-        progress: tokio::sync::broadcast::channel(16).0,
-        shutdown: rx,
-        busy: Default::default(),
-        telemetry: Default::default(),
-    };
+    let signals = Signals::new(rx);
     let service = Service::new(store, signals, Limits::default(), None);
     let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
     let addr = listener.local_addr().unwrap();

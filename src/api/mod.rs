@@ -36,12 +36,38 @@ use crate::worker::Signals;
 use std::sync::atomic::Ordering;
 use std::sync::Arc;
 
+/// Rendered reports of finished experiments (whose runs never change), by id; a
+/// small cache, emptied when it fills.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct ReportCache(
+    Arc<std::sync::Mutex<std::collections::HashMap<String, Arc<String>>>>,
+);
+
+/// How many finished experiments' reports the dashboard keeps (each a few MB at
+/// 10,000 runs).
+const REPORT_CACHE: usize = 16;
+
+impl ReportCache {
+    pub(crate) fn get(&self, id: &str) -> Option<Arc<String>> {
+        self.0.lock().expect("report cache").get(id).cloned()
+    }
+
+    pub(crate) fn insert(&self, id: &str, report: Arc<String>) {
+        let mut map = self.0.lock().expect("report cache");
+        if map.len() >= REPORT_CACHE {
+            map.clear();
+        }
+        map.insert(id.to_string(), report);
+    }
+}
+
 /// The service: store, signals and limits.
 #[derive(Clone, Debug)]
 pub struct Service {
     store: Store,
     signals: Signals,
     plans: Arc<tokio::sync::Semaphore>,
+    pub(crate) reports: ReportCache,
     /// Request limits.
     pub limits: Limits,
     /// The bearer token mutating requests must carry, if set.
@@ -55,6 +81,7 @@ impl Service {
             store,
             signals,
             plans: Arc::new(tokio::sync::Semaphore::new(limits.concurrent_plans)),
+            reports: ReportCache::default(),
             limits,
             token,
         }

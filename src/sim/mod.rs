@@ -57,12 +57,14 @@ pub struct SimConfig {
     /// Clamp for log-odds, both signs.
     #[schema(exclusive_minimum = 0.0, maximum = 3.4028235e38)]
     pub log_odds_clamp: f32,
-    /// Robot footprint radius (m).
-    #[schema(exclusive_minimum = 0.0)]
+    /// Robot footprint radius (m), at most 5.
+    #[schema(exclusive_minimum = 0.0, maximum = 5.0)]
     pub footprint: f64,
     /// Extra clearance the planners keep beyond the footprint (m): occupied cells
-    /// are inflated by `footprint + safety_margin`.
-    #[schema(minimum = 0.0)]
+    /// are inflated by `footprint + safety_margin`. At most 5: the inflation disc
+    /// is drawn around every occupied cell, so its cost grows with the square of
+    /// the radius (a run took 9 s at 50 m, in a debug build).
+    #[schema(minimum = 0.0, maximum = 5.0)]
     pub safety_margin: f64,
     /// Maximum linear speed (m/s).
     #[schema(exclusive_minimum = 0.0)]
@@ -168,6 +170,14 @@ impl SimConfig {
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(format!("sim.{name} must be a finite number >= 0 (got {v})"));
+            }
+        }
+        for (name, v) in [
+            ("footprint", self.footprint),
+            ("safety_margin", self.safety_margin),
+        ] {
+            if v > 5.0 {
+                return Err(format!("sim.{name} must be at most 5 m (got {v})"));
             }
         }
         if self.range_min >= self.range_max {

@@ -178,8 +178,6 @@ async fn experiment_page(
     Path(id): Path<String>,
 ) -> Result<Html<String>, ApiError> {
     let view = service.experiment(&id).await?;
-    let runs = service.all_runs(&id).await?;
-    let worlds = service.experiment_worlds(&id).await?;
     let head = {
         let cancel = if view.is_final() {
             String::new()
@@ -204,30 +202,41 @@ async fn experiment_page(
             esc(&view.created_at)
         )
     };
-    let spec = view.spec.clone();
-    let body = tokio::task::spawn_blocking(move || {
-        let oracles: Vec<Option<f64>> = worlds
-            .iter()
-            .map(|w| {
-                runs.iter()
-                    .find(|r| r.world == w.name)
-                    .and_then(|r| r.oracle_length)
+    // A finished experiment's runs never change, so its report is rendered once.
+    let report = match service.reports.get(&id).filter(|_| view.is_final()) {
+        Some(cached) => cached,
+        None => {
+            let runs = service.all_runs(&id).await?;
+            let worlds = service.experiment_worlds(&id).await?;
+            let spec = view.spec.clone();
+            let report = crate::api::blocking("rendering", move || {
+                let oracles: Vec<Option<f64>> = worlds
+                    .iter()
+                    .map(|w| {
+                        runs.iter()
+                            .find(|r| r.world == w.name)
+                            .and_then(|r| r.oracle_length)
+                    })
+                    .collect();
+                let reference = crate::api::results::default_reference(&spec.planners);
+                std::sync::Arc::new(html::experiment_report(
+                    &worlds,
+                    &spec.planners,
+                    &runs,
+                    &oracles,
+                    spec.params.planner.oracle_clearance,
+                    &reference,
+                    0.05,
+                ))
             })
-            .collect();
-        let reference = crate::api::results::default_reference(&spec.planners);
-        let report = html::experiment_report(
-            &worlds,
-            &spec.planners,
-            &runs,
-            &oracles,
-            spec.params.planner.oracle_clearance,
-            &reference,
-            0.05,
-        );
-        format!("{head}{report}")
-    })
-    .await
-    .map_err(|e| ApiError::internal(format!("rendering failed: {e}")))?;
+            .await?;
+            if view.is_final() {
+                service.reports.insert(&id, report.clone());
+            }
+            report
+        }
+    };
+    let body = format!("{head}{report}");
     Ok(Html(html::page(
         &format!("pathlab: experiment {id}"),
         &body,

@@ -1,0 +1,151 @@
+//! The dashboard's experiment page at 10,000 stored runs: the paper's three worlds
+//! x three planners x 1,112 runs (36 real runs, each stored 278 times under new run
+//! indices, so the records, paths and metrics are real and the sizes are those of
+//! a 10,008-run experiment).
+//!
+//! * `report`: the library's `html::experiment_report` over the 10,008 records
+//!   (what the first request for the page renders).
+//! * `page`: `GET /experiments/{id}` through the REST router on loopback, as a
+//!   browser asks for it (after the first request, from the server's cache of
+//!   finished experiments' reports).
+//!
+//! Run with `cargo bench --bench dashboard`; the README records the medians.
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use pathlab::api::{http, ExperimentSpec, Limits, Service};
+use pathlab::experiment::Experiment;
+use pathlab::run::{oracle_length, Params};
+use pathlab::store::Store;
+use pathlab::worker::Signals;
+use pathlab::world::builtin;
+use std::hint::black_box;
+use std::time::Duration;
+
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
+const COPIES: u32 = 278;
+const REAL: u32 = 4;
+
+fn experiment_page(c: &mut Criterion) {
+    let worlds: Vec<_> = ["easy", "medium", "hard"]
+        .iter()
+        .map(|n| builtin(n).unwrap())
+        .collect();
+    let planners: Vec<String> = ["psofs", "psoa", "psod"].map(String::from).to_vec();
+    let base = Experiment {
+        worlds: worlds.clone(),
+        planners: planners.clone(),
+        runs: REAL,
+        seed: 1,
+        params: Params::default(),
+    };
+    let real = base.run(0, |_| {}).expect("the real runs");
+    let runs_per_group = REAL * COPIES;
+    let mut records = Vec::new();
+    for w in &worlds {
+        for p in &planners {
+            let group: Vec<_> = real
+                .iter()
+                .filter(|r| r.world == w.name && r.planner == *p)
+                .collect();
+            for i in 0..runs_per_group {
+                let mut r = group[(i % REAL) as usize].clone();
+                r.run_index = i;
+                records.push(r);
+            }
+        }
+    }
+    let oracles: Vec<Option<f64>> = worlds
+        .iter()
+        .map(|w| oracle_length(w, &base.params.planner))
+        .collect();
+
+    let rt = tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(2)
+        .enable_all()
+        .build()
+        .unwrap();
+    let store = rt.block_on(Store::open("sqlite::memory:")).unwrap();
+    let spec = ExperimentSpec {
+        worlds: worlds.iter().map(|w| w.name.clone()).collect(),
+        planners: planners.clone(),
+        runs: runs_per_group,
+        seed: 1,
+        params: Params::default(),
+    };
+    let id = "00000000000010k0";
+    rt.block_on(async {
+        let slots: Vec<(String, String, u32)> = records
+            .iter()
+            .map(|r| (r.world.clone(), r.planner.clone(), r.run_index))
+            .collect();
+        store
+            .insert_experiment(
+                id,
+                &serde_json::to_string(&spec).unwrap(),
+                &serde_json::to_string(&worlds).unwrap(),
+                &slots,
+                1_000_000,
+            )
+            .await
+            .unwrap()
+            .unwrap();
+        // Claims come in plan order, the order the records were made in.
+        for r in &records {
+            let claim = store.claim().await.unwrap().unwrap();
+            assert_eq!(
+                (claim.planner.as_str(), claim.run_index),
+                (r.planner.as_str(), r.run_index)
+            );
+            assert!(store.finish(&claim, &Ok(r.clone())).await.unwrap());
+        }
+    });
+    eprintln!("{} runs stored", records.len());
+
+    let signals = Signals::new(tokio::sync::watch::channel(false).1);
+    let service = Service::new(store, signals, Limits::default(), None);
+    let url = rt.block_on(async {
+        let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
+        let addr = listener.local_addr().unwrap();
+        let router = http::router(service.clone());
+        tokio::spawn(async move { axum::serve(listener, router).await.unwrap() });
+        format!("http://{addr}/experiments/{id}")
+    });
+    let client = reqwest::Client::new();
+    let fetch = || {
+        rt.block_on(async {
+            let r = client.get(&url).send().await.unwrap();
+            assert!(r.status().is_success());
+            r.text().await.unwrap()
+        })
+    };
+    let first = std::time::Instant::now();
+    let html = fetch();
+    eprintln!(
+        "first request: {:.0} ms, {} bytes",
+        first.elapsed().as_secs_f64() * 1e3,
+        html.len()
+    );
+
+    let mut g = c.benchmark_group("experiment_page_10k");
+    g.sample_size(10).measurement_time(Duration::from_secs(20));
+    g.bench_function("report", |b| {
+        b.iter(|| {
+            black_box(pathlab::html::experiment_report(
+                &worlds,
+                &planners,
+                &records,
+                &oracles,
+                base.params.planner.oracle_clearance,
+                "psofs",
+                0.05,
+            ))
+        })
+    });
+    g.bench_function("page", |b| b.iter(|| black_box(fetch())));
+    g.finish();
+}
+
+criterion_group!(benches, experiment_page);
+criterion_main!(benches);
