@@ -1,7 +1,8 @@
 //! The dashboard's experiment page at 10,000 stored runs: the paper's three worlds
 //! x three planners x 1,112 runs (36 real runs, each stored 278 times under new run
-//! indices, so the records, paths and metrics are real and the sizes are those of
-//! a 10,008-run experiment).
+//! indices with its metrics jittered by under 1%, so the records and paths are real,
+//! the fronts have few members, and the sizes are those of a 10,008-run
+//! experiment).
 //!
 //! * `report`: the library's `html::experiment_report` over the 10,008 records
 //!   (what the first request for the page renders).
@@ -52,6 +53,21 @@ fn experiment_page(c: &mut Criterion) {
             for i in 0..runs_per_group {
                 let mut r = group[(i % REAL) as usize].clone();
                 r.run_index = i;
+                // Distinct copies, as distinct runs are: each metric off by a
+                // deterministic fraction of a percent, so that the Pareto fronts
+                // have the few members real fronts have, not every copy of one.
+                let jitter =
+                    |k: u32| 1.0 + 0.01 * f64::from((i * 7919 + k * 104_729) % 1000) / 1000.0;
+                if let Some(m) = r.paper.as_mut() {
+                    m.length *= jitter(1);
+                    m.smoothness *= jitter(2);
+                    m.safety = m.safety.map(|v| v * jitter(3));
+                }
+                if let Some(m) = r.exact.as_mut() {
+                    m.length *= jitter(1);
+                    m.smoothness *= jitter(2);
+                    m.clearance *= jitter(3);
+                }
                 records.push(r);
             }
         }
@@ -122,6 +138,9 @@ fn experiment_page(c: &mut Criterion) {
     };
     let first = std::time::Instant::now();
     let html = fetch();
+    if let Some(path) = std::env::var_os("PATHLAB_BENCH_PAGE") {
+        std::fs::write(path, &html).unwrap();
+    }
     eprintln!(
         "first request: {:.0} ms, {} bytes",
         first.elapsed().as_secs_f64() * 1e3,

@@ -175,6 +175,16 @@ enum Command {
         #[arg(long, value_enum, default_value = "text")]
         log_format: LogFormat,
     },
+    /// Asks a running server whether it is ready (GET /readyz); exits 0 if so.
+    /// The container's health check.
+    Health {
+        /// The server's HTTP address.
+        #[arg(long, default_value = "http://127.0.0.1:8080")]
+        url: String,
+        /// Seconds to wait for each step of the request.
+        #[arg(long, default_value_t = 3.0)]
+        timeout: f64,
+    },
     /// Solves every problem of a Moving AI scenario and checks the optimal lengths.
     Grid {
         /// The octile .map file.
@@ -211,6 +221,8 @@ enum CliError {
     Experiment(#[from] crate::experiment::ExperimentError),
     #[error("{0}")]
     Serve(#[from] crate::server::ServeError),
+    #[error("not healthy: {0}")]
+    Health(#[from] crate::health::HealthError),
     #[error("cannot start the async runtime: {0}")]
     Runtime(std::io::Error),
     #[error("{what} {path}: {source}")]
@@ -521,6 +533,15 @@ fn run(cli: Cli) -> Result<(), CliError> {
                 .build()
                 .map_err(CliError::Runtime)?;
             runtime.block_on(crate::server::serve(config))?;
+        }
+        Command::Health { url, timeout } => {
+            if !(timeout > 0.0 && timeout <= 3600.0) {
+                return Err(CliError::Usage(format!(
+                    "--timeout must be a number of seconds in (0, 3600] (got {timeout})"
+                )));
+            }
+            crate::health::check(&url, std::time::Duration::from_secs_f64(timeout))?;
+            println!("ready");
         }
         Command::Grid { map, scen, algo } => {
             let grid: Grid =

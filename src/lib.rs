@@ -37,6 +37,7 @@
 //!   `/v1`) and [`api::grpc`] (tonic, with health and reflection).
 //! * [`server`]: `pathlab serve`: start-up, listeners, and shutdown in one place.
 //! * [`telemetry`]: the Prometheus metrics behind `GET /metrics`.
+//! * [`health`]: `pathlab health`, the container's readiness probe.
 //!
 //! Each layer has its own `thiserror` error type; only the edges turn them into
 //! messages, exit codes, HTTP statuses and gRPC codes. See `ARCHITECTURE.md` for the invariants that hold
@@ -51,6 +52,7 @@ pub mod cli;
 pub mod experiment;
 pub mod geometry;
 pub mod grid;
+pub mod health;
 pub mod html;
 pub mod import;
 pub mod integral;

@@ -274,8 +274,18 @@ fn padded(values: impl Iterator<Item = f64> + Clone) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
+/// The most runs whose points are numbered in a Pareto plot; beyond it the numbers
+/// are one black smear (and half the page's bytes at 10,000 runs), so only the
+/// front's members keep theirs.
+pub const MAX_NUMBERED: usize = 100;
+
+/// The most points off the front drawn in each Pareto projection (evenly spaced in
+/// plan order); the front's members and the best are always drawn.
+pub const MAX_OFF_FRONT: usize = 300;
+
 /// The three 2-D projections of one (world, planner) group's solutions: every run
-/// numbered, the Pareto front's members circled, the best one starred.
+/// numbered (the front's only, past [`MAX_NUMBERED`] runs), the Pareto front's
+/// members circled, the best one starred.
 pub fn pareto_svg(
     runs: &[RunRecord],
     world: &str,
@@ -300,6 +310,23 @@ pub fn pareto_svg(
         .into_iter()
         .next()
         .expect("one group");
+    let total = solutions.len();
+    let (on, off): (Vec<_>, Vec<_>) = solutions
+        .iter()
+        .copied()
+        .partition(|(i, _)| front.front.contains(i));
+    let keep = off.len().min(MAX_OFF_FRONT);
+    let mut drawn: Vec<(u32, [f64; 3])> = (0..keep).map(|k| off[k * off.len() / keep]).collect();
+    drawn.extend(on);
+    let title = if drawn.len() < total {
+        format!(
+            "{world} / {planner}: Pareto front ({} metrics; {total} runs, {} drawn)",
+            set.name(),
+            drawn.len()
+        )
+    } else {
+        format!("{world} / {planner}: Pareto front ({} metrics)", set.name())
+    };
     let safety = if set == MetricSet::Exact {
         "clearance (m)"
     } else {
@@ -311,12 +338,7 @@ pub fn pareto_svg(
     {
         let root = SVGBackend::with_string(&mut svg, (1260, 440)).into_drawing_area();
         root.fill(&WHITE).map_err(draw_err)?;
-        let root = root
-            .titled(
-                &format!("{world} / {planner}: Pareto front ({} metrics)", set.name()),
-                ("sans-serif", 18),
-            )
-            .map_err(draw_err)?;
+        let root = root.titled(&title, ("sans-serif", 18)).map_err(draw_err)?;
         let colour = planner_colour(planner);
         for (area, (a, b)) in root.split_evenly((1, 3)).iter().zip(pairs) {
             let (x0, x1) = padded(solutions.iter().map(|(_, s)| s[a]));
@@ -341,7 +363,7 @@ pub fn pareto_svg(
                 .light_line_style(RGBColor(240, 240, 240))
                 .draw()
                 .map_err(draw_err)?;
-            for (i, s) in &solutions {
+            for (i, s) in &drawn {
                 let p = (s[a], s[b]);
                 let on_front = front.front.contains(i);
                 let style = if on_front {
@@ -362,13 +384,15 @@ pub fn pareto_svg(
                         .draw_series(std::iter::once(Cross::new(p, 9, RED.stroke_width(2))))
                         .map_err(draw_err)?;
                 }
-                chart
-                    .draw_series(std::iter::once(Text::new(
-                        i.to_string(),
-                        p,
-                        ("sans-serif", 10),
-                    )))
-                    .map_err(draw_err)?;
+                if on_front || total <= MAX_NUMBERED {
+                    chart
+                        .draw_series(std::iter::once(Text::new(
+                            i.to_string(),
+                            p,
+                            ("sans-serif", 10),
+                        )))
+                        .map_err(draw_err)?;
+                }
             }
         }
         root.present().map_err(draw_err)?;

@@ -308,15 +308,29 @@ async fn request_ids_on_every_response_and_no_internal_text_in_5xx() {
             "{internal:?} in {message:?}"
         );
     }
-    // The log line with the detail carries the same id.
-    let detail = server
-        .log
-        .lock()
-        .unwrap()
-        .iter()
-        .find(|l| l.contains("internal error") && l.contains("trace-me-42"))
-        .cloned()
-        .unwrap_or_else(|| panic!("no logged detail: {:?}", server.log.lock().unwrap()));
+    // The log line with the detail carries the same id (the log is read from the
+    // server's stderr by another thread, so it may lag the response a little).
+    let logged = || {
+        server
+            .log
+            .lock()
+            .unwrap()
+            .iter()
+            .find(|l| l.contains("internal error") && l.contains("trace-me-42"))
+            .cloned()
+    };
+    let mut detail = logged();
+    for _ in 0..100 {
+        if detail.is_some() {
+            break;
+        }
+        tokio::time::sleep(std::time::Duration::from_millis(50)).await;
+        detail = logged();
+    }
+    let detail = detail.unwrap_or_else(|| {
+        let log = server.log.lock().unwrap().clone();
+        panic!("no logged detail: {log:?}")
+    });
     assert!(detail.contains("damaged"), "{detail}");
 
     // gRPC: the same generic message, the id in the metadata.

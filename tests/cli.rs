@@ -164,3 +164,42 @@ fn reproduce_writes_a_self_contained_html_report() {
         "{stderr}"
     );
 }
+
+#[test]
+fn health_answers_for_a_ready_server_and_fails_otherwise() {
+    let server = common::Server::start("sqlite::memory:", &[]);
+    let (code, out, err) = pathlab(&["health", "--url", &server.http]);
+    assert_eq!((code, out.trim()), (0, "ready"), "{err}");
+    // Nothing listening: a non-zero exit naming the address.
+    let closed = {
+        let l = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+        format!("http://{}", l.local_addr().unwrap())
+    };
+    let (code, _, err) = pathlab(&["health", "--url", &closed, "--timeout", "2"]);
+    assert_eq!(code, 1);
+    assert!(
+        err.contains("not healthy") && err.contains(&closed),
+        "{err}"
+    );
+    // A server that does not answer (stopped by SIGSTOP): the timeout, not ready.
+    let pid = server.pid();
+    unsafe {
+        libc::kill(pid as i32, libc::SIGSTOP);
+    }
+    let (code, _, err) = pathlab(&["health", "--url", &server.http, "--timeout", "1"]);
+    unsafe {
+        libc::kill(pid as i32, libc::SIGCONT);
+    }
+    assert_eq!(code, 1, "a stopped server is not healthy: {err}");
+    for (url, needle) in [
+        ("localhost:8080", "must look like"),
+        ("http://", "must look like"),
+    ] {
+        let (code, _, err) = pathlab(&["health", "--url", url]);
+        assert_eq!(code, 1);
+        assert!(err.contains(needle), "{url}: {err}");
+    }
+    let (code, _, err) = pathlab(&["health", "--timeout", "0"]);
+    assert_eq!(code, 1);
+    assert!(err.contains("--timeout"), "{err}");
+}

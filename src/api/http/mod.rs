@@ -2,13 +2,13 @@
 //! `{"error": {"code", "message"}}`. Each resource's file owns its routes and
 //! handlers; a handler only extracts, calls one [`Service`] method and encodes.
 //!
-//! * [`error`]: the error body, `ErrorKind` → HTTP status, request ids.
-//! * [`extract`]: the JSON body, query and path extractors (field paths named).
+//! * `error`: the error body, `ErrorKind` → HTTP status, request ids.
+//! * `extract`: the JSON body, query and path extractors (field paths named).
 //! * [`openapi`]: `GET /openapi.json`, the exact contract of every route.
 //! * `ops`, `worlds`, `experiments`, `results`, `plots`, `planning`: the routes of
-//!   each resource; `csv` the run table as CSV; [`dashboard`] the HTML pages.
+//!   each resource; `csv` the run table as CSV; `dashboard` the HTML pages.
 
-pub mod dashboard;
+pub(crate) mod dashboard;
 pub mod error;
 pub(crate) mod extract;
 pub mod openapi;
