@@ -73,7 +73,7 @@ pub fn dist(a: Point, b: Point) -> f64 {
 pub fn floor_i64(x: f64) -> i64 {
     let i = x as i64;
     if (i as f64) > x {
-        i - 1
+        i.saturating_sub(1)
     } else {
         i
     }
@@ -84,7 +84,7 @@ pub fn floor_i64(x: f64) -> i64 {
 pub fn ceil_i64(x: f64) -> i64 {
     let i = x as i64;
     if (i as f64) < x {
-        i + 1
+        i.saturating_add(1)
     } else {
         i
     }

@@ -129,8 +129,8 @@ pub enum RunError {
     #[error("invalid parameter: {0}")]
     Params(String),
     /// The planner could not be built (unknown name, or the oracle finds no path).
-    #[error("{0}")]
-    Planner(String),
+    #[error(transparent)]
+    Planner(#[from] crate::planners::CreateError),
 }
 
 /// The oracle's length for a world at the planner config's clearance, if a path exists.
@@ -156,8 +156,7 @@ pub fn execute(
         .map_err(RunError::Params)?;
     let wall = Instant::now();
     let cfg = &params.sim;
-    let mut planner =
-        planners::create(planner_name, world, &params.planner).map_err(RunError::Planner)?;
+    let mut planner = planners::create(planner_name, world, &params.planner)?;
     let mut rng = run_rng(seed, &world.name, planner_name, run_index);
     let mut map = KnownMap::new(&world.bounds, cfg);
     let heading = (world.goal[1] - world.start[1]).atan2(world.goal[0] - world.start[0]);

@@ -71,7 +71,12 @@ fn schemathesis_finds_nothing() {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/schemathesis");
     let reports = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("schemathesis");
     let _ = std::fs::remove_dir_all(&reports);
+    std::fs::create_dir_all(&reports).unwrap();
+    // Run from the reports directory: schemathesis keeps a cache (.schemathesis/)
+    // in its working directory, which must not land in the checkout, nor carry
+    // findings from one run into the next.
     let out = Command::new("python3")
+        .current_dir(&reports)
         .args(["-c", CLI, "--config-file"])
         .arg(dir.join("schemathesis.toml"))
         .arg("run")
@@ -112,5 +117,13 @@ fn schemathesis_finds_nothing() {
             "{phase} did not pass"
         );
     }
-    assert!(!server.logged("panicked"), "the server panicked");
+    let panics: Vec<String> = server
+        .log
+        .lock()
+        .unwrap()
+        .iter()
+        .filter(|l| l.contains("panicked"))
+        .cloned()
+        .collect();
+    assert!(panics.is_empty(), "the server panicked: {panics:#?}");
 }

@@ -94,40 +94,40 @@ pub struct PlannerConfig {
     #[serde(deserialize_with = "crate::integral::unsigned")]
     pub iterations: usize,
     /// PSO inertia weight w.
-    #[schema(minimum = 0.0)]
+    #[schema(minimum = 0.0, maximum = 1e6)]
     pub inertia: f64,
     /// PSO cognitive coefficient c1.
-    #[schema(minimum = 0.0)]
+    #[schema(minimum = 0.0, maximum = 1e6)]
     pub cognitive: f64,
     /// PSO social coefficient c2.
-    #[schema(minimum = 0.0)]
+    #[schema(minimum = 0.0, maximum = 1e6)]
     pub social: f64,
     /// Radius of the disc PSO searches around the robot (m); `None` = sensor range.
-    #[schema(exclusive_minimum = 0.0)]
+    #[schema(exclusive_minimum = 0.0, maximum = 1e6)]
     pub search_radius: Option<f64>,
     /// A known obstacle closer than this makes PSOFS and PSOA turn to their grid
     /// search (m).
-    #[schema(minimum = 0.0)]
+    #[schema(minimum = 0.0, maximum = 1e6)]
     pub obstacle_near: f64,
     /// PSOA: diversity below which the swarm is repelled (attractive-repulsive PSO).
-    #[schema(minimum = 0.0)]
+    #[schema(minimum = 0.0, maximum = 1e6)]
     pub diversity_low: f64,
     /// PSOA: diversity above which the swarm is attracted.
-    #[schema(minimum = 0.0)]
+    #[schema(minimum = 0.0, maximum = 1e6)]
     pub diversity_high: f64,
     /// PSOD: via points PSO moves on the D* Lite path.
     #[schema(minimum = 1, maximum = 16)]
     #[serde(deserialize_with = "crate::integral::unsigned")]
     pub via_points: usize,
     /// PSOD: initial spread of the particles around each via point (m).
-    #[schema(minimum = 0.0)]
+    #[schema(minimum = 0.0, maximum = 1e6)]
     pub via_spread: f64,
     /// PSOD: spline samples per path span.
     #[schema(minimum = 1, maximum = 64)]
     #[serde(deserialize_with = "crate::integral::unsigned")]
     pub spline_samples: usize,
     /// Oracle: clearance kept from every box (m).
-    #[schema(exclusive_minimum = 0.0)]
+    #[schema(exclusive_minimum = 0.0, maximum = 1e6)]
     pub oracle_clearance: f64,
     /// Fringe Search slack (see `search::fringe_search_with_slack`), at most 10:
     /// the work of a pass grows steeply with it (a run took 0.6 s at 10, 39 s at
@@ -183,9 +183,10 @@ impl PlannerConfig {
             ("oracle_clearance", self.oracle_clearance),
             ("fringe_slack", self.fringe_slack),
         ] {
-            if !(v.is_finite() && v >= 0.0) {
+            if !(v.is_finite() && (0.0..=crate::sim::MAX_QUANTITY).contains(&v)) {
                 return Err(format!(
-                    "planner.{name} must be a finite number >= 0 (got {v})"
+                    "planner.{name} must be a number >= 0 and at most {} (got {v})",
+                    crate::sim::MAX_QUANTITY
                 ));
             }
         }
@@ -202,9 +203,10 @@ impl PlannerConfig {
             ));
         }
         if let Some(r) = self.search_radius {
-            if !(r.is_finite() && r > 0.0) {
+            if !(r.is_finite() && r > 0.0 && r <= crate::sim::MAX_QUANTITY) {
                 return Err(format!(
-                    "planner.search_radius must be a finite number > 0 (got {r})"
+                    "planner.search_radius must be a number > 0 and at most {} (got {r})",
+                    crate::sim::MAX_QUANTITY
                 ));
             }
         }
@@ -256,14 +258,42 @@ pub fn names() -> impl Iterator<Item = &'static str> {
 }
 
 /// Builds a planner by name for one run in `world`.
-pub fn create(name: &str, world: &World, cfg: &PlannerConfig) -> Result<Box<dyn Planner>, String> {
+pub fn create(
+    name: &str,
+    world: &World,
+    cfg: &PlannerConfig,
+) -> Result<Box<dyn Planner>, CreateError> {
     match REGISTRY.iter().find(|(n, _)| *n == name) {
-        Some((_, make)) => make(world, cfg),
-        None => Err(format!(
-            "unknown planner {name:?}; expected one of {}",
-            names().collect::<Vec<_>>().join(", ")
-        )),
+        Some((_, make)) => make(world, cfg).map_err(|reason| CreateError::Failed {
+            planner: name.to_string(),
+            reason,
+        }),
+        None => Err(CreateError::Unknown {
+            name: name.to_string(),
+            known: names().collect::<Vec<_>>().join(", "),
+        }),
     }
+}
+
+/// Why a planner could not be built.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CreateError {
+    /// No planner of that name is registered.
+    #[error("unknown planner {name:?}; expected one of {known}")]
+    Unknown {
+        /// The name asked for.
+        name: String,
+        /// The registry's names.
+        known: String,
+    },
+    /// The planner refused this world (e.g. the oracle finds no path).
+    #[error("{planner}: {reason}")]
+    Failed {
+        /// The planner.
+        planner: String,
+        /// Why.
+        reason: String,
+    },
 }
 
 /// Cells of an optimal grid path from the robot to the goal on the planning grid,

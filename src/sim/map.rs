@@ -424,9 +424,10 @@ impl KnownMap {
     pub fn nearest_occupied(&self, p: Point, max: f64) -> Option<f64> {
         let g = &self.planning;
         let res = g.resolution();
-        let n = ceil_i64(max / res) + 1;
         let c = g.cell_at(p)?;
         let (w, h) = (g.width() as i64, g.height() as i64);
+        // No farther than the map reaches, whatever `max` is.
+        let n = ceil_i64(max / res).saturating_add(1).min(w.max(h));
         let mut best: Option<f64> = None;
         for dy in -n..=n {
             let y = c.y as i64 + dy;

@@ -19,31 +19,36 @@ use serde::{Deserialize, Serialize};
 /// and an incremental search): 100 m x 100 m at 0.05 m.
 pub const MAX_MAP_CELLS: f64 = 4_000_000.0;
 
+/// The largest value of any simulation or planner quantity (seconds, metres,
+/// rates, gains): far beyond any robot, and small enough that products of two stay
+/// finite.
+pub const MAX_QUANTITY: f64 = 1e6;
+
 /// Every simulation setting, with the Burger's figures as defaults.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct SimConfig {
     /// Integration and control step (s); 20 Hz as in the paper's code.
-    #[schema(exclusive_minimum = 0.0)]
+    #[schema(exclusive_minimum = 0.0, maximum = 1e6)]
     pub dt: f64,
     /// LiDAR scans per second.
-    #[schema(exclusive_minimum = 0.0)]
+    #[schema(exclusive_minimum = 0.0, maximum = 1e6)]
     pub scan_rate_hz: f64,
     /// LiDAR beams per scan, evenly spaced over 360°.
     #[schema(minimum = 1, maximum = 4096)]
     #[serde(deserialize_with = "crate::integral::unsigned")]
     pub beams: usize,
     /// Minimum valid range (m).
-    #[schema(minimum = 0.0)]
+    #[schema(minimum = 0.0, maximum = 1e6)]
     pub range_min: f64,
     /// Maximum range (m).
-    #[schema(exclusive_minimum = 0.0)]
+    #[schema(exclusive_minimum = 0.0, maximum = 1e6)]
     pub range_max: f64,
     /// Standard deviation of the range noise (m).
-    #[schema(minimum = 0.0)]
+    #[schema(minimum = 0.0, maximum = 1e6)]
     pub range_noise_sd: f64,
     /// Occupancy grid cell size (m).
-    #[schema(exclusive_minimum = 0.0)]
+    #[schema(exclusive_minimum = 0.0, maximum = 1e6)]
     pub map_resolution: f64,
     /// Log-odds added to a cell a beam ends in.
     #[schema(exclusive_minimum = 0.0, maximum = 3.4028235e38)]
@@ -67,37 +72,37 @@ pub struct SimConfig {
     #[schema(minimum = 0.0, maximum = 5.0)]
     pub safety_margin: f64,
     /// Maximum linear speed (m/s).
-    #[schema(exclusive_minimum = 0.0)]
+    #[schema(exclusive_minimum = 0.0, maximum = 1e6)]
     pub max_speed: f64,
     /// Maximum angular speed (rad/s).
-    #[schema(exclusive_minimum = 0.0)]
+    #[schema(exclusive_minimum = 0.0, maximum = 1e6)]
     pub max_turn_rate: f64,
     /// Linear acceleration limit (m/s²).
-    #[schema(exclusive_minimum = 0.0)]
+    #[schema(exclusive_minimum = 0.0, maximum = 1e6)]
     pub max_accel: f64,
     /// Angular acceleration limit (rad/s²).
-    #[schema(exclusive_minimum = 0.0)]
+    #[schema(exclusive_minimum = 0.0, maximum = 1e6)]
     pub max_turn_accel: f64,
     /// Distance to the goal that counts as arrival (m).
-    #[schema(exclusive_minimum = 0.0)]
+    #[schema(exclusive_minimum = 0.0, maximum = 1e6)]
     pub goal_tolerance: f64,
     /// Distance to a waypoint that counts as reaching it (m).
-    #[schema(exclusive_minimum = 0.0)]
+    #[schema(exclusive_minimum = 0.0, maximum = 1e6)]
     pub waypoint_tolerance: f64,
     /// Heading error above which the robot turns on the spot (rad).
-    #[schema(exclusive_minimum = 0.0)]
+    #[schema(exclusive_minimum = 0.0, maximum = 1e6)]
     pub turn_in_place: f64,
     /// Proportional gain from heading error to turn rate (1/s).
-    #[schema(exclusive_minimum = 0.0)]
+    #[schema(exclusive_minimum = 0.0, maximum = 1e6)]
     pub heading_gain: f64,
     /// Distance from a waypoint at which the robot starts to slow down (m).
-    #[schema(exclusive_minimum = 0.0)]
+    #[schema(exclusive_minimum = 0.0, maximum = 1e6)]
     pub slow_radius: f64,
     /// Simulated time limit (s).
-    #[schema(exclusive_minimum = 0.0)]
+    #[schema(exclusive_minimum = 0.0, maximum = 1e6)]
     pub time_limit: f64,
     /// A run with no 0.05 m of progress toward the goal for this long is stuck (s).
-    #[schema(exclusive_minimum = 0.0)]
+    #[schema(exclusive_minimum = 0.0, maximum = 1e6)]
     pub stuck_time: f64,
     /// Most planner decisions per run before the run counts as stuck.
     #[schema(minimum = 1, maximum = 4294967295_u64)]
@@ -158,9 +163,13 @@ impl SimConfig {
             ("time_limit", self.time_limit),
             ("stuck_time", self.stuck_time),
         ];
+        // Every quantity has a generous upper bound, so that no product of two of
+        // them overflows to infinity (and then to NaN) inside a run.
         for (name, v) in positive {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(format!("sim.{name} must be a finite number > 0 (got {v})"));
+            if !(v.is_finite() && v > 0.0 && v <= MAX_QUANTITY) {
+                return Err(format!(
+                    "sim.{name} must be a number > 0 and at most {MAX_QUANTITY} (got {v})"
+                ));
             }
         }
         for (name, v) in [
@@ -168,8 +177,10 @@ impl SimConfig {
             ("range_noise_sd", self.range_noise_sd),
             ("safety_margin", self.safety_margin),
         ] {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(format!("sim.{name} must be a finite number >= 0 (got {v})"));
+            if !(v.is_finite() && (0.0..=MAX_QUANTITY).contains(&v)) {
+                return Err(format!(
+                    "sim.{name} must be a number >= 0 and at most {MAX_QUANTITY} (got {v})"
+                ));
             }
         }
         for (name, v) in [

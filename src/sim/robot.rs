@@ -77,9 +77,12 @@ impl Robot {
         // The fastest turn rate from which the acceleration limit still stops the
         // turn at the target heading: w² = 2 a |err|.
         let w_stop = (2.0 * cfg.max_turn_accel * err.abs()).sqrt();
+        // max/min rather than clamp: they never panic, even on a NaN bound.
         let w = (cfg.heading_gain * err)
-            .clamp(-w_stop, w_stop)
-            .clamp(-cfg.max_turn_rate, cfg.max_turn_rate);
+            .max(-w_stop)
+            .min(w_stop)
+            .max(-cfg.max_turn_rate)
+            .min(cfg.max_turn_rate);
         if err.abs() > cfg.turn_in_place {
             return (0.0, w);
         }

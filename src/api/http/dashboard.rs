@@ -3,9 +3,10 @@
 //! without JavaScript), plus the stylesheet and script they link. The script only
 //! adds live progress, cancel, the run filter and the submit form.
 
+use super::extract::{NoParams, Path, Query};
 use crate::api::{ApiError, ExperimentQuery, ExperimentView, Service};
 use crate::html::{self, esc};
-use axum::extract::{Path, State};
+use axum::extract::State;
 use axum::http::header;
 use axum::response::{Html, IntoResponse, Response};
 use axum::routing::get;
@@ -65,7 +66,10 @@ fn progress(v: &ExperimentView, reload: bool) -> String {
     )
 }
 
-async fn index(State(service): State<Service>) -> Result<Html<String>, ApiError> {
+async fn index(
+    State(service): State<Service>,
+    _: Query<NoParams>,
+) -> Result<Html<String>, ApiError> {
     let experiments = service
         .experiments(&ExperimentQuery::default())
         .await?
@@ -149,6 +153,7 @@ async fn index(State(service): State<Service>) -> Result<Html<String>, ApiError>
 async fn world_page(
     State(service): State<Service>,
     Path(id): Path<String>,
+    _: Query<NoParams>,
 ) -> Result<Html<String>, ApiError> {
     let entry = service.world(&id).await?;
     let map = service.map_svg(&id).await?;
@@ -176,6 +181,7 @@ async fn world_page(
 async fn experiment_page(
     State(service): State<Service>,
     Path(id): Path<String>,
+    _: Query<NoParams>,
 ) -> Result<Html<String>, ApiError> {
     let view = service.experiment(&id).await?;
     let head = {
