@@ -49,25 +49,31 @@ pub enum ServeError {
     Server(String),
 }
 
-/// Resolves when SIGTERM or Ctrl-C arrives.
-async fn termination() {
-    let ctrl_c = async {
-        let _ = tokio::signal::ctrl_c().await;
-    };
+/// Resolves when SIGTERM or Ctrl-C arrives. The SIGTERM handler is installed
+/// when this is called, not when it is first polled, so that a SIGTERM sent as
+/// soon as the server says it is listening still shuts it down gracefully.
+fn termination() -> impl std::future::Future<Output = ()> {
     #[cfg(unix)]
-    let term = async {
-        match tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
-            Ok(mut s) => {
-                s.recv().await;
+    let term = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()).ok();
+    async move {
+        let ctrl_c = async {
+            let _ = tokio::signal::ctrl_c().await;
+        };
+        #[cfg(unix)]
+        let term = async move {
+            match term {
+                Some(mut s) => {
+                    s.recv().await;
+                }
+                None => std::future::pending::<()>().await,
             }
-            Err(_) => std::future::pending::<()>().await,
+        };
+        #[cfg(not(unix))]
+        let term = std::future::pending::<()>();
+        tokio::select! {
+            _ = ctrl_c => {}
+            _ = term => {}
         }
-    };
-    #[cfg(not(unix))]
-    let term = std::future::pending::<()>();
-    tokio::select! {
-        _ = ctrl_c => {}
-        _ = term => {}
     }
 }
 
@@ -139,6 +145,7 @@ pub async fn serve(config: ServeConfig) -> Result<(), ServeError> {
         .map_err(|e| ServeError::Server(format!("reflection: {e}")))?;
 
     let pool = WorkerPool::start(store.clone(), workers, signals.clone());
+    let terminated = termination();
     tracing::info!(
         http = %http_addr, grpc = %grpc_addr, db = %config.db, workers,
         auth = config.token.is_some(), "listening"
@@ -172,7 +179,7 @@ pub async fn serve(config: ServeConfig) -> Result<(), ServeError> {
     let http_task = tokio::spawn(async move { http_server.await });
     let grpc_task = tokio::spawn(grpc_server);
 
-    termination().await;
+    terminated.await;
     tracing::info!("shutting down: no new work; finishing runs in flight");
     health
         .set_not_serving::<grpc::proto::worlds_server::WorldsServer<grpc::GrpcApi>>()

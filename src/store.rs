@@ -8,7 +8,8 @@
 //! and a cancelled run's late result is dropped. The unique key on (experiment,
 //! world, planner, run index) makes double planning impossible too. A process that
 //! dies leaves claimed runs `running`; [`Store::release_running`] returns them to
-//! the queue at the next start. One server process per database file.
+//! the queue at the next start. One server process per database file: the store
+//! holds an exclusive lock on it, and a second process is refused at start.
 
 use crate::run::RunRecord;
 use crate::world::World;
@@ -29,6 +30,23 @@ pub enum StoreError {
     /// A stored value does not parse (the file was edited by hand or is damaged).
     #[error("stored data is damaged: {0}")]
     Corrupt(String),
+    /// The database file cannot be opened or created.
+    #[error("cannot open the database {path}: {source}")]
+    Open {
+        /// The file.
+        path: String,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// Another process has the database file open.
+    #[error(
+        "{path} is in use by another pathlab process; one process serves a SQLite file \
+         (stop the other one, or give this one another --db)"
+    )]
+    InUse {
+        /// The file.
+        path: String,
+    },
 }
 
 type Result<T> = std::result::Result<T, StoreError>;
@@ -184,6 +202,10 @@ pub struct ExperimentFilter {
 #[derive(Clone, Debug)]
 pub struct Store {
     pool: SqlitePool,
+    /// The database file, held with an exclusive advisory lock (`flock`) for the
+    /// store's life: one process per SQLite file, because this process's workers
+    /// are the only ones that return its dead runs to the queue.
+    _owner: Option<std::sync::Arc<std::fs::File>>,
 }
 
 impl Store {
@@ -199,6 +221,11 @@ impl Store {
             SqliteConnectOptions::new()
                 .filename(db)
                 .create_if_missing(true)
+        };
+        let owner = if memory || options.get_filename() == std::path::Path::new(":memory:") {
+            None
+        } else {
+            Some(std::sync::Arc::new(lock_file(options.get_filename())?))
         };
         let options = options
             .journal_mode(if memory {
@@ -228,7 +255,10 @@ impl Store {
                 .await?
         };
         sqlx::migrate!("./migrations").run(&pool).await?;
-        Ok(Store { pool })
+        Ok(Store {
+            pool,
+            _owner: owner,
+        })
     }
 
     /// Closes every connection, after the queries in flight finish.
@@ -605,6 +635,32 @@ impl Store {
         .fetch_one(&self.pool)
         .await?;
         Ok(n as u64)
+    }
+}
+
+/// Creates the database file if needed and takes an exclusive lock on it, or says
+/// which file another process holds. (SQLite's own locks are POSIX record locks;
+/// this `flock` is independent of them, so other readers, e.g. `sqlite3`, still
+/// work.)
+fn lock_file(path: &std::path::Path) -> Result<std::fs::File> {
+    let shown = path.display().to_string();
+    let file = std::fs::OpenOptions::new()
+        .read(true)
+        .write(true)
+        .create(true)
+        .truncate(false)
+        .open(path)
+        .map_err(|source| StoreError::Open {
+            path: shown.clone(),
+            source,
+        })?;
+    match file.try_lock() {
+        Ok(()) => Ok(file),
+        Err(std::fs::TryLockError::WouldBlock) => Err(StoreError::InUse { path: shown }),
+        Err(std::fs::TryLockError::Error(source)) => Err(StoreError::Open {
+            path: shown,
+            source,
+        }),
     }
 }
 

@@ -140,3 +140,34 @@ async fn sigkill_and_sigterm_lose_and_repeat_nothing() {
     drop(third);
     let _ = std::fs::remove_dir_all(dir);
 }
+
+#[test]
+fn a_second_process_on_the_same_sqlite_file_is_refused() {
+    let dir = common::scratch("second-process");
+    let db = dir.join("pathlab.db");
+    let first = Server::start(db.to_str().unwrap(), &[]);
+    let second = std::process::Command::new(env!("CARGO_BIN_EXE_pathlab"))
+        .args([
+            "serve",
+            "--http",
+            "127.0.0.1:0",
+            "--grpc",
+            "127.0.0.1:0",
+            "--db",
+        ])
+        .arg(&db)
+        .output()
+        .unwrap();
+    assert!(!second.status.success());
+    let err = String::from_utf8_lossy(&second.stderr);
+    assert!(
+        err.contains("in use by another pathlab process") && err.contains("pathlab.db"),
+        "{err}"
+    );
+    // The first one is unharmed, and once it is gone the file can be opened again.
+    assert!(first.logged("listening"));
+    assert_eq!(first.terminate(), Some(0));
+    let again = Server::start(db.to_str().unwrap(), &[]);
+    assert_eq!(again.terminate(), Some(0));
+    let _ = std::fs::remove_dir_all(dir);
+}
