@@ -289,14 +289,7 @@ fn import_file(path: &Path, o: &ImportOptions) -> Result<World, CliError> {
     };
     let mut world = match ext.as_deref() {
         Some("world") | Some("sdf") | Some("xml") => {
-            let defaults = sdf::SdfOptions::default();
-            let opts = sdf::SdfOptions {
-                name: o.name.clone(),
-                start: o.start.unwrap_or(defaults.start),
-                goal: o.goal.unwrap_or(defaults.goal),
-                poses: o.poses,
-                ..defaults
-            };
+            let opts = sdf::SdfOptions::chosen(o.name.clone(), o.start, o.goal, o.poses);
             sdf::import_sdf(&text, &opts).map_err(wrap)?
         }
         Some("map") => {

@@ -38,14 +38,7 @@ impl Service {
 
     /// Parses a Gazebo SDF world.
     pub fn import_sdf(&self, text: &str, o: &SdfImport) -> Result<World, ApiError> {
-        let defaults = sdf::SdfOptions::default();
-        let opts = sdf::SdfOptions {
-            name: o.name.clone(),
-            start: o.start.unwrap_or(defaults.start),
-            goal: o.goal.unwrap_or(defaults.goal),
-            poses: o.poses,
-            ..defaults
-        };
+        let opts = sdf::SdfOptions::chosen(o.name.clone(), o.start, o.goal, o.poses);
         sdf::import_sdf(text, &opts).map_err(|e| ApiError::invalid(format!("SDF world: {e}")))
     }
 

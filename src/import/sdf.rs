@@ -62,6 +62,26 @@ impl Default for SdfOptions {
     }
 }
 
+impl SdfOptions {
+    /// The defaults, with the name, start, goal and pose source a user chose (a
+    /// start or goal left out stays the paper's).
+    pub fn chosen(
+        name: Option<String>,
+        start: Option<Point>,
+        goal: Option<Point>,
+        poses: PoseSource,
+    ) -> Self {
+        let defaults = SdfOptions::default();
+        SdfOptions {
+            name,
+            start: start.unwrap_or(defaults.start),
+            goal: goal.unwrap_or(defaults.goal),
+            poses,
+            ..defaults
+        }
+    }
+}
+
 /// A planar pose: translation and yaw.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Pose2 {

@@ -35,22 +35,31 @@ pub struct ErrorDetail {
     message: String,
 }
 
-/// The error codes.
-#[derive(serde::Serialize, utoipa::ToSchema)]
-#[serde(rename_all = "snake_case")]
-#[allow(dead_code)] // the schema's vocabulary; bodies are built from `ErrorKind`
-enum ErrorCode {
-    BadRequest,
-    Unauthorized,
-    NotFound,
-    MethodNotAllowed,
-    Conflict,
-    TooLarge,
-    UnsupportedMediaType,
-    Invalid,
-    QueueFull,
-    Unavailable,
-    Internal,
+/// The schema of the error codes: every [`ErrorKind`]'s code, and the router's
+/// own `method_not_allowed`.
+struct ErrorCode;
+
+/// The code of a 405, which no [`ErrorKind`] stands for (the router answers it).
+pub(super) const METHOD_NOT_ALLOWED: &str = "method_not_allowed";
+
+impl utoipa::PartialSchema for ErrorCode {
+    fn schema() -> utoipa::openapi::RefOr<utoipa::openapi::schema::Schema> {
+        use utoipa::openapi::schema::{ObjectBuilder, Type};
+        let codes = ErrorKind::ALL
+            .iter()
+            .map(|k| k.code())
+            .chain([METHOD_NOT_ALLOWED]);
+        ObjectBuilder::new()
+            .schema_type(Type::String)
+            .enum_values(Some(codes))
+            .into()
+    }
+}
+
+impl utoipa::ToSchema for ErrorCode {
+    fn name() -> std::borrow::Cow<'static, str> {
+        "ErrorCode".into()
+    }
 }
 
 /// The HTTP status of an error kind.

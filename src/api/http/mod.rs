@@ -106,7 +106,7 @@ async fn no_route(method: Method, uri: axum::http::Uri) -> ApiError {
 async fn no_method(method: Method, uri: axum::http::Uri) -> Response {
     error::error_response(
         StatusCode::METHOD_NOT_ALLOWED,
-        "method_not_allowed",
+        error::METHOD_NOT_ALLOWED,
         format!("{} does not take {method}", uri.path()),
     )
 }
