@@ -40,6 +40,7 @@ fn experiment_page(c: &mut Criterion) {
         runs: REAL,
         seed: 1,
         params: Params::default(),
+        priority: 0,
     };
     let real = base.run(0, |_| {}).expect("the real runs");
     let runs_per_group = REAL * COPIES;
@@ -101,6 +102,7 @@ fn experiment_page(c: &mut Criterion) {
                 id,
                 &serde_json::to_string(&spec).unwrap(),
                 &serde_json::to_string(&worlds).unwrap(),
+                0,
                 &slots,
                 1_000_000,
             )
@@ -109,7 +111,11 @@ fn experiment_page(c: &mut Criterion) {
             .unwrap();
         // Claims come in plan order, the order the records were made in.
         for r in &records {
-            let claim = store.claim().await.unwrap().unwrap();
+            let claim = store
+                .claim("bench", &pathlab::store::LeasePolicy { batch: 1, ..Default::default() })
+                .await
+                .unwrap()
+                .remove(0);
             assert_eq!(
                 (claim.planner.as_str(), claim.run_index),
                 (r.planner.as_str(), r.run_index)

@@ -17,7 +17,7 @@ use pathlab::api::{grpc, http, Limits, Service};
 use pathlab::experiment::Experiment;
 use pathlab::run::{execute, oracle_length, Params};
 use pathlab::store::Store;
-use pathlab::worker::{Signals, WorkerPool};
+use pathlab::worker::{Signals, WorkerConfig, WorkerPool};
 use pathlab::world::builtin;
 use serde_json::json;
 use std::hint::black_box;
@@ -188,7 +188,7 @@ fn queue(c: &mut Criterion) {
         .collect();
     s.rt.block_on(
         s.store
-            .insert_experiment("bench", "{}", "[]", &runs, u64::MAX),
+            .insert_experiment("bench", "{}", "[]", 0, &runs, u64::MAX),
     )
     .unwrap()
     .unwrap();
@@ -196,7 +196,12 @@ fn queue(c: &mut Criterion) {
     g.bench_function("claim_and_store_one_run", |b| {
         b.iter(|| {
             s.rt.block_on(async {
-                let claim = s.store.claim().await.unwrap().unwrap();
+                let claim = s
+                    .store
+                    .claim("bench", &pathlab::store::LeasePolicy { batch: 1, ..Default::default() })
+                    .await
+                    .unwrap()
+                    .remove(0);
                 assert!(s.store.finish(&claim, &Ok(record.clone())).await.unwrap());
             })
         })
@@ -212,7 +217,15 @@ fn experiment(c: &mut Criterion) {
     let db = dir.join("experiment.db").display().to_string();
     let s = start(&db);
     let _pool =
-        s.rt.block_on(async { WorkerPool::start(s.store.clone(), 2, s.signals.clone()) });
+        s.rt.block_on(async { WorkerPool::start(
+            s.store.clone(),
+            WorkerConfig {
+                workers: 2,
+                policy: Default::default(),
+                owner: "bench".into(),
+            },
+            s.signals.clone(),
+        ) });
     let names = ["easy", "medium", "hard"];
     let planners = ["psofs", "psoa", "psod"];
     let library = Experiment {
@@ -240,6 +253,7 @@ fn experiment(c: &mut Criterion) {
                         runs: 20,
                         seed: 1,
                         params: Params::default(),
+                        priority: 0,
                     })
                     .await
                     .unwrap();

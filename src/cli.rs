@@ -27,6 +27,57 @@ struct Cli {
     command: Command,
 }
 
+/// How workers claim (serve and worker).
+#[derive(clap::Args, Clone, Debug)]
+struct QueueArgs {
+    /// Seconds a claimed run's lease lasts without renewal; a worker renews its
+    /// leases three times per lease, and another worker takes the runs of one
+    /// that stopped once their leases expire.
+    #[arg(long, default_value_t = 30.0)]
+    lease_seconds: f64,
+    /// Runs a worker claims at once.
+    #[arg(long, default_value_t = 2)]
+    claim_batch: u32,
+    /// Attempts per run (a panic or a lost lease spends one) before it ends
+    /// failed with its last error.
+    #[arg(long, default_value_t = 3)]
+    max_attempts: u32,
+}
+
+impl QueueArgs {
+    fn policy(&self) -> Result<crate::store::LeasePolicy, CliError> {
+        if !(self.lease_seconds.is_finite() && (0.1..=86_400.0).contains(&self.lease_seconds)) {
+            return Err(CliError::Usage(
+                "--lease-seconds must be a number of seconds from 0.1 to 86400".into(),
+            ));
+        }
+        if !(1..=1000).contains(&self.claim_batch) {
+            return Err(CliError::Usage("--claim-batch must be 1 to 1000".into()));
+        }
+        if !(1..=1000).contains(&self.max_attempts) {
+            return Err(CliError::Usage("--max-attempts must be 1 to 1000".into()));
+        }
+        Ok(crate::store::LeasePolicy {
+            ttl: std::time::Duration::from_secs_f64(self.lease_seconds),
+            batch: self.claim_batch,
+            max_attempts: self.max_attempts,
+        })
+    }
+}
+
+fn cores() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
+fn grace(seconds: f64) -> Result<std::time::Duration, CliError> {
+    if !(seconds.is_finite() && (0.0..=86_400.0).contains(&seconds)) {
+        return Err(CliError::Usage(
+            "--shutdown-grace must be a number of seconds from 0 to 86400".into(),
+        ));
+    }
+    Ok(std::time::Duration::from_secs_f64(seconds))
+}
+
 #[derive(Clone, Copy, Debug, ValueEnum)]
 enum Poses {
     /// The <state> block's poses, where Gazebo last saw the boxes.
@@ -137,7 +188,7 @@ enum Command {
         html: Option<PathBuf>,
     },
     /// Serves the REST API (under /v1) and the gRPC API, with a pool of workers
-    /// running submitted experiments and a SQLite store.
+    /// running submitted experiments, on a SQLite file or a shared PostgreSQL.
     Serve {
         /// HTTP listen address; port 0 (or just "0") picks a free port.
         #[arg(long, default_value = "127.0.0.1:8080")]
@@ -145,12 +196,16 @@ enum Command {
         /// gRPC listen address; port 0 (or just "0") picks a free port.
         #[arg(long, default_value = "127.0.0.1:50051")]
         grpc: String,
-        /// SQLite database file, or sqlite::memory: for a throwaway one.
-        #[arg(long, default_value = "pathlab.db")]
+        /// The store: a SQLite file (or sqlite:PATH), sqlite::memory: for a
+        /// throwaway one, or postgres://... shared with other processes.
+        #[arg(long, env = "PATHLAB_DB", default_value = "pathlab.db")]
         db: String,
-        /// Workers running experiment runs (0: one per core).
-        #[arg(long, default_value_t = 0)]
-        workers: usize,
+        /// Workers running experiment runs (default: one per core; 0: none,
+        /// an API-only process, with `pathlab worker` processes elsewhere).
+        #[arg(long)]
+        workers: Option<usize>,
+        #[command(flatten)]
+        queue: QueueArgs,
         /// Bearer token required on every mutating request (POST; gRPC
         /// CreateWorld, Submit, Cancel, Plan, Evaluate).
         #[arg(long, env = "PATHLAB_TOKEN", hide_env_values = true)]
@@ -169,6 +224,28 @@ enum Command {
         max_concurrent_plans: usize,
         /// Seconds shutdown waits for runs in flight before it leaves them to the
         /// next start.
+        #[arg(long, default_value_t = 30.0)]
+        shutdown_grace: f64,
+        /// Log as text lines or as JSON objects (one per line, on stderr).
+        #[arg(long, value_enum, default_value = "text")]
+        log_format: LogFormat,
+    },
+    /// Runs workers only: claims runs from the store (PostgreSQL, shared with
+    /// `pathlab serve --workers 0` and other workers) until SIGTERM or Ctrl-C.
+    Worker {
+        /// The store (as for serve).
+        #[arg(long, env = "PATHLAB_DB")]
+        db: String,
+        /// Worker tasks (default: one per core).
+        #[arg(long)]
+        workers: Option<usize>,
+        /// Serve /healthz, /readyz and /metrics (Prometheus) on this address.
+        #[arg(long)]
+        metrics: Option<String>,
+        #[command(flatten)]
+        queue: QueueArgs,
+        /// Seconds shutdown waits for runs in flight before it leaves them to
+        /// other workers.
         #[arg(long, default_value_t = 30.0)]
         shutdown_grace: f64,
         /// Log as text lines or as JSON objects (one per line, on stderr).
@@ -493,6 +570,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
             grpc,
             db,
             workers,
+            queue,
             token,
             max_body_bytes,
             max_runs,
@@ -501,17 +579,15 @@ fn run(cli: Cli) -> Result<(), CliError> {
             shutdown_grace,
             log_format,
         } => {
-            if !(shutdown_grace.is_finite() && shutdown_grace >= 0.0) {
-                return Err(CliError::Usage(
-                    "--shutdown-grace must be a number of seconds >= 0".into(),
-                ));
-            }
+            let shutdown_grace = grace(shutdown_grace)?;
+            let policy = queue.policy()?;
             init_logging(log_format);
             let config = crate::server::ServeConfig {
                 http: listen_address(&http),
                 grpc: listen_address(&grpc),
                 db,
-                workers,
+                workers: workers.unwrap_or_else(cores),
+                policy,
                 token: token.filter(|t| !t.is_empty()),
                 limits: crate::api::Limits {
                     body_bytes: max_body_bytes,
@@ -519,13 +595,35 @@ fn run(cli: Cli) -> Result<(), CliError> {
                     queued_runs: max_queued_runs,
                     concurrent_plans: max_concurrent_plans,
                 },
-                shutdown_grace: std::time::Duration::from_secs_f64(shutdown_grace),
+                shutdown_grace,
             };
             let runtime = tokio::runtime::Builder::new_multi_thread()
                 .enable_all()
                 .build()
                 .map_err(CliError::Runtime)?;
             runtime.block_on(crate::server::serve(config))?;
+        }
+        Command::Worker {
+            db,
+            workers,
+            metrics,
+            queue,
+            shutdown_grace,
+            log_format,
+        } => {
+            let config = crate::server::WorkerProcessConfig {
+                db,
+                workers: workers.unwrap_or_else(cores).max(1),
+                policy: queue.policy()?,
+                metrics: metrics.as_deref().map(listen_address),
+                shutdown_grace: grace(shutdown_grace)?,
+            };
+            init_logging(log_format);
+            let runtime = tokio::runtime::Builder::new_multi_thread()
+                .enable_all()
+                .build()
+                .map_err(CliError::Runtime)?;
+            runtime.block_on(crate::server::work(config))?;
         }
         Command::Health { url, timeout } => {
             if !(timeout > 0.0 && timeout <= 3600.0) {

@@ -29,13 +29,15 @@
 //! The edges translate and call in; they alone do I/O and async:
 //!
 //! * [`cli`] and [`report`]: the command line, files in, JSON and tables out.
-//! * [`store`]: SQLite (sqlx): worlds, experiments, runs; the runs table is the
-//!   durable job queue.
-//! * [`worker`]: the worker pool that claims queued runs, executes them off the
-//!   async runtime and stores each at once.
+//! * [`store`]: SQLite or PostgreSQL (sqlx): worlds, experiments, runs; the runs
+//!   table is the durable job queue, with leases, fencing and fair claims.
+//! * [`worker`]: the worker pool that claims queued runs in small batches, renews
+//!   their leases, executes them off the async runtime and stores each at once.
+//! * [`listen`]: progress across processes (PostgreSQL LISTEN/NOTIFY).
 //! * [`api`]: the service's operations shared by [`api::http`] (axum, REST under
 //!   `/v1`) and [`api::grpc`] (tonic, with health and reflection).
-//! * [`server`]: `pathlab serve`: start-up, listeners, and shutdown in one place.
+//! * [`server`]: `pathlab serve` and `pathlab worker`: start-up, listeners, and
+//!   shutdown in one place.
 //! * [`telemetry`]: the Prometheus metrics behind `GET /metrics`.
 //! * [`health`]: `pathlab health`, the container's readiness probe.
 //!
@@ -56,6 +58,7 @@ pub mod health;
 pub mod html;
 pub mod import;
 pub mod integral;
+pub mod listen;
 pub mod metrics;
 pub mod planners;
 pub mod plots;

@@ -1,11 +1,14 @@
-//! `pathlab serve`: opens the store, returns runs a dead process left claimed to
-//! the queue, starts the workers, the HTTP and the gRPC servers, and shuts all of
-//! it down in one place on SIGTERM or Ctrl-C: stop accepting work, let in-flight
-//! requests and runs finish (runs are stored), end event streams, close the store.
+//! `pathlab serve` and `pathlab worker`: open the store, return runs a dead
+//! process left claimed to the queue (SQLite), start the workers, the HTTP and
+//! the gRPC servers (serve) or the metrics listener (worker), follow the other
+//! processes (PostgreSQL), watch the store's writes for readiness, and shut all
+//! of it down in one place on SIGTERM or Ctrl-C: stop accepting work, let
+//! in-flight requests and runs finish (runs are stored), end event streams,
+//! close the store.
 
 use crate::api::{grpc, http, Limits, Service};
-use crate::store::{Store, StoreError};
-use crate::worker::{Signals, WorkerPool};
+use crate::store::{LeasePolicy, Store, StoreError};
+use crate::worker::{process_owner, Signals, WorkerConfig, WorkerPool};
 use std::net::SocketAddr;
 use std::time::Duration;
 use tokio::net::TcpListener;
@@ -18,10 +21,13 @@ pub struct ServeConfig {
     pub http: String,
     /// gRPC listen address (`:0` picks a free port).
     pub grpc: String,
-    /// Database path or URL (`sqlite::memory:` for a throwaway one).
+    /// Database path or URL (`sqlite::memory:` for a throwaway one,
+    /// `postgres://...` for a shared one).
     pub db: String,
-    /// Worker count (0: one per core).
+    /// Worker count (0: an API-only process).
     pub workers: usize,
+    /// Leases, batches and attempts.
+    pub policy: LeasePolicy,
     /// Bearer token for mutating requests.
     pub token: Option<String>,
     /// Request limits.
@@ -87,9 +93,9 @@ async fn bind(addr: &str) -> Result<(TcpListener, SocketAddr), ServeError> {
     Ok((listener, local))
 }
 
-/// Runs the service until SIGTERM or Ctrl-C.
-pub async fn serve(config: ServeConfig) -> Result<(), ServeError> {
-    let store = Store::open(&config.db).await?;
+/// Opens the store and returns what a dead process left claimed (SQLite).
+async fn open_store(db: &str) -> Result<Store, ServeError> {
+    let store = Store::open(db).await?;
     let released = store.release_running().await?;
     if released > 0 {
         tracing::warn!(
@@ -97,13 +103,71 @@ pub async fn serve(config: ServeConfig) -> Result<(), ServeError> {
             "returned runs a previous process left unfinished to the queue"
         );
     }
+    Ok(store)
+}
+
+/// Sets every gRPC service's health (and the server's, the empty name).
+async fn set_grpc_health(health: &tonic_health::server::HealthReporter, serving: bool) {
+    use tonic_health::ServingStatus;
+    let status = if serving {
+        ServingStatus::Serving
+    } else {
+        ServingStatus::NotServing
+    };
+    use grpc::proto::{
+        experiments_server::ExperimentsServer, planning_server::PlanningServer,
+        worlds_server::WorldsServer,
+    };
+    use tonic::server::NamedService;
+    for name in [
+        "",
+        <WorldsServer<grpc::GrpcApi> as NamedService>::NAME,
+        <ExperimentsServer<grpc::GrpcApi> as NamedService>::NAME,
+        <PlanningServer<grpc::GrpcApi> as NamedService>::NAME,
+    ] {
+        health.set_service_status(name, status).await;
+    }
+}
+
+/// Every second: after a failed write, a probe write; the gRPC health follows
+/// whether the store takes writes (`/readyz` probes by itself).
+fn watch_store(
+    store: Store,
+    health: Option<tonic_health::server::HealthReporter>,
+    mut shutdown: watch::Receiver<bool>,
+) -> tokio::task::JoinHandle<()> {
+    tokio::spawn(async move {
+        let mut serving = true;
+        loop {
+            tokio::select! {
+                _ = tokio::time::sleep(Duration::from_secs(1)) => {}
+                _ = shutdown.wait_for(|s| *s) => return,
+            }
+            if !store.writable() {
+                let _ = store.probe_write().await;
+            }
+            let now = store.writable();
+            if now != serving {
+                serving = now;
+                if now {
+                    tracing::info!("the store takes writes again");
+                } else {
+                    tracing::error!("the store refuses writes; reporting not ready");
+                }
+                if let Some(h) = &health {
+                    set_grpc_health(h, now).await;
+                }
+            }
+        }
+    })
+}
+
+/// Runs the service until SIGTERM or Ctrl-C.
+pub async fn serve(config: ServeConfig) -> Result<(), ServeError> {
+    let store = open_store(&config.db).await?;
     let (shutdown_tx, shutdown_rx) = watch::channel(false);
     let signals = Signals::new(shutdown_rx);
-    let workers = if config.workers == 0 {
-        std::thread::available_parallelism().map_or(1, |n| n.get())
-    } else {
-        config.workers
-    };
+    let workers = config.workers;
     let service = Service::new(
         store.clone(),
         signals.clone(),
@@ -116,15 +180,7 @@ pub async fn serve(config: ServeConfig) -> Result<(), ServeError> {
 
     let (health, health_service) = tonic_health::server::health_reporter();
     let (worlds, experiments, planning) = grpc::services(service.clone());
-    health
-        .set_serving::<grpc::proto::worlds_server::WorldsServer<grpc::GrpcApi>>()
-        .await;
-    health
-        .set_serving::<grpc::proto::experiments_server::ExperimentsServer<grpc::GrpcApi>>()
-        .await;
-    health
-        .set_serving::<grpc::proto::planning_server::PlanningServer<grpc::GrpcApi>>()
-        .await;
+    set_grpc_health(&health, true).await;
     // Both reflection versions describe every service, themselves included, so a
     // client of either version sees the whole server.
     fn reflection() -> tonic_reflection::server::Builder<'static> {
@@ -144,7 +200,19 @@ pub async fn serve(config: ServeConfig) -> Result<(), ServeError> {
         .build_v1alpha()
         .map_err(|e| ServeError::Server(format!("reflection: {e}")))?;
 
-    let pool = WorkerPool::start(store.clone(), workers, signals.clone());
+    let pool = (workers > 0).then(|| {
+        WorkerPool::start(
+            store.clone(),
+            WorkerConfig {
+                workers,
+                policy: config.policy.clone(),
+                owner: process_owner(),
+            },
+            signals.clone(),
+        )
+    });
+    let listener = crate::listen::follow(&store, &signals);
+    let watcher = watch_store(store.clone(), Some(health.clone()), signals.shutdown.clone());
     let terminated = termination();
     tracing::info!(
         http = %http_addr, grpc = %grpc_addr, db = %config.db, workers,
@@ -181,9 +249,7 @@ pub async fn serve(config: ServeConfig) -> Result<(), ServeError> {
 
     terminated.await;
     tracing::info!("shutting down: no new work; finishing runs in flight");
-    health
-        .set_not_serving::<grpc::proto::worlds_server::WorldsServer<grpc::GrpcApi>>()
-        .await;
+    set_grpc_health(&health, false).await;
     let _ = shutdown_tx.send(true);
     signals.wake.notify_waiters();
 
@@ -198,13 +264,104 @@ pub async fn serve(config: ServeConfig) -> Result<(), ServeError> {
         Err(e) => failure = Some(format!("gRPC server: {e}")),
         Ok(Ok(())) => {}
     }
-    if !pool.join(config.shutdown_grace).await {
-        tracing::warn!("runs still in flight after the grace period; they will run again");
+    if let Some(pool) = pool {
+        if !pool.join(config.shutdown_grace).await {
+            tracing::warn!("runs still in flight after the grace period; they will run again");
+        }
+    }
+    let _ = watcher.await;
+    if let Some(l) = listener {
+        let _ = l.await;
     }
     let released = store.release_running().await?;
     if released > 0 {
         tracing::info!(runs = released, "returned unfinished runs to the queue");
     }
+    store.close().await;
+    tracing::info!("stopped");
+    match failure {
+        Some(f) => Err(ServeError::Server(f)),
+        None => Ok(()),
+    }
+}
+
+/// How to run a worker process.
+#[derive(Clone, Debug)]
+pub struct WorkerProcessConfig {
+    /// Database URL (PostgreSQL to share it with other processes).
+    pub db: String,
+    /// Worker tasks (at least one).
+    pub workers: usize,
+    /// Leases, batches and attempts.
+    pub policy: LeasePolicy,
+    /// Where to serve `/healthz`, `/readyz` and `/metrics`, if anywhere.
+    pub metrics: Option<String>,
+    /// How long shutdown waits for runs in flight.
+    pub shutdown_grace: Duration,
+}
+
+/// `pathlab worker`: workers only, until SIGTERM or Ctrl-C.
+pub async fn work(config: WorkerProcessConfig) -> Result<(), ServeError> {
+    let store = open_store(&config.db).await?;
+    let (shutdown_tx, shutdown_rx) = watch::channel(false);
+    let signals = Signals::new(shutdown_rx);
+    let owner = process_owner();
+    let metrics = match &config.metrics {
+        Some(addr) => {
+            let (listener, local) = bind(addr).await?;
+            let service = Service::new(
+                store.clone(),
+                signals.clone(),
+                Limits::default(),
+                None,
+            );
+            let mut stop = signals.shutdown.clone();
+            let server = axum::serve(listener, http::ops_router(service))
+                .with_graceful_shutdown(async move {
+                    let _ = stop.wait_for(|s| *s).await;
+                });
+            Some((local, tokio::spawn(async move { server.await })))
+        }
+        None => None,
+    };
+    let workers = config.workers.max(1);
+    let pool = WorkerPool::start(
+        store.clone(),
+        WorkerConfig {
+            workers,
+            policy: config.policy.clone(),
+            owner: owner.clone(),
+        },
+        signals.clone(),
+    );
+    let listener = crate::listen::follow(&store, &signals);
+    let watcher = watch_store(store.clone(), None, signals.shutdown.clone());
+    let terminated = termination();
+    tracing::info!(
+        db = %config.db, workers, owner = %owner,
+        metrics = %metrics.as_ref().map_or("-".to_string(), |m| m.0.to_string()),
+        "working"
+    );
+    terminated.await;
+    tracing::info!("shutting down: no new claims; finishing runs in flight");
+    let _ = shutdown_tx.send(true);
+    signals.wake.notify_waiters();
+    if !pool.join(config.shutdown_grace).await {
+        tracing::warn!("runs still in flight after the grace period; their leases will expire");
+    }
+    let _ = watcher.await;
+    if let Some(l) = listener {
+        let _ = l.await;
+    }
+    let mut failure = None;
+    if let Some((_, task)) = metrics {
+        match task.await {
+            Ok(Err(e)) => failure = Some(format!("metrics server: {e}")),
+            Err(e) => failure = Some(format!("metrics server: {e}")),
+            Ok(Ok(())) => {}
+        }
+    }
+    store.release_running().await?;
     store.close().await;
     tracing::info!("stopped");
     match failure {

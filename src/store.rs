@@ -1,21 +1,45 @@
-//! The store: worlds, experiments and runs in SQLite (sqlx, WAL mode), schema in
-//! `migrations/`, applied at open.
+//! The store: worlds, experiments and runs, in SQLite (the embedded default, WAL
+//! mode) or PostgreSQL (shared by any number of processes), through sqlx's `Any`
+//! driver so that every query is written once. Schemas in `migrations/sqlite` and
+//! `migrations/postgres`, applied at open; the same text in every column on both.
 //!
 //! The `runs` table doubles as the job queue. Every planned run is inserted as
-//! `pending` with the experiment, in one transaction; a worker claims the oldest
-//! pending run (`running`) and later stores its record (`done`) or error
-//! (`failed`) only if the run is still `running`, so a run is never stored twice,
-//! and a cancelled run's late result is dropped. The unique key on (experiment,
-//! world, planner, run index) makes double planning impossible too. A process that
-//! dies leaves claimed runs `running`; [`Store::release_running`] returns them to
-//! the queue at the next start. One server process per database file: the store
-//! holds an exclusive lock on it, and a second process is refused at start.
+//! `pending` with its experiment, in one transaction. A worker claims a small
+//! batch ([`Store::claim`]): each claimed run becomes `running` with a lease (the
+//! claiming process and an expiry by the database's clock) and its attempt count
+//! goes up by one. The attempt is the fencing token: [`Store::finish`] stores a
+//! result only while the run is still `running` under that same attempt, so a run
+//! is never stored twice, and the late result of a run whose lease expired and was
+//! claimed again, or whose experiment was cancelled, is dropped. A lease the owner
+//! stops renewing ([`Store::renew`]) expires, and the next claim by anyone takes
+//! the run again, until it has had `max_attempts`; then it ends `failed`.
+//!
+//! Which runs a claim takes (the scheduling rule): first runs whose lease expired;
+//! then pending runs of the open experiment with the highest `priority`, among
+//! equals the one claimed least recently (`claim_seq`, bumped at every claim),
+//! which makes claims round-robin across running experiments; within an
+//! experiment, in plan order.
+//!
+//! Every write is one transaction (`BEGIN IMMEDIATE` on SQLite, so that two
+//! writers never deadlock on a lock upgrade; `FOR UPDATE SKIP LOCKED` on
+//! PostgreSQL, so that concurrent claimers take different runs). A failed
+//! statement or commit rolls the transaction back before the connection returns
+//! to the pool, or closes the connection if even that fails: an error never
+//! leaves a transaction open (an open one held SQLite's write lock forever).
+//! Writes that fail are counted, and [`Store::writable`] says whether the last
+//! one succeeded.
+//!
+//! With SQLite, one process owns the file: the store holds an exclusive `flock`
+//! on it and a second process is refused at start.
 
 use crate::run::RunRecord;
 use crate::world::World;
-use sqlx::sqlite::{SqliteConnectOptions, SqliteJournalMode, SqlitePoolOptions, SqliteSynchronous};
-use sqlx::{QueryBuilder, Row, SqlitePool};
+use sqlx::any::{AnyPoolOptions, AnyRow};
+use sqlx::pool::PoolConnection;
+use sqlx::{Any, AnyConnection, AnyPool, Executor, Row};
 use std::str::FromStr;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::Arc;
 use std::time::Duration;
 
 /// Why the store failed.
@@ -24,6 +48,12 @@ pub enum StoreError {
     /// The database refused or failed.
     #[error("database error: {0}")]
     Db(#[from] sqlx::Error),
+    /// The `--db` value names no database this store can open.
+    #[error(
+        "{0:?} is not a database: give a SQLite file path, sqlite:PATH, sqlite::memory: \
+         or a postgres:// URL"
+    )]
+    BadUrl(String),
     /// The schema could not be brought up to date.
     #[error("database migration failed: {0}")]
     Migrate(#[from] sqlx::migrate::MigrateError),
@@ -51,7 +81,6 @@ pub enum StoreError {
 
 type Result<T> = std::result::Result<T, StoreError>;
 
-const NOW: &str = "strftime('%Y-%m-%dT%H:%M:%fZ', 'now')";
 
 /// What inserting a world did.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -147,6 +176,8 @@ impl ExperimentRow {
 pub struct Claim {
     /// The run's row id.
     pub id: i64,
+    /// Which claim of the run this is (1 for the first): the fencing token.
+    pub attempt: i64,
     /// Its experiment.
     pub experiment_id: String,
     /// World id (= name).
@@ -198,67 +229,182 @@ pub struct ExperimentFilter {
     pub limit: Option<u32>,
 }
 
-/// The SQLite store.
+/// Which database engine a store runs on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Backend {
+    /// One SQLite file (or memory), owned by one process.
+    Sqlite,
+    /// A PostgreSQL database, shared by any number of processes.
+    Postgres,
+}
+
+/// How a worker process claims: its lease length, batch size and attempt limit.
+#[derive(Clone, Debug)]
+pub struct LeasePolicy {
+    /// How long a claim holds a run without a renewal.
+    pub ttl: Duration,
+    /// Runs taken per claim.
+    pub batch: u32,
+    /// Claims of one run before it ends `failed` (a panic or a lost lease each
+    /// spends one).
+    pub max_attempts: u32,
+}
+
+impl Default for LeasePolicy {
+    fn default() -> Self {
+        LeasePolicy {
+            ttl: Duration::from_secs(30),
+            batch: 2,
+            max_attempts: 3,
+        }
+    }
+}
+
+/// What returning a failed attempt to the queue did.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Retry {
+    /// Pending again, for another attempt.
+    Requeued,
+    /// That was its last attempt: the run ended `failed`.
+    Failed,
+    /// The claim no longer held the run (reclaimed or cancelled).
+    Lost,
+}
+
+/// The channel PostgreSQL notifies with an experiment id whenever its progress
+/// changes (a run stored, the experiment cancelled).
+pub const PROGRESS_CHANNEL: &str = "pathlab_progress";
+/// The channel PostgreSQL notifies when runs are queued.
+pub const QUEUE_CHANNEL: &str = "pathlab_queue";
+
+/// Write failures, shared by every clone of a store.
+#[derive(Debug, Default)]
+struct WriteHealth {
+    failing: AtomicBool,
+    failures: AtomicU64,
+}
+
+/// The store.
 #[derive(Clone, Debug)]
 pub struct Store {
-    pool: SqlitePool,
-    /// The database file, held with an exclusive advisory lock (`flock`) for the
+    pool: AnyPool,
+    backend: Backend,
+    /// The PostgreSQL URL, for listeners (None on SQLite).
+    url: Option<String>,
+    health: Arc<WriteHealth>,
+    /// The SQLite file, held with an exclusive advisory lock (`flock`) for the
     /// store's life: one process per SQLite file, because this process's workers
     /// are the only ones that return its dead runs to the queue.
-    _owner: Option<std::sync::Arc<std::fs::File>>,
+    _owner: Option<Arc<std::fs::File>>,
+}
+
+/// Ensures `s` reaches SQLite's URL parser as the file name it is (which
+/// percent-decodes it and splits at `?`).
+fn sqlite_url_path(path: &std::path::Path) -> String {
+    let mut out = String::new();
+    for c in path.to_string_lossy().chars() {
+        match c {
+            '%' => out.push_str("%25"),
+            '?' => out.push_str("%3F"),
+            '#' => out.push_str("%23"),
+            c => out.push(c),
+        }
+    }
+    out
 }
 
 impl Store {
-    /// Opens (creating if needed) the database at `db`: a file path, a `sqlite:` URL,
-    /// or `sqlite::memory:` for a throwaway database; applies the migrations.
+    /// Opens (creating if needed) the database `db`: a SQLite file path, a
+    /// `sqlite:` URL, `sqlite::memory:` for a throwaway database, or a
+    /// `postgres://` URL; applies the migrations.
     pub async fn open(db: &str) -> Result<Store> {
+        sqlx::any::install_default_drivers();
+        let health = Arc::new(WriteHealth::default());
+        if db.starts_with("postgres://") || db.starts_with("postgresql://") {
+            let pool = AnyPoolOptions::new()
+                .max_connections(16)
+                .acquire_timeout(Duration::from_secs(10))
+                .connect(db)
+                .await?;
+            sqlx::migrate!("./migrations/postgres").run(&pool).await?;
+            return Ok(Store {
+                pool,
+                backend: Backend::Postgres,
+                url: Some(db.to_string()),
+                health,
+                _owner: None,
+            });
+        }
+        if db.contains("://") && !db.starts_with("sqlite://") {
+            return Err(StoreError::BadUrl(db.to_string()));
+        }
         let memory = db == "sqlite::memory:" || db == ":memory:";
-        let options = if memory {
-            SqliteConnectOptions::from_str("sqlite::memory:")?
-        } else if db.starts_with("sqlite:") {
-            SqliteConnectOptions::from_str(db)?.create_if_missing(true)
+        let (url, owner) = if memory {
+            ("sqlite::memory:".to_string(), None)
         } else {
-            SqliteConnectOptions::new()
-                .filename(db)
-                .create_if_missing(true)
-        };
-        let owner = if memory || options.get_filename() == std::path::Path::new(":memory:") {
-            None
-        } else {
-            Some(std::sync::Arc::new(lock_file(options.get_filename())?))
-        };
-        let options = options
-            .journal_mode(if memory {
-                SqliteJournalMode::Memory
+            let path = if db.starts_with("sqlite:") {
+                sqlx::sqlite::SqliteConnectOptions::from_str(db)?
+                    .get_filename()
+                    .to_path_buf()
             } else {
-                SqliteJournalMode::Wal
+                std::path::PathBuf::from(db)
+            };
+            if path.as_os_str() == ":memory:" || path.as_os_str().is_empty() {
+                return Err(StoreError::BadUrl(db.to_string()));
+            }
+            let file = lock_file(&path)?;
+            (
+                format!("sqlite://{}?mode=rwc", sqlite_url_path(&path)),
+                Some(Arc::new(file)),
+            )
+        };
+        let options = AnyPoolOptions::new().after_connect(|conn, _| {
+            Box::pin(async move {
+                // WAL with NORMAL keeps every committed transaction across a
+                // process crash; only a power loss may drop the last ones.
+                conn.execute(
+                    "PRAGMA busy_timeout = 10000; PRAGMA foreign_keys = ON; \
+                     PRAGMA synchronous = NORMAL",
+                )
+                .await?;
+                Ok(())
             })
-            // WAL with NORMAL keeps every committed transaction across a process
-            // crash; only a power loss may drop the last ones.
-            .synchronous(SqliteSynchronous::Normal)
-            .busy_timeout(Duration::from_secs(10))
-            .foreign_keys(true);
+        });
         // Each connection to `:memory:` is its own database, so a memory store
         // has exactly one connection, kept open for the pool's life.
         let pool = if memory {
-            SqlitePoolOptions::new()
+            options
                 .max_connections(1)
                 .min_connections(1)
                 .idle_timeout(None)
                 .max_lifetime(None)
-                .connect_with(options)
+                .connect(&url)
                 .await?
         } else {
-            SqlitePoolOptions::new()
-                .max_connections(8)
-                .connect_with(options)
-                .await?
+            let pool = options.max_connections(8).connect(&url).await?;
+            sqlx::query("PRAGMA journal_mode = WAL")
+                .execute(&pool)
+                .await?;
+            pool
         };
-        sqlx::migrate!("./migrations").run(&pool).await?;
+        sqlx::migrate!("./migrations/sqlite").run(&pool).await?;
         Ok(Store {
             pool,
+            backend: Backend::Sqlite,
+            url: None,
+            health,
             _owner: owner,
         })
+    }
+
+    /// The engine.
+    pub fn backend(&self) -> Backend {
+        self.backend
+    }
+
+    /// The PostgreSQL URL (for [`sqlx::postgres::PgListener`]), None on SQLite.
+    pub fn postgres_url(&self) -> Option<&str> {
+        self.url.as_deref()
     }
 
     /// Closes every connection, after the queries in flight finish.
@@ -266,37 +412,154 @@ impl Store {
         self.pool.close().await;
     }
 
+    /// Whether the last write succeeded.
+    pub fn writable(&self) -> bool {
+        !self.health.failing.load(Ordering::SeqCst)
+    }
+
+    /// Writes that failed since the store opened.
+    pub fn write_failures(&self) -> u64 {
+        self.health.failures.load(Ordering::SeqCst)
+    }
+
+    /// The time now, as the store writes it (`YYYY-MM-DDTHH:MM:SS.mmmZ`, UTC).
+    fn now(&self) -> &'static str {
+        match self.backend {
+            Backend::Sqlite => "strftime('%Y-%m-%dT%H:%M:%fZ', 'now')",
+            Backend::Postgres => {
+                "to_char(clock_timestamp() AT TIME ZONE 'UTC', 'YYYY-MM-DD\"T\"HH24:MI:SS.MS\"Z\"')"
+            }
+        }
+    }
+
+    /// Milliseconds since the Unix epoch, by the database's clock (so that every
+    /// process judges leases by one clock).
+    fn now_ms(&self) -> &'static str {
+        match self.backend {
+            Backend::Sqlite => "CAST((julianday('now') - 2440587.5) * 86400000.0 AS INTEGER)",
+            Backend::Postgres => "CAST(extract(epoch FROM clock_timestamp()) * 1000 AS BIGINT)",
+        }
+    }
+
+    /// `FOR UPDATE SKIP LOCKED` where the engine has row locks.
+    fn skip_locked(&self) -> &'static str {
+        match self.backend {
+            Backend::Sqlite => "",
+            Backend::Postgres => "FOR UPDATE SKIP LOCKED",
+        }
+    }
+
+    /// Starts a write transaction on a connection of its own.
+    async fn begin(&self) -> Result<PoolConnection<Any>> {
+        let begin = match self.backend {
+            // IMMEDIATE takes the write lock now: two deferred transactions that
+            // both read and then write would deadlock on the upgrade.
+            Backend::Sqlite => "BEGIN IMMEDIATE",
+            Backend::Postgres => "BEGIN",
+        };
+        let mut conn = match self.pool.acquire().await {
+            Ok(c) => c,
+            Err(e) => return Err(self.write_failed(e.into())),
+        };
+        if let Err(e) = sqlx::query(begin).execute(&mut *conn).await {
+            self.abandon(conn).await;
+            return Err(self.write_failed(e.into()));
+        }
+        Ok(conn)
+    }
+
+    /// Commits if `result` is Ok, rolls back otherwise; a transaction that
+    /// cannot be ended is closed with its connection.
+    async fn end<T>(&self, mut conn: PoolConnection<Any>, result: Result<T>) -> Result<T> {
+        match result {
+            Ok(value) => match sqlx::query("COMMIT").execute(&mut *conn).await {
+                Ok(_) => {
+                    self.health.failing.store(false, Ordering::SeqCst);
+                    Ok(value)
+                }
+                Err(e) => {
+                    // SQLite keeps a transaction whose COMMIT failed (disk full)
+                    // open, with its write lock.
+                    self.abandon(conn).await;
+                    Err(self.write_failed(e.into()))
+                }
+            },
+            Err(e) => {
+                self.abandon(conn).await;
+                Err(self.write_failed(e))
+            }
+        }
+    }
+
+    /// Rolls back whatever `conn` has open, or closes it if that fails.
+    async fn abandon(&self, mut conn: PoolConnection<Any>) {
+        if sqlx::query("ROLLBACK").execute(&mut *conn).await.is_err() {
+            let _ = conn.close().await;
+        }
+    }
+
+    fn write_failed(&self, e: StoreError) -> StoreError {
+        // A write that found nothing wrong with the store (a damaged stored
+        // value) is not a storage fault.
+        if !matches!(e, StoreError::Corrupt(_)) {
+            self.health.failing.store(true, Ordering::SeqCst);
+            self.health.failures.fetch_add(1, Ordering::SeqCst);
+        }
+        e
+    }
+
+    /// Writes one row: the readiness probe of a store whose writes failed.
+    pub async fn probe_write(&self) -> Result<()> {
+        let mut conn = self.begin().await?;
+        let r = sqlx::query(&format!(
+            "INSERT INTO probe (id, at) VALUES (1, {now})
+             ON CONFLICT (id) DO UPDATE SET at = {now}",
+            now = self.now()
+        ))
+        .execute(&mut *conn)
+        .await
+        .map(|_| ())
+        .map_err(StoreError::from);
+        self.end(conn, r).await
+    }
+
     /// Stores a world under `id` unless that id is taken.
     pub async fn insert_world(&self, id: &str, world: &World) -> Result<WorldInsert> {
         let json = serde_json::to_string(world).expect("worlds serialise");
-        let mut tx = self.pool.begin().await?;
-        let existing: Option<String> =
-            sqlx::query_scalar("SELECT world_json FROM worlds WHERE id = ?")
-                .bind(id)
-                .fetch_optional(&mut *tx)
-                .await?;
-        let outcome = match existing {
-            Some(old) if old == json => WorldInsert::Unchanged,
-            Some(_) => WorldInsert::Conflict,
-            None => {
-                sqlx::query("INSERT INTO worlds (id, world_json) VALUES (?, ?)")
+        let mut conn = self.begin().await?;
+        let r = async {
+            let existing: Option<String> =
+                sqlx::query_scalar("SELECT world_json FROM worlds WHERE id = $1")
+                    .bind(id)
+                    .fetch_optional(&mut *conn)
+                    .await?;
+            Ok(match existing {
+                Some(old) if old == json => WorldInsert::Unchanged,
+                Some(_) => WorldInsert::Conflict,
+                None => {
+                    sqlx::query(&format!(
+                        "INSERT INTO worlds (id, world_json, created_at) VALUES ($1, $2, {})",
+                        self.now()
+                    ))
                     .bind(id)
                     .bind(&json)
-                    .execute(&mut *tx)
+                    .execute(&mut *conn)
                     .await?;
-                WorldInsert::Created
-            }
-        };
-        tx.commit().await?;
-        Ok(outcome)
+                    WorldInsert::Created
+                }
+            })
+        }
+        .await;
+        self.end(conn, r).await
     }
 
     /// The world stored under `id`.
     pub async fn world(&self, id: &str) -> Result<Option<World>> {
-        let json: Option<String> = sqlx::query_scalar("SELECT world_json FROM worlds WHERE id = ?")
-            .bind(id)
-            .fetch_optional(&self.pool)
-            .await?;
+        let json: Option<String> =
+            sqlx::query_scalar("SELECT world_json FROM worlds WHERE id = $1")
+                .bind(id)
+                .fetch_optional(&self.pool)
+                .await?;
         json.map(|j| parse_json(&j, "world")).transpose()
     }
 
@@ -327,13 +590,19 @@ impl Store {
         id: &str,
         spec_json: &str,
         worlds_json: &str,
+        priority: i64,
         runs: &[(String, String, u32)],
         max_queued: u64,
     ) -> Result<std::result::Result<(), u64>> {
-        // BEGIN IMMEDIATE: the queue check and the insert see the same queue.
-        let mut conn = self.pool.acquire().await?;
-        sqlx::query("BEGIN IMMEDIATE").execute(&mut *conn).await?;
-        let result = async {
+        let mut conn = self.begin().await?;
+        let r = async {
+            if self.backend == Backend::Postgres {
+                // Submissions one at a time, so that the queue check and the
+                // insert see the same queue (claims only shorten it).
+                sqlx::query("SELECT pg_advisory_xact_lock(7010)")
+                    .execute(&mut *conn)
+                    .await?;
+            }
             let queued: i64 = sqlx::query_scalar(
                 "SELECT COUNT(*) FROM runs WHERE state IN ('pending', 'running')",
             )
@@ -342,51 +611,63 @@ impl Store {
             if queued as u64 + runs.len() as u64 > max_queued {
                 return Ok(Err(queued as u64));
             }
-            sqlx::query(
-                "INSERT INTO experiments (id, spec_json, worlds_json, planned) VALUES (?, ?, ?, ?)",
-            )
+            sqlx::query(&format!(
+                "INSERT INTO experiments (id, spec_json, worlds_json, planned, priority, created_at)
+                 VALUES ($1, $2, $3, $4, $5, {})",
+                self.now()
+            ))
             .bind(id)
             .bind(spec_json)
             .bind(worlds_json)
             .bind(runs.len() as i64)
+            .bind(priority)
             .execute(&mut *conn)
             .await?;
             for chunk in runs.chunks(500) {
-                let mut q = QueryBuilder::new(
-                    "INSERT INTO runs (experiment_id, world, planner, run_index) ",
+                // Numbered placeholders ($1...), which both engines read
+                // (sqlx's query builder writes `?` for Any, which PostgreSQL does not).
+                let values: Vec<String> = (0..chunk.len())
+                    .map(|i| {
+                        let n = 4 * i;
+                        format!("(${}, ${}, ${}, ${})", n + 1, n + 2, n + 3, n + 4)
+                    })
+                    .collect();
+                let sql = format!(
+                    "INSERT INTO runs (experiment_id, world, planner, run_index) VALUES {}",
+                    values.join(", ")
                 );
-                q.push_values(chunk, |mut b, (world, planner, index)| {
-                    b.push_bind(id)
-                        .push_bind(world)
-                        .push_bind(planner)
-                        .push_bind(i64::from(*index));
-                });
-                q.build().execute(&mut *conn).await?;
+                let mut q = sqlx::query(&sql);
+                for (world, planner, index) in chunk {
+                    q = q
+                        .bind(id)
+                        .bind(world.as_str())
+                        .bind(planner.as_str())
+                        .bind(i64::from(*index));
+                }
+                q.execute(&mut *conn).await?;
             }
-            Ok::<_, sqlx::Error>(Ok(()))
+            self.notify(&mut conn, QUEUE_CHANNEL, id).await?;
+            Ok(Ok(()))
         }
         .await;
-        match result {
-            Ok(Ok(())) => {
-                sqlx::query("COMMIT").execute(&mut *conn).await?;
-                Ok(Ok(()))
-            }
-            Ok(Err(queued)) => {
-                sqlx::query("ROLLBACK").execute(&mut *conn).await?;
-                Ok(Err(queued))
-            }
-            Err(e) => {
-                // The connection may be mid-transaction; roll back before it returns
-                // to the pool, and report the original error.
-                let _ = sqlx::query("ROLLBACK").execute(&mut *conn).await;
-                Err(e.into())
-            }
+        self.end(conn, r).await
+    }
+
+    /// Tells other processes (PostgreSQL only; delivered at commit).
+    async fn notify(&self, conn: &mut AnyConnection, channel: &str, payload: &str) -> Result<()> {
+        if self.backend == Backend::Postgres {
+            sqlx::query("SELECT pg_notify($1, $2)")
+                .bind(channel)
+                .bind(payload)
+                .execute(conn)
+                .await?;
         }
+        Ok(())
     }
 
     /// One experiment's row.
     pub async fn experiment(&self, id: &str) -> Result<Option<ExperimentRow>> {
-        let row = sqlx::query(&format!("{EXPERIMENT_COLUMNS} WHERE id = ?"))
+        let row = sqlx::query(&format!("{EXPERIMENT_COLUMNS} WHERE id = $1"))
             .bind(id)
             .fetch_optional(&self.pool)
             .await?;
@@ -396,7 +677,7 @@ impl Store {
     /// A page of experiments, newest first (submission time, then id).
     pub async fn experiments(&self, f: &ExperimentFilter) -> Result<Vec<ExperimentRow>> {
         let status = match f.status {
-            None => "1",
+            None => "TRUE",
             Some(Status::Cancelled) => "cancelled_at IS NOT NULL",
             Some(Status::Done) => {
                 "cancelled_at IS NULL AND done + failed >= planned AND failed = 0"
@@ -411,25 +692,28 @@ impl Store {
                 "cancelled_at IS NULL AND done + failed < planned AND started_at IS NULL"
             }
         };
+        let (before, after) = match &f.before {
+            Some((at, id)) => ("(created_at, id) < ($1, $2)", (at.as_str(), id.as_str())),
+            None => ("$1 = $2", ("", "")),
+        };
         let rows = sqlx::query(&format!(
             "{EXPERIMENT_COLUMNS}
-             WHERE (?1 IS NULL OR (created_at, id) < (?1, ?2))
-               AND (?3 IS NULL OR created_at >= ?3) AND ({status})
-             ORDER BY created_at DESC, id DESC LIMIT ?4"
+             WHERE {before} AND created_at >= $3 AND ({status})
+             ORDER BY created_at DESC, id DESC LIMIT $4"
         ))
-        .bind(f.before.as_ref().map(|b| &b.0))
-        .bind(f.before.as_ref().map(|b| &b.1))
-        .bind(&f.since)
-        .bind(f.limit.map_or(-1, i64::from))
+        .bind(after.0)
+        .bind(after.1)
+        .bind(f.since.as_deref().unwrap_or(""))
+        .bind(f.limit.map_or(i64::MAX, i64::from))
         .fetch_all(&self.pool)
         .await?;
         Ok(rows.iter().map(experiment_row).collect())
     }
 
-    /// The worlds an experiment was submitted with, as JSON.
+    /// The worlds an experiment was submitted with.
     pub async fn experiment_worlds(&self, id: &str) -> Result<Option<Vec<World>>> {
         let json: Option<String> =
-            sqlx::query_scalar("SELECT worlds_json FROM experiments WHERE id = ?")
+            sqlx::query_scalar("SELECT worlds_json FROM experiments WHERE id = $1")
                 .bind(id)
                 .fetch_optional(&self.pool)
                 .await?;
@@ -440,8 +724,8 @@ impl Store {
     /// The first few errors of an experiment's failed runs.
     pub async fn run_errors(&self, id: &str, limit: u32) -> Result<Vec<(Claim, String)>> {
         let rows = sqlx::query(
-            "SELECT id, world, planner, run_index, error FROM runs
-             WHERE experiment_id = ? AND state = 'failed' ORDER BY id LIMIT ?",
+            "SELECT id, attempts, world, planner, run_index, error FROM runs
+             WHERE experiment_id = $1 AND state = 'failed' ORDER BY id LIMIT $2",
         )
         .bind(id)
         .bind(i64::from(limit))
@@ -453,6 +737,7 @@ impl Store {
                 (
                     Claim {
                         id: r.get("id"),
+                        attempt: r.get("attempts"),
                         experiment_id: id.to_string(),
                         world: r.get("world"),
                         planner: r.get("planner"),
@@ -467,78 +752,228 @@ impl Store {
     /// Cancels an experiment: its unfinished runs will not run, or are dropped when
     /// they finish.
     pub async fn cancel(&self, id: &str) -> Result<CancelOutcome> {
-        let mut tx = self.pool.begin().await?;
-        let updated = sqlx::query(&format!(
-            "UPDATE experiments SET cancelled_at = {NOW}
-             WHERE id = ? AND cancelled_at IS NULL AND done + failed < planned"
-        ))
-        .bind(id)
-        .execute(&mut *tx)
-        .await?;
-        if updated.rows_affected() == 0 {
-            let exists: Option<i64> = sqlx::query_scalar("SELECT 1 FROM experiments WHERE id = ?")
+        let mut conn = self.begin().await?;
+        let r = async {
+            // Runs before their experiment, the order every writer locks them in.
+            sqlx::query(
+                "UPDATE runs SET state = 'cancelled', lease_owner = NULL, lease_expires = NULL
+                 WHERE experiment_id = $1 AND state IN ('pending', 'running')",
+            )
+            .bind(id)
+            .execute(&mut *conn)
+            .await?;
+            let updated = sqlx::query(&format!(
+                "UPDATE experiments SET cancelled_at = {}
+                 WHERE id = $1 AND cancelled_at IS NULL AND done + failed < planned",
+                self.now()
+            ))
+            .bind(id)
+            .execute(&mut *conn)
+            .await?;
+            if updated.rows_affected() == 1 {
+                self.notify(&mut conn, PROGRESS_CHANNEL, id).await?;
+                return Ok(CancelOutcome::Cancelled);
+            }
+            let exists: Option<i64> = sqlx::query_scalar("SELECT 1 FROM experiments WHERE id = $1")
                 .bind(id)
-                .fetch_optional(&mut *tx)
+                .fetch_optional(&mut *conn)
                 .await?;
-            tx.commit().await?;
-            return Ok(if exists.is_some() {
+            Ok(if exists.is_some() {
                 CancelOutcome::AlreadyFinal
             } else {
                 CancelOutcome::NotFound
-            });
+            })
         }
-        sqlx::query(
-            "UPDATE runs SET state = 'cancelled'
-             WHERE experiment_id = ? AND state IN ('pending', 'running')",
-        )
-        .bind(id)
-        .execute(&mut *tx)
-        .await?;
-        tx.commit().await?;
-        Ok(CancelOutcome::Cancelled)
+        .await;
+        // A final experiment has no unfinished runs, so the runs update above
+        // changed nothing then, and committing it is harmless.
+        self.end(conn, r).await
     }
 
-    /// Returns runs a previous process claimed but never finished to the queue.
+    /// Returns the runs a previous process left claimed to the queue (without
+    /// spending an attempt); SQLite only, whose file only this process can
+    /// have open. On PostgreSQL other processes may hold them: their leases
+    /// decide.
     pub async fn release_running(&self) -> Result<u64> {
-        let r = sqlx::query("UPDATE runs SET state = 'pending' WHERE state = 'running'")
-            .execute(&self.pool)
-            .await?;
-        Ok(r.rows_affected())
-    }
-
-    /// Claims the oldest pending run, if any.
-    pub async fn claim(&self) -> Result<Option<Claim>> {
-        let mut tx = self.pool.begin().await?;
-        let row = sqlx::query(
-            "UPDATE runs SET state = 'running'
-             WHERE id = (SELECT id FROM runs WHERE state = 'pending' ORDER BY id LIMIT 1)
-             RETURNING id, experiment_id, world, planner, run_index",
+        if self.backend == Backend::Postgres {
+            return Ok(0);
+        }
+        let mut conn = self.begin().await?;
+        let r = sqlx::query(
+            "UPDATE runs SET state = 'pending', attempts = MAX(attempts - 1, 0),
+                 lease_owner = NULL, lease_expires = NULL
+             WHERE state = 'running'",
         )
-        .fetch_optional(&mut *tx)
-        .await?;
-        let Some(row) = row else {
-            tx.commit().await?;
-            return Ok(None);
-        };
-        let claim = Claim {
-            id: row.get("id"),
-            experiment_id: row.get("experiment_id"),
-            world: row.get("world"),
-            planner: row.get("planner"),
-            run_index: row.get::<i64, _>("run_index") as u32,
-        };
-        sqlx::query(&format!(
-            "UPDATE experiments SET started_at = COALESCE(started_at, {NOW}) WHERE id = ?"
-        ))
-        .bind(&claim.experiment_id)
-        .execute(&mut *tx)
-        .await?;
-        tx.commit().await?;
-        Ok(Some(claim))
+        .execute(&mut *conn)
+        .await
+        .map(|r| r.rows_affected())
+        .map_err(StoreError::from);
+        self.end(conn, r).await
     }
 
-    /// Stores a claimed run's result, if the run is still claimed (not cancelled or
-    /// already stored); returns whether it was stored.
+    /// Claims up to `policy.batch` runs for `owner`, by the scheduling rule in the
+    /// module comment. Runs whose lease expired after their last attempt end
+    /// `failed` here instead.
+    pub async fn claim(&self, owner: &str, policy: &LeasePolicy) -> Result<Vec<Claim>> {
+        let batch = i64::from(policy.batch.max(1));
+        let ttl_ms = policy.ttl.as_millis().min(i64::MAX as u128) as i64;
+        let mut conn = self.begin().await?;
+        let r = async {
+            let mut ids: Vec<(i64, String)> = Vec::new();
+            // Lost leases first: their runs have waited longest.
+            let expired = sqlx::query(&format!(
+                "SELECT id, experiment_id, attempts, error FROM runs
+                 WHERE state = 'running' AND lease_expires < {now_ms}
+                 ORDER BY lease_expires LIMIT $1 {skip}",
+                now_ms = self.now_ms(),
+                skip = self.skip_locked()
+            ))
+            .bind(batch)
+            .fetch_all(&mut *conn)
+            .await?;
+            for r in &expired {
+                let id: i64 = r.get("id");
+                let experiment: String = r.get("experiment_id");
+                let attempts: i64 = r.get("attempts");
+                if attempts >= i64::from(policy.max_attempts) {
+                    let last: Option<String> = r.get("error");
+                    let error = format!(
+                        "gave up after {attempts} attempts: the worker running it stopped \
+                         renewing its lease{}",
+                        last.map(|e| format!(" (an earlier attempt: {e})"))
+                            .unwrap_or_default()
+                    );
+                    self.end_failed(&mut conn, id, &experiment, &error).await?;
+                } else {
+                    ids.push((id, experiment));
+                }
+            }
+            if ids.is_empty() {
+                let open: Vec<String> = sqlx::query_scalar(
+                    "SELECT id FROM experiments
+                     WHERE cancelled_at IS NULL AND finished_at IS NULL
+                     ORDER BY priority DESC, claim_seq, created_at, id LIMIT 64",
+                )
+                .fetch_all(&mut *conn)
+                .await?;
+                for experiment in open {
+                    let pending: Vec<i64> = sqlx::query_scalar(&format!(
+                        "SELECT id FROM runs WHERE experiment_id = $1 AND state = 'pending'
+                         ORDER BY id LIMIT $2 {}",
+                        self.skip_locked()
+                    ))
+                    .bind(&experiment)
+                    .bind(batch)
+                    .fetch_all(&mut *conn)
+                    .await?;
+                    if !pending.is_empty() {
+                        ids.extend(pending.into_iter().map(|id| (id, experiment.clone())));
+                        break;
+                    }
+                }
+            }
+            let mut claims = Vec::with_capacity(ids.len());
+            let mut experiments: Vec<&str> = Vec::new();
+            for (id, experiment) in &ids {
+                let row = sqlx::query(&format!(
+                    "UPDATE runs SET state = 'running', attempts = attempts + 1,
+                         lease_owner = $1, lease_expires = {} + $2
+                     WHERE id = $3
+                     RETURNING id, attempts, experiment_id, world, planner, run_index",
+                    self.now_ms()
+                ))
+                .bind(owner)
+                .bind(ttl_ms)
+                .bind(*id)
+                .fetch_one(&mut *conn)
+                .await?;
+                claims.push(claim_row(&row));
+                if !experiments.contains(&experiment.as_str()) {
+                    experiments.push(experiment);
+                }
+            }
+            for experiment in experiments {
+                sqlx::query(&format!(
+                    "UPDATE experiments SET
+                         claim_seq = (SELECT COALESCE(MAX(claim_seq), 0) + 1 FROM experiments),
+                         started_at = COALESCE(started_at, {})
+                     WHERE id = $1",
+                    self.now()
+                ))
+                .bind(experiment)
+                .execute(&mut *conn)
+                .await?;
+            }
+            Ok(claims)
+        }
+        .await;
+        self.end(conn, r).await
+    }
+
+    /// Ends a run `failed` with `error` and counts it in its experiment.
+    async fn end_failed(
+        &self,
+        conn: &mut AnyConnection,
+        id: i64,
+        experiment: &str,
+        error: &str,
+    ) -> Result<()> {
+        sqlx::query(&format!(
+            "UPDATE runs SET state = 'failed', error = $1, finished_at = {},
+                 lease_owner = NULL, lease_expires = NULL
+             WHERE id = $2",
+            self.now()
+        ))
+        .bind(error)
+        .bind(id)
+        .execute(&mut *conn)
+        .await?;
+        self.count_finished(conn, experiment, false).await
+    }
+
+    /// Adds one finished run to an experiment's counters.
+    async fn count_finished(
+        &self,
+        conn: &mut AnyConnection,
+        experiment: &str,
+        done: bool,
+    ) -> Result<()> {
+        let (done, failed) = if done { (1i64, 0i64) } else { (0, 1) };
+        sqlx::query(&format!(
+            "UPDATE experiments SET done = done + $1, failed = failed + $2,
+                 finished_at = CASE WHEN done + failed + 1 >= planned THEN {}
+                                    ELSE finished_at END
+             WHERE id = $3",
+            self.now()
+        ))
+        .bind(done)
+        .bind(failed)
+        .bind(experiment)
+        .execute(&mut *conn)
+        .await?;
+        self.notify(conn, PROGRESS_CHANNEL, experiment).await
+    }
+
+    /// Extends the lease of every run `owner` holds; returns how many it holds.
+    pub async fn renew(&self, owner: &str, ttl: Duration) -> Result<u64> {
+        let ttl_ms = ttl.as_millis().min(i64::MAX as u128) as i64;
+        let mut conn = self.begin().await?;
+        let r = sqlx::query(&format!(
+            "UPDATE runs SET lease_expires = {} + $1 WHERE lease_owner = $2 AND state = 'running'",
+            self.now_ms()
+        ))
+        .bind(ttl_ms)
+        .bind(owner)
+        .execute(&mut *conn)
+        .await
+        .map(|r| r.rows_affected())
+        .map_err(StoreError::from);
+        self.end(conn, r).await
+    }
+
+    /// Stores a claimed run's result if the claim still holds the run (not
+    /// cancelled, not claimed again after its lease expired, not already
+    /// stored); returns whether it was stored.
     pub async fn finish(
         &self,
         claim: &Claim,
@@ -558,38 +993,99 @@ impl Store {
             }
             Err(e) => ("failed", None, None, None, Some(e.as_str())),
         };
-        let mut tx = self.pool.begin().await?;
-        let updated = sqlx::query(&format!(
-            "UPDATE runs SET state = ?, outcome = ?, record_json = ?, trajectory_json = ?,
-                 error = ?, finished_at = {NOW}
-             WHERE id = ? AND state = 'running'"
-        ))
-        .bind(state)
-        .bind(outcome)
-        .bind(record)
-        .bind(trajectory)
-        .bind(error)
-        .bind(claim.id)
-        .execute(&mut *tx)
-        .await?;
-        if updated.rows_affected() == 0 {
-            tx.commit().await?;
-            return Ok(false);
+        let mut conn = self.begin().await?;
+        let r = async {
+            let updated = sqlx::query(&format!(
+                "UPDATE runs SET state = $1, outcome = $2, record_json = $3,
+                     trajectory_json = $4, error = $5, finished_at = {},
+                     lease_owner = NULL, lease_expires = NULL
+                 WHERE id = $6 AND state = 'running' AND attempts = $7",
+                self.now()
+            ))
+            .bind(state)
+            .bind(outcome)
+            .bind(record)
+            .bind(trajectory)
+            .bind(error)
+            .bind(claim.id)
+            .bind(claim.attempt)
+            .execute(&mut *conn)
+            .await?;
+            if updated.rows_affected() == 0 {
+                return Ok(false);
+            }
+            self.count_finished(&mut conn, &claim.experiment_id, result.is_ok())
+                .await?;
+            Ok(true)
         }
-        let (done, failed) = if result.is_ok() { (1, 0) } else { (0, 1) };
-        sqlx::query(&format!(
-            "UPDATE experiments SET done = done + ?, failed = failed + ?,
-                 finished_at = CASE WHEN done + failed + 1 >= planned THEN {NOW}
-                                    ELSE finished_at END
-             WHERE id = ?"
-        ))
-        .bind(done)
-        .bind(failed)
-        .bind(&claim.experiment_id)
-        .execute(&mut *tx)
-        .await?;
-        tx.commit().await?;
-        Ok(true)
+        .await;
+        self.end(conn, r).await
+    }
+
+    /// Ends a claimed run's attempt in `error` (a panic): pending again for
+    /// another attempt, or `failed` with the error after `max_attempts`.
+    pub async fn retry(&self, claim: &Claim, error: &str, max_attempts: u32) -> Result<Retry> {
+        let mut conn = self.begin().await?;
+        let r = async {
+            if claim.attempt >= i64::from(max_attempts) {
+                let held: Option<i64> = sqlx::query_scalar(
+                    "SELECT id FROM runs WHERE id = $1 AND state = 'running' AND attempts = $2",
+                )
+                .bind(claim.id)
+                .bind(claim.attempt)
+                .fetch_optional(&mut *conn)
+                .await?;
+                if held.is_none() {
+                    return Ok(Retry::Lost);
+                }
+                let error = format!("gave up after {} attempts: {error}", claim.attempt);
+                self.end_failed(&mut conn, claim.id, &claim.experiment_id, &error)
+                    .await?;
+                return Ok(Retry::Failed);
+            }
+            let updated = sqlx::query(
+                "UPDATE runs SET state = 'pending', error = $1,
+                     lease_owner = NULL, lease_expires = NULL
+                 WHERE id = $2 AND state = 'running' AND attempts = $3",
+            )
+            .bind(error)
+            .bind(claim.id)
+            .bind(claim.attempt)
+            .execute(&mut *conn)
+            .await?;
+            Ok(if updated.rows_affected() == 1 {
+                Retry::Requeued
+            } else {
+                Retry::Lost
+            })
+        }
+        .await;
+        self.end(conn, r).await
+    }
+
+    /// Returns claimed runs that never started to the queue, without spending
+    /// their attempt (a worker shutting down with a batch half done).
+    pub async fn release(&self, claims: &[Claim]) -> Result<()> {
+        if claims.is_empty() {
+            return Ok(());
+        }
+        let mut conn = self.begin().await?;
+        let r = async {
+            for c in claims {
+                sqlx::query(
+                    "UPDATE runs SET state = 'pending', attempts = attempts - 1,
+                         lease_owner = NULL, lease_expires = NULL
+                     WHERE id = $1 AND state = 'running' AND attempts = $2",
+                )
+                .bind(c.id)
+                .bind(c.attempt)
+                .execute(&mut *conn)
+                .await?;
+            }
+            Ok(())
+        }
+        .await;
+        self.end(conn, r).await
     }
 
     /// An experiment's stored run records in plan order, with their row ids (the
@@ -602,39 +1098,87 @@ impl Store {
         };
         let rows = sqlx::query(&format!(
             "SELECT {columns} FROM runs
-             WHERE experiment_id = ? AND state = 'done'
-               AND (?2 IS NULL OR world = ?2) AND (?3 IS NULL OR planner = ?3) AND id > ?4
-             ORDER BY id LIMIT ?5"
+             WHERE experiment_id = $1 AND state = 'done'
+               AND ($2 = '' OR world = $2) AND ($3 = '' OR planner = $3) AND id > $4
+             ORDER BY id LIMIT $5"
         ))
         .bind(experiment_id)
-        .bind(&f.world)
-        .bind(&f.planner)
+        .bind(f.world.as_deref().unwrap_or(""))
+        .bind(f.planner.as_deref().unwrap_or(""))
         .bind(f.after.unwrap_or(0))
-        .bind(f.limit.map_or(-1, i64::from))
+        .bind(f.limit.map_or(i64::MAX, i64::from))
         .fetch_all(&self.pool)
         .await?;
         rows.iter()
             .map(|r| {
                 let mut record: RunRecord = parse_json(r.get("record_json"), "run record")?;
-                if let Some(t) = r.get::<Option<&str>, _>("trajectory_json") {
-                    record.trajectory = parse_json(t, "trajectory")?;
+                if let Some(t) = r.get::<Option<String>, _>("trajectory_json") {
+                    record.trajectory = parse_json(&t, "trajectory")?;
                 }
                 Ok((r.get("id"), record))
             })
             .collect()
     }
 
-    /// How many times each (world, planner, run index) of an experiment is stored
-    /// as done: a check that no run was stored twice.
+    /// How many (world, planner, run index) of an experiment have more than one
+    /// row: a check that no run was planned twice.
     pub async fn duplicate_runs(&self, experiment_id: &str) -> Result<u64> {
         let n: i64 = sqlx::query_scalar(
-            "SELECT COUNT(*) FROM (SELECT 1 FROM runs WHERE experiment_id = ?
-             GROUP BY world, planner, run_index HAVING COUNT(*) > 1)",
+            "SELECT COUNT(*) FROM (SELECT 1 FROM runs WHERE experiment_id = $1
+             GROUP BY world, planner, run_index HAVING COUNT(*) > 1) AS twice",
         )
         .bind(experiment_id)
         .fetch_one(&self.pool)
         .await?;
         Ok(n as u64)
+    }
+
+    /// Each run of an experiment: (world, planner, run index, state, attempts),
+    /// in plan order; for tests and operators.
+    pub async fn run_states(&self, experiment_id: &str) -> Result<Vec<RunState>> {
+        let rows = sqlx::query(
+            "SELECT world, planner, run_index, state, attempts FROM runs
+             WHERE experiment_id = $1 ORDER BY id",
+        )
+        .bind(experiment_id)
+        .fetch_all(&self.pool)
+        .await?;
+        Ok(rows
+            .iter()
+            .map(|r| RunState {
+                world: r.get("world"),
+                planner: r.get("planner"),
+                run_index: r.get::<i64, _>("run_index") as u32,
+                state: r.get("state"),
+                attempts: r.get::<i64, _>("attempts") as u32,
+            })
+            .collect())
+    }
+}
+
+/// One run's place in the queue.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct RunState {
+    /// World id.
+    pub world: String,
+    /// Planner name.
+    pub planner: String,
+    /// Run index.
+    pub run_index: u32,
+    /// pending, running, done, failed or cancelled.
+    pub state: String,
+    /// Claims so far.
+    pub attempts: u32,
+}
+
+fn claim_row(r: &AnyRow) -> Claim {
+    Claim {
+        id: r.get("id"),
+        attempt: r.get("attempts"),
+        experiment_id: r.get("experiment_id"),
+        world: r.get("world"),
+        planner: r.get("planner"),
+        run_index: r.get::<i64, _>("run_index") as u32,
     }
 }
 
@@ -667,7 +1211,7 @@ fn lock_file(path: &std::path::Path) -> Result<std::fs::File> {
 const EXPERIMENT_COLUMNS: &str = "SELECT id, spec_json, planned, done, failed, created_at,
     started_at, finished_at, cancelled_at FROM experiments";
 
-fn experiment_row(r: &sqlx::sqlite::SqliteRow) -> ExperimentRow {
+fn experiment_row(r: &AnyRow) -> ExperimentRow {
     ExperimentRow {
         id: r.get("id"),
         spec_json: r.get("spec_json"),
@@ -700,21 +1244,25 @@ mod tests {
     fn queue_claims_in_order_and_stores_each_run_once() {
         rt().block_on(async {
             let s = Store::open("sqlite::memory:").await.unwrap();
+            let one = LeasePolicy {
+                batch: 1,
+                ..LeasePolicy::default()
+            };
             let runs: Vec<_> = (0..3).map(|i| ("easy".into(), "astar".into(), i)).collect();
-            s.insert_experiment("e1", "{}", "[]", &runs, 10)
+            s.insert_experiment("e1", "{}", "[]", 0, &runs, 10)
                 .await
                 .unwrap()
                 .unwrap();
             // Over the queue limit: nothing stored.
             assert_eq!(
-                s.insert_experiment("e2", "{}", "[]", &runs, 5)
+                s.insert_experiment("e2", "{}", "[]", 0, &runs, 5)
                     .await
                     .unwrap(),
                 Err(3)
             );
             assert!(s.experiment("e2").await.unwrap().is_none());
-            let c0 = s.claim().await.unwrap().unwrap();
-            assert_eq!(c0.run_index, 0);
+            let c0 = s.claim("w", &one).await.unwrap().remove(0);
+            assert_eq!((c0.run_index, c0.attempt), (0, 1));
             assert_eq!(
                 s.experiment("e1").await.unwrap().unwrap().status(),
                 Status::Running
@@ -722,18 +1270,38 @@ mod tests {
             assert!(s.finish(&c0, &Err("boom".into())).await.unwrap());
             // A second store of the same claim is refused.
             assert!(!s.finish(&c0, &Err("again".into())).await.unwrap());
-            let c1 = s.claim().await.unwrap().unwrap();
+            let c1 = s.claim("w", &one).await.unwrap().remove(0);
             assert_eq!(c1.run_index, 1);
-            // A crash leaves c1 running; the next start returns it to the queue.
+            // A crash leaves c1 running; the next start returns it to the queue
+            // without spending an attempt.
             assert_eq!(s.release_running().await.unwrap(), 1);
-            assert_eq!(s.claim().await.unwrap().unwrap().run_index, 1);
+            let again = s.claim("w", &one).await.unwrap().remove(0);
+            assert_eq!((again.run_index, again.attempt), (1, 1));
             let row = s.experiment("e1").await.unwrap().unwrap();
             assert_eq!((row.planned, row.done, row.failed), (3, 0, 1));
             assert_eq!(s.cancel("e1").await.unwrap(), CancelOutcome::Cancelled);
             assert_eq!(s.cancel("e1").await.unwrap(), CancelOutcome::AlreadyFinal);
             assert_eq!(s.cancel("nope").await.unwrap(), CancelOutcome::NotFound);
-            assert!(s.claim().await.unwrap().is_none());
+            assert!(s.claim("w", &one).await.unwrap().is_empty());
             assert_eq!(s.duplicate_runs("e1").await.unwrap(), 0);
+            assert!(s.writable());
+            assert_eq!(s.write_failures(), 0);
+        });
+    }
+
+    #[test]
+    fn odd_database_names_are_refused_or_kept_as_file_names() {
+        rt().block_on(async {
+            let e = Store::open("mysql://localhost/x").await.unwrap_err();
+            assert!(matches!(e, StoreError::BadUrl(_)), "{e}");
+            let dir = std::env::temp_dir().join(format!("pathlab-store-{}", std::process::id()));
+            std::fs::create_dir_all(&dir).unwrap();
+            let odd = dir.join("a %20b?c#d.db");
+            let s = Store::open(odd.to_str().unwrap()).await.unwrap();
+            s.probe_write().await.unwrap();
+            s.close().await;
+            assert!(odd.exists(), "the file is named as given");
+            std::fs::remove_dir_all(&dir).unwrap();
         });
     }
 

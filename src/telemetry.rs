@@ -29,6 +29,21 @@ struct RouteLabels {
     method: String,
 }
 
+/// The values read at exposition time.
+#[derive(Clone, Copy, Debug)]
+pub struct Snapshot {
+    /// Runs waiting or running, from the database (all processes).
+    pub queue_depth: u64,
+    /// This process's workers executing a run now.
+    pub workers_busy: usize,
+    /// This process's workers.
+    pub workers: usize,
+    /// This process's failed writes to the store.
+    pub store_write_failures: u64,
+    /// Whether this process's last write succeeded.
+    pub store_writable: bool,
+}
+
 /// The registry and its metrics.
 pub struct Telemetry {
     registry: Registry,
@@ -36,6 +51,9 @@ pub struct Telemetry {
     run_seconds: Histogram,
     queue_depth: Gauge,
     workers_busy: Gauge,
+    workers: Gauge,
+    store_write_failures: Counter,
+    store_writable: Gauge,
     requests: Family<RequestLabels, Counter>,
     request_seconds: Family<RouteLabels, Histogram>,
 }
@@ -73,6 +91,24 @@ impl Default for Telemetry {
             "Workers executing a run now",
             workers_busy.clone(),
         );
+        let workers = Gauge::default();
+        registry.register(
+            "workers",
+            "Workers in this process (0: an API-only process)",
+            workers.clone(),
+        );
+        let store_write_failures = Counter::default();
+        registry.register(
+            "store_write_failures",
+            "Writes to the store that failed (rolled back; retried with backoff)",
+            store_write_failures.clone(),
+        );
+        let store_writable = Gauge::default();
+        registry.register(
+            "store_writable",
+            "1 if the last write to the store succeeded, 0 while writes fail",
+            store_writable.clone(),
+        );
         let requests = Family::<RequestLabels, Counter>::default();
         registry.register(
             "http_requests",
@@ -93,6 +129,9 @@ impl Default for Telemetry {
             run_seconds,
             queue_depth,
             workers_busy,
+            workers,
+            store_write_failures,
+            store_writable,
             requests,
             request_seconds,
         }
@@ -132,9 +171,15 @@ impl Telemetry {
     }
 
     /// The text exposition, with the gauges read now.
-    pub fn render(&self, queue_depth: u64, workers_busy: usize) -> String {
-        self.queue_depth.set(queue_depth as i64);
-        self.workers_busy.set(workers_busy as i64);
+    pub fn render(&self, now: &Snapshot) -> String {
+        self.queue_depth.set(now.queue_depth as i64);
+        self.workers_busy.set(now.workers_busy as i64);
+        self.workers.set(now.workers as i64);
+        // The counter only goes up; the store's count is the truth.
+        let seen = self.store_write_failures.get();
+        self.store_write_failures
+            .inc_by(now.store_write_failures.saturating_sub(seen));
+        self.store_writable.set(i64::from(now.store_writable));
         let mut out = String::new();
         prometheus_client::encoding::text::encode(&mut out, &self.registry)
             .expect("writing to a String cannot fail");

@@ -1,15 +1,22 @@
-//! The worker pool: a fixed number of async tasks that claim pending runs from the
-//! store, execute each on tokio's blocking pool (simulation is CPU work and must
-//! not stall the runtime), and store each result as soon as it exists.
+//! The worker pool: a fixed number of async tasks that claim small batches of runs
+//! from the store under one lease owner (this process), execute each on tokio's
+//! blocking pool (simulation is CPU work and must not stall the runtime), and
+//! store each result as soon as it exists; one more task renews the process's
+//! leases while its runs execute.
 //!
-//! Runs are deterministic (SPEC §4), so a run claimed twice, after a crash, gives
-//! the same record; the store keeps only the first. On shutdown a worker stops
-//! claiming, lets its run in flight finish and stores it, then exits.
+//! Runs are deterministic (SPEC §4), so a run claimed twice, after its worker
+//! died, gives the same record; the store keeps only the one of the current
+//! attempt. A store error never loses a result: the worker keeps it and retries
+//! with backoff (100 ms doubling to 5 s) until the store takes it, or says the
+//! claim was lost (its lease expired and another worker took the run). A panic
+//! spends one attempt and the run goes back to the queue. On shutdown a worker
+//! stops claiming, lets its run in flight finish and stores it, returns the
+//! runs of its batch that never started, then exits.
 
 use crate::api::ExperimentSpec;
 use crate::experiment::{Experiment, RunSlot};
 use crate::run::{oracle_length, RunError, RunRecord};
-use crate::store::{Claim, Store, StoreError};
+use crate::store::{Claim, LeasePolicy, Retry, Store, StoreError};
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex, OnceLock};
@@ -59,6 +66,8 @@ pub struct Signals {
     pub shutdown: watch::Receiver<bool>,
     /// Workers executing a run now.
     pub busy: Arc<AtomicUsize>,
+    /// Workers in this process.
+    pub workers: Arc<AtomicUsize>,
     /// Counters and histograms for `/metrics`.
     pub telemetry: Arc<crate::telemetry::Telemetry>,
 }
@@ -71,6 +80,7 @@ impl Signals {
             progress: broadcast::channel(1024).0,
             shutdown,
             busy: Arc::new(AtomicUsize::new(0)),
+            workers: Arc::new(AtomicUsize::new(0)),
             telemetry: Default::default(),
         }
     }
@@ -147,22 +157,52 @@ impl Jobs {
     }
 }
 
+/// How a process runs its workers.
+#[derive(Clone, Debug)]
+pub struct WorkerConfig {
+    /// Worker tasks (at least one).
+    pub workers: usize,
+    /// Lease length, batch size, attempt limit.
+    pub policy: LeasePolicy,
+    /// This process's lease owner id (see [`process_owner`]).
+    pub owner: String,
+}
+
+/// A lease owner id unique to this process: host, pid and start time.
+pub fn process_owner() -> String {
+    let host = std::fs::read_to_string("/proc/sys/kernel/hostname")
+        .ok()
+        .map(|h| h.trim().to_string())
+        .filter(|h| !h.is_empty())
+        .or_else(|| std::env::var("HOSTNAME").ok())
+        .unwrap_or_else(|| "host".into());
+    let started = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_nanos());
+    format!("{host}:{}:{started:x}", std::process::id())
+}
+
 /// The running workers.
 pub struct WorkerPool {
     handles: Vec<JoinHandle<()>>,
+    renewer: JoinHandle<()>,
 }
 
 impl WorkerPool {
-    /// Starts `workers` workers (at least one).
-    pub fn start(store: Store, workers: usize, signals: Signals) -> WorkerPool {
+    /// Starts the workers and their lease renewer.
+    pub fn start(store: Store, config: WorkerConfig, signals: Signals) -> WorkerPool {
         let jobs = Arc::new(Jobs::default());
-        let handles = (0..workers.max(1))
+        let config = Arc::new(config);
+        let handles: Vec<JoinHandle<()>> = (0..config.workers.max(1))
             .map(|n| {
-                let (store, signals, jobs) = (store.clone(), signals.clone(), jobs.clone());
-                tokio::spawn(async move { work(n, store, signals, jobs).await })
+                let (store, signals, jobs, config) =
+                    (store.clone(), signals.clone(), jobs.clone(), config.clone());
+                tokio::spawn(async move { work(n, store, signals, jobs, config).await })
             })
             .collect();
-        WorkerPool { handles }
+        signals.workers.store(handles.len(), Ordering::SeqCst);
+        let renewer = tokio::spawn(renew(store, config));
+        WorkerPool { handles, renewer }
     }
 
     /// Waits for every worker to stop (they stop once shutdown is signalled and
@@ -173,19 +213,87 @@ impl WorkerPool {
                 let _ = h.await;
             }
         };
-        tokio::time::timeout(grace, all).await.is_ok()
+        let stopped = tokio::time::timeout(grace, all).await.is_ok();
+        self.renewer.abort();
+        stopped
     }
 }
 
-async fn work(n: usize, store: Store, mut signals: Signals, jobs: Arc<Jobs>) {
-    tracing::debug!(worker = n, "worker started");
+/// Renews this process's leases three times per lease length, for as long as
+/// the pool lives.
+async fn renew(store: Store, config: Arc<WorkerConfig>) {
+    let every = (config.policy.ttl / 3).max(Duration::from_millis(50));
     loop {
+        tokio::time::sleep(every).await;
+        if let Err(e) = store.renew(&config.owner, config.policy.ttl).await {
+            tracing::warn!(error = %e, "cannot renew the leases of this process's runs");
+        }
+    }
+}
+
+/// Backoff between store retries: 100 ms, doubling, at most 5 s.
+struct Backoff(Duration);
+
+impl Backoff {
+    fn new() -> Self {
+        Backoff(Duration::from_millis(100))
+    }
+
+    async fn wait(&mut self) {
+        tokio::time::sleep(self.0).await;
+        self.0 = (self.0 * 2).min(Duration::from_secs(5));
+    }
+}
+
+/// Repeats a store call until it succeeds, logging the first failure as an
+/// error and the rest at debug level.
+async fn until_stored<T, F, Fut>(what: &str, mut call: F) -> T
+where
+    F: FnMut() -> Fut,
+    Fut: std::future::Future<Output = Result<T, StoreError>>,
+{
+    let mut backoff = Backoff::new();
+    let mut failures = 0u64;
+    loop {
+        match call().await {
+            Ok(v) => {
+                if failures > 0 {
+                    tracing::info!(failures, "{what}: the store took it again");
+                }
+                return v;
+            }
+            Err(e) => {
+                if failures == 0 {
+                    tracing::error!(error = %e, "{what} failed; retrying with backoff");
+                } else {
+                    tracing::debug!(error = %e, failures, "{what} failed again");
+                }
+                failures += 1;
+                backoff.wait().await;
+            }
+        }
+    }
+}
+
+async fn work(
+    n: usize,
+    store: Store,
+    mut signals: Signals,
+    jobs: Arc<Jobs>,
+    config: Arc<WorkerConfig>,
+) {
+    tracing::debug!(worker = n, "worker started");
+    let mut backoff = Backoff::new();
+    'claiming: loop {
         if *signals.shutdown.borrow() {
             break;
         }
-        let claim = match store.claim().await {
-            Ok(Some(c)) => c,
-            Ok(None) => {
+        let mut batch = match store.claim(&config.owner, &config.policy).await {
+            Ok(c) if !c.is_empty() => {
+                backoff = Backoff::new();
+                std::collections::VecDeque::from(c)
+            }
+            Ok(_) => {
                 tokio::select! {
                     _ = signals.wake.notified() => {}
                     _ = tokio::time::sleep(Duration::from_millis(500)) => {}
@@ -194,58 +302,99 @@ async fn work(n: usize, store: Store, mut signals: Signals, jobs: Arc<Jobs>) {
                 continue;
             }
             Err(e) => {
-                tracing::error!(worker = n, error = %e, "cannot claim a run");
-                tokio::time::sleep(Duration::from_secs(1)).await;
+                tracing::error!(worker = n, error = %e, "cannot claim runs");
+                backoff.wait().await;
                 continue;
             }
         };
-        let result = match jobs.get(&store, &claim.experiment_id).await {
-            Ok(job) => {
-                signals.busy.fetch_add(1, Ordering::SeqCst);
-                let c = claim.clone();
-                let joined = tokio::task::spawn_blocking(move || job.run(&c)).await;
-                signals.busy.fetch_sub(1, Ordering::SeqCst);
-                match joined {
-                    Ok(r) => r,
-                    Err(e) => Err(WorkerError::Panicked(e.to_string())),
-                }
+        while let Some(claim) = batch.pop_front() {
+            if *signals.shutdown.borrow() {
+                batch.push_front(claim);
+                let unstarted: Vec<Claim> = batch.into_iter().collect();
+                until_stored("returning unstarted runs", || store.release(&unstarted)).await;
+                break 'claiming;
             }
-            Err(e) => Err(e),
-        };
-        match &result {
-            Ok(r) => tracing::info!(
-                experiment = %claim.experiment_id, world = %claim.world,
-                planner = %claim.planner, run_index = claim.run_index,
-                outcome = r.outcome.name(), wall_ms = r.wall_ms, "run finished"
-            ),
-            Err(e) => tracing::warn!(
-                experiment = %claim.experiment_id, world = %claim.world,
-                planner = %claim.planner, run_index = claim.run_index,
-                error = %e, "run failed"
-            ),
-        }
-        let result = result.map_err(|e| e.to_string());
-        match store.finish(&claim, &result).await {
-            Ok(true) => {
-                match &result {
-                    Ok(r) => signals.telemetry.run_finished(
-                        &claim.planner,
-                        r.outcome.name(),
-                        Some(r.wall_ms / 1e3),
-                    ),
-                    Err(_) => signals
-                        .telemetry
-                        .run_finished(&claim.planner, "failed", None),
-                }
-                let _ = signals.progress.send(claim.experiment_id.clone());
-            }
-            Ok(false) => tracing::info!(
-                experiment = %claim.experiment_id, run_index = claim.run_index,
-                "result dropped: the run was cancelled"
-            ),
-            // The run stays claimed; the next start returns it to the queue.
-            Err(e) => tracing::error!(error = %e, "cannot store a run"),
+            execute(&store, &signals, &jobs, &config, claim).await;
         }
     }
     tracing::debug!(worker = n, "worker stopped");
+}
+
+/// Runs one claimed run and stores what became of it.
+async fn execute(
+    store: &Store,
+    signals: &Signals,
+    jobs: &Jobs,
+    config: &WorkerConfig,
+    claim: Claim,
+) {
+    let result = match jobs.get(store, &claim.experiment_id).await {
+        Ok(job) => {
+            signals.busy.fetch_add(1, Ordering::SeqCst);
+            let c = claim.clone();
+            let joined = tokio::task::spawn_blocking(move || job.run(&c)).await;
+            signals.busy.fetch_sub(1, Ordering::SeqCst);
+            match joined {
+                Ok(r) => r,
+                Err(e) => Err(WorkerError::Panicked(e.to_string())),
+            }
+        }
+        // The store could not load the experiment: not the run's fault.
+        Err(WorkerError::Store(e)) => {
+            tracing::error!(error = %e, "cannot load a claimed run's experiment");
+            until_stored("returning a run", || store.release(std::slice::from_ref(&claim)))
+                .await;
+            return;
+        }
+        Err(e) => Err(e),
+    };
+    let c = &claim;
+    if let Err(WorkerError::Panicked(message)) = &result {
+        tracing::warn!(
+            experiment = %c.experiment_id, world = %c.world, planner = %c.planner,
+            run_index = c.run_index, attempt = c.attempt, error = %message, "run panicked"
+        );
+        let retried = until_stored("returning a panicked run", || {
+            store.retry(&claim, message, config.policy.max_attempts)
+        })
+        .await;
+        if retried == Retry::Failed {
+            signals
+                .telemetry
+                .run_finished(&claim.planner, "failed", None);
+            let _ = signals.progress.send(claim.experiment_id.clone());
+        }
+        return;
+    }
+    match &result {
+        Ok(r) => tracing::info!(
+            experiment = %c.experiment_id, world = %c.world, planner = %c.planner,
+            run_index = c.run_index, attempt = c.attempt,
+            outcome = r.outcome.name(), wall_ms = r.wall_ms, "run finished"
+        ),
+        Err(e) => tracing::warn!(
+            experiment = %c.experiment_id, world = %c.world, planner = %c.planner,
+            run_index = c.run_index, attempt = c.attempt, error = %e, "run failed"
+        ),
+    }
+    let result = result.map_err(|e| e.to_string());
+    if until_stored("storing a run", || store.finish(&claim, &result)).await {
+        match &result {
+            Ok(r) => {
+                signals
+                    .telemetry
+                    .run_finished(&claim.planner, r.outcome.name(), Some(r.wall_ms / 1e3))
+            }
+            Err(_) => signals
+                .telemetry
+                .run_finished(&claim.planner, "failed", None),
+        }
+        let _ = signals.progress.send(claim.experiment_id.clone());
+    } else {
+        tracing::info!(
+            experiment = %claim.experiment_id, run_index = claim.run_index,
+            attempt = claim.attempt,
+            "result dropped: the run was cancelled, or claimed again after its lease expired"
+        );
+    }
 }

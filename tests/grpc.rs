@@ -150,6 +150,7 @@ async fn grpc_mirrors_rest_and_the_library() {
             runs: 3,
             seed: 5,
             params_json: String::new(),
+            priority: 0,
         })
         .await
         .unwrap()
@@ -250,6 +251,7 @@ async fn grpc_mirrors_rest_and_the_library() {
             runs: 1,
             seed: 1,
             params_json: String::new(),
+            priority: 0,
         })
         .await
         .unwrap_err();
@@ -262,6 +264,7 @@ async fn grpc_mirrors_rest_and_the_library() {
             runs: 1,
             seed: 1,
             params_json: r#"{"sim": {"dt": "fast"}}"#.into(),
+            priority: 0,
         })
         .await
         .unwrap_err();
@@ -278,6 +281,7 @@ async fn grpc_mirrors_rest_and_the_library() {
             runs: 20_000,
             seed: 1,
             params_json: String::new(),
+            priority: 0,
         })
         .await
         .unwrap_err();
@@ -324,6 +328,7 @@ async fn queue_full_is_resource_exhausted() {
             runs: 4,
             seed: 1,
             params_json: String::new(),
+            priority: 0,
         })
         .await
         .unwrap_err();

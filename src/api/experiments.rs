@@ -5,6 +5,7 @@ use super::{
     ApiError, ErrorKind, ExperimentPage, ExperimentQuery, ExperimentSpec, ExperimentView, Progress,
     RunFailure, Service, PAGE,
 };
+use crate::api::types::MAX_PRIORITY;
 use crate::experiment::Experiment;
 use crate::store::{CancelOutcome, ExperimentFilter, ExperimentRow, StoreError};
 
@@ -36,6 +37,12 @@ impl Service {
                     "planners[{i}] {p:?} is listed twice"
                 )));
             }
+        }
+        if spec.priority > MAX_PRIORITY {
+            return Err(ApiError::invalid(format!(
+                "priority: {} is above the highest, {MAX_PRIORITY}",
+                spec.priority
+            )));
         }
         let total = spec.worlds.len() as u64 * spec.planners.len() as u64 * u64::from(spec.runs);
         if total > self.limits.runs_per_experiment {
@@ -74,6 +81,7 @@ impl Service {
                 &id,
                 &spec_json,
                 &worlds_json,
+                i64::from(spec.priority),
                 &runs,
                 self.limits.queued_runs,
             )
@@ -191,6 +199,9 @@ impl Service {
                         Err(tokio::sync::broadcast::error::RecvError::Closed) => break,
                     },
                     _ = shutdown.changed() => break,
+                    // Progress stored by another process whose notification
+                    // was lost still shows within a second.
+                    _ = tokio::time::sleep(std::time::Duration::from_secs(1)) => {}
                 }
                 match service.experiment(&id).await {
                     Ok(now) if now != last => {

@@ -129,8 +129,14 @@ impl Service {
 
     /// The Prometheus text exposition.
     pub async fn metrics_text(&self) -> Result<String, ApiError> {
-        let queued = self.store.queued_runs().await?;
-        Ok(self.signals.telemetry.render(queued, self.busy_workers()))
+        let queue_depth = self.store.queued_runs().await?;
+        Ok(self.signals.telemetry.render(&crate::telemetry::Snapshot {
+            queue_depth,
+            workers_busy: self.busy_workers(),
+            workers: self.signals.workers.load(Ordering::SeqCst),
+            store_write_failures: self.store.write_failures(),
+            store_writable: self.store.writable(),
+        }))
     }
 
     /// The telemetry, for the transports' request counters.
@@ -138,10 +144,20 @@ impl Service {
         &self.signals.telemetry
     }
 
-    /// Whether the store answers.
+    /// Whether the store answers and takes writes. After a failed write, a
+    /// probe write decides (it succeeds again once the disk has room or the
+    /// database is back).
     pub async fn ready(&self) -> Result<(), ApiError> {
         self.accepting()?;
         self.store.queued_runs().await?;
+        if !self.store.writable() {
+            if let Err(e) = self.store.probe_write().await {
+                return Err(ApiError::new(
+                    ErrorKind::Unavailable,
+                    format!("the store refuses writes ({e}); retrying"),
+                ));
+            }
+        }
         Ok(())
     }
 }

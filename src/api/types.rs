@@ -114,7 +114,16 @@ pub struct ExperimentSpec {
     /// Simulation and planner parameters (defaults: the paper's).
     #[serde(default)]
     pub params: Params,
+    /// Scheduling priority, 0 to 100: workers take runs of the open experiment
+    /// with the highest priority first, and take turns among experiments of
+    /// equal priority (round-robin).
+    #[serde(default, deserialize_with = "crate::integral::unsigned")]
+    #[schema(minimum = 0, maximum = 100, default = 0)]
+    pub priority: u32,
 }
+
+/// The highest [`ExperimentSpec::priority`].
+pub const MAX_PRIORITY: u32 = 100;
 
 fn default_runs() -> u32 {
     20

@@ -4,6 +4,9 @@
 
 use std::path::PathBuf;
 
+#[allow(dead_code)]
+pub mod postgres;
+
 /// `../shared/data/<rel>`, if present; otherwise prints why the test is skipped.
 #[allow(dead_code)]
 pub fn shared_data(rel: &str) -> Option<PathBuf> {
@@ -38,43 +41,13 @@ pub struct Server {
 impl Server {
     /// Starts `pathlab serve --db <db> <extra...>` and waits for its "listening" line.
     pub fn start(db: &str, extra: &[&str]) -> Server {
-        use std::io::BufRead;
-        let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_pathlab"))
-            .args(["serve", "--http", "127.0.0.1:0", "--grpc", "127.0.0.1:0"])
-            .args(["--db", db])
-            .args(extra)
-            .env("RUST_LOG", "info")
-            .env_remove("PATHLAB_TOKEN")
-            .stdout(std::process::Stdio::null())
-            .stderr(std::process::Stdio::piped())
-            .spawn()
-            .expect("the pathlab binary starts");
-        let stderr = child.stderr.take().unwrap();
-        let log = std::sync::Arc::new(std::sync::Mutex::new(Vec::new()));
-        let (tx, rx) = std::sync::mpsc::channel();
-        let sink = log.clone();
-        std::thread::spawn(move || {
-            for line in std::io::BufReader::new(stderr).lines() {
-                let Ok(line) = line else { break };
-                if line.contains("listening") {
-                    let _ = tx.send(line.clone());
-                }
-                sink.lock().unwrap().push(line);
-            }
-        });
-        let line = match rx.recv_timeout(std::time::Duration::from_secs(120)) {
-            Ok(l) => l,
-            Err(_) => panic!("server did not start: {:?}", log.lock().unwrap()),
-        };
-        let field = |name: &str| {
-            let start = line.find(&format!("{name}=")).expect("address logged") + name.len() + 1;
-            let rest = &line[start..];
-            let end = rest.find(' ').unwrap_or(rest.len());
-            format!("http://{}", &rest[..end])
-        };
+        let mut args = vec!["serve", "--http", "127.0.0.1:0", "--grpc", "127.0.0.1:0"];
+        args.extend(["--db", db]);
+        args.extend(extra);
+        let (child, log, line) = spawn(&args, "listening");
         Server {
-            http: field("http"),
-            grpc: field("grpc"),
+            http: logged_address(&line, "http"),
+            grpc: logged_address(&line, "grpc"),
             child,
             log,
         }
@@ -111,6 +84,119 @@ impl Server {
 }
 
 impl Drop for Server {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+/// Starts `pathlab <args>` and waits for a log line containing `ready`; returns
+/// the child, its log so far (kept up to date) and that line.
+#[allow(clippy::type_complexity)]
+pub fn spawn(
+    args: &[&str],
+    ready: &str,
+) -> (
+    std::process::Child,
+    std::sync::Arc<std::sync::Mutex<Vec<String>>>,
+    String,
+) {
+    use std::io::BufRead;
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_pathlab"))
+        .args(args)
+        .env("RUST_LOG", "info")
+        .env_remove("PATHLAB_TOKEN")
+        .env_remove("PATHLAB_DB")
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("the pathlab binary starts");
+    let stderr = child.stderr.take().unwrap();
+    let log = std::sync::Arc::new(std::sync::Mutex::new(Vec::new()));
+    let (tx, rx) = std::sync::mpsc::channel();
+    let sink = log.clone();
+    let ready = ready.to_string();
+    std::thread::spawn(move || {
+        for line in std::io::BufReader::new(stderr).lines() {
+            let Ok(line) = line else { break };
+            if line.contains(&ready) {
+                let _ = tx.send(line.clone());
+            }
+            sink.lock().unwrap().push(line);
+        }
+    });
+    match rx.recv_timeout(std::time::Duration::from_secs(120)) {
+        Ok(line) => (child, log, line),
+        Err(_) => {
+            let _ = child.kill();
+            panic!("pathlab {args:?} did not start: {:?}", log.lock().unwrap())
+        }
+    }
+}
+
+/// `http://ADDR` from a log line's `name=ADDR` field.
+fn logged_address(line: &str, name: &str) -> String {
+    let start = line.find(&format!("{name}=")).expect("address logged") + name.len() + 1;
+    let rest = &line[start..];
+    let end = rest.find(' ').unwrap_or(rest.len());
+    format!("http://{}", &rest[..end])
+}
+
+/// A `pathlab worker` child process; dropping it kills the process.
+#[allow(dead_code)]
+pub struct Worker {
+    child: std::process::Child,
+    /// `http://ADDR` of its metrics listener.
+    pub metrics: String,
+    /// Every log line so far.
+    pub log: std::sync::Arc<std::sync::Mutex<Vec<String>>>,
+}
+
+#[allow(dead_code)]
+impl Worker {
+    /// Starts `pathlab worker --db <db> --metrics 127.0.0.1:0 <extra...>`.
+    pub fn start(db: &str, extra: &[&str]) -> Worker {
+        let mut args = vec!["worker", "--db", db, "--metrics", "127.0.0.1:0"];
+        args.extend(extra);
+        let (child, log, line) = spawn(&args, "working");
+        Worker {
+            metrics: logged_address(&line, "metrics"),
+            child,
+            log,
+        }
+    }
+
+    /// The process id.
+    pub fn pid(&self) -> u32 {
+        self.child.id()
+    }
+
+    /// Sends `signal` (SIGSTOP, SIGCONT, SIGTERM...).
+    pub fn signal(&self, signal: i32) {
+        unsafe {
+            libc::kill(self.child.id() as i32, signal);
+        }
+    }
+
+    /// SIGKILL, and waits for the process to be gone.
+    pub fn kill(mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+
+    /// SIGTERM, then waits for the process to exit; returns its exit code.
+    pub fn terminate(mut self) -> Option<i32> {
+        self.signal(libc::SIGTERM);
+        self.child.wait().unwrap().code()
+    }
+
+    /// Whether any log line contains `text`.
+    pub fn logged(&self, text: &str) -> bool {
+        self.log.lock().unwrap().iter().any(|l| l.contains(text))
+    }
+}
+
+impl Drop for Worker {
     fn drop(&mut self) {
         let _ = self.child.kill();
         let _ = self.child.wait();

@@ -30,6 +30,7 @@ impl Experiments for GrpcApi {
             runs: r.runs,
             seed: r.seed,
             params: params_in(&r.params_json)?,
+            priority: r.priority,
         };
         Ok(Response::new(experiment_out(
             self.service.submit(spec).await?,

@@ -54,6 +54,17 @@ pub fn router(service: Service) -> Router {
         .with_state(service)
 }
 
+/// The operations routes alone (`/healthz`, `/readyz`, `/metrics`): what a
+/// worker process serves.
+pub fn ops_router(service: Service) -> Router {
+    Router::new()
+        .merge(ops::router())
+        .fallback(no_route)
+        .method_not_allowed_fallback(no_method)
+        .layer(middleware::from_fn(error::request_id))
+        .with_state(service)
+}
+
 /// Bearer token on every mutating request when one is set; no new work once
 /// shutdown has started.
 async fn guard(State(service): State<Service>, request: Request, next: Next) -> Response {
