@@ -40,7 +40,6 @@ fn experiment_page(c: &mut Criterion) {
         runs: REAL,
         seed: 1,
         params: Params::default(),
-        priority: 0,
     };
     let real = base.run(0, |_| {}).expect("the real runs");
     let runs_per_group = REAL * COPIES;
@@ -90,6 +89,7 @@ fn experiment_page(c: &mut Criterion) {
         runs: runs_per_group,
         seed: 1,
         params: Params::default(),
+        priority: 0,
     };
     let id = "00000000000010k0";
     rt.block_on(async {
@@ -112,7 +112,13 @@ fn experiment_page(c: &mut Criterion) {
         // Claims come in plan order, the order the records were made in.
         for r in &records {
             let claim = store
-                .claim("bench", &pathlab::store::LeasePolicy { batch: 1, ..Default::default() })
+                .claim(
+                    "bench",
+                    &pathlab::store::LeasePolicy {
+                        batch: 1,
+                        ..Default::default()
+                    },
+                )
                 .await
                 .unwrap()
                 .remove(0);

@@ -198,7 +198,13 @@ fn queue(c: &mut Criterion) {
             s.rt.block_on(async {
                 let claim = s
                     .store
-                    .claim("bench", &pathlab::store::LeasePolicy { batch: 1, ..Default::default() })
+                    .claim(
+                        "bench",
+                        &pathlab::store::LeasePolicy {
+                            batch: 1,
+                            ..Default::default()
+                        },
+                    )
                     .await
                     .unwrap()
                     .remove(0);
@@ -216,8 +222,8 @@ fn experiment(c: &mut Criterion) {
     std::fs::create_dir_all(&dir).unwrap();
     let db = dir.join("experiment.db").display().to_string();
     let s = start(&db);
-    let _pool =
-        s.rt.block_on(async { WorkerPool::start(
+    let _pool = s.rt.block_on(async {
+        WorkerPool::start(
             s.store.clone(),
             WorkerConfig {
                 workers: 2,
@@ -225,7 +231,8 @@ fn experiment(c: &mut Criterion) {
                 owner: "bench".into(),
             },
             s.signals.clone(),
-        ) });
+        )
+    });
     let names = ["easy", "medium", "hard"];
     let planners = ["psofs", "psoa", "psod"];
     let library = Experiment {

@@ -35,7 +35,9 @@ pub fn follow(store: &Store, signals: &Signals) -> Option<JoinHandle<()>> {
 /// Forwards notifications until shutdown (Ok) or a connection error.
 async fn listen(url: &str, signals: &Signals) -> Result<(), sqlx::Error> {
     let mut listener = PgListener::connect(url).await?;
-    listener.listen_all([PROGRESS_CHANNEL, QUEUE_CHANNEL]).await?;
+    listener
+        .listen_all([PROGRESS_CHANNEL, QUEUE_CHANNEL])
+        .await?;
     // Whatever happened while no one listened: look again.
     signals.wake.notify_waiters();
     let mut shutdown = signals.shutdown.clone();

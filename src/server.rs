@@ -212,7 +212,11 @@ pub async fn serve(config: ServeConfig) -> Result<(), ServeError> {
         )
     });
     let listener = crate::listen::follow(&store, &signals);
-    let watcher = watch_store(store.clone(), Some(health.clone()), signals.shutdown.clone());
+    let watcher = watch_store(
+        store.clone(),
+        Some(health.clone()),
+        signals.shutdown.clone(),
+    );
     let terminated = termination();
     tracing::info!(
         http = %http_addr, grpc = %grpc_addr, db = %config.db, workers,
@@ -309,17 +313,13 @@ pub async fn work(config: WorkerProcessConfig) -> Result<(), ServeError> {
     let metrics = match &config.metrics {
         Some(addr) => {
             let (listener, local) = bind(addr).await?;
-            let service = Service::new(
-                store.clone(),
-                signals.clone(),
-                Limits::default(),
-                None,
-            );
+            let service = Service::new(store.clone(), signals.clone(), Limits::default(), None);
             let mut stop = signals.shutdown.clone();
-            let server = axum::serve(listener, http::ops_router(service))
-                .with_graceful_shutdown(async move {
+            let server = axum::serve(listener, http::ops_router(service)).with_graceful_shutdown(
+                async move {
                     let _ = stop.wait_for(|s| *s).await;
-                });
+                },
+            );
             Some((local, tokio::spawn(async move { server.await })))
         }
         None => None,

@@ -81,7 +81,6 @@ pub enum StoreError {
 
 type Result<T> = std::result::Result<T, StoreError>;
 
-
 /// What inserting a world did.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum WorldInsert {

@@ -342,8 +342,10 @@ async fn execute(
         // The store could not load the experiment: not the run's fault.
         Err(WorkerError::Store(e)) => {
             tracing::error!(error = %e, "cannot load a claimed run's experiment");
-            until_stored("returning a run", || store.release(std::slice::from_ref(&claim)))
-                .await;
+            until_stored("returning a run", || {
+                store.release(std::slice::from_ref(&claim))
+            })
+            .await;
             return;
         }
         Err(e) => Err(e),
@@ -380,11 +382,11 @@ async fn execute(
     let result = result.map_err(|e| e.to_string());
     if until_stored("storing a run", || store.finish(&claim, &result)).await {
         match &result {
-            Ok(r) => {
-                signals
-                    .telemetry
-                    .run_finished(&claim.planner, r.outcome.name(), Some(r.wall_ms / 1e3))
-            }
+            Ok(r) => signals.telemetry.run_finished(
+                &claim.planner,
+                r.outcome.name(),
+                Some(r.wall_ms / 1e3),
+            ),
             Err(_) => signals
                 .telemetry
                 .run_finished(&claim.planner, "failed", None),

@@ -44,7 +44,20 @@ fn ids(page: &Value) -> Vec<String> {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn the_experiment_list_pages_newest_first_with_filters() {
-    let server = Server::start("sqlite::memory:", &["--workers", "1"]);
+    the_experiment_list_pages_newest_first_with_filters_on("sqlite::memory:").await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_experiment_list_pages_newest_first_with_filters_on_postgres() {
+    let Some(pg) = common::postgres::Postgres::start("the_experiment_list_pages_newest_first_w")
+    else {
+        return;
+    };
+    the_experiment_list_pages_newest_first_with_filters_on(&pg.url()).await;
+}
+
+async fn the_experiment_list_pages_newest_first_with_filters_on(db: &str) {
+    let server = Server::start(db, &["--workers", "1"]);
     let c = reqwest::Client::new();
     let mut submitted = Vec::new();
     for seed in 0..5 {

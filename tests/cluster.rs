@@ -89,7 +89,10 @@ fn same_as_library(mut stored: Vec<RunRecord>, experiment: &Experiment) {
     for r in library.iter_mut().chain(stored.iter_mut()) {
         r.wall_ms = 0.0;
     }
-    assert!(stored == library, "stored records differ from the library's");
+    assert!(
+        stored == library,
+        "stored records differ from the library's"
+    );
 }
 
 fn experiment(worlds: &[&str], planners: &[&str], runs: u32, seed: u64) -> Experiment {
@@ -151,7 +154,9 @@ async fn killed_workers_lose_nothing_and_repeat_nothing() {
             break;
         }
         assert!(start.elapsed() < Duration::from_secs(600), "stuck at {v}");
-        rng = rng.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        rng = rng
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         let victim = (rng >> 33) as usize % workers.len();
         workers.remove(victim).kill();
         kills += 1;
@@ -160,14 +165,20 @@ async fn killed_workers_lose_nothing_and_repeat_nothing() {
     let v = get(&c, &api.url(&format!("/v1/experiments/{id}"))).await;
     eprintln!("{kills} workers killed; {v}");
     assert_eq!(v["status"], "done", "{v}");
-    assert_eq!(v["progress"], json!({"planned": 300, "done": 300, "failed": 0}));
+    assert_eq!(
+        v["progress"],
+        json!({"planned": 300, "done": 300, "failed": 0})
+    );
     assert!(kills >= 3, "the experiment ended before the chaos began");
     let names = tokio::time::timeout(Duration::from_secs(30), reader)
         .await
         .expect("the event stream ends")
         .unwrap();
     assert_eq!(names.last().map(String::as_str), Some("end"), "{names:?}");
-    assert!(names.len() > 2, "progress events came from the workers: {names:?}");
+    assert!(
+        names.len() > 2,
+        "progress events came from the workers: {names:?}"
+    );
     let stored = stored_runs(&c, &api, &id).await;
     same_as_library(
         stored,
@@ -183,7 +194,14 @@ async fn a_frozen_workers_runs_go_to_the_others_and_its_late_results_are_dropped
     let db = pg.url();
     let c = reqwest::Client::new();
     let api = Server::start(&db, &["--workers", "0"]);
-    let args = ["--workers", "1", "--lease-seconds", "1", "--claim-batch", "2"];
+    let args = [
+        "--workers",
+        "1",
+        "--lease-seconds",
+        "1",
+        "--claim-batch",
+        "2",
+    ];
     let frozen = Worker::start(&db, &args);
     let id = submit(
         &c,
@@ -214,7 +232,10 @@ async fn a_frozen_workers_runs_go_to_the_others_and_its_late_results_are_dropped
         v["status"] == "done"
     })
     .await;
-    assert_eq!(v["progress"], json!({"planned": 12, "done": 12, "failed": 0}));
+    assert_eq!(
+        v["progress"],
+        json!({"planned": 12, "done": 12, "failed": 0})
+    );
     frozen.signal(libc::SIGCONT);
     let start = Instant::now();
     while !frozen.logged("result dropped") {
@@ -227,7 +248,10 @@ async fn a_frozen_workers_runs_go_to_the_others_and_its_late_results_are_dropped
     }
     assert!(other.logged("run finished"));
     let v = get(&c, &api.url(&format!("/v1/experiments/{id}"))).await;
-    assert_eq!(v["progress"], json!({"planned": 12, "done": 12, "failed": 0}));
+    assert_eq!(
+        v["progress"],
+        json!({"planned": 12, "done": 12, "failed": 0})
+    );
     same_as_library(
         stored_runs(&c, &api, &id).await,
         &experiment(&["hard"], &["psofs"], 12, 5),
@@ -312,7 +336,10 @@ async fn the_database_going_away_and_coming_back_loses_nothing() {
         v["status"] == "done"
     })
     .await;
-    assert_eq!(v["progress"], json!({"planned": 40, "done": 40, "failed": 0}));
+    assert_eq!(
+        v["progress"],
+        json!({"planned": 40, "done": 40, "failed": 0})
+    );
     let r = c.get(server.url("/readyz")).send().await.unwrap();
     assert_eq!(r.status(), 200);
     let text = c

@@ -35,13 +35,27 @@ async fn wait_done(c: &reqwest::Client, s: &Server, id: &str, n: u64) -> Value {
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn sigkill_and_sigterm_lose_and_repeat_nothing() {
+async fn sigkill_and_sigterm_lose_and_repeat_nothing_on_sqlite() {
     let dir = common::scratch("durability");
     let db = dir.join("pathlab.db").display().to_string();
+    kill_and_restart(&db, &["--workers", "2"]).await;
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn sigkill_and_sigterm_lose_and_repeat_nothing_on_postgres() {
+    let Some(pg) = common::postgres::Postgres::start("durability") else {
+        return;
+    };
+    // The killed server's runs come back when their leases expire.
+    kill_and_restart(&pg.url(), &["--workers", "2", "--lease-seconds", "1"]).await;
+}
+
+async fn kill_and_restart(db: &str, args: &[&str]) {
     let c = reqwest::Client::new();
     let planned = 2 * 2 * 6;
 
-    let first = Server::start(&db, &["--workers", "2"]);
+    let first = Server::start(db, args);
     let r = c
         .post(first.url("/v1/experiments"))
         .json(&json!({"worlds": ["easy", "medium"], "planners": ["astar", "psofs"], "runs": 6, "seed": 3}))
@@ -59,7 +73,7 @@ async fn sigkill_and_sigterm_lose_and_repeat_nothing() {
     assert!(done_at_kill < planned, "killed too late: {at_kill}");
 
     // Restart on the same file: stored runs are kept, claimed ones run again.
-    let second = Server::start(&db, &["--workers", "2"]);
+    let second = Server::start(db, args);
     let v = progress(&c, &second, &id).await;
     eprintln!(
         "killed at {done_at_kill}/{planned} runs; restart found {}; in-flight runs requeued: {}",
@@ -76,7 +90,7 @@ async fn sigkill_and_sigterm_lose_and_repeat_nothing() {
     assert_eq!(second.terminate(), Some(0), "{:?}", log.lock().unwrap());
     assert!(log.lock().unwrap().iter().any(|l| l.contains("stopped")));
 
-    let third = Server::start(&db, &["--workers", "2"]);
+    let third = Server::start(db, args);
     let v = wait_done(&c, &third, &id, planned).await;
     assert_eq!(v["status"], "done");
     assert_eq!(
@@ -138,7 +152,6 @@ async fn sigkill_and_sigterm_lose_and_repeat_nothing() {
     }
     assert_eq!(stored, library);
     drop(third);
-    let _ = std::fs::remove_dir_all(dir);
 }
 
 #[test]
@@ -170,4 +183,141 @@ fn a_second_process_on_the_same_sqlite_file_is_refused() {
     let again = Server::start(db.to_str().unwrap(), &[]);
     assert_eq!(again.terminate(), Some(0));
     let _ = std::fs::remove_dir_all(dir);
+}
+
+/// A tmpfs mounted for one test, unmounted on drop.
+struct Mount(std::path::PathBuf);
+
+impl Drop for Mount {
+    fn drop(&mut self) {
+        let _ = std::process::Command::new("umount")
+            .arg("-l")
+            .arg(&self.0)
+            .status();
+    }
+}
+
+/// The operator's experiment: SQLite on a 3 MB filesystem that the runs fill.
+/// Writes fail (rolled back, counted, readiness off), the workers keep their
+/// results and retry, and once there is space again the queue resumes by itself
+/// and every run is stored once.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_full_disk_pauses_the_queue_and_freeing_space_resumes_it() {
+    let dir = common::scratch("full-disk");
+    let mnt = dir.join("mnt");
+    std::fs::create_dir_all(&mnt).unwrap();
+    let mounted = unsafe { libc::geteuid() } == 0
+        && std::process::Command::new("mount")
+            .args(["-t", "tmpfs", "-o", "size=3m", "tmpfs"])
+            .arg(&mnt)
+            .status()
+            .is_ok_and(|s| s.success());
+    if !mounted {
+        if std::env::var_os("PATHLAB_REQUIRE_TOOLS").is_some() {
+            panic!("cannot mount a 3 MB tmpfs (needs root)");
+        }
+        eprintln!("SKIPPED: cannot mount a 3 MB tmpfs (needs root)");
+        return;
+    }
+    let _mount = Mount(mnt.clone());
+    let db = mnt.join("pathlab.db").display().to_string();
+    let c = reqwest::Client::new();
+    let server = Server::start(&db, &["--workers", "2"]);
+    let r = c
+        .post(server.url("/v1/experiments"))
+        .json(&json!({"worlds": ["easy", "medium"], "planners": ["astar", "psofs"], "runs": 15, "seed": 8}))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), 202);
+    let id = r.json::<Value>().await.unwrap()["id"]
+        .as_str()
+        .unwrap()
+        .to_string();
+    // The runs' trajectories fill the 3 MB by themselves.
+    let start = std::time::Instant::now();
+    loop {
+        let r = c.get(server.url("/readyz")).send().await.unwrap();
+        if r.status() == 503 {
+            break;
+        }
+        let v = progress(&c, &server, &id).await;
+        assert!(
+            (v["status"] == "running" || v["status"] == "queued")
+                && start.elapsed() < Duration::from_secs(120),
+            "writes never failed: {v}"
+        );
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    }
+    let stalled = progress(&c, &server, &id).await;
+    let metrics = c
+        .get(server.url("/metrics"))
+        .send()
+        .await
+        .unwrap()
+        .text()
+        .await
+        .unwrap();
+    assert!(metrics.contains("pathlab_store_writable 0"), "{metrics}");
+    tokio::time::sleep(Duration::from_secs(2)).await;
+    // Free space: grow the filesystem (tmpfs resizes in place).
+    let grown = std::process::Command::new("mount")
+        .args(["-o", "remount,size=64m"])
+        .arg(&mnt)
+        .status()
+        .unwrap();
+    assert!(grown.success());
+    let v = wait_done(&c, &server, &id, 60).await;
+    eprintln!(
+        "writes failed at {}/60 runs; resumed by itself after space was freed",
+        stalled["progress"]["done"]
+    );
+    assert_eq!(v["status"], "done");
+    assert_eq!(
+        v["progress"],
+        json!({"planned": 60, "done": 60, "failed": 0})
+    );
+    let start = std::time::Instant::now();
+    while c.get(server.url("/readyz")).send().await.unwrap().status() != 200 {
+        assert!(
+            start.elapsed() < Duration::from_secs(30),
+            "never ready again"
+        );
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    }
+    assert!(server.logged("the store took it again") || server.logged("takes writes again"));
+    let runs: Value = c
+        .get(server.url(&format!("/v1/experiments/{id}/runs?limit=1000")))
+        .send()
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap();
+    let mut stored: Vec<RunRecord> = runs["runs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| serde_json::from_value(r.clone()).unwrap())
+        .collect();
+    let experiment = Experiment {
+        worlds: vec![
+            pathlab::world::builtin("easy").unwrap(),
+            pathlab::world::builtin("medium").unwrap(),
+        ],
+        planners: vec!["astar".into(), "psofs".into()],
+        runs: 15,
+        seed: 8,
+        params: Params::default(),
+    };
+    let mut library = experiment.run(2, |_| {}).unwrap();
+    let key = |r: &RunRecord| (r.world.clone(), r.planner.clone(), r.run_index);
+    library.sort_by_key(key);
+    stored.sort_by_key(key);
+    for r in library.iter_mut().chain(stored.iter_mut()) {
+        r.wall_ms = 0.0;
+        r.trajectory.clear();
+    }
+    assert_eq!(stored, library);
+    drop(server);
 }

@@ -39,7 +39,19 @@ fn point(p: [f64; 2]) -> proto::Point {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn grpc_mirrors_rest_and_the_library() {
-    let server = Server::start("sqlite::memory:", &["--token", "t0k", "--workers", "2"]);
+    grpc_mirrors_rest_and_the_library_on("sqlite::memory:").await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn grpc_mirrors_rest_and_the_library_on_postgres() {
+    let Some(pg) = common::postgres::Postgres::start("grpc_mirrors_rest_and_the_library") else {
+        return;
+    };
+    grpc_mirrors_rest_and_the_library_on(&pg.url()).await;
+}
+
+async fn grpc_mirrors_rest_and_the_library_on(db: &str) {
+    let server = Server::start(db, &["--token", "t0k", "--workers", "2"]);
     let ch = channel(&server).await;
     let mut worlds = WorldsClient::with_interceptor(ch.clone(), with_token as Auth);
     let mut planning = PlanningClient::with_interceptor(ch.clone(), with_token as Auth);

@@ -104,7 +104,20 @@ fn without_timing(mut runs: Vec<RunRecord>) -> Vec<RunRecord> {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn sdf_world_experiment_and_summaries_match_the_library() {
-    let server = Server::start("sqlite::memory:", &["--workers", "2"]);
+    sdf_world_experiment_and_summaries_match_the_library_on("sqlite::memory:").await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn sdf_world_experiment_and_summaries_match_the_library_on_postgres() {
+    let Some(pg) = common::postgres::Postgres::start("sdf_world_experiment_and_summaries_match")
+    else {
+        return;
+    };
+    sdf_world_experiment_and_summaries_match_the_library_on(&pg.url()).await;
+}
+
+async fn sdf_world_experiment_and_summaries_match_the_library_on(db: &str) {
+    let server = Server::start(db, &["--workers", "2"]);
     let c = reqwest::Client::new();
 
     // An SDF world, imported by the server exactly as by the library.
@@ -408,10 +421,19 @@ fn world_json(start: [f64; 2], obstacles: usize) -> String {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn bad_requests_get_clear_errors_and_change_nothing() {
-    let server = Server::start(
-        "sqlite::memory:",
-        &["--token", "s3cret", "--max-queued-runs", "50"],
-    );
+    bad_requests_get_clear_errors_and_change_nothing_on("sqlite::memory:").await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn bad_requests_get_clear_errors_and_change_nothing_on_postgres() {
+    let Some(pg) = common::postgres::Postgres::start("bad-requests") else {
+        return;
+    };
+    bad_requests_get_clear_errors_and_change_nothing_on(&pg.url()).await;
+}
+
+async fn bad_requests_get_clear_errors_and_change_nothing_on(db: &str) {
+    let server = Server::start(db, &["--token", "s3cret", "--max-queued-runs", "50"]);
     let c = reqwest::Client::new();
     let auth = |rb: reqwest::RequestBuilder| rb.bearer_auth("s3cret");
     // One finished experiment to aim at.
@@ -758,7 +780,19 @@ async fn bad_requests_get_clear_errors_and_change_nothing() {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn cancelling_stops_an_experiment() {
-    let server = Server::start("sqlite::memory:", &["--workers", "1"]);
+    cancelling_stops_an_experiment_on("sqlite::memory:").await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn cancelling_stops_an_experiment_on_postgres() {
+    let Some(pg) = common::postgres::Postgres::start("cancelling_stops_an_experiment") else {
+        return;
+    };
+    cancelling_stops_an_experiment_on(&pg.url()).await;
+}
+
+async fn cancelling_stops_an_experiment_on(db: &str) {
+    let server = Server::start(db, &["--workers", "1"]);
     let c = reqwest::Client::new();
     let r = c
         .post(server.url("/v1/experiments"))
@@ -1007,7 +1041,20 @@ async fn plots_are_svg_drawn_to_scale_from_the_stored_runs() {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn metrics_count_runs_requests_and_the_queue() {
-    let server = Server::start("sqlite::memory:", &[]);
+    metrics_count_runs_requests_and_the_queue_on("sqlite::memory:").await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn metrics_count_runs_requests_and_the_queue_on_postgres() {
+    let Some(pg) = common::postgres::Postgres::start("metrics_count_runs_requests_and_the_queu")
+    else {
+        return;
+    };
+    metrics_count_runs_requests_and_the_queue_on(&pg.url()).await;
+}
+
+async fn metrics_count_runs_requests_and_the_queue_on(db: &str) {
+    let server = Server::start(db, &[]);
     let c = reqwest::Client::new();
     let id = c
         .post(server.url("/v1/experiments"))

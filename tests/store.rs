@@ -57,7 +57,10 @@ async fn fair_claims(s: &Store) {
     for _ in 0..4 {
         let c = s.claim("w", &p).await.unwrap();
         assert_eq!(c.len(), 2);
-        assert_eq!(c[0].experiment_id, c[1].experiment_id, "a batch is one experiment's");
+        assert_eq!(
+            c[0].experiment_id, c[1].experiment_id,
+            "a batch is one experiment's"
+        );
         order.push(c[0].experiment_id.clone());
         assert!(c[0].run_index < c[1].run_index);
     }
@@ -84,16 +87,28 @@ async fn expired_leases_are_taken_and_fenced(s: &Store) {
     }
     let other = s.claim("other", &short).await.unwrap().remove(0);
     assert_ne!(other.id, first.id, "a renewed lease holds");
-    assert!(s.finish(&other, &Ok(record(other.run_index))).await.unwrap());
+    assert!(s
+        .finish(&other, &Ok(record(other.run_index)))
+        .await
+        .unwrap());
     tokio::time::sleep(Duration::from_millis(400)).await;
     let again = s.claim("other", &short).await.unwrap().remove(0);
     assert_eq!((again.id, again.attempt), (first.id, 2));
-    assert_eq!(s.renew("stopped", short.ttl).await.unwrap(), 0, "the lease is gone");
+    assert_eq!(
+        s.renew("stopped", short.ttl).await.unwrap(),
+        0,
+        "the lease is gone"
+    );
     assert!(
-        !s.finish(&first, &Ok(record(first.run_index))).await.unwrap(),
+        !s.finish(&first, &Ok(record(first.run_index)))
+            .await
+            .unwrap(),
         "the late result of the first attempt is dropped"
     );
-    assert!(s.finish(&again, &Ok(record(again.run_index))).await.unwrap());
+    assert!(s
+        .finish(&again, &Ok(record(again.run_index)))
+        .await
+        .unwrap());
     let row = s.experiment("e").await.unwrap().unwrap();
     assert_eq!((row.done, row.failed), (2, 0));
     assert!(row.finished_at.is_some());
@@ -114,7 +129,10 @@ async fn attempts_run_out(s: &Store) {
     let row = s.experiment("dies").await.unwrap().unwrap();
     assert_eq!((row.done, row.failed), (0, 1));
     let errors = s.run_errors("dies", 5).await.unwrap();
-    assert!(errors[0].1.contains("gave up after 2 attempts"), "{errors:?}");
+    assert!(
+        errors[0].1.contains("gave up after 2 attempts"),
+        "{errors:?}"
+    );
 
     insert(s, "panics", 0, 1).await;
     let p = policy(1, 60_000, 2);
@@ -126,7 +144,13 @@ async fn attempts_run_out(s: &Store) {
     assert_eq!(s.retry(&b2, "boom again", 2).await.unwrap(), Retry::Failed);
     let errors = s.run_errors("panics", 5).await.unwrap();
     assert_eq!(errors[0].1, "gave up after 2 attempts: boom again");
-    assert!(s.experiment("panics").await.unwrap().unwrap().finished_at.is_some());
+    assert!(s
+        .experiment("panics")
+        .await
+        .unwrap()
+        .unwrap()
+        .finished_at
+        .is_some());
 
     // Returned unstarted: the attempt is not spent.
     insert(s, "returned", 0, 2).await;
@@ -171,7 +195,9 @@ async fn concurrent_claimers_never_share_a_run(s: &Store) {
     let row = s.experiment("crowd").await.unwrap().unwrap();
     assert_eq!((row.done, row.failed), (0, 120));
     let states = s.run_states("crowd").await.unwrap();
-    assert!(states.iter().all(|r| r.state == "failed" && r.attempts == 1));
+    assert!(states
+        .iter()
+        .all(|r| r.state == "failed" && r.attempts == 1));
 }
 
 async fn every_scenario(db: &str) {
@@ -237,7 +263,9 @@ async fn a_second_process_on_one_sqlite_file_is_refused_but_postgres_is_shared()
     let first = Store::open(db.to_str().unwrap()).await.unwrap();
     let second = Store::open(db.to_str().unwrap()).await.unwrap_err();
     assert!(
-        second.to_string().contains("in use by another pathlab process"),
+        second
+            .to_string()
+            .contains("in use by another pathlab process"),
         "{second}"
     );
     first.close().await;

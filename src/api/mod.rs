@@ -149,7 +149,12 @@ impl Service {
     /// database is back).
     pub async fn ready(&self) -> Result<(), ApiError> {
         self.accepting()?;
-        self.store.queued_runs().await?;
+        if let Err(e) = self.store.queued_runs().await {
+            return Err(ApiError::new(
+                ErrorKind::Unavailable,
+                format!("the store does not answer ({e}); retrying"),
+            ));
+        }
         if !self.store.writable() {
             if let Err(e) = self.store.probe_write().await {
                 return Err(ApiError::new(

@@ -33,8 +33,8 @@ pub(super) async fn healthz(_: Query<NoParams>) -> Json<StatusBody> {
 #[utoipa::path(get, path = "/readyz", tag = "operations",
     responses((status = 200, description = "The store answers and the server takes work", body = StatusBody),
         (status = 400, description = "Unknown query parameter", body = ErrorBody),
-        (status = 500, description = "The store does not answer", body = ErrorBody),
-        (status = 503, description = "Shutting down", body = ErrorBody)))]
+        (status = 500, description = "The server failed", body = ErrorBody),
+        (status = 503, description = "Shutting down, or the store does not answer or refuses writes", body = ErrorBody)))]
 pub(super) async fn readyz(
     State(service): State<Service>,
     _: Query<NoParams>,
