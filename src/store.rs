@@ -851,7 +851,10 @@ impl Store {
                 let open: Vec<String> = sqlx::query_scalar(
                     "SELECT id FROM experiments
                      WHERE cancelled_at IS NULL AND finished_at IS NULL
-                     ORDER BY priority DESC, claim_seq, created_at, id LIMIT 64",
+                       AND EXISTS (SELECT 1 FROM runs
+                                   WHERE runs.experiment_id = experiments.id
+                                     AND runs.state = 'pending')
+                     ORDER BY priority DESC, claim_seq, created_at, id LIMIT 16",
                 )
                 .fetch_all(&mut *conn)
                 .await?;

@@ -108,6 +108,26 @@ fn experiment(worlds: &[&str], planners: &[&str], runs: u32, seed: u64) -> Exper
     }
 }
 
+/// Whether the server's gRPC health check (the whole server, "") says SERVING.
+async fn grpc_serving(server: &Server) -> bool {
+    use tonic_health::pb::health_check_response::ServingStatus;
+    use tonic_health::pb::health_client::HealthClient;
+    use tonic_health::pb::HealthCheckRequest;
+    let ch = tonic::transport::Channel::from_shared(server.grpc.clone())
+        .unwrap()
+        .connect()
+        .await
+        .unwrap();
+    let r = HealthClient::new(ch)
+        .check(HealthCheckRequest {
+            service: String::new(),
+        })
+        .await
+        .unwrap()
+        .into_inner();
+    r.status == ServingStatus::Serving as i32
+}
+
 /// Reads `name value` off a Prometheus text page.
 fn metric(text: &str, name: &str) -> Option<f64> {
     text.lines()
@@ -330,6 +350,15 @@ async fn the_database_going_away_and_coming_back_loses_nothing() {
         assert!(start.elapsed() < Duration::from_secs(60), "{}", r.status());
         tokio::time::sleep(Duration::from_millis(100)).await;
     }
+    // gRPC health says the same within its one-second watch.
+    let start = Instant::now();
+    while grpc_serving(&server).await {
+        assert!(
+            start.elapsed() < Duration::from_secs(30),
+            "gRPC health still SERVING"
+        );
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    }
     tokio::time::sleep(Duration::from_secs(2)).await;
     pg.start_again();
     let v = wait_for(&c, &server, &id, Duration::from_secs(300), |v| {
@@ -342,6 +371,14 @@ async fn the_database_going_away_and_coming_back_loses_nothing() {
     );
     let r = c.get(server.url("/readyz")).send().await.unwrap();
     assert_eq!(r.status(), 200);
+    let start = Instant::now();
+    while !grpc_serving(&server).await {
+        assert!(
+            start.elapsed() < Duration::from_secs(30),
+            "gRPC health never SERVING again"
+        );
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    }
     let text = c
         .get(server.url("/metrics"))
         .send()

@@ -237,3 +237,45 @@ fn the_image_build_stage_compiles_from_its_own_context() {
         String::from_utf8_lossy(&out.stderr)
     );
 }
+
+/// `compose.yaml` runs the Dockerfile's image with other commands: each service's
+/// `command` must be one the binary takes (clap refuses an unknown or invalid
+/// argument before it reaches a trailing `--help`), the API must publish the
+/// ports the image exposes, and the database must come from `PATHLAB_DB`.
+#[test]
+fn compose_commands_are_commands_the_binary_takes() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let compose = std::fs::read_to_string(root.join("compose.yaml")).unwrap();
+    let dockerfile = std::fs::read_to_string(root.join("Dockerfile")).unwrap();
+    let commands: Vec<Vec<String>> = compose
+        .lines()
+        .filter_map(|l| l.trim().strip_prefix("command:"))
+        .map(|c| serde_json::from_str(c.trim()).expect("commands are JSON-style lists"))
+        .collect();
+    assert_eq!(commands.len(), 2, "api and worker");
+    for command in &commands {
+        let out = Command::new(env!("CARGO_BIN_EXE_pathlab"))
+            .args(command)
+            .arg("--help")
+            .env("PATHLAB_DB", "postgres://pathlab:pathlab@db:5432/pathlab")
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{command:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let help = String::from_utf8_lossy(&out.stdout);
+        assert!(help.contains("PATHLAB_DB"), "{command:?} reads PATHLAB_DB");
+    }
+    assert!(commands[0].iter().any(|a| a == "serve") && commands[0].contains(&"0".into()));
+    assert_eq!(commands[1][0], "worker");
+    assert!(dockerfile.contains("EXPOSE 8080 50051"));
+    for port in ["8080", "50051"] {
+        assert!(
+            compose.contains(&format!("\"{port}:{port}\"")),
+            "{port} published"
+        );
+    }
+    assert!(compose.matches("PATHLAB_DB: postgres://").count() == 2);
+}
