@@ -168,6 +168,12 @@ pub async fn serve(config: ServeConfig) -> Result<(), ServeError> {
     let (shutdown_tx, shutdown_rx) = watch::channel(false);
     let signals = Signals::new(shutdown_rx);
     let workers = config.workers;
+    if workers == 0 && store.backend() == crate::store::Backend::Sqlite {
+        tracing::warn!(
+            "--workers 0 on SQLite: no process can run the queue (a SQLite file has one \
+             process; share a PostgreSQL database with `pathlab worker` processes instead)"
+        );
+    }
     let service = Service::new(
         store.clone(),
         signals.clone(),
