@@ -1,8 +1,20 @@
 //! Statistics over run results: Pareto fronts and the paper's "best" rule
-//! ([`pareto`]), and two-sided t-tests ([`ttest`]).
+//! ([`pareto`]), two-sided t-tests ([`ttest`]), and what comparisons of
+//! randomised algorithms use beyond them (SPEC §6): the rank tests
+//! ([`mann_whitney`], [`wilcoxon`]), Fisher's exact test on success counts
+//! ([`fisher`]), Holm's adjustment over a family ([`holm`]), effect sizes
+//! ([`effect`]) and confidence intervals ([`interval`]). Each follows
+//! scipy.stats's definition, and `tests/stats_scipy.rs` holds it to scipy.
 
+pub mod effect;
+pub mod fisher;
+pub mod holm;
+pub mod interval;
+pub mod mann_whitney;
 pub mod pareto;
+pub mod rank;
 pub mod ttest;
+pub mod wilcoxon;
 
 /// Why a statistic could not be computed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
