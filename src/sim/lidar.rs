@@ -138,9 +138,19 @@ impl Lidar {
         let ranges = t
             .iter()
             .map(|&true_range| {
+                // One draw per beam whatever it returns, so that the noise of
+                // the next beams does not depend on this one.
                 let measured = true_range + self.noise.sample(rng);
-                (true_range <= self.range_max && measured >= self.range_min)
-                    .then(|| measured.min(self.range_max))
+                if true_range > self.range_max {
+                    None
+                } else if measured < self.range_min {
+                    // Too close to measure: the LDS-01 reports 0, invalid; the
+                    // map learns nothing from the beam (it is not "no return",
+                    // which would clear the cells behind the obstacle).
+                    Some(0.0)
+                } else {
+                    Some(measured.min(self.range_max))
+                }
             })
             .collect();
         Scan {
@@ -223,5 +233,37 @@ mod tests {
         assert!(hits.len() > 50);
         let mean_err: f64 = hits.iter().map(|(a, b)| b - a).sum::<f64>() / hits.len() as f64;
         assert!(mean_err.abs() < 0.005, "{mean_err}");
+    }
+
+    #[test]
+    fn a_return_inside_the_minimum_range_is_invalid_not_empty() {
+        let world = crate::world::builtin("easy").unwrap();
+        let cfg = SimConfig::default();
+        let lidar = Lidar::new(&world, &cfg);
+        let mut rng = run_rng(1, "easy", "test", 0);
+        // 0.1 m in front of the box at (-2.5, -2.5) (its face at x = -3):
+        // inside the 0.12 m minimum range.
+        let s = lidar.scan([-3.1, -2.5], 0.0, &mut rng);
+        assert_eq!(s.ranges[0], Some(0.0));
+        // Beams that meet the face far enough off-axis are measured.
+        assert!(
+            s.ranges[60].is_some_and(|r| r >= cfg.range_min),
+            "{:?}",
+            s.ranges[60]
+        );
+
+        // Mapping skips invalid beams: scanning from there many times leaves the
+        // box in front as occupied as the first look from afar made it.
+        let mut map = crate::sim::map::KnownMap::new(&world.bounds, &cfg);
+        map.integrate(&lidar.scan([-4.0, -2.5], 0.0, &mut rng));
+        let before = map.nearest_occupied([-3.1, -2.5], 0.5).unwrap();
+        for _ in 0..30 {
+            map.integrate(&lidar.scan([-3.1, -2.5], 0.0, &mut rng));
+        }
+        let after = map.nearest_occupied([-3.1, -2.5], 0.5).unwrap();
+        assert!(
+            (after - before).abs() < 1e-9 && after < 0.15,
+            "the face was cleared: {before} then {after}"
+        );
     }
 }
