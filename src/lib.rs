@@ -25,6 +25,7 @@
 //! * [`experiment`]: worlds x planners x runs, Pareto fronts and t-test tables.
 //! * [`plots`]: maps, paths, Pareto projections and box plots as SVG text.
 //! * [`html`]: the experiment report as HTML (dashboard and `reproduce --html`).
+//! * [`paper`]: the paper's nine published best paths and solutions, as data.
 //!
 //! The edges translate and call in; they alone do I/O and async:
 //!
@@ -60,6 +61,7 @@ pub mod import;
 pub mod integral;
 pub mod listen;
 pub mod metrics;
+pub mod paper;
 pub mod planners;
 pub mod plots;
 pub mod report;

@@ -2,7 +2,8 @@
 //!
 //! * [`PaperMetrics`]: bit-for-bit what the paper's code computes, quirks included
 //!   (slopes with m = 0 for vertical segments, a circular mean folded into [0, 2π),
-//!   safety as the distance to the nearest obstacle *centre*).
+//!   safety as the distance to the nearest obstacle *centre*, computed with the
+//!   code's division-for-multiplication bug, [`paper_code_distance`]).
 //! * [`ExactMetrics`]: what a roboticist means: mean absolute heading change, and
 //!   the true clearance from the polyline to every box surface and the bounds.
 //!
@@ -16,6 +17,28 @@ use kiddo::{KdTree, SquaredEuclidean};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
+/// The distance from `c` to the segment a→b as the paper's code computes it,
+/// bug included (SPEC §3): the projection parameter t is the usual one, clamped
+/// to [0, 1], but the "nearest point" is a + (b − a) / t (its `scale(v, t)`
+/// divides where it should multiply), which is a for t = 0 and b for t = 1 and
+/// lies beyond b in between. A zero-length segment gives |a − c|. The paper's
+/// published safety values come from this, not from eqs. 10-11; the exact
+/// metric set has the true distance.
+pub fn paper_code_distance(c: Point, a: Point, b: Point) -> f64 {
+    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+    let l = dx.hypot(dy);
+    if l == 0.0 {
+        return dist(a, c);
+    }
+    let t = ((dx / l) * ((c[0] - a[0]) / l) + (dy / l) * ((c[1] - a[1]) / l)).clamp(0.0, 1.0);
+    let nearest = if t == 0.0 {
+        a
+    } else {
+        [a[0] + dx / t, a[1] + dy / t]
+    };
+    dist(nearest, c)
+}
+
 /// The paper's three numbers for a path.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct PaperMetrics {
@@ -24,7 +47,9 @@ pub struct PaperMetrics {
     /// Circular mean of the slope-formula turn angles, in [0, 2π) (rad), eqs. 7–9.
     pub smoothness: f64,
     /// Minimum over segments of the distance from the segment to the obstacle centre
-    /// nearest its midpoint (m), eqs. 10–11; `None` when the world has no obstacles.
+    /// nearest its midpoint (m), as the paper's code computes it (with its bug,
+    /// see [`paper_code_distance`]; eqs. 10–11 describe the correct distance);
+    /// `None` when the world has no obstacles.
     pub safety: Option<f64>,
 }
 
@@ -169,7 +194,7 @@ impl<'w> Scorer<'w> {
             .map(|w| {
                 let mid = [0.5 * (w[0][0] + w[1][0]), 0.5 * (w[0][1] + w[1][1])];
                 let nearest = self.tree.nearest_one::<SquaredEuclidean>(&mid);
-                point_segment_distance(self.centres[nearest.item as usize], w[0], w[1])
+                paper_code_distance(self.centres[nearest.item as usize], w[0], w[1])
             })
             .reduce(f64::min)
     }
@@ -300,8 +325,22 @@ mod tests {
         // Near the bounds: the wall at y = 5 is 0.2 m away.
         let m = evaluate(&w, &[[-4.0, 4.8], [4.0, 4.8]]).unwrap();
         assert!((m.exact.clearance - 0.2).abs() < 1e-9);
-        // Paper safety: distance from the segment to the centre (0, 0).
-        assert!((m.paper.safety.unwrap() - 4.8).abs() < 1e-12);
+        // Paper safety, as the paper's code has it: t = 0.5 for the centre
+        // (0, 0), so its "nearest point" is a + (b − a) / 0.5 = (12, 4.8), not
+        // the true foot (0, 4.8) at 4.8 m.
+        assert!((m.paper.safety.unwrap() - 12f64.hypot(4.8)).abs() < 1e-12);
+        assert_eq!(
+            paper_code_distance([0.0, 0.0], [-4.0, 4.8], [-4.0, 4.8]),
+            4.0f64.hypot(4.8)
+        );
+        assert_eq!(
+            paper_code_distance([-5.0, 0.0], [-4.0, 4.8], [4.0, 4.8]),
+            1.0f64.hypot(4.8)
+        );
+        assert_eq!(
+            paper_code_distance([9.0, 0.0], [-4.0, 4.8], [4.0, 4.8]),
+            5.0f64.hypot(4.8)
+        );
     }
 
     #[test]
@@ -367,6 +406,8 @@ mod kd_stress {
         }
         w.validate(FOOTPRINT_RADIUS).unwrap();
         let m = evaluate(&w, &[[0.0, 0.0], [10.0, 0.0]]).unwrap();
-        assert!((m.paper.safety.unwrap() - 1.0).abs() < 1e-12);
+        // The centre nearest the midpoint is (5, 1); the paper's code measures
+        // from (0, 0) + (10, 0) / 0.5 = (20, 0) to it.
+        assert!((m.paper.safety.unwrap() - 15f64.hypot(1.0)).abs() < 1e-12);
     }
 }

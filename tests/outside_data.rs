@@ -205,3 +205,75 @@ fn oracle_lengths_match_spec() {
         }
     }
 }
+
+/// SPEC §3: with the paper's code's distance and the models' own poses (what
+/// that code read), the nine published best paths give all nine published
+/// safety values, and eight of nine lengths and smoothnesses (Table 4's PSOD
+/// path, as printed, gives 14.41 / 6.17 against the printed 14.44 / 0.27: a
+/// misprint). With the true distance only two safety values would match.
+#[test]
+fn the_nine_published_best_paths_reproduce_with_the_papers_code() {
+    let mut worlds = HashMap::new();
+    for name in ["easy", "medium", "hard"] {
+        let Some(file) = shared_data(&format!("gazebo/{name}_10x10_wall_world.world")) else {
+            return;
+        };
+        let text = std::fs::read_to_string(file).unwrap();
+        let opts = SdfOptions {
+            poses: PoseSource::Model,
+            ..Default::default()
+        };
+        worlds.insert(name, import_sdf(&text, &opts).unwrap());
+    }
+    let round2 = |v: f64| (v * 100.0).round() / 100.0;
+    let (mut safety, mut both, mut true_safety) = (0, 0, 0);
+    for p in pathlab::paper::PUBLISHED {
+        let world = &worlds[p.world];
+        let m = evaluate(world, p.path).unwrap();
+        let got = [m.paper.length, m.paper.smoothness, m.paper.safety.unwrap()];
+        let [length, smoothness, published_safety] = p.solution;
+        assert_eq!(
+            round2(got[2]),
+            published_safety,
+            "Table {} {} safety: {got:?} vs {:?}",
+            p.table,
+            p.planner,
+            p.solution
+        );
+        safety += 1;
+        let misprint = p.table == 4 && p.planner == "psod";
+        let matches = round2(got[0]) == length && round2(got[1]) == smoothness;
+        assert_eq!(
+            matches, !misprint,
+            "Table {} {}: {got:?} vs {:?}",
+            p.table, p.planner, p.solution
+        );
+        if misprint {
+            assert_eq!((round2(got[0]), round2(got[1])), (14.41, 6.17));
+        } else {
+            both += 1;
+        }
+        // The correct distance, for contrast.
+        let centres: Vec<[f64; 2]> = world.obstacles.iter().map(|b| b.center).collect();
+        let correct = p
+            .path
+            .windows(2)
+            .map(|w| {
+                let mid = [0.5 * (w[0][0] + w[1][0]), 0.5 * (w[0][1] + w[1][1])];
+                let c = centres
+                    .iter()
+                    .min_by(|a, b| {
+                        pathlab::geometry::dist(**a, mid)
+                            .total_cmp(&pathlab::geometry::dist(**b, mid))
+                    })
+                    .unwrap();
+                pathlab::geometry::point_segment_distance(*c, w[0], w[1])
+            })
+            .fold(f64::INFINITY, f64::min);
+        if round2(correct) == published_safety {
+            true_safety += 1;
+        }
+    }
+    assert_eq!((safety, both), (9, 8));
+    assert_eq!(true_safety, 2, "the true distance matches only two");
+}
