@@ -187,6 +187,24 @@ enum Command {
         #[arg(long)]
         html: Option<PathBuf>,
     },
+    /// Checks the paper number by number: its nine published best paths
+    /// recomputed with its code's metrics, their exact margins as printed and
+    /// mirrored across the diagonal, and its six t-test p-values beside pathlab's
+    /// (from a fresh run of PSOFS, PSOA and PSOD on the three worlds).
+    Paper {
+        /// Runs per (world, planner) for the t-tests.
+        #[arg(long, default_value_t = 20)]
+        runs: u32,
+        /// The experiment seed.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Worker threads (0: one per core).
+        #[arg(long, default_value_t = 0)]
+        threads: usize,
+        /// Print one JSON document.
+        #[arg(long)]
+        json: bool,
+    },
     /// Serves the REST API (under /v1) and the gRPC API, with a pool of workers
     /// running submitted experiments, on a SQLite file or a shared PostgreSQL.
     Serve {
@@ -487,6 +505,22 @@ fn run(cli: Cli) -> Result<(), CliError> {
                 "{}",
                 serde_json::to_string(&record).expect("records serialise")
             );
+        }
+        Command::Paper {
+            runs,
+            seed,
+            threads,
+            json,
+        } => {
+            let report = crate::report::paper_report(runs, seed, threads)?;
+            if json {
+                println!(
+                    "{}",
+                    serde_json::to_string(&report).expect("reports serialise")
+                );
+            } else {
+                print!("{}", crate::report::paper_text(&report));
+            }
         }
         Command::Reproduce {
             runs,

@@ -286,3 +286,102 @@ pub fn text_report(
     }
     out
 }
+
+/// `pathlab paper`: the nine published paths checked, and the paper's six
+/// p-values beside pathlab's from `runs` runs of PSOFS, PSOA and PSOD per world.
+pub fn paper_report(
+    runs: u32,
+    seed: u64,
+    threads: usize,
+) -> Result<crate::paper::PaperReport, crate::experiment::ExperimentError> {
+    let experiment = Experiment {
+        worlds: ["easy", "medium", "hard"]
+            .iter()
+            .map(|w| crate::world::builtin(w).expect("built-in"))
+            .collect(),
+        planners: vec!["psofs".into(), "psoa".into(), "psod".into()],
+        runs,
+        seed,
+        params: crate::run::Params::default(),
+    };
+    experiment.validate()?;
+    let records = experiment.run(threads, |_| {})?;
+    Ok(crate::paper::PaperReport {
+        paths: crate::paper::check_paths(),
+        ttests: crate::paper::compare_ttests(&records),
+    })
+}
+
+/// The paper report as text tables.
+pub fn paper_text(report: &crate::paper::PaperReport) -> String {
+    let mut out = String::new();
+    let mark = |ok: bool| if ok { "=" } else { "≠" };
+    let _ = writeln!(
+        out,
+        "The nine published best paths (Tables 2-4), recomputed with the paper's code's \
+         metrics on the worlds as it read them (model poses); margins exact, on the \
+         built-in worlds, as printed and mirrored (x and y swapped):\n"
+    );
+    let _ = writeln!(
+        out,
+        "{:<6} {:<7} {:<6} {:<22} {:<34} {:>9} {:>9}",
+        "table", "world", "planner", "published", "recomputed (= matches at 2 dp)", "margin", "mirrored"
+    );
+    for p in &report.paths {
+        let recomputed: Vec<String> = (0..3)
+            .map(|i| format!("{:.2}{}", p.recomputed[i], mark(p.matches[i])))
+            .collect();
+        let _ = writeln!(
+            out,
+            "{:<6} {:<7} {:<7} {:<22} {:<34} {:>8.3}m {:>8.3}m",
+            p.table,
+            p.world,
+            p.planner,
+            format!("{} / {} / {}", p.published[0], p.published[1], p.published[2]),
+            recomputed.join(" / "),
+            p.margin_as_given,
+            p.margin_mirrored
+        );
+    }
+    let matched: Vec<usize> = (0..3)
+        .map(|i| report.paths.iter().filter(|p| p.matches[i]).count())
+        .collect();
+    let _ = writeln!(
+        out,
+        "\nmatches: length {}/9, smoothness {}/9, safety {}/9; positive margin as printed {}/9, mirrored {}/9\n",
+        matched[0],
+        matched[1],
+        matched[2],
+        report.paths.iter().filter(|p| p.margin_as_given > 0.0).count(),
+        report.paths.iter().filter(|p| p.margin_mirrored > 0.0).count()
+    );
+    let _ = writeln!(
+        out,
+        "The paper's six t-test p-values (PSOFS against each opponent; it names no metric \
+         or test kind) beside pathlab's closest (log scale) of 2 metric sets x 3 metrics x 3 kinds:\n"
+    );
+    let _ = writeln!(
+        out,
+        "{:<7} {:<9} {:>10} {:>12}  closest of pathlab's",
+        "world", "opponent", "published", "pathlab"
+    );
+    for t in &report.ttests {
+        let (p, what) = match t.closest.map(|i| &t.ours[i]) {
+            Some(o) => (
+                format!("{:.3e}", o.p.unwrap_or(f64::NAN)),
+                format!("{} {}, {}", o.metrics, o.metric, o.kind),
+            ),
+            None => ("-".into(), "no test could be computed".into()),
+        };
+        let _ = writeln!(
+            out,
+            "{:<7} {:<9} {:>10} {:>12}  {}",
+            t.world,
+            t.opponent,
+            format!("{:.3e}", t.published),
+            p,
+            what
+        );
+    }
+    out
+}

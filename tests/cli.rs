@@ -203,3 +203,31 @@ fn health_answers_for_a_ready_server_and_fails_otherwise() {
     assert_eq!(code, 1);
     assert!(err.contains("--timeout"), "{err}");
 }
+
+#[test]
+fn paper_prints_every_published_number_with_its_match() {
+    let (code, out, err) = pathlab(&["paper", "--json", "--runs", "3"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    let paths = v["paths"].as_array().unwrap();
+    assert_eq!(paths.len(), 9);
+    for p in paths {
+        for key in ["table", "world", "planner", "path", "published", "recomputed", "match"] {
+            assert!(!p[key].is_null(), "{key} in {p}");
+        }
+        assert!(p["margin_as_given"].as_f64().unwrap() < 0.0);
+        assert!(p["margin_mirrored"].is_number());
+    }
+    // Table 2, PSOD, Easy: the worked example.
+    assert_eq!(paths[2]["published"], serde_json::json!([14.35, 6.19, 0.58]));
+    assert_eq!(paths[2]["match"], serde_json::json!([true, true, true]));
+    let safety_matches = paths.iter().filter(|p| p["match"][2] == true).count();
+    assert_eq!(safety_matches, 9);
+    let ttests = v["ttests"].as_array().unwrap();
+    assert_eq!(ttests.len(), 6);
+    assert_eq!(ttests[3]["published"], 1.5e-11);
+    assert_eq!(ttests[0]["ours"].as_array().unwrap().len(), 18);
+    let (code, text, err) = pathlab(&["paper", "--runs", "3"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(text.contains("safety 9/9"), "{text}");
+}

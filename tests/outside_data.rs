@@ -277,3 +277,22 @@ fn the_nine_published_best_paths_reproduce_with_the_papers_code() {
     assert_eq!((safety, both), (9, 8));
     assert_eq!(true_safety, 2, "the true distance matches only two");
 }
+
+/// `worlds/*-model.json` (the worlds as the paper's code read them, compiled in
+/// for `pathlab paper`) are the SDF importer's `--poses model` output.
+#[test]
+fn the_compiled_in_model_pose_worlds_are_the_importers_output() {
+    for name in ["easy", "medium", "hard"] {
+        let Some(file) = shared_data(&format!("gazebo/{name}_10x10_wall_world.world")) else {
+            return;
+        };
+        let text = std::fs::read_to_string(file).unwrap();
+        let opts = SdfOptions {
+            name: Some(format!("{name}-model")),
+            poses: PoseSource::Model,
+            ..Default::default()
+        };
+        let imported = import_sdf(&text, &opts).unwrap();
+        assert_eq!(pathlab::paper::code_world(name).unwrap(), imported, "{name}");
+    }
+}
