@@ -512,7 +512,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
             threads,
             json,
         } => {
-            let report = crate::report::paper_report(runs, seed, threads)?;
+            let report = crate::paper::report(runs, seed, threads)?;
             if json {
                 println!(
                     "{}",

@@ -10,12 +10,15 @@
 //! worlds (the `<state>` poses, where the boxes really are), as printed and
 //! mirrored across the diagonal (SPEC §3).
 
-use crate::experiment::{ttests, MetricSet};
+use crate::experiment::{ttests, Experiment, ExperimentError, MetricSet};
 use crate::geometry::Point;
 use crate::metrics::Scorer;
 use crate::run::RunRecord;
 use crate::world::World;
 use serde::Serialize;
+
+/// Most runs per (world, planner) [`report`] takes (the service's limit).
+pub const MAX_REPORT_RUNS: u32 = 100;
 
 /// One published best path.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -191,12 +194,36 @@ pub struct PublishedP {
 
 /// PSOFS against PSOA and PSOD on Easy, Medium, Hard.
 pub const PUBLISHED_P: [PublishedP; 6] = [
-    PublishedP { world: "easy", opponent: "psoa", p: 0.966 },
-    PublishedP { world: "medium", opponent: "psoa", p: 0.00108 },
-    PublishedP { world: "hard", opponent: "psoa", p: 0.0109 },
-    PublishedP { world: "easy", opponent: "psod", p: 1.5e-11 },
-    PublishedP { world: "medium", opponent: "psod", p: 7.4e-11 },
-    PublishedP { world: "hard", opponent: "psod", p: 0.703 },
+    PublishedP {
+        world: "easy",
+        opponent: "psoa",
+        p: 0.966,
+    },
+    PublishedP {
+        world: "medium",
+        opponent: "psoa",
+        p: 0.00108,
+    },
+    PublishedP {
+        world: "hard",
+        opponent: "psoa",
+        p: 0.0109,
+    },
+    PublishedP {
+        world: "easy",
+        opponent: "psod",
+        p: 1.5e-11,
+    },
+    PublishedP {
+        world: "medium",
+        opponent: "psod",
+        p: 7.4e-11,
+    },
+    PublishedP {
+        world: "hard",
+        opponent: "psod",
+        p: 0.703,
+    },
 ];
 
 /// A paper world as the paper's code read it (the models' own poses), by the
@@ -212,7 +239,7 @@ pub fn code_world(name: &str) -> Option<World> {
 }
 
 /// One published path, checked.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, utoipa::ToSchema)]
 pub struct PathCheck {
     /// The paper's table.
     pub table: u8,
@@ -221,6 +248,7 @@ pub struct PathCheck {
     /// The planner.
     pub planner: &'static str,
     /// The path as printed.
+    #[schema(value_type = Vec<crate::geometry::PointSchema>)]
     pub path: Vec<Point>,
     /// The printed length, smoothness, safety.
     pub published: [f64; 3],
@@ -247,7 +275,9 @@ pub fn check_paths() -> Vec<PathCheck> {
         .map(|p| {
             let code = code_world(p.world).expect("a paper world");
             let truth = crate::world::builtin(p.world).expect("a paper world");
-            let m = Scorer::new(&code).paper(p.path).expect("published paths have points");
+            let m = Scorer::new(&code)
+                .paper(p.path)
+                .expect("published paths have points");
             let recomputed = [m.length, m.smoothness, m.safety.unwrap_or(f64::NAN)];
             let matches = [0, 1, 2].map(|i| round2(recomputed[i]) == p.solution[i]);
             let exact = Scorer::new(&truth);
@@ -268,7 +298,7 @@ pub fn check_paths() -> Vec<PathCheck> {
 }
 
 /// One of pathlab's p-values for a published comparison.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, utoipa::ToSchema)]
 pub struct OwnP {
     /// `paper` or `exact`.
     pub metrics: &'static str,
@@ -281,7 +311,7 @@ pub struct OwnP {
 }
 
 /// A published p-value beside pathlab's for every metric and test kind.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, utoipa::ToSchema)]
 pub struct PCompare {
     /// The world.
     pub world: &'static str,
@@ -299,7 +329,8 @@ pub struct PCompare {
 /// Sets the paper's six p-values beside pathlab's own, from the runs of PSOFS,
 /// PSOA and PSOD on the paper's worlds.
 pub fn compare_ttests(runs: &[RunRecord]) -> Vec<PCompare> {
-    let tables = [MetricSet::Paper, MetricSet::Exact].map(|set| (set, ttests(runs, set, "psofs", 0.05)));
+    let tables =
+        [MetricSet::Paper, MetricSet::Exact].map(|set| (set, ttests(runs, set, "psofs", 0.05)));
     PUBLISHED_P
         .iter()
         .map(|published| {
@@ -310,7 +341,11 @@ pub fn compare_ttests(runs: &[RunRecord]) -> Vec<PCompare> {
                     .iter()
                     .filter(|r| r.world == published.world && r.opponent == published.opponent)
                 {
-                    for (kind, test) in [("student", &row.student), ("welch", &row.welch), ("paired", &row.paired)] {
+                    for (kind, test) in [
+                        ("student", &row.student),
+                        ("welch", &row.welch),
+                        ("paired", &row.paired),
+                    ] {
                         ours.push(OwnP {
                             metrics: set.name(),
                             metric: row.metric,
@@ -323,7 +358,10 @@ pub fn compare_ttests(runs: &[RunRecord]) -> Vec<PCompare> {
             let closest = ours
                 .iter()
                 .enumerate()
-                .filter_map(|(i, o)| o.p.filter(|p| *p > 0.0).map(|p| (i, (p.ln() - published.p.ln()).abs())))
+                .filter_map(|(i, o)| {
+                    o.p.filter(|p| *p > 0.0)
+                        .map(|p| (i, (p.ln() - published.p.ln()).abs()))
+                })
                 .min_by(|a, b| a.1.total_cmp(&b.1))
                 .map(|(i, _)| i);
             PCompare {
@@ -338,12 +376,35 @@ pub fn compare_ttests(runs: &[RunRecord]) -> Vec<PCompare> {
 }
 
 /// The whole reproduction report.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, utoipa::ToSchema)]
 pub struct PaperReport {
     /// The nine published paths, checked.
     pub paths: Vec<PathCheck>,
     /// The six published p-values beside pathlab's.
     pub ttests: Vec<PCompare>,
+}
+
+/// The report: the nine published paths checked, and the paper's six p-values
+/// beside pathlab's from `runs` runs of PSOFS, PSOA and PSOD per paper world
+/// with `seed` (on `threads` threads; 0: one per core; the result does not
+/// depend on it).
+pub fn report(runs: u32, seed: u64, threads: usize) -> Result<PaperReport, ExperimentError> {
+    let experiment = Experiment {
+        worlds: ["easy", "medium", "hard"]
+            .iter()
+            .map(|w| crate::world::builtin(w).expect("built-in"))
+            .collect(),
+        planners: vec!["psofs".into(), "psoa".into(), "psod".into()],
+        runs,
+        seed,
+        params: crate::run::Params::default(),
+    };
+    experiment.validate()?;
+    let records = experiment.run(threads, |_| {})?;
+    Ok(PaperReport {
+        paths: check_paths(),
+        ttests: compare_ttests(&records),
+    })
 }
 
 #[cfg(test)]
@@ -356,7 +417,11 @@ mod tests {
         assert_eq!(checks.len(), 9);
         for c in &checks {
             let misprint = c.table == 4 && c.planner == "psod";
-            assert!(c.matches[2], "safety of table {} {}: {c:?}", c.table, c.planner);
+            assert!(
+                c.matches[2],
+                "safety of table {} {}: {c:?}",
+                c.table, c.planner
+            );
             assert_eq!(c.matches[0] && c.matches[1], !misprint, "{c:?}");
             // Every printed path passes through a box of the world it ran in.
             assert!((-0.75..-0.29).contains(&c.margin_as_given), "{c:?}");

@@ -287,31 +287,6 @@ pub fn text_report(
     out
 }
 
-/// `pathlab paper`: the nine published paths checked, and the paper's six
-/// p-values beside pathlab's from `runs` runs of PSOFS, PSOA and PSOD per world.
-pub fn paper_report(
-    runs: u32,
-    seed: u64,
-    threads: usize,
-) -> Result<crate::paper::PaperReport, crate::experiment::ExperimentError> {
-    let experiment = Experiment {
-        worlds: ["easy", "medium", "hard"]
-            .iter()
-            .map(|w| crate::world::builtin(w).expect("built-in"))
-            .collect(),
-        planners: vec!["psofs".into(), "psoa".into(), "psod".into()],
-        runs,
-        seed,
-        params: crate::run::Params::default(),
-    };
-    experiment.validate()?;
-    let records = experiment.run(threads, |_| {})?;
-    Ok(crate::paper::PaperReport {
-        paths: crate::paper::check_paths(),
-        ttests: crate::paper::compare_ttests(&records),
-    })
-}
-
 /// The paper report as text tables.
 pub fn paper_text(report: &crate::paper::PaperReport) -> String {
     let mut out = String::new();
@@ -325,7 +300,13 @@ pub fn paper_text(report: &crate::paper::PaperReport) -> String {
     let _ = writeln!(
         out,
         "{:<6} {:<7} {:<6} {:<22} {:<34} {:>9} {:>9}",
-        "table", "world", "planner", "published", "recomputed (= matches at 2 dp)", "margin", "mirrored"
+        "table",
+        "world",
+        "planner",
+        "published",
+        "recomputed (= matches at 2 dp)",
+        "margin",
+        "mirrored"
     );
     for p in &report.paths {
         let recomputed: Vec<String> = (0..3)
@@ -337,7 +318,10 @@ pub fn paper_text(report: &crate::paper::PaperReport) -> String {
             p.table,
             p.world,
             p.planner,
-            format!("{} / {} / {}", p.published[0], p.published[1], p.published[2]),
+            format!(
+                "{} / {} / {}",
+                p.published[0], p.published[1], p.published[2]
+            ),
             recomputed.join(" / "),
             p.margin_as_given,
             p.margin_mirrored

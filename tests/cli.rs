@@ -212,14 +212,25 @@ fn paper_prints_every_published_number_with_its_match() {
     let paths = v["paths"].as_array().unwrap();
     assert_eq!(paths.len(), 9);
     for p in paths {
-        for key in ["table", "world", "planner", "path", "published", "recomputed", "match"] {
+        for key in [
+            "table",
+            "world",
+            "planner",
+            "path",
+            "published",
+            "recomputed",
+            "match",
+        ] {
             assert!(!p[key].is_null(), "{key} in {p}");
         }
         assert!(p["margin_as_given"].as_f64().unwrap() < 0.0);
         assert!(p["margin_mirrored"].is_number());
     }
     // Table 2, PSOD, Easy: the worked example.
-    assert_eq!(paths[2]["published"], serde_json::json!([14.35, 6.19, 0.58]));
+    assert_eq!(
+        paths[2]["published"],
+        serde_json::json!([14.35, 6.19, 0.58])
+    );
     assert_eq!(paths[2]["match"], serde_json::json!([true, true, true]));
     let safety_matches = paths.iter().filter(|p| p["match"][2] == true).count();
     assert_eq!(safety_matches, 9);

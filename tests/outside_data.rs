@@ -293,6 +293,10 @@ fn the_compiled_in_model_pose_worlds_are_the_importers_output() {
             ..Default::default()
         };
         let imported = import_sdf(&text, &opts).unwrap();
-        assert_eq!(pathlab::paper::code_world(name).unwrap(), imported, "{name}");
+        assert_eq!(
+            pathlab::paper::code_world(name).unwrap(),
+            imported,
+            "{name}"
+        );
     }
 }

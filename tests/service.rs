@@ -1245,3 +1245,49 @@ async fn openapi_documents_every_route_of_the_router() {
         assert!(world.get(f).is_some(), "World.{f}");
     }
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_paper_report_is_the_clis_over_http() {
+    let server = Server::start("sqlite::memory:", &["--workers", "1"]);
+    let c = reqwest::Client::new();
+    let r = c
+        .get(server.url("/v1/paper?runs=2&seed=3"))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), StatusCode::OK);
+    let served: Value = r.json().await.unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_pathlab"))
+        .args(["paper", "--json", "--runs", "2", "--seed", "3"])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let printed: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(served, printed);
+    assert_eq!(served["paths"].as_array().unwrap().len(), 9);
+    // Kept: the second answer is the same.
+    let again: Value = c
+        .get(server.url("/v1/paper?seed=3&runs=2"))
+        .send()
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap();
+    assert_eq!(again, served);
+    for (query, status, needle) in [
+        ("runs=0", 422, "runs: 0 is not from 1 to 100"),
+        ("runs=101", 422, "runs"),
+        ("runs=two", 400, "runs"),
+        ("colour=red", 400, "colour"),
+    ] {
+        let r = c
+            .get(server.url(&format!("/v1/paper?{query}")))
+            .send()
+            .await
+            .unwrap();
+        assert_eq!(r.status().as_u16(), status, "{query}");
+        let body = r.text().await.unwrap();
+        assert!(body.contains(needle), "{query}: {body}");
+    }
+}

@@ -19,6 +19,7 @@ pub mod http;
 pub mod types;
 
 mod experiments;
+mod paper;
 mod planning;
 mod plots;
 pub(crate) mod results;
@@ -68,6 +69,8 @@ pub struct Service {
     signals: Signals,
     plans: Arc<tokio::sync::Semaphore>,
     pub(crate) reports: ReportCache,
+    /// `GET /v1/paper` reports by (runs, seed): deterministic, so computed once.
+    pub(crate) paper_reports: paper::PaperCache,
     /// Request limits.
     pub limits: Limits,
     /// The bearer token mutating requests must carry, if set.
@@ -82,6 +85,7 @@ impl Service {
             signals,
             plans: Arc::new(tokio::sync::Semaphore::new(limits.concurrent_plans)),
             reports: ReportCache::default(),
+            paper_reports: Default::default(),
             limits,
             token,
         }

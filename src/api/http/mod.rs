@@ -5,7 +5,7 @@
 //! * `error`: the error body, `ErrorKind` → HTTP status, request ids.
 //! * `extract`: the JSON body, query and path extractors (field paths named).
 //! * [`openapi`]: `GET /openapi.json`, the exact contract of every route.
-//! * `ops`, `worlds`, `experiments`, `results`, `plots`, `planning`: the routes of
+//! * `ops`, `worlds`, `experiments`, `results`, `plots`, `planning`, `paper`: the routes of
 //!   each resource; `csv` the run table as CSV; `dashboard` the HTML pages.
 
 pub(crate) mod dashboard;
@@ -16,6 +16,7 @@ pub mod openapi;
 mod csv;
 mod experiments;
 mod ops;
+mod paper;
 mod planning;
 mod plots;
 mod results;
@@ -43,6 +44,7 @@ pub fn router(service: Service) -> Router {
         .merge(results::router())
         .merge(plots::router())
         .merge(planning::router())
+        .merge(paper::router())
         .merge(openapi::router())
         .merge(dashboard::router())
         .fallback(no_route)

@@ -34,7 +34,7 @@ pub(super) fn router() -> Router<Service> {
         super::experiments::cancel_experiment, super::experiments::experiment_events,
         super::results::list_runs, super::results::runs_csv, super::results::pareto,
         super::results::ttests, super::plots::paths_plot, super::plots::pareto_plot,
-        super::plots::metrics_plot, super::planning::plan, super::planning::evaluate),
+        super::plots::metrics_plot, super::planning::plan, super::planning::evaluate, super::paper::paper),
     // The schemas that only query parameters name (utoipa collects the others).
     components(schemas(super::ErrorBody, crate::api::PlotMetric, crate::experiment::MetricSet,
         crate::store::Status, crate::api::types::WorldId, crate::api::types::PlannerName,

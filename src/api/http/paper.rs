@@ -1,0 +1,52 @@
+//! `GET /v1/paper`: the paper checked number by number.
+
+use super::extract::Query;
+use super::{ApiResult, ErrorBody};
+use crate::api::Service;
+use crate::paper::PaperReport;
+use axum::extract::State;
+use axum::routing::get;
+use axum::{Json, Router};
+use serde::Deserialize;
+
+pub(super) fn router() -> Router<Service> {
+    Router::new().route("/v1/paper", get(paper))
+}
+
+/// The query of the paper report.
+#[derive(Deserialize, utoipa::IntoParams)]
+#[serde(deny_unknown_fields)]
+#[into_params(parameter_in = Query)]
+pub(super) struct PaperQuery {
+    /// Runs per (world, planner) of PSOFS, PSOA and PSOD for the t-tests.
+    #[serde(default = "default_runs")]
+    #[param(minimum = 1, maximum = 100, default = 20)]
+    runs: u32,
+    /// The experiment seed.
+    #[serde(default = "default_seed")]
+    #[param(minimum = 0, maximum = 18446744073709551615_u64, default = 1)]
+    seed: u64,
+}
+
+fn default_runs() -> u32 {
+    20
+}
+
+fn default_seed() -> u64 {
+    1
+}
+
+#[utoipa::path(get, path = "/v1/paper", tag = "paper", params(PaperQuery),
+    responses((status = 200, description = "The nine published best paths recomputed with the \
+        paper's code's metrics (match per value at 2 decimals), their exact margins as printed \
+        and mirrored across the diagonal, and the paper's six t-test p-values beside pathlab's \
+        for every metric set, metric and test kind (the same as `pathlab paper --json`)",
+        body = PaperReport),
+        (status = 400, description = "Unknown or invalid query parameter", body = ErrorBody),
+        (status = 422, description = "runs out of range", body = ErrorBody)))]
+pub(super) async fn paper(
+    State(service): State<Service>,
+    Query(q): Query<PaperQuery>,
+) -> ApiResult<Json<PaperReport>> {
+    Ok(Json((*service.paper(q.runs, q.seed).await?).clone()))
+}
