@@ -7,9 +7,12 @@ use crate::paper::{PaperReport, MAX_REPORT_RUNS};
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
 
+/// Reports by (runs, seed).
+type Reports = HashMap<(u32, u64), Arc<PaperReport>>;
+
 /// Reports by (runs, seed); a small cache, emptied when it fills.
 #[derive(Clone, Debug, Default)]
-pub(crate) struct PaperCache(Arc<Mutex<HashMap<(u32, u64), Arc<PaperReport>>>>);
+pub(crate) struct PaperCache(Arc<Mutex<Reports>>);
 
 const PAPER_CACHE: usize = 8;
 
