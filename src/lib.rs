@@ -23,6 +23,7 @@
 //! * [`planners`]: the `Planner` trait, PSOFS / PSOA / PSOD, grid baselines, oracle.
 //! * [`run`]: one run, the loop that ties robot, map and planner together.
 //! * [`experiment`]: worlds x planners x runs, Pareto fronts and t-test tables.
+//! * [`comparison`]: rank tests, effect sizes, intervals and Holm per world (SPEC §6).
 //! * [`plots`]: maps, paths, Pareto projections and box plots as SVG text.
 //! * [`html`]: the experiment report as HTML (dashboard and `reproduce --html`).
 //! * [`paper`]: the paper's nine published best paths and solutions, as data.
@@ -52,6 +53,7 @@ pub mod analysis;
 pub mod api;
 pub mod burger;
 pub mod cli;
+pub mod comparison;
 pub mod experiment;
 pub mod geometry;
 pub mod grid;

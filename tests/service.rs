@@ -1291,3 +1291,62 @@ async fn the_paper_report_is_the_clis_over_http() {
         assert!(body.contains(needle), "{query}: {body}");
     }
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_comparison_table_is_the_librarys_over_the_stored_runs() {
+    use pathlab::experiment::{Experiment, MetricSet};
+    let server = Server::start("sqlite::memory:", &["--workers", "2"]);
+    let c = reqwest::Client::new();
+    let r = c
+        .post(server.url("/v1/experiments"))
+        .json(&json!({"worlds": ["easy"], "planners": ["psofs", "astar", "psod"], "runs": 5, "seed": 9}))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), StatusCode::ACCEPTED);
+    let id = r.json::<Value>().await.unwrap()["id"]
+        .as_str()
+        .unwrap()
+        .to_string();
+    let events = read_events(
+        c.get(server.url(&format!("/v1/experiments/{id}/events")))
+            .send()
+            .await
+            .unwrap(),
+    )
+    .await;
+    assert_eq!(events.last().unwrap().0, "end");
+    let experiment = Experiment {
+        worlds: vec![pathlab::world::builtin("easy").unwrap()],
+        planners: vec!["psofs".into(), "astar".into(), "psod".into()],
+        runs: 5,
+        seed: 9,
+        params: Default::default(),
+    };
+    let library = experiment.run(2, |_| {}).unwrap();
+    for (query, set, reference) in [
+        ("", MetricSet::Paper, "psofs"),
+        ("?metrics=exact&reference=astar", MetricSet::Exact, "astar"),
+    ] {
+        let served: Value = c
+            .get(server.url(&format!("/v1/experiments/{id}/stats{query}")))
+            .send()
+            .await
+            .unwrap()
+            .json()
+            .await
+            .unwrap();
+        let expected =
+            serde_json::to_value(pathlab::comparison::stats(&library, set, reference)).unwrap();
+        assert_eq!(served, expected, "{query}");
+        assert_eq!(served["rows"].as_array().unwrap().len(), 6);
+        assert_eq!(served["success"].as_array().unwrap().len(), 3);
+        assert!(served["rows"][0]["verdict"].as_str().unwrap().len() > 10);
+    }
+    let r = c
+        .get(server.url(&format!("/v1/experiments/{id}/stats?reference=psoa")))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), StatusCode::UNPROCESSABLE_ENTITY);
+}

@@ -96,6 +96,36 @@ impl Service {
     }
 }
 
+impl Service {
+    /// The comparison tables (rank tests, effect sizes, intervals, Holm,
+    /// success rates) over the finished runs, `reference` (default as for the
+    /// t-tests) against each other planner.
+    pub async fn stats(
+        &self,
+        id: &str,
+        set: MetricSet,
+        reference: Option<&str>,
+    ) -> Result<crate::comparison::StatsTable, ApiError> {
+        let spec = self.experiment(id).await?.spec;
+        let reference = match reference {
+            Some(r) => r.to_string(),
+            None => default_reference(&spec.planners),
+        };
+        if !spec.planners.contains(&reference) {
+            return Err(ApiError::invalid(format!(
+                "reference {reference:?} is not among the experiment's planners ({})",
+                spec.planners.join(", ")
+            )));
+        }
+        let runs = self.all_runs(id).await?;
+        // The bootstrap intervals are CPU work.
+        super::blocking("the comparison table", move || {
+            crate::comparison::stats(&runs, set, &reference)
+        })
+        .await
+    }
+}
+
 /// The t-tests' default reference: psofs if it ran, else the first planner.
 pub(crate) fn default_reference(planners: &[String]) -> String {
     if planners.iter().any(|p| p == "psofs") {

@@ -18,6 +18,7 @@ pub(super) fn router() -> Router<Service> {
         .route("/v1/experiments/{id}/runs.csv", get(runs_csv))
         .route("/v1/experiments/{id}/pareto", get(pareto))
         .route("/v1/experiments/{id}/ttests", get(ttests))
+        .route("/v1/experiments/{id}/stats", get(stats))
 }
 
 /// One page of runs.
@@ -166,6 +167,32 @@ pub(super) async fn ttests(
     Ok(Json(
         service
             .ttests(
+                &id,
+                q.metrics.unwrap_or(MetricSet::Paper),
+                reference.as_deref(),
+            )
+            .await?,
+    ))
+}
+
+#[utoipa::path(get, path = "/v1/experiments/{id}/stats", tag = "results",
+    params(("id" = String, Path, description = "Experiment id"), TTestsQuery),
+    responses((status = 200, description = "Per world, metric and opponent: the three t-tests, \
+        Mann-Whitney U, Wilcoxon signed-rank, A12, Cliff's delta, Hedges' g, bootstrap 95% \
+        intervals of the mean difference and the medians, Holm-adjusted p over the world's \
+        table and a verdict; per world and planner the success rate with Wilson's interval and \
+        Fisher's p against the reference", body = crate::comparison::StatsTable),
+        (status = 400, description = "Unknown parameter, bad metrics or not a planner", body = ErrorBody), (status = 404, description = "No such experiment", body = ErrorBody),
+        (status = 422, description = "The reference planner is not in the experiment", body = ErrorBody)))]
+pub(super) async fn stats(
+    State(service): State<Service>,
+    Path(id): Path<String>,
+    Query(q): Query<TTestsQuery>,
+) -> ApiResult<Json<crate::comparison::StatsTable>> {
+    let reference = planner_param(q.reference, "reference")?;
+    Ok(Json(
+        service
+            .stats(
                 &id,
                 q.metrics.unwrap_or(MetricSet::Paper),
                 reference.as_deref(),

@@ -1,0 +1,370 @@
+//! An experiment compared the way the field compares randomised algorithms
+//! (SPEC §6): for each world, metric and opponent of a reference planner, the
+//! t-tests beside the rank tests, effect sizes, bootstrap intervals and Holm's
+//! adjustment over the world's table; and per world and planner the success rate
+//! with Wilson's interval and Fisher's test against the reference.
+//!
+//! Only runs that reached the goal are solutions (as in the t-test table). The
+//! paired tests pair runs by run index. Bootstrap seeds derive from (world,
+//! metric, opponent), so the table is the same bytes on every call.
+
+use crate::analysis::{effect, fisher, holm, interval, mann_whitney, ttest, wilcoxon};
+use crate::experiment::{MetricSet, TestResult};
+use crate::run::{Outcome, RunRecord};
+use serde::Serialize;
+
+/// A rank test's statistic and p-value.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, utoipa::ToSchema)]
+pub struct RankTest {
+    /// U (Mann-Whitney) or W (Wilcoxon).
+    pub statistic: f64,
+    /// Two-sided p-value.
+    pub p: f64,
+}
+
+/// Bootstrap intervals of each side's median.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, utoipa::ToSchema)]
+pub struct MedianIntervals {
+    /// The reference's.
+    pub reference: Option<[f64; 2]>,
+    /// The opponent's.
+    pub opponent: Option<[f64; 2]>,
+}
+
+/// Holm-adjusted p-values over the world's table.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, utoipa::ToSchema)]
+pub struct HolmP {
+    /// Of Welch's test.
+    pub welch: Option<f64>,
+    /// Of Mann-Whitney's.
+    pub mann_whitney: Option<f64>,
+}
+
+/// One (world, metric, opponent) comparison.
+#[derive(Clone, Debug, PartialEq, Serialize, utoipa::ToSchema)]
+pub struct StatsRow {
+    /// World name.
+    pub world: String,
+    /// `length`, `smoothness`, and `safety` (paper set) or `clearance` (exact).
+    pub metric: &'static str,
+    /// The other planner.
+    pub opponent: String,
+    /// Solutions of the reference and of the opponent.
+    pub n: [usize; 2],
+    /// Means (reference, opponent).
+    pub mean: [Option<f64>; 2],
+    /// Sample standard deviations.
+    pub sd: [Option<f64>; 2],
+    /// Medians.
+    pub median: [Option<f64>; 2],
+    /// Student's pooled t-test.
+    pub student: TestResult,
+    /// Welch's t-test.
+    pub welch: TestResult,
+    /// Paired t-test over the run indices both solved.
+    pub paired: TestResult,
+    /// Mann-Whitney U (U of the reference).
+    pub mann_whitney: Option<RankTest>,
+    /// Wilcoxon signed-rank over the pairs (null when no pair differs).
+    pub wilcoxon: Option<RankTest>,
+    /// Vargha-Delaney A12: P(reference > opponent) + ties / 2.
+    pub a12: Option<f64>,
+    /// Cliff's delta = 2 A12 − 1.
+    pub cliffs_delta: Option<f64>,
+    /// Hedges' g (reference − opponent).
+    pub hedges_g: Option<f64>,
+    /// Bootstrap 95% interval of mean(reference) − mean(opponent).
+    pub mean_diff_ci95: Option<[f64; 2]>,
+    /// Bootstrap 95% intervals of the medians.
+    pub median_ci95: MedianIntervals,
+    /// Holm over the world's table.
+    pub p_holm: HolmP,
+    /// In words: which is better, how large the effect (A12), whether Holm's
+    /// Mann-Whitney p is below 0.05.
+    pub verdict: String,
+}
+
+/// One (world, planner) success rate.
+#[derive(Clone, Debug, PartialEq, Serialize, utoipa::ToSchema)]
+pub struct SuccessRow {
+    /// World name.
+    pub world: String,
+    /// Planner.
+    pub planner: String,
+    /// Runs that reached the goal.
+    pub reached: u64,
+    /// Runs stored.
+    pub runs: u64,
+    /// Wilson's 95% interval of the success rate.
+    pub success_ci95: Option<[f64; 2]>,
+    /// Fisher's exact p against the reference (null for the reference).
+    pub fisher_p: Option<f64>,
+}
+
+/// The comparison tables.
+#[derive(Clone, Debug, PartialEq, Serialize, utoipa::ToSchema)]
+pub struct StatsTable {
+    /// The metric set.
+    pub metrics: MetricSet,
+    /// The reference planner.
+    pub reference: String,
+    /// One per (world, metric, opponent).
+    pub rows: Vec<StatsRow>,
+    /// One per (world, planner).
+    pub success: Vec<SuccessRow>,
+}
+
+fn metric_names(set: MetricSet) -> [&'static str; 3] {
+    match set {
+        MetricSet::Paper => ["length", "smoothness", "safety"],
+        MetricSet::Exact => ["length", "smoothness", "clearance"],
+    }
+}
+
+/// A stable seed from the names (FNV-1a).
+fn seed_of(parts: &[&str]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for p in parts {
+        for b in p.bytes().chain([0]) {
+            h ^= u64::from(b);
+            h = h.wrapping_mul(0x0100_0000_01b3);
+        }
+    }
+    h
+}
+
+fn mean_sd_median(x: &[f64]) -> (Option<f64>, Option<f64>, Option<f64>) {
+    if x.is_empty() {
+        return (None, None, None);
+    }
+    let mean = x.iter().sum::<f64>() / x.len() as f64;
+    let sd = (x.len() >= 2).then(|| ttest::mean_var(x).1.sqrt());
+    let mut s = x.to_vec();
+    s.sort_by(f64::total_cmp);
+    let m = s.len() / 2;
+    let median = if s.len() % 2 == 1 {
+        s[m]
+    } else {
+        0.5 * (s[m - 1] + s[m])
+    };
+    (Some(mean), sd, Some(median))
+}
+
+/// Vargha and Delaney's thresholds on |A12 − 0.5|.
+fn magnitude(a12: f64) -> &'static str {
+    let d = (a12 - 0.5).abs();
+    if d < 0.06 {
+        "negligible"
+    } else if d < 0.14 {
+        "small"
+    } else if d < 0.21 {
+        "medium"
+    } else {
+        "large"
+    }
+}
+
+/// The tables for `runs`, `reference` against every other planner.
+pub fn stats(runs: &[RunRecord], set: MetricSet, reference: &str) -> StatsTable {
+    let mut worlds: Vec<String> = Vec::new();
+    let mut planners: Vec<String> = Vec::new();
+    for r in runs {
+        if !worlds.contains(&r.world) {
+            worlds.push(r.world.clone());
+        }
+        if !planners.contains(&r.planner) {
+            planners.push(r.planner.clone());
+        }
+    }
+    let names = metric_names(set);
+    let solutions = |world: &str, planner: &str| -> Vec<(u32, [f64; 3])> {
+        runs.iter()
+            .filter(|r| r.world == world && r.planner == planner)
+            .filter_map(|r| Some((r.run_index, set.solution(r)?)))
+            .collect()
+    };
+    let mut rows = Vec::new();
+    let mut success = Vec::new();
+    for world in &worlds {
+        let first = rows.len();
+        let refs = solutions(world, reference);
+        for opponent in planners.iter().filter(|p| *p != reference) {
+            let opps = solutions(world, opponent);
+            for (k, metric) in names.iter().enumerate() {
+                let a: Vec<f64> = refs.iter().map(|(_, s)| s[k]).collect();
+                let b: Vec<f64> = opps.iter().map(|(_, s)| s[k]).collect();
+                let (pa, pb): (Vec<f64>, Vec<f64>) = refs
+                    .iter()
+                    .filter_map(|(i, s)| {
+                        opps.iter().find(|(j, _)| j == i).map(|(_, o)| (s[k], o[k]))
+                    })
+                    .unzip();
+                let (ma, sa, meda) = mean_sd_median(&a);
+                let (mb, sb, medb) = mean_sd_median(&b);
+                let seed = seed_of(&[world, metric, opponent]);
+                let mw = mann_whitney::mann_whitney(&a, &b).ok();
+                let a12 = effect::a12(&a, &b).ok();
+                let pair = |r: Result<(f64, f64), _>| r.ok().map(|(lo, hi)| [lo, hi]);
+                rows.push(StatsRow {
+                    world: world.clone(),
+                    metric,
+                    opponent: opponent.clone(),
+                    n: [a.len(), b.len()],
+                    mean: [ma, mb],
+                    sd: [sa, sb],
+                    median: [meda, medb],
+                    student: ttest::student(&a, &b).into(),
+                    welch: ttest::welch(&a, &b).into(),
+                    paired: ttest::paired(&pa, &pb).into(),
+                    mann_whitney: mw.map(|r| RankTest {
+                        statistic: r.u,
+                        p: r.p,
+                    }),
+                    wilcoxon: wilcoxon::wilcoxon(&pa, &pb).ok().map(|r| RankTest {
+                        statistic: r.w,
+                        p: r.p,
+                    }),
+                    a12,
+                    cliffs_delta: a12.map(|v| 2.0 * v - 1.0),
+                    hedges_g: effect::hedges_g(&a, &b).ok(),
+                    mean_diff_ci95: pair(interval::mean_diff_ci95(&a, &b, seed)),
+                    median_ci95: MedianIntervals {
+                        reference: pair(interval::median_ci95(&a, seed ^ 1)),
+                        opponent: pair(interval::median_ci95(&b, seed ^ 2)),
+                    },
+                    p_holm: HolmP {
+                        welch: None,
+                        mann_whitney: None,
+                    },
+                    verdict: String::new(),
+                });
+            }
+        }
+        // Holm over this world's table, one family per test.
+        let table = &mut rows[first..];
+        let family = |pick: &dyn Fn(&StatsRow) -> Option<f64>| -> Vec<Option<f64>> {
+            let present: Vec<f64> = table.iter().filter_map(pick).collect();
+            let adjusted = holm::holm(&present);
+            let mut it = adjusted.into_iter();
+            table.iter().map(|r| pick(r).and(it.next())).collect()
+        };
+        let welch = family(&|r| r.welch.p);
+        let mw = family(&|r| r.mann_whitney.map(|m| m.p));
+        for (i, r) in table.iter_mut().enumerate() {
+            r.p_holm = HolmP {
+                welch: welch[i],
+                mann_whitney: mw[i],
+            };
+            r.verdict = verdict(reference, r);
+        }
+        // Success rates.
+        let reached = |planner: &str| -> (u64, u64) {
+            let of: Vec<&RunRecord> = runs
+                .iter()
+                .filter(|r| r.world == *world && r.planner == planner)
+                .collect();
+            let ok = of.iter().filter(|r| r.outcome == Outcome::Reached).count();
+            (ok as u64, of.len() as u64)
+        };
+        let (ref_ok, ref_n) = reached(reference);
+        for planner in &planners {
+            let (ok, n) = reached(planner);
+            success.push(SuccessRow {
+                world: world.clone(),
+                planner: planner.clone(),
+                reached: ok,
+                runs: n,
+                success_ci95: interval::wilson(ok, n).ok().map(|(lo, hi)| [lo, hi]),
+                fisher_p: (planner != reference)
+                    .then(|| fisher::fisher_exact([[ref_ok, ref_n - ref_ok], [ok, n - ok]])),
+            });
+        }
+    }
+    StatsTable {
+        metrics: set,
+        reference: reference.to_string(),
+        rows,
+        success,
+    }
+}
+
+fn verdict(reference: &str, r: &StatsRow) -> String {
+    let (Some(a12), Some(p)) = (r.a12, r.p_holm.mann_whitney) else {
+        return "not enough solutions to compare".into();
+    };
+    // Safety and clearance are maximised, length and smoothness minimised.
+    let higher_is_better = r.metric == "safety" || r.metric == "clearance";
+    let word = match (r.metric, a12 > 0.5) {
+        ("length", false) => "shorter",
+        ("length", true) => "longer",
+        ("smoothness", false) => "smoother",
+        ("smoothness", true) => "less smooth",
+        (_, true) => "safer",
+        (_, false) => "less safe",
+    };
+    let better = (a12 > 0.5) == higher_is_better;
+    let size = magnitude(a12);
+    let significance = if p < 0.05 {
+        "p_holm < 0.05"
+    } else {
+        "p_holm >= 0.05"
+    };
+    if size == "negligible" {
+        format!(
+            "no practical difference from {} ({significance})",
+            r.opponent
+        )
+    } else {
+        let who = if better { "better" } else { "worse" };
+        format!(
+            "{reference} {word} than {} ({who}), {size} effect, {significance}",
+            r.opponent
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_table_agrees_with_its_parts_and_holm_spans_a_world() {
+        let world = crate::world::builtin("easy").unwrap();
+        let params = crate::run::Params::default();
+        let mut runs = Vec::new();
+        for planner in ["psofs", "astar", "psod"] {
+            for i in 0..6 {
+                runs.push(crate::run::execute(&world, planner, 2, i, &params, None).unwrap());
+            }
+        }
+        let t = stats(&runs, MetricSet::Exact, "psofs");
+        assert_eq!(t.rows.len(), 2 * 3);
+        assert_eq!(t.rows[2].metric, "clearance");
+        let row = &t.rows[0];
+        let a: Vec<f64> = runs
+            .iter()
+            .filter(|r| r.planner == "psofs")
+            .filter_map(|r| MetricSet::Exact.solution(r).map(|s| s[0]))
+            .collect();
+        let b: Vec<f64> = runs
+            .iter()
+            .filter(|r| r.planner == "astar")
+            .filter_map(|r| MetricSet::Exact.solution(r).map(|s| s[0]))
+            .collect();
+        assert_eq!(row.n, [6, 6]);
+        let mw = mann_whitney::mann_whitney(&a, &b).unwrap();
+        assert_eq!(row.mann_whitney.unwrap().p, mw.p);
+        assert_eq!(row.a12, Some(mw.u / 36.0));
+        let raw: Vec<f64> = t.rows.iter().map(|r| r.mann_whitney.unwrap().p).collect();
+        let adjusted = holm::holm(&raw);
+        for (r, q) in t.rows.iter().zip(adjusted) {
+            assert_eq!(r.p_holm.mann_whitney, Some(q));
+            assert!(!r.verdict.is_empty());
+        }
+        assert_eq!(t.success.len(), 3);
+        assert_eq!(t.success[0].fisher_p, None);
+        assert_eq!(t.success[1].fisher_p, Some(1.0), "6/6 against 6/6");
+        // The same bytes twice.
+        assert_eq!(stats(&runs, MetricSet::Exact, "psofs"), t);
+    }
+}
