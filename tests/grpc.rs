@@ -249,6 +249,30 @@ async fn grpc_mirrors_rest_and_the_library_on(db: &str) {
         assert_eq!(g.paired.as_ref().unwrap().p, l.paired.p);
     }
     assert_eq!(t.summary.unwrap().text, library.summary.text);
+    let s = experiments
+        .get_stats(proto::TTestsRequest {
+            id: submitted.id.clone(),
+            metrics: "exact".into(),
+            reference: "astar".into(),
+        })
+        .await
+        .unwrap()
+        .into_inner();
+    let library = pathlab::comparison::stats(&records, MetricSet::Exact, "astar");
+    assert_eq!(s.rows.len(), library.rows.len());
+    for (g, l) in s.rows.iter().zip(&library.rows) {
+        assert_eq!(
+            (g.metric.as_str(), g.opponent.as_str()),
+            (l.metric, l.opponent.as_str())
+        );
+        assert_eq!(g.mann_whitney.map(|m| m.p), l.mann_whitney.map(|m| m.p));
+        assert_eq!(g.a12, l.a12);
+        assert_eq!(g.p_holm_mann_whitney, l.p_holm.mann_whitney);
+        assert_eq!(g.mean_diff_ci95.map(|i| [i.low, i.high]), l.mean_diff_ci95);
+        assert_eq!(g.verdict, l.verdict);
+    }
+    assert_eq!(s.success.len(), library.success.len());
+    assert_eq!(s.success[0].fisher_p, library.success[0].fisher_p);
 
     // Errors map to the right codes.
     let unknown = experiments

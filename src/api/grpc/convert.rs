@@ -240,3 +240,64 @@ pub(super) fn evaluate_world_in(
         None => Err(invalid("world_id or world is required")),
     }
 }
+
+fn interval_out(i: Option<[f64; 2]>) -> Option<proto::Interval> {
+    i.map(|[low, high]| proto::Interval { low, high })
+}
+
+fn rank_out(r: Option<crate::comparison::RankTest>) -> Option<proto::RankTest> {
+    r.map(|r| proto::RankTest {
+        statistic: r.statistic,
+        p: r.p,
+    })
+}
+
+pub(super) fn stats_out(t: crate::comparison::StatsTable) -> proto::StatsResponse {
+    proto::StatsResponse {
+        metrics: t.metrics.name().to_string(),
+        reference: t.reference,
+        rows: t
+            .rows
+            .into_iter()
+            .map(|r| proto::StatsRow {
+                world: r.world,
+                metric: r.metric.to_string(),
+                opponent: r.opponent,
+                n_reference: r.n[0] as u64,
+                n_opponent: r.n[1] as u64,
+                mean_reference: r.mean[0],
+                mean_opponent: r.mean[1],
+                sd_reference: r.sd[0],
+                sd_opponent: r.sd[1],
+                median_reference: r.median[0],
+                median_opponent: r.median[1],
+                student: Some(test_out(r.student)),
+                welch: Some(test_out(r.welch)),
+                paired: Some(test_out(r.paired)),
+                mann_whitney: rank_out(r.mann_whitney),
+                wilcoxon: rank_out(r.wilcoxon),
+                a12: r.a12,
+                cliffs_delta: r.cliffs_delta,
+                hedges_g: r.hedges_g,
+                mean_diff_ci95: interval_out(r.mean_diff_ci95),
+                median_ci95_reference: interval_out(r.median_ci95.reference),
+                median_ci95_opponent: interval_out(r.median_ci95.opponent),
+                p_holm_welch: r.p_holm.welch,
+                p_holm_mann_whitney: r.p_holm.mann_whitney,
+                verdict: r.verdict,
+            })
+            .collect(),
+        success: t
+            .success
+            .into_iter()
+            .map(|s| proto::SuccessRow {
+                world: s.world,
+                planner: s.planner,
+                reached: s.reached,
+                runs: s.runs,
+                success_ci95: interval_out(s.success_ci95),
+                fisher_p: s.fisher_p,
+            })
+            .collect(),
+    }
+}

@@ -147,4 +147,15 @@ impl Experiments for GrpcApi {
             .await?;
         Ok(Response::new(ttests_out(t)))
     }
+
+    async fn get_stats(
+        &self,
+        request: Request<proto::TTestsRequest>,
+    ) -> Result<Response<proto::StatsResponse>, Status> {
+        let r = request.into_inner();
+        let set = metric_set_in(&r.metrics)?;
+        let reference = nonempty(r.reference);
+        let t = self.service.stats(&r.id, set, reference.as_deref()).await?;
+        Ok(Response::new(super::convert::stats_out(t)))
+    }
 }
