@@ -81,17 +81,7 @@ impl Service {
         set: MetricSet,
         reference: Option<&str>,
     ) -> Result<TTests, ApiError> {
-        let spec = self.experiment(id).await?.spec;
-        let reference = match reference {
-            Some(r) => r.to_string(),
-            None => default_reference(&spec.planners),
-        };
-        if !spec.planners.contains(&reference) {
-            return Err(ApiError::invalid(format!(
-                "reference {reference:?} is not among the experiment's planners ({})",
-                spec.planners.join(", ")
-            )));
-        }
+        let reference = self.reference(id, reference).await?;
         Ok(ttests(&self.all_runs(id).await?, set, &reference, 0.05))
     }
 }
@@ -106,8 +96,22 @@ impl Service {
         set: MetricSet,
         reference: Option<&str>,
     ) -> Result<crate::comparison::StatsTable, ApiError> {
+        let reference = self.reference(id, reference).await?;
+        let runs = self.all_runs(id).await?;
+        // The bootstrap intervals are CPU work.
+        super::blocking("the comparison table", move || {
+            crate::comparison::stats(&runs, set, &reference)
+        })
+        .await
+    }
+}
+
+impl Service {
+    /// The comparisons' reference planner: the one asked for, if the experiment
+    /// ran it, else the default.
+    async fn reference(&self, id: &str, asked: Option<&str>) -> Result<String, ApiError> {
         let spec = self.experiment(id).await?.spec;
-        let reference = match reference {
+        let reference = match asked {
             Some(r) => r.to_string(),
             None => default_reference(&spec.planners),
         };
@@ -117,12 +121,7 @@ impl Service {
                 spec.planners.join(", ")
             )));
         }
-        let runs = self.all_runs(id).await?;
-        // The bootstrap intervals are CPU work.
-        super::blocking("the comparison table", move || {
-            crate::comparison::stats(&runs, set, &reference)
-        })
-        .await
+        Ok(reference)
     }
 }
 
