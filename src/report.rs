@@ -149,6 +149,10 @@ pub fn document(
             "paper": ttests(runs, MetricSet::Paper, reference, alpha),
             "exact": ttests(runs, MetricSet::Exact, reference, alpha),
         },
+        "stats": {
+            "paper": crate::comparison::stats(runs, MetricSet::Paper, reference),
+            "exact": crate::comparison::stats(runs, MetricSet::Exact, reference),
+        },
     })
 }
 
@@ -188,6 +192,10 @@ pub fn text_report(
     let tests: Vec<TTests> = MetricSet::ALL
         .iter()
         .map(|s| ttests(runs, *s, reference, alpha))
+        .collect();
+    let comparisons: Vec<crate::comparison::StatsTable> = MetricSet::ALL
+        .iter()
+        .map(|s| crate::comparison::stats(runs, *s, reference))
         .collect();
     for (wi, world) in experiment.worlds.iter().enumerate() {
         let oracle = oracles[wi];
@@ -275,6 +283,43 @@ pub fn text_report(
                     p_cell(r.paired.p, alpha)
                 );
             }
+        }
+        for c in &comparisons {
+            let _ = writeln!(
+                out,
+                "\nbeyond the t-tests, {} metrics, {reference} vs: metric | opponent | A12 | Hedges' g | Mann-Whitney p | p_holm | verdict",
+                c.metrics.name()
+            );
+            for r in c.rows.iter().filter(|r| r.world == world.name) {
+                let _ = writeln!(
+                    out,
+                    "  {:<10} | {:<10} | {} | {} | {} | {} | {}",
+                    r.metric,
+                    r.opponent,
+                    opt(r.a12, 2),
+                    opt(r.hedges_g, 2),
+                    opt(r.mann_whitney.map(|m| m.p), 4),
+                    opt(r.p_holm.mann_whitney, 4),
+                    r.verdict
+                );
+            }
+        }
+        if let Some(c) = comparisons.first() {
+            let rates: Vec<String> = c
+                .success
+                .iter()
+                .filter(|s| s.world == world.name)
+                .map(|s| {
+                    let ci = s
+                        .success_ci95
+                        .map_or("-".into(), |[lo, hi]| format!("[{lo:.2}, {hi:.2}]"));
+                    match s.fisher_p {
+                        Some(p) => format!("{} {ci} (Fisher p {p:.3})", s.planner),
+                        None => format!("{} {ci}", s.planner),
+                    }
+                })
+                .collect();
+            let _ = writeln!(out, "\nsuccess rate, Wilson 95%: {}", rates.join(", "));
         }
         out.push('\n');
     }
