@@ -131,6 +131,10 @@ pub fn report(r: &Report<'_>) -> String {
         .iter()
         .map(|s| ttests(r.runs, *s, r.reference, r.alpha))
         .collect();
+    let comparisons: Vec<crate::comparison::StatsTable> = MetricSet::ALL
+        .iter()
+        .map(|s| crate::comparison::stats(r.runs, *s, r.reference))
+        .collect();
     for (wi, world) in r.worlds.iter().enumerate() {
         let oracle = r.oracles.get(wi).copied().flatten();
         let _ = writeln!(
@@ -247,6 +251,56 @@ pub fn report(r: &Report<'_>) -> String {
                     p_cell(&row.student, r.alpha),
                     p_cell(&row.welch, r.alpha),
                     p_cell(&row.paired, r.alpha),
+                );
+            }
+            out.push_str("</tbody></table>\n");
+        }
+        // Beyond the t-tests: effect sizes, Holm, verdicts (SPEC §6).
+        for c in &comparisons {
+            let _ = writeln!(
+                out,
+                "<table class=\"stats\" data-metrics=\"{0}\"><caption>beyond the t-tests, {0} \
+                 metrics: {1} against each planner (Mann-Whitney, Holm over this world's table)\
+                 </caption><thead><tr><th>metric</th><th>opponent</th><th>A12</th>\
+                 <th>Hedges' g</th><th>Mann-Whitney p</th><th>p<sub>Holm</sub></th>\
+                 <th>mean difference, 95%</th><th>verdict</th></tr></thead><tbody>",
+                c.metrics.name(),
+                esc(r.reference)
+            );
+            for row in c.rows.iter().filter(|x| x.world == world.name) {
+                let _ = writeln!(
+                    out,
+                    "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>\
+                     <td>{}</td><td>{}</td></tr>",
+                    row.metric,
+                    esc(&row.opponent),
+                    num(row.a12, 2),
+                    num(row.hedges_g, 2),
+                    num(row.mann_whitney.map(|m| m.p), 4),
+                    num(row.p_holm.mann_whitney, 4),
+                    row.mean_diff_ci95
+                        .map_or("-".into(), |[lo, hi]| format!("[{lo:.3}, {hi:.3}]")),
+                    esc(&row.verdict),
+                );
+            }
+            out.push_str("</tbody></table>\n");
+        }
+        if let Some(c) = comparisons.first() {
+            out.push_str(
+                "<table class=\"success-ci\"><caption>success rates (Wilson 95%; Fisher's exact p \
+                 against the reference)</caption><thead><tr><th>planner</th><th>reached</th>\
+                 <th>95%</th><th>Fisher p</th></tr></thead><tbody>\n",
+            );
+            for s in c.success.iter().filter(|x| x.world == world.name) {
+                let _ = writeln!(
+                    out,
+                    "<tr><td>{}</td><td>{}/{}</td><td>{}</td><td>{}</td></tr>",
+                    esc(&s.planner),
+                    s.reached,
+                    s.runs,
+                    s.success_ci95
+                        .map_or("-".into(), |[lo, hi]| format!("[{lo:.2}, {hi:.2}]")),
+                    num(s.fisher_p, 3),
                 );
             }
             out.push_str("</tbody></table>\n");

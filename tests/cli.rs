@@ -144,6 +144,8 @@ fn reproduce_writes_a_self_contained_html_report() {
         "<table class=\"best\" data-metrics=\"paper\"",
         "<table class=\"best\" data-metrics=\"exact\"",
         "<table class=\"ttests\"",
+        "<table class=\"stats\"",
+        "<table class=\"success-ci\"",
         "<table class=\"success\"",
         "<table id=\"runs\"",
         "<style>",

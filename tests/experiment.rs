@@ -108,6 +108,12 @@ fn reproduce_is_identical_on_one_and_two_threads() {
     assert!(doc["runs"][0].get("trajectory").is_none());
     assert_eq!(doc["pareto"]["paper"].as_array().unwrap().len(), 9);
     assert_eq!(doc["ttests"]["exact"]["rows"].as_array().unwrap().len(), 18);
+    // The same comparisons beyond the t-tests, and a success row per planner.
+    assert_eq!(doc["stats"]["exact"]["rows"].as_array().unwrap().len(), 18);
+    assert_eq!(
+        doc["stats"]["paper"]["success"].as_array().unwrap().len(),
+        9
+    );
 }
 
 #[test]

@@ -45,9 +45,18 @@ fn quantile(sorted: &[f64], q: f64) -> f64 {
     sorted[lo] + (h - lo as f64) * (sorted[hi] - sorted[lo])
 }
 
+/// The median (the mean of the two middle values for an even count), by
+/// selection rather than a full sort: the bootstrap takes thousands.
 fn median(x: &mut [f64]) -> f64 {
-    x.sort_by(f64::total_cmp);
-    quantile(x, 0.5)
+    let n = x.len();
+    let (_, &mut hi, _) = x.select_nth_unstable_by(n / 2, f64::total_cmp);
+    if n % 2 == 1 {
+        hi
+    } else {
+        // The lower middle is the largest of the lower half.
+        let lo = x[..n / 2].iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        0.5 * (lo + hi)
+    }
 }
 
 fn percentile_interval(mut stats: Vec<f64>) -> (f64, f64) {
@@ -136,6 +145,20 @@ mod tests {
         for (what, hits) in [("median", median_hits), ("mean difference", diff_hits)] {
             let rate = hits as f64 / trials as f64;
             assert!((0.88..=0.99).contains(&rate), "{what}: {rate}");
+        }
+    }
+
+    #[test]
+    fn the_median_by_selection_is_the_sorted_one() {
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        for n in 1..40 {
+            let x: Vec<f64> = (0..n)
+                .map(|_| (rng.random::<f64>() * 10.0).round())
+                .collect();
+            let mut sorted = x.clone();
+            sorted.sort_by(f64::total_cmp);
+            let expect = 0.5 * (sorted[(n - 1) / 2] + sorted[n / 2]);
+            assert_eq!(median(&mut x.clone()), expect, "{x:?}");
         }
     }
 
