@@ -133,7 +133,9 @@ pub fn report(r: &Report<'_>) -> String {
         .collect();
     let comparisons: Vec<crate::comparison::StatsTable> = MetricSet::ALL
         .iter()
-        .map(|s| crate::comparison::stats(r.runs, *s, r.reference))
+        // Without the bootstrap intervals: they would make the page of a large
+        // experiment ten times slower (the stats route has them).
+        .map(|s| crate::comparison::stats_with(r.runs, *s, r.reference, false))
         .collect();
     for (wi, world) in r.worlds.iter().enumerate() {
         let oracle = r.oracles.get(wi).copied().flatten();
@@ -263,7 +265,7 @@ pub fn report(r: &Report<'_>) -> String {
                  metrics: {1} against each planner (Mann-Whitney, Holm over this world's table)\
                  </caption><thead><tr><th>metric</th><th>opponent</th><th>A12</th>\
                  <th>Hedges' g</th><th>Mann-Whitney p</th><th>p<sub>Holm</sub></th>\
-                 <th>mean difference, 95%</th><th>verdict</th></tr></thead><tbody>",
+                 <th>verdict</th></tr></thead><tbody>",
                 c.metrics.name(),
                 esc(r.reference)
             );
@@ -271,15 +273,13 @@ pub fn report(r: &Report<'_>) -> String {
                 let _ = writeln!(
                     out,
                     "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>\
-                     <td>{}</td><td>{}</td></tr>",
+                     <td>{}</td></tr>",
                     row.metric,
                     esc(&row.opponent),
                     num(row.a12, 2),
                     num(row.hedges_g, 2),
                     num(row.mann_whitney.map(|m| m.p), 4),
                     num(row.p_holm.mann_whitney, 4),
-                    row.mean_diff_ci95
-                        .map_or("-".into(), |[lo, hi]| format!("[{lo:.3}, {hi:.3}]")),
                     esc(&row.verdict),
                 );
             }

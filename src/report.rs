@@ -195,7 +195,7 @@ pub fn text_report(
         .collect();
     let comparisons: Vec<crate::comparison::StatsTable> = MetricSet::ALL
         .iter()
-        .map(|s| crate::comparison::stats(runs, *s, reference))
+        .map(|s| crate::comparison::stats_with(runs, *s, reference, false))
         .collect();
     for (wi, world) in experiment.worlds.iter().enumerate() {
         let oracle = oracles[wi];
