@@ -9,7 +9,9 @@
 //! metric, opponent), so the table is the same bytes on every call.
 
 use crate::analysis::{effect, fisher, holm, interval, mann_whitney, ttest, wilcoxon};
-use crate::experiment::{MetricSet, TestResult};
+use crate::experiment::{
+    mean_sd, metric_samples, solutions, worlds_and_planners, MetricSet, TestResult,
+};
 use crate::run::{Outcome, RunRecord};
 use serde::Serialize;
 
@@ -133,21 +135,18 @@ fn seed_of(parts: &[&str]) -> u64 {
     h
 }
 
-fn mean_sd_median(x: &[f64]) -> (Option<f64>, Option<f64>, Option<f64>) {
+fn median(x: &[f64]) -> Option<f64> {
     if x.is_empty() {
-        return (None, None, None);
+        return None;
     }
-    let mean = x.iter().sum::<f64>() / x.len() as f64;
-    let sd = (x.len() >= 2).then(|| ttest::mean_var(x).1.sqrt());
     let mut s = x.to_vec();
     s.sort_by(f64::total_cmp);
     let m = s.len() / 2;
-    let median = if s.len() % 2 == 1 {
+    Some(if s.len() % 2 == 1 {
         s[m]
     } else {
         0.5 * (s[m - 1] + s[m])
-    };
-    (Some(mean), sd, Some(median))
+    })
 }
 
 /// Vargha and Delaney's thresholds on |A12 − 0.5|.
@@ -178,41 +177,20 @@ pub fn stats_with(
     reference: &str,
     intervals: bool,
 ) -> StatsTable {
-    let mut worlds: Vec<String> = Vec::new();
-    let mut planners: Vec<String> = Vec::new();
-    for r in runs {
-        if !worlds.contains(&r.world) {
-            worlds.push(r.world.clone());
-        }
-        if !planners.contains(&r.planner) {
-            planners.push(r.planner.clone());
-        }
-    }
+    let (worlds, planners) = worlds_and_planners(runs);
     let names = metric_names(set);
-    let solutions = |world: &str, planner: &str| -> Vec<(u32, [f64; 3])> {
-        runs.iter()
-            .filter(|r| r.world == world && r.planner == planner)
-            .filter_map(|r| Some((r.run_index, set.solution(r)?)))
-            .collect()
-    };
     let mut rows = Vec::new();
     let mut success = Vec::new();
     for world in &worlds {
         let first = rows.len();
-        let refs = solutions(world, reference);
+        let refs = solutions(runs, set, world, reference);
         for opponent in planners.iter().filter(|p| *p != reference) {
-            let opps = solutions(world, opponent);
+            let opps = solutions(runs, set, world, opponent);
             for (k, metric) in names.iter().enumerate() {
-                let a: Vec<f64> = refs.iter().map(|(_, s)| s[k]).collect();
-                let b: Vec<f64> = opps.iter().map(|(_, s)| s[k]).collect();
-                let (pa, pb): (Vec<f64>, Vec<f64>) = refs
-                    .iter()
-                    .filter_map(|(i, s)| {
-                        opps.iter().find(|(j, _)| j == i).map(|(_, o)| (s[k], o[k]))
-                    })
-                    .unzip();
-                let (ma, sa, meda) = mean_sd_median(&a);
-                let (mb, sb, medb) = mean_sd_median(&b);
+                let (a, b, pa, pb) = metric_samples(&refs, &opps, k);
+                let (ma, sa) = mean_sd(&a);
+                let (mb, sb) = mean_sd(&b);
+                let (meda, medb) = (median(&a), median(&b));
                 let seed = seed_of(&[world, metric, opponent]);
                 let mw = mann_whitney::mann_whitney(&a, &b).ok();
                 let a12 = effect::a12(&a, &b).ok();

@@ -376,7 +376,52 @@ pub struct TTests {
     pub summary: TTestSummary,
 }
 
-fn mean_sd(x: &[f64]) -> (Option<f64>, Option<f64>) {
+/// The worlds and the planners of `runs`, each once, in order of appearance.
+pub(crate) fn worlds_and_planners(runs: &[RunRecord]) -> (Vec<String>, Vec<String>) {
+    let mut worlds: Vec<String> = Vec::new();
+    let mut planners: Vec<String> = Vec::new();
+    for r in runs {
+        if !worlds.contains(&r.world) {
+            worlds.push(r.world.clone());
+        }
+        if !planners.contains(&r.planner) {
+            planners.push(r.planner.clone());
+        }
+    }
+    (worlds, planners)
+}
+
+/// (run index, solution) of one (world, planner)'s runs that reached the goal.
+pub(crate) fn solutions(
+    runs: &[RunRecord],
+    set: MetricSet,
+    world: &str,
+    planner: &str,
+) -> Vec<(u32, [f64; 3])> {
+    runs.iter()
+        .filter(|r| r.world == world && r.planner == planner)
+        .filter_map(|r| Some((r.run_index, set.solution(r)?)))
+        .collect()
+}
+
+/// Metric `k` of two groups' solutions: all of each, then the pairs of the run
+/// indices both have (for the paired tests).
+pub(crate) fn metric_samples(
+    refs: &[(u32, [f64; 3])],
+    opps: &[(u32, [f64; 3])],
+    k: usize,
+) -> (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>) {
+    let a: Vec<f64> = refs.iter().map(|(_, s)| s[k]).collect();
+    let b: Vec<f64> = opps.iter().map(|(_, s)| s[k]).collect();
+    let (pa, pb): (Vec<f64>, Vec<f64>) = refs
+        .iter()
+        .filter_map(|(i, s)| opps.iter().find(|(j, _)| j == i).map(|(_, o)| (s[k], o[k])))
+        .unzip();
+    (a, b, pa, pb)
+}
+
+/// (mean, sample sd) of a sample: none for no value, no sd for one.
+pub(crate) fn mean_sd(x: &[f64]) -> (Option<f64>, Option<f64>) {
     match x.len() {
         0 => (None, None),
         1 => (Some(x[0]), None),
@@ -390,36 +435,14 @@ fn mean_sd(x: &[f64]) -> (Option<f64>, Option<f64>) {
 /// t-tests of `reference` against every other planner, per world and metric.
 pub fn ttests(runs: &[RunRecord], set: MetricSet, reference: &str, alpha: f64) -> TTests {
     let mut rows = Vec::new();
-    let mut worlds: Vec<String> = Vec::new();
-    let mut planners: Vec<String> = Vec::new();
-    for r in runs {
-        if !worlds.contains(&r.world) {
-            worlds.push(r.world.clone());
-        }
-        if !planners.contains(&r.planner) {
-            planners.push(r.planner.clone());
-        }
-    }
-    let solutions = |world: &str, planner: &str| -> Vec<(u32, [f64; 3])> {
-        runs.iter()
-            .filter(|r| r.world == world && r.planner == planner)
-            .filter_map(|r| Some((r.run_index, set.solution(r)?)))
-            .collect()
-    };
+    let (worlds, planners) = worlds_and_planners(runs);
     let (mut better, mut worse) = (KindCounts::default(), KindCounts::default());
     for world in &worlds {
-        let refs = solutions(world, reference);
+        let refs = solutions(runs, set, world, reference);
         for opponent in planners.iter().filter(|p| *p != reference) {
-            let opps = solutions(world, opponent);
+            let opps = solutions(runs, set, world, opponent);
             for (k, metric) in METRICS.iter().enumerate() {
-                let a: Vec<f64> = refs.iter().map(|(_, s)| s[k]).collect();
-                let b: Vec<f64> = opps.iter().map(|(_, s)| s[k]).collect();
-                let (pa, pb): (Vec<f64>, Vec<f64>) = refs
-                    .iter()
-                    .filter_map(|(i, s)| {
-                        opps.iter().find(|(j, _)| j == i).map(|(_, o)| (s[k], o[k]))
-                    })
-                    .unzip();
+                let (a, b, pa, pb) = metric_samples(&refs, &opps, k);
                 let (ma, sa) = mean_sd(&a);
                 let (mb, sb) = mean_sd(&b);
                 let row = TTestRow {

@@ -74,7 +74,7 @@ async fn stored_runs(c: &reqwest::Client, s: &Server, id: &str) -> Vec<RunRecord
 }
 
 /// Checks that every planned run is stored once and equals the library's.
-fn same_as_library(mut stored: Vec<RunRecord>, experiment: &Experiment) {
+fn same_as_library(stored: Vec<RunRecord>, experiment: &Experiment) {
     let planned = experiment.slots().len();
     let keys: HashSet<_> = stored
         .iter()
@@ -82,17 +82,7 @@ fn same_as_library(mut stored: Vec<RunRecord>, experiment: &Experiment) {
         .collect();
     assert_eq!(stored.len(), planned, "stored runs");
     assert_eq!(keys.len(), planned, "a run was stored twice");
-    let mut library = experiment.run(2, |_| {}).unwrap();
-    let key = |r: &RunRecord| (r.world.clone(), r.planner.clone(), r.run_index);
-    library.sort_by_key(key);
-    stored.sort_by_key(key);
-    for r in library.iter_mut().chain(stored.iter_mut()) {
-        r.wall_ms = 0.0;
-    }
-    assert!(
-        stored == library,
-        "stored records differ from the library's"
-    );
+    common::assert_same_as_library(stored, experiment, true);
 }
 
 fn experiment(worlds: &[&str], planners: &[&str], runs: u32, seed: u64) -> Experiment {

@@ -143,14 +143,7 @@ async fn kill_and_restart(db: &str, args: &[&str]) {
         seed: 3,
         params: Params::default(),
     };
-    let mut library = experiment.run(2, |_| {}).unwrap();
-    let key = |r: &RunRecord| (r.world.clone(), r.planner.clone(), r.run_index);
-    library.sort_by_key(key);
-    stored.sort_by_key(key);
-    for r in library.iter_mut().chain(stored.iter_mut()) {
-        r.wall_ms = 0.0;
-    }
-    assert_eq!(stored, library);
+    common::assert_same_as_library(stored, &experiment, true);
     drop(third);
 }
 
@@ -293,7 +286,7 @@ async fn a_full_disk_pauses_the_queue_and_freeing_space_resumes_it() {
         .json()
         .await
         .unwrap();
-    let mut stored: Vec<RunRecord> = runs["runs"]
+    let stored: Vec<RunRecord> = runs["runs"]
         .as_array()
         .unwrap()
         .iter()
@@ -309,14 +302,6 @@ async fn a_full_disk_pauses_the_queue_and_freeing_space_resumes_it() {
         seed: 8,
         params: Params::default(),
     };
-    let mut library = experiment.run(2, |_| {}).unwrap();
-    let key = |r: &RunRecord| (r.world.clone(), r.planner.clone(), r.run_index);
-    library.sort_by_key(key);
-    stored.sort_by_key(key);
-    for r in library.iter_mut().chain(stored.iter_mut()) {
-        r.wall_ms = 0.0;
-        r.trajectory.clear();
-    }
-    assert_eq!(stored, library);
+    common::assert_same_as_library(stored, &experiment, false);
     drop(server);
 }

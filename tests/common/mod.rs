@@ -203,6 +203,30 @@ impl Drop for Worker {
     }
 }
 
+/// Asserts that `stored` holds exactly the records of the library's run of
+/// `experiment` (wall time aside; trajectories too, unless `with_trajectories`).
+#[allow(dead_code)]
+pub fn assert_same_as_library(
+    mut stored: Vec<pathlab::run::RunRecord>,
+    experiment: &pathlab::experiment::Experiment,
+    with_trajectories: bool,
+) {
+    let mut library = experiment.run(2, |_| {}).unwrap();
+    let key = |r: &pathlab::run::RunRecord| (r.world.clone(), r.planner.clone(), r.run_index);
+    library.sort_by_key(key);
+    stored.sort_by_key(key);
+    for r in library.iter_mut().chain(stored.iter_mut()) {
+        r.wall_ms = 0.0;
+        if !with_trajectories {
+            r.trajectory.clear();
+        }
+    }
+    assert!(
+        stored == library,
+        "stored records differ from the library's"
+    );
+}
+
 /// A fresh scratch directory for one test.
 #[allow(dead_code)]
 pub fn scratch(name: &str) -> PathBuf {
