@@ -204,6 +204,10 @@ enum Command {
         /// Print one JSON document.
         #[arg(long)]
         json: bool,
+        /// Also write the report, with a plot of each path over both frames, as one
+        /// self-contained HTML file.
+        #[arg(long)]
+        html: Option<PathBuf>,
     },
     /// Serves the REST API (under /v1) and the gRPC API, with a pool of workers
     /// running submitted experiments, on a SQLite file or a shared PostgreSQL.
@@ -328,6 +332,37 @@ enum CliError {
     },
     #[error("{0}")]
     Usage(String),
+}
+
+/// An `--html` file being written, opened before any work so that a bad path
+/// fails at once.
+struct HtmlFile {
+    file: std::fs::File,
+    path: String,
+}
+
+fn open_html(path: Option<&std::path::Path>) -> Result<Option<HtmlFile>, CliError> {
+    let Some(path) = path else { return Ok(None) };
+    let path = path.display().to_string();
+    match std::fs::File::create(&path) {
+        Ok(file) => Ok(Some(HtmlFile { file, path })),
+        Err(source) => Err(CliError::Write {
+            what: "--html",
+            path,
+            source,
+        }),
+    }
+}
+
+fn write_html(mut out: HtmlFile, doc: &str) -> Result<(), CliError> {
+    use std::io::Write;
+    out.file
+        .write_all(doc.as_bytes())
+        .map_err(|source| CliError::Write {
+            what: "--html",
+            path: out.path,
+            source,
+        })
 }
 
 fn parse_point(s: &str) -> Result<Point, String> {
@@ -511,8 +546,16 @@ fn run(cli: Cli) -> Result<(), CliError> {
             seed,
             threads,
             json,
+            html,
         } => {
+            let html_file = open_html(html.as_deref())?;
             let report = crate::paper::report(runs, seed, threads)?;
+            if let Some(file) = html_file {
+                write_html(
+                    file,
+                    &crate::report::paper_html_document(&report, runs, seed),
+                )?;
+            }
             if json {
                 println!(
                     "{}",
@@ -566,19 +609,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
                 params: parse_params(params.as_deref())?,
             };
             experiment.validate()?;
-            // Open the HTML file first, so that a bad path fails before the runs.
-            let html_file = match &html {
-                Some(path) => {
-                    Some(
-                        std::fs::File::create(path).map_err(|source| CliError::Write {
-                            what: "--html",
-                            path: path.display().to_string(),
-                            source,
-                        })?,
-                    )
-                }
-                None => None,
-            };
+            let html_file = open_html(html.as_deref())?;
             let options = crate::report::ReproduceOptions {
                 threads,
                 reference: reference.clone(),
@@ -587,16 +618,10 @@ fn run(cli: Cli) -> Result<(), CliError> {
                 no_timing,
             };
             let (runs, oracles) = crate::report::reproduce(&experiment, &options)?;
-            if let (Some(mut file), Some(path)) = (html_file, &html) {
-                use std::io::Write;
+            if let Some(file) = html_file {
                 let doc =
                     crate::report::html_document(&experiment, &runs, &oracles, &reference, alpha);
-                file.write_all(doc.as_bytes())
-                    .map_err(|source| CliError::Write {
-                        what: "--html",
-                        path: path.display().to_string(),
-                        source,
-                    })?;
+                write_html(file, &doc)?;
             }
         }
         Command::Serve {

@@ -404,6 +404,11 @@ pub(crate) fn solutions(
         .collect()
 }
 
+/// What a paired test pairs, for reports (common random numbers, see `seed`).
+pub const PAIRING: &str = "paired tests pair run i of the reference with run i of the opponent \
+in the same world; each pair shares the world's noise draws (LiDAR, odometry: common random \
+numbers), while each planner's own random choices stay its own";
+
 /// Metric `k` of two groups' solutions: all of each, then the pairs of the run
 /// indices both have (for the paired tests).
 pub(crate) fn metric_samples(

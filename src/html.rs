@@ -256,6 +256,11 @@ pub fn report(r: &Report<'_>) -> String {
                 );
             }
             out.push_str("</tbody></table>\n");
+            let _ = writeln!(
+                out,
+                "<p class=\"pairing\">{}.</p>",
+                esc(crate::experiment::PAIRING)
+            );
         }
         // Beyond the t-tests: effect sizes, Holm, verdicts (SPEC §6).
         for c in &comparisons {
@@ -378,6 +383,151 @@ pub fn experiment_report(
         plot: &plot,
     });
     format!("{body}{}", runs_table(runs))
+}
+
+/// The paper checked number by number (what `pathlab paper --html` writes and the
+/// dashboard's `/paper` page shows): the nine published paths with their match
+/// per value and margins, each drawn over its world as given and mirrored, then
+/// the six published p-values beside every one of pathlab's, from `runs` runs per
+/// (world, planner) with `seed`.
+pub fn paper_report(report: &crate::paper::PaperReport, runs: u32, seed: u64) -> String {
+    let mut out = String::from(
+        "<section class=\"paper\"><h2>The nine published best paths (Tables 2-4)</h2>\n<p>Each \
+         printed path recomputed with the paper's code's metrics on the worlds as its code read \
+         them (the models' own poses; its safety divides where it should multiply, SPEC §3), \
+         and its exact margin (clearance − footprint) on the built-in worlds as given and \
+         mirrored across the diagonal (x and y swapped). A match is equality at the printed 2 \
+         decimals.</p>\n<table class=\"paper-paths\"><thead><tr><th>table</th><th>world</th>\
+         <th>planner</th><th>published length / smoothness / safety</th><th>recomputed</th>\
+         <th>margin as given (m)</th><th>margin mirrored (m)</th></tr></thead><tbody>\n",
+    );
+    let margin = |m: f64| {
+        let class = if m > 0.0 { "ok" } else { "bad" };
+        format!("<td class=\"{class}\">{m:.3}</td>")
+    };
+    for p in &report.paths {
+        let recomputed: Vec<String> = (0..3)
+            .map(|i| {
+                let (class, mark) = if p.matches[i] {
+                    ("match", "=")
+                } else {
+                    ("mismatch", "≠")
+                };
+                format!(
+                    "<span class=\"{class}\">{:.2} {mark}</span>",
+                    p.recomputed[i]
+                )
+            })
+            .collect();
+        let _ = writeln!(
+            out,
+            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{} / {} / {}</td><td>{}</td>{}{}</tr>",
+            p.table,
+            esc(p.world),
+            esc(p.planner),
+            p.published[0],
+            p.published[1],
+            p.published[2],
+            recomputed.join(" / "),
+            margin(p.margin_as_given),
+            margin(p.margin_mirrored)
+        );
+    }
+    let count =
+        |f: &dyn Fn(&crate::paper::PathCheck) -> bool| report.paths.iter().filter(|p| f(p)).count();
+    let _ = writeln!(
+        out,
+        "</tbody></table>\n<p class=\"paper-summary\">matches: length {}/9, smoothness {}/9, \
+         safety {}/9; positive margin as printed {}/9, mirrored {}/9.</p>",
+        count(&|p| p.matches[0]),
+        count(&|p| p.matches[1]),
+        count(&|p| p.matches[2]),
+        count(&|p| p.margin_as_given > 0.0),
+        count(&|p| p.margin_mirrored > 0.0)
+    );
+    out.push_str("<div class=\"plots paper-plots\">\n");
+    for p in &report.paths {
+        let world = crate::world::builtin(p.world).expect("a paper world");
+        let title = format!("Table {} {} {}", p.table, p.world, p.planner);
+        let svg = plots::path_in_both_frames_svg(
+            &world,
+            &p.path,
+            p.planner,
+            [
+                &format!("{title}: as given, margin {:.2} m", p.margin_as_given),
+                &format!("mirrored (x, y swapped), margin {:.2} m", p.margin_mirrored),
+            ],
+        )
+        .unwrap_or_else(|e| format!("<p class=\"na\">{}</p>", esc(&e.to_string())));
+        let _ = writeln!(
+            out,
+            "<figure data-table=\"{}\" data-planner=\"{}\">{svg}<figcaption>{}: published {} / \
+             {} / {}</figcaption></figure>",
+            p.table,
+            esc(p.planner),
+            esc(&title),
+            p.published[0],
+            p.published[1],
+            p.published[2]
+        );
+    }
+    out.push_str("</div>\n</section>\n");
+    // The p-values: one column per published comparison, one row per test of ours.
+    let _ = writeln!(
+        out,
+        "<section class=\"paper\"><h2>The paper's six t-test p-values</h2>\n<p>PSOFS against \
+         each opponent, as printed (the paper names neither the metric nor the kind of test), \
+         beside every p-value pathlab computes from {runs} runs per (world, planner) with seed \
+         {seed}; the closest on a log scale is marked. {}.</p>\n<table class=\"paper-ttests\">\
+         <thead><tr><th>test</th>",
+        esc(crate::experiment::PAIRING)
+    );
+    for t in &report.ttests {
+        let _ = write!(out, "<th>{} vs {}</th>", esc(t.world), esc(t.opponent));
+    }
+    out.push_str("</tr></thead><tbody>\n<tr class=\"published\"><th>published</th>");
+    for t in &report.ttests {
+        let _ = write!(out, "<td>{:.3e}</td>", t.published);
+    }
+    out.push_str("</tr>\n");
+    let kinds = report
+        .ttests
+        .iter()
+        .map(|t| t.ours.len())
+        .max()
+        .unwrap_or(0);
+    for k in 0..kinds {
+        let Some(what) = report.ttests.iter().find_map(|t| t.ours.get(k)) else {
+            continue;
+        };
+        let _ = write!(
+            out,
+            "<tr><th>{} {}, {}</th>",
+            esc(what.metrics),
+            esc(what.metric),
+            esc(what.kind)
+        );
+        for t in &report.ttests {
+            match t.ours.get(k) {
+                Some(o) => {
+                    let cell = o.p.map_or_else(|| "–".to_string(), |p| format!("{p:.3e}"));
+                    if t.closest == Some(k) {
+                        let _ = write!(
+                            out,
+                            "<td class=\"closest\" title=\"closest to the published value\">\
+                             {cell}</td>"
+                        );
+                    } else {
+                        let _ = write!(out, "<td>{cell}</td>");
+                    }
+                }
+                None => out.push_str("<td class=\"na\">–</td>"),
+            }
+        }
+        out.push_str("</tr>\n");
+    }
+    out.push_str("</tbody></table>\n</section>\n");
+    out
 }
 
 /// The filterable table of every run.

@@ -20,6 +20,10 @@ use serde::Serialize;
 /// Most runs per (world, planner) [`report`] takes (the service's limit).
 pub const MAX_REPORT_RUNS: u32 = 100;
 
+/// The paper pathlab reproduces.
+pub const CITATION: &str = "\"Path Planning for Mobile Robot Navigation in Unknown Indoor \
+Environments Using Hybrid PSOFS Algorithm\" (IEEE Access, 2020)";
+
 /// One published best path.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PublishedPath {

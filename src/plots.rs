@@ -164,6 +164,44 @@ pub fn map_svg(world: &World) -> Result<String> {
     Ok(svg)
 }
 
+/// One path over a world as given and over the same world mirrored across the
+/// diagonal (two panels side by side, each with its caption): how the paper's
+/// printed paths are checked against both frames.
+pub fn path_in_both_frames_svg(
+    world: &World,
+    path: &[crate::geometry::Point],
+    planner: &str,
+    captions: [&str; 2],
+) -> Result<String> {
+    let (w, h, _) = map_size(world);
+    let mirrored = world.mirrored();
+    let line: Vec<(f64, f64)> = path.iter().map(|p| (p[0], p[1])).collect();
+    let c = planner_colour(planner);
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (2 * w, h)).into_drawing_area();
+        root.fill(&WHITE).map_err(draw_err)?;
+        let panels = root.split_evenly((1, 2));
+        for (area, (frame, caption)) in panels
+            .iter()
+            .zip([(world, captions[0]), (&mirrored, captions[1])])
+        {
+            let mut chart = world_chart(area, frame, caption)?;
+            chart
+                .draw_series(std::iter::once(PathElement::new(
+                    line.clone(),
+                    c.stroke_width(3),
+                )))
+                .map_err(draw_err)?;
+            chart
+                .draw_series(line.iter().map(|&p| Circle::new(p, 3, c.filled())))
+                .map_err(draw_err)?;
+        }
+        root.present().map_err(draw_err)?;
+    }
+    Ok(svg)
+}
+
 /// Every run's path (or executed trajectory) faint, each planner's best path by
 /// the paper's rule (in `set`) bold, with a legend. `runs` may hold several
 /// planners; only runs of `world` are drawn.

@@ -110,6 +110,17 @@ pub fn html_document(
     html::page("pathlab experiment", &body, true)
 }
 
+/// The `pathlab paper --html` document: [`crate::html::paper_report`] as one
+/// self-contained file.
+pub fn paper_html_document(report: &crate::paper::PaperReport, runs: u32, seed: u64) -> String {
+    let body = format!(
+        "<h1>The paper, checked number by number</h1><p>{}. Made by <code>pathlab paper --runs {runs} --seed {seed} --html</code>.</p>{}",
+        crate::html::esc(crate::paper::CITATION),
+        crate::html::paper_report(report, runs, seed)
+    );
+    crate::html::page("pathlab: the paper checked", &body, true)
+}
+
 /// The `--json` document.
 pub fn document(
     experiment: &Experiment,
@@ -268,6 +279,7 @@ pub fn text_report(
                 "\nt-tests, {} metrics, {reference} vs: metric | opponent | {reference} mean (sd) | opponent mean (sd) | Student p | Welch p | paired p   (* p < {alpha})",
                 t.metrics.name()
             );
+            let _ = writeln!(out, "  ({})", crate::experiment::PAIRING);
             for r in t.rows.iter().filter(|r| r.world == world.name) {
                 let _ = writeln!(
                     out,

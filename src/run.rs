@@ -16,7 +16,7 @@
 use crate::geometry::{dist, Point};
 use crate::metrics::{ExactMetrics, PaperMetrics, Scorer};
 use crate::planners::{self, PlanContext, PlannerConfig, PlannerStats};
-use crate::seed::run_rng;
+use crate::seed::{run_rng, world_rng};
 use crate::sim::lidar;
 use crate::sim::map::KnownMap;
 use crate::sim::robot::Robot;
@@ -149,6 +149,28 @@ pub fn execute(
     params: &Params,
     oracle: Option<f64>,
 ) -> Result<RunRecord, RunError> {
+    execute_as(
+        world,
+        planner_name,
+        planner_name,
+        seed,
+        run_index,
+        params,
+        oracle,
+    )
+}
+
+/// [`execute`], with the planner stream named `stream` instead of the planner (so a
+/// test can show that a planner's own draws are the only ones the name changes).
+fn execute_as(
+    world: &World,
+    planner_name: &str,
+    stream: &str,
+    seed: u64,
+    run_index: u32,
+    params: &Params,
+    oracle: Option<f64>,
+) -> Result<RunRecord, RunError> {
     params.validate().map_err(RunError::Params)?;
     params
         .sim
@@ -157,7 +179,10 @@ pub fn execute(
     let wall = Instant::now();
     let cfg = &params.sim;
     let mut planner = planners::create(planner_name, world, &params.planner)?;
-    let mut rng = run_rng(seed, &world.name, planner_name, run_index);
+    // The planner's own choices, and the world's noise shared by every planner's
+    // run `run_index` (common random numbers: see `seed`).
+    let mut rng = run_rng(seed, &world.name, stream, run_index);
+    let mut world_noise = world_rng(seed, &world.name, run_index);
     let mut map = KnownMap::new(&world.bounds, cfg);
     let heading = (world.goal[1] - world.start[1]).atan2(world.goal[0] - world.start[0]);
     let mut robot = Robot::at(world.start, heading);
@@ -175,7 +200,7 @@ pub fn execute(
         let t = stats.steps as f64 * cfg.dt;
         let here = robot.position();
         if stats.steps % steps_per_scan == 0 {
-            let scan = lidar.scan(here, robot.theta, &mut rng);
+            let scan = lidar.scan(here, robot.theta, &mut world_noise);
             stats.scans += 1;
             trajectory.push([t, robot.x, robot.y, robot.theta]);
             if map.integrate(&scan) {
@@ -276,4 +301,35 @@ pub fn execute(
         wall_ms: wall.elapsed().as_secs_f64() * 1e3,
         stats,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::world::builtin;
+
+    /// Common random numbers: the sensor noise of run i is the world's, not the
+    /// planner's. A* draws nothing of its own, so naming its planner stream
+    /// differently must change nothing, while another run index (other noise)
+    /// must change the run.
+    #[test]
+    fn sensor_noise_is_shared_by_planners() {
+        let world = builtin("medium").unwrap();
+        let params = Params::default();
+        let run = |stream: &str, index: u32| {
+            let r = execute_as(&world, "astar", stream, 3, index, &params, None).unwrap();
+            (r.path, r.trajectory)
+        };
+        let a = run("astar", 0);
+        assert_eq!(
+            a,
+            run("psofs", 0),
+            "the planner's name changed the sensor noise"
+        );
+        assert_ne!(
+            a,
+            run("astar", 1),
+            "the run index did not change the sensor noise"
+        );
+    }
 }

@@ -1,9 +1,21 @@
 //! Per-run random generators derived from the run's identity (SPEC §4).
 //!
-//! A run's generator is seeded from (experiment seed, world name, planner, run
-//! index) alone, through a fixed hash, so a run draws the same numbers on any
-//! worker, in any order, on any platform. ChaCha8 is portable and its stream is
-//! specified, unlike `StdRng`.
+//! A run draws from two streams, each seeded through a fixed hash of the run's
+//! identity alone, so a run draws the same numbers on any worker, in any order, on
+//! any platform. ChaCha8 is portable and its stream is specified, unlike `StdRng`.
+//!
+//! - The **planner stream** ([`run_rng`]): (experiment seed, world, planner, run
+//!   index). Each planner's random choices (PSO particles, via points) are its own.
+//! - The **world stream** ([`world_rng`]): (experiment seed, world, run index),
+//!   *not* the planner. It carries what the world does to the robot: LiDAR range
+//!   noise and odometry noise. Run i of every planner in a world therefore meets
+//!   the same noise draws (common random numbers): scan k of run i gets the same
+//!   360 draws whichever planner drives, because each scan takes one draw per beam
+//!   whatever the beam returns. That is what makes a paired test of run i against
+//!   run i meaningful: the pairs share the world's randomness, and only the
+//!   planners' own choices differ. (The robot's positions differ, so the same draw
+//!   lands on a different beam geometry; the pairing is of randomness, not of
+//!   trajectories.)
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -49,6 +61,30 @@ pub fn run_rng(seed: u64, world: &str, planner: &str, run_index: u32) -> RunRng 
         &seed.to_le_bytes(),
         world.as_bytes(),
         planner.as_bytes(),
+        &run_index.to_le_bytes(),
+    ]))
+}
+
+/// The world's generator for one run: sensor and odometry noise, shared by every
+/// planner's run `run_index` in `world` (common random numbers, see the module
+/// comment).
+///
+/// ```
+/// use rand::Rng;
+/// use pathlab::seed::{run_rng, world_rng};
+/// let a: u64 = world_rng(7, "easy", 3).random();
+/// assert_eq!(a, world_rng(7, "easy", 3).random::<u64>());
+/// assert_ne!(a, world_rng(7, "easy", 4).random::<u64>());
+/// assert_ne!(a, world_rng(8, "easy", 3).random::<u64>());
+/// assert_ne!(a, run_rng(7, "easy", "psofs", 3).random::<u64>());
+/// ```
+pub fn world_rng(seed: u64, world: &str, run_index: u32) -> RunRng {
+    // The tag's length (5) differs from a seed's (8), so no planner stream can
+    // collide with a world stream.
+    ChaCha8Rng::from_seed(seed_bytes(&[
+        b"world",
+        &seed.to_le_bytes(),
+        world.as_bytes(),
         &run_index.to_le_bytes(),
     ]))
 }

@@ -119,6 +119,37 @@ impl World {
         serde_json::to_string_pretty(self).expect("a World always serialises")
     }
 
+    /// The world mirrored across the diagonal y = x (x and y swapped), the frame in
+    /// which the paper's printed paths fit its worlds (SPEC §3). A box keeps its
+    /// size and turns from yaw θ to π/2 − θ, which is its exact mirror image.
+    ///
+    /// ```
+    /// let easy = pathlab::world::builtin("easy").unwrap();
+    /// let m = easy.mirrored();
+    /// let b = easy.obstacles[0];
+    /// assert_eq!(m.obstacles[0].center, [b.center[1], b.center[0]]);
+    /// assert_eq!(m.mirrored().obstacles[0].center, b.center);
+    /// ```
+    pub fn mirrored(&self) -> World {
+        let swap = |p: Point| [p[1], p[0]];
+        let mirror_box = |b: &OrientedBox| OrientedBox {
+            center: swap(b.center),
+            size: b.size,
+            yaw: std::f64::consts::FRAC_PI_2 - b.yaw,
+        };
+        World {
+            name: self.name.clone(),
+            bounds: Bounds {
+                min: swap(self.bounds.min),
+                max: swap(self.bounds.max),
+            },
+            start: swap(self.start),
+            goal: swap(self.goal),
+            obstacles: self.obstacles.iter().map(mirror_box).collect(),
+            walls: self.walls.iter().map(mirror_box).collect(),
+        }
+    }
+
     /// Every box the robot can hit: obstacles, then walls.
     pub fn boxes(&self) -> impl Iterator<Item = &OrientedBox> + Clone {
         self.obstacles.iter().chain(self.walls.iter())
@@ -308,6 +339,25 @@ mod tests {
         .unwrap_err()
         .to_string();
         assert!(e.contains("colour"), "{e}");
+    }
+
+    /// Mirroring is exact: every point's signed distance to every box is the
+    /// mirrored point's distance to the mirrored box.
+    #[test]
+    fn mirroring_preserves_distances() {
+        let w = builtin("hard").unwrap();
+        let m = w.mirrored();
+        for (b, mb) in w.boxes().zip(m.boxes()) {
+            for i in 0..50 {
+                let p = [-5.0 + 0.2 * i as f64, 4.7 - 0.19 * i as f64];
+                let (d, md) = (
+                    b.signed_distance_to_point(p),
+                    mb.signed_distance_to_point([p[1], p[0]]),
+                );
+                assert!((d - md).abs() < 1e-9, "{b:?} at {p:?}: {d} vs {md}");
+            }
+        }
+        assert_eq!(m.mirrored(), w);
     }
 
     #[test]

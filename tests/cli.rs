@@ -244,3 +244,61 @@ fn paper_prints_every_published_number_with_its_match() {
     assert_eq!(code, 0, "{err}");
     assert!(text.contains("safety 9/9"), "{text}");
 }
+
+#[test]
+fn paper_html_draws_every_path_in_both_frames() {
+    let dir = std::env::temp_dir().join(format!("pathlab-paper-html-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("paper.html");
+    let (code, _, err) = pathlab(&[
+        "paper",
+        "--runs",
+        "3",
+        "--seed",
+        "2",
+        "--html",
+        file.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let html = std::fs::read_to_string(&file).unwrap();
+    let (_, json, _) = pathlab(&["paper", "--json", "--runs", "3", "--seed", "2"]);
+    let v: serde_json::Value = serde_json::from_str(json.trim()).unwrap();
+    // One figure per published path, each with one SVG of two panels (as given,
+    // mirrored) carrying that path's margins.
+    let figures: Vec<&str> = html.split("<figure data-table=").skip(1).collect();
+    assert_eq!(figures.len(), 9);
+    for (fig, p) in figures.iter().zip(v["paths"].as_array().unwrap()) {
+        let fig = &fig[..fig.find("</figure>").unwrap()];
+        assert_eq!(fig.matches("<svg").count(), 1);
+        let given = format!(
+            "as given, margin {:.2} m",
+            p["margin_as_given"].as_f64().unwrap()
+        );
+        let mirrored = format!(
+            "mirrored (x, y swapped), margin {:.2} m",
+            p["margin_mirrored"].as_f64().unwrap()
+        );
+        assert!(
+            fig.contains(&given) && fig.contains(&mirrored),
+            "{given} / {mirrored}"
+        );
+        // The path's polyline: one marker per printed point in each panel.
+        let points = p["path"].as_array().unwrap().len();
+        assert!(fig.matches("<circle").count() >= 2 * points, "markers");
+    }
+    // Every published value with its match: the Hard PSOD misprint, marked.
+    assert!(html.contains("<span class=\"mismatch\">14.41 ≠</span>"));
+    assert_eq!(html.matches("class=\"mismatch\"").count(), 2);
+    assert_eq!(html.matches("class=\"match\"").count(), 25);
+    // The p-values: the published row plus 18 of pathlab's, one closest per column.
+    let table = &html[html.find("<table class=\"paper-ttests\">").unwrap()..];
+    let table = &table[..table.find("</table>").unwrap()];
+    assert_eq!(table.matches("<tr").count(), 1 + 1 + 18);
+    assert_eq!(table.matches("class=\"closest\"").count(), 6);
+    assert!(table.contains("<td>1.500e-11</td>"));
+    // A path that cannot be written is refused before any run.
+    let (code, _, err) = pathlab(&["paper", "--html", "/nonexistent-dir/paper.html"]);
+    assert_eq!(code, 1);
+    assert!(err.contains("--html /nonexistent-dir/paper.html"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -1275,6 +1275,33 @@ async fn the_paper_report_is_the_clis_over_http() {
         .await
         .unwrap();
     assert_eq!(again, served);
+    // The dashboard's page: the CLI's --html report, section for section.
+    let page = c
+        .get(server.url("/paper?runs=2&seed=3"))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(page.status(), StatusCode::OK);
+    let page = page.text().await.unwrap();
+    let file = std::env::temp_dir().join(format!("pathlab-paper-{}.html", std::process::id()));
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_pathlab"))
+        .args(["paper", "--runs", "2", "--seed", "3", "--html"])
+        .arg(&file)
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let written = std::fs::read_to_string(&file).unwrap();
+    std::fs::remove_file(&file).ok();
+    let sections = |html: &str| {
+        let start = html
+            .find("<section class=\"paper\">")
+            .expect("a paper section");
+        html[start..html.rfind("</section>").unwrap()].to_string()
+    };
+    assert_eq!(sections(&page), sections(&written));
+    assert!(page.contains("/assets/style.css") && page.contains("href=\"/paper\""));
+    let r = c.get(server.url("/paper?runs=0")).send().await.unwrap();
+    assert_eq!(r.status().as_u16(), 422);
     for (query, status, needle) in [
         ("runs=0", 422, "runs: 0 is not from 1 to 100"),
         ("runs=101", 422, "runs"),

@@ -19,6 +19,7 @@ pub(super) fn router() -> Router<Service> {
         .route("/", get(index))
         .route("/experiments/{id}", get(experiment_page))
         .route("/worlds/{id}", get(world_page))
+        .route("/paper", get(paper_page))
         .route("/assets/style.css", get(style))
         .route("/assets/app.js", get(script))
 }
@@ -42,7 +43,8 @@ async fn script() -> Response {
 fn top() -> &'static str {
     "<header class=\"top\"><a class=\"brand\" href=\"/\">pathlab</a>\
      <a href=\"/#experiments\">experiments</a><a href=\"/#worlds\">worlds</a>\
-     <a href=\"/#submit\">submit</a><a href=\"/v1/experiments\">API</a></header>"
+     <a href=\"/#submit\">submit</a><a href=\"/paper\">the paper</a>\
+     <a href=\"/v1/experiments\">API</a></header>"
 }
 
 fn progress(v: &ExperimentView, reload: bool) -> String {
@@ -148,6 +150,26 @@ async fn index(
     }
     body.push_str("</div>");
     Ok(Html(html::page("pathlab", &body, false)))
+}
+
+/// The paper checked number by number: the same report as `pathlab paper --html`
+/// (`?runs=N&seed=S` as for `/v1/paper`).
+async fn paper_page(
+    State(service): State<Service>,
+    Query(q): Query<super::paper::PaperQuery>,
+) -> Result<Html<String>, ApiError> {
+    let report = service.paper(q.runs, q.seed).await?;
+    let (runs, seed) = (q.runs, q.seed);
+    let body = crate::api::blocking("rendering", move || {
+        crate::html::paper_report(&report, runs, seed)
+    })
+    .await?;
+    let body = format!(
+        "{}<h1>The paper, checked number by number</h1><p>{}. <a href=\"/v1/paper?runs={runs}&amp;seed={seed}\">JSON</a></p>{body}",
+        top(),
+        esc(crate::paper::CITATION)
+    );
+    Ok(Html(html::page("pathlab: the paper checked", &body, false)))
 }
 
 async fn world_page(

@@ -21,11 +21,11 @@ pub(super) struct PaperQuery {
     /// Runs per (world, planner) of PSOFS, PSOA and PSOD for the t-tests.
     #[serde(default = "default_runs")]
     #[param(minimum = 1, maximum = 100, default = 20)]
-    runs: u32,
+    pub(super) runs: u32,
     /// The experiment seed.
     #[serde(default = "default_seed")]
     #[param(minimum = 0, maximum = 18446744073709551615_u64, default = 1)]
-    seed: u64,
+    pub(super) seed: u64,
 }
 
 fn default_runs() -> u32 {
