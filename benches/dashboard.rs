@@ -39,6 +39,7 @@ fn experiment_page(c: &mut Criterion) {
         planners: planners.clone(),
         runs: REAL,
         seed: 1,
+        seeds: Vec::new(),
         params: Params::default(),
     };
     let real = base.run(0, |_| {}).expect("the real runs");
@@ -88,6 +89,7 @@ fn experiment_page(c: &mut Criterion) {
         planners: planners.clone(),
         runs: runs_per_group,
         seed: 1,
+        seeds: None,
         params: Params::default(),
         priority: 0,
     };

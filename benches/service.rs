@@ -240,6 +240,7 @@ fn experiment(c: &mut Criterion) {
         planners: planners.iter().map(|p| p.to_string()).collect(),
         runs: 20,
         seed: 1,
+        seeds: Vec::new(),
         params: Params::default(),
     };
     let mut g = c.benchmark_group("experiment_180_runs");
@@ -259,6 +260,7 @@ fn experiment(c: &mut Criterion) {
                         planners: planners.iter().map(|p| p.to_string()).collect(),
                         runs: 20,
                         seed: 1,
+                        seeds: None,
                         params: Params::default(),
                         priority: 0,
                     })

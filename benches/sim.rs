@@ -53,6 +53,7 @@ fn reproduce(c: &mut Criterion) {
             .collect(),
         runs: 20,
         seed: 1,
+        seeds: Vec::new(),
         params: Params::default(),
     };
     let mut g = c.benchmark_group("reproduce");

@@ -156,8 +156,13 @@ enum Command {
         #[arg(long, default_value_t = 20)]
         runs: u32,
         /// The experiment seed.
-        #[arg(long, default_value_t = 1)]
+        #[arg(long, default_value_t = 1, conflicts_with = "seeds")]
         seed: u64,
+        /// Several seeds instead of --seed: a range "1..5" (inclusive) or a list
+        /// "1,4,9". The experiment is repeated per seed, the tables pool every run,
+        /// and a last table says how stable each verdict is across the seeds.
+        #[arg(long, value_parser = parse_seeds)]
+        seeds: Option<SeedList>,
         /// Comma-separated worlds: built-in names or files.
         #[arg(long, default_value = "easy,medium,hard", value_delimiter = ',')]
         worlds: Vec<String>,
@@ -365,6 +370,38 @@ fn write_html(mut out: HtmlFile, doc: &str) -> Result<(), CliError> {
         })
 }
 
+/// The seeds of `--seeds` (one value to clap, not many).
+#[derive(Clone, Debug)]
+pub struct SeedList(Vec<u64>);
+
+/// `--seeds`: "A..B" (inclusive, at most [`crate::experiment::MAX_SEEDS`]) or
+/// "a,b,c".
+fn parse_seeds(s: &str) -> Result<SeedList, String> {
+    let number = |t: &str| {
+        t.trim()
+            .parse::<u64>()
+            .map_err(|e| format!("{t:?} is not a seed (an integer from 0 to 2^64 - 1): {e}"))
+    };
+    let seeds: Vec<u64> = if let Some((a, b)) = s.split_once("..") {
+        let (a, b) = (number(a)?, number(b)?);
+        if a > b {
+            return Err(format!("{s:?}: the range is empty ({a} > {b})"));
+        }
+        if b - a >= crate::experiment::MAX_SEEDS as u64 {
+            return Err(format!(
+                "{s:?}: {} seeds; the most is {}",
+                u128::from(b - a) + 1,
+                crate::experiment::MAX_SEEDS
+            ));
+        }
+        (a..=b).collect()
+    } else {
+        s.split(',').map(number).collect::<Result<_, _>>()?
+    };
+    crate::experiment::check_seeds(&seeds)?;
+    Ok(SeedList(seeds))
+}
+
 fn parse_point(s: &str) -> Result<Point, String> {
     let parts: Vec<&str> = s.split(',').collect();
     match parts.as_slice() {
@@ -568,6 +605,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
         Command::Reproduce {
             runs,
             seed,
+            seeds,
             worlds,
             planners,
             threads,
@@ -606,6 +644,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
                 planners,
                 runs,
                 seed,
+                seeds: seeds.map(|s| s.0).unwrap_or_default(),
                 params: parse_params(params.as_deref())?,
             };
             experiment.validate()?;

@@ -103,6 +103,71 @@ pub struct SuccessRow {
     pub fisher_p: Option<f64>,
 }
 
+/// How often one verdict held across the seeds.
+#[derive(Clone, Debug, PartialEq, Serialize, utoipa::ToSchema)]
+pub struct VerdictShare {
+    /// The verdict, as in [`StatsRow::verdict`].
+    pub verdict: String,
+    /// The seeds whose runs alone give this verdict.
+    pub seeds: Vec<u64>,
+    /// Their fraction of all seeds.
+    pub fraction: f64,
+}
+
+/// How stable one comparison's verdict is across seeds.
+#[derive(Clone, Debug, PartialEq, Serialize, utoipa::ToSchema)]
+pub struct StabilityRow {
+    /// The world.
+    pub world: String,
+    /// The metric's name in its set.
+    pub metric: &'static str,
+    /// The planner compared with the reference.
+    pub opponent: String,
+    /// The verdict on every seed's runs pooled (the row of `rows`).
+    pub pooled: String,
+    /// The fraction of seeds where the pooled verdict holds on that seed's runs.
+    pub pooled_fraction: f64,
+    /// Each verdict the seeds gave, most frequent first (ties: as first seen).
+    pub verdicts: Vec<VerdictShare>,
+}
+
+impl StabilityRow {
+    /// The seeds' count behind the pooled verdict, as "k/n".
+    pub fn pooled_count(&self) -> String {
+        let n: usize = self.verdicts.iter().map(|v| v.seeds.len()).sum();
+        let k = self
+            .verdicts
+            .iter()
+            .find(|v| v.verdict == self.pooled)
+            .map_or(0, |v| v.seeds.len());
+        format!("{k}/{n}")
+    }
+
+    /// The verdicts other than the pooled one, as "verdict: k/n (seeds a, b)".
+    pub fn others(&self) -> String {
+        let n: usize = self.verdicts.iter().map(|v| v.seeds.len()).sum();
+        let list: Vec<String> = self
+            .verdicts
+            .iter()
+            .filter(|v| v.verdict != self.pooled)
+            .map(|v| {
+                let seeds: Vec<String> = v.seeds.iter().map(u64::to_string).collect();
+                format!(
+                    "{}: {}/{n} (seeds {})",
+                    v.verdict,
+                    v.seeds.len(),
+                    seeds.join(", ")
+                )
+            })
+            .collect();
+        if list.is_empty() {
+            "-".into()
+        } else {
+            list.join("; ")
+        }
+    }
+}
+
 /// The comparison tables.
 #[derive(Clone, Debug, PartialEq, Serialize, utoipa::ToSchema)]
 pub struct StatsTable {
@@ -114,6 +179,74 @@ pub struct StatsTable {
     pub rows: Vec<StatsRow>,
     /// One per (world, planner).
     pub success: Vec<SuccessRow>,
+    /// With runs of several seeds, one per row of `rows`: the verdict of each
+    /// seed's runs alone (its own Holm family), tallied. Empty with one seed.
+    pub stability: Vec<StabilityRow>,
+}
+
+/// Tallies each seed's verdicts for the rows of `pooled`; empty unless `runs`
+/// hold at least two seeds.
+fn stability(
+    runs: &[RunRecord],
+    set: MetricSet,
+    reference: &str,
+    pooled: &[StatsRow],
+) -> Vec<StabilityRow> {
+    let mut seeds: Vec<u64> = Vec::new();
+    for r in runs {
+        if !seeds.contains(&r.seed) {
+            seeds.push(r.seed);
+        }
+    }
+    if seeds.len() < 2 {
+        return Vec::new();
+    }
+    let per_seed: Vec<(u64, StatsTable)> = seeds
+        .iter()
+        .map(|&s| {
+            let own: Vec<RunRecord> = runs.iter().filter(|r| r.seed == s).cloned().collect();
+            (s, stats_with(&own, set, reference, false))
+        })
+        .collect();
+    pooled
+        .iter()
+        .map(|row| {
+            let mut verdicts: Vec<VerdictShare> = Vec::new();
+            for (seed, table) in &per_seed {
+                let verdict = table
+                    .rows
+                    .iter()
+                    .find(|r| {
+                        r.world == row.world && r.metric == row.metric && r.opponent == row.opponent
+                    })
+                    .map_or_else(|| "no runs of this seed".to_string(), |r| r.verdict.clone());
+                match verdicts.iter_mut().find(|v| v.verdict == verdict) {
+                    Some(v) => v.seeds.push(*seed),
+                    None => verdicts.push(VerdictShare {
+                        verdict,
+                        seeds: vec![*seed],
+                        fraction: 0.0,
+                    }),
+                }
+            }
+            for v in &mut verdicts {
+                v.fraction = v.seeds.len() as f64 / seeds.len() as f64;
+            }
+            // Stable sort: ties keep the order first seen.
+            verdicts.sort_by_key(|v| std::cmp::Reverse(v.seeds.len()));
+            StabilityRow {
+                world: row.world.clone(),
+                metric: row.metric,
+                opponent: row.opponent.clone(),
+                pooled: row.verdict.clone(),
+                pooled_fraction: verdicts
+                    .iter()
+                    .find(|v| v.verdict == row.verdict)
+                    .map_or(0.0, |v| v.fraction),
+                verdicts,
+            }
+        })
+        .collect()
 }
 
 fn metric_names(set: MetricSet) -> [&'static str; 3] {
@@ -276,11 +409,13 @@ pub fn stats_with(
             });
         }
     }
+    let stability = stability(runs, set, reference, &rows);
     StatsTable {
         metrics: set,
         reference: reference.to_string(),
         rows,
         success,
+        stability,
     }
 }
 

@@ -27,11 +27,17 @@ pub struct Experiment {
     pub planners: Vec<String>,
     /// Runs per (world, planner).
     pub runs: u32,
-    /// Experiment seed.
+    /// Experiment seed (when `seeds` is empty).
     pub seed: u64,
+    /// Several seeds: the experiment is repeated once per seed, `runs` runs per
+    /// (world, planner) each, and `seed` is not used. Empty: just `seed`.
+    pub seeds: Vec<u64>,
     /// Simulation and planner parameters.
     pub params: Params,
 }
+
+/// The most seeds an experiment repeats over.
+pub const MAX_SEEDS: usize = 100;
 
 /// One planned run: indices into the experiment's worlds and planners.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -55,6 +61,33 @@ pub enum ExperimentError {
     Run(#[from] RunError),
 }
 
+/// "seed S", or "seeds a, b, c (runs per seed)" when `seeds` is not empty.
+pub fn seeds_label(seed: u64, seeds: &[u64]) -> String {
+    if seeds.is_empty() {
+        format!("seed {seed}")
+    } else {
+        let list: Vec<String> = seeds.iter().map(u64::to_string).collect();
+        format!("seeds {} (runs per seed)", list.join(", "))
+    }
+}
+
+/// Checks a seed list: at most [`MAX_SEEDS`], each once (empty is allowed: the
+/// single `seed`).
+pub fn check_seeds(seeds: &[u64]) -> Result<(), String> {
+    if seeds.len() > MAX_SEEDS {
+        return Err(format!(
+            "seeds: {} seeds; the most is {MAX_SEEDS}",
+            seeds.len()
+        ));
+    }
+    for (i, s) in seeds.iter().enumerate() {
+        if seeds[..i].contains(s) {
+            return Err(format!("seeds[{i}] {s} is listed twice"));
+        }
+    }
+    Ok(())
+}
+
 impl Experiment {
     /// Checks the experiment before anything runs.
     pub fn validate(&self) -> Result<(), ExperimentError> {
@@ -69,10 +102,11 @@ impl Experiment {
         if self.runs == 0 {
             return Err(ExperimentError::Invalid("runs must be > 0".into()));
         }
-        let total = self.worlds.len() as u64 * self.planners.len() as u64 * u64::from(self.runs);
+        check_seeds(&self.seeds).map_err(ExperimentError::Invalid)?;
+        let total = self.total_runs();
         if total > MAX_RUNS {
             return Err(ExperimentError::Invalid(format!(
-                "worlds x planners x runs = {total} runs; the limit is {MAX_RUNS}"
+                "worlds x planners x runs x seeds = {total} runs; the limit is {MAX_RUNS}"
             )));
         }
         for (i, w) in self.worlds.iter().enumerate() {
@@ -92,12 +126,47 @@ impl Experiment {
         self.params.validate().map_err(ExperimentError::Invalid)
     }
 
+    /// The seeds the experiment runs with: `seeds`, or `[seed]` when it is empty.
+    pub fn seed_list(&self) -> Vec<u64> {
+        if self.seeds.is_empty() {
+            vec![self.seed]
+        } else {
+            self.seeds.clone()
+        }
+    }
+
+    /// "seed 1", or "seeds 1, 2, 3 (runs per seed)" for reports.
+    pub fn seeds_label(&self) -> String {
+        seeds_label(self.seed, &self.seeds)
+    }
+
+    /// worlds x planners x runs x seeds.
+    pub fn total_runs(&self) -> u64 {
+        self.worlds.len() as u64
+            * self.planners.len() as u64
+            * u64::from(self.runs)
+            * self.seed_list().len() as u64
+    }
+
+    /// The seed and the index within that seed's runs of run `run_index`: with
+    /// seeds s0, s1, ... the runs of one (world, planner) are numbered through
+    /// the seeds in order, `runs` per seed, so run `k * runs + i` is run `i` of
+    /// seed `sk`, with exactly the draws of run `i` of an experiment with seed
+    /// `sk` alone (and the same world stream for every planner: common random
+    /// numbers hold within each seed).
+    pub fn seed_of_run(&self, run_index: u32) -> (u64, u32) {
+        let seeds = self.seed_list();
+        let k = (run_index / self.runs.max(1)) as usize;
+        (seeds[k.min(seeds.len() - 1)], run_index % self.runs.max(1))
+    }
+
     /// Every run, in plan order.
     pub fn slots(&self) -> Vec<RunSlot> {
         let mut out = Vec::new();
+        let per_pair = self.runs * self.seed_list().len() as u32;
         for world in 0..self.worlds.len() {
             for planner in 0..self.planners.len() {
-                for run_index in 0..self.runs {
+                for run_index in 0..per_pair {
                     out.push(RunSlot {
                         world,
                         planner,
@@ -119,14 +188,17 @@ impl Experiment {
 
     /// Runs one slot.
     pub fn run_slot(&self, slot: RunSlot, oracle: Option<f64>) -> Result<RunRecord, RunError> {
-        execute(
+        let (seed, index) = self.seed_of_run(slot.run_index);
+        let mut record = execute(
             &self.worlds[slot.world],
             &self.planners[slot.planner],
-            self.seed,
-            slot.run_index,
+            seed,
+            index,
             &self.params,
             oracle,
-        )
+        )?;
+        record.run_index = slot.run_index;
+        Ok(record)
     }
 
     /// Runs everything on a pool of `threads` threads (0 = one per core), calling

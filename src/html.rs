@@ -289,6 +289,34 @@ pub fn report(r: &Report<'_>) -> String {
                 );
             }
             out.push_str("</tbody></table>\n");
+            let stable: Vec<_> = c
+                .stability
+                .iter()
+                .filter(|x| x.world == world.name)
+                .collect();
+            if let Some(first) = stable.first() {
+                let n: usize = first.verdicts.iter().map(|v| v.seeds.len()).sum();
+                let _ = writeln!(
+                    out,
+                    "<table class=\"stability\" data-metrics=\"{0}\"><caption>verdicts across {n} \
+                     seeds, {0} metrics: the verdict on all runs, and on each seed's runs alone\
+                     </caption><thead><tr><th>metric</th><th>opponent</th><th>verdict on all runs\
+                     </th><th>seeds where it holds</th><th>other verdicts</th></tr></thead><tbody>",
+                    c.metrics.name()
+                );
+                for row in stable {
+                    let _ = writeln!(
+                        out,
+                        "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+                        row.metric,
+                        esc(&row.opponent),
+                        esc(&row.pooled),
+                        row.pooled_count(),
+                        esc(&row.others())
+                    );
+                }
+                out.push_str("</tbody></table>\n");
+            }
         }
         if let Some(c) = comparisons.first() {
             out.push_str(

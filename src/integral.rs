@@ -62,6 +62,15 @@ pub fn unsigned<'de, D: Deserializer<'de>, T: Unsigned>(d: D) -> Result<T, D::Er
     d.deserialize_any(IntegralVisitor(PhantomData))
 }
 
+/// A list of [`unsigned`] `u64`s for an optional field (with `#[serde(default)]`:
+/// absent is `None`; `null` is refused like any other non-list).
+pub fn optional_u64_list<'de, D: Deserializer<'de>>(d: D) -> Result<Option<Vec<u64>>, D::Error> {
+    #[derive(serde::Deserialize)]
+    struct One(#[serde(deserialize_with = "unsigned")] u64);
+    let list: Vec<One> = serde::Deserialize::deserialize(d)?;
+    Ok(Some(list.into_iter().map(|x| x.0).collect()))
+}
+
 #[cfg(test)]
 mod tests {
     #[derive(serde::Deserialize, Debug)]

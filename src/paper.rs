@@ -401,6 +401,7 @@ pub fn report(runs: u32, seed: u64, threads: usize) -> Result<PaperReport, Exper
         planners: vec!["psofs".into(), "psoa".into(), "psod".into()],
         runs,
         seed,
+        seeds: Vec::new(),
         params: crate::run::Params::default(),
     };
     experiment.validate()?;

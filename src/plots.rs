@@ -608,6 +608,7 @@ mod tests {
             planners: vec!["astar".into(), "fringe".into()],
             runs: 3,
             seed: 2,
+            seeds: Vec::new(),
             params: Params::default(),
         };
         let runs = e.run(1, |_| {}).unwrap();

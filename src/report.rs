@@ -90,10 +90,10 @@ pub fn html_document(
     use crate::html;
     let names: Vec<&str> = experiment.worlds.iter().map(|w| w.name.as_str()).collect();
     let head = format!(
-        "<h1>pathlab experiment</h1><p>{} runs per (world, planner), seed {}; worlds {}; \
+        "<h1>pathlab experiment</h1><p>{} runs per (world, planner), {}; worlds {}; \
          planners {}. Made by <code>pathlab reproduce</code>.</p>",
         experiment.runs,
-        experiment.seed,
+        experiment.seeds_label(),
         html::esc(&names.join(", ")),
         html::esc(&experiment.planners.join(", "))
     );
@@ -148,6 +148,7 @@ pub fn document(
             "planners": experiment.planners,
             "runs": experiment.runs,
             "seed": experiment.seed,
+            "seeds": experiment.seed_list(),
             "params": experiment.params,
         },
         "oracle": oracle,
@@ -314,6 +315,30 @@ pub fn text_report(
                     opt(r.p_holm.mann_whitney, 4),
                     r.verdict
                 );
+            }
+            let stable: Vec<_> = c
+                .stability
+                .iter()
+                .filter(|r| r.world == world.name)
+                .collect();
+            if !stable.is_empty() {
+                let _ = writeln!(
+                    out,
+                    "\nverdicts across {} seeds, {} metrics: metric | opponent | verdict on all runs | seeds where it holds | other verdicts",
+                    experiment.seed_list().len(),
+                    c.metrics.name()
+                );
+                for r in stable {
+                    let _ = writeln!(
+                        out,
+                        "  {:<10} | {:<10} | {} | {} | {}",
+                        r.metric,
+                        r.opponent,
+                        r.pooled,
+                        r.pooled_count(),
+                        r.others()
+                    );
+                }
             }
         }
         if let Some(c) = comparisons.first() {

@@ -140,13 +140,7 @@ impl Jobs {
         let worlds = store.experiment_worlds(id).await?.unwrap_or_default();
         let job = Arc::new(Job {
             oracles: worlds.iter().map(|_| OnceLock::new()).collect(),
-            experiment: Experiment {
-                worlds,
-                planners: spec.planners,
-                runs: spec.runs,
-                seed: spec.seed,
-                params: spec.params,
-            },
+            experiment: spec.experiment(worlds),
         });
         let mut cache = self.0.lock().expect("job cache");
         if cache.len() >= JOB_CACHE {

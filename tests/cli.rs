@@ -302,3 +302,54 @@ fn paper_html_draws_every_path_in_both_frames() {
     assert!(err.contains("--html /nonexistent-dir/paper.html"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn reproduce_over_several_seeds_reports_verdict_stability() {
+    let args = [
+        "reproduce",
+        "--runs",
+        "2",
+        "--seeds",
+        "1..3",
+        "--worlds",
+        "easy",
+        "--planners",
+        "psofs,psod",
+    ];
+    let (code, out, err) = pathlab(&[&args[..], &["--json", "--no-timing"]].concat());
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    assert_eq!(v["experiment"]["seeds"], serde_json::json!([1, 2, 3]));
+    let runs = v["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), 12);
+    let seeds: Vec<u64> = runs.iter().map(|r| r["seed"].as_u64().unwrap()).collect();
+    assert_eq!(seeds.iter().filter(|s| **s == 3).count(), 4);
+    for set in ["paper", "exact"] {
+        let stability = v["stats"][set]["stability"].as_array().unwrap();
+        assert_eq!(stability.len(), 3, "{set}: one per metric");
+        for row in stability {
+            let shares = row["verdicts"].as_array().unwrap();
+            let fractions: f64 = shares.iter().map(|s| s["fraction"].as_f64().unwrap()).sum();
+            assert!((fractions - 1.0).abs() < 1e-12, "{row}");
+        }
+    }
+    let (code, text, err) = pathlab(&args);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        text.contains("verdicts across 3 seeds, paper metrics"),
+        "{text}"
+    );
+    for (bad, needle) in [
+        ("3..1", "the range is empty"),
+        ("1..200", "200 seeds; the most is 100"),
+        ("1,2,1", "seeds[2] 1 is listed twice"),
+        ("1,x", "\"x\" is not a seed"),
+    ] {
+        let (code, _, err) = pathlab(&["reproduce", "--seeds", bad]);
+        assert_eq!(code, 2, "{bad}");
+        assert!(err.contains(needle), "{bad}: {err}");
+    }
+    let (code, _, err) = pathlab(&["reproduce", "--seed", "2", "--seeds", "1,2"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("cannot be used with"), "{err}");
+}

@@ -94,6 +94,7 @@ fn experiment(worlds: &[&str], planners: &[&str], runs: u32, seed: u64) -> Exper
         planners: planners.iter().map(|p| p.to_string()).collect(),
         runs,
         seed,
+        seeds: Vec::new(),
         params: Params::default(),
     }
 }

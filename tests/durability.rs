@@ -141,6 +141,7 @@ async fn kill_and_restart(db: &str, args: &[&str]) {
         planners: vec!["astar".into(), "psofs".into()],
         runs: 6,
         seed: 3,
+        seeds: Vec::new(),
         params: Params::default(),
     };
     common::assert_same_as_library(stored, &experiment, true);
@@ -300,6 +301,7 @@ async fn a_full_disk_pauses_the_queue_and_freeing_space_resumes_it() {
         planners: vec!["astar".into(), "psofs".into()],
         runs: 15,
         seed: 8,
+        seeds: Vec::new(),
         params: Params::default(),
     };
     common::assert_same_as_library(stored, &experiment, false);

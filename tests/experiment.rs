@@ -28,6 +28,7 @@ fn every_planner_reaches_every_goal_and_psofs_plus_is_near_the_oracle() {
         planners: planners.clone(),
         runs: 20,
         seed: 1,
+        seeds: Vec::new(),
         params: Params::default(),
     };
     let runs = exp.run(0, |_| {}).unwrap();
@@ -221,6 +222,7 @@ fn bad_parameters_and_planners_are_errors() {
         planners: vec!["psofs".into()],
         runs: u32::MAX,
         seed: 1,
+        seeds: Vec::new(),
         params: Params::default(),
     };
     assert!(exp
@@ -230,4 +232,95 @@ fn bad_parameters_and_planners_are_errors() {
         .contains("the limit is 1000000"));
     let bad: Result<Params, _> = serde_json::from_str(r#"{"sim": {"speed": 1}}"#);
     assert!(bad.unwrap_err().to_string().contains("speed"));
+}
+
+/// Several seeds: run `k * runs + i` is run `i` of an experiment with `seeds[k]`
+/// alone (only its index differs), and the stability table tallies the verdict
+/// each single-seed experiment gives on its own.
+#[test]
+fn several_seeds_repeat_the_single_seed_experiments() {
+    use pathlab::comparison::stats;
+    use pathlab::experiment::MetricSet;
+    let single = |seed: u64| Experiment {
+        worlds: vec![builtin("easy").unwrap()],
+        planners: vec!["psofs".into(), "psoa".into()],
+        runs: 3,
+        seed,
+        seeds: Vec::new(),
+        params: Params::default(),
+    };
+    let seeds = vec![5, 2, 9];
+    let many = Experiment {
+        seeds: seeds.clone(),
+        ..single(1)
+    };
+    assert_eq!(many.total_runs(), 18);
+    let pooled = many.run(2, |_| {}).unwrap();
+    assert_eq!(pooled.len(), 18);
+    let mut alone = Vec::new();
+    for (k, &seed) in seeds.iter().enumerate() {
+        let runs = single(seed).run(1, |_| {}).unwrap();
+        for r in &runs {
+            let mut expected = r.clone();
+            expected.run_index = k as u32 * 3 + r.run_index;
+            let got = pooled
+                .iter()
+                .find(|p| p.planner == r.planner && p.run_index == expected.run_index)
+                .unwrap();
+            expected.wall_ms = got.wall_ms;
+            assert_eq!(
+                got, &expected,
+                "seed {seed} {} run {}",
+                r.planner, r.run_index
+            );
+        }
+        alone.push((seed, runs));
+    }
+    for set in [MetricSet::Paper, MetricSet::Exact] {
+        let table = stats(&pooled, set, "psofs");
+        assert_eq!(table.stability.len(), table.rows.len());
+        for (row, st) in table.rows.iter().zip(&table.stability) {
+            assert_eq!(
+                (&st.world, st.metric, &st.opponent),
+                (&row.world, row.metric, &row.opponent)
+            );
+            assert_eq!(st.pooled, row.verdict);
+            // Tally the single-seed experiments' own verdicts.
+            let verdicts: Vec<String> = alone
+                .iter()
+                .map(|(_, runs)| {
+                    stats(runs, set, "psofs")
+                        .rows
+                        .into_iter()
+                        .find(|r| r.metric == row.metric && r.opponent == row.opponent)
+                        .unwrap()
+                        .verdict
+                })
+                .collect();
+            let holds = verdicts.iter().filter(|v| **v == row.verdict).count();
+            assert_eq!(st.pooled_fraction, holds as f64 / 3.0, "{st:?}");
+            let total: usize = st.verdicts.iter().map(|v| v.seeds.len()).sum();
+            assert_eq!(total, 3);
+            for v in &st.verdicts {
+                let expected: Vec<u64> = alone
+                    .iter()
+                    .zip(&verdicts)
+                    .filter(|(_, w)| **w == v.verdict)
+                    .map(|((s, _), _)| *s)
+                    .collect();
+                assert_eq!(v.seeds, expected, "{v:?}");
+            }
+        }
+        // One seed: no stability table.
+        assert!(stats(&alone[0].1, set, "psofs").stability.is_empty());
+    }
+    // Seeds are checked: a repeated one is named.
+    let twice = Experiment {
+        seeds: vec![1, 4, 1],
+        ..single(1)
+    };
+    assert_eq!(
+        twice.validate().unwrap_err().to_string(),
+        "seeds[2] 1 is listed twice"
+    );
 }

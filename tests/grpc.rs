@@ -163,11 +163,12 @@ async fn grpc_mirrors_rest_and_the_library_on(db: &str) {
             seed: 5,
             params_json: String::new(),
             priority: 0,
+            seeds: vec![5, 6],
         })
         .await
         .unwrap()
         .into_inner();
-    assert_eq!(submitted.progress.unwrap().planned, 6);
+    assert_eq!(submitted.progress.unwrap().planned, 12);
     let mut watch = experiments
         .watch(proto::GetExperimentRequest {
             id: submitted.id.clone(),
@@ -181,7 +182,7 @@ async fn grpc_mirrors_rest_and_the_library_on(db: &str) {
     }
     let last = seen.last().unwrap();
     assert_eq!(last.status, "done");
-    assert_eq!(last.progress.unwrap().done, 6);
+    assert_eq!(last.progress.unwrap().done, 12);
     let done: Vec<u64> = seen.iter().map(|e| e.progress.unwrap().done).collect();
     assert!(done.windows(2).all(|w| w[0] < w[1]), "{done:?}");
 
@@ -204,7 +205,7 @@ async fn grpc_mirrors_rest_and_the_library_on(db: &str) {
         }
         cursor = page.next;
     }
-    assert_eq!(runs.len(), 6);
+    assert_eq!(runs.len(), 12);
     let records: Vec<RunRecord> = runs
         .iter()
         .map(|r| serde_json::from_str(&r.record_json).unwrap())
@@ -273,6 +274,26 @@ async fn grpc_mirrors_rest_and_the_library_on(db: &str) {
     }
     assert_eq!(s.success.len(), library.success.len());
     assert_eq!(s.success[0].fisher_p, library.success[0].fisher_p);
+    // Two seeds: how stable each verdict is, as the library tallies it.
+    assert_eq!(s.stability.len(), library.stability.len());
+    assert_eq!(s.stability.len(), library.rows.len());
+    for (g, l) in s.stability.iter().zip(&library.stability) {
+        assert_eq!(
+            (g.pooled.as_str(), g.pooled_fraction),
+            (l.pooled.as_str(), l.pooled_fraction)
+        );
+        let shares: Vec<(&str, &[u64])> = g
+            .verdicts
+            .iter()
+            .map(|v| (v.verdict.as_str(), &v.seeds[..]))
+            .collect();
+        let expected: Vec<(&str, &[u64])> = l
+            .verdicts
+            .iter()
+            .map(|v| (v.verdict.as_str(), &v.seeds[..]))
+            .collect();
+        assert_eq!(shares, expected);
+    }
 
     // Errors map to the right codes.
     let unknown = experiments
@@ -288,6 +309,7 @@ async fn grpc_mirrors_rest_and_the_library_on(db: &str) {
             seed: 1,
             params_json: String::new(),
             priority: 0,
+            seeds: vec![],
         })
         .await
         .unwrap_err();
@@ -301,10 +323,27 @@ async fn grpc_mirrors_rest_and_the_library_on(db: &str) {
             seed: 1,
             params_json: r#"{"sim": {"dt": "fast"}}"#.into(),
             priority: 0,
+            seeds: vec![],
         })
         .await
         .unwrap_err();
     assert_eq!(bad_params.code(), Code::InvalidArgument);
+    let bad_seeds = experiments
+        .submit(proto::SubmitRequest {
+            worlds: vec!["room".into()],
+            planners: vec!["astar".into()],
+            runs: 1,
+            seeds: vec![3, 4, 3],
+            ..Default::default()
+        })
+        .await
+        .unwrap_err();
+    assert_eq!(bad_seeds.code(), Code::InvalidArgument);
+    assert!(
+        bad_seeds.message().contains("seeds[2] 3 is listed twice"),
+        "{}",
+        bad_seeds.message()
+    );
     assert!(
         bad_params.message().contains("sim.dt"),
         "{}",
@@ -318,6 +357,7 @@ async fn grpc_mirrors_rest_and_the_library_on(db: &str) {
             seed: 1,
             params_json: String::new(),
             priority: 0,
+            seeds: vec![],
         })
         .await
         .unwrap_err();
@@ -365,6 +405,7 @@ async fn queue_full_is_resource_exhausted() {
             seed: 1,
             params_json: String::new(),
             priority: 0,
+            seeds: vec![],
         })
         .await
         .unwrap_err();

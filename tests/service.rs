@@ -226,6 +226,7 @@ async fn sdf_world_experiment_and_summaries_match_the_library_on(db: &str) {
         planners: vec!["psofs".into(), "astar".into()],
         runs: 3,
         seed: 7,
+        seeds: Vec::new(),
         params: Params::default(),
     };
     let mut library = without_timing(experiment.run(2, |_| {}).unwrap());
@@ -1320,6 +1321,115 @@ async fn the_paper_report_is_the_clis_over_http() {
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn an_experiment_over_several_seeds_stores_each_seeds_runs_and_their_stability() {
+    let server = Server::start("sqlite::memory:", &["--workers", "2"]);
+    let c = reqwest::Client::new();
+    // Refused seed lists leave nothing behind.
+    for (seeds, status, needle) in [
+        (json!([]), 422, "seeds must not be empty"),
+        (json!([2, 7, 2]), 422, "seeds[2] 2 is listed twice"),
+        (
+            json!((0..101).collect::<Vec<u64>>()),
+            422,
+            "101 seeds; the most is 100",
+        ),
+        (json!(null), 422, "seeds"),
+        (json!([1.5]), 422, "seeds"),
+        (json!(3), 422, "seeds"),
+    ] {
+        let r = c
+            .post(server.url("/v1/experiments"))
+            .json(&json!({"worlds": ["easy"], "planners": ["psofs"], "runs": 1, "seeds": seeds}))
+            .send()
+            .await
+            .unwrap();
+        assert_eq!(r.status().as_u16(), status, "{seeds}");
+        let body = r.text().await.unwrap();
+        assert!(body.contains(needle), "{seeds}: {body}");
+    }
+    let listed: Value = c
+        .get(server.url("/v1/experiments"))
+        .send()
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap();
+    assert_eq!(listed["experiments"].as_array().unwrap().len(), 0);
+    let r = c
+        .post(server.url("/v1/experiments"))
+        .json(&json!({"worlds": ["easy"], "planners": ["psofs", "psod"], "runs": 2, "seeds": [4, 11, 6]}))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), StatusCode::ACCEPTED);
+    let submitted: Value = r.json().await.unwrap();
+    assert_eq!(submitted["progress"]["planned"], 12);
+    let id = submitted["id"].as_str().unwrap().to_string();
+    let view: Value = c
+        .get(server.url(&format!("/v1/experiments/{id}")))
+        .send()
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap();
+    assert_eq!(view["spec"]["seeds"], json!([4, 11, 6]));
+    let events = read_events(
+        c.get(server.url(&format!("/v1/experiments/{id}/events")))
+            .send()
+            .await
+            .unwrap(),
+    )
+    .await;
+    assert_eq!(events.last().unwrap().0, "end");
+    let experiment = Experiment {
+        worlds: vec![pathlab::world::builtin("easy").unwrap()],
+        planners: vec!["psofs".into(), "psod".into()],
+        runs: 2,
+        seed: 1,
+        seeds: vec![4, 11, 6],
+        params: Default::default(),
+    };
+    common::assert_same_as_library(all_runs(&c, &server, &id, "").await, &experiment, false);
+    let library = experiment.run(2, |_| {}).unwrap();
+    let served: Value = c
+        .get(server.url(&format!("/v1/experiments/{id}/stats")))
+        .send()
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap();
+    let expected = serde_json::to_value(pathlab::comparison::stats(
+        &library,
+        MetricSet::Paper,
+        "psofs",
+    ))
+    .unwrap();
+    assert_eq!(served, expected);
+    assert_eq!(served["stability"].as_array().unwrap().len(), 3);
+    // The experiment page shows the stability table.
+    let page = c
+        .get(server.url(&format!("/experiments/{id}")))
+        .send()
+        .await
+        .unwrap()
+        .text()
+        .await
+        .unwrap();
+    assert!(
+        page.contains("seeds 4, 11, 6 (runs per seed)"),
+        "seeds in the header"
+    );
+    assert!(
+        page.contains("<table class=\"stability\""),
+        "a stability table"
+    );
+    assert!(page.contains("verdicts across 3 seeds"));
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn the_comparison_table_is_the_librarys_over_the_stored_runs() {
     use pathlab::experiment::{Experiment, MetricSet};
     let server = Server::start("sqlite::memory:", &["--workers", "2"]);
@@ -1348,6 +1458,7 @@ async fn the_comparison_table_is_the_librarys_over_the_stored_runs() {
         planners: vec!["psofs".into(), "astar".into(), "psod".into()],
         runs: 5,
         seed: 9,
+        seeds: Vec::new(),
         params: Default::default(),
     };
     let library = experiment.run(2, |_| {}).unwrap();

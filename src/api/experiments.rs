@@ -6,7 +6,6 @@ use super::{
     RunFailure, Service, PAGE,
 };
 use crate::api::types::MAX_PRIORITY;
-use crate::experiment::Experiment;
 use crate::store::{CancelOutcome, ExperimentFilter, ExperimentRow, StoreError};
 
 impl Service {
@@ -44,20 +43,22 @@ impl Service {
                 spec.priority
             )));
         }
-        let total = spec.worlds.len() as u64 * spec.planners.len() as u64 * u64::from(spec.runs);
+        if let Some(seeds) = &spec.seeds {
+            if seeds.is_empty() {
+                return Err(ApiError::invalid(
+                    "seeds must not be empty (leave it out to use seed)",
+                ));
+            }
+            crate::experiment::check_seeds(seeds).map_err(ApiError::invalid)?;
+        }
+        let experiment = spec.experiment(worlds);
+        let total = experiment.total_runs();
         if total > self.limits.runs_per_experiment {
             return Err(ApiError::invalid(format!(
-                "worlds x planners x runs = {total} runs; the limit per experiment is {}",
+                "worlds x planners x runs x seeds = {total} runs; the limit per experiment is {}",
                 self.limits.runs_per_experiment
             )));
         }
-        let experiment = Experiment {
-            worlds,
-            planners: spec.planners.clone(),
-            runs: spec.runs,
-            seed: spec.seed,
-            params: spec.params.clone(),
-        };
         experiment
             .validate()
             .map_err(|e| ApiError::invalid(e.to_string()))?;

@@ -111,6 +111,17 @@ pub struct ExperimentSpec {
     )]
     #[schema(minimum = 0, maximum = 18446744073709551615_u64, default = 1)]
     pub seed: u64,
+    /// Several seeds instead of `seed` (which is then not used): the experiment
+    /// is repeated once per seed, `runs` runs per (world, planner) each, numbered
+    /// through the seeds in order (run `k * runs + i` is run `i` of `seeds[k]`),
+    /// and `/stats` reports how stable each verdict is across the seeds.
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "crate::integral::optional_u64_list"
+    )]
+    #[schema(min_items = 1, max_items = 100, nullable = false)]
+    pub seeds: Option<Vec<u64>>,
     /// Simulation and planner parameters (defaults: the paper's).
     #[serde(default)]
     pub params: Params,
@@ -120,6 +131,20 @@ pub struct ExperimentSpec {
     #[serde(default, deserialize_with = "crate::integral::unsigned")]
     #[schema(minimum = 0, maximum = 100, default = 0)]
     pub priority: u32,
+}
+
+impl ExperimentSpec {
+    /// The experiment this spec asks for, over `worlds` (its worlds, resolved).
+    pub fn experiment(&self, worlds: Vec<crate::world::World>) -> crate::experiment::Experiment {
+        crate::experiment::Experiment {
+            worlds,
+            planners: self.planners.clone(),
+            runs: self.runs,
+            seed: self.seed,
+            seeds: self.seeds.clone().unwrap_or_default(),
+            params: self.params.clone(),
+        }
+    }
 }
 
 /// The highest [`ExperimentSpec::priority`].

@@ -110,8 +110,15 @@ def _known_worlds(case):
         # stays within the server's limit (more is refused with 422, as documented).
         body["worlds"] = ["easy"]
         planners = body.get("planners")
+        seeds = body.get("seeds")
+        repeats = 1
+        if isinstance(seeds, list) and seeds:
+            # Each seed repeats the experiment: keep two at most.
+            body["seeds"] = seeds[:2]
+            repeats = len(body["seeds"])
         if isinstance(planners, list) and planners:
-            body["runs"] = max(1, min(int(body.get("runs", 20)), MAX_RUNS // len(planners)))
+            per_run = len(planners) * repeats
+            body["runs"] = max(1, min(int(body.get("runs", 20)), MAX_RUNS // per_run))
     if isinstance(body.get("world"), str):
         body["world"] = BUILT_IN[len(body["world"]) % len(BUILT_IN)]
 

@@ -299,5 +299,25 @@ pub(super) fn stats_out(t: crate::comparison::StatsTable) -> proto::StatsRespons
                 fisher_p: s.fisher_p,
             })
             .collect(),
+        stability: t
+            .stability
+            .into_iter()
+            .map(|r| proto::StabilityRow {
+                world: r.world,
+                metric: r.metric.to_string(),
+                opponent: r.opponent,
+                pooled: r.pooled,
+                pooled_fraction: r.pooled_fraction,
+                verdicts: r
+                    .verdicts
+                    .into_iter()
+                    .map(|v| proto::VerdictShare {
+                        verdict: v.verdict,
+                        seeds: v.seeds,
+                        fraction: v.fraction,
+                    })
+                    .collect(),
+            })
+            .collect(),
     }
 }

@@ -29,6 +29,8 @@ impl Experiments for GrpcApi {
             planners: r.planners,
             runs: r.runs,
             seed: r.seed,
+            // An empty list is "just seed", as proto3 cannot tell absent from empty.
+            seeds: (!r.seeds.is_empty()).then_some(r.seeds),
             params: params_in(&r.params_json)?,
             priority: r.priority,
         };

@@ -213,7 +213,7 @@ async fn experiment_page(
             format!(" <button data-cancel=\"{}\">cancel</button>", esc(&id))
         };
         format!(
-            "{}<h1>Experiment {}</h1><p>{}{cancel}</p><p>{} runs per (world, planner), seed {}; \
+            "{}<h1>Experiment {}</h1><p>{}{cancel}</p><p>{} runs per (world, planner), {}; \
              worlds {}; planners {}; submitted {}.</p><p class=\"downloads\">Download: \
              <a href=\"/v1/experiments/{1}/runs.csv\">runs (CSV)</a>\
              <a href=\"/v1/experiments/{1}/runs?limit=1000\">runs (JSON)</a>\
@@ -224,7 +224,10 @@ async fn experiment_page(
             esc(&id),
             progress(&view, true),
             view.spec.runs,
-            view.spec.seed,
+            crate::experiment::seeds_label(
+                view.spec.seed,
+                view.spec.seeds.as_deref().unwrap_or_default()
+            ),
             esc(&view.spec.worlds.join(", ")),
             esc(&view.spec.planners.join(", ")),
             esc(&view.created_at)

@@ -63,6 +63,8 @@ pub fn document(service: &Service) -> Value {
     // utoipa has no uniqueItems; the service refuses a world or planner listed twice.
     spec["worlds"]["uniqueItems"] = json!(true);
     spec["planners"]["uniqueItems"] = json!(true);
+    spec["seeds"]["uniqueItems"] = json!(true);
+    spec["seeds"]["items"] = json!({"type": "integer", "minimum": 0, "maximum": u64::MAX});
     let error = json!({"application/json": {"schema": {"$ref": "#/components/schemas/ErrorBody"}}});
     doc["components"]["headers"] = json!({"RequestId": {"description": "The request's id: the \
         client's x-request-id if it sent a sane one (1 to 128 letters, digits, '-', '_', '.', \
