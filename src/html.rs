@@ -162,18 +162,13 @@ pub fn report(r: &Report<'_>) -> String {
                 .iter()
                 .filter(|x| x.outcome == Outcome::Reached)
                 .count();
-            let others: Vec<String> = [
-                Outcome::Collision,
-                Outcome::Timeout,
-                Outcome::Stuck,
-                Outcome::NoPath,
-            ]
-            .iter()
-            .filter_map(|o| {
-                let n = group.iter().filter(|x| x.outcome == *o).count();
-                (n > 0).then(|| format!("{n} {}", o.name()))
-            })
-            .collect();
+            let others: Vec<String> = Outcome::FAILURES
+                .iter()
+                .filter_map(|o| {
+                    let n = group.iter().filter(|x| x.outcome == *o).count();
+                    (n > 0).then(|| format!("{n} {}", o.name()))
+                })
+                .collect();
             let ratios: Vec<f64> = group
                 .iter()
                 .filter(|x| x.outcome == Outcome::Reached)

@@ -229,12 +229,7 @@ pub fn text_report(
                 .filter(|r| r.outcome == Outcome::Reached)
                 .count();
             let mut fails: Vec<String> = vec![];
-            for o in [
-                Outcome::Collision,
-                Outcome::Timeout,
-                Outcome::Stuck,
-                Outcome::NoPath,
-            ] {
+            for o in Outcome::FAILURES {
                 let n = group.iter().filter(|r| r.outcome == o).count();
                 if n > 0 {
                     fails.push(format!("{n} {}", o.name()));

@@ -16,9 +16,10 @@
 use crate::geometry::{dist, Point};
 use crate::metrics::{ExactMetrics, PaperMetrics, Scorer};
 use crate::planners::{self, PlanContext, PlannerConfig, PlannerStats};
-use crate::seed::{run_rng, world_rng};
+use crate::seed::{odometry_rng, run_rng, world_rng};
 use crate::sim::lidar;
 use crate::sim::map::KnownMap;
+use crate::sim::odometry::Odometry;
 use crate::sim::robot::Robot;
 use crate::sim::SimConfig;
 use crate::world::World;
@@ -57,6 +58,9 @@ pub enum Outcome {
     Stuck,
     /// The planner knew no way to the goal.
     NoPath,
+    /// The robot stopped where it believed the goal was, and it was not there
+    /// (only with odometry noise: its believed pose had drifted).
+    Missed,
 }
 
 impl Outcome {
@@ -68,8 +72,18 @@ impl Outcome {
             Outcome::Timeout => "timeout",
             Outcome::Stuck => "stuck",
             Outcome::NoPath => "no_path",
+            Outcome::Missed => "missed",
         }
     }
+
+    /// Every way a run can fail, in the order reports list them.
+    pub const FAILURES: [Outcome; 5] = [
+        Outcome::Collision,
+        Outcome::Timeout,
+        Outcome::Stuck,
+        Outcome::NoPath,
+        Outcome::Missed,
+    ];
 }
 
 /// Counters of a run.
@@ -82,6 +96,14 @@ pub struct RunStats {
     pub scans: u32,
     /// Control steps simulated.
     pub steps: u64,
+    /// How far the believed pose was from the true one at the end (m); 0, and
+    /// left out of the JSON, without odometry noise.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub pose_error_m: f64,
+}
+
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
 }
 
 /// Everything one run produced.
@@ -183,9 +205,15 @@ fn execute_as(
     // run `run_index` (common random numbers: see `seed`).
     let mut rng = run_rng(seed, &world.name, stream, run_index);
     let mut world_noise = world_rng(seed, &world.name, run_index);
+    let mut odometry_noise = odometry_rng(seed, &world.name, run_index);
+    let odometry = Odometry::new(cfg);
     let mut map = KnownMap::new(&world.bounds, cfg);
     let heading = (world.goal[1] - world.start[1]).atan2(world.goal[0] - world.start[0]);
+    // `robot` is the truth; `believed` is the pose the robot knows (the same
+    // without odometry noise). The robot maps, plans and steers from its belief;
+    // collisions, progress and the goal are judged on the truth.
     let mut robot = Robot::at(world.start, heading);
+    let mut believed = robot;
     let mut stats = RunStats::default();
     let mut path = vec![world.start];
     let mut trajectory = Vec::new();
@@ -198,9 +226,13 @@ fn execute_as(
     let lidar = lidar::Lidar::new(world, cfg);
     let outcome = loop {
         let t = stats.steps as f64 * cfg.dt;
-        let here = robot.position();
+        let here = believed.position();
+        let truth = robot.position();
         if stats.steps % steps_per_scan == 0 {
-            let scan = lidar.scan(here, robot.theta, &mut world_noise);
+            let mut scan = lidar.scan(truth, robot.theta, &mut world_noise);
+            if odometry.is_some() {
+                scan = scan.seen_from(here, believed.theta);
+            }
             stats.scans += 1;
             trajectory.push([t, robot.x, robot.y, robot.theta]);
             if map.integrate(&scan) {
@@ -213,12 +245,17 @@ fn execute_as(
             }
         }
         if dist(here, world.goal) <= cfg.goal_tolerance {
-            break Outcome::Reached;
+            // The robot stops where it believes the goal is.
+            break if dist(truth, world.goal) <= cfg.goal_tolerance {
+                Outcome::Reached
+            } else {
+                Outcome::Missed
+            };
         }
         if stats.steps >= max_steps {
             break Outcome::Timeout;
         }
-        let d_goal = dist(here, world.goal);
+        let d_goal = dist(truth, world.goal);
         if d_goal < best_goal_dist - 0.05 {
             best_goal_dist = d_goal;
             last_progress_t = t;
@@ -230,7 +267,7 @@ fn execute_as(
                 break Outcome::Stuck;
             }
             let mut ctx = PlanContext {
-                robot,
+                robot: believed,
                 goal: world.goal,
                 map: &map,
                 sim: cfg,
@@ -239,8 +276,8 @@ fn execute_as(
             };
             match planner.decide(&mut ctx) {
                 planners::Decision::Waypoint(p) => {
-                    if path.last() != Some(&here) {
-                        path.push(here);
+                    if path.last() != Some(&truth) {
+                        path.push(truth);
                     }
                     waypoint = Some(p);
                 }
@@ -252,8 +289,13 @@ fn execute_as(
             waypoint = None;
             continue;
         }
-        let (v, w) = robot.command_toward(wp, cfg);
+        let (v, w) = believed.command_toward(wp, cfg);
+        let before = robot;
         robot.step(v, w, cfg);
+        match &odometry {
+            Some(o) => o.update(&mut believed, &before, &robot, &mut odometry_noise),
+            None => believed = robot,
+        }
         stats.steps += 1;
         let p = robot.position();
         let collided = world.bounds.inner_distance(p) < cfg.footprint
@@ -264,6 +306,7 @@ fn execute_as(
             break Outcome::Collision;
         }
     };
+    stats.pose_error_m = dist(believed.position(), robot.position());
     let end = robot.position();
     if path.last() != Some(&end) {
         path.push(end);
@@ -331,5 +374,35 @@ mod tests {
             run("astar", 1),
             "the run index did not change the sensor noise"
         );
+    }
+
+    /// With odometry noise the robot stops where it believes the goal is, and the
+    /// run is judged on where it truly is: reached within the tolerance, missed
+    /// beyond it. Without noise the belief is the truth.
+    #[test]
+    fn odometry_noise_is_judged_on_the_true_pose() {
+        let world = builtin("easy").unwrap();
+        let mut params = Params::default();
+        for i in 0..4 {
+            let r = execute(&world, "astar", 1, i, &params, None).unwrap();
+            assert_eq!((r.outcome, r.stats.pose_error_m), (Outcome::Reached, 0.0));
+        }
+        params.sim.odometry_translation_noise = 0.02;
+        params.sim.odometry_heading_noise = 0.03;
+        params.sim.odometry_turn_noise = 0.05;
+        let mut outcomes = Vec::new();
+        for i in 0..8 {
+            let r = execute(&world, "astar", 1, i, &params, None).unwrap();
+            let end = r.trajectory.last().unwrap();
+            let off = dist([end[1], end[2]], world.goal);
+            assert!(r.stats.pose_error_m > 0.0, "run {i}");
+            match r.outcome {
+                Outcome::Reached => assert!(off <= params.sim.goal_tolerance, "run {i}: {off}"),
+                Outcome::Missed => assert!(off > params.sim.goal_tolerance, "run {i}: {off}"),
+                _ => {}
+            }
+            outcomes.push(r.outcome);
+        }
+        assert!(outcomes.contains(&Outcome::Missed), "{outcomes:?}");
     }
 }

@@ -8,7 +8,7 @@
 //!   index). Each planner's random choices (PSO particles, via points) are its own.
 //! - The **world stream** ([`world_rng`]): (experiment seed, world, run index),
 //!   *not* the planner. It carries what the world does to the robot: LiDAR range
-//!   noise and odometry noise. Run i of every planner in a world therefore meets
+//!   noise, and (in a stream of its own, [`odometry_rng`]) odometry noise. Run i of every planner in a world therefore meets
 //!   the same noise draws (common random numbers): scan k of run i gets the same
 //!   360 draws whichever planner drives, because each scan takes one draw per beam
 //!   whatever the beam returns. That is what makes a paired test of run i against
@@ -83,6 +83,19 @@ pub fn world_rng(seed: u64, world: &str, run_index: u32) -> RunRng {
     // collide with a world stream.
     ChaCha8Rng::from_seed(seed_bytes(&[
         b"world",
+        &seed.to_le_bytes(),
+        world.as_bytes(),
+        &run_index.to_le_bytes(),
+    ]))
+}
+
+/// The run's odometry noise stream: like [`world_rng`] shared by every planner's
+/// run `run_index` in `world`, and apart from the LiDAR's so that turning
+/// odometry noise on leaves every scan's noise as it was.
+pub fn odometry_rng(seed: u64, world: &str, run_index: u32) -> RunRng {
+    // Tag length 4: unlike a seed (8) or the world stream's tag (5).
+    ChaCha8Rng::from_seed(seed_bytes(&[
+        b"odom",
         &seed.to_le_bytes(),
         world.as_bytes(),
         &run_index.to_le_bytes(),

@@ -27,6 +27,20 @@ pub struct Scan {
     pub ranges: Vec<Option<f64>>,
 }
 
+impl Scan {
+    /// The same ranges as if taken from `origin` at `heading`: where a robot
+    /// whose odometry is wrong places the scan it took elsewhere.
+    pub fn seen_from(mut self, origin: Point, heading: f64) -> Scan {
+        let (s, c) = (heading - self.heading).sin_cos();
+        for d in &mut self.directions {
+            *d = [c * d[0] - s * d[1], s * d[0] + c * d[1]];
+        }
+        self.origin = origin;
+        self.heading = heading;
+        self
+    }
+}
+
 /// A box with its rotation precomputed.
 #[derive(Clone, Copy, Debug)]
 struct Frame {
@@ -265,5 +279,22 @@ mod tests {
             (after - before).abs() < 1e-9 && after < 0.15,
             "the face was cleared: {before} then {after}"
         );
+    }
+
+    /// A scan placed at another pose keeps its ranges and turns its beams by the
+    /// heading difference.
+    #[test]
+    fn a_scan_seen_from_another_pose() {
+        let world = crate::world::builtin("easy").unwrap();
+        let lidar = Lidar::new(&world, &SimConfig::default());
+        let mut rng = run_rng(1, "easy", "test", 0);
+        let s = lidar.scan([-4.5, -4.5], 0.3, &mut rng);
+        let moved = s.clone().seen_from([-4.4, -4.6], 0.5);
+        assert_eq!(moved.ranges, s.ranges);
+        assert_eq!((moved.origin, moved.heading), ([-4.4, -4.6], 0.5));
+        for (a, b) in s.directions.iter().zip(&moved.directions) {
+            let turn = (b[1].atan2(b[0]) - a[1].atan2(a[0])).rem_euclid(std::f64::consts::TAU);
+            assert!((turn - 0.2).abs() < 1e-12, "{turn}");
+        }
     }
 }

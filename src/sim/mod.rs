@@ -5,11 +5,14 @@
 //! * [`lidar`]: the LDS-01 ray-cast against the true world, with Gaussian noise.
 //! * [`map`]: the robot's own map: a log-odds occupancy grid built from scans, and
 //!   the inflated planning grid derived from it.
+//! * [`odometry`]: the pose the robot believes it has, from noisy wheel odometry
+//!   (off by default: the belief is the truth).
 //!
 //! The run loop that ties them to a planner lives in [`crate::run`].
 
 pub mod lidar;
 pub mod map;
+pub mod odometry;
 pub mod robot;
 
 use crate::burger;
@@ -108,6 +111,16 @@ pub struct SimConfig {
     #[schema(minimum = 1, maximum = 4294967295_u64)]
     #[serde(deserialize_with = "crate::integral::unsigned")]
     pub max_decisions: u32,
+    /// Odometry noise on travel, m per √m driven (0: exact odometry, the
+    /// default). See [`odometry`].
+    #[schema(minimum = 0.0, maximum = 1.0)]
+    pub odometry_translation_noise: f64,
+    /// Odometry heading drift while driving, rad per √m (0: none, the default).
+    #[schema(minimum = 0.0, maximum = 1.0)]
+    pub odometry_heading_noise: f64,
+    /// Odometry heading noise while turning, rad per √rad (0: none, the default).
+    #[schema(minimum = 0.0, maximum = 1.0)]
+    pub odometry_turn_noise: f64,
 }
 
 impl Default for SimConfig {
@@ -138,6 +151,9 @@ impl Default for SimConfig {
             time_limit: 600.0,
             stuck_time: 60.0,
             max_decisions: 2000,
+            odometry_translation_noise: 0.0,
+            odometry_heading_noise: 0.0,
+            odometry_turn_noise: 0.0,
         }
     }
 }
@@ -181,6 +197,18 @@ impl SimConfig {
                 return Err(format!(
                     "sim.{name} must be a number >= 0 and at most {MAX_QUANTITY} (got {v})"
                 ));
+            }
+        }
+        for (name, v) in [
+            (
+                "odometry_translation_noise",
+                self.odometry_translation_noise,
+            ),
+            ("odometry_heading_noise", self.odometry_heading_noise),
+            ("odometry_turn_noise", self.odometry_turn_noise),
+        ] {
+            if !(v.is_finite() && (0.0..=1.0).contains(&v)) {
+                return Err(format!("sim.{name} must be a number from 0 to 1 (got {v})"));
             }
         }
         for (name, v) in [
