@@ -127,6 +127,10 @@ pub struct StabilityRow {
     pub pooled: String,
     /// The fraction of seeds where the pooled verdict holds on that seed's runs.
     pub pooled_fraction: f64,
+    /// The fraction of seeds whose verdict points the same way as the pooled one
+    /// (better, worse, or no practical difference), whatever its effect size and
+    /// significance: fewer runs per seed than pooled often miss p_holm < 0.05.
+    pub same_direction_fraction: f64,
     /// Each verdict the seeds gave, most frequent first (ties: as first seen).
     pub verdicts: Vec<VerdictShare>,
 }
@@ -243,6 +247,11 @@ fn stability(
                     .iter()
                     .find(|v| v.verdict == row.verdict)
                     .map_or(0.0, |v| v.fraction),
+                same_direction_fraction: verdicts
+                    .iter()
+                    .filter(|v| direction(&v.verdict) == direction(&row.verdict))
+                    .map(|v| v.fraction)
+                    .sum(),
                 verdicts,
             }
         })
@@ -416,6 +425,20 @@ pub fn stats_with(
         rows,
         success,
         stability,
+    }
+}
+
+/// Which way a [`verdict`] points: "better", "worse", "negligible", or "none"
+/// (nothing to compare).
+fn direction(verdict: &str) -> &'static str {
+    if verdict.starts_with("no practical difference") {
+        "negligible"
+    } else if verdict.contains("(better)") {
+        "better"
+    } else if verdict.contains("(worse)") {
+        "worse"
+    } else {
+        "none"
     }
 }
 

@@ -296,17 +296,19 @@ pub fn report(r: &Report<'_>) -> String {
                     "<table class=\"stability\" data-metrics=\"{0}\"><caption>verdicts across {n} \
                      seeds, {0} metrics: the verdict on all runs, and on each seed's runs alone\
                      </caption><thead><tr><th>metric</th><th>opponent</th><th>verdict on all runs\
-                     </th><th>seeds where it holds</th><th>other verdicts</th></tr></thead><tbody>",
+                     </th><th>seeds where it holds</th><th>same direction</th><th>other verdicts</th></tr>\
+                     </thead><tbody>",
                     c.metrics.name()
                 );
                 for row in stable {
                     let _ = writeln!(
                         out,
-                        "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+                        "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.0}%</td><td>{}</td></tr>",
                         row.metric,
                         esc(&row.opponent),
                         esc(&row.pooled),
                         row.pooled_count(),
+                        100.0 * row.same_direction_fraction,
                         esc(&row.others())
                     );
                 }

@@ -319,18 +319,19 @@ pub fn text_report(
             if !stable.is_empty() {
                 let _ = writeln!(
                     out,
-                    "\nverdicts across {} seeds, {} metrics: metric | opponent | verdict on all runs | seeds where it holds | other verdicts",
+                    "\nverdicts across {} seeds, {} metrics: metric | opponent | verdict on all runs | seeds where it holds | same direction | other verdicts",
                     experiment.seed_list().len(),
                     c.metrics.name()
                 );
                 for r in stable {
                     let _ = writeln!(
                         out,
-                        "  {:<10} | {:<10} | {} | {} | {}",
+                        "  {:<10} | {:<10} | {} | {} | {:.0}% | {}",
                         r.metric,
                         r.opponent,
                         r.pooled,
                         r.pooled_count(),
+                        100.0 * r.same_direction_fraction,
                         r.others()
                     );
                 }

@@ -299,6 +299,19 @@ fn several_seeds_repeat_the_single_seed_experiments() {
                 .collect();
             let holds = verdicts.iter().filter(|v| **v == row.verdict).count();
             assert_eq!(st.pooled_fraction, holds as f64 / 3.0, "{st:?}");
+            let way = |v: &str| {
+                ["no practical", "(better)", "(worse)"]
+                    .iter()
+                    .position(|w| v.contains(w))
+            };
+            let same = verdicts
+                .iter()
+                .filter(|v| way(v) == way(&row.verdict))
+                .count();
+            assert!(
+                (st.same_direction_fraction - same as f64 / 3.0).abs() < 1e-12,
+                "{st:?}"
+            );
             let total: usize = st.verdicts.iter().map(|v| v.seeds.len()).sum();
             assert_eq!(total, 3);
             for v in &st.verdicts {

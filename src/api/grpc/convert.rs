@@ -308,6 +308,7 @@ pub(super) fn stats_out(t: crate::comparison::StatsTable) -> proto::StatsRespons
                 opponent: r.opponent,
                 pooled: r.pooled,
                 pooled_fraction: r.pooled_fraction,
+                same_direction_fraction: r.same_direction_fraction,
                 verdicts: r
                     .verdicts
                     .into_iter()
