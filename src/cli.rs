@@ -87,6 +87,12 @@ enum Poses {
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
+enum PresetArg {
+    /// The BARN benchmark: start (-2.25, 3), goal (-2.25, 13), x -4.5..0, y 0..14.
+    Barn,
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
 enum LogFormat {
     /// Human-readable lines.
     Text,
@@ -116,6 +122,10 @@ enum Command {
         /// Cell size in metres for Moving AI maps.
         #[arg(long, default_value_t = 1.0)]
         cell_size: f64,
+        /// SDF: a benchmark's start, goal and bounds, every model an obstacle
+        /// (barn: SPEC §5); the name defaults to the file stem.
+        #[arg(long, value_enum)]
+        preset: Option<PresetArg>,
     },
     /// Lists the built-in worlds.
     Worlds,
@@ -432,6 +442,7 @@ struct ImportOptions {
     goal: Option<Point>,
     poses: sdf::PoseSource,
     cell_size: f64,
+    preset: Option<sdf::Preset>,
 }
 
 impl Default for ImportOptions {
@@ -442,6 +453,7 @@ impl Default for ImportOptions {
             goal: None,
             poses: sdf::PoseSource::State,
             cell_size: 1.0,
+            preset: None,
         }
     }
 }
@@ -456,7 +468,12 @@ fn import_file(path: &Path, o: &ImportOptions) -> Result<World, CliError> {
     };
     let mut world = match ext.as_deref() {
         Some("world") | Some("sdf") | Some("xml") => {
-            let opts = sdf::SdfOptions::chosen(o.name.clone(), o.start, o.goal, o.poses);
+            // Every BARN world is named "default": name it after its file.
+            let name = o
+                .name
+                .clone()
+                .or_else(|| o.preset.is_some().then(|| file_stem(path)));
+            let opts = sdf::SdfOptions::chosen(o.preset, name, o.start, o.goal, o.poses);
             sdf::import_sdf(&text, &opts).map_err(wrap)?
         }
         Some("map") => {
@@ -526,6 +543,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
             goal,
             poses,
             cell_size,
+            preset,
         } => {
             let opts = ImportOptions {
                 name,
@@ -536,6 +554,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
                     Poses::Model => sdf::PoseSource::Model,
                 },
                 cell_size,
+                preset: preset.map(|PresetArg::Barn| sdf::Preset::Barn),
             };
             println!("{}", import_file(&file, &opts)?.to_json_pretty());
         }

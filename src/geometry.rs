@@ -258,6 +258,210 @@ impl OrientedBox {
     }
 }
 
+/// A disc: the shape of BARN's cylinders (SPEC §5), and of any `<cylinder>` or
+/// `<sphere>` an SDF world holds.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct Circle {
+    /// Centre of the disc (m).
+    #[schema(value_type = PointSchema)]
+    pub center: Point,
+    /// Radius (m), > 0.
+    #[schema(exclusive_minimum = 0.0)]
+    pub radius: f64,
+}
+
+impl Circle {
+    /// Signed distance from a point: positive outside, negative inside.
+    pub fn signed_distance_to_point(&self, p: Point) -> f64 {
+        dist(p, self.center) - self.radius
+    }
+
+    /// Distance along a ray from `origin` in unit direction `dir` to the circle,
+    /// or `None` if the ray misses. An origin inside gives 0.
+    pub fn ray_distance(&self, origin: Point, dir: Point) -> Option<f64> {
+        let o = [origin[0] - self.center[0], origin[1] - self.center[1]];
+        let c = o[0] * o[0] + o[1] * o[1] - self.radius * self.radius;
+        if c <= 0.0 {
+            return Some(0.0);
+        }
+        let b = o[0] * dir[0] + o[1] * dir[1];
+        let disc = b * b - c;
+        if disc < 0.0 || b > 0.0 {
+            // Misses, or the circle lies behind the origin.
+            return None;
+        }
+        Some(-b - disc.sqrt())
+    }
+
+    /// Signed distance from the segment `a`–`b`: the gap when apart, minus the
+    /// penetration depth (radius minus the centre's distance) when it enters.
+    /// Exact in closed form.
+    pub fn signed_distance_to_segment(&self, a: Point, b: Point) -> f64 {
+        point_segment_distance(self.center, a, b) - self.radius
+    }
+
+    /// Axis-aligned bounding box as (min, max).
+    pub fn aabb(&self) -> (Point, Point) {
+        let [x, y] = self.center;
+        let r = self.radius;
+        ([x - r, y - r], [x + r, y + r])
+    }
+}
+
+/// One obstacle or wall: a box or a circle. In JSON a box is
+/// `{"center", "size", "yaw"}` and a circle `{"center", "radius"}`; which one an
+/// entry is follows from its fields, so worlds written before circles existed
+/// read as they did.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, utoipa::ToSchema)]
+#[serde(untagged)]
+pub enum Shape {
+    /// A rectangle of any orientation.
+    Box(OrientedBox),
+    /// A disc.
+    Circle(Circle),
+}
+
+impl<'de> Deserialize<'de> for Shape {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Shape, D::Error> {
+        use serde::de::Error;
+        // Every field either shape may have, so that the error names what is
+        // missing or extra instead of serde's "did not match any variant".
+        #[derive(Deserialize)]
+        #[serde(deny_unknown_fields)]
+        struct Raw {
+            center: Point,
+            size: Option<[f64; 2]>,
+            yaw: Option<f64>,
+            radius: Option<f64>,
+        }
+        let raw = Raw::deserialize(d)?;
+        match (raw.size, raw.radius) {
+            (Some(size), None) => Ok(Shape::Box(OrientedBox {
+                center: raw.center,
+                size,
+                yaw: raw.yaw.unwrap_or(0.0),
+            })),
+            (None, Some(radius)) if raw.yaw.is_none() => Ok(Shape::Circle(Circle {
+                center: raw.center,
+                radius,
+            })),
+            (None, Some(_)) => Err(D::Error::custom(
+                "a circle has center and radius, no yaw",
+            )),
+            (Some(_), Some(_)) => Err(D::Error::custom(
+                "an obstacle is a box (center, size, yaw) or a circle (center, radius), not both",
+            )),
+            (None, None) => Err(D::Error::custom(
+                "missing field `size` (a box) or `radius` (a circle)",
+            )),
+        }
+    }
+}
+
+impl From<OrientedBox> for Shape {
+    fn from(b: OrientedBox) -> Shape {
+        Shape::Box(b)
+    }
+}
+
+impl From<Circle> for Shape {
+    fn from(c: Circle) -> Shape {
+        Shape::Circle(c)
+    }
+}
+
+impl Shape {
+    /// The box, if it is one.
+    pub fn as_box(&self) -> Option<&OrientedBox> {
+        match self {
+            Shape::Box(b) => Some(b),
+            Shape::Circle(_) => None,
+        }
+    }
+
+    /// The circle, if it is one.
+    pub fn as_circle(&self) -> Option<&Circle> {
+        match self {
+            Shape::Circle(c) => Some(c),
+            Shape::Box(_) => None,
+        }
+    }
+
+    /// The centre (what the paper's safety measures to).
+    pub fn center(&self) -> Point {
+        match self {
+            Shape::Box(b) => b.center,
+            Shape::Circle(c) => c.center,
+        }
+    }
+
+    /// Radius of the circle around the centre that holds the whole shape.
+    pub fn circumradius(&self) -> f64 {
+        match self {
+            Shape::Box(b) => b.circumradius(),
+            Shape::Circle(c) => c.radius,
+        }
+    }
+
+    /// Axis-aligned bounding box as (min, max).
+    pub fn aabb(&self) -> (Point, Point) {
+        match self {
+            Shape::Box(b) => b.aabb(),
+            Shape::Circle(c) => c.aabb(),
+        }
+    }
+
+    /// Signed distance from a point: positive outside, negative inside.
+    pub fn signed_distance_to_point(&self, p: Point) -> f64 {
+        match self {
+            Shape::Box(b) => b.signed_distance_to_point(p),
+            Shape::Circle(c) => c.signed_distance_to_point(p),
+        }
+    }
+
+    /// Distance along a ray to the surface, `None` on a miss, 0 from inside.
+    pub fn ray_distance(&self, origin: Point, dir: Point) -> Option<f64> {
+        match self {
+            Shape::Box(b) => b.ray_distance(origin, dir),
+            Shape::Circle(c) => c.ray_distance(origin, dir),
+        }
+    }
+
+    /// Unsigned distance from the segment `a`–`b` (0 when they touch).
+    pub fn distance_to_segment(&self, a: Point, b: Point) -> f64 {
+        match self {
+            Shape::Box(bx) => bx.distance_to_segment(a, b),
+            Shape::Circle(c) => c.signed_distance_to_segment(a, b).max(0.0),
+        }
+    }
+
+    /// Signed distance from the segment `a`–`b`: minus the penetration depth when
+    /// it enters the shape.
+    pub fn signed_distance_to_segment(&self, a: Point, b: Point) -> f64 {
+        match self {
+            Shape::Box(bx) => bx.signed_distance_to_segment(a, b),
+            Shape::Circle(c) => c.signed_distance_to_segment(a, b),
+        }
+    }
+
+    /// The shape mirrored across the diagonal y = x.
+    pub fn mirrored(&self) -> Shape {
+        let swap = |p: Point| [p[1], p[0]];
+        match self {
+            Shape::Box(b) => Shape::Box(OrientedBox {
+                center: swap(b.center),
+                size: b.size,
+                yaw: std::f64::consts::FRAC_PI_2 - b.yaw,
+            }),
+            Shape::Circle(c) => Shape::Circle(Circle {
+                center: swap(c.center),
+                radius: c.radius,
+            }),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -350,5 +554,73 @@ mod tests {
         assert!((d - (1.0 - 0.5f64.sqrt())).abs() < 1e-12);
         let d = b.signed_distance_to_segment([1.0, -1.0], [1.0, 1.0]);
         assert!((d - (1.0 - 0.5f64.sqrt())).abs() < 1e-9);
+    }
+
+    #[test]
+    fn circle_distances_and_rays() {
+        let c = Circle {
+            center: [1.0, 2.0],
+            radius: 0.5,
+        };
+        assert!((c.signed_distance_to_point([4.0, 6.0]) - 4.5).abs() < 1e-12);
+        assert!((c.signed_distance_to_point([1.0, 2.0]) + 0.5).abs() < 1e-12);
+        assert_eq!(c.ray_distance([-1.0, 2.0], [1.0, 0.0]), Some(1.5));
+        assert_eq!(c.ray_distance([-1.0, 2.0], [-1.0, 0.0]), None);
+        assert_eq!(c.ray_distance([-1.0, 3.0], [1.0, 0.0]), None);
+        assert_eq!(c.ray_distance([1.2, 2.0], [0.0, 1.0]), Some(0.0));
+        // A tangent ray grazes at the touching point.
+        let t = c.ray_distance([-1.0, 2.5], [1.0, 0.0]).unwrap();
+        assert!((t - 2.0).abs() < 1e-6, "{t}");
+        // Segment through the middle: penetration is the radius.
+        assert!((c.signed_distance_to_segment([0.0, 2.0], [2.0, 2.0]) + 0.5).abs() < 1e-12);
+        assert!((c.signed_distance_to_segment([0.0, 3.0], [2.0, 3.0]) - 0.5).abs() < 1e-12);
+    }
+
+    /// parry2d's ball agrees with the closed forms.
+    #[test]
+    fn circle_segment_distance_agrees_with_parry() {
+        use parry2d_f64::shape::Ball;
+        let c = Circle {
+            center: [0.3, -0.2],
+            radius: 0.7,
+        };
+        let ball = Ball::new(c.radius);
+        let iso = Isometry2::translation(c.center[0], c.center[1]);
+        let mut s = 99u64;
+        let mut next = || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s % 10_000) as f64 / 1000.0 - 5.0
+        };
+        for _ in 0..2000 {
+            let (a, b) = ([next(), next()], [next(), next()]);
+            if a == b {
+                continue;
+            }
+            let seg = Segment::new(Point2::new(a[0], a[1]), Point2::new(b[0], b[1]));
+            let d = query::distance(&Isometry2::identity(), &seg, &iso, &ball).unwrap();
+            let ours = Shape::Circle(c).distance_to_segment(a, b);
+            assert!((ours - d).abs() < 1e-9, "{a:?} {b:?}: {ours} vs {d}");
+        }
+    }
+
+    #[test]
+    fn shapes_read_from_their_fields() {
+        let b: Shape = serde_json::from_str(r#"{"center": [1, 2], "size": [3, 4]}"#).unwrap();
+        assert_eq!(b, Shape::Box(OrientedBox::axis_aligned([1.0, 2.0], [3.0, 4.0])));
+        let c: Shape = serde_json::from_str(r#"{"center": [1, 2], "radius": 0.5}"#).unwrap();
+        assert_eq!(c, Shape::Circle(Circle { center: [1.0, 2.0], radius: 0.5 }));
+        assert_eq!(serde_json::to_string(&c).unwrap(), r#"{"center":[1.0,2.0],"radius":0.5}"#);
+        for (text, needle) in [
+            (r#"{"center": [1, 2]}"#, "missing field `size` (a box) or `radius` (a circle)"),
+            (r#"{"center": [1, 2], "size": [1, 1], "radius": 1}"#, "not both"),
+            (r#"{"center": [1, 2], "radius": 1, "yaw": 1}"#, "no yaw"),
+            (r#"{"center": [1, 2], "radius": 1, "colour": 1}"#, "unknown field `colour`"),
+            (r#"{"radius": 1}"#, "missing field `center`"),
+        ] {
+            let e = serde_json::from_str::<Shape>(text).unwrap_err().to_string();
+            assert!(e.contains(needle), "{text}: {e}");
+        }
     }
 }

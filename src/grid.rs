@@ -165,7 +165,7 @@ impl Grid {
                 }
             }
         }
-        for b in world.boxes() {
+        for b in world.shapes() {
             let (lo, hi) = b.aabb();
             let x0 = ((lo[0] - inflate - origin[0]) / resolution)
                 .floor()
@@ -366,7 +366,7 @@ mod tests {
             },
             start: [0.5, 0.5],
             goal: [3.5, 3.5],
-            obstacles: vec![OrientedBox::axis_aligned([2.0, 2.0], [1.0, 1.0])],
+            obstacles: vec![OrientedBox::axis_aligned([2.0, 2.0], [1.0, 1.0]).into()],
             walls: vec![],
         };
         let g = Grid::from_world(&w, 0.5, 0.0).unwrap();

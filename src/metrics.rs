@@ -11,7 +11,7 @@
 //! worth building once per world (the k-d tree of obstacle centres).
 
 use crate::burger::FOOTPRINT_RADIUS;
-use crate::geometry::{dist, point_segment_distance, OrientedBox, Point};
+use crate::geometry::{dist, point_segment_distance, Point, Shape};
 use crate::world::{Bounds, World};
 use kiddo::{KdTree, SquaredEuclidean};
 use serde::{Deserialize, Serialize};
@@ -170,7 +170,7 @@ impl<'w> Scorer<'w> {
     pub fn with_footprint(world: &'w World, footprint: f64) -> Self {
         // Exact duplicates are dropped: they change no distance, and the k-d tree's
         // buckets cannot hold an unbounded number of equal points.
-        let mut centres: Vec<Point> = world.obstacles.iter().map(|b| b.center).collect();
+        let mut centres: Vec<Point> = world.obstacles.iter().map(|b| b.center()).collect();
         centres.sort_by(|a, b| a.partial_cmp(b).expect("validated worlds are finite"));
         centres.dedup();
         let mut tree = KdTree::new();
@@ -213,7 +213,7 @@ impl<'w> Scorer<'w> {
     pub fn exact(&self, path: &[Point]) -> Result<ExactMetrics, MetricsError> {
         check_path(path)?;
         let (smoothness, max_turn) = heading_changes(path);
-        let clearance = clearance(self.world.boxes(), &self.world.bounds, path);
+        let clearance = clearance(self.world.shapes(), &self.world.bounds, path);
         Ok(ExactMetrics {
             length: path_length(path),
             smoothness,
@@ -262,7 +262,7 @@ pub fn heading_changes(path: &[Point]) -> (f64, f64) {
 /// Signed minimum distance from a polyline to a set of boxes and the inside of the
 /// bounds (see [`ExactMetrics::clearance`]).
 pub fn clearance<'a>(
-    boxes: impl Iterator<Item = &'a OrientedBox> + Clone,
+    shapes: impl Iterator<Item = &'a Shape> + Clone,
     bounds: &Bounds,
     path: &[Point],
 ) -> f64 {
@@ -273,9 +273,9 @@ pub fn clearance<'a>(
         .map(|p| bounds.inner_distance(*p))
         .fold(f64::INFINITY, f64::min);
     for w in path.windows(2) {
-        for b in boxes.clone() {
+        for b in shapes.clone() {
             // Cheap lower bound first: the circumscribed circle.
-            if point_segment_distance(b.center, w[0], w[1]) - b.circumradius() >= best {
+            if point_segment_distance(b.center(), w[0], w[1]) - b.circumradius() >= best {
                 continue;
             }
             best = best.min(b.signed_distance_to_segment(w[0], w[1]));
@@ -298,7 +298,7 @@ mod tests {
             },
             start: [-4.0, 0.0],
             goal: [4.0, 0.0],
-            obstacles: vec![OrientedBox::axis_aligned([0.0, 0.0], [1.0, 1.0])],
+            obstacles: vec![crate::geometry::OrientedBox::axis_aligned([0.0, 0.0], [1.0, 1.0]).into()],
             walls: vec![],
         }
     }
@@ -400,7 +400,8 @@ mod kd_stress {
             walls: vec![],
         };
         for i in 0..5000 {
-            let b = OrientedBox::axis_aligned([5.0, 2.0 * i as f64 + 1.0], [0.5, 0.5]);
+            let b: Shape =
+                crate::geometry::OrientedBox::axis_aligned([5.0, 2.0 * i as f64 + 1.0], [0.5, 0.5]).into();
             w.obstacles.push(b);
             w.obstacles.push(b);
         }

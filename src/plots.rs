@@ -6,7 +6,7 @@
 //! and the picture grows with the world's bounds (within limits).
 
 use crate::experiment::{pareto_fronts, MetricSet, METRICS};
-use crate::geometry::OrientedBox;
+use crate::geometry::{OrientedBox, Shape};
 use crate::planners;
 use crate::run::RunRecord;
 use crate::world::World;
@@ -73,6 +73,20 @@ fn map_size(world: &World) -> (u32, u32, f64) {
     (px(w) + 70, px(h) + 70, scale)
 }
 
+/// A shape's outline in metres: a box's corners, or a circle as a 48-gon (for
+/// drawing only).
+fn outline(s: &Shape) -> Vec<(f64, f64)> {
+    match s {
+        Shape::Box(b) => box_corners(b),
+        Shape::Circle(c) => (0..48)
+            .map(|k| {
+                let a = std::f64::consts::TAU * k as f64 / 48.0;
+                (c.center[0] + c.radius * a.cos(), c.center[1] + c.radius * a.sin())
+            })
+            .collect(),
+    }
+}
+
 fn box_corners(b: &OrientedBox) -> Vec<(f64, f64)> {
     let (s, c) = b.yaw.sin_cos();
     let (hx, hy) = (b.size[0] / 2.0, b.size[1] / 2.0);
@@ -124,7 +138,7 @@ fn world_chart<'a, 'b>(
             world
                 .walls
                 .iter()
-                .map(|w| Polygon::new(box_corners(w), WALL.filled())),
+                .map(|w| Polygon::new(outline(w), WALL.filled())),
         )
         .map_err(draw_err)?;
     chart
@@ -132,7 +146,7 @@ fn world_chart<'a, 'b>(
             world
                 .obstacles
                 .iter()
-                .map(|o| Polygon::new(box_corners(o), OBSTACLE.filled())),
+                .map(|o| Polygon::new(outline(o), OBSTACLE.filled())),
         )
         .map_err(draw_err)?;
     let (s, g) = (world.start, world.goal);

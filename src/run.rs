@@ -222,7 +222,7 @@ fn execute_as(
     let max_steps = (cfg.time_limit / cfg.dt).ceil() as u64;
     let mut best_goal_dist = dist(world.start, world.goal);
     let mut last_progress_t = 0.0;
-    let boxes: Vec<_> = world.boxes().copied().collect();
+    let shapes: Vec<_> = world.shapes().copied().collect();
     let lidar = lidar::Lidar::new(world, cfg);
     let outcome = loop {
         let t = stats.steps as f64 * cfg.dt;
@@ -299,7 +299,7 @@ fn execute_as(
         stats.steps += 1;
         let p = robot.position();
         let collided = world.bounds.inner_distance(p) < cfg.footprint
-            || boxes
+            || shapes
                 .iter()
                 .any(|b| b.signed_distance_to_point(p) < cfg.footprint);
         if collided {

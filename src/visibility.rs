@@ -11,7 +11,7 @@
 //! Vertices closer than the clearance to a second box lie in a notch of the grown
 //! shapes' union, where no taut path can turn, and are dropped up front.
 
-use crate::geometry::{dist, point_segment_distance, OrientedBox, Point};
+use crate::geometry::{dist, point_segment_distance, Point, Shape};
 use crate::world::World;
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
@@ -22,25 +22,38 @@ pub const ARC_SIDES: usize = 64;
 
 const EPS: f64 = 1e-9;
 
-fn clearance_ok(boxes: &[OrientedBox], clearance: f64, a: Point, b: Point) -> bool {
-    boxes.iter().all(|bx| {
+fn clearance_ok(shapes: &[Shape], clearance: f64, a: Point, b: Point) -> bool {
+    shapes.iter().all(|s| {
         // Cheap rejection by the circumscribed circle first.
-        point_segment_distance(bx.center, a, b) - bx.circumradius() >= clearance
-            || bx.distance_to_segment(a, b) >= clearance - EPS
+        point_segment_distance(s.center(), a, b) - s.circumradius() >= clearance
+            || s.distance_to_segment(a, b) >= clearance - EPS
     })
 }
 
-/// The candidate turning points around one grown box.
-fn box_vertices(b: &OrientedBox, clearance: f64, out: &mut Vec<Point>) {
-    let per_quarter = ARC_SIDES / 4;
+/// The candidate turning points around one grown shape.
+fn shape_vertices(s: &Shape, clearance: f64, out: &mut Vec<Point>) {
     let step = 2.0 * PI / ARC_SIDES as f64;
-    let radius = clearance / (0.5 * step).cos();
-    for (k, corner) in b.corners().iter().enumerate() {
-        // Corner k's outward arc spans from the face normal before it to the one after.
-        let start = b.yaw + PI + k as f64 * FRAC_PI_2;
-        for j in 0..=per_quarter {
-            let a = start + j as f64 * step;
-            out.push([corner[0] + radius * a.cos(), corner[1] + radius * a.sin()]);
+    match s {
+        Shape::Box(b) => {
+            let per_quarter = ARC_SIDES / 4;
+            let radius = clearance / (0.5 * step).cos();
+            for (k, corner) in b.corners().iter().enumerate() {
+                // Corner k's outward arc spans from the face normal before it to the
+                // one after.
+                let start = b.yaw + PI + k as f64 * FRAC_PI_2;
+                for j in 0..=per_quarter {
+                    let a = start + j as f64 * step;
+                    out.push([corner[0] + radius * a.cos(), corner[1] + radius * a.sin()]);
+                }
+            }
+        }
+        Shape::Circle(c) => {
+            // The grown circle, circumscribed by the same polygon as box corners.
+            let radius = (c.radius + clearance) / (0.5 * step).cos();
+            for j in 0..ARC_SIDES {
+                let a = j as f64 * step;
+                out.push([c.center[0] + radius * a.cos(), c.center[1] + radius * a.sin()]);
+            }
         }
     }
 }
@@ -58,7 +71,7 @@ pub fn shortest_path(
     if !(clearance.is_finite() && clearance > 0.0) {
         return None;
     }
-    let boxes: Vec<OrientedBox> = world.boxes().copied().collect();
+    let boxes: Vec<Shape> = world.shapes().copied().collect();
     let b = &world.bounds;
     let inside = |p: Point| b.contains(p, clearance - EPS);
     let free = |p: Point| {
@@ -74,7 +87,7 @@ pub fn shortest_path(
     let mut scratch = vec![];
     for (i, bx) in boxes.iter().enumerate() {
         scratch.clear();
-        box_vertices(bx, clearance, &mut scratch);
+        shape_vertices(bx, clearance, &mut scratch);
         for &p in &scratch {
             let notch = boxes
                 .iter()
@@ -125,6 +138,7 @@ pub fn shortest_path(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geometry::OrientedBox;
     use crate::metrics::path_length;
     use crate::world::Bounds;
 
@@ -138,7 +152,7 @@ mod tests {
             },
             start: [-3.0, 0.0],
             goal: [3.0, 0.0],
-            obstacles: vec![OrientedBox::axis_aligned([0.0, 0.0], [2.0, 2.0])],
+            obstacles: vec![OrientedBox::axis_aligned([0.0, 0.0], [2.0, 2.0]).into()],
             walls: vec![],
         };
         // Almost no clearance: over the corners (−1, 1) and (1, 1).
@@ -150,7 +164,7 @@ mod tests {
         let p = shortest_path(&w, 0.3, w.start, w.goal).unwrap();
         let l = path_length(&p);
         assert!(l > expect && l < expect + 0.3 * PI / 2.0 + 0.3, "{l}");
-        let clear = crate::metrics::clearance(w.boxes(), &w.bounds, &p);
+        let clear = crate::metrics::clearance(w.shapes(), &w.bounds, &p);
         assert!(clear >= 0.3 - 1e-6, "{clear}");
     }
 }

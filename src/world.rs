@@ -6,7 +6,7 @@
 //! act as walls too, so a world with no `walls` is still closed.
 
 use crate::burger::FOOTPRINT_RADIUS;
-use crate::geometry::{OrientedBox, Point};
+use crate::geometry::{Point, Shape};
 use serde::{Deserialize, Serialize};
 
 /// The most boxes (obstacles plus walls) a world may hold.
@@ -62,14 +62,15 @@ pub struct World {
     /// Where every run should end (m).
     #[schema(value_type = crate::geometry::PointSchema)]
     pub goal: Point,
-    /// Interior boxes (obstacles and walls hold at most 10,000 boxes together).
+    /// Interior obstacles: boxes `{"center", "size", "yaw"}` or circles
+    /// `{"center", "radius"}` (obstacles and walls hold at most 10,000 together).
     #[serde(default)]
     #[schema(max_items = 10000)]
-    pub obstacles: Vec<OrientedBox>,
+    pub obstacles: Vec<Shape>,
     /// Boxes that bound or partition the space (the wall ring of the paper's worlds).
     #[serde(default)]
     #[schema(max_items = 10000)]
-    pub walls: Vec<OrientedBox>,
+    pub walls: Vec<Shape>,
 }
 
 /// Why a world is not acceptable.
@@ -126,17 +127,12 @@ impl World {
     /// ```
     /// let easy = pathlab::world::builtin("easy").unwrap();
     /// let m = easy.mirrored();
-    /// let b = easy.obstacles[0];
-    /// assert_eq!(m.obstacles[0].center, [b.center[1], b.center[0]]);
-    /// assert_eq!(m.mirrored().obstacles[0].center, b.center);
+    /// let c = easy.obstacles[0].center();
+    /// assert_eq!(m.obstacles[0].center(), [c[1], c[0]]);
+    /// assert_eq!(m.mirrored().obstacles[0].center(), c);
     /// ```
     pub fn mirrored(&self) -> World {
         let swap = |p: Point| [p[1], p[0]];
-        let mirror_box = |b: &OrientedBox| OrientedBox {
-            center: swap(b.center),
-            size: b.size,
-            yaw: std::f64::consts::FRAC_PI_2 - b.yaw,
-        };
         World {
             name: self.name.clone(),
             bounds: Bounds {
@@ -145,13 +141,13 @@ impl World {
             },
             start: swap(self.start),
             goal: swap(self.goal),
-            obstacles: self.obstacles.iter().map(mirror_box).collect(),
-            walls: self.walls.iter().map(mirror_box).collect(),
+            obstacles: self.obstacles.iter().map(Shape::mirrored).collect(),
+            walls: self.walls.iter().map(Shape::mirrored).collect(),
         }
     }
 
-    /// Every box the robot can hit: obstacles, then walls.
-    pub fn boxes(&self) -> impl Iterator<Item = &OrientedBox> + Clone {
+    /// Every shape the robot can hit: obstacles, then walls.
+    pub fn shapes(&self) -> impl Iterator<Item = &Shape> + Clone {
         self.obstacles.iter().chain(self.walls.iter())
     }
 
@@ -182,22 +178,34 @@ impl World {
                 format!("and walls hold {total} boxes; the limit is {MAX_BOXES}"),
             ));
         }
-        for (list, boxes) in [("obstacles", &self.obstacles), ("walls", &self.walls)] {
-            for (i, b) in boxes.iter().enumerate() {
-                check_finite(&format!("{list}[{i}].center"), &b.center)?;
-                check_finite(&format!("{list}[{i}].size"), &b.size)?;
-                if !b.yaw.is_finite() {
-                    return Err(invalid(
-                        format!("{list}[{i}].yaw"),
-                        "must be a finite number",
-                    ));
-                }
-                for axis in 0..2 {
-                    if b.size[axis] <= 0.0 {
-                        return Err(invalid(
-                            format!("{list}[{i}].size[{axis}]"),
-                            format!("must be > 0 (got {})", b.size[axis]),
-                        ));
+        for (list, shapes) in [("obstacles", &self.obstacles), ("walls", &self.walls)] {
+            for (i, shape) in shapes.iter().enumerate() {
+                check_finite(&format!("{list}[{i}].center"), &shape.center())?;
+                match shape {
+                    Shape::Box(b) => {
+                        check_finite(&format!("{list}[{i}].size"), &b.size)?;
+                        if !b.yaw.is_finite() {
+                            return Err(invalid(
+                                format!("{list}[{i}].yaw"),
+                                "must be a finite number",
+                            ));
+                        }
+                        for axis in 0..2 {
+                            if b.size[axis] <= 0.0 {
+                                return Err(invalid(
+                                    format!("{list}[{i}].size[{axis}]"),
+                                    format!("must be > 0 (got {})", b.size[axis]),
+                                ));
+                            }
+                        }
+                    }
+                    Shape::Circle(c) => {
+                        if !(c.radius.is_finite() && c.radius > 0.0) {
+                            return Err(invalid(
+                                format!("{list}[{i}].radius"),
+                                format!("must be a finite number > 0 (got {})", c.radius),
+                            ));
+                        }
                     }
                 }
             }
@@ -256,6 +264,7 @@ pub fn builtin(name: &str) -> Option<World> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geometry::OrientedBox;
 
     fn small() -> World {
         World {
@@ -266,7 +275,7 @@ mod tests {
             },
             start: [1.0, 1.0],
             goal: [9.0, 9.0],
-            obstacles: vec![OrientedBox::axis_aligned([5.0, 5.0], [1.0, 1.0])],
+            obstacles: vec![OrientedBox::axis_aligned([5.0, 5.0], [1.0, 1.0]).into()],
             walls: vec![],
         }
     }
@@ -280,7 +289,7 @@ mod tests {
     fn errors_name_the_field() {
         let mut w = small();
         w.obstacles
-            .push(OrientedBox::axis_aligned([2.0, 2.0], [0.0, 1.0]));
+            .push(OrientedBox::axis_aligned([2.0, 2.0], [0.0, 1.0]).into());
         assert_eq!(
             w.validate(0.1).unwrap_err().to_string(),
             "obstacles[1].size[0] must be > 0 (got 0)"
@@ -294,7 +303,7 @@ mod tests {
             .starts_with("bounds.max[1] must be >"));
         let mut w = small();
         w.walls
-            .push(OrientedBox::axis_aligned([1.0, f64::NAN], [1.0, 1.0]));
+            .push(OrientedBox::axis_aligned([1.0, f64::NAN], [1.0, 1.0]).into());
         assert_eq!(
             w.validate(0.1).unwrap_err().to_string(),
             "walls[0].center[1] must be a finite number"
@@ -314,7 +323,7 @@ mod tests {
             .to_string()
             .starts_with("start (11, 1) must lie inside"));
         let mut w = small();
-        w.obstacles = vec![OrientedBox::axis_aligned([2.0, 2.0], [0.1, 0.1]); MAX_BOXES + 1];
+        w.obstacles = vec![OrientedBox::axis_aligned([2.0, 2.0], [0.1, 0.1]).into(); MAX_BOXES + 1];
         assert!(w
             .validate(0.1)
             .unwrap_err()
@@ -347,7 +356,7 @@ mod tests {
     fn mirroring_preserves_distances() {
         let w = builtin("hard").unwrap();
         let m = w.mirrored();
-        for (b, mb) in w.boxes().zip(m.boxes()) {
+        for (b, mb) in w.shapes().zip(m.shapes()) {
             for i in 0..50 {
                 let p = [-5.0 + 0.2 * i as f64, 4.7 - 0.19 * i as f64];
                 let (d, md) = (

@@ -167,10 +167,10 @@ fn each_ending() {
     // A goal walled in on every side: once the robot has seen the walls, no path.
     let ring = |c: [f64; 2]| {
         vec![
-            OrientedBox::axis_aligned([c[0], c[1] + 0.6], [1.4, 0.2]),
-            OrientedBox::axis_aligned([c[0], c[1] - 0.6], [1.4, 0.2]),
-            OrientedBox::axis_aligned([c[0] + 0.6, c[1]], [0.2, 1.4]),
-            OrientedBox::axis_aligned([c[0] - 0.6, c[1]], [0.2, 1.4]),
+            OrientedBox::axis_aligned([c[0], c[1] + 0.6], [1.4, 0.2]).into(),
+            OrientedBox::axis_aligned([c[0], c[1] - 0.6], [1.4, 0.2]).into(),
+            OrientedBox::axis_aligned([c[0] + 0.6, c[1]], [0.2, 1.4]).into(),
+            OrientedBox::axis_aligned([c[0] - 0.6, c[1]], [0.2, 1.4]).into(),
         ]
     };
     let closed = World {

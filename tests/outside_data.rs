@@ -68,15 +68,15 @@ fn gazebo_worlds_import_with_state_poses() {
                 world
                     .obstacles
                     .iter()
-                    .any(|o| (o.center[0] - x).abs() < 1e-4 && (o.center[1] - y).abs() < 1e-4),
+                    .any(|o| (o.center()[0] - x).abs() < 1e-4 && (o.center()[1] - y).abs() < 1e-4),
                 "{name}: no obstacle at {model}'s state pose ({x}, {y})"
             );
         }
         // The wall ring: 44 boxes whose inner faces sit at about ±5 m.
         assert_eq!(world.walls.len(), 44, "{name}");
         for w in &world.walls {
-            let r = w.center[0].abs().max(w.center[1].abs());
-            assert!((r - 5.5).abs() < 0.1, "{name}: wall at {:?}", w.center);
+            let r = w.center()[0].abs().max(w.center()[1].abs());
+            assert!((r - 5.5).abs() < 0.1, "{name}: wall at {:?}", w.center());
         }
         // The committed built-in world is exactly this importer's output.
         let builtin = pathlab::world::builtin(name).unwrap();
@@ -200,7 +200,7 @@ fn oracle_lengths_match_spec() {
                 (l - expect).abs() <= 0.005 + 1e-9,
                 "{name} at {c}: {l} vs {expect}"
             );
-            let clear = pathlab::metrics::clearance(w.boxes(), &w.bounds, &p);
+            let clear = pathlab::metrics::clearance(w.shapes(), &w.bounds, &p);
             assert!(clear >= c - 1e-6, "{name}: clearance {clear} < {c}");
         }
     }
@@ -254,7 +254,7 @@ fn the_nine_published_best_paths_reproduce_with_the_papers_code() {
             both += 1;
         }
         // The correct distance, for contrast.
-        let centres: Vec<[f64; 2]> = world.obstacles.iter().map(|b| b.center).collect();
+        let centres: Vec<[f64; 2]> = world.obstacles.iter().map(|b| b.center()).collect();
         let correct = p
             .path
             .windows(2)
@@ -299,4 +299,63 @@ fn the_compiled_in_model_pose_worlds_are_the_importers_output() {
             "{name}"
         );
     }
+}
+
+/// BARN (SPEC §5): `import --preset barn` reads every cylinder of
+/// `../shared/data/barn/worlds/world_3.world` as a circle at its `<state>` pose,
+/// with BARN's start, goal and bounds; all 50 worlds import.
+#[test]
+fn barn_worlds_import_with_their_cylinders() {
+    use pathlab::geometry::Shape;
+    use pathlab::import::sdf::{Preset, BARN_BOUNDS, BARN_GOAL, BARN_START};
+    let Some(dir) = shared_data("barn/worlds") else {
+        return;
+    };
+    let text = std::fs::read_to_string(dir.join("world_3.world")).unwrap();
+    let options = pathlab::import::sdf::SdfOptions::chosen(
+        Some(Preset::Barn),
+        Some("world_3".into()),
+        None,
+        None,
+        PoseSource::State,
+    );
+    let w = import_sdf(&text, &options).unwrap();
+    let state = state_poses(&text);
+    let cylinders: Vec<(&String, &(f64, f64))> = state
+        .iter()
+        .filter(|(n, _)| n.starts_with("unit_cylinder"))
+        .collect();
+    // Every cylinder model, none twice, and nothing else.
+    let models_outside_state = text[..text.find("<state").unwrap()]
+        .matches("<model name='unit_cylinder_")
+        .count();
+    assert_eq!(w.obstacles.len(), models_outside_state);
+    assert_eq!(w.obstacles.len(), cylinders.len());
+    assert!(w.walls.is_empty());
+    assert_eq!((w.start, w.goal, w.bounds), (BARN_START, BARN_GOAL, BARN_BOUNDS));
+    for (name, &(x, y)) in cylinders.iter().take(20) {
+        let hit = w.obstacles.iter().any(|s| {
+            matches!(s, Shape::Circle(c) if c.radius == 0.075
+                && (c.center[0] - x).abs() < 1e-9 && (c.center[1] - y).abs() < 1e-9)
+        });
+        assert!(hit, "{name} at ({x}, {y})");
+    }
+    // The corridor walls SPEC §5 describes: x = -4.425 and x = -0.075, y = 0.075.
+    for (axis, at) in [(0, -4.425), (0, -0.075), (1, 0.075)] {
+        let n = w
+            .obstacles
+            .iter()
+            .filter(|s| (s.center()[axis] - at).abs() < 1e-9)
+            .count();
+        assert!(n >= 20, "axis {axis} at {at}: {n}");
+    }
+    let mut imported = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        let text = std::fs::read_to_string(&path).unwrap();
+        let w = import_sdf(&text, &options).unwrap_or_else(|e| panic!("{path:?}: {e}"));
+        assert!(w.obstacles.iter().all(|s| s.as_circle().is_some()), "{path:?}");
+        imported += 1;
+    }
+    assert_eq!(imported, 50);
 }

@@ -235,6 +235,8 @@ pub struct SdfImport {
     pub goal: Option<Point>,
     /// Which poses place the models.
     pub poses: PoseSource,
+    /// A benchmark's start, goal, bounds and obstacle rule (`barn`).
+    pub preset: Option<crate::import::sdf::Preset>,
 }
 
 /// A world named by id or given inline.

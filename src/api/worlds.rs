@@ -38,7 +38,12 @@ impl Service {
 
     /// Parses a Gazebo SDF world.
     pub fn import_sdf(&self, text: &str, o: &SdfImport) -> Result<World, ApiError> {
-        let opts = sdf::SdfOptions::chosen(o.name.clone(), o.start, o.goal, o.poses);
+        if o.preset == Some(sdf::Preset::Barn) && o.name.is_none() {
+            return Err(ApiError::invalid(
+                "name is required with preset barn: every BARN world is named \"default\"",
+            ));
+        }
+        let opts = sdf::SdfOptions::chosen(o.preset, o.name.clone(), o.start, o.goal, o.poses);
         sdf::import_sdf(text, &opts).map_err(|e| ApiError::invalid(format!("SDF world: {e}")))
     }
 

@@ -8,7 +8,7 @@
 //! Coordinates are (column, row), row 0 at the top.
 
 use super::ImportError;
-use crate::geometry::{OrientedBox, Point};
+use crate::geometry::{OrientedBox, Point, Shape};
 use crate::grid::{Cell, Grid};
 use crate::world::{Bounds, World};
 
@@ -187,10 +187,10 @@ pub fn map_to_world(
             }
             let run = (col - first) as f64;
             let c0 = centre(first, row);
-            obstacles.push(OrientedBox::axis_aligned(
+            obstacles.push(Shape::Box(OrientedBox::axis_aligned(
                 [c0[0] + 0.5 * (run - 1.0) * cell_size, c0[1]],
                 [run * cell_size, cell_size],
-            ));
+            )));
         }
     }
     let (first, last) = match (free.first(), free.last()) {
@@ -228,8 +228,8 @@ mod tests {
         let w = map_to_world(MAP, "m", 1.0, None, None).unwrap();
         // Row 0's run "@@" becomes one 2x1 box at the top.
         assert_eq!(w.obstacles.len(), 2);
-        assert_eq!(w.obstacles[0].center, [2.0, 2.5]);
-        assert_eq!(w.obstacles[0].size, [2.0, 1.0]);
+        assert_eq!(w.obstacles[0].center(), [2.0, 2.5]);
+        assert_eq!(w.obstacles[0].as_box().unwrap().size, [2.0, 1.0]);
         assert_eq!(w.start, [0.5, 2.5]);
         assert_eq!(w.goal, [3.5, 0.5]);
     }

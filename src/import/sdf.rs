@@ -1,22 +1,23 @@
 //! Gazebo SDF world importer.
 //!
 //! What it reads: every `<model>` directly under `<world>`, each `<link>` in it and
-//! each `<collision>` of the link whose geometry is a `<box>`. A box's pose in the
-//! world is model ∘ link ∘ collision (2-D: x, y and yaw; roll and pitch are
-//! ignored, since the paper's boxes stand on the floor). The `<state>` block's
+//! each `<collision>` of the link whose geometry is a `<box>` (a box), or a
+//! `<cylinder>` or `<sphere>` (a circle of its `<radius>`; a cylinder's length is
+//! ignored). A shape's pose in the world is model ∘ link ∘ collision (2-D: x, y and
+//! yaw; roll and pitch are ignored, since the shapes stand on the floor). The `<state>` block's
 //! poses override the model poses, because that is where Gazebo last saw the boxes:
 //! a link pose in the state block is already in the world frame and is used as is.
 //!
-//! A model whose visual uses the obstacle material (`Gazebo/Wood` by default)
-//! becomes an interior obstacle; any other box becomes a wall.
+//! A model whose visual uses the obstacle material (`Gazebo/Wood` by default; `*`:
+//! every model) becomes an interior obstacle; any other shape becomes a wall.
 //!
 //! Documented skips: `<plane>` geometry (the ground) and `<include>` elements (model
-//! URIs cannot be resolved here). Any other geometry, or a box model without a pose
+//! URIs cannot be resolved here). Any other geometry, or a shape without a pose
 //! anywhere, is an error naming the model.
 
 use super::ImportError;
 use crate::burger::FOOTPRINT_RADIUS;
-use crate::geometry::{OrientedBox, Point};
+use crate::geometry::{Circle, OrientedBox, Point, Shape};
 use crate::world::{Bounds, World};
 use roxmltree::{Document, Node};
 use std::collections::HashMap;
@@ -41,7 +42,7 @@ pub struct SdfOptions {
     pub start: Point,
     /// Goal of every run; defaults to the paper's (4.5, 4.5).
     pub goal: Point,
-    /// Visual material whose boxes are interior obstacles.
+    /// Visual material whose shapes are interior obstacles (`*`: every model's).
     pub obstacle_material: String,
     /// Which poses place the models.
     pub poses: PoseSource,
@@ -63,21 +64,68 @@ impl Default for SdfOptions {
 }
 
 impl SdfOptions {
-    /// The defaults, with the name, start, goal and pose source a user chose (a
-    /// start or goal left out stays the paper's).
+    /// The defaults (the paper's, or `preset`'s), with the name, start, goal and
+    /// pose source a user chose (a start or goal left out stays the default).
     pub fn chosen(
+        preset: Option<Preset>,
         name: Option<String>,
         start: Option<Point>,
         goal: Option<Point>,
         poses: PoseSource,
     ) -> Self {
-        let defaults = SdfOptions::default();
+        let defaults = match preset {
+            None => SdfOptions::default(),
+            Some(p) => p.options(),
+        };
         SdfOptions {
             name,
             start: start.unwrap_or(defaults.start),
             goal: goal.unwrap_or(defaults.goal),
             poses,
             ..defaults
+        }
+    }
+}
+
+/// A benchmark's own import settings.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Preset {
+    /// BARN (SPEC §5): start (-2.25, 3), goal (-2.25, 13), bounds x from -4.5 to
+    /// 0 and y from 0 to 14, and every model an obstacle (its cylinders carry no
+    /// obstacle material).
+    Barn,
+}
+
+/// BARN's start (SPEC §5).
+pub const BARN_START: Point = [-2.25, 3.0];
+/// BARN's goal: the start plus (0, 10).
+pub const BARN_GOAL: Point = [-2.25, 13.0];
+/// BARN's bounds.
+pub const BARN_BOUNDS: Bounds = Bounds {
+    min: [-4.5, 0.0],
+    max: [0.0, 14.0],
+};
+
+impl Preset {
+    /// The preset named `name` (`barn`).
+    pub fn parse(name: &str) -> Option<Preset> {
+        match name {
+            "barn" => Some(Preset::Barn),
+            _ => None,
+        }
+    }
+
+    /// The import options the preset stands for.
+    pub fn options(self) -> SdfOptions {
+        match self {
+            Preset::Barn => SdfOptions {
+                name: None,
+                start: BARN_START,
+                goal: BARN_GOAL,
+                obstacle_material: "*".into(),
+                poses: PoseSource::State,
+                bounds: Some(BARN_BOUNDS),
+            },
         }
     }
 }
@@ -227,7 +275,8 @@ pub fn import_sdf(text: &str, options: &SdfOptions) -> Result<World, ImportError
         let own_pose = optional_pose(model, &what)?;
         let st = state.get(name);
         let model_pose = st.and_then(|s| s.model).or(own_pose);
-        let is_obstacle = material_names(model).any(|m| m == options.obstacle_material);
+        let is_obstacle = options.obstacle_material == "*"
+            || material_names(model).any(|m| m == options.obstacle_material);
 
         let mut boxes = Vec::new();
         for link in children(model, "link") {
@@ -242,32 +291,49 @@ pub fn import_sdf(text: &str, options: &SdfOptions) -> Result<World, ImportError
                 let Some(shape) = geometry.children().find(|n| n.is_element()) else {
                     return Err(ImportError::Sdf(format!("{cwhat} has an empty <geometry>")));
                 };
-                match shape.tag_name().name() {
+                let kind = shape.tag_name().name();
+                let dims = match kind {
                     "plane" => continue,
-                    "box" => {}
+                    "box" => {
+                        let size_node = child(shape, "size").ok_or_else(|| {
+                            ImportError::Sdf(format!("{cwhat}: <box> has no <size>"))
+                        })?;
+                        numbers(size_node, &format!("{cwhat} <box><size>"), 3)?
+                    }
+                    "cylinder" | "sphere" => {
+                        let radius = child(shape, "radius").ok_or_else(|| {
+                            ImportError::Sdf(format!("{cwhat}: <{kind}> has no <radius>"))
+                        })?;
+                        numbers(radius, &format!("{cwhat} <{kind}><radius>"), 1)?
+                    }
                     other => {
                         return Err(ImportError::Sdf(format!(
-                        "{cwhat}: unsupported geometry <{other}> (only <box> and <plane> are read)"
-                    )))
+                            "{cwhat}: unsupported geometry <{other}> (<box>, <cylinder>, \
+                             <sphere> and <plane> are read)"
+                        )))
                     }
-                }
-                let size_node = child(shape, "size")
-                    .ok_or_else(|| ImportError::Sdf(format!("{cwhat}: <box> has no <size>")))?;
-                let size = numbers(size_node, &format!("{cwhat} <box><size>"), 3)?;
+                };
                 let link_world = match st.and_then(|s| s.links.get(lname)) {
                     Some(p) => *p,
                     None => model_pose
                         .ok_or_else(|| {
-                            ImportError::Sdf(format!("{what} has a box but no <pose> anywhere"))
+                            ImportError::Sdf(format!("{what} has a <{kind}> but no <pose> anywhere"))
                         })?
                         .compose(link_rel),
                 };
                 let coll_rel = optional_pose(collision, &cwhat)?.unwrap_or(Pose2::IDENTITY);
                 let p = link_world.compose(coll_rel);
-                boxes.push(OrientedBox {
-                    center: [p.x, p.y],
-                    size: [size[0], size[1]],
-                    yaw: p.yaw,
+                boxes.push(if kind == "box" {
+                    Shape::Box(OrientedBox {
+                        center: [p.x, p.y],
+                        size: [dims[0], dims[1]],
+                        yaw: p.yaw,
+                    })
+                } else {
+                    Shape::Circle(Circle {
+                        center: [p.x, p.y],
+                        radius: dims[0],
+                    })
                 });
             }
         }
@@ -301,9 +367,9 @@ pub fn import_sdf(text: &str, options: &SdfOptions) -> Result<World, ImportError
     Ok(world)
 }
 
-/// The smallest axis-aligned rectangle holding every box and point.
+/// The smallest axis-aligned rectangle holding every shape and point.
 pub(crate) fn enclosing_bounds<'a>(
-    boxes: impl Iterator<Item = &'a OrientedBox>,
+    boxes: impl Iterator<Item = &'a Shape>,
     points: &[Point],
 ) -> Bounds {
     let mut lo = [f64::INFINITY; 2];
@@ -355,12 +421,12 @@ mod tests {
         let w = import_sdf(ONE_BOX, &opts()).unwrap();
         assert_eq!(w.name, "w");
         assert_eq!(w.obstacles.len(), 1);
-        let b = w.obstacles[0];
+        let b = *w.obstacles[0].as_box().unwrap();
         // The link's +0.5 m along x becomes +0.5 m along y after the model's 90° yaw.
         assert!((b.center[0] - 1.0).abs() < 1e-12 && (b.center[1] - 2.5).abs() < 1e-12);
         assert!((b.yaw - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
         assert_eq!(w.walls.len(), 1);
-        assert_eq!(w.walls[0].center, [0.0, -4.0]);
+        assert_eq!(w.walls[0].center(), [0.0, -4.0]);
         let m = import_sdf(
             ONE_BOX,
             &SdfOptions {
@@ -369,25 +435,44 @@ mod tests {
             },
         )
         .unwrap();
-        assert_eq!(m.walls[0].center, [0.0, -3.0]);
+        assert_eq!(m.walls[0].center(), [0.0, -3.0]);
+    }
+
+    /// Cylinders and spheres are circles of their radius at the same pose as a
+    /// box would be (a cylinder's length is ignored).
+    #[test]
+    fn cylinders_and_spheres_are_circles() {
+        for (geometry, r) in [
+            ("<cylinder><radius>0.4</radius><length>1</length></cylinder>", 0.4),
+            ("<sphere><radius>0.25</radius></sphere>", 0.25),
+        ] {
+            let text = ONE_BOX.replace("<box><size>2 1 1</size></box>", geometry);
+            let w = import_sdf(&text, &opts()).unwrap();
+            let c = w.obstacles[0].as_circle().expect("a circle");
+            assert!((c.center[0] - 1.0).abs() < 1e-12 && (c.center[1] - 2.5).abs() < 1e-12);
+            assert_eq!(c.radius, r);
+        }
     }
 
     #[test]
     fn errors_name_the_model() {
         let e = import_sdf("<sdf><world name='w'><model", &opts()).unwrap_err();
         assert!(matches!(e, ImportError::Xml(_)), "{e}");
-        let cyl = ONE_BOX.replace(
+        let mesh = ONE_BOX.replace(
             "<box><size>2 1 1</size></box>",
-            "<cylinder><radius>1</radius></cylinder>",
+            "<mesh><uri>crate.dae</uri></mesh>",
         );
-        let e = import_sdf(&cyl, &opts()).unwrap_err().to_string();
-        assert!(
-            e.contains("model 'crate'") && e.contains("<cylinder>"),
-            "{e}"
+        let e = import_sdf(&mesh, &opts()).unwrap_err().to_string();
+        assert!(e.contains("model 'crate'") && e.contains("<mesh>"), "{e}");
+        let no_radius = ONE_BOX.replace(
+            "<box><size>2 1 1</size></box>",
+            "<cylinder><length>1</length></cylinder>",
         );
+        let e = import_sdf(&no_radius, &opts()).unwrap_err().to_string();
+        assert!(e.contains("<cylinder> has no <radius>"), "{e}");
         let nopose = ONE_BOX.replace("<pose>1 2 0.5 0 0 1.5707963267948966</pose>", "");
         let e = import_sdf(&nopose, &opts()).unwrap_err().to_string();
-        assert!(e.contains("model 'crate' has a box but no <pose>"), "{e}");
+        assert!(e.contains("model 'crate' has a <box> but no <pose>"), "{e}");
         let badpose = ONE_BOX.replace("<pose>0 -3 0 0 0 0</pose>", "<pose>0 x</pose>");
         let e = import_sdf(&badpose, &opts()).unwrap_err().to_string();
         assert!(e.contains("model 'wall' <pose>"), "{e}");

@@ -7,7 +7,7 @@
 //! the box covers, instead of testing every beam against every box.
 
 use super::SimConfig;
-use crate::geometry::{dist, OrientedBox, Point};
+use crate::geometry::{dist, Point, Shape};
 use crate::seed::RunRng;
 use crate::world::{Bounds, World};
 use rand_distr::{Distribution, Normal};
@@ -41,24 +41,51 @@ impl Scan {
     }
 }
 
-/// A box with its rotation precomputed.
+/// A shape with a box's rotation precomputed.
 #[derive(Clone, Copy, Debug)]
 struct Frame {
-    shape: OrientedBox,
+    shape: Shape,
     cos: f64,
     sin: f64,
 }
 
 impl Frame {
-    fn new(shape: OrientedBox) -> Frame {
-        let (sin, cos) = shape.yaw.sin_cos();
+    fn new(shape: Shape) -> Frame {
+        let yaw = match shape {
+            Shape::Box(b) => b.yaw,
+            Shape::Circle(_) => 0.0,
+        };
+        let (sin, cos) = yaw.sin_cos();
         Frame { shape, cos, sin }
     }
 
     #[inline]
     fn ray(&self, origin: Point, dir: Point) -> Option<f64> {
-        self.shape
-            .ray_distance_rotated(self.cos, self.sin, origin, dir)
+        match &self.shape {
+            Shape::Box(b) => b.ray_distance_rotated(self.cos, self.sin, origin, dir),
+            Shape::Circle(c) => c.ray_distance(origin, dir),
+        }
+    }
+
+    /// The beam angles, relative to the direction from `origin` to the centre,
+    /// that can meet the shape (`origin` outside it).
+    fn sector(&self, origin: Point, base: f64) -> (f64, f64) {
+        match &self.shape {
+            Shape::Box(b) => {
+                let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+                for c in b.corners() {
+                    let a = (c[1] - origin[1]).atan2(c[0] - origin[0]) - base;
+                    let a = (a + PI).rem_euclid(TAU) - PI;
+                    lo = lo.min(a);
+                    hi = hi.max(a);
+                }
+                (lo, hi)
+            }
+            Shape::Circle(c) => {
+                let half = (c.radius / dist(origin, c.center)).min(1.0).asin();
+                (-half, half)
+            }
+        }
     }
 }
 
@@ -92,7 +119,7 @@ impl Lidar {
     pub fn new(world: &World, cfg: &SimConfig) -> Lidar {
         let n = cfg.beams;
         Lidar {
-            frames: world.boxes().map(|b| Frame::new(*b)).collect(),
+            frames: world.shapes().map(|b| Frame::new(*b)).collect(),
             bounds: world.bounds,
             beams: (0..n)
                 .map(|i| (TAU * i as f64 / n as f64).sin_cos())
@@ -121,7 +148,8 @@ impl Lidar {
         let step = TAU / n as f64;
         for f in &self.frames {
             let b = &f.shape;
-            if dist(origin, b.center) - b.circumradius() >= self.range_max {
+            let center = b.center();
+            if dist(origin, center) - b.circumradius() >= self.range_max {
                 continue;
             }
             if b.signed_distance_to_point(origin) <= 0.0 {
@@ -129,15 +157,9 @@ impl Lidar {
                 t.iter_mut().for_each(|v| *v = 0.0);
                 continue;
             }
-            // The sector of beam angles the box can cover, from its corners.
-            let base = (b.center[1] - origin[1]).atan2(b.center[0] - origin[0]);
-            let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-            for c in b.corners() {
-                let a = (c[1] - origin[1]).atan2(c[0] - origin[0]) - base;
-                let a = (a + PI).rem_euclid(TAU) - PI;
-                lo = lo.min(a);
-                hi = hi.max(a);
-            }
+            // The sector of beam angles the shape can cover.
+            let base = (center[1] - origin[1]).atan2(center[0] - origin[0]);
+            let (lo, hi) = f.sector(origin, base);
             let first = ((base + lo - heading) / step).floor() as i64;
             let last = ((base + hi - heading) / step).ceil() as i64;
             for k in first..=last.min(first + n as i64 - 1) {
@@ -184,7 +206,7 @@ mod tests {
     /// Every beam against every box, the slow obvious way.
     fn brute_force(world: &World, origin: Point, dir: Point) -> f64 {
         let mut t = bounds_distance(&world.bounds, origin, dir);
-        for b in world.boxes() {
+        for b in world.shapes() {
             if let Some(d) = b.ray_distance(origin, dir) {
                 t = t.min(d);
             }

@@ -4,7 +4,7 @@
 use super::{invalid, proto};
 use crate::api::{ExperimentView, WorldEntry, WorldRef};
 use crate::experiment::{Front, MetricSet, TTests, TestResult};
-use crate::geometry::OrientedBox;
+use crate::geometry::{Circle, OrientedBox, Shape};
 use crate::run::{Params, RunRecord};
 use crate::world::{Bounds, World};
 use tonic::Status;
@@ -35,15 +35,49 @@ fn box_out(b: &OrientedBox) -> proto::OrientedBox {
     }
 }
 
+fn boxes_out(shapes: &[Shape]) -> Vec<proto::OrientedBox> {
+    shapes
+        .iter()
+        .filter_map(|s| match s {
+            Shape::Box(b) => Some(box_out(b)),
+            Shape::Circle(_) => None,
+        })
+        .collect()
+}
+
+fn circles_out(shapes: &[Shape]) -> Vec<proto::Circle> {
+    shapes
+        .iter()
+        .filter_map(|s| match s {
+            Shape::Circle(c) => Some(proto::Circle {
+                center: Some(point_out(c.center)),
+                radius: c.radius,
+            }),
+            Shape::Box(_) => None,
+        })
+        .collect()
+}
+
 pub(super) fn world_in(w: proto::World) -> Result<World, Status> {
     let bounds = w
         .bounds
         .ok_or_else(|| invalid("world.bounds is required"))?;
-    let boxes = |list: Vec<proto::OrientedBox>, field: &str| {
-        list.into_iter()
+    let shapes = |list: Vec<proto::OrientedBox>,
+                  circles: Vec<proto::Circle>,
+                  field: &str,
+                  circle_field: &str| {
+        let mut out: Vec<Shape> = list
+            .into_iter()
             .enumerate()
-            .map(|(i, b)| box_in(b, &format!("world.{field}[{i}]")))
-            .collect::<Result<Vec<_>, _>>()
+            .map(|(i, b)| box_in(b, &format!("world.{field}[{i}]")).map(Shape::Box))
+            .collect::<Result<_, _>>()?;
+        for (i, c) in circles.into_iter().enumerate() {
+            out.push(Shape::Circle(Circle {
+                center: point_in(c.center, &format!("world.{circle_field}[{i}].center"))?,
+                radius: c.radius,
+            }));
+        }
+        Ok::<_, Status>(out)
     };
     Ok(World {
         name: w.name,
@@ -53,8 +87,8 @@ pub(super) fn world_in(w: proto::World) -> Result<World, Status> {
         },
         start: point_in(w.start, "world.start")?,
         goal: point_in(w.goal, "world.goal")?,
-        obstacles: boxes(w.obstacles, "obstacles")?,
-        walls: boxes(w.walls, "walls")?,
+        obstacles: shapes(w.obstacles, w.circle_obstacles, "obstacles", "circle_obstacles")?,
+        walls: shapes(w.walls, w.circle_walls, "walls", "circle_walls")?,
     })
 }
 
@@ -68,8 +102,10 @@ pub fn world_out(w: &World) -> proto::World {
         }),
         start: Some(point_out(w.start)),
         goal: Some(point_out(w.goal)),
-        obstacles: w.obstacles.iter().map(box_out).collect(),
-        walls: w.walls.iter().map(box_out).collect(),
+        obstacles: boxes_out(&w.obstacles),
+        walls: boxes_out(&w.walls),
+        circle_obstacles: circles_out(&w.obstacles),
+        circle_walls: circles_out(&w.walls),
     }
 }
 

@@ -4,7 +4,7 @@ use super::convert::{entry_out, world_in};
 use super::proto::worlds_server::Worlds;
 use super::{invalid, proto, GrpcApi};
 use crate::api::SdfImport;
-use crate::import::sdf::PoseSource;
+use crate::import::sdf::{PoseSource, Preset};
 use tonic::{Request, Response, Status};
 
 #[tonic::async_trait]
@@ -21,9 +21,10 @@ impl Worlds for GrpcApi {
                     || r.start.is_some()
                     || r.goal.is_some()
                     || !r.poses.is_empty()
+                    || !r.preset.is_empty()
                 {
                     return Err(invalid(
-                        "name, start, goal and poses are SDF import options; a world carries its own",
+                        "name, start, goal, poses and preset are SDF import options; a world carries its own",
                     ));
                 }
                 world_in(w)?
@@ -38,11 +39,18 @@ impl Worlds for GrpcApi {
                         )))
                     }
                 };
+                let preset = match r.preset.as_str() {
+                    "" => None,
+                    name => Some(Preset::parse(name).ok_or_else(|| {
+                        invalid(format!("preset {name:?} is not a preset; expected \"barn\""))
+                    })?),
+                };
                 let options = SdfImport {
                     name: (!r.name.is_empty()).then_some(r.name),
                     start: r.start.map(|p| [p.x, p.y]),
                     goal: r.goal.map(|p| [p.x, p.y]),
                     poses,
+                    preset,
                 };
                 self.service.import_sdf(&text, &options)?
             }

@@ -38,7 +38,7 @@ pub(super) fn router() -> Router<Service> {
     // The schemas that only query parameters name (utoipa collects the others).
     components(schemas(super::ErrorBody, crate::api::PlotMetric, crate::experiment::MetricSet,
         crate::store::Status, crate::api::types::WorldId, crate::api::types::PlannerName,
-        super::results::Include, super::plots::Flag, super::worlds::Poses))
+        super::results::Include, super::plots::Flag, super::worlds::Poses, super::worlds::PresetName))
 )]
 struct ApiDoc;
 

@@ -4,7 +4,7 @@ use super::extract::{self, NoParams, Path, Query};
 use super::{ApiResult, ErrorBody};
 use crate::api::{ApiError, ErrorKind, SdfImport, Service, WorldEntry};
 use crate::geometry::Point;
-use crate::import::sdf::PoseSource;
+use crate::import::sdf::{PoseSource, Preset};
 use crate::world::World;
 use axum::extract::{Request, State};
 use axum::http::{header, StatusCode};
@@ -52,11 +52,26 @@ pub(super) struct SdfQuery {
     goal: Option<String>,
     /// SDF only: `state` (default) or `model`.
     poses: Option<Poses>,
+    /// SDF only: `barn` sets BARN's start (-2.25, 3), goal (-2.25, 13) and bounds,
+    /// and makes every model an obstacle (SPEC §5); `name` is then required.
+    preset: Option<PresetName>,
+}
+
+/// An SDF import preset.
+#[derive(Clone, Copy, Debug, Deserialize, utoipa::ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub(super) enum PresetName {
+    /// The BARN benchmark's worlds.
+    Barn,
 }
 
 impl SdfQuery {
     fn is_empty(&self) -> bool {
-        self.name.is_none() && self.start.is_none() && self.goal.is_none() && self.poses.is_none()
+        self.name.is_none()
+            && self.start.is_none()
+            && self.goal.is_none()
+            && self.poses.is_none()
+            && self.preset.is_none()
     }
 }
 
@@ -114,6 +129,7 @@ pub(super) async fn create_world(
                 None | Some(Poses::State) => PoseSource::State,
                 Some(Poses::Model) => PoseSource::Model,
             },
+            preset: q.preset.map(|PresetName::Barn| Preset::Barn),
         };
         service.import_sdf(text, &options)?
     } else if extract::is_json_type(ct.as_deref()) {
@@ -121,7 +137,7 @@ pub(super) async fn create_world(
         // it just does not go with this body, which a schema cannot say.
         if !q.is_empty() {
             return Err(ApiError::invalid(
-                "name, start, goal and poses are SDF import options; a JSON world carries its own",
+                "name, start, goal, poses and preset are SDF import options; a JSON world carries its own",
             ));
         }
         extract::parse_json(&bytes, "world")?
