@@ -346,9 +346,7 @@ impl<'de> Deserialize<'de> for Shape {
                 center: raw.center,
                 radius,
             })),
-            (None, Some(_)) => Err(D::Error::custom(
-                "a circle has center and radius, no yaw",
-            )),
+            (None, Some(_)) => Err(D::Error::custom("a circle has center and radius, no yaw")),
             (Some(_), Some(_)) => Err(D::Error::custom(
                 "an obstacle is a box (center, size, yaw) or a circle (center, radius), not both",
             )),
@@ -608,15 +606,36 @@ mod tests {
     #[test]
     fn shapes_read_from_their_fields() {
         let b: Shape = serde_json::from_str(r#"{"center": [1, 2], "size": [3, 4]}"#).unwrap();
-        assert_eq!(b, Shape::Box(OrientedBox::axis_aligned([1.0, 2.0], [3.0, 4.0])));
+        assert_eq!(
+            b,
+            Shape::Box(OrientedBox::axis_aligned([1.0, 2.0], [3.0, 4.0]))
+        );
         let c: Shape = serde_json::from_str(r#"{"center": [1, 2], "radius": 0.5}"#).unwrap();
-        assert_eq!(c, Shape::Circle(Circle { center: [1.0, 2.0], radius: 0.5 }));
-        assert_eq!(serde_json::to_string(&c).unwrap(), r#"{"center":[1.0,2.0],"radius":0.5}"#);
+        assert_eq!(
+            c,
+            Shape::Circle(Circle {
+                center: [1.0, 2.0],
+                radius: 0.5
+            })
+        );
+        assert_eq!(
+            serde_json::to_string(&c).unwrap(),
+            r#"{"center":[1.0,2.0],"radius":0.5}"#
+        );
         for (text, needle) in [
-            (r#"{"center": [1, 2]}"#, "missing field `size` (a box) or `radius` (a circle)"),
-            (r#"{"center": [1, 2], "size": [1, 1], "radius": 1}"#, "not both"),
+            (
+                r#"{"center": [1, 2]}"#,
+                "missing field `size` (a box) or `radius` (a circle)",
+            ),
+            (
+                r#"{"center": [1, 2], "size": [1, 1], "radius": 1}"#,
+                "not both",
+            ),
             (r#"{"center": [1, 2], "radius": 1, "yaw": 1}"#, "no yaw"),
-            (r#"{"center": [1, 2], "radius": 1, "colour": 1}"#, "unknown field `colour`"),
+            (
+                r#"{"center": [1, 2], "radius": 1, "colour": 1}"#,
+                "unknown field `colour`",
+            ),
             (r#"{"radius": 1}"#, "missing field `center`"),
         ] {
             let e = serde_json::from_str::<Shape>(text).unwrap_err().to_string();

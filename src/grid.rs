@@ -387,4 +387,45 @@ mod tests {
         ));
         assert!(Grid::from_world(&w, f64::NAN, 0.0).is_err());
     }
+
+    /// A circle is rasterised exactly: a cell is blocked iff its centre lies
+    /// within the radius plus the inflation, however the circle sits on the grid.
+    #[test]
+    fn circles_are_rasterised_by_distance() {
+        let circle = crate::geometry::Circle {
+            center: [2.03, 1.97],
+            radius: 0.77,
+        };
+        let w = World {
+            name: "round".into(),
+            bounds: Bounds {
+                min: [0.0, 0.0],
+                max: [4.0, 4.0],
+            },
+            start: [0.3, 0.3],
+            goal: [3.7, 3.7],
+            obstacles: vec![circle.into()],
+            walls: vec![],
+        };
+        let g = Grid::from_world(&w, 0.1, 0.2).unwrap();
+        let mut blocked = 0;
+        for y in 0..g.height() {
+            for x in 0..g.width() {
+                let cell = Cell::new(x as u32, y as u32);
+                let c = g.center(cell);
+                if w.bounds.inner_distance(c) <= 0.2 {
+                    continue;
+                }
+                let inside = crate::geometry::dist(c, circle.center) <= 0.97;
+                assert_eq!(g.is_blocked(cell), inside, "cell {x},{y} at {c:?}");
+                blocked += usize::from(inside);
+            }
+        }
+        // About the disc's area in cells: π 0.97² / 0.01.
+        let area = std::f64::consts::PI * 0.97f64.powi(2) / 0.01;
+        assert!(
+            (blocked as f64 - area).abs() < 0.05 * area,
+            "{blocked} vs {area}"
+        );
+    }
 }

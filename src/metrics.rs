@@ -298,7 +298,9 @@ mod tests {
             },
             start: [-4.0, 0.0],
             goal: [4.0, 0.0],
-            obstacles: vec![crate::geometry::OrientedBox::axis_aligned([0.0, 0.0], [1.0, 1.0]).into()],
+            obstacles: vec![
+                crate::geometry::OrientedBox::axis_aligned([0.0, 0.0], [1.0, 1.0]).into(),
+            ],
             walls: vec![],
         }
     }
@@ -378,6 +380,40 @@ mod tests {
             "path[1][1] must be a finite number"
         );
     }
+
+    /// Circles: the exact clearance is the centre's distance minus the radius,
+    /// and the paper's safety measures to the circle's centre like a box's.
+    #[test]
+    fn circles_in_both_metric_sets() {
+        let w = World {
+            name: "round".into(),
+            bounds: crate::world::Bounds {
+                min: [-5.0, -5.0],
+                max: [5.0, 5.0],
+            },
+            start: [-4.0, 0.0],
+            goal: [4.0, 0.0],
+            obstacles: vec![crate::geometry::Circle {
+                center: [0.0, 0.0],
+                radius: 1.0,
+            }
+            .into()],
+            walls: vec![],
+        };
+        let m = evaluate(&w, &[[-4.0, 1.5], [4.0, 1.5]]).unwrap();
+        assert!(
+            (m.exact.clearance - 0.5).abs() < 1e-12,
+            "{}",
+            m.exact.clearance
+        );
+        assert!((m.exact.margin - (0.5 - FOOTPRINT_RADIUS)).abs() < 1e-12);
+        // The paper code's distance to the centre (0, 0) from this segment.
+        let expect = paper_code_distance([0.0, 0.0], [-4.0, 1.5], [4.0, 1.5]);
+        assert_eq!(m.paper.safety, Some(expect));
+        // Straight through: penetration depth is the radius.
+        let m = evaluate(&w, &[[-4.0, 0.0], [4.0, 0.0]]).unwrap();
+        assert!((m.exact.clearance + 1.0).abs() < 1e-12);
+    }
 }
 
 #[cfg(test)]
@@ -401,7 +437,8 @@ mod kd_stress {
         };
         for i in 0..5000 {
             let b: Shape =
-                crate::geometry::OrientedBox::axis_aligned([5.0, 2.0 * i as f64 + 1.0], [0.5, 0.5]).into();
+                crate::geometry::OrientedBox::axis_aligned([5.0, 2.0 * i as f64 + 1.0], [0.5, 0.5])
+                    .into();
             w.obstacles.push(b);
             w.obstacles.push(b);
         }

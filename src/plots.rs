@@ -81,7 +81,10 @@ fn outline(s: &Shape) -> Vec<(f64, f64)> {
         Shape::Circle(c) => (0..48)
             .map(|k| {
                 let a = std::f64::consts::TAU * k as f64 / 48.0;
-                (c.center[0] + c.radius * a.cos(), c.center[1] + c.radius * a.sin())
+                (
+                    c.center[0] + c.radius * a.cos(),
+                    c.center[1] + c.radius * a.sin(),
+                )
             })
             .collect(),
     }

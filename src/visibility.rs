@@ -52,7 +52,10 @@ fn shape_vertices(s: &Shape, clearance: f64, out: &mut Vec<Point>) {
             let radius = (c.radius + clearance) / (0.5 * step).cos();
             for j in 0..ARC_SIDES {
                 let a = j as f64 * step;
-                out.push([c.center[0] + radius * a.cos(), c.center[1] + radius * a.sin()]);
+                out.push([
+                    c.center[0] + radius * a.cos(),
+                    c.center[1] + radius * a.sin(),
+                ]);
             }
         }
     }

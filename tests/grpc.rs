@@ -91,6 +91,80 @@ async fn grpc_mirrors_rest_and_the_library_on(db: &str) {
         .unwrap()
         .into_inner();
     assert_eq!(fetched.world, created.world);
+    // Circles travel in their own lists (a world read back holds its boxes first).
+    let mut round = room.clone();
+    round.name = "round".into();
+    round.obstacles.push(
+        pathlab::geometry::Circle {
+            center: [0.5, -2.5],
+            radius: 0.3,
+        }
+        .into(),
+    );
+    round.walls.push(
+        pathlab::geometry::Circle {
+            center: [4.9, 4.9],
+            radius: 0.05,
+        }
+        .into(),
+    );
+    let message = pathlab::api::grpc::world_out(&round);
+    assert_eq!(
+        (message.circle_obstacles.len(), message.circle_walls.len()),
+        (1, 1)
+    );
+    let created = worlds
+        .create_world(proto::CreateWorldRequest {
+            source: Some(proto::create_world_request::Source::World(message.clone())),
+            ..Default::default()
+        })
+        .await
+        .unwrap()
+        .into_inner();
+    assert_eq!(created.world.unwrap(), message);
+    let served: pathlab::world::World = reqwest::get(server.url("/v1/worlds/round"))
+        .await
+        .unwrap()
+        .json::<serde_json::Value>()
+        .await
+        .map(|v| serde_json::from_value(v["world"].clone()).unwrap())
+        .unwrap();
+    assert_eq!(served, round);
+    // BARN's preset over gRPC: cylinders become obstacles, a name is required.
+    let barn_sdf = "<sdf version='1.6'><world name='default'>\
+        <model name='unit_cylinder_0'><static>1</static><pose>-1.5 7 0 0 0 0</pose>\
+        <link name='link'><collision name='c'><geometry><cylinder><radius>0.075</radius>\
+        <length>1</length></cylinder></geometry></collision></link></model></world></sdf>";
+    let barn = worlds
+        .create_world(proto::CreateWorldRequest {
+            source: Some(proto::create_world_request::Source::Sdf(barn_sdf.into())),
+            name: "barn-tiny".into(),
+            preset: "barn".into(),
+            ..Default::default()
+        })
+        .await
+        .unwrap()
+        .into_inner()
+        .world
+        .unwrap();
+    assert_eq!(barn.circle_obstacles.len(), 1);
+    assert_eq!(barn.start.unwrap(), proto::Point { x: -2.25, y: 3.0 });
+    for (name, preset, needle) in [
+        ("", "barn", "name is required"),
+        ("x", "moon", "preset \"moon\""),
+    ] {
+        let e = worlds
+            .create_world(proto::CreateWorldRequest {
+                source: Some(proto::create_world_request::Source::Sdf(barn_sdf.into())),
+                name: name.into(),
+                preset: preset.into(),
+                ..Default::default()
+            })
+            .await
+            .unwrap_err();
+        assert_eq!(e.code(), Code::InvalidArgument);
+        assert!(e.message().contains(needle), "{}", e.message());
+    }
     let missing = worlds
         .get_world(proto::GetWorldRequest {
             id: "atlantis".into(),

@@ -332,7 +332,10 @@ fn barn_worlds_import_with_their_cylinders() {
     assert_eq!(w.obstacles.len(), models_outside_state);
     assert_eq!(w.obstacles.len(), cylinders.len());
     assert!(w.walls.is_empty());
-    assert_eq!((w.start, w.goal, w.bounds), (BARN_START, BARN_GOAL, BARN_BOUNDS));
+    assert_eq!(
+        (w.start, w.goal, w.bounds),
+        (BARN_START, BARN_GOAL, BARN_BOUNDS)
+    );
     for (name, &(x, y)) in cylinders.iter().take(20) {
         let hit = w.obstacles.iter().any(|s| {
             matches!(s, Shape::Circle(c) if c.radius == 0.075
@@ -354,7 +357,10 @@ fn barn_worlds_import_with_their_cylinders() {
         let path = entry.unwrap().path();
         let text = std::fs::read_to_string(&path).unwrap();
         let w = import_sdf(&text, &options).unwrap_or_else(|e| panic!("{path:?}: {e}"));
-        assert!(w.obstacles.iter().all(|s| s.as_circle().is_some()), "{path:?}");
+        assert!(
+            w.obstacles.iter().all(|s| s.as_circle().is_some()),
+            "{path:?}"
+        );
         imported += 1;
     }
     assert_eq!(imported, 50);

@@ -1247,6 +1247,105 @@ async fn openapi_documents_every_route_of_the_router() {
     }
 }
 
+/// Circles over REST: a JSON world with circles as it was sent, and an SDF of
+/// cylinders with BARN's preset (its start, goal, bounds; every model an
+/// obstacle; a name required).
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn round_obstacles_and_the_barn_preset_over_http() {
+    let server = Server::start("sqlite::memory:", &["--workers", "1"]);
+    let c = reqwest::Client::new();
+    let mut round = pathlab::world::builtin("easy").unwrap();
+    round.name = "round".into();
+    round.obstacles.insert(
+        1,
+        pathlab::geometry::Circle {
+            center: [0.5, -2.5],
+            radius: 0.3,
+        }
+        .into(),
+    );
+    let r = c
+        .post(server.url("/v1/worlds"))
+        .json(&round)
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), StatusCode::CREATED);
+    let entry: Value = r.json().await.unwrap();
+    assert_eq!(
+        entry["world"]["obstacles"][1],
+        json!({"center": [0.5, -2.5], "radius": 0.3})
+    );
+    let served: World = serde_json::from_value(entry["world"].clone()).unwrap();
+    assert_eq!(served, round);
+    let svg = c
+        .get(server.url("/v1/worlds/round/map.svg"))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(svg.status(), StatusCode::OK);
+    // A circle is named by its field when it is wrong.
+    let mut bad = serde_json::to_value(&round).unwrap();
+    bad["name"] = json!("bad-round");
+    bad["obstacles"][1]["radius"] = json!(-1.0);
+    let r = c
+        .post(server.url("/v1/worlds"))
+        .json(&bad)
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status().as_u16(), 422);
+    let body = r.text().await.unwrap();
+    assert!(
+        body.contains("obstacles[1].radius must be a finite number > 0"),
+        "{body}"
+    );
+    let sdf = "<sdf version='1.6'><world name='default'>\
+        <model name='unit_cylinder_0'><static>1</static><pose>-1.5 7 0 0 0 0</pose>\
+        <link name='link'><collision name='c'><geometry><cylinder><radius>0.075</radius>\
+        <length>1</length></cylinder></geometry></collision></link></model>\
+        <model name='unit_cylinder_1'><static>1</static><pose>-3 8 0 0 0 0</pose>\
+        <link name='link'><collision name='c'><geometry><sphere><radius>0.2</radius>\
+        </sphere></geometry></collision></link></model></world></sdf>";
+    for (query, status, needle) in [
+        ("?preset=barn", 422, "name is required with preset barn"),
+        ("?preset=moon&name=m", 400, "preset"),
+    ] {
+        let r = c
+            .post(server.url(&format!("/v1/worlds{query}")))
+            .header("content-type", "application/xml")
+            .body(sdf)
+            .send()
+            .await
+            .unwrap();
+        assert_eq!(r.status().as_u16(), status, "{query}");
+        let body = r.text().await.unwrap();
+        assert!(body.contains(needle), "{query}: {body}");
+    }
+    let r = c
+        .post(server.url("/v1/worlds?preset=barn&name=barn-tiny"))
+        .header("content-type", "application/xml")
+        .body(sdf)
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), StatusCode::CREATED);
+    let w: World =
+        serde_json::from_value(r.json::<Value>().await.unwrap()["world"].clone()).unwrap();
+    assert_eq!((w.start, w.goal), ([-2.25, 3.0], [-2.25, 13.0]));
+    assert_eq!((w.bounds.min, w.bounds.max), ([-4.5, 0.0], [0.0, 14.0]));
+    assert_eq!(w.obstacles.len(), 2);
+    assert_eq!(w.obstacles[1].as_circle().unwrap().radius, 0.2);
+    // A JSON world with the preset is refused as before for SDF options.
+    let r = c
+        .post(server.url("/v1/worlds?preset=barn"))
+        .json(&round)
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status().as_u16(), 422);
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn the_paper_report_is_the_clis_over_http() {
     let server = Server::start("sqlite::memory:", &["--workers", "1"]);

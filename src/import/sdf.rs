@@ -317,7 +317,9 @@ pub fn import_sdf(text: &str, options: &SdfOptions) -> Result<World, ImportError
                     Some(p) => *p,
                     None => model_pose
                         .ok_or_else(|| {
-                            ImportError::Sdf(format!("{what} has a <{kind}> but no <pose> anywhere"))
+                            ImportError::Sdf(format!(
+                                "{what} has a <{kind}> but no <pose> anywhere"
+                            ))
                         })?
                         .compose(link_rel),
                 };
@@ -443,7 +445,10 @@ mod tests {
     #[test]
     fn cylinders_and_spheres_are_circles() {
         for (geometry, r) in [
-            ("<cylinder><radius>0.4</radius><length>1</length></cylinder>", 0.4),
+            (
+                "<cylinder><radius>0.4</radius><length>1</length></cylinder>",
+                0.4,
+            ),
             ("<sphere><radius>0.25</radius></sphere>", 0.25),
         ] {
             let text = ONE_BOX.replace("<box><size>2 1 1</size></box>", geometry);

@@ -221,8 +221,20 @@ mod tests {
             range_max: 100.0,
             ..SimConfig::default()
         };
-        for name in ["easy", "hard"] {
-            let world = crate::world::builtin(name).unwrap();
+        // The paper's worlds, and Easy with circles among its boxes.
+        let mut round = crate::world::builtin("easy").unwrap();
+        round.name = "round".into();
+        for (center, radius) in [([-3.0, 0.0], 0.5), ([1.5, 1.0], 0.3), ([3.0, -3.0], 0.8)] {
+            round
+                .obstacles
+                .push(crate::geometry::Circle { center, radius }.into());
+        }
+        for world in ["easy", "hard"]
+            .map(|n| crate::world::builtin(n).unwrap())
+            .into_iter()
+            .chain([round])
+        {
+            let name = world.name.as_str();
             let lidar = Lidar::new(&world, &cfg);
             let mut rng = run_rng(1, name, "test", 0);
             for (origin, heading) in [

@@ -87,7 +87,12 @@ pub(super) fn world_in(w: proto::World) -> Result<World, Status> {
         },
         start: point_in(w.start, "world.start")?,
         goal: point_in(w.goal, "world.goal")?,
-        obstacles: shapes(w.obstacles, w.circle_obstacles, "obstacles", "circle_obstacles")?,
+        obstacles: shapes(
+            w.obstacles,
+            w.circle_obstacles,
+            "obstacles",
+            "circle_obstacles",
+        )?,
         walls: shapes(w.walls, w.circle_walls, "walls", "circle_walls")?,
     })
 }

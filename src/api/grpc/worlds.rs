@@ -42,7 +42,9 @@ impl Worlds for GrpcApi {
                 let preset = match r.preset.as_str() {
                     "" => None,
                     name => Some(Preset::parse(name).ok_or_else(|| {
-                        invalid(format!("preset {name:?} is not a preset; expected \"barn\""))
+                        invalid(format!(
+                            "preset {name:?} is not a preset; expected \"barn\""
+                        ))
                     })?),
                 };
                 let options = SdfImport {
