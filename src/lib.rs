@@ -27,6 +27,7 @@
 //! * [`plots`]: maps, paths, Pareto projections and box plots as SVG text.
 //! * [`html`]: the experiment report as HTML (dashboard and `reproduce --html`).
 //! * [`paper`]: the paper's nine published best paths and solutions, as data.
+//! * [`barn`]: the BARN benchmark's reference paths (`.npy`) and score (SPEC §5).
 //!
 //! The edges translate and call in; they alone do I/O and async:
 //!
@@ -51,6 +52,7 @@
 
 pub mod analysis;
 pub mod api;
+pub mod barn;
 pub mod burger;
 pub mod cli;
 pub mod comparison;

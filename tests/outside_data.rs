@@ -365,3 +365,66 @@ fn barn_worlds_import_with_their_cylinders() {
     }
     assert_eq!(imported, 50);
 }
+
+/// BARN's reference paths (`../shared/data/barn/path_files/`): every file reads
+/// as NumPy itself reads it, and each path runs from the start through the
+/// obstacle field (y from 5 to 9.5) to the goal.
+#[test]
+fn barn_reference_paths_read_as_numpy_reads_them() {
+    use pathlab::barn::{optimal_time, read_npy_pairs, reference_path};
+    use pathlab::import::sdf::{BARN_GOAL, BARN_START};
+    let Some(dir) = shared_data("barn/path_files") else {
+        return;
+    };
+    let has_numpy = std::process::Command::new("python3")
+        .args(["-c", "import numpy"])
+        .status()
+        .is_ok_and(|s| s.success());
+    if !has_numpy && std::env::var_os("PATHLAB_REQUIRE_TOOLS").is_some() {
+        panic!("python3 with numpy is absent (.ci/run installs scipy, which brings it)");
+    }
+    let mut files: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    files.sort();
+    assert_eq!(files.len(), 50);
+    let ours: Vec<Vec<[i64; 2]>> = files
+        .iter()
+        .map(|f| {
+            read_npy_pairs(&std::fs::read(f).unwrap()).unwrap_or_else(|e| panic!("{f:?}: {e}"))
+        })
+        .collect();
+    if has_numpy {
+        let script = "import json, sys, numpy\nprint(json.dumps([numpy.load(f).tolist() for f in sys.argv[1:]]))";
+        let out = std::process::Command::new("python3")
+            .arg("-c")
+            .arg(script)
+            .args(&files)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let theirs: Vec<Vec<[i64; 2]>> = serde_json::from_slice(&out.stdout).unwrap();
+        assert_eq!(ours, theirs);
+    } else {
+        eprintln!("SKIPPED: the numpy comparison (python3 with numpy is absent)");
+    }
+    for (f, cells) in files.iter().zip(&ours) {
+        let path = reference_path(cells, BARN_START, BARN_GOAL);
+        let ys: Vec<f64> = path[1..path.len() - 1].iter().map(|p| p[1]).collect();
+        assert!(ys.iter().all(|y| (5.0..=9.5).contains(y)), "{f:?}");
+        assert!(
+            path[1..path.len() - 1]
+                .iter()
+                .all(|p| (-4.5..=0.0).contains(&p[0])),
+            "{f:?}"
+        );
+        // Longer than the straight 10 m, at 2 m/s.
+        let t = optimal_time(&path);
+        assert!(t > 5.0 && t < 10.0, "{f:?}: t_opt {t}");
+    }
+}
