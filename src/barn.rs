@@ -5,9 +5,15 @@
 //! order, format version 1; cell (x, y) lies at (0.15 x − 0.075 − 4.5,
 //! 0.15 y + 0.075 + 5) m. The reference path is start, cells, goal as one polyline;
 //! t_opt is its length at 2 m/s (BARN's Jackal), and a run scores
-//! `success × t_opt / clip(t, 2 t_opt, 8 t_opt)`. Pure: bytes in, numbers out.
+//! `success × t_opt / clip(t, 2 t_opt, 8 t_opt)`. [`benchmark`] runs planners
+//! over BARN worlds by those rules and tallies what the BARN Challenge reports.
+//! Pure: bytes and worlds in, numbers out (the CLI reads the directory).
 
+use crate::experiment::{Experiment, ExperimentError};
 use crate::geometry::{dist, Point};
+use crate::run::{Outcome, Params, RunRecord};
+use crate::world::World;
+use serde::Serialize;
 
 /// Why a `.npy` file cannot be read as a path.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -174,6 +180,228 @@ pub fn score(success: bool, time_s: f64, t_opt: f64) -> f64 {
         return 0.0;
     }
     t_opt / time_s.clamp(2.0 * t_opt, 8.0 * t_opt)
+}
+
+/// BARN's success radius around the goal (m).
+pub const SUCCESS_RADIUS: f64 = 1.0;
+
+/// BARN's time limit (s).
+pub const TIME_LIMIT: f64 = 100.0;
+
+/// `params` under BARN's rules: a run ends successfully within
+/// [`SUCCESS_RADIUS`] of the goal, and times out at [`TIME_LIMIT`].
+pub fn rules(mut params: Params) -> Params {
+    params.sim.goal_tolerance = SUCCESS_RADIUS;
+    params.sim.time_limit = TIME_LIMIT;
+    params
+}
+
+/// One BARN world with its reference path.
+#[derive(Clone, Debug)]
+pub struct BarnWorld {
+    /// The world (named `world_N`).
+    pub world: World,
+    /// Start, reference cells, goal (m).
+    pub reference: Vec<Point>,
+}
+
+impl BarnWorld {
+    /// t_opt of the reference path (s).
+    pub fn optimal_time(&self) -> f64 {
+        optimal_time(&self.reference)
+    }
+
+    /// Reference path length over the straight line from start to goal: how
+    /// much the cylinders make a robot detour.
+    pub fn difficulty(&self) -> f64 {
+        let straight = dist(self.world.start, self.world.goal);
+        let length: f64 = self.reference.windows(2).map(|w| dist(w[0], w[1])).sum();
+        if straight > 0.0 {
+            length / straight
+        } else {
+            1.0
+        }
+    }
+}
+
+/// One run, as BARN scores it.
+#[derive(Clone, Debug, PartialEq, Serialize, utoipa::ToSchema)]
+pub struct BarnRun {
+    /// World name.
+    pub world: String,
+    /// Planner.
+    pub planner: String,
+    /// Run index.
+    pub run_index: u32,
+    /// How it ended (`reached` is BARN's success).
+    pub outcome: Outcome,
+    /// Simulated time to the end of the run (s).
+    pub time_s: f64,
+    /// BARN's score.
+    pub score: f64,
+    /// Length of the path driven (m), if it has one.
+    pub length: Option<f64>,
+    /// The oracle's length in this world (m), if it found one.
+    pub oracle_length: Option<f64>,
+}
+
+/// One planner over all worlds.
+#[derive(Clone, Debug, PartialEq, Serialize, utoipa::ToSchema)]
+pub struct BarnSummary {
+    /// Planner.
+    pub planner: String,
+    /// Worlds run.
+    pub worlds: usize,
+    /// Runs.
+    pub runs: usize,
+    /// Fraction of runs that reached the goal.
+    pub success: f64,
+    /// Fraction that collided.
+    pub collision: f64,
+    /// Fraction that timed out.
+    pub timeout: f64,
+    /// Fraction that stopped otherwise (stuck, no path, missed): BARN counts
+    /// these as neither success nor collision nor timeout.
+    pub other: f64,
+    /// Mean time of the successful runs (s), if any.
+    pub mean_time_s: Option<f64>,
+    /// Mean score over all runs.
+    pub mean_score: f64,
+}
+
+/// One (world, planner) cell.
+#[derive(Clone, Debug, PartialEq, Serialize, utoipa::ToSchema)]
+pub struct BarnWorldRow {
+    /// World name.
+    pub world: String,
+    /// Planner.
+    pub planner: String,
+    /// The world's [`BarnWorld::difficulty`].
+    pub difficulty: f64,
+    /// t_opt (s).
+    pub optimal_time_s: f64,
+    /// Fraction of runs that reached the goal.
+    pub success: f64,
+    /// Mean score.
+    pub mean_score: f64,
+}
+
+/// Everything a BARN benchmark reports.
+#[derive(Clone, Debug, PartialEq, Serialize, utoipa::ToSchema)]
+pub struct BarnReport {
+    /// Every run.
+    pub runs: Vec<BarnRun>,
+    /// Per planner, in the planners' order.
+    pub summary: Vec<BarnSummary>,
+    /// Per world and planner.
+    pub worlds: Vec<BarnWorldRow>,
+}
+
+/// Scores the runs of an experiment over `worlds` by BARN's rules.
+pub fn score_runs(worlds: &[BarnWorld], planners: &[String], records: &[RunRecord]) -> BarnReport {
+    let t_opt = |name: &str| {
+        worlds
+            .iter()
+            .find(|w| w.world.name == name)
+            .map_or(0.0, BarnWorld::optimal_time)
+    };
+    let runs: Vec<BarnRun> = records
+        .iter()
+        .map(|r| {
+            let success = r.outcome == Outcome::Reached;
+            BarnRun {
+                world: r.world.clone(),
+                planner: r.planner.clone(),
+                run_index: r.run_index,
+                outcome: r.outcome,
+                time_s: r.sim_time_s,
+                score: score(success, r.sim_time_s, t_opt(&r.world)),
+                length: r.exact.map(|m| m.length),
+                oracle_length: r.oracle_length,
+            }
+        })
+        .collect();
+    let fraction = |of: &[&BarnRun], pick: &dyn Fn(&BarnRun) -> bool| {
+        if of.is_empty() {
+            0.0
+        } else {
+            of.iter().filter(|r| pick(r)).count() as f64 / of.len() as f64
+        }
+    };
+    let mean = |v: &[f64]| (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64);
+    let summary = planners
+        .iter()
+        .map(|p| {
+            let of: Vec<&BarnRun> = runs.iter().filter(|r| &r.planner == p).collect();
+            let times: Vec<f64> = of
+                .iter()
+                .filter(|r| r.outcome == Outcome::Reached)
+                .map(|r| r.time_s)
+                .collect();
+            let scores: Vec<f64> = of.iter().map(|r| r.score).collect();
+            BarnSummary {
+                planner: p.clone(),
+                worlds: worlds.len(),
+                runs: of.len(),
+                success: fraction(&of, &|r| r.outcome == Outcome::Reached),
+                collision: fraction(&of, &|r| r.outcome == Outcome::Collision),
+                timeout: fraction(&of, &|r| r.outcome == Outcome::Timeout),
+                other: fraction(&of, &|r| {
+                    !matches!(
+                        r.outcome,
+                        Outcome::Reached | Outcome::Collision | Outcome::Timeout
+                    )
+                }),
+                mean_time_s: mean(&times),
+                mean_score: mean(&scores).unwrap_or(0.0),
+            }
+        })
+        .collect();
+    let mut rows = Vec::new();
+    for w in worlds {
+        for p in planners {
+            let of: Vec<&BarnRun> = runs
+                .iter()
+                .filter(|r| &r.planner == p && r.world == w.world.name)
+                .collect();
+            let scores: Vec<f64> = of.iter().map(|r| r.score).collect();
+            rows.push(BarnWorldRow {
+                world: w.world.name.clone(),
+                planner: p.clone(),
+                difficulty: w.difficulty(),
+                optimal_time_s: w.optimal_time(),
+                success: fraction(&of, &|r| r.outcome == Outcome::Reached),
+                mean_score: mean(&scores).unwrap_or(0.0),
+            });
+        }
+    }
+    BarnReport {
+        runs,
+        summary,
+        worlds: rows,
+    }
+}
+
+/// Runs `planners` `runs` times in every world by BARN's rules ([`rules`] over
+/// `params`) on `threads` threads (0: one per core) and scores the runs.
+pub fn benchmark(
+    worlds: &[BarnWorld],
+    planners: &[String],
+    runs: u32,
+    seed: u64,
+    params: Params,
+    threads: usize,
+) -> Result<BarnReport, ExperimentError> {
+    let experiment = Experiment {
+        worlds: worlds.iter().map(|w| w.world.clone()).collect(),
+        planners: planners.to_vec(),
+        runs,
+        seed,
+        seeds: Vec::new(),
+        params: rules(params),
+    };
+    let records = experiment.run(threads, |_| {})?;
+    Ok(score_runs(worlds, planners, &records))
 }
 
 #[cfg(test)]

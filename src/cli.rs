@@ -87,6 +87,12 @@ enum Poses {
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
+enum Suite {
+    /// The BARN benchmark (SPEC §5).
+    Barn,
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
 enum PresetArg {
     /// The BARN benchmark: start (-2.25, 3), goal (-2.25, 13), x -4.5..0, y 0..14.
     Barn,
@@ -223,6 +229,37 @@ enum Command {
         /// self-contained HTML file.
         #[arg(long)]
         html: Option<PathBuf>,
+    },
+    /// Runs a benchmark suite: `barn DIR` runs every DIR/worlds/world_N.world
+    /// (imported with --preset barn) against its DIR/path_files/path_N.npy by
+    /// BARN's rules (success within 1 m of the goal, no collision, within 100 s;
+    /// score = success x t_opt / clip(t, 2 t_opt, 8 t_opt)) and prints the
+    /// per-planner summary and the per-world table, or --json.
+    Benchmark {
+        /// The suite.
+        #[arg(value_enum)]
+        suite: Suite,
+        /// The suite's directory (for barn: the layout of ../shared/data/barn/).
+        dir: PathBuf,
+        /// Comma-separated planners.
+        #[arg(long, default_value = "psofs,psoa,psod", value_delimiter = ',')]
+        planners: Vec<String>,
+        /// Runs per (world, planner).
+        #[arg(long, default_value_t = 10)]
+        runs: u32,
+        /// The experiment seed.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Worker threads (0: one per core).
+        #[arg(long, default_value_t = 0)]
+        threads: usize,
+        /// Parameter overrides as JSON, as for reproduce (BARN's goal radius and
+        /// time limit are then applied on top).
+        #[arg(long)]
+        params: Option<String>,
+        /// Print one JSON document: {"runs", "summary", "worlds"}.
+        #[arg(long)]
+        json: bool,
     },
     /// Serves the REST API (under /v1) and the gRPC API, with a pool of workers
     /// running submitted experiments, on a SQLite file or a shared PostgreSQL.
@@ -428,6 +465,67 @@ fn read(path: &Path) -> Result<String, CliError> {
         path: path.display().to_string(),
         source,
     })
+}
+
+/// The BARN worlds of `dir` (`worlds/world_N.world`, each with
+/// `path_files/path_N.npy`), in the order of N.
+fn read_barn(dir: &Path) -> Result<Vec<crate::barn::BarnWorld>, CliError> {
+    use crate::import::sdf;
+    let worlds_dir = dir.join("worlds");
+    let entries = std::fs::read_dir(&worlds_dir).map_err(|source| CliError::Read {
+        path: worlds_dir.display().to_string(),
+        source,
+    })?;
+    let mut indexed = Vec::new();
+    for entry in entries {
+        let path = entry
+            .map_err(|source| CliError::Read {
+                path: worlds_dir.display().to_string(),
+                source,
+            })?
+            .path();
+        let stem = file_stem(&path);
+        let index = stem
+            .strip_prefix("world_")
+            .and_then(|n| n.parse::<u32>().ok())
+            .filter(|_| path.extension().is_some_and(|e| e == "world"));
+        if let Some(n) = index {
+            indexed.push((n, path));
+        }
+    }
+    if indexed.is_empty() {
+        return Err(CliError::Usage(format!(
+            "{} holds no world_N.world files",
+            worlds_dir.display()
+        )));
+    }
+    indexed.sort();
+    let mut out = Vec::new();
+    for (n, path) in indexed {
+        let name = format!("world_{n}");
+        let options = sdf::SdfOptions::chosen(
+            Some(sdf::Preset::Barn),
+            Some(name.clone()),
+            None,
+            None,
+            sdf::PoseSource::State,
+        );
+        let world =
+            sdf::import_sdf(&read(&path)?, &options).map_err(|source| CliError::Import {
+                path: path.display().to_string(),
+                source,
+            })?;
+        let npy = dir.join("path_files").join(format!("path_{n}.npy"));
+        let bytes = std::fs::read(&npy).map_err(|source| CliError::Read {
+            path: npy.display().to_string(),
+            source,
+        })?;
+        let cells = crate::barn::read_npy_pairs(&bytes)
+            .map_err(|e| CliError::Usage(format!("{}: {e}", npy.display())))?;
+        let reference = crate::barn::reference_path(&cells, world.start, world.goal);
+        out.push(crate::barn::BarnWorld { world, reference });
+    }
+    Ok(out)
 }
 
 fn file_stem(path: &Path) -> String {
@@ -680,6 +778,28 @@ fn run(cli: Cli) -> Result<(), CliError> {
                 let doc =
                     crate::report::html_document(&experiment, &runs, &oracles, &reference, alpha);
                 write_html(file, &doc)?;
+            }
+        }
+        Command::Benchmark {
+            suite: Suite::Barn,
+            dir,
+            planners,
+            runs,
+            seed,
+            threads,
+            params,
+            json,
+        } => {
+            let params = parse_params(params.as_deref())?;
+            let worlds = read_barn(&dir)?;
+            let report = crate::barn::benchmark(&worlds, &planners, runs, seed, params, threads)?;
+            if json {
+                println!(
+                    "{}",
+                    serde_json::to_string(&report).expect("reports serialise")
+                );
+            } else {
+                print!("{}", crate::report::barn_text(&report, runs, seed));
             }
         }
         Command::Serve {

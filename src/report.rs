@@ -447,3 +447,71 @@ pub fn paper_text(report: &crate::paper::PaperReport) -> String {
     }
     out
 }
+
+/// The BARN benchmark as text: the per-planner summary, then one row per world.
+pub fn barn_text(report: &crate::barn::BarnReport, runs: u32, seed: u64) -> String {
+    let mut out = String::new();
+    let worlds = report.summary.first().map_or(0, |s| s.worlds);
+    let _ = writeln!(
+        out,
+        "BARN: {worlds} worlds, {runs} runs per (world, planner), seed {seed}; success = within \
+         {} m of the goal without a collision within {} s; score = success x t_opt / \
+         clip(t, 2 t_opt, 8 t_opt)\n",
+        crate::barn::SUCCESS_RADIUS,
+        crate::barn::TIME_LIMIT
+    );
+    let _ = writeln!(
+        out,
+        "{:<12} {:>5} {:>8} {:>9} {:>8} {:>6} {:>12} {:>10}",
+        "planner", "runs", "success", "collision", "timeout", "other", "mean time s", "mean score"
+    );
+    for s in &report.summary {
+        let _ = writeln!(
+            out,
+            "{:<12} {:>5} {:>8.3} {:>9.3} {:>8.3} {:>6.3} {:>12} {:>10.4}",
+            s.planner,
+            s.runs,
+            s.success,
+            s.collision,
+            s.timeout,
+            s.other,
+            s.mean_time_s.map_or("-".into(), |t| format!("{t:.2}")),
+            s.mean_score
+        );
+    }
+    let planners: Vec<&str> = report.summary.iter().map(|s| s.planner.as_str()).collect();
+    let _ = writeln!(
+        out,
+        "\nper world (difficulty = reference length / straight line): world | difficulty | \
+         t_opt s | {}",
+        planners
+            .iter()
+            .map(|p| format!("{p} success / score"))
+            .collect::<Vec<_>>()
+            .join(" | ")
+    );
+    let mut names: Vec<&str> = Vec::new();
+    for row in &report.worlds {
+        if !names.contains(&row.world.as_str()) {
+            names.push(&row.world);
+        }
+    }
+    for name in names {
+        let cells: Vec<&crate::barn::BarnWorldRow> =
+            report.worlds.iter().filter(|r| r.world == name).collect();
+        let Some(first) = cells.first() else { continue };
+        let per: Vec<String> = cells
+            .iter()
+            .map(|r| format!("{:.2} / {:.3}", r.success, r.mean_score))
+            .collect();
+        let _ = writeln!(
+            out,
+            "  {:<10} | {:.3} | {:.2} | {}",
+            name,
+            first.difficulty,
+            first.optimal_time_s,
+            per.join(" | ")
+        );
+    }
+    out
+}

@@ -353,3 +353,107 @@ fn reproduce_over_several_seeds_reports_verdict_stability() {
     assert_eq!(code, 2);
     assert!(err.contains("cannot be used with"), "{err}");
 }
+
+/// `pathlab benchmark barn DIR` on two BARN worlds from `../shared/data/barn/`
+/// (copied into a temp dir): the JSON is the library's `barn::benchmark` of the
+/// same worlds, scores follow BARN's formula, and a bad directory is named.
+#[test]
+fn benchmark_barn_scores_by_barns_rules() {
+    let shared = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/barn");
+    if !shared.exists() {
+        eprintln!(
+            "SKIPPED: {} is absent (outside data lives in ../shared/)",
+            shared.display()
+        );
+        return;
+    }
+    let dir = std::env::temp_dir().join(format!("pathlab-barn-{}", std::process::id()));
+    for sub in ["worlds", "path_files"] {
+        std::fs::create_dir_all(dir.join(sub)).unwrap();
+    }
+    for n in [3, 297] {
+        for (sub, file) in [
+            ("worlds", format!("world_{n}.world")),
+            ("path_files", format!("path_{n}.npy")),
+        ] {
+            std::fs::copy(shared.join(sub).join(&file), dir.join(sub).join(&file)).unwrap();
+        }
+    }
+    let d = dir.to_str().unwrap();
+    let (code, out, err) = pathlab(&[
+        "benchmark",
+        "barn",
+        d,
+        "--runs",
+        "2",
+        "--planners",
+        "astar,psofs",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let served: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    // The library over the same worlds.
+    use pathlab::import::sdf::{import_sdf, PoseSource, Preset, SdfOptions};
+    let worlds: Vec<pathlab::barn::BarnWorld> = [3, 297]
+        .iter()
+        .map(|n| {
+            let text =
+                std::fs::read_to_string(dir.join(format!("worlds/world_{n}.world"))).unwrap();
+            let opts = SdfOptions::chosen(
+                Some(Preset::Barn),
+                Some(format!("world_{n}")),
+                None,
+                None,
+                PoseSource::State,
+            );
+            let world = import_sdf(&text, &opts).unwrap();
+            let cells = pathlab::barn::read_npy_pairs(
+                &std::fs::read(dir.join(format!("path_files/path_{n}.npy"))).unwrap(),
+            )
+            .unwrap();
+            let reference = pathlab::barn::reference_path(&cells, world.start, world.goal);
+            pathlab::barn::BarnWorld { world, reference }
+        })
+        .collect();
+    let planners = vec!["astar".to_string(), "psofs".to_string()];
+    let library =
+        pathlab::barn::benchmark(&worlds, &planners, 2, 1, Default::default(), 1).unwrap();
+    assert_eq!(served, serde_json::to_value(&library).unwrap());
+    assert_eq!(served["runs"].as_array().unwrap().len(), 8);
+    for r in served["runs"].as_array().unwrap() {
+        let w = &worlds[usize::from(r["world"] == "world_297")];
+        let t_opt = w.optimal_time();
+        let t = r["time_s"].as_f64().unwrap();
+        let expect = if r["outcome"] == "reached" {
+            t_opt / t.clamp(2.0 * t_opt, 8.0 * t_opt)
+        } else {
+            0.0
+        };
+        assert!((r["score"].as_f64().unwrap() - expect).abs() < 1e-12, "{r}");
+        assert!(t <= 100.0 + 1e-9);
+    }
+    assert_eq!(served["summary"][0]["runs"], 4);
+    assert_eq!(served["worlds"].as_array().unwrap().len(), 4);
+    let (code, text, _) = pathlab(&["benchmark", "barn", d, "--runs", "1", "--planners", "astar"]);
+    assert_eq!(code, 0);
+    assert!(
+        text.contains("BARN: 2 worlds") && text.contains("world_297"),
+        "{text}"
+    );
+    // A missing reference path, then a malformed one, then no worlds at all.
+    std::fs::remove_file(dir.join("path_files/path_297.npy")).unwrap();
+    let (code, _, err) = pathlab(&["benchmark", "barn", d, "--runs", "1"]);
+    assert_eq!(code, 1);
+    assert!(err.contains("path_297.npy"), "{err}");
+    std::fs::write(dir.join("path_files/path_297.npy"), b"\x93NUMPY\x02\x00\x00\x00").unwrap();
+    let (code, _, err) = pathlab(&["benchmark", "barn", d, "--runs", "1"]);
+    assert_eq!(code, 1);
+    assert!(
+        err.contains("path_297.npy") && err.contains("version 2.0"),
+        "{err}"
+    );
+    let (code, _, err) = pathlab(&["benchmark", "barn", "/nonexistent-barn"]);
+    assert_eq!(code, 1);
+    assert!(err.contains("/nonexistent-barn/worlds"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}
