@@ -87,6 +87,23 @@ enum Poses {
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
+enum RobotArg {
+    /// The TurtleBot3 Burger (SPEC §2).
+    Burger,
+    /// The Clearpath Jackal (SPEC §5): 0.27 m, 0.5 m/s, a 270° LiDAR to 10 m.
+    Jackal,
+}
+
+impl From<RobotArg> for crate::profile::RobotProfile {
+    fn from(r: RobotArg) -> Self {
+        match r {
+            RobotArg::Burger => crate::profile::RobotProfile::Burger,
+            RobotArg::Jackal => crate::profile::RobotProfile::Jackal,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
 enum Suite {
     /// The BARN benchmark (SPEC §5).
     Barn,
@@ -161,6 +178,10 @@ enum Command {
         /// Parameter overrides as JSON, e.g. '{"sim": {"safety_margin": 0.2}}'.
         #[arg(long)]
         params: Option<String>,
+        /// The robot whose figures the parameters start from (SPEC §2, §5);
+        /// --params then overrides them field by field.
+        #[arg(long, value_enum, default_value = "burger")]
+        robot: RobotArg,
         /// Leave the trajectory out of the output.
         #[arg(long)]
         no_trajectory: bool,
@@ -198,6 +219,10 @@ enum Command {
         /// Parameter overrides as JSON, e.g. '{"planner": {"population": 30}}'.
         #[arg(long)]
         params: Option<String>,
+        /// The robot whose figures the parameters start from (SPEC §2, §5);
+        /// --params then overrides them field by field.
+        #[arg(long, value_enum, default_value = "burger")]
+        robot: RobotArg,
         /// Print one JSON document (runs without trajectories, Pareto fronts, t-tests).
         #[arg(long)]
         json: bool,
@@ -257,6 +282,10 @@ enum Command {
         /// time limit are then applied on top).
         #[arg(long)]
         params: Option<String>,
+        /// The robot whose figures the parameters start from (SPEC §2, §5);
+        /// --params then overrides them field by field.
+        #[arg(long, value_enum, default_value = "burger")]
+        robot: RobotArg,
         /// Print one JSON document: {"runs", "summary", "worlds"}.
         #[arg(long)]
         json: bool,
@@ -619,12 +648,17 @@ fn parse_path(text: &str) -> Result<Vec<Point>, CliError> {
         .map_err(|e| CliError::Usage(format!("--path must be a JSON list of [x, y] pairs: {e}")))
 }
 
-fn parse_params(text: Option<&str>) -> Result<crate::run::Params, CliError> {
-    let params: crate::run::Params = match text {
+fn parse_params(text: Option<&str>, robot: RobotArg) -> Result<crate::run::Params, CliError> {
+    let profile = crate::profile::RobotProfile::from(robot);
+    let params = match text {
         Some(t) => {
-            serde_json::from_str(t).map_err(|e| CliError::Usage(format!("--params: {e}")))?
+            let overrides: serde_json::Value =
+                serde_json::from_str(t).map_err(|e| CliError::Usage(format!("--params: {e}")))?;
+            profile
+                .params_with(&overrides)
+                .map_err(|e| CliError::Usage(format!("--params: {e}")))?
         }
-        None => Default::default(),
+        None => profile.params(),
     };
     params
         .validate()
@@ -680,10 +714,11 @@ fn run(cli: Cli) -> Result<(), CliError> {
             seed,
             run_index,
             params,
+            robot,
             no_trajectory,
         } => {
             let world = resolve_world(&world)?;
-            let params = parse_params(params.as_deref())?;
+            let params = parse_params(params.as_deref(), robot)?;
             let oracle = crate::run::oracle_length(&world, &params.planner);
             let mut record =
                 crate::run::execute(&world, &planner, seed, run_index, &params, oracle)?;
@@ -729,6 +764,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
             reference,
             alpha,
             params,
+            robot,
             json,
             no_timing,
             html,
@@ -762,7 +798,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
                 runs,
                 seed,
                 seeds: seeds.map(|s| s.0).unwrap_or_default(),
-                params: parse_params(params.as_deref())?,
+                params: parse_params(params.as_deref(), robot)?,
             };
             experiment.validate()?;
             let html_file = open_html(html.as_deref())?;
@@ -788,9 +824,10 @@ fn run(cli: Cli) -> Result<(), CliError> {
             seed,
             threads,
             params,
+            robot,
             json,
         } => {
-            let params = parse_params(params.as_deref())?;
+            let params = parse_params(params.as_deref(), robot)?;
             let worlds = read_barn(&dir)?;
             let report = crate::barn::benchmark(&worlds, &planners, runs, seed, params, threads)?;
             if json {

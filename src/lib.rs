@@ -28,6 +28,7 @@
 //! * [`html`]: the experiment report as HTML (dashboard and `reproduce --html`).
 //! * [`paper`]: the paper's nine published best paths and solutions, as data.
 //! * [`barn`]: the BARN benchmark's reference paths (`.npy`) and score (SPEC §5).
+//! * [`profile`]: robot profiles (Burger, Jackal): each robot's simulation defaults.
 //!
 //! The edges translate and call in; they alone do I/O and async:
 //!
@@ -68,6 +69,7 @@ pub mod metrics;
 pub mod paper;
 pub mod planners;
 pub mod plots;
+pub mod profile;
 pub mod report;
 pub mod run;
 pub mod search;

@@ -445,7 +445,11 @@ fn benchmark_barn_scores_by_barns_rules() {
     let (code, _, err) = pathlab(&["benchmark", "barn", d, "--runs", "1"]);
     assert_eq!(code, 1);
     assert!(err.contains("path_297.npy"), "{err}");
-    std::fs::write(dir.join("path_files/path_297.npy"), b"\x93NUMPY\x02\x00\x00\x00").unwrap();
+    std::fs::write(
+        dir.join("path_files/path_297.npy"),
+        b"\x93NUMPY\x02\x00\x00\x00",
+    )
+    .unwrap();
     let (code, _, err) = pathlab(&["benchmark", "barn", d, "--runs", "1"]);
     assert_eq!(code, 1);
     assert!(
@@ -456,4 +460,60 @@ fn benchmark_barn_scores_by_barns_rules() {
     assert_eq!(code, 1);
     assert!(err.contains("/nonexistent-barn/worlds"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// `--robot jackal` starts from SPEC §5's figures, and --params overrides them
+/// field by field.
+#[test]
+fn the_jackal_profile_and_overrides() {
+    let base = [
+        "reproduce",
+        "--runs",
+        "1",
+        "--worlds",
+        "easy",
+        "--planners",
+        "astar",
+        "--json",
+        "--no-timing",
+    ];
+    let (code, out, err) = pathlab(
+        &[
+            &base[..],
+            &[
+                "--robot",
+                "jackal",
+                "--params",
+                r#"{"sim": {"max_speed": 0.3}}"#,
+            ],
+        ]
+        .concat(),
+    );
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    let sim = &v["experiment"]["params"]["sim"];
+    assert_eq!(sim["footprint"], 0.27);
+    assert_eq!(sim["beams"], 1081);
+    assert_eq!(sim["max_speed"], 0.3);
+    assert_eq!(sim["range_max"], 10.0);
+    assert_eq!(sim["lidar_fov_deg"], 270.0);
+    assert_eq!(v["runs"][0]["outcome"], "reached");
+    let (code, out, _) = pathlab(&base);
+    assert_eq!(code, 0);
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    assert_eq!(v["experiment"]["params"]["sim"]["footprint"], 0.105);
+    let (code, _, err) = pathlab(&[
+        "run",
+        "--world",
+        "easy",
+        "--robot",
+        "jackal",
+        "--params",
+        r#"{"sim": {"lidar_fov_deg": 400}}"#,
+    ]);
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        err.contains("sim.lidar_fov_deg must be a number > 0 and at most 360"),
+        "{err}"
+    );
 }

@@ -18,8 +18,13 @@ use std::f64::consts::{PI, TAU};
 pub struct Scan {
     /// Sensor position.
     pub origin: Point,
-    /// Sensor heading (rad); beam `i` points at `heading + i * 2π / n`.
+    /// Sensor heading (rad); with a full circle beam `i` points at
+    /// `heading + i * 2π / n`, with a field of view f < 2π at
+    /// `heading - f/2 + i * f / (n - 1)`.
     pub heading: f64,
+    /// Whether the beams go all around (else they span a fan in front, and the
+    /// region they sweep is closed at the sensor).
+    pub full_circle: bool,
     /// Unit vector of each beam.
     pub directions: Vec<Point>,
     /// Ranges (m); `None` for no return within `range_max`, and `Some(0.0)` for a
@@ -96,6 +101,10 @@ pub struct Lidar {
     bounds: Bounds,
     /// (cos, sin) of each beam's angle relative to the heading.
     beams: Vec<(f64, f64)>,
+    /// The first beam's angle relative to the heading, and the step between beams.
+    first_angle: f64,
+    step: f64,
+    full_circle: bool,
     range_min: f64,
     range_max: f64,
     noise: Normal<f64>,
@@ -118,13 +127,25 @@ impl Lidar {
     /// A LiDAR with `cfg`'s beams, range and noise, sensing `world`.
     pub fn new(world: &World, cfg: &SimConfig) -> Lidar {
         let n = cfg.beams;
+        let fov = cfg.lidar_fov_deg.to_radians();
+        let full_circle = cfg.lidar_fov_deg >= 360.0;
+        let (first_angle, step) = if full_circle {
+            (0.0, TAU / n as f64)
+        } else if n > 1 {
+            (-0.5 * fov, fov / (n - 1) as f64)
+        } else {
+            (0.0, fov)
+        };
         Lidar {
             frames: world.shapes().map(|b| Frame::new(*b)).collect(),
             bounds: world.bounds,
             beams: (0..n)
-                .map(|i| (TAU * i as f64 / n as f64).sin_cos())
+                .map(|i| (first_angle + step * i as f64).sin_cos())
                 .map(|(s, c)| (c, s))
                 .collect(),
+            first_angle,
+            step,
+            full_circle,
             range_min: cfg.range_min,
             range_max: cfg.range_max,
             noise: Normal::new(0.0, cfg.range_noise_sd).expect("validated: sd is finite and >= 0"),
@@ -145,7 +166,7 @@ impl Lidar {
             .iter()
             .map(|d| bounds_distance(&self.bounds, origin, *d))
             .collect();
-        let step = TAU / n as f64;
+        let step = self.step;
         for f in &self.frames {
             let b = &f.shape;
             let center = b.center();
@@ -160,13 +181,35 @@ impl Lidar {
             // The sector of beam angles the shape can cover.
             let base = (center[1] - origin[1]).atan2(center[0] - origin[0]);
             let (lo, hi) = f.sector(origin, base);
-            let first = ((base + lo - heading) / step).floor() as i64;
-            let last = ((base + hi - heading) / step).ceil() as i64;
-            for k in first..=last.min(first + n as i64 - 1) {
-                let i = k.rem_euclid(n as i64) as usize;
+            let mut cast = |i: usize| {
                 if let Some(d) = f.ray(origin, directions[i]) {
                     if d < t[i] {
                         t[i] = d;
+                    }
+                }
+            };
+            if self.full_circle {
+                let first = ((base + lo - heading) / step).floor() as i64;
+                let last = ((base + hi - heading) / step).ceil() as i64;
+                for k in first..=last.min(first + n as i64 - 1) {
+                    cast(k.rem_euclid(n as i64) as usize);
+                }
+            } else {
+                // The fan covers relative angles from first_angle on; the sector,
+                // relative to the heading, may sit a turn either way of it.
+                let rel = (base - heading + PI).rem_euclid(TAU) - PI;
+                for shift in [-TAU, 0.0, TAU] {
+                    let first = ((rel + lo + shift - self.first_angle) / step)
+                        .floor()
+                        .max(0.0);
+                    let last = ((rel + hi + shift - self.first_angle) / step)
+                        .ceil()
+                        .min((n - 1) as f64);
+                    if first > last {
+                        continue;
+                    }
+                    for k in first as usize..=last as usize {
+                        cast(k);
                     }
                 }
             }
@@ -192,6 +235,7 @@ impl Lidar {
         Scan {
             origin,
             heading,
+            full_circle: self.full_circle,
             directions,
             ranges,
         }
@@ -330,5 +374,76 @@ mod tests {
             let turn = (b[1].atan2(b[0]) - a[1].atan2(a[0])).rem_euclid(std::f64::consts::TAU);
             assert!((turn - 0.2).abs() < 1e-12, "{turn}");
         }
+    }
+
+    /// A 270° fan (the Jackal's UST-10LX): every beam as brute force casts it,
+    /// none behind the robot, and mapping leaves what is behind unknown.
+    #[test]
+    fn a_fan_sees_ahead_and_not_behind() {
+        let cfg = SimConfig {
+            range_noise_sd: 0.0,
+            range_max: 100.0,
+            beams: 1081,
+            lidar_fov_deg: 270.0,
+            ..SimConfig::default()
+        };
+        let mut world = crate::world::builtin("hard").unwrap();
+        world.obstacles.push(
+            crate::geometry::Circle {
+                center: [-3.0, 1.0],
+                radius: 0.4,
+            }
+            .into(),
+        );
+        let lidar = Lidar::new(&world, &cfg);
+        let mut rng = run_rng(1, "hard", "test", 0);
+        for (origin, heading) in [
+            ([-4.5, -4.5], 0.3),
+            ([0.0, -1.5], -2.0),
+            ([4.0, -1.0], 3.1),
+            ([-2.0, 2.5], 1.0),
+        ] {
+            let s = lidar.scan(origin, heading, &mut rng);
+            assert!(!s.full_circle);
+            assert_eq!(s.ranges.len(), 1081);
+            for (i, r) in s.ranges.iter().enumerate() {
+                let d = s.directions[i];
+                // Beam i's angle from the heading.
+                let a = (d[1].atan2(d[0]) - heading + PI).rem_euclid(TAU) - PI;
+                let expect_a = -0.75 * PI + 1.5 * PI * i as f64 / 1080.0;
+                assert!(
+                    (a - expect_a).abs() < 1e-9 || (a - expect_a).abs() > TAU - 1e-9,
+                    "beam {i}: {a} vs {expect_a}"
+                );
+                let expect = brute_force(&world, origin, d);
+                assert!(
+                    (r.unwrap() - expect).abs() < 1e-9,
+                    "{origin:?} beam {i}: {r:?} vs {expect}"
+                );
+            }
+        }
+        // Mapping in an empty room: 1 m behind the robot stays unseen, 1 m ahead
+        // and 1 m to the side (within the fan) are free.
+        let room = World {
+            name: "room".into(),
+            bounds: Bounds {
+                min: [-5.0, -5.0],
+                max: [5.0, 5.0],
+            },
+            start: [0.0, 0.0],
+            goal: [1.0, 0.0],
+            obstacles: vec![],
+            walls: vec![],
+        };
+        let fan = SimConfig {
+            beams: 1081,
+            lidar_fov_deg: 270.0,
+            ..SimConfig::default()
+        };
+        let mut map = crate::sim::map::KnownMap::new(&room.bounds, &fan);
+        map.integrate(&Lidar::new(&room, &fan).scan([0.0, 0.0], 0.0, &mut rng));
+        assert_eq!(map.log_odds_at([-1.0, 0.0]), Some(0.0), "behind: unseen");
+        assert!(map.log_odds_at([1.0, 0.0]).unwrap() < 0.0, "ahead: free");
+        assert!(map.log_odds_at([0.0, 1.0]).unwrap() < 0.0, "beside: free");
     }
 }

@@ -113,6 +113,12 @@ impl KnownMap {
         &self.planning
     }
 
+    /// The log-odds of the cell holding `p` (0: never seen), if `p` is on the map.
+    pub fn log_odds_at(&self, p: Point) -> Option<f32> {
+        let g = &self.planning;
+        g.cell_at(p).map(|c| self.log_odds[g.index(c)])
+    }
+
     /// Number of cells currently believed occupied.
     pub fn occupied_count(&self) -> usize {
         self.occupied_count
@@ -219,6 +225,10 @@ impl KnownMap {
                     hits.push(g.index(c));
                 }
             }
+        }
+        if !scan.full_circle {
+            // A fan: the swept region is closed through the sensor.
+            poly.push([(scan.origin[0] - o[0]) / res, (scan.origin[1] - o[1]) / res]);
         }
         // Each hit cell is updated once per scan, however many beams end in it.
         hits.sort_unstable();

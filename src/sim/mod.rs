@@ -111,6 +111,10 @@ pub struct SimConfig {
     #[schema(minimum = 1, maximum = 4294967295_u64)]
     #[serde(deserialize_with = "crate::integral::unsigned")]
     pub max_decisions: u32,
+    /// The LiDAR's field of view (degrees), centred on the heading: 360 (the
+    /// default, the LDS-01) sees all around; less leaves what is behind unseen.
+    #[schema(exclusive_minimum = 0.0, maximum = 360.0)]
+    pub lidar_fov_deg: f64,
     /// Odometry noise on travel, m per √m driven (0: exact odometry, the
     /// default). See [`odometry`].
     #[schema(minimum = 0.0, maximum = 1.0)]
@@ -151,6 +155,7 @@ impl Default for SimConfig {
             time_limit: 600.0,
             stuck_time: 60.0,
             max_decisions: 2000,
+            lidar_fov_deg: 360.0,
             odometry_translation_noise: 0.0,
             odometry_heading_noise: 0.0,
             odometry_turn_noise: 0.0,
@@ -218,6 +223,12 @@ impl SimConfig {
             if v > 5.0 {
                 return Err(format!("sim.{name} must be at most 5 m (got {v})"));
             }
+        }
+        if !(self.lidar_fov_deg > 0.0 && self.lidar_fov_deg <= 360.0) {
+            return Err(format!(
+                "sim.lidar_fov_deg must be a number > 0 and at most 360 (got {})",
+                self.lidar_fov_deg
+            ));
         }
         if self.range_min >= self.range_max {
             return Err("sim.range_min must be < sim.range_max".into());
