@@ -289,6 +289,10 @@ enum Command {
         /// Print one JSON document: {"runs", "summary", "worlds"}.
         #[arg(long)]
         json: bool,
+        /// Also write the summary, the difficulty plot and the per-world table as
+        /// one self-contained HTML file.
+        #[arg(long)]
+        html: Option<PathBuf>,
     },
     /// Serves the REST API (under /v1) and the gRPC API, with a pool of workers
     /// running submitted experiments, on a SQLite file or a shared PostgreSQL.
@@ -826,10 +830,22 @@ fn run(cli: Cli) -> Result<(), CliError> {
             params,
             robot,
             json,
+            html,
         } => {
             let params = parse_params(params.as_deref(), robot)?;
             let worlds = read_barn(&dir)?;
+            let html_file = open_html(html.as_deref())?;
             let report = crate::barn::benchmark(&worlds, &planners, runs, seed, params, threads)?;
+            if let Some(file) = html_file {
+                let body = format!(
+                    "<h1>BARN benchmark</h1><p>{} worlds, {runs} runs per (world, planner), \
+                     seed {seed}, robot {}. Made by <code>pathlab benchmark barn</code>.</p>{}",
+                    worlds.len(),
+                    crate::profile::RobotProfile::from(robot).name(),
+                    crate::html::barn_report(&report)
+                );
+                write_html(file, &crate::html::page("pathlab: BARN", &body, true))?;
+            }
             if json {
                 println!(
                     "{}",

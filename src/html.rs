@@ -555,6 +555,58 @@ pub fn paper_report(report: &crate::paper::PaperReport, runs: u32, seed: u64) ->
     out
 }
 
+/// The BARN benchmark as HTML: the summary, the difficulty plot, one row per
+/// world.
+pub fn barn_report(report: &crate::barn::BarnReport) -> String {
+    let mut out = String::from(
+        "<section class=\"barn\"><h2>Summary</h2>\n<table class=\"barn-summary\"><thead><tr>\
+         <th>planner</th><th>runs</th><th>success</th><th>collision</th><th>timeout</th>\
+         <th>other</th><th>mean time (s)</th><th>mean score</th></tr></thead><tbody>\n",
+    );
+    for s in &report.summary {
+        let _ = writeln!(
+            out,
+            "<tr><td>{}</td><td>{}</td><td>{:.3}</td><td>{:.3}</td><td>{:.3}</td><td>{:.3}</td>\
+             <td>{}</td><td>{:.4}</td></tr>",
+            esc(&s.planner),
+            s.runs,
+            s.success,
+            s.collision,
+            s.timeout,
+            s.other,
+            num(s.mean_time_s, 2),
+            s.mean_score
+        );
+    }
+    out.push_str("</tbody></table>\n<div class=\"plots\"><figure>");
+    match plots::barn_difficulty_svg(report) {
+        Ok(svg) => out.push_str(&svg),
+        Err(e) => {
+            let _ = write!(out, "<p class=\"na\">{}</p>", esc(&e.to_string()));
+        }
+    }
+    out.push_str(
+        "<figcaption>success and mean score per world against its difficulty</figcaption>\
+         </figure></div>\n<h2>Per world</h2>\n<table class=\"barn-worlds\"><thead><tr>\
+         <th>world</th><th>planner</th><th>difficulty</th><th>t<sub>opt</sub> (s)</th>\
+         <th>success</th><th>mean score</th></tr></thead><tbody>\n",
+    );
+    for r in &report.worlds {
+        let _ = writeln!(
+            out,
+            "<tr><td>{}</td><td>{}</td><td>{:.3}</td><td>{:.2}</td><td>{:.2}</td><td>{:.3}</td></tr>",
+            esc(&r.world),
+            esc(&r.planner),
+            r.difficulty,
+            r.optimal_time_s,
+            r.success,
+            r.mean_score
+        );
+    }
+    out.push_str("</tbody></table>\n</section>\n");
+    out
+}
+
 /// The filterable table of every run.
 pub fn runs_table(runs: &[RunRecord]) -> String {
     let mut out = String::from(

@@ -219,6 +219,76 @@ pub fn path_in_both_frames_svg(
     Ok(svg)
 }
 
+/// BARN's difficulty plot: success and mean score per world against its
+/// difficulty (reference length over the straight line), one series per
+/// planner, side by side.
+pub fn barn_difficulty_svg(report: &crate::barn::BarnReport) -> Result<String> {
+    if report.worlds.is_empty() {
+        return Err(PlotError::NothingToPlot("no BARN worlds were run".into()));
+    }
+    let (lo, hi) = padded(report.worlds.iter().map(|r| r.difficulty));
+    let top_score = report
+        .worlds
+        .iter()
+        .map(|r| r.mean_score)
+        .fold(0.5f64, f64::max);
+    let planners: Vec<&str> = report.summary.iter().map(|s| s.planner.as_str()).collect();
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (1100, 440)).into_drawing_area();
+        root.fill(&WHITE).map_err(draw_err)?;
+        let panels = root.split_evenly((1, 2));
+        let picks: [(&str, f64, fn(&crate::barn::BarnWorldRow) -> f64); 2] = [
+            ("success", 1.05, |r| r.success),
+            ("mean score", top_score * 1.05, |r| r.mean_score),
+        ];
+        for (area, (what, top, pick)) in panels.iter().zip(picks) {
+            let mut chart = ChartBuilder::on(area)
+                .caption(
+                    format!("BARN: {what} per world by difficulty"),
+                    ("sans-serif", 15),
+                )
+                .margin(10)
+                .x_label_area_size(34)
+                .y_label_area_size(46)
+                .build_cartesian_2d(lo..hi, 0.0..top)
+                .map_err(draw_err)?;
+            chart
+                .configure_mesh()
+                .x_desc("reference path length / straight line")
+                .y_desc(what)
+                .label_style(("sans-serif", 11))
+                .light_line_style(RGBColor(240, 240, 240))
+                .draw()
+                .map_err(draw_err)?;
+            for p in &planners {
+                let c = planner_colour(p);
+                let points: Vec<(f64, f64)> = report
+                    .worlds
+                    .iter()
+                    .filter(|r| r.planner == *p)
+                    .map(|r| (r.difficulty, pick(r)))
+                    .collect();
+                chart
+                    .draw_series(points.iter().map(|&q| Circle::new(q, 3, c.filled())))
+                    .map_err(draw_err)?
+                    .label(p.to_string())
+                    .legend(move |(x, y)| Circle::new((x + 8, y), 4, c.filled()));
+            }
+            chart
+                .configure_series_labels()
+                .position(SeriesLabelPosition::LowerLeft)
+                .background_style(WHITE.mix(0.85))
+                .border_style(BLACK)
+                .label_font(("sans-serif", 11))
+                .draw()
+                .map_err(draw_err)?;
+        }
+        root.present().map_err(draw_err)?;
+    }
+    Ok(svg)
+}
+
 /// Every run's path (or executed trajectory) faint, each planner's best path by
 /// the paper's rule (in `set`) bold, with a legend. `runs` may hold several
 /// planners; only runs of `world` are drawn.

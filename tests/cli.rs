@@ -440,6 +440,33 @@ fn benchmark_barn_scores_by_barns_rules() {
         text.contains("BARN: 2 worlds") && text.contains("world_297"),
         "{text}"
     );
+    let html = dir.join("barn.html");
+    let (code, _, err) = pathlab(&[
+        "benchmark",
+        "barn",
+        d,
+        "--runs",
+        "1",
+        "--planners",
+        "astar,psod",
+        "--html",
+        html.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let page = std::fs::read_to_string(&html).unwrap();
+    assert_eq!(page.matches("<svg").count(), 1);
+    assert!(
+        page.contains("BARN: success per world by difficulty")
+            && page.contains("BARN: mean score per world by difficulty")
+    );
+    let summary = &page[page.find("<table class=\"barn-summary\">").unwrap()..];
+    let summary = &summary[..summary.find("</table>").unwrap()];
+    assert_eq!(
+        summary.matches("<tr>").count(),
+        3,
+        "a header and two planners"
+    );
+    assert_eq!(page.matches("<td>world_297</td>").count(), 2);
     // A missing reference path, then a malformed one, then no worlds at all.
     std::fs::remove_file(dir.join("path_files/path_297.npy")).unwrap();
     let (code, _, err) = pathlab(&["benchmark", "barn", d, "--runs", "1"]);
