@@ -238,7 +238,8 @@ pub fn barn_difficulty_svg(report: &crate::barn::BarnReport) -> Result<String> {
         let root = SVGBackend::with_string(&mut svg, (1100, 440)).into_drawing_area();
         root.fill(&WHITE).map_err(draw_err)?;
         let panels = root.split_evenly((1, 2));
-        let picks: [(&str, f64, fn(&crate::barn::BarnWorldRow) -> f64); 2] = [
+        type Pick = fn(&crate::barn::BarnWorldRow) -> f64;
+        let picks: [(&str, f64, Pick); 2] = [
             ("success", 1.05, |r| r.success),
             ("mean score", top_score * 1.05, |r| r.mean_score),
         ];
