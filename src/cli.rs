@@ -175,13 +175,8 @@ enum Command {
         /// The run's index within its (world, planner) group.
         #[arg(long, default_value_t = 0)]
         run_index: u32,
-        /// Parameter overrides as JSON, e.g. '{"sim": {"safety_margin": 0.2}}'.
-        #[arg(long)]
-        params: Option<String>,
-        /// The robot whose figures the parameters start from (SPEC §2, §5);
-        /// --params then overrides them field by field.
-        #[arg(long, value_enum, default_value = "burger")]
-        robot: RobotArg,
+        #[command(flatten)]
+        params: ParamArgs,
         /// Leave the trajectory out of the output.
         #[arg(long)]
         no_trajectory: bool,
@@ -216,13 +211,8 @@ enum Command {
         /// Significance level for the summary.
         #[arg(long, default_value_t = 0.05)]
         alpha: f64,
-        /// Parameter overrides as JSON, e.g. '{"planner": {"population": 30}}'.
-        #[arg(long)]
-        params: Option<String>,
-        /// The robot whose figures the parameters start from (SPEC §2, §5);
-        /// --params then overrides them field by field.
-        #[arg(long, value_enum, default_value = "burger")]
-        robot: RobotArg,
+        #[command(flatten)]
+        params: ParamArgs,
         /// Print one JSON document (runs without trajectories, Pareto fronts, t-tests).
         #[arg(long)]
         json: bool,
@@ -259,7 +249,8 @@ enum Command {
     /// (imported with --preset barn) against its DIR/path_files/path_N.npy by
     /// BARN's rules (success within 1 m of the goal, no collision, within 100 s;
     /// score = success x t_opt / clip(t, 2 t_opt, 8 t_opt)) and prints the
-    /// per-planner summary and the per-world table, or --json.
+    /// per-planner summary and the per-world table, or --json. BARN's goal radius
+    /// and time limit are applied over --params.
     Benchmark {
         /// The suite.
         #[arg(value_enum)]
@@ -278,14 +269,8 @@ enum Command {
         /// Worker threads (0: one per core).
         #[arg(long, default_value_t = 0)]
         threads: usize,
-        /// Parameter overrides as JSON, as for reproduce (BARN's goal radius and
-        /// time limit are then applied on top).
-        #[arg(long)]
-        params: Option<String>,
-        /// The robot whose figures the parameters start from (SPEC §2, §5);
-        /// --params then overrides them field by field.
-        #[arg(long, value_enum, default_value = "burger")]
-        robot: RobotArg,
+        #[command(flatten)]
+        params: ParamArgs,
         /// Print one JSON document: {"runs", "summary", "worlds"}.
         #[arg(long)]
         json: bool,
@@ -652,6 +637,25 @@ fn parse_path(text: &str) -> Result<Vec<Point>, CliError> {
         .map_err(|e| CliError::Usage(format!("--path must be a JSON list of [x, y] pairs: {e}")))
 }
 
+/// `--params` and `--robot`, as run, reproduce and benchmark take them.
+#[derive(clap::Args, Debug)]
+struct ParamArgs {
+    /// Parameter overrides as JSON, e.g. '{"sim": {"safety_margin": 0.2}, "planner":
+    /// {"population": 30}}' (names as in src/sim/mod.rs and src/planners/mod.rs).
+    #[arg(long)]
+    params: Option<String>,
+    /// The robot whose figures the parameters start from (SPEC §2, §5); --params
+    /// then overrides them field by field.
+    #[arg(long, value_enum, default_value = "burger")]
+    robot: RobotArg,
+}
+
+impl ParamArgs {
+    fn resolve(&self) -> Result<crate::run::Params, CliError> {
+        parse_params(self.params.as_deref(), self.robot)
+    }
+}
+
 fn parse_params(text: Option<&str>, robot: RobotArg) -> Result<crate::run::Params, CliError> {
     let profile = crate::profile::RobotProfile::from(robot);
     let params = match text {
@@ -718,11 +722,10 @@ fn run(cli: Cli) -> Result<(), CliError> {
             seed,
             run_index,
             params,
-            robot,
             no_trajectory,
         } => {
             let world = resolve_world(&world)?;
-            let params = parse_params(params.as_deref(), robot)?;
+            let params = params.resolve()?;
             let oracle = crate::run::oracle_length(&world, &params.planner);
             let mut record =
                 crate::run::execute(&world, &planner, seed, run_index, &params, oracle)?;
@@ -768,7 +771,6 @@ fn run(cli: Cli) -> Result<(), CliError> {
             reference,
             alpha,
             params,
-            robot,
             json,
             no_timing,
             html,
@@ -802,7 +804,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
                 runs,
                 seed,
                 seeds: seeds.map(|s| s.0).unwrap_or_default(),
-                params: parse_params(params.as_deref(), robot)?,
+                params: params.resolve()?,
             };
             experiment.validate()?;
             let html_file = open_html(html.as_deref())?;
@@ -828,11 +830,11 @@ fn run(cli: Cli) -> Result<(), CliError> {
             seed,
             threads,
             params,
-            robot,
             json,
             html,
         } => {
-            let params = parse_params(params.as_deref(), robot)?;
+            let robot = crate::profile::RobotProfile::from(params.robot);
+            let params = params.resolve()?;
             let worlds = read_barn(&dir)?;
             let html_file = open_html(html.as_deref())?;
             let report = crate::barn::benchmark(&worlds, &planners, runs, seed, params, threads)?;
@@ -841,7 +843,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
                     "<h1>BARN benchmark</h1><p>{} worlds, {runs} runs per (world, planner), \
                      seed {seed}, robot {}. Made by <code>pathlab benchmark barn</code>.</p>{}",
                     worlds.len(),
-                    crate::profile::RobotProfile::from(robot).name(),
+                    robot.name(),
                     crate::html::barn_report(&report)
                 );
                 write_html(file, &crate::html::page("pathlab: BARN", &body, true))?;

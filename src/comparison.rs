@@ -216,14 +216,16 @@ fn stability(
         .iter()
         .map(|row| {
             let mut verdicts: Vec<VerdictShare> = Vec::new();
+            let mut same_direction = 0;
             for (seed, table) in &per_seed {
-                let verdict = table
-                    .rows
-                    .iter()
-                    .find(|r| {
-                        r.world == row.world && r.metric == row.metric && r.opponent == row.opponent
-                    })
-                    .map_or_else(|| "no runs of this seed".to_string(), |r| r.verdict.clone());
+                let own = table.rows.iter().find(|r| {
+                    r.world == row.world && r.metric == row.metric && r.opponent == row.opponent
+                });
+                if own.and_then(leaning) == leaning(row) {
+                    same_direction += 1;
+                }
+                let verdict =
+                    own.map_or_else(|| "no runs of this seed".to_string(), |r| r.verdict.clone());
                 match verdicts.iter_mut().find(|v| v.verdict == verdict) {
                     Some(v) => v.seeds.push(*seed),
                     None => verdicts.push(VerdictShare {
@@ -247,11 +249,7 @@ fn stability(
                     .iter()
                     .find(|v| v.verdict == row.verdict)
                     .map_or(0.0, |v| v.fraction),
-                same_direction_fraction: verdicts
-                    .iter()
-                    .filter(|v| direction(&v.verdict) == direction(&row.verdict))
-                    .map(|v| v.fraction)
-                    .sum(),
+                same_direction_fraction: same_direction as f64 / seeds.len() as f64,
                 verdicts,
             }
         })
@@ -428,26 +426,37 @@ pub fn stats_with(
     }
 }
 
-/// Which way a [`verdict`] points: "better", "worse", "negligible", or "none"
-/// (nothing to compare).
-fn direction(verdict: &str) -> &'static str {
-    if verdict.starts_with("no practical difference") {
-        "negligible"
-    } else if verdict.contains("(better)") {
-        "better"
-    } else if verdict.contains("(worse)") {
-        "worse"
+/// Which way a comparison points, whatever its significance.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Leaning {
+    /// The reference does better.
+    Better,
+    /// The reference does worse.
+    Worse,
+    /// The effect is negligible (Vargha and Delaney).
+    Negligible,
+}
+
+/// The row's [`Leaning`], or `None` when there is nothing to compare.
+fn leaning(r: &StatsRow) -> Option<Leaning> {
+    // As the verdict: both the effect size and the Holm family's p are needed.
+    r.p_holm.mann_whitney?;
+    let a12 = r.a12?;
+    // Safety and clearance are maximised, length and smoothness minimised.
+    let higher_is_better = r.metric == "safety" || r.metric == "clearance";
+    Some(if magnitude(a12) == "negligible" {
+        Leaning::Negligible
+    } else if (a12 > 0.5) == higher_is_better {
+        Leaning::Better
     } else {
-        "none"
-    }
+        Leaning::Worse
+    })
 }
 
 fn verdict(reference: &str, r: &StatsRow) -> String {
-    let (Some(a12), Some(p)) = (r.a12, r.p_holm.mann_whitney) else {
+    let (Some(lean), Some(a12), Some(p)) = (leaning(r), r.a12, r.p_holm.mann_whitney) else {
         return "not enough solutions to compare".into();
     };
-    // Safety and clearance are maximised, length and smoothness minimised.
-    let higher_is_better = r.metric == "safety" || r.metric == "clearance";
     let word = match (r.metric, a12 > 0.5) {
         ("length", false) => "shorter",
         ("length", true) => "longer",
@@ -456,25 +465,26 @@ fn verdict(reference: &str, r: &StatsRow) -> String {
         (_, true) => "safer",
         (_, false) => "less safe",
     };
-    let better = (a12 > 0.5) == higher_is_better;
     let size = magnitude(a12);
     let significance = if p < 0.05 {
         "p_holm < 0.05"
     } else {
         "p_holm >= 0.05"
     };
-    if size == "negligible" {
-        format!(
-            "no practical difference from {} ({significance})",
-            r.opponent
-        )
-    } else {
-        let who = if better { "better" } else { "worse" };
-        format!(
-            "{reference} {word} than {} ({who}), {size} effect, {significance}",
-            r.opponent
-        )
-    }
+    let who = match lean {
+        Leaning::Negligible => {
+            return format!(
+                "no practical difference from {} ({significance})",
+                r.opponent
+            )
+        }
+        Leaning::Better => "better",
+        Leaning::Worse => "worse",
+    };
+    format!(
+        "{reference} {word} than {} ({who}), {size} effect, {significance}",
+        r.opponent
+    )
 }
 
 #[cfg(test)]

@@ -464,6 +464,16 @@ impl Shape {
 mod tests {
     use super::*;
 
+    /// Seeded coordinates in [-5, 5) (xorshift), for the random-segment checks.
+    fn coordinates(mut s: u64) -> impl FnMut() -> f64 {
+        move || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s % 10_000) as f64 / 1000.0 - 5.0
+        }
+    }
+
     #[test]
     fn fast_floor_and_ceil() {
         for x in [-2.5, -2.0, -0.3, 0.0, 0.7, 3.0, 1e15 + 0.5, -1e15 - 0.5] {
@@ -510,13 +520,7 @@ mod tests {
             size: [1.2, 0.7],
             yaw: 0.4,
         };
-        let mut s = 12345u64;
-        let mut next = || {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            (s % 10_000) as f64 / 1000.0 - 5.0
-        };
+        let mut next = coordinates(12345);
         for _ in 0..2000 {
             let (a, c) = ([next(), next()], [next(), next()]);
             let fast = b.distance_to_segment(a, c);
@@ -584,13 +588,7 @@ mod tests {
         };
         let ball = Ball::new(c.radius);
         let iso = Isometry2::translation(c.center[0], c.center[1]);
-        let mut s = 99u64;
-        let mut next = || {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            (s % 10_000) as f64 / 1000.0 - 5.0
-        };
+        let mut next = coordinates(99);
         for _ in 0..2000 {
             let (a, b) = ([next(), next()], [next(), next()]);
             if a == b {
