@@ -90,6 +90,7 @@ fn experiment_page(c: &mut Criterion) {
         runs: runs_per_group,
         seed: 1,
         seeds: None,
+        robot: Default::default(),
         params: Params::default(),
         priority: 0,
     };

@@ -261,6 +261,7 @@ fn experiment(c: &mut Criterion) {
                         runs: 20,
                         seed: 1,
                         seeds: None,
+                        robot: Default::default(),
                         params: Params::default(),
                         priority: 0,
                     })

@@ -10,7 +10,7 @@ import pathlib
 import sys
 
 root = pathlib.Path(__file__).resolve().parent.parent / "target" / "criterion"
-rows = ["pathlab/astar", "pathlab/fringe", "pathlab/fringe-classic", "pathlab/dstar-lite",
+rows = ["pathlab/astar", "pathlab/fringe", "pathlab/fringe-classic", "pathlab/dstar-lite", "pathlab/jps",
         "pathfinding/astar", "pathfinding/fringe"]
 groups = ["arena", "random1000"]
 

@@ -196,32 +196,63 @@ pub fn rules(mut params: Params) -> Params {
     params
 }
 
-/// One BARN world with its reference path.
+/// One BARN world: a world with its reference path (`world.reference_path`).
 #[derive(Clone, Debug)]
 pub struct BarnWorld {
-    /// The world (named `world_N`).
+    /// The world (named `world_N`); its reference path is start, cells, goal (m).
     pub world: World,
-    /// Start, reference cells, goal (m).
-    pub reference: Vec<Point>,
 }
 
 impl BarnWorld {
+    /// A world BARN can score: one with a reference path.
+    pub fn new(world: World) -> Result<BarnWorld, String> {
+        if world.reference_path.len() < 2 {
+            return Err(format!(
+                "world {:?} has no reference_path, which BARN's score needs for t_opt \
+                 (`pathlab import world_N.world --preset barn --reference path_N.npy` adds it)",
+                world.name
+            ));
+        }
+        Ok(BarnWorld { world })
+    }
+
+    /// The reference path: start, the lattice cells' centres, goal (m).
+    pub fn reference(&self) -> &[Point] {
+        &self.world.reference_path
+    }
+
     /// t_opt of the reference path (s).
     pub fn optimal_time(&self) -> f64 {
-        optimal_time(&self.reference)
+        optimal_time(self.reference())
     }
 
     /// Reference path length over the straight line from start to goal: how
     /// much the cylinders make a robot detour.
     pub fn difficulty(&self) -> f64 {
         let straight = dist(self.world.start, self.world.goal);
-        let length: f64 = self.reference.windows(2).map(|w| dist(w[0], w[1])).sum();
+        let length: f64 = self.reference().windows(2).map(|w| dist(w[0], w[1])).sum();
         if straight > 0.0 {
             length / straight
         } else {
             1.0
         }
     }
+}
+
+/// The worlds of an experiment that BARN can score, or why not: every world needs
+/// its reference path, and the runs must have been made by BARN's rules
+/// ([`rules`]: goal tolerance [`SUCCESS_RADIUS`], time limit [`TIME_LIMIT`]).
+pub fn scorable(worlds: &[World], params: &Params) -> Result<Vec<BarnWorld>, String> {
+    let sim = &params.sim;
+    if sim.goal_tolerance != SUCCESS_RADIUS || sim.time_limit != TIME_LIMIT {
+        return Err(format!(
+            "the runs were made with params.sim.goal_tolerance {} m and \
+             params.sim.time_limit {} s; BARN scores runs made by its rules, \
+             {SUCCESS_RADIUS} m and {TIME_LIMIT} s",
+            sim.goal_tolerance, sim.time_limit
+        ));
+    }
+    worlds.iter().cloned().map(BarnWorld::new).collect()
 }
 
 /// One run, as BARN scores it.
@@ -286,6 +317,23 @@ pub struct BarnWorldRow {
     pub mean_score: f64,
 }
 
+/// How one planner's runs failed one way: BARN's "say why".
+#[derive(Clone, Debug, PartialEq, Serialize, utoipa::ToSchema)]
+pub struct BarnFailure {
+    /// Planner.
+    pub planner: String,
+    /// How the runs ended (never `reached`).
+    pub outcome: Outcome,
+    /// How many runs ended so.
+    pub runs: usize,
+    /// In how many worlds.
+    pub worlds: usize,
+    /// The world of the first such run, in plan order.
+    pub first_world: String,
+    /// That run's index.
+    pub first_run_index: u32,
+}
+
 /// Everything a BARN benchmark reports.
 #[derive(Clone, Debug, PartialEq, Serialize, utoipa::ToSchema)]
 pub struct BarnReport {
@@ -295,6 +343,8 @@ pub struct BarnReport {
     pub summary: Vec<BarnSummary>,
     /// Per world and planner.
     pub worlds: Vec<BarnWorldRow>,
+    /// Per planner, each way its runs failed, in [`Outcome::FAILURES`] order.
+    pub failures: Vec<BarnFailure>,
 }
 
 /// Scores the runs of an experiment over `worlds` by BARN's rules.
@@ -375,10 +425,32 @@ pub fn score_runs(worlds: &[BarnWorld], planners: &[String], records: &[RunRecor
             });
         }
     }
+    let mut failures = Vec::new();
+    for p in planners {
+        for outcome in Outcome::FAILURES {
+            let of: Vec<&BarnRun> = runs
+                .iter()
+                .filter(|r| &r.planner == p && r.outcome == outcome)
+                .collect();
+            let Some(first) = of.first() else { continue };
+            let mut in_worlds: Vec<&str> = of.iter().map(|r| r.world.as_str()).collect();
+            in_worlds.sort_unstable();
+            in_worlds.dedup();
+            failures.push(BarnFailure {
+                planner: p.clone(),
+                outcome,
+                runs: of.len(),
+                worlds: in_worlds.len(),
+                first_world: first.world.clone(),
+                first_run_index: first.run_index,
+            });
+        }
+    }
     BarnReport {
         runs,
         summary,
         worlds: rows,
+        failures,
     }
 }
 
@@ -392,6 +464,19 @@ pub fn benchmark(
     params: Params,
     threads: usize,
 ) -> Result<BarnReport, ExperimentError> {
+    benchmark_with_records(worlds, planners, runs, seed, params, threads).map(|(r, _)| r)
+}
+
+/// [`benchmark`], also handing back the run records (with trajectories), in plan
+/// order, for plots of the runs.
+pub fn benchmark_with_records(
+    worlds: &[BarnWorld],
+    planners: &[String],
+    runs: u32,
+    seed: u64,
+    params: Params,
+    threads: usize,
+) -> Result<(BarnReport, Vec<RunRecord>), ExperimentError> {
     let experiment = Experiment {
         worlds: worlds.iter().map(|w| w.world.clone()).collect(),
         planners: planners.to_vec(),
@@ -401,7 +486,7 @@ pub fn benchmark(
         params: rules(params),
     };
     let records = experiment.run(threads, |_| {})?;
-    Ok(score_runs(worlds, planners, &records))
+    Ok((score_runs(worlds, planners, &records), records))
 }
 
 #[cfg(test)]

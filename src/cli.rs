@@ -126,7 +126,8 @@ enum LogFormat {
 #[derive(Subcommand, Debug)]
 enum Command {
     /// Imports a Gazebo SDF world (.world, .sdf), a Moving AI map (.map) or a world
-    /// JSON file, validates it and prints the world JSON.
+    /// JSON file, validates it and prints the world JSON; or a ROS map_server map
+    /// (.yaml with its PGM or PNG image) and prints the map JSON (SPEC §7).
     Import {
         /// The file to import.
         file: PathBuf,
@@ -149,6 +150,11 @@ enum Command {
         /// (barn: SPEC §5); the name defaults to the file stem.
         #[arg(long, value_enum)]
         preset: Option<PresetArg>,
+        /// A BARN reference path (`path_N.npy`) to store in the world as its
+        /// `reference_path`, between its start and goal: what the service's BARN
+        /// scores need.
+        #[arg(long)]
+        reference: Option<PathBuf>,
     },
     /// Lists the built-in worlds.
     Worlds,
@@ -378,6 +384,11 @@ enum CliError {
     },
     #[error("{path}: {source}")]
     Import { path: String, source: ImportError },
+    #[error("{path}: {source}")]
+    RosMap {
+        path: String,
+        source: crate::import::rosmap::RosMapError,
+    },
     #[error("{0}")]
     World(#[from] WorldError),
     #[error("{0}")]
@@ -528,22 +539,57 @@ fn read_barn(dir: &Path) -> Result<Vec<crate::barn::BarnWorld>, CliError> {
             None,
             sdf::PoseSource::State,
         );
-        let world =
+        let mut world =
             sdf::import_sdf(&read(&path)?, &options).map_err(|source| CliError::Import {
                 path: path.display().to_string(),
                 source,
             })?;
         let npy = dir.join("path_files").join(format!("path_{n}.npy"));
-        let bytes = std::fs::read(&npy).map_err(|source| CliError::Read {
-            path: npy.display().to_string(),
-            source,
-        })?;
-        let cells = crate::barn::read_npy_pairs(&bytes)
-            .map_err(|e| CliError::Usage(format!("{}: {e}", npy.display())))?;
-        let reference = crate::barn::reference_path(&cells, world.start, world.goal);
-        out.push(crate::barn::BarnWorld { world, reference });
+        world.reference_path = read_reference(&npy, &world)?;
+        out.push(crate::barn::BarnWorld::new(world).map_err(CliError::Usage)?);
     }
     Ok(out)
+}
+
+/// A ROS map_server map: the YAML file and the image it names (relative to it),
+/// named `name` or after the YAML file.
+fn import_ros_map(
+    yaml_path: &Path,
+    name: Option<&str>,
+) -> Result<crate::occupancy::OccupancyMap, CliError> {
+    use crate::import::rosmap;
+    let text = read(yaml_path)?;
+    let wrap = |path: &Path| {
+        let path = path.display().to_string();
+        move |source| CliError::RosMap { path, source }
+    };
+    let yaml = rosmap::parse_yaml(&text).map_err(wrap(yaml_path))?;
+    let image_path = yaml_path
+        .parent()
+        .unwrap_or_else(|| Path::new("."))
+        .join(&yaml.image);
+    let bytes = std::fs::read(&image_path).map_err(|source| CliError::Read {
+        path: format!(
+            "{} (the image {} names)",
+            image_path.display(),
+            yaml_path.display()
+        ),
+        source,
+    })?;
+    let image = rosmap::decode_image(&bytes).map_err(wrap(&image_path))?;
+    let name = name.map_or_else(|| file_stem(yaml_path), str::to_string);
+    rosmap::occupancy(&yaml, &image, &name).map_err(wrap(yaml_path))
+}
+
+/// A BARN reference path from its `.npy` cells, between `world`'s start and goal.
+fn read_reference(npy: &Path, world: &crate::world::World) -> Result<Vec<Point>, CliError> {
+    let bytes = std::fs::read(npy).map_err(|source| CliError::Read {
+        path: npy.display().to_string(),
+        source,
+    })?;
+    let cells = crate::barn::read_npy_pairs(&bytes)
+        .map_err(|e| CliError::Usage(format!("{}: {e}", npy.display())))?;
+    Ok(crate::barn::reference_path(&cells, world.start, world.goal))
 }
 
 fn file_stem(path: &Path) -> String {
@@ -684,6 +730,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
             poses,
             cell_size,
             preset,
+            reference,
         } => {
             let opts = ImportOptions {
                 name,
@@ -696,7 +743,18 @@ fn run(cli: Cli) -> Result<(), CliError> {
                 cell_size,
                 preset: preset.map(|PresetArg::Barn| sdf::Preset::Barn),
             };
-            println!("{}", import_file(&file, &opts)?.to_json_pretty());
+            let ext = file.extension().map(|e| e.to_string_lossy().to_lowercase());
+            if matches!(ext.as_deref(), Some("yaml" | "yml")) {
+                let map = import_ros_map(&file, opts.name.as_deref())?;
+                println!("{}", map.to_json());
+                return Ok(());
+            }
+            let mut world = import_file(&file, &opts)?;
+            if let Some(npy) = reference {
+                world.reference_path = read_reference(&npy, &world)?;
+                world.validate(crate::burger::FOOTPRINT_RADIUS)?;
+            }
+            println!("{}", world.to_json_pretty());
         }
         Command::Worlds => {
             for name in world::builtin_names() {
@@ -837,14 +895,30 @@ fn run(cli: Cli) -> Result<(), CliError> {
             let params = params.resolve()?;
             let worlds = read_barn(&dir)?;
             let html_file = open_html(html.as_deref())?;
-            let report = crate::barn::benchmark(&worlds, &planners, runs, seed, params, threads)?;
+            let (report, records) = crate::barn::benchmark_with_records(
+                &worlds, &planners, runs, seed, params, threads,
+            )?;
             if let Some(file) = html_file {
+                // The first run of each (planner, ending) that failed, to plot.
+                let failing: Vec<(&World, &crate::run::RunRecord)> = report
+                    .failures
+                    .iter()
+                    .filter_map(|f| {
+                        let run = records.iter().find(|r| {
+                            r.planner == f.planner
+                                && r.world == f.first_world
+                                && r.run_index == f.first_run_index
+                        })?;
+                        let world = worlds.iter().find(|w| w.world.name == run.world)?;
+                        Some((&world.world, run))
+                    })
+                    .collect();
                 let body = format!(
                     "<h1>BARN benchmark</h1><p>{} worlds, {runs} runs per (world, planner), \
                      seed {seed}, robot {}. Made by <code>pathlab benchmark barn</code>.</p>{}",
                     worlds.len(),
                     robot.name(),
-                    crate::html::barn_report(&report)
+                    crate::html::barn_report(&report, &failing)
                 );
                 write_html(file, &crate::html::page("pathlab: BARN", &body, true))?;
             }

@@ -5,7 +5,7 @@
 //! free (the Moving AI convention, so benchmark optimal lengths apply as published).
 //! Cells are stored row-major; `Cell { x, y }` is (column, row).
 
-use crate::geometry::Point;
+use crate::geometry::{floor_i64, Point};
 use crate::world::World;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::SQRT_2;
@@ -232,6 +232,11 @@ impl Grid {
         changed
     }
 
+    /// The blocked mask, row-major from cell (0, 0): for searches that scan rows.
+    pub fn blocked_mask(&self) -> &[bool] {
+        &self.blocked
+    }
+
     /// Number of blocked cells.
     pub fn blocked_count(&self) -> usize {
         self.blocked.iter().filter(|b| **b).count()
@@ -303,6 +308,90 @@ impl Grid {
         }
     }
 
+    /// Calls `f` with the index of each cell the segment `a`–`b` passes through, in
+    /// order (Amanatides–Woo traversal), clipped to the map; `f` returns false to
+    /// stop early, and then so does `walk`. The segment is first clipped to the map
+    /// (Liang–Barsky), so the walk itself needs no bounds checks.
+    #[inline]
+    pub fn walk(&self, a: Point, b: Point, mut f: impl FnMut(usize) -> bool) -> bool {
+        let g = self;
+        let res = g.resolution();
+        let o = g.origin();
+        let (w, h) = (g.width() as i64, g.height() as i64);
+        // In cell units, relative to the map's corner.
+        let (ax, ay) = ((a[0] - o[0]) / res, (a[1] - o[1]) / res);
+        let (dx, dy) = ((b[0] - a[0]) / res, (b[1] - a[1]) / res);
+        // Clip the parameter range [0, 1] to the map rectangle, just inside it.
+        let (mut t0, mut t1) = (0.0f64, 1.0f64);
+        let hi = [w as f64 - 1e-9, h as f64 - 1e-9];
+        for (p, d, top) in [(ax, dx, hi[0]), (ay, dy, hi[1])] {
+            if d == 0.0 {
+                if p < 0.0 || p > top {
+                    return true;
+                }
+            } else {
+                let (ta, tb) = ((0.0 - p) / d, (top - p) / d);
+                let (lo_t, hi_t) = if ta < tb { (ta, tb) } else { (tb, ta) };
+                t0 = t0.max(lo_t);
+                t1 = t1.min(hi_t);
+            }
+        }
+        if t0 > t1 {
+            return true;
+        }
+        let (fx, fy) = (ax + t0 * dx, ay + t0 * dy);
+        let (bx, by) = (ax + t1 * dx, ay + t1 * dy);
+        let (mut x, mut y) = (floor_i64(fx).clamp(0, w - 1), floor_i64(fy).clamp(0, h - 1));
+        let (ex, ey) = (floor_i64(bx).clamp(0, w - 1), floor_i64(by).clamp(0, h - 1));
+        let step_x: i64 = if dx > 0.0 { 1 } else { -1 };
+        let step_y: i64 = if dy > 0.0 { 1 } else { -1 };
+        let t_dx = if dx != 0.0 {
+            (1.0 / dx).abs()
+        } else {
+            f64::INFINITY
+        };
+        let t_dy = if dy != 0.0 {
+            (1.0 / dy).abs()
+        } else {
+            f64::INFINITY
+        };
+        let mut t_x = if dx > 0.0 {
+            (x as f64 + 1.0 - fx) * t_dx
+        } else if dx < 0.0 {
+            (fx - x as f64) * t_dx
+        } else {
+            f64::INFINITY
+        };
+        let mut t_y = if dy > 0.0 {
+            (y as f64 + 1.0 - fy) * t_dy
+        } else if dy < 0.0 {
+            (fy - y as f64) * t_dy
+        } else {
+            f64::INFINITY
+        };
+        let steps = (ex - x).abs() + (ey - y).abs();
+        let mut idx = y * w + x;
+        for _ in 0..=steps {
+            if !f(idx as usize) {
+                return false;
+            }
+            if t_x < t_y {
+                t_x += t_dx;
+                x += step_x;
+                idx += step_x;
+            } else {
+                t_y += t_dy;
+                y += step_y;
+                idx += step_y * w;
+            }
+            // Rounding at a corner can step one cell past the end: stop there.
+            if x < 0 || y < 0 || x >= w || y >= h {
+                break;
+            }
+        }
+        true
+    }
+
     /// The cost of moving from `a` to neighbour `b`, or `None` if the move is illegal.
     pub fn move_cost(&self, a: Cell, b: Cell) -> Option<f64> {
         if self.is_blocked(a) || self.is_blocked(b) {
@@ -368,6 +457,7 @@ mod tests {
             goal: [3.5, 3.5],
             obstacles: vec![OrientedBox::axis_aligned([2.0, 2.0], [1.0, 1.0]).into()],
             walls: vec![],
+            reference_path: vec![],
         };
         let g = Grid::from_world(&w, 0.5, 0.0).unwrap();
         assert_eq!((g.width(), g.height()), (8, 8));
@@ -406,6 +496,7 @@ mod tests {
             goal: [3.7, 3.7],
             obstacles: vec![circle.into()],
             walls: vec![],
+            reference_path: vec![],
         };
         let g = Grid::from_world(&w, 0.1, 0.2).unwrap();
         let mut blocked = 0;

@@ -557,7 +557,13 @@ pub fn paper_report(report: &crate::paper::PaperReport, runs: u32, seed: u64) ->
 
 /// The BARN benchmark as HTML: the summary, the difficulty plot, one row per
 /// world.
-pub fn barn_report(report: &crate::barn::BarnReport) -> String {
+///
+/// `failing` holds, for the failures table's rows, a failing run and its world
+/// to plot (the CLI has the records; the service's report has none).
+pub fn barn_report(
+    report: &crate::barn::BarnReport,
+    failing: &[(&crate::world::World, &RunRecord)],
+) -> String {
     let mut out = String::from(
         "<section class=\"barn\"><h2>Summary</h2>\n<table class=\"barn-summary\"><thead><tr>\
          <th>planner</th><th>runs</th><th>success</th><th>collision</th><th>timeout</th>\
@@ -603,7 +609,61 @@ pub fn barn_report(report: &crate::barn::BarnReport) -> String {
             r.mean_score
         );
     }
-    out.push_str("</tbody></table>\n</section>\n");
+    out.push_str("</tbody></table>\n");
+    out.push_str(&barn_failures(report, failing));
+    out.push_str("</section>\n");
+    out
+}
+
+/// Why runs failed: per planner and ending, how many runs in how many worlds,
+/// the first such run, and a plot of each given failing run.
+fn barn_failures(
+    report: &crate::barn::BarnReport,
+    failing: &[(&crate::world::World, &RunRecord)],
+) -> String {
+    let mut out = String::from("<h2>Failures</h2>\n");
+    if report.failures.is_empty() {
+        out.push_str("<p>No run failed.</p>\n");
+        return out;
+    }
+    out.push_str(
+        "<table class=\"barn-failures\"><thead><tr><th>planner</th><th>ending</th>\
+         <th>runs</th><th>worlds</th><th>first run</th></tr></thead><tbody>\n",
+    );
+    for f in &report.failures {
+        let _ = writeln!(
+            out,
+            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{} run {}</td></tr>",
+            esc(&f.planner),
+            f.outcome.name(),
+            f.runs,
+            f.worlds,
+            esc(&f.first_world),
+            f.first_run_index
+        );
+    }
+    out.push_str("</tbody></table>\n");
+    if !failing.is_empty() {
+        out.push_str("<div class=\"plots failing\">");
+        for (world, run) in failing {
+            out.push_str("<figure>");
+            match plots::run_svg(world, run) {
+                Ok(svg) => out.push_str(&svg),
+                Err(e) => {
+                    let _ = write!(out, "<p class=\"na\">{}</p>", esc(&e.to_string()));
+                }
+            }
+            let _ = write!(
+                out,
+                "<figcaption>{} in {}, run {}: {}</figcaption></figure>",
+                esc(&run.planner),
+                esc(&world.name),
+                run.run_index,
+                run.outcome.name()
+            );
+        }
+        out.push_str("</div>\n");
+    }
     out
 }
 

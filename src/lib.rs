@@ -11,8 +11,12 @@
 //! * [`burger`]: the robot's physical figures (SPEC §2).
 //! * [`geometry`]: points, oriented boxes, exact distances (via `parry2d`).
 //! * [`world`]: the world model, its validation, and the built-in worlds.
-//! * [`import`]: Gazebo SDF and Moving AI importers, text in, world out.
+//! * [`import`]: Gazebo SDF and Moving AI importers, text in, world out; ROS
+//!   map_server maps (YAML + PGM/PNG) into occupancy maps.
 //! * [`metrics`]: the paper's metrics and the exact ones (SPEC §3).
+//! * [`occupancy`]: occupancy maps shaped like ROS's `nav_msgs/OccupancyGrid`.
+//! * [`paths`]: path queries on them: exact distance-transform inflation, a grid
+//!   search, line-of-sight shortening.
 //! * [`analysis`]: Pareto fronts, the paper's best rule, t-tests.
 //! * [`grid`]: the 8-connected occupancy grid, rasterised from a world or a map.
 //! * [`search`]: A*, Fringe Search and D* Lite, one file each, one signature.
@@ -66,7 +70,9 @@ pub mod import;
 pub mod integral;
 pub mod listen;
 pub mod metrics;
+pub mod occupancy;
 pub mod paper;
+pub mod paths;
 pub mod planners;
 pub mod plots;
 pub mod profile;

@@ -302,6 +302,7 @@ mod tests {
                 crate::geometry::OrientedBox::axis_aligned([0.0, 0.0], [1.0, 1.0]).into(),
             ],
             walls: vec![],
+            reference_path: vec![],
         }
     }
 
@@ -399,6 +400,7 @@ mod tests {
             }
             .into()],
             walls: vec![],
+            reference_path: vec![],
         };
         let m = evaluate(&w, &[[-4.0, 1.5], [4.0, 1.5]]).unwrap();
         assert!(
@@ -434,6 +436,7 @@ mod kd_stress {
             goal: [20000.5, 20000.5],
             obstacles: vec![],
             walls: vec![],
+            reference_path: vec![],
         };
         for i in 0..5000 {
             let b: Shape =

@@ -219,6 +219,49 @@ pub fn path_in_both_frames_svg(
     Ok(svg)
 }
 
+/// One run over its world: the planned turning points thin, the executed
+/// trajectory bold in the planner's colour, and a black cross where the run
+/// ended; the caption says how it ended. What a failing run looks like.
+pub fn run_svg(world: &World, run: &RunRecord) -> Result<String> {
+    let (w, h, _) = map_size(world);
+    let c = planner_colour(&run.planner);
+    let caption = format!(
+        "{} in {}, run {}: {} at {:.1} s",
+        run.planner,
+        world.name,
+        run.run_index,
+        run.outcome.name(),
+        run.sim_time_s
+    );
+    let driven: Vec<(f64, f64)> = run.trajectory.iter().map(|s| (s[1], s[2])).collect();
+    let planned: Vec<(f64, f64)> = run.path.iter().map(|p| (p[0], p[1])).collect();
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area();
+        root.fill(&WHITE).map_err(draw_err)?;
+        let mut chart = world_chart(&root, world, &caption)?;
+        chart
+            .draw_series(std::iter::once(PathElement::new(
+                planned,
+                c.mix(0.5).stroke_width(1),
+            )))
+            .map_err(draw_err)?;
+        chart
+            .draw_series(std::iter::once(PathElement::new(
+                driven.clone(),
+                c.stroke_width(3),
+            )))
+            .map_err(draw_err)?;
+        if let Some(&end) = driven.last() {
+            chart
+                .draw_series(std::iter::once(Cross::new(end, 7, BLACK.stroke_width(3))))
+                .map_err(draw_err)?;
+        }
+        root.present().map_err(draw_err)?;
+    }
+    Ok(svg)
+}
+
 /// BARN's difficulty plot: success and mean score per world against its
 /// difficulty (reference length over the straight line), one series per
 /// planner, side by side.
@@ -262,13 +305,20 @@ pub fn barn_difficulty_svg(report: &crate::barn::BarnReport) -> Result<String> {
                 .light_line_style(RGBColor(240, 240, 240))
                 .draw()
                 .map_err(draw_err)?;
-            for p in &planners {
+            for (k, p) in planners.iter().enumerate() {
                 let c = planner_colour(p);
+                // Planners that score alike would hide one another: each series
+                // sits a little apart along x (within ±1.5% of the axis).
+                let shift = if planners.len() > 1 {
+                    (k as f64 / (planners.len() - 1) as f64 - 0.5) * 0.03 * (hi - lo)
+                } else {
+                    0.0
+                };
                 let points: Vec<(f64, f64)> = report
                     .worlds
                     .iter()
                     .filter(|r| r.planner == *p)
-                    .map(|r| (r.difficulty, pick(r)))
+                    .map(|r| (r.difficulty + shift, pick(r)))
                     .collect();
                 chart
                     .draw_series(points.iter().map(|&q| Circle::new(q, 3, c.filled())))

@@ -479,6 +479,21 @@ pub fn barn_text(report: &crate::barn::BarnReport, runs: u32, seed: u64) -> Stri
             s.mean_score
         );
     }
+    if !report.failures.is_empty() {
+        let _ = writeln!(out, "\nfailures: planner, ending, runs, worlds, first run");
+        for f in &report.failures {
+            let _ = writeln!(
+                out,
+                "  {:<12} {:<10} {:>5} {:>6}  {} run {}",
+                f.planner,
+                f.outcome.name(),
+                f.runs,
+                f.worlds,
+                f.first_world,
+                f.first_run_index
+            );
+        }
+    }
     let planners: Vec<&str> = report.summary.iter().map(|s| s.planner.as_str()).collect();
     let _ = writeln!(
         out,

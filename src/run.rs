@@ -158,7 +158,7 @@ pub enum RunError {
 /// The oracle's length for a world at the planner config's clearance, if a path exists.
 pub fn oracle_length(world: &World, cfg: &PlannerConfig) -> Option<f64> {
     crate::visibility::shortest_path(world, cfg.oracle_clearance, world.start, world.goal)
-        .map(|p| crate::metrics::path_length(&p))
+        .map(|p| p.length)
 }
 
 /// Runs one simulation. `oracle` is the world's oracle length, when the caller has

@@ -71,6 +71,12 @@ pub struct World {
     #[serde(default)]
     #[schema(max_items = 10000)]
     pub walls: Vec<Shape>,
+    /// A benchmark's reference path from start to goal, if the world comes with
+    /// one (m; at most 10,000 points): BARN's, whose length at 2 m/s is the t_opt
+    /// of its score (SPEC §5). Planning never reads it.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    #[schema(value_type = Vec<crate::geometry::PointSchema>, max_items = 10000)]
+    pub reference_path: Vec<Point>,
 }
 
 /// Why a world is not acceptable.
@@ -143,6 +149,7 @@ impl World {
             goal: swap(self.goal),
             obstacles: self.obstacles.iter().map(Shape::mirrored).collect(),
             walls: self.walls.iter().map(Shape::mirrored).collect(),
+            reference_path: self.reference_path.iter().map(|&p| swap(p)).collect(),
         }
     }
 
@@ -177,6 +184,18 @@ impl World {
                 "obstacles",
                 format!("and walls hold {total} boxes; the limit is {MAX_BOXES}"),
             ));
+        }
+        if self.reference_path.len() > MAX_BOXES {
+            return Err(invalid(
+                "reference_path",
+                format!(
+                    "holds {} points; the limit is {MAX_BOXES}",
+                    self.reference_path.len()
+                ),
+            ));
+        }
+        for (i, p) in self.reference_path.iter().enumerate() {
+            check_finite(&format!("reference_path[{i}]"), p)?;
         }
         for (list, shapes) in [("obstacles", &self.obstacles), ("walls", &self.walls)] {
             for (i, shape) in shapes.iter().enumerate() {
@@ -277,6 +296,7 @@ mod tests {
             goal: [9.0, 9.0],
             obstacles: vec![OrientedBox::axis_aligned([5.0, 5.0], [1.0, 1.0]).into()],
             walls: vec![],
+            reference_path: vec![],
         }
     }
 

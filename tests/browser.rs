@@ -100,6 +100,10 @@ async fn the_experiment_page_renders_tables_and_plots_in_chromium() {
 
     let url = server.url(&format!("/experiments/{id}"));
     let dom = headless(browser, &["--dump-dom"], &url);
+    let easy = pathlab::world::builtin("easy").unwrap();
+    let oracle = pathlab::run::oracle_length(&easy, &pathlab::run::Params::default().planner)
+        .expect("easy has an oracle path");
+    let oracle_line = format!("Oracle length <b>{oracle:.3} m</b>");
     for needle in [
         "<table class=\"success\"",
         "<table class=\"best\" data-metrics=\"paper\"",
@@ -110,7 +114,7 @@ async fn the_experiment_page_renders_tables_and_plots_in_chromium() {
         "<table class=\"stats\" data-metrics=\"exact\"",
         "<table class=\"success-ci\"",
         "<table id=\"runs\"",
-        "Oracle length <b>13.037 m</b>",
+        oracle_line.as_str(),
         "runs.csv",
     ] {
         assert!(dom.contains(needle), "the rendered page lacks {needle}");

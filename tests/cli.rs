@@ -406,13 +406,13 @@ fn benchmark_barn_scores_by_barns_rules() {
                 None,
                 PoseSource::State,
             );
-            let world = import_sdf(&text, &opts).unwrap();
+            let mut world = import_sdf(&text, &opts).unwrap();
             let cells = pathlab::barn::read_npy_pairs(
                 &std::fs::read(dir.join(format!("path_files/path_{n}.npy"))).unwrap(),
             )
             .unwrap();
-            let reference = pathlab::barn::reference_path(&cells, world.start, world.goal);
-            pathlab::barn::BarnWorld { world, reference }
+            world.reference_path = pathlab::barn::reference_path(&cells, world.start, world.goal);
+            pathlab::barn::BarnWorld::new(world).unwrap()
         })
         .collect();
     let planners = vec!["astar".to_string(), "psofs".to_string()];
@@ -432,6 +432,33 @@ fn benchmark_barn_scores_by_barns_rules() {
         assert!((r["score"].as_f64().unwrap() - expect).abs() < 1e-12, "{r}");
         assert!(t <= 100.0 + 1e-9);
     }
+    // Every failing (planner, ending) once, counting exactly its runs, first run first.
+    let runs = served["runs"].as_array().unwrap();
+    let mut expected = 0;
+    for p in ["astar", "psofs"] {
+        for ending in ["collision", "timeout", "stuck", "no_path", "missed"] {
+            let of: Vec<&serde_json::Value> = runs
+                .iter()
+                .filter(|r| r["planner"] == p && r["outcome"] == ending)
+                .collect();
+            let row = served["failures"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .find(|f| f["planner"] == p && f["outcome"] == ending);
+            match (of.first(), row) {
+                (None, None) => {}
+                (Some(first), Some(row)) => {
+                    expected += 1;
+                    assert_eq!(row["runs"], of.len());
+                    assert_eq!(row["first_world"], first["world"]);
+                    assert_eq!(row["first_run_index"], first["run_index"]);
+                }
+                (a, b) => panic!("{p} {ending}: runs {a:?}, row {b:?}"),
+            }
+        }
+    }
+    assert_eq!(served["failures"].as_array().unwrap().len(), expected);
     assert_eq!(served["summary"][0]["runs"], 4);
     assert_eq!(served["worlds"].as_array().unwrap().len(), 4);
     let (code, text, _) = pathlab(&["benchmark", "barn", d, "--runs", "1", "--planners", "astar"]);
@@ -440,6 +467,7 @@ fn benchmark_barn_scores_by_barns_rules() {
         text.contains("BARN: 2 worlds") && text.contains("world_297"),
         "{text}"
     );
+
     let html = dir.join("barn.html");
     let (code, _, err) = pathlab(&[
         "benchmark",
@@ -449,12 +477,32 @@ fn benchmark_barn_scores_by_barns_rules() {
         "1",
         "--planners",
         "astar,psod",
+        "--params",
+        // Too slow to cover 10 m in 100 s: every run times out.
+        r#"{"sim": {"max_speed": 0.05}}"#,
         "--html",
         html.to_str().unwrap(),
     ]);
     assert_eq!(code, 0, "{err}");
     let page = std::fs::read_to_string(&html).unwrap();
-    assert_eq!(page.matches("<svg").count(), 1);
+    // The difficulty plot, and one plot per (planner, ending) that failed.
+    assert_eq!(page.matches("<svg").count(), 3);
+    let failures = &page[page.find("<table class=\"barn-failures\">").unwrap()..];
+    let failures = &failures[..failures.find("</table>").unwrap()];
+    assert_eq!(
+        failures
+            .matches("<td>timeout</td><td>2</td><td>2</td><td>world_297 run 0</td>")
+            .count()
+            + failures
+                .matches("<td>timeout</td><td>2</td><td>2</td><td>world_3 run 0</td>")
+                .count(),
+        2,
+        "{failures}"
+    );
+    assert!(
+        page.contains("astar in world_3, run 0: timeout")
+            || page.contains("astar in world_297, run 0: timeout")
+    );
     assert!(
         page.contains("BARN: success per world by difficulty")
             && page.contains("BARN: mean score per world by difficulty")
@@ -543,4 +591,103 @@ fn the_jackal_profile_and_overrides() {
         err.contains("sim.lidar_fov_deg must be a number > 0 and at most 360"),
         "{err}"
     );
+}
+
+/// SPEC §7: a map_server map written by a small generator here (a 40 x 30 room
+/// as map_saver writes it: walls 0, free 254, unknown 205 beyond what a robot in the
+/// middle saw, top image row first, with its header comment) imports as the
+/// generator's grid, rows flipped so that row 0 is the image's bottom; the same
+/// pixels as an RGB PNG import the same. Errors name the file and the key or byte.
+#[test]
+fn ros_maps_import_as_their_generator_drew_them() {
+    let dir = std::env::temp_dir().join(format!("pathlab-rosmap-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (w, h) = (40usize, 30usize);
+    // The generator's grid, in map coordinates (y up from the origin).
+    let cell = |x: usize, y: usize| -> i8 {
+        let seen = (x as i64 - 20).pow(2) + (y as i64 - 15).pow(2) <= 144;
+        if !seen {
+            -1
+        } else if x == 10 || y == 5 {
+            100
+        } else {
+            0
+        }
+    };
+    let pixel = |v: i8| match v {
+        100 => 0u8,
+        0 => 254,
+        _ => 205,
+    };
+    let mut pgm = format!("P5\n# CREATOR: map_saver.cpp 0.050 m/pix\n{w} {h}\n255\n").into_bytes();
+    let mut rgb = Vec::new();
+    for row in 0..h {
+        for x in 0..w {
+            let p = pixel(cell(x, h - 1 - row));
+            pgm.push(p);
+            rgb.extend([p, p, p]);
+        }
+    }
+    std::fs::write(dir.join("room.pgm"), &pgm).unwrap();
+    {
+        let file = std::fs::File::create(dir.join("room.png")).unwrap();
+        let mut enc = png::Encoder::new(std::io::BufWriter::new(file), w as u32, h as u32);
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        enc.write_header().unwrap().write_image_data(&rgb).unwrap();
+    }
+    let yaml = |image: &str| {
+        format!(
+            "image: {image}\nmode: trinary\nresolution: 0.050000\n\
+             origin: [-10.000000, -5.000000, 0.000000]\nnegate: 0\n\
+             occupied_thresh: 0.65\nfree_thresh: 0.196\n\n"
+        )
+    };
+    for image in ["room.pgm", "room.png"] {
+        let file = dir.join(format!("{image}.yaml"));
+        std::fs::write(&file, yaml(image)).unwrap();
+        let (code, out, err) = pathlab(&["import", file.to_str().unwrap(), "--name", "room"]);
+        assert_eq!(code, 0, "{err}");
+        let map: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+        assert_eq!(map["name"], "room");
+        assert_eq!(
+            (map["width"].as_u64(), map["height"].as_u64()),
+            (Some(40), Some(30))
+        );
+        assert_eq!(map["resolution"], 0.05);
+        assert_eq!(map["origin"], serde_json::json!([-10.0, -5.0, 0.0]));
+        let data = map["data"].as_array().unwrap();
+        for y in 0..h {
+            for x in 0..w {
+                assert_eq!(data[y * w + x], cell(x, y), "{image}: cell ({x}, {y})");
+            }
+        }
+    }
+    // Errors: the image it names is missing; a key is missing; the PGM is cut short.
+    let missing = dir.join("missing.yaml");
+    std::fs::write(&missing, yaml("nowhere.pgm")).unwrap();
+    let (code, _, err) = pathlab(&["import", missing.to_str().unwrap()]);
+    assert_ne!(code, 0);
+    assert!(
+        err.contains("nowhere.pgm") && err.contains("missing.yaml"),
+        "{err}"
+    );
+    let no_res = dir.join("no_res.yaml");
+    std::fs::write(
+        &no_res,
+        yaml("room.pgm").replace("resolution: 0.050000\n", ""),
+    )
+    .unwrap();
+    let (_, _, err) = pathlab(&["import", no_res.to_str().unwrap()]);
+    assert!(err.contains("missing field `resolution`"), "{err}");
+    std::fs::write(dir.join("short.pgm"), &pgm[..pgm.len() - 10]).unwrap();
+    let short = dir.join("short.yaml");
+    std::fs::write(&short, yaml("short.pgm")).unwrap();
+    let (_, _, err) = pathlab(&["import", short.to_str().unwrap()]);
+    assert!(
+        err.contains("short.pgm: PGM at byte")
+            && err.contains("need 1200 bytes, the file has 1190"),
+        "{err}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -110,7 +110,7 @@ fn schemathesis_finds_nothing() {
         "schemathesis found problems (see above)"
     );
     // It really ran every phase and operation, and walked the links.
-    assert!(stdout.contains("23 selected / 23 total"), "operations");
+    assert!(stdout.contains("24 selected / 24 total"), "operations");
     for phase in ["Coverage", "Fuzzing", "Stateful"] {
         assert!(
             stdout.contains(&format!("✅  {phase}")),

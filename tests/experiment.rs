@@ -183,6 +183,7 @@ fn each_ending() {
         goal: [4.5, 2.0],
         obstacles: vec![],
         walls: ring([4.5, 2.0]),
+        reference_path: vec![],
     };
     for planner in ["astar", "psofs", "psod"] {
         let r = execute(&closed, planner, 1, 0, &Params::default(), None).unwrap();

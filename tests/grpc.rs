@@ -238,6 +238,7 @@ async fn grpc_mirrors_rest_and_the_library_on(db: &str) {
             params_json: String::new(),
             priority: 0,
             seeds: vec![5, 6],
+            robot: String::new(),
         })
         .await
         .unwrap()
@@ -384,6 +385,7 @@ async fn grpc_mirrors_rest_and_the_library_on(db: &str) {
             params_json: String::new(),
             priority: 0,
             seeds: vec![],
+            robot: String::new(),
         })
         .await
         .unwrap_err();
@@ -398,6 +400,7 @@ async fn grpc_mirrors_rest_and_the_library_on(db: &str) {
             params_json: r#"{"sim": {"dt": "fast"}}"#.into(),
             priority: 0,
             seeds: vec![],
+            robot: String::new(),
         })
         .await
         .unwrap_err();
@@ -419,10 +422,45 @@ async fn grpc_mirrors_rest_and_the_library_on(db: &str) {
         bad_seeds.message()
     );
     assert!(
-        bad_params.message().contains("sim.dt"),
+        bad_params.message().contains("params_json.sim.dt"),
         "{}",
         bad_params.message()
     );
+    // The robot: unknown names are refused; the Jackal's figures are stored,
+    // with params_json laid over them.
+    let bad_robot = experiments
+        .submit(proto::SubmitRequest {
+            worlds: vec!["room".into()],
+            planners: vec!["astar".into()],
+            runs: 1,
+            robot: "husky".into(),
+            ..Default::default()
+        })
+        .await
+        .unwrap_err();
+    assert_eq!(bad_robot.code(), Code::InvalidArgument);
+    assert!(bad_robot
+        .message()
+        .contains("robot: unknown robot \"husky\""));
+    let jackal = experiments
+        .submit(proto::SubmitRequest {
+            worlds: vec!["room".into()],
+            planners: vec!["astar".into()],
+            runs: 1,
+            robot: "jackal".into(),
+            params_json: r#"{"sim": {"max_speed": 0.4}}"#.into(),
+            ..Default::default()
+        })
+        .await
+        .unwrap()
+        .into_inner();
+    let spec: serde_json::Value = serde_json::from_str(&jackal.spec_json).unwrap();
+    assert_eq!(spec["robot"], "jackal");
+    let expect = pathlab::profile::RobotProfile::Jackal
+        .params_with(&serde_json::json!({"sim": {"max_speed": 0.4}}))
+        .unwrap();
+    let stored: Params = serde_json::from_value(spec["params"].clone()).unwrap();
+    assert_eq!(stored, expect);
     let too_many = experiments
         .submit(proto::SubmitRequest {
             worlds: vec!["room".into()],
@@ -432,6 +470,7 @@ async fn grpc_mirrors_rest_and_the_library_on(db: &str) {
             params_json: String::new(),
             priority: 0,
             seeds: vec![],
+            robot: String::new(),
         })
         .await
         .unwrap_err();
@@ -463,7 +502,8 @@ async fn grpc_mirrors_rest_and_the_library_on(db: &str) {
             .into_inner()
             .experiments
             .len(),
-        1
+        2,
+        "the first experiment and the Jackal's; the refused ones left nothing"
     );
 }
 
@@ -480,6 +520,7 @@ async fn queue_full_is_resource_exhausted() {
             params_json: String::new(),
             priority: 0,
             seeds: vec![],
+            robot: String::new(),
         })
         .await
         .unwrap_err();
@@ -630,4 +671,126 @@ fn python_grpcio_works_from_reflection_alone() {
         .map(|p| [p["x"].as_f64().unwrap(), p["y"].as_f64().unwrap()])
         .collect();
     assert_eq!(path, expected.path);
+}
+
+/// BARN over gRPC: world_3 with its reference path as a World message (the path
+/// travels in `reference_path`), an experiment with the Jackal by BARN's rules, and
+/// `GetBarn` equal to the library's `barn::benchmark`; without BARN's rules,
+/// INVALID_ARGUMENT. Reads `../shared/data/barn/`.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn barn_report_over_grpc_equals_the_library() {
+    let Some(dir) = common::shared_data("barn") else {
+        return;
+    };
+    use pathlab::import::sdf::{import_sdf, PoseSource, Preset, SdfOptions};
+    let text = std::fs::read_to_string(dir.join("worlds/world_3.world")).unwrap();
+    let opts = SdfOptions::chosen(
+        Some(Preset::Barn),
+        Some("world_3".into()),
+        None,
+        None,
+        PoseSource::State,
+    );
+    let mut world = import_sdf(&text, &opts).unwrap();
+    let cells =
+        pathlab::barn::read_npy_pairs(&std::fs::read(dir.join("path_files/path_3.npy")).unwrap())
+            .unwrap();
+    world.reference_path = pathlab::barn::reference_path(&cells, world.start, world.goal);
+    let server = Server::start("sqlite::memory:", &["--workers", "2"]);
+    let ch = channel(&server).await;
+    let created = WorldsClient::new(ch.clone())
+        .create_world(proto::CreateWorldRequest {
+            source: Some(proto::create_world_request::Source::World(
+                pathlab::api::grpc::world_out(&world),
+            )),
+            ..Default::default()
+        })
+        .await
+        .unwrap()
+        .into_inner();
+    assert_eq!(
+        created.world.unwrap().reference_path.len(),
+        world.reference_path.len()
+    );
+    let mut experiments = ExperimentsClient::new(ch);
+    let submit = |params_json: &str| proto::SubmitRequest {
+        worlds: vec!["world_3".into()],
+        planners: vec!["astar".into(), "psofs".into()],
+        runs: 2,
+        seed: 1,
+        robot: "jackal".into(),
+        params_json: params_json.into(),
+        ..Default::default()
+    };
+    let id = experiments
+        .submit(submit(
+            r#"{"sim": {"goal_tolerance": 1, "time_limit": 100}}"#,
+        ))
+        .await
+        .unwrap()
+        .into_inner()
+        .id;
+    let mut watch = experiments
+        .watch(proto::GetExperimentRequest { id: id.clone() })
+        .await
+        .unwrap()
+        .into_inner();
+    while let Some(e) = watch.next().await {
+        if e.unwrap().status == "done" {
+            break;
+        }
+    }
+    let served = experiments
+        .get_barn(proto::GetExperimentRequest { id })
+        .await
+        .unwrap()
+        .into_inner();
+    let planners = vec!["astar".to_string(), "psofs".to_string()];
+    let library = pathlab::barn::benchmark(
+        &[pathlab::barn::BarnWorld::new(world).unwrap()],
+        &planners,
+        2,
+        1,
+        pathlab::profile::RobotProfile::Jackal.params(),
+        1,
+    )
+    .unwrap();
+    assert_eq!(served.runs.len(), 4);
+    for (s, l) in served.runs.iter().zip(&library.runs) {
+        assert_eq!(
+            (&s.world, &s.planner, s.run_index, s.outcome.as_str()),
+            (&l.world, &l.planner, l.run_index, l.outcome.name())
+        );
+        assert_eq!((s.time_s, s.score, s.length), (l.time_s, l.score, l.length));
+    }
+    for (s, l) in served.summary.iter().zip(&library.summary) {
+        assert_eq!(
+            (&s.planner, s.runs, s.success, s.mean_time_s, s.mean_score),
+            (
+                &l.planner,
+                l.runs as u64,
+                l.success,
+                l.mean_time_s,
+                l.mean_score
+            )
+        );
+    }
+    assert_eq!(served.worlds.len(), library.worlds.len());
+    assert_eq!(served.failures.len(), library.failures.len());
+    let loose = experiments
+        .submit(submit(""))
+        .await
+        .unwrap()
+        .into_inner()
+        .id;
+    let refused = experiments
+        .get_barn(proto::GetExperimentRequest { id: loose })
+        .await
+        .unwrap_err();
+    assert_eq!(refused.code(), Code::InvalidArgument);
+    assert!(
+        refused.message().contains("params.sim.goal_tolerance"),
+        "{}",
+        refused.message()
+    );
 }

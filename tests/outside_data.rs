@@ -119,16 +119,71 @@ fn paper_worked_example_table_2() {
     assert_eq!(round2(m.paper.safety.unwrap()), 0.58);
 }
 
+/// The Moving AI arena map and its 160 problems, if `../shared/data/movingai` is here.
+fn arena() -> Option<(pathlab::grid::Grid, Vec<pathlab::import::movingai::Problem>)> {
+    let map = shared_data("movingai/arena.map")?;
+    let scen = shared_data("movingai/arena.map.scen")?;
+    Some((
+        parse_map(&std::fs::read_to_string(map).unwrap()).unwrap(),
+        parse_scen(&std::fs::read_to_string(scen).unwrap()).unwrap(),
+    ))
+}
+
+/// The path query pipeline on the arena as an occupancy map (0.05 m cells, '@'
+/// cells 100, radius 0): every problem's grid length is its optimal length in
+/// metres, for every search, and the shortened path is no longer and stays visible.
 #[test]
-fn arena_optimal_lengths_all_algorithms() {
-    let (Some(map), Some(scen)) = (
-        shared_data("movingai/arena.map"),
-        shared_data("movingai/arena.map.scen"),
-    ) else {
+fn arena_path_queries_are_optimal_before_shortening() {
+    use pathlab::occupancy::OccupancyMap;
+    use pathlab::paths::{plan, Inflated, Unknown};
+    let Some((grid, problems)) = arena() else {
         return;
     };
-    let grid = parse_map(&std::fs::read_to_string(map).unwrap()).unwrap();
-    let problems = parse_scen(&std::fs::read_to_string(scen).unwrap()).unwrap();
+    let res = 0.05;
+    let occupancy = OccupancyMap {
+        name: "arena".into(),
+        resolution: res,
+        origin: [2.0, -3.0, 0.0],
+        width: grid.width(),
+        height: grid.height(),
+        data: (0..grid.width() * grid.height())
+            .map(|i| {
+                if grid.is_blocked(grid.cell(i)) {
+                    100
+                } else {
+                    0
+                }
+            })
+            .collect(),
+    };
+    occupancy.validate().unwrap();
+    let inflated = Inflated::new(&occupancy, 0.0, 65, Unknown::Free).unwrap();
+    let centre = |c: pathlab::grid::Cell| {
+        [
+            2.0 + (c.x as f64 + 0.5) * res,
+            -3.0 + (c.y as f64 + 0.5) * res,
+        ]
+    };
+    for algo in Algorithm::ALL {
+        for p in &problems {
+            let a = plan(&inflated, centre(p.start), centre(p.goal), algo).unwrap();
+            assert!(
+                (a.grid_length - p.optimal * res).abs() <= 1e-3 * res,
+                "{algo}: {} vs {} for {p:?}",
+                a.grid_length,
+                p.optimal * res
+            );
+            assert!(a.length <= a.grid_length + 1e-9, "{algo}: {a:?}");
+            assert!(a.path.windows(2).all(|w| inflated.visible(w[0], w[1])));
+        }
+    }
+}
+
+#[test]
+fn arena_optimal_lengths_all_algorithms() {
+    let Some((grid, problems)) = arena() else {
+        return;
+    };
     assert_eq!(problems.len(), 160);
     for algo in Algorithm::ALL {
         for p in &problems {
@@ -195,12 +250,13 @@ fn oracle_lengths_match_spec() {
         let w = pathlab::world::builtin(name).unwrap();
         for (c, expect) in [(0.105, at_footprint), (0.3, at_03)] {
             let p = shortest_path(&w, c, w.start, w.goal).unwrap();
-            let l = path_length(&p);
+            let l = p.length;
+            assert!(path_length(&p.waypoints) - l < 1e-3 * l);
             assert!(
                 (l - expect).abs() <= 0.005 + 1e-9,
                 "{name} at {c}: {l} vs {expect}"
             );
-            let clear = pathlab::metrics::clearance(w.shapes(), &w.bounds, &p);
+            let clear = pathlab::metrics::clearance(w.shapes(), &w.bounds, &p.waypoints);
             assert!(clear >= c - 1e-6, "{name}: clearance {clear} < {c}");
         }
     }

@@ -1587,3 +1587,173 @@ async fn the_comparison_table_is_the_librarys_over_the_stored_runs() {
         .unwrap();
     assert_eq!(r.status(), StatusCode::UNPROCESSABLE_ENTITY);
 }
+
+/// SPEC §5 through the service: BARN worlds imported by the CLI with their
+/// reference paths and uploaded as JSON (the README's loop), one experiment with
+/// the Jackal profile under BARN's rules, and `/barn` equal to the library's
+/// `barn::benchmark` over the same worlds. Reads `../shared/data/barn/`.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn barn_worlds_upload_and_score_with_the_jackal_as_the_library_does() {
+    let Some(dir) = common::shared_data("barn") else {
+        return;
+    };
+    let server = Server::start("sqlite::memory:", &["--workers", "2"]);
+    let c = reqwest::Client::new();
+    let mut worlds = Vec::new();
+    for n in [3, 9] {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_pathlab"))
+            .arg("import")
+            .arg(dir.join(format!("worlds/world_{n}.world")))
+            .args(["--preset", "barn", "--reference"])
+            .arg(dir.join(format!("path_files/path_{n}.npy")))
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let r = c
+            .post(server.url("/v1/worlds"))
+            .header("content-type", "application/json")
+            .body(out.stdout.clone())
+            .send()
+            .await
+            .unwrap();
+        assert_eq!(r.status(), StatusCode::CREATED);
+        let world = World::from_json(std::str::from_utf8(&out.stdout).unwrap()).unwrap();
+        assert!(world.reference_path.len() > 2);
+        worlds.push(pathlab::barn::BarnWorld::new(world).unwrap());
+    }
+    let rules = json!({"sim": {"goal_tolerance": 1.0, "time_limit": 100.0}});
+    // Refused: an unknown robot, a mistyped override. Nothing is stored.
+    for (body, needle) in [
+        (
+            json!({"worlds": ["world_3"], "planners": ["astar"], "robot": "husky"}),
+            "husky",
+        ),
+        (
+            json!({"worlds": ["world_3"], "planners": ["astar"], "robot": "jackal",
+                   "params": {"sim": {"max_speed": "fast"}}}),
+            "params.sim.max_speed",
+        ),
+    ] {
+        let r = c
+            .post(server.url("/v1/experiments"))
+            .json(&body)
+            .send()
+            .await
+            .unwrap();
+        assert_eq!(r.status(), StatusCode::UNPROCESSABLE_ENTITY);
+        let text = r.text().await.unwrap();
+        assert!(text.contains(needle), "{text}");
+    }
+    let planners = ["astar", "oracle"];
+    let submit = |body: Value| {
+        let c = c.clone();
+        let url = server.url("/v1/experiments");
+        async move {
+            let r = c.post(url).json(&body).send().await.unwrap();
+            assert_eq!(r.status(), StatusCode::ACCEPTED);
+            r.json::<Value>().await.unwrap()["id"]
+                .as_str()
+                .unwrap()
+                .to_string()
+        }
+    };
+    let id = submit(
+        json!({"worlds": ["world_3", "world_9"], "planners": planners,
+        "runs": 2, "robot": "jackal", "params": rules}),
+    )
+    .await;
+    read_events(
+        c.get(server.url(&format!("/v1/experiments/{id}/events")))
+            .send()
+            .await
+            .unwrap(),
+    )
+    .await;
+    let view: Value = c
+        .get(server.url(&format!("/v1/experiments/{id}")))
+        .send()
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap();
+    // Stored with the parameters the robot and the overrides resolved to.
+    assert_eq!(view["spec"]["robot"], "jackal");
+    assert_eq!(view["spec"]["params"]["sim"]["beams"], 1081);
+    assert_eq!(view["spec"]["params"]["sim"]["goal_tolerance"], 1.0);
+    let served: Value = c
+        .get(server.url(&format!("/v1/experiments/{id}/barn")))
+        .send()
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap();
+    let planners: Vec<String> = planners.iter().map(|p| p.to_string()).collect();
+    let params = pathlab::profile::RobotProfile::Jackal.params();
+    let library = pathlab::barn::benchmark(&worlds, &planners, 2, 1, params, 1).unwrap();
+    assert_eq!(served, serde_json::to_value(&library).unwrap());
+    assert_eq!(served["runs"].as_array().unwrap().len(), 8);
+    // The dashboard's page carries BARN's tables for such an experiment only.
+    let page = c
+        .get(server.url(&format!("/experiments/{id}")))
+        .send()
+        .await
+        .unwrap()
+        .text()
+        .await
+        .unwrap();
+    let summary = &page[page
+        .find("<table class=\"barn-summary\">")
+        .expect("BARN summary")..];
+    let summary = &summary[..summary.find("</table>").unwrap()];
+    for s in library.summary.iter() {
+        assert!(
+            summary.contains(&format!(
+                "<td>{}</td><td>4</td><td>{:.3}</td>",
+                s.planner, s.success
+            )),
+            "{summary}"
+        );
+    }
+    // Without a reference path, or not by BARN's rules: 422 naming which.
+    let easy =
+        submit(json!({"worlds": ["easy"], "planners": ["astar"], "runs": 1, "params": rules}))
+            .await;
+    let loose =
+        submit(json!({"worlds": ["world_3"], "planners": ["astar"], "runs": 1, "robot": "jackal"}))
+            .await;
+    for (id, needle) in [
+        (easy.clone(), "has no reference_path"),
+        (loose, "params.sim.goal_tolerance 0.1 m"),
+    ] {
+        let r = c
+            .get(server.url(&format!("/v1/experiments/{id}/barn")))
+            .send()
+            .await
+            .unwrap();
+        assert_eq!(r.status(), StatusCode::UNPROCESSABLE_ENTITY);
+        let text = r.text().await.unwrap();
+        assert!(text.contains(needle), "{text}");
+    }
+    read_events(
+        c.get(server.url(&format!("/v1/experiments/{easy}/events")))
+            .send()
+            .await
+            .unwrap(),
+    )
+    .await;
+    let page = c
+        .get(server.url(&format!("/experiments/{easy}")))
+        .send()
+        .await
+        .unwrap()
+        .text()
+        .await
+        .unwrap();
+    assert!(page.contains("<table class=\"success\"") && !page.contains("barn-summary"));
+}

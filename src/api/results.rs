@@ -107,6 +107,21 @@ impl Service {
 }
 
 impl Service {
+    /// BARN's report (SPEC §5) over the finished runs: each run's score, per
+    /// planner the rates and mean score, per world and planner the same. Every
+    /// world needs its reference path, and the experiment must have run by
+    /// BARN's rules (goal tolerance 1 m, time limit 100 s); otherwise 422 says
+    /// which is missing.
+    pub async fn barn(&self, id: &str) -> Result<crate::barn::BarnReport, ApiError> {
+        let spec = self.experiment(id).await?.spec;
+        let worlds = crate::barn::scorable(&self.experiment_worlds(id).await?, &spec.params)
+            .map_err(|e| ApiError::invalid(format!("experiment {id}: {e}")))?;
+        let runs = self.all_runs(id).await?;
+        Ok(crate::barn::score_runs(&worlds, &spec.planners, &runs))
+    }
+}
+
+impl Service {
     /// The comparisons' reference planner: the one asked for, if the experiment
     /// ran it, else the default.
     async fn reference(&self, id: &str, asked: Option<&str>) -> Result<String, ApiError> {

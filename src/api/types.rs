@@ -4,6 +4,7 @@
 
 use crate::geometry::Point;
 use crate::import::sdf::PoseSource;
+use crate::profile::RobotProfile;
 use crate::run::{Params, RunRecord};
 use crate::store::Status;
 use crate::world::World;
@@ -88,7 +89,7 @@ impl utoipa::ToSchema for WorldId {
 /// An experiment as submitted: what `POST /v1/experiments` takes and what the store
 /// keeps as the experiment's spec.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, try_from = "SpecInput")]
 pub struct ExperimentSpec {
     /// World ids, each once.
     #[schema(value_type = Vec<WorldId>, min_items = 1)]
@@ -122,7 +123,13 @@ pub struct ExperimentSpec {
     )]
     #[schema(min_items = 1, max_items = 100, nullable = false)]
     pub seeds: Option<Vec<u64>>,
-    /// Simulation and planner parameters (defaults: the paper's).
+    /// The robot whose figures `params` starts from (SPEC §2, §5): its footprint,
+    /// limits, LiDAR and margin; `params` then overrides any of them. Stored with
+    /// the parameters it resolved to.
+    #[serde(default)]
+    pub robot: RobotProfile,
+    /// Simulation and planner parameters, each field defaulting to the robot's
+    /// (the Burger's are the paper's).
     #[serde(default)]
     pub params: Params,
     /// Scheduling priority, 0 to 100: workers take runs of the open experiment
@@ -131,6 +138,54 @@ pub struct ExperimentSpec {
     #[serde(default, deserialize_with = "crate::integral::unsigned")]
     #[schema(minimum = 0, maximum = 100, default = 0)]
     pub priority: u32,
+}
+
+/// An [`ExperimentSpec`] as it arrives: `params` still as JSON, since its fields
+/// default to the robot's and the robot is only known once the whole body is read.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SpecInput {
+    worlds: Vec<String>,
+    planners: Vec<String>,
+    #[serde(
+        default = "default_runs",
+        deserialize_with = "crate::integral::unsigned"
+    )]
+    runs: u32,
+    #[serde(
+        default = "default_seed",
+        deserialize_with = "crate::integral::unsigned"
+    )]
+    seed: u64,
+    #[serde(default, deserialize_with = "crate::integral::optional_u64_list")]
+    seeds: Option<Vec<u64>>,
+    #[serde(default)]
+    robot: RobotProfile,
+    #[serde(default)]
+    params: Option<serde_json::Value>,
+    #[serde(default, deserialize_with = "crate::integral::unsigned")]
+    priority: u32,
+}
+
+impl TryFrom<SpecInput> for ExperimentSpec {
+    type Error = String;
+
+    fn try_from(s: SpecInput) -> Result<Self, String> {
+        let params = match &s.params {
+            None => s.robot.params(),
+            Some(overrides) => s.robot.params_under(overrides, "params")?,
+        };
+        Ok(ExperimentSpec {
+            worlds: s.worlds,
+            planners: s.planners,
+            runs: s.runs,
+            seed: s.seed,
+            seeds: s.seeds,
+            robot: s.robot,
+            params,
+            priority: s.priority,
+        })
+    }
 }
 
 impl ExperimentSpec {

@@ -1,10 +1,13 @@
 //! Importers that turn other formats into [`World`](crate::world::World)s:
-//! Gazebo SDF worlds ([`sdf`]) and Moving AI octile grids ([`movingai`]).
+//! Gazebo SDF worlds ([`sdf`]) and Moving AI octile grids ([`movingai`]); and ROS
+//! map_server maps into [`OccupancyMap`](crate::occupancy::OccupancyMap)s
+//! ([`rosmap`]).
 //!
 //! Importers are pure: they take text and return a world or an [`ImportError`]
 //! naming what was wrong (the model, the line); reading files is the caller's job.
 
 pub mod movingai;
+pub mod rosmap;
 pub mod sdf;
 
 use crate::world::WorldError;

@@ -207,6 +207,7 @@ pub fn map_to_world(
         goal: goal.unwrap_or_else(|| centre(last.0, last.1)),
         obstacles,
         walls: vec![],
+        reference_path: vec![],
     };
     // A 1-unit cell is wider than the Burger, so the usual footprint check applies.
     world.validate(crate::burger::FOOTPRINT_RADIUS.min(0.25 * cell_size))?;

@@ -364,6 +364,7 @@ pub fn import_sdf(text: &str, options: &SdfOptions) -> Result<World, ImportError
         goal: options.goal,
         obstacles,
         walls,
+        reference_path: vec![],
     };
     world.validate(FOOTPRINT_RADIUS)?;
     Ok(world)

@@ -359,9 +359,14 @@ pub fn next_turning_point(
     path.iter().copied().find(|p| dist(*p, here) > min_step)
 }
 
-/// Line-of-sight shortening (string pulling): from each kept point, jump to the
-/// farthest later point still visible. `path[0]` is kept as the start.
+/// Line-of-sight shortening (string pulling) on the known map: see [`shorten_by`].
 pub fn shorten(map: &KnownMap, path: &[Point]) -> Vec<Point> {
+    shorten_by(path, |a, b| map.segment_clear(a, b))
+}
+
+/// Line-of-sight shortening (string pulling): from each kept point, jump to the
+/// farthest later point still `visible` from it. `path[0]` is kept as the start.
+pub fn shorten_by(path: &[Point], visible: impl Fn(Point, Point) -> bool) -> Vec<Point> {
     let Some(&first) = path.first() else {
         return vec![];
     };
@@ -371,7 +376,7 @@ pub fn shorten(map: &KnownMap, path: &[Point]) -> Vec<Point> {
         let mut j = i + 1;
         let mut k = i + 1;
         while k < path.len() {
-            if map.segment_clear(path[i], path[k]) {
+            if visible(path[i], path[k]) {
                 j = k;
             } else if k > j + 4 {
                 // A few steps past the last visible point without sight: stop looking.

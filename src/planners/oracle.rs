@@ -14,13 +14,14 @@ pub(super) struct Oracle {
 }
 
 pub(super) fn new(world: &World, cfg: &PlannerConfig) -> Result<Box<dyn Planner>, String> {
-    let path =
-        shortest_path(world, cfg.oracle_clearance, world.start, world.goal).ok_or_else(|| {
+    let path = shortest_path(world, cfg.oracle_clearance, world.start, world.goal)
+        .ok_or_else(|| {
             format!(
                 "the oracle finds no path in world {:?} with clearance {} m",
                 world.name, cfg.oracle_clearance
             )
-        })?;
+        })?
+        .waypoints;
     Ok(Box::new(Oracle { path, next: 1 }))
     // `next` indexes the vertex being driven to; it advances only on arrival.
 }

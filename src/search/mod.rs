@@ -24,10 +24,12 @@
 mod astar;
 mod dstar_lite;
 mod fringe;
+mod jps;
 
 pub use astar::astar;
 pub use dstar_lite::{dstar_lite, DStarLite};
 pub use fringe::{fringe_search, fringe_search_with_slack, DEFAULT_SLACK as FRINGE_DEFAULT_SLACK};
+pub use jps::jps;
 
 use crate::grid::{Cell, Grid};
 use serde::Serialize;
@@ -133,11 +135,18 @@ pub enum Algorithm {
     Fringe,
     /// D* Lite, run from scratch ([`dstar_lite`]).
     DStarLite,
+    /// Jump Point Search ([`jps`]).
+    Jps,
 }
 
 impl Algorithm {
     /// Every algorithm, in a stable order.
-    pub const ALL: [Algorithm; 3] = [Algorithm::AStar, Algorithm::Fringe, Algorithm::DStarLite];
+    pub const ALL: [Algorithm; 4] = [
+        Algorithm::AStar,
+        Algorithm::Fringe,
+        Algorithm::DStarLite,
+        Algorithm::Jps,
+    ];
 
     /// The algorithm's command-line name.
     pub fn name(self) -> &'static str {
@@ -145,6 +154,7 @@ impl Algorithm {
             Algorithm::AStar => "astar",
             Algorithm::Fringe => "fringe",
             Algorithm::DStarLite => "dstar-lite",
+            Algorithm::Jps => "jps",
         }
     }
 
@@ -154,6 +164,7 @@ impl Algorithm {
             Algorithm::AStar => astar(grid, start, goal),
             Algorithm::Fringe => fringe_search(grid, start, goal),
             Algorithm::DStarLite => dstar_lite(grid, start, goal),
+            Algorithm::Jps => jps(grid, start, goal),
         }
     }
 }
@@ -170,7 +181,9 @@ impl FromStr for Algorithm {
         Algorithm::ALL
             .into_iter()
             .find(|a| a.name() == s)
-            .ok_or_else(|| format!("unknown algorithm {s:?}; expected astar, fringe or dstar-lite"))
+            .ok_or_else(|| {
+                format!("unknown algorithm {s:?}; expected astar, fringe, dstar-lite or jps")
+            })
     }
 }
 

@@ -434,6 +434,7 @@ mod tests {
             goal: [1.0, 0.0],
             obstacles: vec![],
             walls: vec![],
+            reference_path: vec![],
         };
         let fan = SimConfig {
             beams: 1081,

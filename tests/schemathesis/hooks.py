@@ -82,6 +82,11 @@ def _cheapen_body(body):
         sim = params["sim"]
         if isinstance(sim, dict) and "time_limit" not in sim:
             sim["time_limit"] = 20.0
+        # The Jackal's profile scans 1081 beams 40 times a second up to 10 m:
+        # where the body leaves them to the profile, the cheap values stand in.
+        if isinstance(sim, dict) and body.get("robot") == "jackal":
+            for key in ("beams", "scan_rate_hz", "range_max"):
+                sim.setdefault(key, SIM_CEILINGS[key])
 
 
 BUILT_IN = ["easy", "medium", "hard"]

@@ -5,6 +5,7 @@ use super::{invalid, proto};
 use crate::api::{ExperimentView, WorldEntry, WorldRef};
 use crate::experiment::{Front, MetricSet, TTests, TestResult};
 use crate::geometry::{Circle, OrientedBox, Shape};
+use crate::profile::RobotProfile;
 use crate::run::{Params, RunRecord};
 use crate::world::{Bounds, World};
 use tonic::Status;
@@ -94,6 +95,12 @@ pub(super) fn world_in(w: proto::World) -> Result<World, Status> {
             "circle_obstacles",
         )?,
         walls: shapes(w.walls, w.circle_walls, "walls", "circle_walls")?,
+        reference_path: w
+            .reference_path
+            .into_iter()
+            .enumerate()
+            .map(|(i, p)| point_in(Some(p), &format!("world.reference_path[{i}]")))
+            .collect::<Result<_, _>>()?,
     })
 }
 
@@ -109,6 +116,7 @@ pub fn world_out(w: &World) -> proto::World {
         goal: Some(point_out(w.goal)),
         obstacles: boxes_out(&w.obstacles),
         walls: boxes_out(&w.walls),
+        reference_path: w.reference_path.iter().map(|&p| point_out(p)).collect(),
         circle_obstacles: circles_out(&w.obstacles),
         circle_walls: circles_out(&w.walls),
     }
@@ -122,15 +130,21 @@ pub(super) fn entry_out(e: WorldEntry) -> proto::WorldEntry {
     }
 }
 
-pub(super) fn params_in(json: &str) -> Result<Params, Status> {
+/// Parameters from `params_json` laid over `robot`'s (empty JSON: the robot's own).
+pub(super) fn params_in(json: &str, robot: RobotProfile) -> Result<Params, Status> {
     if json.trim().is_empty() {
-        return Ok(Params::default());
+        return Ok(robot.params());
     }
-    let mut de = serde_json::Deserializer::from_str(json);
-    serde_path_to_error::deserialize(&mut de).map_err(|e| {
-        let path = e.path().to_string();
-        invalid(format!("params_json at {path}: {}", e.into_inner()))
-    })
+    let overrides: serde_json::Value =
+        serde_json::from_str(json).map_err(|e| invalid(format!("params_json is not JSON: {e}")))?;
+    robot
+        .params_under(&overrides, "params_json")
+        .map_err(invalid)
+}
+
+/// The robot named by a request's `robot` field ("" is the Burger).
+pub(super) fn robot_in(name: &str) -> Result<RobotProfile, Status> {
+    RobotProfile::named(name).map_err(|e| invalid(format!("robot: {e}")))
 }
 
 pub(super) fn experiment_out(v: ExperimentView) -> proto::Experiment {
@@ -359,6 +373,65 @@ pub(super) fn stats_out(t: crate::comparison::StatsTable) -> proto::StatsRespons
                         fraction: v.fraction,
                     })
                     .collect(),
+            })
+            .collect(),
+    }
+}
+
+/// BARN's report as a protobuf message.
+pub(super) fn barn_out(r: crate::barn::BarnReport) -> proto::BarnReport {
+    proto::BarnReport {
+        runs: r
+            .runs
+            .into_iter()
+            .map(|x| proto::BarnRun {
+                world: x.world,
+                planner: x.planner,
+                run_index: x.run_index,
+                outcome: x.outcome.name().to_string(),
+                time_s: x.time_s,
+                score: x.score,
+                length: x.length,
+                oracle_length: x.oracle_length,
+            })
+            .collect(),
+        summary: r
+            .summary
+            .into_iter()
+            .map(|x| proto::BarnSummary {
+                planner: x.planner,
+                worlds: x.worlds as u64,
+                runs: x.runs as u64,
+                success: x.success,
+                collision: x.collision,
+                timeout: x.timeout,
+                other: x.other,
+                mean_time_s: x.mean_time_s,
+                mean_score: x.mean_score,
+            })
+            .collect(),
+        worlds: r
+            .worlds
+            .into_iter()
+            .map(|x| proto::BarnWorldRow {
+                world: x.world,
+                planner: x.planner,
+                difficulty: x.difficulty,
+                optimal_time_s: x.optimal_time_s,
+                success: x.success,
+                mean_score: x.mean_score,
+            })
+            .collect(),
+        failures: r
+            .failures
+            .into_iter()
+            .map(|x| proto::BarnFailure {
+                planner: x.planner,
+                outcome: x.outcome.name().to_string(),
+                runs: x.runs as u64,
+                worlds: x.worlds as u64,
+                first_world: x.first_world,
+                first_run_index: x.first_run_index,
             })
             .collect(),
     }

@@ -1,7 +1,9 @@
 //! `pathlab.v1.Experiments`: submit, get, list (paged), cancel, watch, runs and
 //! summaries.
 
-use super::convert::{experiment_out, front_out, metric_set_in, params_in, run_out, ttests_out};
+use super::convert::{
+    experiment_out, front_out, metric_set_in, params_in, robot_in, run_out, ttests_out,
+};
 use super::proto::experiments_server::Experiments;
 use super::{invalid, proto, GrpcApi};
 use crate::api::{ExperimentQuery, ExperimentSpec, RunQuery};
@@ -24,6 +26,7 @@ impl Experiments for GrpcApi {
     ) -> Result<Response<proto::Experiment>, Status> {
         self.authorize(&request)?;
         let r = request.into_inner();
+        let robot = robot_in(&r.robot)?;
         let spec = ExperimentSpec {
             worlds: r.worlds,
             planners: r.planners,
@@ -31,7 +34,8 @@ impl Experiments for GrpcApi {
             seed: r.seed,
             // An empty list is "just seed", as proto3 cannot tell absent from empty.
             seeds: (!r.seeds.is_empty()).then_some(r.seeds),
-            params: params_in(&r.params_json)?,
+            robot,
+            params: params_in(&r.params_json, robot)?,
             priority: r.priority,
         };
         Ok(Response::new(experiment_out(
@@ -159,5 +163,13 @@ impl Experiments for GrpcApi {
         let reference = nonempty(r.reference);
         let t = self.service.stats(&r.id, set, reference.as_deref()).await?;
         Ok(Response::new(super::convert::stats_out(t)))
+    }
+
+    async fn get_barn(
+        &self,
+        request: Request<proto::GetExperimentRequest>,
+    ) -> Result<Response<proto::BarnReport>, Status> {
+        let report = self.service.barn(&request.into_inner().id).await?;
+        Ok(Response::new(super::convert::barn_out(report)))
     }
 }

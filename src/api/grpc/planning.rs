@@ -1,6 +1,6 @@
 //! `pathlab.v1.Planning`: one run now, and scoring a path.
 
-use super::convert::{evaluate_world_in, exact_out, params_in, run_out, world_ref_in};
+use super::convert::{evaluate_world_in, exact_out, params_in, robot_in, run_out, world_ref_in};
 use super::proto::planning_server::Planning;
 use super::{proto, GrpcApi};
 use crate::api::PlanRequest;
@@ -14,6 +14,7 @@ impl Planning for GrpcApi {
     ) -> Result<Response<proto::Run>, Status> {
         self.authorize(&request)?;
         let r = request.into_inner();
+        let robot = robot_in(&r.robot)?;
         let mut record = self
             .service
             .plan(PlanRequest {
@@ -27,7 +28,7 @@ impl Planning for GrpcApi {
                 run_index: r.run_index,
                 start: r.start.map(|p| [p.x, p.y]),
                 goal: r.goal.map(|p| [p.x, p.y]),
-                params: params_in(&r.params_json)?,
+                params: params_in(&r.params_json, robot)?,
             })
             .await?;
         if !r.include_trajectory {

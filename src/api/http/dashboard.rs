@@ -241,6 +241,13 @@ async fn experiment_page(
             let worlds = service.experiment_worlds(&id).await?;
             let spec = view.spec.clone();
             let report = crate::api::blocking("rendering", move || {
+                // BARN's report too, where the worlds and the rules allow it.
+                let barn = crate::barn::scorable(&worlds, &spec.params)
+                    .map(|barn_worlds| {
+                        let scored = crate::barn::score_runs(&barn_worlds, &spec.planners, &runs);
+                        format!("<h1>BARN</h1>{}", html::barn_report(&scored, &[]))
+                    })
+                    .unwrap_or_default();
                 let oracles: Vec<Option<f64>> = worlds
                     .iter()
                     .map(|w| {
@@ -250,7 +257,7 @@ async fn experiment_page(
                     })
                     .collect();
                 let reference = crate::api::results::default_reference(&spec.planners);
-                std::sync::Arc::new(html::experiment_report(
+                let tables = html::experiment_report(
                     &worlds,
                     &spec.planners,
                     &runs,
@@ -258,7 +265,8 @@ async fn experiment_page(
                     spec.params.planner.oracle_clearance,
                     &reference,
                     0.05,
-                ))
+                );
+                std::sync::Arc::new(format!("{tables}{barn}"))
             })
             .await?;
             if view.is_final() {

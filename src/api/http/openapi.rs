@@ -33,7 +33,7 @@ pub(super) fn router() -> Router<Service> {
         super::experiments::submit_experiment, super::experiments::get_experiment,
         super::experiments::cancel_experiment, super::experiments::experiment_events,
         super::results::list_runs, super::results::runs_csv, super::results::pareto,
-        super::results::ttests, super::results::stats, super::plots::paths_plot, super::plots::pareto_plot,
+        super::results::ttests, super::results::stats, super::results::barn, super::plots::paths_plot, super::plots::pareto_plot,
         super::plots::metrics_plot, super::planning::plan, super::planning::evaluate, super::paper::paper),
     // The schemas that only query parameters name (utoipa collects the others).
     components(schemas(super::ErrorBody, crate::api::PlotMetric, crate::experiment::MetricSet,

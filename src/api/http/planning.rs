@@ -6,6 +6,7 @@ use super::{ApiResult, ErrorBody};
 use crate::api::{ApiError, PlanRequest, Service, WorldRef};
 use crate::geometry::{Point, PointSchema};
 use crate::metrics::Metrics;
+use crate::profile::RobotProfile;
 use crate::run::{Params, RunRecord};
 use crate::world::World;
 use axum::extract::State;
@@ -90,9 +91,13 @@ pub struct PlanBody {
     /// Overrides the world's goal.
     #[schema(value_type = Option<PointSchema>)]
     goal: Option<Point>,
-    /// Simulation and planner parameters (defaults: the paper's).
+    /// The robot whose figures `params` starts from (default burger).
     #[serde(default)]
-    params: Params,
+    robot: RobotProfile,
+    /// Simulation and planner parameters, each field defaulting to the robot's.
+    #[serde(default)]
+    #[schema(value_type = Option<Params>)]
+    params: Option<serde_json::Value>,
     /// Include the executed trajectory (default true).
     #[serde(default = "default_true")]
     #[schema(default = true)]
@@ -124,6 +129,13 @@ pub(super) async fn plan(
     _: Query<NoParams>,
     Json(b): Json<PlanBody>,
 ) -> ApiResult<axum::Json<RunRecord>> {
+    let params = match &b.params {
+        None => b.robot.params(),
+        Some(overrides) => b
+            .robot
+            .params_under(overrides, "params")
+            .map_err(|e| ApiError::invalid(format!("plan request at {e}")))?,
+    };
     let mut record = service
         .plan(PlanRequest {
             world: world_ref(b.world)?,
@@ -132,7 +144,7 @@ pub(super) async fn plan(
             run_index: b.run_index,
             start: b.start,
             goal: b.goal,
-            params: b.params,
+            params,
         })
         .await?;
     if !b.trajectory {

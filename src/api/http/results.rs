@@ -19,6 +19,7 @@ pub(super) fn router() -> Router<Service> {
         .route("/v1/experiments/{id}/pareto", get(pareto))
         .route("/v1/experiments/{id}/ttests", get(ttests))
         .route("/v1/experiments/{id}/stats", get(stats))
+        .route("/v1/experiments/{id}/barn", get(barn))
 }
 
 /// One page of runs.
@@ -199,4 +200,21 @@ pub(super) async fn stats(
             )
             .await?,
     ))
+}
+
+#[utoipa::path(get, path = "/v1/experiments/{id}/barn", tag = "results",
+    params(("id" = String, Path, description = "Experiment id")),
+    responses((status = 200, description = "BARN's report over the finished runs (SPEC §5): \
+        per run the outcome, time and score = success x t_opt / clip(t, 2 t_opt, 8 t_opt); \
+        per planner the success, collision and timeout rates, mean time of successes and \
+        mean score; per world and planner the same", body = crate::barn::BarnReport),
+        (status = 400, description = "Unknown parameter", body = ErrorBody), (status = 404, description = "No such experiment", body = ErrorBody),
+        (status = 422, description = "A world has no reference_path, or the experiment did not \
+        run by BARN's rules (params.sim.goal_tolerance 1, params.sim.time_limit 100)", body = ErrorBody)))]
+pub(super) async fn barn(
+    State(service): State<Service>,
+    Path(id): Path<String>,
+    _: Query<NoParams>,
+) -> ApiResult<Json<crate::barn::BarnReport>> {
+    Ok(Json(service.barn(&id).await?))
 }
