@@ -4,7 +4,11 @@
 //! - `inflate`: the distance transform and inflation, once per (map, radius);
 //! - `query/<algorithm>`: one query across the map, corner room to corner room,
 //!   for A* and JPS (and the other searches on the small map);
-//! - `search/<algorithm>`: the grid search alone, without the shortening.
+//! - `search/<algorithm>`: the grid search alone, without the shortening;
+//! - `service/<transport>/<algorithm>`: the same query through the service: the
+//!   `Service` method itself (`call`, its map and grid caches warm), REST and
+//!   gRPC on loopback (one client, one query at a time), so that the ratio to
+//!   `query` is what the service adds.
 //!
 //! Run with `cargo bench --bench paths`; the README records the medians.
 
@@ -12,68 +16,50 @@ use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 
 #[global_allocator]
 static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+use pathlab::api::grpc::proto;
+use pathlab::api::{grpc, http, Limits, PathQuery, Service};
 use pathlab::occupancy::OccupancyMap;
 use pathlab::paths::{plan, Inflated, Unknown};
 use pathlab::search::Algorithm;
+use pathlab::worker::Signals;
+use serde_json::json;
 use std::hint::black_box;
 
-/// Rooms of 5 m (100 cells) walled by 2-cell walls, each wall with a 1 m door at a
-/// seeded place, and a few seeded crates per room.
-fn indoor(cells: usize) -> OccupancyMap {
-    let mut data = vec![0i8; cells * cells];
-    let mut s = 0x2545_f491_4f6c_dd1du64;
-    let mut next = move |n: usize| {
-        s ^= s << 13;
-        s ^= s >> 7;
-        s ^= s << 17;
-        (s % n as u64) as usize
-    };
-    let room = 100;
-    let mut put = |x: usize, y: usize, v: i8| data[y * cells + x] = v;
-    for k in (room..cells).step_by(room) {
-        for along in 0..cells {
-            for t in 0..2 {
-                put(k + t, along, 100);
-                put(along, k + t, 100);
-            }
+/// A service over an in-memory store holding `maps`, serving REST and gRPC on
+/// loopback as `pathlab serve` does (TCP_NODELAY on both).
+fn serve(rt: &tokio::runtime::Runtime, maps: &[&OccupancyMap]) -> (Service, String, String) {
+    rt.block_on(async {
+        let store = pathlab::store::Store::open("sqlite::memory:")
+            .await
+            .unwrap();
+        let signals = Signals::new(tokio::sync::watch::channel(false).1);
+        let service = Service::new(store, signals, Limits::default(), None);
+        for m in maps {
+            service.create_map((*m).clone()).await.unwrap();
         }
-        // A 20-cell (1 m) door in every room's stretch of this wall, both ways.
-        for start in (0..cells).step_by(room) {
-            let (across, up) = (start + 10 + next(room - 40), start + 10 + next(room - 40));
-            for d in 0..20 {
-                for t in 0..2 {
-                    put(k + t, across + d, 0);
-                    put(up + d, k + t, 0);
-                }
-            }
-        }
-    }
-    // Three 0.4 m crates per room.
-    for ry in (0..cells).step_by(room) {
-        for rx in (0..cells).step_by(room) {
-            for _ in 0..3 {
-                let (x, y) = (rx + 15 + next(room - 40), ry + 15 + next(room - 40));
-                for dy in 0..8 {
-                    for dx in 0..8 {
-                        put(x + dx, y + dy, 100);
-                    }
-                }
-            }
-        }
-    }
-    OccupancyMap {
-        name: format!("indoor{cells}"),
-        resolution: 0.05,
-        origin: [0.0, 0.0, 0.0],
-        width: cells,
-        height: cells,
-        data,
-    }
+        let h = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
+        let g = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
+        let (ha, ga) = (h.local_addr().unwrap(), g.local_addr().unwrap());
+        use axum::serve::ListenerExt as _;
+        let h = h.tap_io(|tcp| {
+            let _ = tcp.set_nodelay(true);
+        });
+        let router = http::router(service.clone());
+        tokio::spawn(async move { axum::serve(h, router).await.unwrap() });
+        tokio::spawn(
+            tonic::transport::Server::builder()
+                .add_routes(grpc::routes(service.clone()))
+                .serve_with_incoming(
+                    tonic::transport::server::TcpIncoming::from(g).with_nodelay(Some(true)),
+                ),
+        );
+        (service, format!("http://{ha}"), format!("http://{ga}"))
+    })
 }
 
 fn paths(c: &mut Criterion) {
     for cells in [400, 2000] {
-        let map = indoor(cells);
+        let map = pathlab::occupancy::indoor(cells);
         let inflated = Inflated::new(&map, 0.2, 65, Unknown::Free).unwrap();
         let side = cells as f64 * 0.05;
         let (start, goal) = ([0.6, 0.6], [side - 0.6, side - 0.6]);
@@ -101,6 +87,78 @@ fn paths(c: &mut Criterion) {
             // The search alone, without the shortening.
             g.bench_function(BenchmarkId::new("search", algo.name()), |b| {
                 b.iter(|| black_box(algo.run(&inflated.grid, cell(start), cell(goal)).unwrap()))
+            });
+        }
+        g.finish();
+    }
+    service(c);
+}
+
+fn service(c: &mut Criterion) {
+    let rt = tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(2)
+        .enable_all()
+        .build()
+        .unwrap();
+    let maps = [
+        pathlab::occupancy::indoor(400),
+        pathlab::occupancy::indoor(2000),
+    ];
+    let (service, rest, grpc_url) = serve(&rt, &[&maps[0], &maps[1]]);
+    let client = reqwest::Client::new();
+    let mut paths = rt.block_on(async {
+        proto::paths_client::PathsClient::connect(grpc_url)
+            .await
+            .unwrap()
+    });
+    let url = format!("{rest}/v1/paths");
+    for map in &maps {
+        let side = map.width as f64 * 0.05;
+        let (start, goal) = ([0.6, 0.6], [side - 0.6, side - 0.6]);
+        let mut g = c.benchmark_group(format!("paths{}", map.width));
+        g.sample_size(10);
+        for algo in [Algorithm::AStar, Algorithm::Jps] {
+            let query = PathQuery {
+                map: map.name.clone(),
+                start,
+                goal,
+                algorithm: algo,
+                robot_radius: 0.2,
+                unknown: Unknown::Free,
+                occupied_threshold: 65,
+            };
+            // Warms the caches (the first query inflates).
+            rt.block_on(service.plan_path(query.clone())).unwrap();
+            g.bench_function(BenchmarkId::new("service/call", algo.name()), |b| {
+                b.iter(|| black_box(rt.block_on(service.plan_path(query.clone())).unwrap()))
+            });
+            let body = json!({"map": map.name, "start": start, "goal": goal,
+                              "algorithm": algo.name(), "robot_radius": 0.2});
+            g.bench_function(BenchmarkId::new("service/rest", algo.name()), |b| {
+                b.iter(|| {
+                    rt.block_on(async {
+                        let r = client.post(&url).json(&body).send().await.unwrap();
+                        assert!(r.status().is_success());
+                        black_box(r.bytes().await.unwrap())
+                    })
+                })
+            });
+            let request = proto::PathRequest {
+                map: map.name.clone(),
+                start: Some(proto::Point {
+                    x: start[0],
+                    y: start[1],
+                }),
+                goal: Some(proto::Point {
+                    x: goal[0],
+                    y: goal[1],
+                }),
+                algorithm: algo.name().into(),
+                robot_radius: 0.2,
+                ..Default::default()
+            };
+            g.bench_function(BenchmarkId::new("service/grpc", algo.name()), |b| {
+                b.iter(|| black_box(rt.block_on(paths.plan(request.clone())).unwrap()))
             });
         }
         g.finish();

@@ -65,12 +65,9 @@ fn start(db: &str) -> Running {
             let _ = tcp.set_nodelay(true);
         });
         tokio::spawn(async move { axum::serve(h, router).await.unwrap() });
-        let (worlds, experiments, planning) = grpc::services(service.clone());
         tokio::spawn(
             tonic::transport::Server::builder()
-                .add_service(worlds)
-                .add_service(experiments)
-                .add_service(planning)
+                .add_routes(grpc::routes(service.clone()))
                 .serve_with_incoming(
                     tonic::transport::server::TcpIncoming::from(g).with_nodelay(Some(true)),
                 ),

@@ -311,6 +311,10 @@ enum Command {
         /// Largest request body in bytes.
         #[arg(long, default_value_t = 2 * 1024 * 1024)]
         max_body_bytes: usize,
+        /// Largest map upload in bytes (POST /v1/maps, gRPC CreateMap): the
+        /// largest map, 16M cells, is about 64 MB as JSON.
+        #[arg(long, default_value_t = 80 * 1024 * 1024)]
+        max_map_bytes: usize,
         /// Most runs one experiment may plan.
         #[arg(long, default_value_t = 10_000)]
         max_runs: u64,
@@ -939,6 +943,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
             queue,
             token,
             max_body_bytes,
+            max_map_bytes,
             max_runs,
             max_queued_runs,
             max_concurrent_plans,
@@ -957,6 +962,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
                 token: token.filter(|t| !t.is_empty()),
                 limits: crate::api::Limits {
                     body_bytes: max_body_bytes,
+                    map_body_bytes: max_map_bytes,
                     runs_per_experiment: max_runs,
                     queued_runs: max_queued_runs,
                     concurrent_plans: max_concurrent_plans,

@@ -33,6 +33,20 @@ pub struct OccupancyMap {
     pub data: Vec<i8>,
 }
 
+/// A map's size and placement without its cells (ROS's `nav_msgs/MapMetaData`).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct MapInfo {
+    /// Cell size (m).
+    pub resolution: f64,
+    /// Pose of cell (0, 0)'s lower-left corner: x (m), y (m), yaw (rad).
+    #[schema(value_type = Vec<f64>, min_items = 3, max_items = 3)]
+    pub origin: [f64; 3],
+    /// Columns.
+    pub width: usize,
+    /// Rows.
+    pub height: usize,
+}
+
 /// Why a map is not acceptable; the message names the field.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("{field}: {message}")]
@@ -118,6 +132,39 @@ impl OccupancyMap {
         Ok(())
     }
 
+    /// Its size and placement.
+    pub fn info(&self) -> MapInfo {
+        MapInfo {
+            resolution: self.resolution,
+            origin: self.origin,
+            width: self.width,
+            height: self.height,
+        }
+    }
+
+    /// The map of `info` and `data`, named `name` (unchecked: see [`Self::validate`]).
+    pub fn from_info(name: String, info: MapInfo, data: Vec<i8>) -> OccupancyMap {
+        OccupancyMap {
+            name,
+            resolution: info.resolution,
+            origin: info.origin,
+            width: info.width,
+            height: info.height,
+            data,
+        }
+    }
+
+    /// x min, y min, x max, y max (m), ignoring the yaw as ROS's planners do.
+    pub fn bounds(&self) -> [f64; 4] {
+        let [x, y, _] = self.origin;
+        [
+            x,
+            y,
+            x + self.width as f64 * self.resolution,
+            y + self.height as f64 * self.resolution,
+        ]
+    }
+
     /// The value of cell (x, y), x along a row from the origin, y up.
     pub fn at(&self, x: usize, y: usize) -> i8 {
         self.data[y * self.width + x]
@@ -126,6 +173,66 @@ impl OccupancyMap {
     /// The map as compact JSON.
     pub fn to_json(&self) -> String {
         serde_json::to_string(self).expect("maps serialise")
+    }
+}
+
+/// A synthetic indoor map for benchmarks and load runs, `cells` x `cells` of 5 cm
+/// from the origin: rooms of 5 m (100 cells) walled by 2-cell walls, each wall
+/// with a 1 m door at a seeded place, and three 0.4 m crates per room. The same
+/// map for the same size, always. `cells` must be a positive multiple of 100.
+pub fn indoor(cells: usize) -> OccupancyMap {
+    assert!(
+        cells > 0 && cells % 100 == 0,
+        "indoor maps are a multiple of 100 cells wide"
+    );
+    let mut data = vec![0i8; cells * cells];
+    let mut s = 0x2545_f491_4f6c_dd1du64;
+    let mut next = move |n: usize| {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        (s % n as u64) as usize
+    };
+    let room = 100;
+    let mut put = |x: usize, y: usize, v: i8| data[y * cells + x] = v;
+    for k in (room..cells).step_by(room) {
+        for along in 0..cells {
+            for t in 0..2 {
+                put(k + t, along, 100);
+                put(along, k + t, 100);
+            }
+        }
+        // A 20-cell (1 m) door in every room's stretch of this wall, both ways.
+        for start in (0..cells).step_by(room) {
+            let (across, up) = (start + 10 + next(room - 40), start + 10 + next(room - 40));
+            for d in 0..20 {
+                for t in 0..2 {
+                    put(k + t, across + d, 0);
+                    put(up + d, k + t, 0);
+                }
+            }
+        }
+    }
+    // Three 0.4 m crates per room.
+    for ry in (0..cells).step_by(room) {
+        for rx in (0..cells).step_by(room) {
+            for _ in 0..3 {
+                let (x, y) = (rx + 15 + next(room - 40), ry + 15 + next(room - 40));
+                for dy in 0..8 {
+                    for dx in 0..8 {
+                        put(x + dx, y + dy, 100);
+                    }
+                }
+            }
+        }
+    }
+    OccupancyMap {
+        name: format!("indoor{cells}"),
+        resolution: 0.05,
+        origin: [0.0, 0.0, 0.0],
+        width: cells,
+        height: cells,
+        data,
     }
 }
 

@@ -168,6 +168,85 @@ fn world_chart<'a, 'b>(
     Ok(chart)
 }
 
+/// The most display cells along a side of an occupancy map's picture: larger maps
+/// are drawn in blocks of k x k cells (the most blocking class of the block wins:
+/// occupied, then unknown, then free), so that the SVG stays a few MB at most.
+const MAP_DISPLAY_CELLS: usize = 800;
+
+/// An occupancy map to scale (metres on both axes): occupied cells black, unknown
+/// grey, free white; runs of equal cells along a row as one rectangle.
+pub fn occupancy_svg(map: &crate::occupancy::OccupancyMap) -> Result<String> {
+    let [x0, y0, x1, y1] = map.bounds();
+    let k = map.width.max(map.height).div_ceil(MAP_DISPLAY_CELLS).max(1);
+    let (cols, rows) = (map.width.div_ceil(k), map.height.div_ceil(k));
+    // 0 free, 1 unknown, 2 occupied (at or above map_server's 65).
+    let mut class = vec![0u8; cols * rows];
+    for y in 0..map.height {
+        for x in 0..map.width {
+            let c = match map.at(x, y) {
+                v if v < 0 => 1,
+                v if v >= 65 => 2,
+                _ => 0,
+            };
+            let slot = &mut class[(y / k) * cols + x / k];
+            *slot = (*slot).max(c);
+        }
+    }
+    let long = (x1 - x0).max(y1 - y0).max(1e-9);
+    let scale = 900.0 / long;
+    let (w, h) = (
+        (((x1 - x0) * scale) as u32).max(60) + 70,
+        (((y1 - y0) * scale) as u32).max(60) + 70,
+    );
+    let cell = map.resolution * k as f64;
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area();
+        root.fill(&WHITE).map_err(draw_err)?;
+        let caption = format!(
+            "{} ({} x {} cells of {} m)",
+            map.name, map.width, map.height, map.resolution
+        );
+        let mut chart = ChartBuilder::on(&root)
+            .caption(caption, ("sans-serif", 16))
+            .margin(8)
+            .x_label_area_size(28)
+            .y_label_area_size(36)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(draw_err)?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_desc("x (m)")
+            .y_desc("y (m)")
+            .label_style(("sans-serif", 11))
+            .draw()
+            .map_err(draw_err)?;
+        let unknown = RGBColor(190, 190, 190);
+        let mut runs = Vec::new();
+        for r in 0..rows {
+            let row = &class[r * cols..(r + 1) * cols];
+            let mut c = 0;
+            while c < cols {
+                let v = row[c];
+                let start = c;
+                while c < cols && row[c] == v {
+                    c += 1;
+                }
+                if v > 0 {
+                    let colour = if v == 2 { BLACK } else { unknown };
+                    let (ax, ay) = (x0 + start as f64 * cell, y0 + r as f64 * cell);
+                    let (bx, by) = ((x0 + c as f64 * cell).min(x1), (ay + cell).min(y1));
+                    runs.push(Rectangle::new([(ax, ay), (bx, by)], colour.filled()));
+                }
+            }
+        }
+        chart.draw_series(runs).map_err(draw_err)?;
+        root.present().map_err(draw_err)?;
+    }
+    Ok(svg)
+}
+
 /// The world alone, to scale.
 pub fn map_svg(world: &World) -> Result<String> {
     let (w, h, _) = map_size(world);

@@ -114,17 +114,7 @@ async fn set_grpc_health(health: &tonic_health::server::HealthReporter, serving:
     } else {
         ServingStatus::NotServing
     };
-    use grpc::proto::{
-        experiments_server::ExperimentsServer, planning_server::PlanningServer,
-        worlds_server::WorldsServer,
-    };
-    use tonic::server::NamedService;
-    for name in [
-        "",
-        <WorldsServer<grpc::GrpcApi> as NamedService>::NAME,
-        <ExperimentsServer<grpc::GrpcApi> as NamedService>::NAME,
-        <PlanningServer<grpc::GrpcApi> as NamedService>::NAME,
-    ] {
+    for name in std::iter::once("").chain(grpc::service_names()) {
         health.set_service_status(name, status).await;
     }
 }
@@ -185,7 +175,7 @@ pub async fn serve(config: ServeConfig) -> Result<(), ServeError> {
     let (grpc_listener, grpc_addr) = bind(&config.grpc).await?;
 
     let (health, health_service) = tonic_health::server::health_reporter();
-    let (worlds, experiments, planning) = grpc::services(service.clone());
+    let routes = grpc::routes(service.clone());
     set_grpc_health(&health, true).await;
     // Both reflection versions describe every service, themselves included, so a
     // client of either version sees the whole server.
@@ -242,12 +232,10 @@ pub async fn serve(config: ServeConfig) -> Result<(), ServeError> {
         });
     let mut grpc_shutdown = signals.shutdown.clone();
     let grpc_server = tonic::transport::Server::builder()
+        .add_routes(routes)
         .add_service(health_service)
         .add_service(reflection_v1)
         .add_service(reflection_v1alpha)
-        .add_service(worlds)
-        .add_service(experiments)
-        .add_service(planning)
         .serve_with_incoming_shutdown(
             tonic::transport::server::TcpIncoming::from(grpc_listener).with_nodelay(Some(true)),
             async move {

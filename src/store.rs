@@ -32,6 +32,7 @@
 //! With SQLite, one process owns the file: the store holds an exclusive `flock`
 //! on it and a second process is refused at start.
 
+use crate::occupancy::{MapInfo, OccupancyMap};
 use crate::run::RunRecord;
 use crate::world::World;
 use sqlx::any::{AnyPoolOptions, AnyRow};
@@ -81,14 +82,14 @@ pub enum StoreError {
 
 type Result<T> = std::result::Result<T, StoreError>;
 
-/// What inserting a world did.
+/// What inserting a world or a map did.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum WorldInsert {
+pub enum Insert {
     /// Stored under a new id.
     Created,
-    /// The same world was already stored under that id.
+    /// The same world or map was already stored under that id.
     Unchanged,
-    /// A different world already has that id.
+    /// A different one already has that id.
     Conflict,
 }
 
@@ -523,7 +524,7 @@ impl Store {
     }
 
     /// Stores a world under `id` unless that id is taken.
-    pub async fn insert_world(&self, id: &str, world: &World) -> Result<WorldInsert> {
+    pub async fn insert_world(&self, id: &str, world: &World) -> Result<Insert> {
         let json = serde_json::to_string(world).expect("worlds serialise");
         let mut conn = self.begin().await?;
         let r = async {
@@ -533,8 +534,8 @@ impl Store {
                     .fetch_optional(&mut *conn)
                     .await?;
             Ok(match existing {
-                Some(old) if old == json => WorldInsert::Unchanged,
-                Some(_) => WorldInsert::Conflict,
+                Some(old) if old == json => Insert::Unchanged,
+                Some(_) => Insert::Conflict,
                 None => {
                     sqlx::query(&format!(
                         "INSERT INTO worlds (id, world_json, created_at) VALUES ($1, $2, {})",
@@ -544,7 +545,7 @@ impl Store {
                     .bind(&json)
                     .execute(&mut *conn)
                     .await?;
-                    WorldInsert::Created
+                    Insert::Created
                 }
             })
         }
@@ -569,6 +570,82 @@ impl Store {
             .await?;
         rows.iter()
             .map(|r| Ok((r.get("id"), parse_json(r.get("world_json"), "world")?)))
+            .collect()
+    }
+
+    /// Stores a map under its name unless that name is taken by a different map.
+    pub async fn insert_map(&self, map: &OccupancyMap) -> Result<Insert> {
+        let meta = serde_json::to_string(&map.info()).expect("map info serialises");
+        let cells: Vec<u8> = map.data.iter().map(|&v| v as u8).collect();
+        let mut conn = self.begin().await?;
+        let r = async {
+            let existing = sqlx::query("SELECT meta_json, cells FROM maps WHERE id = $1")
+                .bind(&map.name)
+                .fetch_optional(&mut *conn)
+                .await?;
+            Ok(match existing {
+                Some(row) => {
+                    let same = row.get::<String, _>("meta_json") == meta
+                        && row.get::<Vec<u8>, _>("cells") == cells;
+                    if same {
+                        Insert::Unchanged
+                    } else {
+                        Insert::Conflict
+                    }
+                }
+                None => {
+                    sqlx::query(&format!(
+                        "INSERT INTO maps (id, meta_json, cells, created_at) VALUES ($1, $2, $3, {})",
+                        self.now()
+                    ))
+                    .bind(&map.name)
+                    .bind(&meta)
+                    .bind(cells.clone())
+                    .execute(&mut *conn)
+                    .await?;
+                    Insert::Created
+                }
+            })
+        }
+        .await;
+        self.end(conn, r).await
+    }
+
+    /// The map stored under `id`.
+    pub async fn map(&self, id: &str) -> Result<Option<OccupancyMap>> {
+        let Some(row) = sqlx::query("SELECT meta_json, cells FROM maps WHERE id = $1")
+            .bind(id)
+            .fetch_optional(&self.pool)
+            .await?
+        else {
+            return Ok(None);
+        };
+        let info: MapInfo = parse_json(row.get("meta_json"), "map info")?;
+        let cells: Vec<u8> = row.get("cells");
+        if cells.len() != info.width * info.height {
+            return Err(StoreError::Corrupt(format!(
+                "map {id:?} holds {} cells, not {} x {}",
+                cells.len(),
+                info.width,
+                info.height
+            )));
+        }
+        Ok(Some(OccupancyMap::from_info(
+            id.to_string(),
+            info,
+            cells.into_iter().map(|b| b as i8).collect(),
+        )))
+    }
+
+    /// Up to `limit` stored maps by id, from just after `after`: (id, info).
+    pub async fn maps(&self, after: &str, limit: u32) -> Result<Vec<(String, MapInfo)>> {
+        let rows = sqlx::query("SELECT id, meta_json FROM maps WHERE id > $1 ORDER BY id LIMIT $2")
+            .bind(after)
+            .bind(i64::from(limit))
+            .fetch_all(&self.pool)
+            .await?;
+        rows.iter()
+            .map(|r| Ok((r.get("id"), parse_json(r.get("meta_json"), "map info")?)))
             .collect()
     }
 
@@ -1313,19 +1390,10 @@ mod tests {
             let s = Store::open("sqlite::memory:").await.unwrap();
             let mut w = crate::world::builtin("easy").unwrap();
             w.name = "mine".into();
-            assert_eq!(
-                s.insert_world("mine", &w).await.unwrap(),
-                WorldInsert::Created
-            );
-            assert_eq!(
-                s.insert_world("mine", &w).await.unwrap(),
-                WorldInsert::Unchanged
-            );
+            assert_eq!(s.insert_world("mine", &w).await.unwrap(), Insert::Created);
+            assert_eq!(s.insert_world("mine", &w).await.unwrap(), Insert::Unchanged);
             w.goal = [4.0, 4.0];
-            assert_eq!(
-                s.insert_world("mine", &w).await.unwrap(),
-                WorldInsert::Conflict
-            );
+            assert_eq!(s.insert_world("mine", &w).await.unwrap(), Insert::Conflict);
             assert_eq!(s.world("mine").await.unwrap().unwrap().goal, [4.5, 4.5]);
         });
     }

@@ -10,8 +10,8 @@
 //! * [`error`]: [`ApiError`] and its [`ErrorKind`].
 //! * [`types`]: what the operations take and return ([`ExperimentSpec`],
 //!   [`ExperimentView`], the paging queries, [`Limits`]).
-//! * `worlds`, `experiments`, `results`, `planning`, `plots`: the [`Service`]
-//!   methods of each resource.
+//! * `worlds`, `experiments`, `results`, `planning`, `plots`, `maps` (maps and
+//!   path queries): the [`Service`] methods of each resource.
 
 pub mod error;
 pub mod grpc;
@@ -19,6 +19,7 @@ pub mod http;
 pub mod types;
 
 mod experiments;
+mod maps;
 mod paper;
 mod planning;
 mod plots;
@@ -26,6 +27,7 @@ pub(crate) mod results;
 mod worlds;
 
 pub use error::{ApiError, ErrorKind};
+pub use maps::{MapPage, MapSummary, PathQuery, PathReply};
 pub use types::{
     ExperimentPage, ExperimentQuery, ExperimentSpec, ExperimentView, Limits, PlanRequest,
     PlotMetric, PlotRequest, Progress, RunFailure, RunPage, RunQuery, SdfImport, WorldEntry,
@@ -71,6 +73,8 @@ pub struct Service {
     pub(crate) reports: ReportCache,
     /// `GET /v1/paper` reports by (runs, seed): deterministic, so computed once.
     pub(crate) paper_reports: paper::PaperCache,
+    /// Decoded maps and their planning grids.
+    map_cache: maps::MapCache,
     /// Request limits.
     pub limits: Limits,
     /// The bearer token mutating requests must carry, if set.
@@ -86,6 +90,7 @@ impl Service {
             plans: Arc::new(tokio::sync::Semaphore::new(limits.concurrent_plans)),
             reports: ReportCache::default(),
             paper_reports: Default::default(),
+            map_cache: Default::default(),
             limits,
             token,
         }

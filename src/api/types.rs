@@ -15,6 +15,9 @@ use serde::{Deserialize, Serialize};
 pub struct Limits {
     /// Largest request body (bytes).
     pub body_bytes: usize,
+    /// Largest map upload (bytes): a map of [`crate::occupancy::MAX_CELLS`] cells
+    /// as JSON, or its YAML and image.
+    pub map_body_bytes: usize,
     /// Most runs one experiment may plan.
     pub runs_per_experiment: u64,
     /// Most runs waiting or running over all experiments.
@@ -27,6 +30,7 @@ impl Default for Limits {
     fn default() -> Self {
         Limits {
             body_bytes: 2 * 1024 * 1024,
+            map_body_bytes: 80 * 1024 * 1024,
             runs_per_experiment: 10_000,
             queued_runs: 1_000_000,
             concurrent_plans: 16,

@@ -4,7 +4,7 @@
 use super::{ApiError, ErrorKind, SdfImport, Service, WorldEntry, WorldRef};
 use crate::burger::FOOTPRINT_RADIUS;
 use crate::import::sdf;
-use crate::store::WorldInsert;
+use crate::store::Insert;
 use crate::world::{self, World};
 
 impl Service {
@@ -24,9 +24,9 @@ impl Service {
             };
         }
         match self.store.insert_world(&id, &world).await? {
-            WorldInsert::Created => Ok((true, entry(id, world, false))),
-            WorldInsert::Unchanged => Ok((false, entry(id, world, false))),
-            WorldInsert::Conflict => Err(ApiError::new(
+            Insert::Created => Ok((true, entry(id, world, false))),
+            Insert::Unchanged => Ok((false, entry(id, world, false))),
+            Insert::Conflict => Err(ApiError::new(
                 ErrorKind::Conflict,
                 format!(
                     "a different world named {id:?} is already stored; worlds are immutable, \

@@ -420,9 +420,65 @@ pub fn import(yaml_text: &str, image: &[u8], name: &str) -> Result<OccupancyMap,
     occupancy(&yaml, &decode_image(image)?, name)
 }
 
+/// The grey value map_saver writes for a cell: 254 free, 0 occupied, 205 unknown;
+/// a value between 0 and 100 scaled linearly (255 (100 − v) / 100, rounded), so
+/// that reading the image back in `trinary` mode with map_server's default
+/// thresholds gives 0, 100 and -1 back.
+pub fn grey_of(value: i8) -> u8 {
+    match value {
+        0 => 254,
+        100 => 0,
+        v if v < 0 => 205,
+        v => ((255.0 * f64::from(100 - v)) / 100.0).round() as u8,
+    }
+}
+
+/// The map as the PNG image map_saver would write: 8-bit grey, one pixel per
+/// cell, the map's last row at the top.
+pub fn png(map: &OccupancyMap) -> Vec<u8> {
+    let (w, h) = (map.width, map.height);
+    let mut pixels = Vec::with_capacity(w * h);
+    for row in map.data.chunks_exact(w).rev() {
+        pixels.extend(row.iter().map(|&v| grey_of(v)));
+    }
+    let mut bytes = Vec::new();
+    {
+        // Validated maps have at most MAX_CELLS cells, so both sides fit in u32.
+        let mut enc = png::Encoder::new(&mut bytes, w as u32, h as u32);
+        enc.set_color(png::ColorType::Grayscale);
+        enc.set_depth(png::BitDepth::Eight);
+        let mut writer = enc.write_header().expect("writing to memory");
+        writer.write_image_data(&pixels).expect("writing to memory");
+    }
+    bytes
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn png_export_reads_back_as_the_same_map() {
+        let mut data = vec![0i8; 7 * 5];
+        data[3] = 100;
+        data[12] = -1;
+        data[7 * 4 + 6] = 100;
+        data[20] = 30;
+        let map = OccupancyMap {
+            name: "export".into(),
+            resolution: 0.05,
+            origin: [-1.0, -2.0, 0.0],
+            width: 7,
+            height: 5,
+            data,
+        };
+        let back = import(YAML, &png(&map), "export").unwrap();
+        let mut expected = map.clone();
+        // 30 is grey 179, occ 0.298: between the thresholds, unknown in trinary.
+        expected.data[20] = -1;
+        assert_eq!(back, expected);
+        assert_eq!(grey_of(30), 179);
+    }
 
     const YAML: &str = "image: lab.pgm\nresolution: 0.05\norigin: [-1.0, -2.0, 0.0]\n\
                         negate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";

@@ -1,14 +1,17 @@
-//! The gRPC edge (tonic): `pathlab.v1.Worlds`, `Experiments` and `Planning`, the
+//! The gRPC edge (tonic): `pathlab.v1.Worlds`, `Experiments`, `Planning`, `Maps`
+//! and `Paths`, the
 //! same operations as REST through the same [`Service`]. [`ApiError`] kinds map
 //! to gRPC codes here; an internal error's detail is logged under a request id and
 //! the client gets a generic message with that id (also in the `x-request-id`
 //! metadata).
 //!
 //! * `convert`: protobuf messages to and from the core's types.
-//! * `worlds`, `experiments`, `planning`: one service each.
+//! * `worlds`, `experiments`, `planning`: one service each; `maps` holds `Maps`
+//!   and `Paths`.
 
 mod convert;
 mod experiments;
+mod maps;
 mod planning;
 mod worlds;
 
@@ -29,6 +32,8 @@ pub const FILE_DESCRIPTOR_SET: &[u8] =
     include_bytes!(concat!(env!("OUT_DIR"), "/pathlab_descriptor.bin"));
 
 use proto::experiments_server::ExperimentsServer;
+use proto::maps_server::MapsServer;
+use proto::paths_server::PathsServer;
 use proto::planning_server::PlanningServer;
 use proto::worlds_server::WorldsServer;
 
@@ -58,22 +63,34 @@ impl From<ApiError> for Status {
     }
 }
 
-/// The three services over one [`Service`], each accepting messages up to the
-/// body limit.
-pub fn services(
-    service: Service,
-) -> (
-    WorldsServer<GrpcApi>,
-    ExperimentsServer<GrpcApi>,
-    PlanningServer<GrpcApi>,
-) {
+/// Every pathlab service over one [`Service`], each accepting messages up to the
+/// body limit (`Maps` up to the map upload limit).
+pub fn routes(service: Service) -> tonic::service::Routes {
     let limit = service.limits.body_bytes;
+    let map_limit = service.limits.map_body_bytes;
     let api = GrpcApi { service };
-    (
-        WorldsServer::new(api.clone()).max_decoding_message_size(limit),
-        ExperimentsServer::new(api.clone()).max_decoding_message_size(limit),
-        PlanningServer::new(api).max_decoding_message_size(limit),
-    )
+    tonic::service::Routes::new(WorldsServer::new(api.clone()).max_decoding_message_size(limit))
+        .add_service(ExperimentsServer::new(api.clone()).max_decoding_message_size(limit))
+        .add_service(PlanningServer::new(api.clone()).max_decoding_message_size(limit))
+        // A 16M-cell map is 16 MB as bytes; GetMap's answer is as large.
+        .add_service(
+            MapsServer::new(api.clone())
+                .max_decoding_message_size(map_limit)
+                .max_encoding_message_size(map_limit),
+        )
+        .add_service(PathsServer::new(api).max_decoding_message_size(limit))
+}
+
+/// The names of every pathlab service, for health reporting.
+pub fn service_names() -> [&'static str; 5] {
+    use tonic::server::NamedService;
+    [
+        <WorldsServer<GrpcApi> as NamedService>::NAME,
+        <ExperimentsServer<GrpcApi> as NamedService>::NAME,
+        <PlanningServer<GrpcApi> as NamedService>::NAME,
+        <MapsServer<GrpcApi> as NamedService>::NAME,
+        <PathsServer<GrpcApi> as NamedService>::NAME,
+    ]
 }
 
 /// The tonic service implementations.

@@ -31,14 +31,17 @@ impl<T: DeserializeOwned> FromRequest<Service> for Json<T> {
 
 /// The body's bytes, or the limit in the error when it is too large.
 pub(crate) async fn body(req: Request, service: &Service) -> Result<Bytes, ApiError> {
-    Bytes::from_request(req, service).await.map_err(|r| {
+    body_within(req, service.limits.body_bytes).await
+}
+
+/// The body's bytes under a route's own limit (which its `DefaultBodyLimit` layer
+/// sets; `limit` only names it in the error).
+pub(crate) async fn body_within(req: Request, limit: usize) -> Result<Bytes, ApiError> {
+    Bytes::from_request(req, &()).await.map_err(|r| {
         if r.status() == StatusCode::PAYLOAD_TOO_LARGE {
             ApiError::new(
                 ErrorKind::TooLarge,
-                format!(
-                    "the request body is larger than the limit of {} bytes",
-                    service.limits.body_bytes
-                ),
+                format!("the request body is larger than the limit of {limit} bytes"),
             )
         } else {
             ApiError::bad_request(format!("cannot read the body: {r}"))

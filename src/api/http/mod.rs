@@ -5,8 +5,8 @@
 //! * `error`: the error body, `ErrorKind` → HTTP status, request ids.
 //! * `extract`: the JSON body, query and path extractors (field paths named).
 //! * [`openapi`]: `GET /openapi.json`, the exact contract of every route.
-//! * `ops`, `worlds`, `experiments`, `results`, `plots`, `planning`, `paper`: the routes of
-//!   each resource; `csv` the run table as CSV; `dashboard` the HTML pages.
+//! * `ops`, `worlds`, `experiments`, `results`, `plots`, `planning`, `maps` (maps
+//!   and path queries), `paper`: the routes of each resource; `csv` the run table as CSV; `dashboard` the HTML pages.
 
 pub(crate) mod dashboard;
 pub mod error;
@@ -15,6 +15,7 @@ pub mod openapi;
 
 mod csv;
 mod experiments;
+mod maps;
 mod ops;
 mod paper;
 mod planning;
@@ -44,6 +45,7 @@ pub fn router(service: Service) -> Router {
         .merge(results::router())
         .merge(plots::router())
         .merge(planning::router())
+        .merge(maps::router(service.limits.map_body_bytes))
         .merge(paper::router())
         .merge(openapi::router())
         .merge(dashboard::router())

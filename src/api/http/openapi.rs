@@ -34,11 +34,14 @@ pub(super) fn router() -> Router<Service> {
         super::experiments::cancel_experiment, super::experiments::experiment_events,
         super::results::list_runs, super::results::runs_csv, super::results::pareto,
         super::results::ttests, super::results::stats, super::results::barn, super::plots::paths_plot, super::plots::pareto_plot,
-        super::plots::metrics_plot, super::planning::plan, super::planning::evaluate, super::paper::paper),
+        super::plots::metrics_plot, super::planning::plan, super::planning::evaluate, super::paper::paper,
+        super::maps::create_map, super::maps::list_maps, super::maps::get_map, super::maps::map_svg,
+        super::maps::map_png, super::maps::plan_path),
     // The schemas that only query parameters name (utoipa collects the others).
     components(schemas(super::ErrorBody, crate::api::PlotMetric, crate::experiment::MetricSet,
         crate::store::Status, crate::api::types::WorldId, crate::api::types::PlannerName,
-        super::results::Include, super::plots::Flag, super::worlds::Poses, super::worlds::PresetName))
+        super::results::Include, super::plots::Flag, super::worlds::Poses, super::worlds::PresetName,
+        super::maps::AlgorithmName, crate::paths::Unknown))
 )]
 struct ApiDoc;
 

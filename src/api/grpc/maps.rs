@@ -1,0 +1,168 @@
+//! `pathlab.v1.Maps` and `pathlab.v1.Paths`: occupancy maps and path queries, the
+//! operations of `/v1/maps` and `/v1/paths`.
+
+use super::convert::{point_in, point_out};
+use super::proto::maps_server::Maps;
+use super::proto::paths_server::Paths;
+use super::{invalid, proto, GrpcApi};
+use crate::api::{MapSummary, PathQuery};
+use crate::occupancy::{MapInfo, OccupancyMap};
+use crate::paths::Unknown;
+use crate::search::Algorithm;
+use tonic::{Request, Response, Status};
+
+fn info_in(info: Option<proto::MapMetaData>) -> Result<MapInfo, Status> {
+    let i = info.ok_or_else(|| invalid("map.info is required"))?;
+    let origin = point_in(i.origin, "map.info.origin")?;
+    Ok(MapInfo {
+        resolution: i.resolution,
+        origin: [origin[0], origin[1], i.origin_yaw],
+        width: i.width as usize,
+        height: i.height as usize,
+    })
+}
+
+fn info_out(i: MapInfo) -> proto::MapMetaData {
+    proto::MapMetaData {
+        resolution: i.resolution,
+        // Validated maps have at most MAX_CELLS cells, so each side fits.
+        width: i.width as u32,
+        height: i.height as u32,
+        origin: Some(point_out([i.origin[0], i.origin[1]])),
+        origin_yaw: i.origin[2],
+    }
+}
+
+/// The map a message carries (checked by the service, which names the field).
+fn map_in(m: proto::OccupancyGrid) -> Result<OccupancyMap, Status> {
+    let info = info_in(m.info)?;
+    let data = m.data.iter().map(|&b| b as i8).collect();
+    Ok(OccupancyMap::from_info(m.name, info, data))
+}
+
+fn map_out(m: &OccupancyMap) -> proto::OccupancyGrid {
+    proto::OccupancyGrid {
+        name: m.name.clone(),
+        info: Some(info_out(m.info())),
+        data: m.data.iter().map(|&v| v as u8).collect(),
+    }
+}
+
+fn summary_out(s: MapSummary) -> proto::MapSummary {
+    proto::MapSummary {
+        id: s.id,
+        info: Some(info_out(MapInfo {
+            resolution: s.resolution,
+            origin: s.origin,
+            width: s.width,
+            height: s.height,
+        })),
+    }
+}
+
+#[tonic::async_trait]
+impl Maps for GrpcApi {
+    async fn create_map(
+        &self,
+        request: Request<proto::CreateMapRequest>,
+    ) -> Result<Response<proto::CreateMapResponse>, Status> {
+        self.authorize(&request)?;
+        let map = match request.into_inner().source {
+            Some(proto::create_map_request::Source::Map(m)) => map_in(m)?,
+            Some(proto::create_map_request::Source::Ros(r)) => {
+                if r.name.is_empty() {
+                    return Err(invalid("ros.name is required"));
+                }
+                self.service.import_ros_map(&r.yaml, &r.image, &r.name)?
+            }
+            None => return Err(invalid("map or ros is required")),
+        };
+        let (created, summary) = self.service.create_map(map).await?;
+        Ok(Response::new(proto::CreateMapResponse {
+            map: Some(summary_out(summary)),
+            created,
+        }))
+    }
+
+    async fn get_map(
+        &self,
+        request: Request<proto::GetMapRequest>,
+    ) -> Result<Response<proto::OccupancyGrid>, Status> {
+        let map = self.service.map(&request.into_inner().id).await?;
+        Ok(Response::new(map_out(&map)))
+    }
+
+    async fn list_maps(
+        &self,
+        request: Request<proto::ListMapsRequest>,
+    ) -> Result<Response<proto::ListMapsResponse>, Status> {
+        let r = request.into_inner();
+        let page = self
+            .service
+            .maps(
+                (r.limit != 0).then_some(r.limit),
+                (!r.cursor.is_empty()).then_some(r.cursor.as_str()),
+            )
+            .await?;
+        Ok(Response::new(proto::ListMapsResponse {
+            maps: page.maps.into_iter().map(summary_out).collect(),
+            next: page.next.unwrap_or_default(),
+        }))
+    }
+}
+
+/// A path query from its message; empty strings and zeros take the defaults.
+fn query_in(r: proto::PathRequest) -> Result<PathQuery, Status> {
+    let algorithm = match r.algorithm.as_str() {
+        "" => Algorithm::Jps,
+        name => name.parse().map_err(|_| {
+            invalid(format!(
+                "algorithm {name:?} is not a grid search; expected one of {}",
+                Algorithm::ALL.map(Algorithm::name).join(", ")
+            ))
+        })?,
+    };
+    let unknown = match r.unknown.as_str() {
+        "" | "free" => Unknown::Free,
+        "blocked" => Unknown::Blocked,
+        other => {
+            return Err(invalid(format!(
+                "unknown {other:?} must be \"free\" or \"blocked\""
+            )))
+        }
+    };
+    Ok(PathQuery {
+        start: point_in(r.start, "start")?,
+        goal: point_in(r.goal, "goal")?,
+        map: r.map,
+        algorithm,
+        robot_radius: r.robot_radius,
+        unknown,
+        occupied_threshold: match r.occupied_threshold {
+            0 => 65,
+            t => i64::from(t),
+        },
+    })
+}
+
+#[tonic::async_trait]
+impl Paths for GrpcApi {
+    async fn plan(
+        &self,
+        request: Request<proto::PathRequest>,
+    ) -> Result<Response<proto::PathResponse>, Status> {
+        self.authorize(&request)?;
+        let reply = self
+            .service
+            .plan_path(query_in(request.into_inner())?)
+            .await?;
+        let a = reply.answer;
+        Ok(Response::new(proto::PathResponse {
+            path: a.path.into_iter().map(point_out).collect(),
+            length: a.length,
+            grid_length: a.grid_length,
+            expanded: a.expanded as u64,
+            micros: reply.micros,
+        }))
+    }
+}

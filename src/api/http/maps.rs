@@ -1,0 +1,346 @@
+//! `/v1/maps` (occupancy maps: create from map JSON or a multipart upload of a
+//! ROS map_server YAML and its image, list a page at a time, get, draw) and
+//! `/v1/paths` (a path query on a stored map).
+
+use super::extract::{self, Json, NoParams, Path, Query};
+use super::{ApiResult, ErrorBody};
+use crate::api::{ApiError, ErrorKind, MapPage, MapSummary, PathQuery, PathReply, Service};
+use crate::geometry::{Point, PointSchema};
+use crate::occupancy::OccupancyMap;
+use crate::paths::Unknown;
+use crate::search::Algorithm;
+use axum::extract::{DefaultBodyLimit, FromRequest, Multipart, Request, State};
+use axum::http::{header, StatusCode};
+use axum::response::{IntoResponse, Response};
+use axum::routing::{get, post};
+use axum::Router;
+use serde::Deserialize;
+
+pub(super) fn router(map_body_bytes: usize) -> Router<Service> {
+    Router::new()
+        .route(
+            "/v1/maps",
+            get(list_maps)
+                .post(create_map)
+                .layer(DefaultBodyLimit::max(map_body_bytes)),
+        )
+        .route("/v1/maps/{id}", get(get_map))
+        .route("/v1/maps/{id}/map.svg", get(map_svg))
+        .route("/v1/maps/{id}/map.png", get(map_png))
+        .route("/v1/paths", post(plan_path))
+}
+
+/// The query of a map upload.
+#[derive(Deserialize, utoipa::IntoParams)]
+#[serde(deny_unknown_fields)]
+#[into_params(parameter_in = Query)]
+pub(super) struct MapUploadQuery {
+    /// Multipart only: the map's name, its id (default: the `name` part, else the
+    /// YAML file's name without its extension).
+    #[param(pattern = "^[A-Za-z0-9][A-Za-z0-9._-]{0,63}$")]
+    name: Option<String>,
+}
+
+/// A ROS map_server map as `multipart/form-data`.
+#[derive(utoipa::ToSchema)]
+#[allow(dead_code)] // A schema only: the parts are read one by one.
+pub(super) struct MapUpload {
+    /// The map's YAML file (map_server's keys: image, resolution, origin, negate,
+    /// occupied_thresh, free_thresh, mode).
+    #[schema(format = Binary, value_type = String)]
+    yaml: Vec<u8>,
+    /// The image it names: PGM (P5 or P2) or PNG.
+    #[schema(format = Binary, value_type = String)]
+    image: Vec<u8>,
+    /// The map's name (default: the YAML file's name without its extension).
+    #[schema(pattern = "^[A-Za-z0-9][A-Za-z0-9._-]{0,63}$")]
+    name: Option<String>,
+}
+
+#[utoipa::path(post, path = "/v1/maps", tag = "maps",
+    request_body(description = "pathlab's map JSON (the OccupancyGrid shape), or a ROS map_server map as multipart/form-data: the parts `yaml` and `image`, and optionally `name`",
+        content((OccupancyMap = "application/json"), (MapUpload = "multipart/form-data"))),
+    params(MapUploadQuery),
+    responses((status = 201, description = "Stored; Location names it", body = MapSummary),
+        (status = 200, description = "The same map was already stored", body = MapSummary),
+        (status = 400, description = "Malformed JSON, multipart body or query", body = ErrorBody), (status = 409, description = "A different map has that name", body = ErrorBody),
+        (status = 413, description = "Body over the map limit", body = ErrorBody), (status = 415, description = "Neither JSON nor multipart", body = ErrorBody),
+        (status = 422, description = "Invalid map (sizes, values, name), YAML (the key named) or image (the byte offset named), or a name with a JSON body", body = ErrorBody)),
+    security(("bearer" = [])))]
+pub(super) async fn create_map(
+    State(service): State<Service>,
+    Query(q): Query<MapUploadQuery>,
+    request: Request,
+) -> ApiResult<Response> {
+    let ct = extract::content_type(request.headers()).map(|t| t.to_ascii_lowercase());
+    let map = if ct
+        .as_deref()
+        .is_some_and(|t| t.starts_with("multipart/form-data"))
+    {
+        let multipart = Multipart::from_request(request, &service)
+            .await
+            .map_err(|e| ApiError::bad_request(format!("multipart body: {}", e.body_text())))?;
+        let upload = read_upload(multipart, service.limits.map_body_bytes).await?;
+        let name =
+            match (q.name, upload.name, upload.yaml_stem) {
+                (Some(n), _, _) | (None, Some(n), _) | (None, None, Some(n)) => n,
+                (None, None, None) => return Err(ApiError::invalid(
+                    "name is required: give ?name=, a name part, or a file name on the yaml part",
+                )),
+            };
+        let yaml = std::str::from_utf8(&upload.yaml)
+            .map_err(|e| ApiError::invalid(format!("ROS map: the YAML is not UTF-8: {e}")))?;
+        service.import_ros_map(yaml, &upload.image, &name)?
+    } else if extract::is_json_type(ct.as_deref()) {
+        if q.name.is_some() {
+            return Err(ApiError::invalid(
+                "name is a multipart upload option; map JSON carries its own name",
+            ));
+        }
+        let bytes = extract::body_within(request, service.limits.map_body_bytes).await?;
+        extract::parse_json(&bytes, "map")?
+    } else {
+        return Err(ApiError::new(
+            ErrorKind::UnsupportedMediaType,
+            format!(
+                "Content-Type {:?} is not accepted; send map JSON as application/json or a \
+                 ROS map (yaml and image parts) as multipart/form-data",
+                ct.unwrap_or_default()
+            ),
+        ));
+    };
+    let (created, summary) = service.create_map(map).await?;
+    let status = if created {
+        StatusCode::CREATED
+    } else {
+        StatusCode::OK
+    };
+    let location = format!("/v1/maps/{}", summary.id);
+    Ok((status, [(header::LOCATION, location)], axum::Json(summary)).into_response())
+}
+
+/// The parts of a map upload.
+struct Upload {
+    yaml: Vec<u8>,
+    image: Vec<u8>,
+    name: Option<String>,
+    /// The yaml part's file name without its extension.
+    yaml_stem: Option<String>,
+}
+
+async fn read_upload(mut multipart: Multipart, limit: usize) -> ApiResult<Upload> {
+    let part_error = |e: axum::extract::multipart::MultipartError| {
+        if e.status() == StatusCode::PAYLOAD_TOO_LARGE {
+            ApiError::new(
+                ErrorKind::TooLarge,
+                format!("the map upload is larger than the limit of {limit} bytes"),
+            )
+        } else {
+            ApiError::bad_request(format!("multipart body: {}", e.body_text()))
+        }
+    };
+    let (mut yaml, mut image, mut name, mut yaml_stem) = (None, None, None, None);
+    while let Some(field) = multipart.next_field().await.map_err(part_error)? {
+        let part = field.name().unwrap_or("").to_string();
+        let slot = match part.as_str() {
+            "yaml" => {
+                yaml_stem = field
+                    .file_name()
+                    .and_then(|f| std::path::Path::new(f).file_stem())
+                    .map(|s| s.to_string_lossy().into_owned());
+                &mut yaml
+            }
+            "image" => &mut image,
+            "name" => &mut name,
+            other => {
+                return Err(ApiError::invalid(format!(
+                    "multipart part {other:?} is not one of yaml, image, name"
+                )))
+            }
+        };
+        if slot.is_some() {
+            return Err(ApiError::invalid(format!(
+                "multipart part {part:?} is given twice"
+            )));
+        }
+        *slot = Some(field.bytes().await.map_err(part_error)?.to_vec());
+    }
+    let name = name
+        .map(|n| {
+            String::from_utf8(n)
+                .map_err(|_| ApiError::invalid("multipart part \"name\" is not UTF-8"))
+        })
+        .transpose()?;
+    Ok(Upload {
+        yaml: yaml.ok_or_else(|| ApiError::invalid("multipart part \"yaml\" is missing"))?,
+        image: image.ok_or_else(|| ApiError::invalid("multipart part \"image\" is missing"))?,
+        name,
+        yaml_stem,
+    })
+}
+
+/// The query of the map list.
+#[derive(Deserialize, utoipa::IntoParams)]
+#[serde(deny_unknown_fields)]
+#[into_params(parameter_in = Query)]
+pub(super) struct MapListQuery {
+    /// Page size, 1 to 1000 (default 100).
+    #[param(minimum = 1, maximum = 1000)]
+    limit: Option<u32>,
+    /// The previous page's `next`.
+    #[param(pattern = "^[A-Za-z0-9][A-Za-z0-9._-]{0,63}$")]
+    cursor: Option<String>,
+}
+
+#[utoipa::path(get, path = "/v1/maps", tag = "maps",
+    params(MapListQuery),
+    responses((status = 200, description = "Stored maps by id, without their cells", body = MapPage)))]
+pub(super) async fn list_maps(
+    State(service): State<Service>,
+    Query(q): Query<MapListQuery>,
+) -> ApiResult<axum::Json<MapPage>> {
+    Ok(axum::Json(
+        service.maps(q.limit, q.cursor.as_deref()).await?,
+    ))
+}
+
+#[utoipa::path(get, path = "/v1/maps/{id}", tag = "maps",
+    params(("id" = String, Path, description = "Map id")),
+    responses((status = 200, description = "The map", body = OccupancyMap), (status = 404, description = "No such map", body = ErrorBody)))]
+pub(super) async fn get_map(
+    State(service): State<Service>,
+    Path(id): Path<String>,
+    _: Query<NoParams>,
+) -> ApiResult<Response> {
+    let map = service.map(&id).await?;
+    let json = crate::api::blocking("encoding the map", move || map.to_json()).await?;
+    Ok(([(header::CONTENT_TYPE, "application/json")], json).into_response())
+}
+
+#[utoipa::path(get, path = "/v1/maps/{id}/map.svg", tag = "maps",
+    params(("id" = String, Path, description = "Map id")),
+    responses((status = 200, description = "The map to scale: occupied black, unknown grey", content_type = "image/svg+xml", body = String), (status = 404, description = "No such map", body = ErrorBody)))]
+pub(super) async fn map_svg(
+    State(service): State<Service>,
+    Path(id): Path<String>,
+    _: Query<NoParams>,
+) -> ApiResult<Response> {
+    let svg = service.occupancy_svg(&id).await?;
+    Ok((
+        [(header::CONTENT_TYPE, "image/svg+xml; charset=utf-8")],
+        svg,
+    )
+        .into_response())
+}
+
+#[utoipa::path(get, path = "/v1/maps/{id}/map.png", tag = "maps",
+    params(("id" = String, Path, description = "Map id")),
+    responses((status = 200, description = "The map as map_saver writes it: 8-bit grey, one pixel per cell, 254 free, 0 occupied, 205 unknown, the last row on top", content_type = "image/png", body = Vec<u8>), (status = 404, description = "No such map", body = ErrorBody)))]
+pub(super) async fn map_png(
+    State(service): State<Service>,
+    Path(id): Path<String>,
+    _: Query<NoParams>,
+) -> ApiResult<Response> {
+    let png = service.occupancy_png(&id).await?;
+    Ok(([(header::CONTENT_TYPE, "image/png")], png).into_response())
+}
+
+/// The schema of a grid search's name.
+pub(super) struct AlgorithmName;
+
+impl utoipa::PartialSchema for AlgorithmName {
+    fn schema() -> utoipa::openapi::RefOr<utoipa::openapi::schema::Schema> {
+        use utoipa::openapi::schema::{ObjectBuilder, Type};
+        ObjectBuilder::new()
+            .schema_type(Type::String)
+            .enum_values(Some(Algorithm::ALL.map(Algorithm::name)))
+            .description(Some("A grid search"))
+            .into()
+    }
+}
+
+impl utoipa::ToSchema for AlgorithmName {
+    fn name() -> std::borrow::Cow<'static, str> {
+        "AlgorithmName".into()
+    }
+}
+
+/// `POST /v1/paths`: a path query on a stored map.
+#[derive(Deserialize, utoipa::ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct PathBody {
+    /// The stored map's id.
+    #[schema(pattern = "^[A-Za-z0-9][A-Za-z0-9._-]{0,63}$")]
+    map: String,
+    /// From `[x, y]` (m, in the map's frame).
+    #[schema(value_type = PointSchema)]
+    start: Point,
+    /// To `[x, y]` (m).
+    #[schema(value_type = PointSchema)]
+    goal: Point,
+    /// The grid search (default jps); all give optimal octile paths.
+    #[serde(default = "default_algorithm")]
+    #[schema(value_type = AlgorithmName, default = "jps")]
+    algorithm: String,
+    /// The robot's radius (m, default 0: a point): cells whose centre is within it
+    /// of an obstacle cell's centre are blocked.
+    #[serde(default)]
+    #[schema(minimum = 0.0)]
+    robot_radius: f64,
+    /// How unknown cells (-1) count (default free, as Nav2's planners allow unknown).
+    #[serde(default = "default_unknown")]
+    unknown: Unknown,
+    /// Cells at or above this value are obstacles, 1 to 100 (default 65, map_server's
+    /// occupied_thresh).
+    #[serde(default = "default_threshold")]
+    #[schema(minimum = 1, maximum = 100, default = 65)]
+    occupied_threshold: i64,
+}
+
+fn default_algorithm() -> String {
+    "jps".into()
+}
+
+fn default_unknown() -> Unknown {
+    Unknown::Free
+}
+
+fn default_threshold() -> i64 {
+    65
+}
+
+impl PathBody {
+    fn query(self) -> ApiResult<PathQuery> {
+        let algorithm: Algorithm = self.algorithm.parse().map_err(|_| {
+            ApiError::invalid(format!(
+                "algorithm {:?} is not a grid search; expected one of {}",
+                self.algorithm,
+                Algorithm::ALL.map(Algorithm::name).join(", ")
+            ))
+        })?;
+        Ok(PathQuery {
+            map: self.map,
+            start: self.start,
+            goal: self.goal,
+            algorithm,
+            robot_radius: self.robot_radius,
+            unknown: self.unknown,
+            occupied_threshold: self.occupied_threshold,
+        })
+    }
+}
+
+#[utoipa::path(post, path = "/v1/paths", tag = "maps",
+    request_body(content = PathBody, content_type = "application/json"),
+    responses((status = 200, description = "An optimal octile grid path, shortened by line of sight", body = PathReply),
+        (status = 400, description = "Malformed JSON", body = ErrorBody), (status = 404, description = "No such map", body = ErrorBody),
+        (status = 413, description = "Body over the limit", body = ErrorBody), (status = 415, description = "Not JSON", body = ErrorBody),
+        (status = 422, description = "Start or goal off the map or inside an inflated obstacle, no path, or a bad radius, threshold or algorithm; the message names which", body = ErrorBody)),
+    security(("bearer" = [])))]
+pub(super) async fn plan_path(
+    State(service): State<Service>,
+    _: Query<NoParams>,
+    Json(body): Json<PathBody>,
+) -> ApiResult<axum::Json<PathReply>> {
+    Ok(axum::Json(service.plan_path(body.query()?).await?))
+}

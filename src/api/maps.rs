@@ -1,0 +1,299 @@
+//! Maps and path queries (issue 13): occupancy maps stored under their names,
+//! and optimal shortened paths on them for fleet software.
+//!
+//! A stored map never changes under its id, so what is derived from it is cached
+//! without invalidation, in memory, weighed by cells: the decoded maps, and each
+//! planning grid per (map, robot radius, occupied threshold, unknown rule), whose
+//! inflation (an exact distance transform) is the costly part of a first query.
+//! Concurrent first queries of one key compute it once (`quick_cache`'s
+//! `get_or_insert_async` makes the others wait for it).
+
+use super::{blocking, ApiError, ErrorKind, Service};
+use crate::geometry::Point;
+use crate::import::rosmap;
+use crate::occupancy::{MapInfo, OccupancyMap};
+use crate::paths::{Inflated, PathAnswer, QueryError, Unknown};
+use crate::search::Algorithm;
+use crate::store::Insert;
+use serde::Serialize;
+use std::sync::Arc;
+
+/// The most cells each cache holds (decoded maps; planning grids), about 1 and
+/// 2 bytes a cell: a few of the largest maps, or many fleet-sized ones.
+const CACHED_CELLS: u64 = 64 * 1024 * 1024;
+
+/// Weighs a cached value by its cells.
+#[derive(Clone, Copy, Debug)]
+struct Cells;
+
+impl quick_cache::Weighter<String, Arc<OccupancyMap>> for Cells {
+    fn weight(&self, _: &String, map: &Arc<OccupancyMap>) -> u64 {
+        map.data.len() as u64
+    }
+}
+
+impl quick_cache::Weighter<InflateKey, Arc<Inflated>> for Cells {
+    fn weight(&self, _: &InflateKey, grid: &Arc<Inflated>) -> u64 {
+        (grid.grid.width() * grid.grid.height()) as u64
+    }
+}
+
+/// What a planning grid depends on besides its map.
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+struct InflateKey {
+    map: String,
+    radius_bits: u64,
+    threshold: i64,
+    unknown: Unknown,
+}
+
+/// The service's caches of maps and their planning grids.
+#[derive(Clone)]
+pub(crate) struct MapCache {
+    maps: Arc<quick_cache::sync::Cache<String, Arc<OccupancyMap>, Cells>>,
+    grids: Arc<quick_cache::sync::Cache<InflateKey, Arc<Inflated>, Cells>>,
+}
+
+impl Default for MapCache {
+    fn default() -> Self {
+        MapCache {
+            maps: Arc::new(quick_cache::sync::Cache::with_weighter(
+                64,
+                CACHED_CELLS,
+                Cells,
+            )),
+            grids: Arc::new(quick_cache::sync::Cache::with_weighter(
+                64,
+                CACHED_CELLS,
+                Cells,
+            )),
+        }
+    }
+}
+
+impl std::fmt::Debug for MapCache {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("MapCache")
+            .field("maps", &self.maps.len())
+            .field("grids", &self.grids.len())
+            .finish()
+    }
+}
+
+/// A stored map without its cells.
+#[derive(Clone, Debug, PartialEq, Serialize, utoipa::ToSchema)]
+pub struct MapSummary {
+    /// Id (the map's name).
+    pub id: String,
+    /// Columns.
+    pub width: usize,
+    /// Rows.
+    pub height: usize,
+    /// Cell size (m).
+    pub resolution: f64,
+    /// Pose of cell (0, 0)'s lower-left corner: x (m), y (m), yaw (rad).
+    #[schema(value_type = Vec<f64>, min_items = 3, max_items = 3)]
+    pub origin: [f64; 3],
+}
+
+impl MapSummary {
+    fn new(id: String, info: MapInfo) -> MapSummary {
+        MapSummary {
+            id,
+            width: info.width,
+            height: info.height,
+            resolution: info.resolution,
+            origin: info.origin,
+        }
+    }
+}
+
+/// One page of stored maps, by id.
+#[derive(Clone, Debug, PartialEq, Serialize, utoipa::ToSchema)]
+pub struct MapPage {
+    /// The maps.
+    pub maps: Vec<MapSummary>,
+    /// The cursor of the next page (the last id of this one), or null on the last.
+    pub next: Option<String>,
+}
+
+/// A path query.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PathQuery {
+    /// The stored map's id.
+    pub map: String,
+    /// From (m, in the map's frame).
+    pub start: Point,
+    /// To (m).
+    pub goal: Point,
+    /// The grid search.
+    pub algorithm: Algorithm,
+    /// The robot's radius (m): obstacles are grown by it.
+    pub robot_radius: f64,
+    /// How unknown cells count.
+    pub unknown: Unknown,
+    /// Cells at or above this value (1..100) are obstacles.
+    pub occupied_threshold: i64,
+}
+
+/// A path query's answer, with the time the service spent on it.
+#[derive(Clone, Debug, PartialEq, Serialize, utoipa::ToSchema)]
+pub struct PathReply {
+    /// The path and its lengths.
+    #[serde(flatten)]
+    pub answer: PathAnswer,
+    /// Microseconds from the query's arrival at the service to its answer (map
+    /// lookup, planning grid, search, shortening; not the transport).
+    pub micros: u64,
+}
+
+impl Service {
+    /// Validates and stores a map under its name; returns whether it was new.
+    pub async fn create_map(&self, map: OccupancyMap) -> Result<(bool, MapSummary), ApiError> {
+        self.accepting()?;
+        map.validate()
+            .map_err(|e| ApiError::invalid(format!("map: {e}")))?;
+        let summary = MapSummary::new(map.name.clone(), map.info());
+        let map = Arc::new(map);
+        let stored = map.clone();
+        let insert = self.store.insert_map(&stored).await?;
+        match insert {
+            Insert::Created | Insert::Unchanged => {
+                self.map_cache.maps.insert(summary.id.clone(), map);
+                Ok((insert == Insert::Created, summary))
+            }
+            Insert::Conflict => Err(ApiError::new(
+                ErrorKind::Conflict,
+                format!(
+                    "a different map named {:?} is already stored; maps are immutable, \
+                     give this one another name",
+                    summary.id
+                ),
+            )),
+        }
+    }
+
+    /// Reads a ROS map_server map: its YAML text and the bytes of its image.
+    pub fn import_ros_map(
+        &self,
+        yaml: &str,
+        image: &[u8],
+        name: &str,
+    ) -> Result<OccupancyMap, ApiError> {
+        if !super::types::is_world_id(name) {
+            return Err(ApiError::invalid(format!(
+                "name {name:?} must be 1 to 64 letters, digits, '.', '_' or '-', starting \
+                 with a letter or digit (it is the map's id)"
+            )));
+        }
+        rosmap::import(yaml, image, name).map_err(|e| ApiError::invalid(format!("ROS map: {e}")))
+    }
+
+    /// A stored map by id.
+    pub async fn map(&self, id: &str) -> Result<Arc<OccupancyMap>, ApiError> {
+        if let Some(m) = self.map_cache.maps.get(id) {
+            return Ok(m);
+        }
+        let map = self
+            .store
+            .map(id)
+            .await?
+            .ok_or_else(|| ApiError::not_found(format!("no map with id {id:?}")))?;
+        let map = Arc::new(map);
+        self.map_cache.maps.insert(id.to_string(), map.clone());
+        Ok(map)
+    }
+
+    /// One page of stored maps by id, after `cursor` (a previous page's `next`).
+    pub async fn maps(
+        &self,
+        limit: Option<u32>,
+        cursor: Option<&str>,
+    ) -> Result<MapPage, ApiError> {
+        let limit = super::experiments::page_limit(limit)?;
+        if let Some(c) = cursor.filter(|c| !super::types::is_world_id(c)) {
+            return Err(ApiError::bad_request(format!(
+                "cursor {c:?} is not a map id; give a previous page's next"
+            )));
+        }
+        let rows = self.store.maps(cursor.unwrap_or(""), limit + 1).await?;
+        let more = rows.len() > limit as usize;
+        let maps: Vec<MapSummary> = rows
+            .into_iter()
+            .take(limit as usize)
+            .map(|(id, info)| MapSummary::new(id, info))
+            .collect();
+        let next = more.then(|| maps.last().map(|m| m.id.clone())).flatten();
+        Ok(MapPage { maps, next })
+    }
+
+    /// A stored map drawn as SVG.
+    pub async fn occupancy_svg(&self, id: &str) -> Result<String, ApiError> {
+        let map = self.map(id).await?;
+        blocking("drawing the map", move || crate::plots::occupancy_svg(&map))
+            .await?
+            .map_err(|e| ApiError::internal(format!("drawing the map: {e}")))
+    }
+
+    /// A stored map as a PNG image in map_saver's convention.
+    pub async fn occupancy_png(&self, id: &str) -> Result<Vec<u8>, ApiError> {
+        let map = self.map(id).await?;
+        blocking("encoding the map", move || rosmap::png(&map)).await
+    }
+
+    /// The planning grid of a map for one radius, threshold and unknown rule,
+    /// from the cache or computed once.
+    pub(crate) async fn inflated(
+        &self,
+        map: &str,
+        robot_radius: f64,
+        occupied_threshold: i64,
+        unknown: Unknown,
+    ) -> Result<Arc<Inflated>, ApiError> {
+        // Checked before the cache so that a bad value never becomes a key.
+        if !(robot_radius.is_finite() && robot_radius >= 0.0) {
+            return Err(query_error(QueryError::Radius(robot_radius)));
+        }
+        let key = InflateKey {
+            map: map.to_string(),
+            // 0.0 and -0.0 are one radius.
+            radius_bits: (robot_radius + 0.0).to_bits(),
+            threshold: occupied_threshold,
+            unknown,
+        };
+        let grids = self.map_cache.grids.clone();
+        grids
+            .get_or_insert_async(&key, async {
+                let m = self.map(map).await?;
+                blocking("inflating the map", move || {
+                    Inflated::new(&m, robot_radius, occupied_threshold, unknown)
+                })
+                .await?
+                .map(Arc::new)
+                .map_err(query_error)
+            })
+            .await
+    }
+
+    /// An optimal grid path on a stored map, shortened by line of sight.
+    pub async fn plan_path(&self, q: PathQuery) -> Result<PathReply, ApiError> {
+        let started = std::time::Instant::now();
+        let grid = self
+            .inflated(&q.map, q.robot_radius, q.occupied_threshold, q.unknown)
+            .await?;
+        let answer = blocking("planning the path", move || {
+            crate::paths::plan(&grid, q.start, q.goal, q.algorithm)
+        })
+        .await?
+        .map_err(query_error)?;
+        Ok(PathReply {
+            answer,
+            micros: started.elapsed().as_micros() as u64,
+        })
+    }
+}
+
+/// A query that has no answer is a valid request about an impossible path (422).
+fn query_error(e: QueryError) -> ApiError {
+    ApiError::invalid(e.to_string())
+}

@@ -1,0 +1,481 @@
+//! Maps and path queries on a real socket (issue 13): a ROS map_server map written
+//! by a generator here uploads over REST (multipart) and gRPC, reads back as the
+//! library imports it, draws, and answers path queries exactly as the library's
+//! `paths::plan` does, with errors that name what was wrong and change nothing.
+
+mod common;
+
+use common::Server;
+use pathlab::api::grpc::proto;
+use pathlab::api::grpc::proto::maps_client::MapsClient;
+use pathlab::api::grpc::proto::paths_client::PathsClient;
+use pathlab::import::rosmap;
+use pathlab::occupancy::OccupancyMap;
+use pathlab::paths::{plan, Inflated, Unknown};
+use pathlab::search::Algorithm;
+use reqwest::multipart::{Form, Part};
+use reqwest::StatusCode;
+use serde_json::{json, Value};
+use tonic::transport::Channel;
+use tonic::Code;
+
+const YAML: &str = "image: office.pgm\nmode: trinary\nresolution: 0.05\n\
+                    origin: [-2.0, -1.5, 0.0]\nnegate: 0\noccupied_thresh: 0.65\n\
+                    free_thresh: 0.196\n";
+
+/// An 8 x 6 m office as map_saver writes it (160 x 120 cells of 5 cm, top image
+/// row first): outer walls, a wall across x = 4 m with a 0.6 m door, a desk, and
+/// an unknown corner no robot has seen.
+fn office_pgm() -> Vec<u8> {
+    let (w, h) = (160usize, 120usize);
+    let cell = |x: usize, y: usize| -> u8 {
+        let wall = x < 2 || y < 2 || x >= w - 2 || y >= h - 2;
+        let divider = (80..82).contains(&x) && !(60..72).contains(&y);
+        let desk = (30..50).contains(&x) && (40..60).contains(&y);
+        let unseen = x >= 140 && y >= 100;
+        if wall || divider || desk {
+            0
+        } else if unseen {
+            205
+        } else {
+            254
+        }
+    };
+    let mut pgm = format!("P5\n# CREATOR: map_saver.cpp 0.050 m/pix\n{w} {h}\n255\n").into_bytes();
+    for row in 0..h {
+        for x in 0..w {
+            pgm.push(cell(x, h - 1 - row));
+        }
+    }
+    pgm
+}
+
+fn upload(yaml: &str, image: Vec<u8>, file_name: &str) -> Form {
+    Form::new()
+        .part(
+            "yaml",
+            Part::bytes(yaml.as_bytes().to_vec()).file_name(file_name.to_string()),
+        )
+        .part("image", Part::bytes(image).file_name("office.pgm"))
+}
+
+async fn error_of(response: reqwest::Response) -> (StatusCode, String) {
+    let status = response.status();
+    let body: Value = response.json().await.unwrap();
+    let message = body["error"]["message"].as_str();
+    (
+        status,
+        message
+            .unwrap_or_else(|| panic!("{status}: {body}"))
+            .to_string(),
+    )
+}
+
+/// The library's answer to one query, as the service serialises it.
+fn library(map: &OccupancyMap, q: &Value) -> Value {
+    let unknown = match q["unknown"].as_str() {
+        Some("blocked") => Unknown::Blocked,
+        _ => Unknown::Free,
+    };
+    let inflated = Inflated::new(
+        map,
+        q["robot_radius"].as_f64().unwrap_or(0.0),
+        q["occupied_threshold"].as_i64().unwrap_or(65),
+        unknown,
+    )
+    .unwrap();
+    let p = |k: &str| [q[k][0].as_f64().unwrap(), q[k][1].as_f64().unwrap()];
+    let algorithm: Algorithm = q["algorithm"].as_str().unwrap_or("jps").parse().unwrap();
+    serde_json::to_value(plan(&inflated, p("start"), p("goal"), algorithm).unwrap()).unwrap()
+}
+
+fn queries() -> Vec<Value> {
+    vec![
+        // Through the door, every search.
+        json!({"map": "office", "start": [-1.5, -1.0], "goal": [5.5, 4.0], "algorithm": "astar", "robot_radius": 0.2}),
+        json!({"map": "office", "start": [-1.5, -1.0], "goal": [5.5, 4.0], "algorithm": "fringe", "robot_radius": 0.2}),
+        json!({"map": "office", "start": [-1.5, -1.0], "goal": [5.5, 4.0], "algorithm": "dstar-lite", "robot_radius": 0.2}),
+        json!({"map": "office", "start": [-1.5, -1.0], "goal": [5.5, 4.0], "robot_radius": 0.2}),
+        // Around the desk; into the unknown corner while it counts as free.
+        json!({"map": "office", "start": [-1.0, 0.5], "goal": [1.0, 1.5], "algorithm": "jps"}),
+        json!({"map": "office", "start": [3.0, 0.0], "goal": [5.6, 4.2], "unknown": "free", "robot_radius": 0.1}),
+        json!({"map": "office", "start": [3.0, 0.0], "goal": [5.0, 3.0], "unknown": "blocked", "occupied_threshold": 50}),
+    ]
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn maps_upload_draw_and_answer_paths_as_the_library() {
+    maps_upload_draw_and_answer_paths_as_the_library_on("sqlite::memory:").await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn maps_upload_draw_and_answer_paths_as_the_library_on_postgres() {
+    let Some(pg) = common::postgres::Postgres::start("maps_upload") else {
+        return;
+    };
+    maps_upload_draw_and_answer_paths_as_the_library_on(&pg.url()).await;
+}
+
+async fn maps_upload_draw_and_answer_paths_as_the_library_on(db: &str) {
+    let server = Server::start(db, &["--token", "t0k"]);
+    let c = reqwest::Client::new();
+    let pgm = office_pgm();
+    let expected = rosmap::import(YAML, &pgm, "office").unwrap();
+
+    // The token is required; then created (201, Location), then the same again (200).
+    let r = c
+        .post(server.url("/v1/maps"))
+        .multipart(upload(YAML, pgm.clone(), "office.yaml"))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), StatusCode::UNAUTHORIZED);
+    for status in [StatusCode::CREATED, StatusCode::OK] {
+        let r = c
+            .post(server.url("/v1/maps"))
+            .bearer_auth("t0k")
+            .multipart(upload(YAML, pgm.clone(), "office.yaml"))
+            .send()
+            .await
+            .unwrap();
+        assert_eq!(r.status(), status);
+        assert_eq!(r.headers()["location"], "/v1/maps/office");
+        let body: Value = r.json().await.unwrap();
+        assert_eq!(
+            body,
+            json!({"id": "office", "width": 160, "height": 120, "resolution": 0.05,
+                   "origin": [-2.0, -1.5, 0.0]})
+        );
+    }
+    // The stored map is the library's import of the same files.
+    let stored: OccupancyMap = c
+        .get(server.url("/v1/maps/office"))
+        .send()
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap();
+    assert_eq!(stored, expected);
+    // A JSON map under another name; the list pages by id.
+    let mut small = expected.clone();
+    small.name = "lobby".into();
+    let r = c
+        .post(server.url("/v1/maps"))
+        .bearer_auth("t0k")
+        .json(&small)
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), StatusCode::CREATED);
+    let page: Value = common::get_json(&c, &server.url("/v1/maps?limit=1")).await;
+    assert_eq!(page["maps"][0]["id"], "lobby");
+    assert_eq!(page["next"], "lobby");
+    let page: Value = common::get_json(&c, &server.url("/v1/maps?limit=1&cursor=lobby")).await;
+    assert_eq!(page["maps"][0]["id"], "office");
+    assert_eq!(page["maps"].as_array().unwrap().len(), 1);
+    assert_eq!(page["next"], Value::Null);
+
+    // The PNG is map_saver's picture of it: read back, the same map.
+    let r = c
+        .get(server.url("/v1/maps/office/map.png"))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.headers()["content-type"], "image/png");
+    let png = r.bytes().await.unwrap();
+    assert_eq!(rosmap::import(YAML, &png, "office").unwrap(), expected);
+    // The SVG is well formed, to scale (8 x 6 m), with black (occupied) and grey
+    // (unknown) runs.
+    let svg = c
+        .get(server.url("/v1/maps/office/map.svg"))
+        .send()
+        .await
+        .unwrap()
+        .text()
+        .await
+        .unwrap();
+    let doc = roxmltree::Document::parse(&svg).unwrap();
+    let rects: Vec<_> = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("rect"))
+        .collect();
+    let filled = |colour: &str| {
+        rects
+            .iter()
+            .filter(|n| n.attribute("fill") == Some(colour))
+            .count()
+    };
+    assert!(filled("#000000") >= 120, "{} black runs", filled("#000000"));
+    // The unseen corner: one run in each of its 18 rows below the top wall.
+    assert_eq!(filled("#BEBEBE"), 18);
+
+    // Path queries equal the library's on the same map.
+    for q in queries() {
+        let r = c
+            .post(server.url("/v1/paths"))
+            .bearer_auth("t0k")
+            .json(&q)
+            .send()
+            .await
+            .unwrap();
+        assert_eq!(r.status(), StatusCode::OK, "{q}");
+        let mut got: Value = r.json().await.unwrap();
+        assert!(got["micros"].as_u64().is_some(), "{got}");
+        got.as_object_mut().unwrap().remove("micros");
+        assert_eq!(got, library(&expected, &q), "{q}");
+    }
+
+    // Errors name what was wrong, and change nothing stored.
+    let bad = [
+        (
+            json!({"map": "office", "start": [-3.0, 0.0], "goal": [1.0, 1.0]}),
+            422,
+            "start (-3, 0) is off the map",
+        ),
+        (
+            json!({"map": "office", "start": [-1.0, -1.0], "goal": [0.0, 1.0]}),
+            422,
+            "goal (0, 1) is inside an obstacle",
+        ),
+        (
+            json!({"map": "office", "start": [-1.0, -1.0], "goal": [5.0, 3.0], "robot_radius": 0.4}),
+            422,
+            "no path from start to goal",
+        ),
+        (
+            json!({"map": "office", "start": [-1.0, -1.0], "goal": [5.0, 3.0], "robot_radius": -1}),
+            422,
+            "robot_radius must be a finite number >= 0",
+        ),
+        (
+            json!({"map": "office", "start": [-1.0, -1.0], "goal": [5.0, 3.0], "occupied_threshold": 101}),
+            422,
+            "occupied_threshold must be 1..100",
+        ),
+        (
+            json!({"map": "office", "start": [-1.0, -1.0], "goal": [5.0, 3.0], "algorithm": "bfs"}),
+            422,
+            "algorithm \"bfs\" is not a grid search",
+        ),
+        (
+            json!({"map": "attic", "start": [-1.0, -1.0], "goal": [5.0, 3.0]}),
+            404,
+            "no map with id \"attic\"",
+        ),
+        (
+            json!({"map": "office", "start": [-1.0], "goal": [5.0, 3.0]}),
+            422,
+            "start",
+        ),
+    ];
+    for (q, status, needle) in bad {
+        let r = c
+            .post(server.url("/v1/paths"))
+            .bearer_auth("t0k")
+            .json(&q)
+            .send()
+            .await
+            .unwrap();
+        let (s, message) = error_of(r).await;
+        assert_eq!(s.as_u16(), status, "{q}: {message}");
+        assert!(message.contains(needle), "{q}: {message}");
+    }
+    let mut cut = pgm.clone();
+    cut.truncate(pgm.len() - 7);
+    let mut other = pgm.clone();
+    // Cell (140, 9), free in the original.
+    let k = other.len() - 160 * 10 - 20;
+    other[k] = 0;
+    let bad_uploads = [
+        (upload(YAML, cut, "office.yaml"), 422, "PGM at byte"),
+        (
+            upload(YAML, other, "office.yaml"),
+            409,
+            "a different map named \"office\"",
+        ),
+        (
+            upload(
+                &YAML.replace("resolution: 0.05\n", ""),
+                pgm.clone(),
+                "office.yaml",
+            ),
+            422,
+            "resolution",
+        ),
+        (
+            upload(YAML, pgm.clone(), "../bad name.yaml"),
+            422,
+            "name \"bad name\"",
+        ),
+        (
+            Form::new().part(
+                "yaml",
+                Part::bytes(YAML.as_bytes().to_vec()).file_name("x.yaml"),
+            ),
+            422,
+            "multipart part \"image\" is missing",
+        ),
+        (upload(YAML, b"P7\n".to_vec(), "office2.yaml"), 422, "image"),
+    ];
+    for (form, status, needle) in bad_uploads {
+        let r = c
+            .post(server.url("/v1/maps"))
+            .bearer_auth("t0k")
+            .multipart(form)
+            .send()
+            .await
+            .unwrap();
+        let (s, message) = error_of(r).await;
+        assert_eq!(s.as_u16(), status, "{message}");
+        assert!(message.contains(needle), "{message}");
+    }
+    let huge = json!({"name": "huge", "resolution": 0.05, "origin": [0.0, 0.0, 0.0],
+                      "width": 5000, "height": 5000, "data": []});
+    let r = c
+        .post(server.url("/v1/maps"))
+        .bearer_auth("t0k")
+        .json(&huge)
+        .send()
+        .await
+        .unwrap();
+    let (s, message) = error_of(r).await;
+    assert_eq!(s, StatusCode::UNPROCESSABLE_ENTITY);
+    assert!(message.contains("over the limit of 16777216"), "{message}");
+    let r = c
+        .post(server.url("/v1/maps?name=x"))
+        .bearer_auth("t0k")
+        .json(&small)
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), StatusCode::UNPROCESSABLE_ENTITY);
+    let page: Value = common::get_json(&c, &server.url("/v1/maps")).await;
+    let ids: Vec<&str> = page["maps"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| m["id"].as_str().unwrap())
+        .collect();
+    assert_eq!(ids, ["lobby", "office"]);
+    let still: OccupancyMap = c
+        .get(server.url("/v1/maps/office"))
+        .send()
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap();
+    assert_eq!(still, expected);
+
+    // gRPC: the same maps and the same answers.
+    let channel = Channel::from_shared(server.grpc.clone())
+        .unwrap()
+        .connect()
+        .await
+        .unwrap();
+    let auth = |mut r: tonic::Request<()>| -> Result<tonic::Request<()>, tonic::Status> {
+        r.metadata_mut()
+            .insert("authorization", "Bearer t0k".parse().unwrap());
+        Ok(r)
+    };
+    let mut maps =
+        MapsClient::with_interceptor(channel.clone(), auth).max_decoding_message_size(64 << 20);
+    let mut paths = PathsClient::with_interceptor(channel, auth);
+    let grid = maps
+        .get_map(proto::GetMapRequest {
+            id: "office".into(),
+        })
+        .await
+        .unwrap()
+        .into_inner();
+    assert_eq!(
+        grid.data,
+        expected.data.iter().map(|&v| v as u8).collect::<Vec<_>>()
+    );
+    let info = grid.info.unwrap();
+    assert_eq!((info.width, info.height, info.resolution), (160, 120, 0.05));
+    let created = maps
+        .create_map(proto::CreateMapRequest {
+            source: Some(proto::create_map_request::Source::Ros(proto::RosMapFiles {
+                yaml: YAML.into(),
+                image: pgm.clone(),
+                name: "office-copy".into(),
+            })),
+        })
+        .await
+        .unwrap()
+        .into_inner();
+    assert!(created.created);
+    let again = maps
+        .create_map(proto::CreateMapRequest {
+            source: Some(proto::create_map_request::Source::Map(grid.clone())),
+        })
+        .await
+        .unwrap()
+        .into_inner();
+    assert!(!again.created);
+    let listed = maps
+        .list_maps(proto::ListMapsRequest {
+            limit: 2,
+            cursor: String::new(),
+        })
+        .await
+        .unwrap()
+        .into_inner();
+    let ids: Vec<&str> = listed.maps.iter().map(|m| m.id.as_str()).collect();
+    assert_eq!(
+        (ids, listed.next.as_str()),
+        (vec!["lobby", "office"], "office")
+    );
+    for q in queries() {
+        let p = |k: &str| proto::Point {
+            x: q[k][0].as_f64().unwrap(),
+            y: q[k][1].as_f64().unwrap(),
+        };
+        let reply = paths
+            .plan(proto::PathRequest {
+                map: "office-copy".into(),
+                start: Some(p("start")),
+                goal: Some(p("goal")),
+                algorithm: q["algorithm"].as_str().unwrap_or("").into(),
+                robot_radius: q["robot_radius"].as_f64().unwrap_or(0.0),
+                unknown: q["unknown"].as_str().unwrap_or("").into(),
+                occupied_threshold: q["occupied_threshold"].as_u64().unwrap_or(0) as u32,
+            })
+            .await
+            .unwrap()
+            .into_inner();
+        let want = library(&expected, &q);
+        let path: Vec<Value> = reply.path.iter().map(|p| json!([p.x, p.y])).collect();
+        assert_eq!(Value::from(path), want["path"], "{q}");
+        assert_eq!(reply.length, want["length"].as_f64().unwrap());
+        assert_eq!(reply.grid_length, want["grid_length"].as_f64().unwrap());
+        assert_eq!(reply.expanded, want["expanded"].as_u64().unwrap());
+    }
+    let e = paths
+        .plan(proto::PathRequest {
+            map: "office".into(),
+            start: Some(proto::Point { x: -3.0, y: 0.0 }),
+            goal: Some(proto::Point { x: 1.0, y: 1.0 }),
+            ..Default::default()
+        })
+        .await
+        .unwrap_err();
+    assert_eq!(e.code(), Code::InvalidArgument);
+    assert!(
+        e.message().starts_with("start (-3, 0) is off the map"),
+        "{}",
+        e.message()
+    );
+    let e = paths
+        .plan(proto::PathRequest {
+            map: "attic".into(),
+            start: Some(proto::Point { x: 0.0, y: 0.0 }),
+            goal: Some(proto::Point { x: 1.0, y: 1.0 }),
+            ..Default::default()
+        })
+        .await
+        .unwrap_err();
+    assert_eq!(e.code(), Code::NotFound);
+}
