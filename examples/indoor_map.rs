@@ -2,9 +2,9 @@
 //! for load runs against a server: `cargo run --release --example indoor_map 400`.
 
 fn main() {
-    let cells: usize = match std::env::args().nth(1).map(|a| a.parse()) {
+    let cells: usize = match std::env::args().nth(1).map(|a| a.parse::<usize>()) {
         None => 400,
-        Some(Ok(n)) if (100..=4000).contains(&n) && n % 100 == 0 => n,
+        Some(Ok(n)) if (100..=4000).contains(&n) && n.is_multiple_of(100) => n,
         Some(_) => {
             eprintln!("usage: indoor_map [CELLS]  (a multiple of 100 up to 4000, default 400)");
             std::process::exit(2);

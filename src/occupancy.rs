@@ -182,7 +182,7 @@ impl OccupancyMap {
 /// map for the same size, always. `cells` must be a positive multiple of 100.
 pub fn indoor(cells: usize) -> OccupancyMap {
     assert!(
-        cells > 0 && cells % 100 == 0,
+        cells > 0 && cells.is_multiple_of(100),
         "indoor maps are a multiple of 100 cells wide"
     );
     let mut data = vec![0i8; cells * cells];

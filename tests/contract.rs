@@ -45,6 +45,23 @@ fn answers_health(http: &str) -> bool {
     reply.starts_with("HTTP/1.0 200") || reply.starts_with("HTTP/1.1 200")
 }
 
+/// `POST path` with a JSON body and the token (plain HTTP/1.0 on a socket); the
+/// status line.
+fn post_json(http: &str, path: &str, token: &str, body: &str) -> String {
+    use std::io::{Read, Write};
+    let mut s = std::net::TcpStream::connect(http.trim_start_matches("http://")).unwrap();
+    write!(
+        s,
+        "POST {path} HTTP/1.0\r\nAuthorization: Bearer {token}\r\n\
+         Content-Type: application/json\r\nContent-Length: {}\r\n\r\n{body}",
+        body.len()
+    )
+    .unwrap();
+    let mut reply = String::new();
+    s.read_to_string(&mut reply).unwrap();
+    reply.lines().next().unwrap_or("").to_string()
+}
+
 #[test]
 fn schemathesis_finds_nothing() {
     if !schemathesis() {
@@ -68,6 +85,11 @@ fn schemathesis_finds_nothing() {
             "48",
         ],
     );
+    // The map that path queries the fuzzer sends name (see hooks.py).
+    let mut map = pathlab::occupancy::indoor(100);
+    map.name = "fuzz-map".into();
+    let status = post_json(&server.http, "/v1/maps", "fuzz-token", &map.to_json());
+    assert!(status.contains(" 201 "), "{status}");
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/schemathesis");
     let reports = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("schemathesis");
     let _ = std::fs::remove_dir_all(&reports);
@@ -110,7 +132,7 @@ fn schemathesis_finds_nothing() {
         "schemathesis found problems (see above)"
     );
     // It really ran every phase and operation, and walked the links.
-    assert!(stdout.contains("24 selected / 24 total"), "operations");
+    assert!(stdout.contains("30 selected / 30 total"), "operations");
     for phase in ["Coverage", "Fuzzing", "Stateful"] {
         assert!(
             stdout.contains(&format!("✅  {phase}")),

@@ -9,6 +9,8 @@ submissions, plans and evaluations also get past that and the stateful walk
 (submit -> get -> runs -> pareto -> ttests -> plots -> cancel) has experiments to
 walk, a schema-valid body that names worlds by id names built-in ones.
 
+Which map: likewise a path query names the one map tests/contract.rs stores.
+
 Cost: a valid experiment or plan
 may ask for a 10^6 s simulated run with 4096 LiDAR beams, which is legal and would
 just take minutes. Before a call, numbers inside `params` that lie within their
@@ -141,8 +143,18 @@ def _few_paper_runs(case):
             query["runs"] = 2
 
 
+def _known_map(case):
+    """A path query names the map tests/contract.rs stored (5 x 5 m from the
+    origin), so that valid queries get past 404 to the search."""
+    body = case.body
+    if isinstance(body, dict) and _body_is_positive(case) and isinstance(body.get("map"), str):
+        body["map"] = "fuzz-map"
+
+
 @schemathesis.hook
 def before_call(context, case, kwargs):
+    if case.method.upper() == "POST" and case.path == "/v1/paths":
+        _known_map(case)
     if case.method.upper() == "GET" and case.path == "/v1/paper":
         _few_paper_runs(case)
     if case.method.upper() == "POST" and case.path in ("/v1/experiments", "/v1/plan", "/v1/evaluate"):
