@@ -540,7 +540,11 @@ async fn health_and_both_reflection_versions_describe_every_service() {
         "",
         "pathlab.v1.Worlds",
         "pathlab.v1.Experiments",
+        "pathlab.v1.Maps",
+        "pathlab.v1.Paths",
         "pathlab.v1.Planning",
+        "pathlab.v1.Maps",
+        "pathlab.v1.Paths",
     ] {
         let r = health
             .check(HealthCheckRequest {
@@ -557,6 +561,8 @@ async fn health_and_both_reflection_versions_describe_every_service() {
         "grpc.reflection.v1.ServerReflection",
         "grpc.reflection.v1alpha.ServerReflection",
         "pathlab.v1.Experiments",
+        "pathlab.v1.Maps",
+        "pathlab.v1.Paths",
         "pathlab.v1.Planning",
         "pathlab.v1.Worlds",
     ];
@@ -655,6 +661,8 @@ fn python_grpcio_works_from_reflection_alone() {
             "grpc.reflection.v1.ServerReflection",
             "grpc.reflection.v1alpha.ServerReflection",
             "pathlab.v1.Experiments",
+            "pathlab.v1.Maps",
+            "pathlab.v1.Paths",
             "pathlab.v1.Planning",
             "pathlab.v1.Worlds"
         ])
