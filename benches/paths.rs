@@ -8,7 +8,12 @@
 //! - `service/<transport>/<algorithm>`: the same query through the service: the
 //!   `Service` method itself (`call`, its map and grid caches warm), REST and
 //!   gRPC on loopback (one client, one query at a time), so that the ratio to
-//!   `query` is what the service adds.
+//!   `query` is what the service adds;
+//! - `session/*`: a D* Lite session's repair after a 3 x 3 crate appears on the
+//!   path halfway and goes again (two repairs per iteration: `repair_pair`),
+//!   beside what a client without sessions pays for the same two answers: a fresh
+//!   JPS query on a cached grid (`fresh_jps_pair`), and inflating the changed map
+//!   first (`inflate_and_jps_pair`).
 //!
 //! Run with `cargo bench --bench paths`; the README records the medians.
 
@@ -17,7 +22,7 @@ use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 #[global_allocator]
 static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
 use pathlab::api::grpc::proto;
-use pathlab::api::{grpc, http, Limits, PathQuery, Service};
+use pathlab::api::{grpc, http, Limits, PathQuery, PlanningGrid, Service};
 use pathlab::occupancy::OccupancyMap;
 use pathlab::paths::{plan, Inflated, Unknown};
 use pathlab::search::Algorithm;
@@ -92,6 +97,79 @@ fn paths(c: &mut Criterion) {
         g.finish();
     }
     service(c);
+    session(c);
+}
+
+fn session(c: &mut Criterion) {
+    use pathlab::paths::{CellChange, PathSession};
+    for cells in [400, 2000] {
+        let map = pathlab::occupancy::indoor(cells);
+        let inflated = Inflated::new(&map, 0.2, 65, Unknown::Free).unwrap();
+        let side = cells as f64 * 0.05;
+        let (start, goal) = ([0.6, 0.6], [side - 0.6, side - 0.6]);
+        let (mut s, first) =
+            PathSession::open(&map, &inflated, 0.2, 65, Unknown::Free, start, goal).unwrap();
+        // A crate on the grid path, halfway.
+        let grid_path = Algorithm::AStar
+            .run(
+                &inflated.grid,
+                inflated.grid.cell_at(start).unwrap(),
+                inflated.grid.cell_at(goal).unwrap(),
+            )
+            .unwrap()
+            .path
+            .unwrap();
+        let mid = grid_path.cells[grid_path.cells.len() / 2];
+        let crate_at = |value| -> Vec<CellChange> {
+            (0..9)
+                .map(|k| CellChange {
+                    x: mid.x as usize + k % 3 - 1,
+                    y: mid.y as usize + k / 3 - 1,
+                    value,
+                })
+                .collect()
+        };
+        let (changed, blocked) = s.update(&crate_at(100)).unwrap();
+        let detour = blocked.unwrap();
+        s.update(&crate_at(0)).unwrap().1.unwrap();
+        eprintln!(
+            "{cells}x{cells} session: the crate changes {changed} grid cells; grid length {:.3} m -> {:.3} m",
+            first.grid_length, detour.grid_length
+        );
+        let mut changed_map = map.clone();
+        for ch in crate_at(100) {
+            changed_map.data[ch.y * cells + ch.x] = 100;
+        }
+        let changed_grid = Inflated::new(&changed_map, 0.2, 65, Unknown::Free).unwrap();
+        let mut g = c.benchmark_group(format!("session{cells}"));
+        g.sample_size(10);
+        g.bench_function("repair_pair", |b| {
+            b.iter(|| {
+                let (_, a) = s.update(&crate_at(100)).unwrap();
+                let (_, b2) = s.update(&crate_at(0)).unwrap();
+                black_box((a.unwrap(), b2.unwrap()))
+            })
+        });
+        g.bench_function("fresh_jps_pair", |b| {
+            b.iter(|| {
+                black_box((
+                    plan(&changed_grid, start, goal, Algorithm::Jps).unwrap(),
+                    plan(&inflated, start, goal, Algorithm::Jps).unwrap(),
+                ))
+            })
+        });
+        g.bench_function("inflate_and_jps_pair", |b| {
+            b.iter(|| {
+                let one = Inflated::new(&changed_map, 0.2, 65, Unknown::Free).unwrap();
+                let two = Inflated::new(&map, 0.2, 65, Unknown::Free).unwrap();
+                black_box((
+                    plan(&one, start, goal, Algorithm::Jps).unwrap(),
+                    plan(&two, start, goal, Algorithm::Jps).unwrap(),
+                ))
+            })
+        });
+        g.finish();
+    }
 }
 
 fn service(c: &mut Criterion) {
@@ -119,13 +197,15 @@ fn service(c: &mut Criterion) {
         g.sample_size(10);
         for algo in [Algorithm::AStar, Algorithm::Jps] {
             let query = PathQuery {
-                map: map.name.clone(),
+                grid: PlanningGrid {
+                    map: map.name.clone(),
+                    robot_radius: 0.2,
+                    unknown: Unknown::Free,
+                    occupied_threshold: 65,
+                },
                 start,
                 goal,
                 algorithm: algo,
-                robot_radius: 0.2,
-                unknown: Unknown::Free,
-                occupied_threshold: 65,
             };
             // Warms the caches (the first query inflates).
             rt.block_on(service.plan_path(query.clone())).unwrap();

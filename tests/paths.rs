@@ -479,3 +479,185 @@ async fn maps_upload_draw_and_answer_paths_as_the_library_on(db: &str) {
         .unwrap_err();
     assert_eq!(e.code(), Code::NotFound);
 }
+
+/// `Paths/Session` over a real socket: a scripted sequence of poses and map
+/// updates on the office map; after each message the server's repaired path costs
+/// what a fresh A* on the updated map costs, from the robot's pose, and every leg
+/// of it is clear on that map's planning grid. Refused steps change nothing.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_session_repairs_its_path_as_the_map_changes_equal_to_fresh_plans() {
+    use tokio_stream::StreamExt as _;
+    let server = Server::start("sqlite::memory:", &[]);
+    let pgm = office_pgm();
+    let mut current = rosmap::import(YAML, &pgm, "office").unwrap();
+    let c = reqwest::Client::new();
+    let r = c
+        .post(server.url("/v1/maps"))
+        .multipart(upload(YAML, pgm, "office.yaml"))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), StatusCode::CREATED);
+    let channel = Channel::from_shared(server.grpc.clone())
+        .unwrap()
+        .connect()
+        .await
+        .unwrap();
+    let mut paths = PathsClient::new(channel);
+    let (tx, rx) = tokio::sync::mpsc::channel(4);
+    let mut answers = paths
+        .session(tokio_stream::wrappers::ReceiverStream::new(rx))
+        .await
+        .unwrap()
+        .into_inner();
+    use proto::session_request::Message;
+    let point = |p: [f64; 2]| proto::Point { x: p[0], y: p[1] };
+    let cells = |xs: std::ops::Range<u32>, ys: std::ops::Range<u32>, value: i32| {
+        let mut out = Vec::new();
+        for y in ys {
+            for x in xs.clone() {
+                out.push(proto::CellChange { x, y, value });
+            }
+        }
+        Message::Update(proto::MapUpdate { cells: out })
+    };
+    let (mut pose, goal) = ([-1.5, -1.0], [5.5, 4.0]);
+    enum Expect {
+        Path,
+        Error(&'static str),
+    }
+    let script = vec![
+        (
+            Message::Open(proto::SessionOpen {
+                map: "office".into(),
+                start: Some(point(pose)),
+                goal: Some(point(goal)),
+                robot_radius: 0.2,
+                ..Default::default()
+            }),
+            Expect::Path,
+        ),
+        // A crate in the right-hand room, on the way.
+        (cells(100..108, 64..76, 100), Expect::Path),
+        (Message::Pose(point([-1.0, -0.5])), Expect::Path),
+        // The door closes: no way through.
+        (
+            cells(80..82, 60..72, 100),
+            Expect::Error("no path from start to goal"),
+        ),
+        // A new door lower down.
+        (cells(80..82, 20..34, 0), Expect::Path),
+        (Message::Pose(point([0.5, -0.8])), Expect::Path),
+        // Refused: off the map, not an occupancy, a pose off the map.
+        (
+            cells(500..501, 0..1, 100),
+            Expect::Error("cells[0]: (500, 0) is off the 160 x 120 map"),
+        ),
+        (
+            cells(10..11, 10..11, 200),
+            Expect::Error("cells[0]: 200 is not an occupancy"),
+        ),
+        (
+            Message::Pose(point([-5.0, 0.0])),
+            Expect::Error("start (-5, 0) is off the map"),
+        ),
+        // Nothing changed by those: the same path again.
+        (
+            Message::Update(proto::MapUpdate { cells: vec![] }),
+            Expect::Path,
+        ),
+        // The crate goes, the unknown corner is seen to be free.
+        (cells(100..108, 64..76, 0), Expect::Path),
+        (cells(140..158, 100..118, 0), Expect::Path),
+    ];
+    for (k, (message, expect)) in script.into_iter().enumerate() {
+        let refused = matches!(expect, Expect::Error(m) if m.starts_with("cells") || m.starts_with("start ("));
+        match &message {
+            Message::Pose(p) if !refused => pose = [p.x, p.y],
+            Message::Update(u) if !refused => {
+                for c in &u.cells {
+                    current.data[c.y as usize * 160 + c.x as usize] = c.value as i8;
+                }
+            }
+            _ => {}
+        }
+        tx.send(proto::SessionRequest {
+            message: Some(message),
+        })
+        .await
+        .unwrap();
+        let answer = answers.next().await.unwrap().unwrap();
+        assert_eq!(answer.sequence, k as u64 + 1);
+        let fresh = Inflated::new(&current, 0.2, 65, Unknown::Free).unwrap();
+        let want = plan(&fresh, pose, goal, Algorithm::AStar);
+        match (expect, answer.result.unwrap()) {
+            (Expect::Path, proto::session_response::Result::Path(p)) => {
+                let want = want.unwrap();
+                assert!(
+                    (p.grid_length - want.grid_length).abs() < 1e-9,
+                    "step {k}: {} vs {}",
+                    p.grid_length,
+                    want.grid_length
+                );
+                let pts: Vec<[f64; 2]> = p.path.iter().map(|q| [q.x, q.y]).collect();
+                assert_eq!((pts[0], *pts.last().unwrap()), (pose, goal), "step {k}");
+                assert!(
+                    pts.windows(2).all(|w| fresh.visible(w[0], w[1])),
+                    "step {k}"
+                );
+            }
+            (Expect::Error(needle), proto::session_response::Result::Error(e)) => {
+                assert!(e.starts_with(needle), "step {k}: {e}");
+                if needle.starts_with("no path") {
+                    assert!(want.is_err(), "step {k}");
+                }
+            }
+            (_, other) => panic!("step {k}: {other:?}"),
+        }
+    }
+    // A second open ends the stream with INVALID_ARGUMENT.
+    tx.send(proto::SessionRequest {
+        message: Some(Message::Open(proto::SessionOpen::default())),
+    })
+    .await
+    .unwrap();
+    let e = answers.next().await.unwrap().unwrap_err();
+    assert_eq!(e.code(), Code::InvalidArgument);
+    assert!(e.message().contains("open already"), "{}", e.message());
+    // A session that starts with a pose is refused; one on an unknown map too.
+    let (tx, rx) = tokio::sync::mpsc::channel(1);
+    tx.send(proto::SessionRequest {
+        message: Some(Message::Pose(point(pose))),
+    })
+    .await
+    .unwrap();
+    let mut s = paths
+        .session(tokio_stream::wrappers::ReceiverStream::new(rx))
+        .await
+        .unwrap()
+        .into_inner();
+    let e = s.next().await.unwrap().unwrap_err();
+    assert!(
+        e.message()
+            .contains("first message of a session must be open"),
+        "{}",
+        e.message()
+    );
+    let (tx, rx) = tokio::sync::mpsc::channel(1);
+    tx.send(proto::SessionRequest {
+        message: Some(Message::Open(proto::SessionOpen {
+            map: "attic".into(),
+            start: Some(point(pose)),
+            goal: Some(point(goal)),
+            ..Default::default()
+        })),
+    })
+    .await
+    .unwrap();
+    let mut s = paths
+        .session(tokio_stream::wrappers::ReceiverStream::new(rx))
+        .await
+        .unwrap()
+        .into_inner();
+    assert_eq!(s.next().await.unwrap().unwrap_err().code(), Code::NotFound);
+}

@@ -12,7 +12,7 @@ use super::{blocking, ApiError, ErrorKind, Service};
 use crate::geometry::Point;
 use crate::import::rosmap;
 use crate::occupancy::{MapInfo, OccupancyMap};
-use crate::paths::{Inflated, PathAnswer, QueryError, Unknown};
+use crate::paths::{CellChange, Inflated, PathAnswer, PathSession, QueryError, Unknown};
 use crate::search::Algorithm;
 use crate::store::Insert;
 use serde::Serialize;
@@ -117,23 +117,30 @@ pub struct MapPage {
     pub next: Option<String>,
 }
 
-/// A path query.
+/// Which planning grid: a stored map and the rules that turn it into one.
 #[derive(Clone, Debug, PartialEq)]
-pub struct PathQuery {
+pub struct PlanningGrid {
     /// The stored map's id.
     pub map: String,
-    /// From (m, in the map's frame).
-    pub start: Point,
-    /// To (m).
-    pub goal: Point,
-    /// The grid search.
-    pub algorithm: Algorithm,
     /// The robot's radius (m): obstacles are grown by it.
     pub robot_radius: f64,
     /// How unknown cells count.
     pub unknown: Unknown,
     /// Cells at or above this value (1..100) are obstacles.
     pub occupied_threshold: i64,
+}
+
+/// A path query.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PathQuery {
+    /// The planning grid.
+    pub grid: PlanningGrid,
+    /// From (m, in the map's frame).
+    pub start: Point,
+    /// To (m).
+    pub goal: Point,
+    /// The grid search.
+    pub algorithm: Algorithm,
 }
 
 /// A path query's answer, with the time the service spent on it.
@@ -243,19 +250,19 @@ impl Service {
 
     /// The planning grid of a map for one radius, threshold and unknown rule,
     /// from the cache or computed once.
-    pub(crate) async fn inflated(
-        &self,
-        map: &str,
-        robot_radius: f64,
-        occupied_threshold: i64,
-        unknown: Unknown,
-    ) -> Result<Arc<Inflated>, ApiError> {
+    pub(crate) async fn inflated(&self, g: &PlanningGrid) -> Result<Arc<Inflated>, ApiError> {
+        let PlanningGrid {
+            map,
+            robot_radius,
+            unknown,
+            occupied_threshold,
+        } = g.clone();
         // Checked before the cache so that a bad value never becomes a key.
         if !(robot_radius.is_finite() && robot_radius >= 0.0) {
             return Err(query_error(QueryError::Radius(robot_radius)));
         }
         let key = InflateKey {
-            map: map.to_string(),
+            map: map.clone(),
             // 0.0 and -0.0 are one radius.
             radius_bits: (robot_radius + 0.0).to_bits(),
             threshold: occupied_threshold,
@@ -264,7 +271,7 @@ impl Service {
         let grids = self.map_cache.grids.clone();
         grids
             .get_or_insert_async(&key, async {
-                let m = self.map(map).await?;
+                let m = self.map(&map).await?;
                 blocking("inflating the map", move || {
                     Inflated::new(&m, robot_radius, occupied_threshold, unknown)
                 })
@@ -278,18 +285,148 @@ impl Service {
     /// An optimal grid path on a stored map, shortened by line of sight.
     pub async fn plan_path(&self, q: PathQuery) -> Result<PathReply, ApiError> {
         let started = std::time::Instant::now();
-        let grid = self
-            .inflated(&q.map, q.robot_radius, q.occupied_threshold, q.unknown)
-            .await?;
+        let grid = self.inflated(&q.grid).await?;
         let answer = blocking("planning the path", move || {
             crate::paths::plan(&grid, q.start, q.goal, q.algorithm)
         })
         .await?
         .map_err(query_error)?;
-        Ok(PathReply {
-            answer,
-            micros: started.elapsed().as_micros() as u64,
+        Ok(reply(answer, started))
+    }
+}
+
+/// The most map cells all open sessions may hold together: each keeps its own
+/// planning grid and D* Lite state (about 30 bytes a cell), so 64M cells is about
+/// 2 GB at most.
+const SESSION_CELLS: usize = 64 * 1024 * 1024;
+
+/// The service's budget of session cells.
+#[derive(Clone, Debug)]
+pub(crate) struct SessionBudget(Arc<tokio::sync::Semaphore>);
+
+impl Default for SessionBudget {
+    fn default() -> Self {
+        SessionBudget(Arc::new(tokio::sync::Semaphore::new(SESSION_CELLS)))
+    }
+}
+
+/// An open path session: its planner, and its share of the session budget
+/// (returned when it is dropped).
+#[derive(Debug)]
+pub struct Session {
+    planner: PathSession,
+    _cells: tokio::sync::OwnedSemaphorePermit,
+}
+
+/// What a session's client sent after opening it.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SessionStep {
+    /// The robot is now here.
+    Pose(Point),
+    /// These cells of the map changed.
+    Update(Vec<CellChange>),
+}
+
+/// A session's answer to one step.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SessionAnswer {
+    /// The repaired path, or why there is none now (the session goes on).
+    pub result: Result<PathReply, String>,
+    /// Planning-grid cells whose blocked state the step changed.
+    pub changed_cells: usize,
+}
+
+impl Service {
+    /// Opens an incremental session on a stored map: the first answer is the path
+    /// from `start` to `goal`. A session holds its map's cells out of a budget
+    /// shared by all sessions; past it, `QueueFull`.
+    pub async fn open_session(
+        &self,
+        grid: &PlanningGrid,
+        start: Point,
+        goal: Point,
+    ) -> Result<(Session, PathReply), ApiError> {
+        self.accepting()?;
+        let started = std::time::Instant::now();
+        let inflated = self.inflated(grid).await?;
+        let map = self.map(&grid.map).await?;
+        let cells = u32::try_from(map.data.len()).unwrap_or(u32::MAX);
+        let permit = self
+            .sessions
+            .0
+            .clone()
+            .try_acquire_many_owned(cells)
+            .map_err(|_| {
+                ApiError::new(
+                    ErrorKind::QueueFull,
+                    format!(
+                        "open sessions hold {} of {SESSION_CELLS} map cells; this map's {} do \
+                         not fit now (close a session, or retry later)",
+                        SESSION_CELLS - self.sessions.0.available_permits(),
+                        map.data.len()
+                    ),
+                )
+            })?;
+        let g = grid.clone();
+        let (planner, first) = blocking("opening the session", move || {
+            PathSession::open(
+                &map,
+                &inflated,
+                g.robot_radius,
+                g.occupied_threshold,
+                g.unknown,
+                start,
+                goal,
+            )
         })
+        .await?
+        .map_err(query_error)?;
+        let session = Session {
+            planner,
+            _cells: permit,
+        };
+        Ok((session, reply(first, started)))
+    }
+
+    /// One step of a session: the robot moved, or the map changed; the path
+    /// repaired. The session comes back with the answer.
+    pub async fn session_step(
+        &self,
+        mut session: Session,
+        step: SessionStep,
+    ) -> Result<(Session, SessionAnswer), ApiError> {
+        blocking("repairing the session's path", move || {
+            let started = std::time::Instant::now();
+            let answer = match step {
+                SessionStep::Pose(p) => SessionAnswer {
+                    result: session
+                        .planner
+                        .move_to(p)
+                        .map(|a| reply(a, started))
+                        .map_err(|e| e.to_string()),
+                    changed_cells: 0,
+                },
+                SessionStep::Update(changes) => match session.planner.update(&changes) {
+                    Ok((changed, result)) => SessionAnswer {
+                        result: result.map(|a| reply(a, started)).map_err(|e| e.to_string()),
+                        changed_cells: changed,
+                    },
+                    Err(message) => SessionAnswer {
+                        result: Err(message),
+                        changed_cells: 0,
+                    },
+                },
+            };
+            (session, answer)
+        })
+        .await
+    }
+}
+
+fn reply(answer: PathAnswer, started: std::time::Instant) -> PathReply {
+    PathReply {
+        answer,
+        micros: started.elapsed().as_micros() as u64,
     }
 }
 

@@ -27,7 +27,9 @@ pub(crate) mod results;
 mod worlds;
 
 pub use error::{ApiError, ErrorKind};
-pub use maps::{MapPage, MapSummary, PathQuery, PathReply};
+pub use maps::{
+    MapPage, MapSummary, PathQuery, PathReply, PlanningGrid, Session, SessionAnswer, SessionStep,
+};
 pub use types::{
     ExperimentPage, ExperimentQuery, ExperimentSpec, ExperimentView, Limits, PlanRequest,
     PlotMetric, PlotRequest, Progress, RunFailure, RunPage, RunQuery, SdfImport, WorldEntry,
@@ -75,6 +77,8 @@ pub struct Service {
     pub(crate) paper_reports: paper::PaperCache,
     /// Decoded maps and their planning grids.
     map_cache: maps::MapCache,
+    /// Map cells held by open path sessions.
+    sessions: maps::SessionBudget,
     /// Request limits.
     pub limits: Limits,
     /// The bearer token mutating requests must carry, if set.
@@ -91,6 +95,7 @@ impl Service {
             reports: ReportCache::default(),
             paper_reports: Default::default(),
             map_cache: Default::default(),
+            sessions: Default::default(),
             limits,
             token,
         }

@@ -5,9 +5,9 @@ use super::convert::{point_in, point_out};
 use super::proto::maps_server::Maps;
 use super::proto::paths_server::Paths;
 use super::{invalid, proto, GrpcApi};
-use crate::api::{MapSummary, PathQuery};
+use crate::api::{MapSummary, PathQuery, PathReply, PlanningGrid, SessionStep};
 use crate::occupancy::{MapInfo, OccupancyMap};
-use crate::paths::Unknown;
+use crate::paths::{CellChange, Unknown};
 use crate::search::Algorithm;
 use tonic::{Request, Response, Status};
 
@@ -122,7 +122,22 @@ fn query_in(r: proto::PathRequest) -> Result<PathQuery, Status> {
             ))
         })?,
     };
-    let unknown = match r.unknown.as_str() {
+    Ok(PathQuery {
+        start: point_in(r.start, "start")?,
+        goal: point_in(r.goal, "goal")?,
+        grid: grid_in(r.map, r.robot_radius, &r.unknown, r.occupied_threshold)?,
+        algorithm,
+    })
+}
+
+/// The planning grid a request names; empty strings and zeros take the defaults.
+fn grid_in(
+    map: String,
+    robot_radius: f64,
+    unknown: &str,
+    occupied_threshold: u32,
+) -> Result<PlanningGrid, Status> {
+    let unknown = match unknown {
         "" | "free" => Unknown::Free,
         "blocked" => Unknown::Blocked,
         other => {
@@ -131,22 +146,100 @@ fn query_in(r: proto::PathRequest) -> Result<PathQuery, Status> {
             )))
         }
     };
-    Ok(PathQuery {
-        start: point_in(r.start, "start")?,
-        goal: point_in(r.goal, "goal")?,
-        map: r.map,
-        algorithm,
-        robot_radius: r.robot_radius,
+    Ok(PlanningGrid {
+        map,
+        robot_radius,
         unknown,
-        occupied_threshold: match r.occupied_threshold {
+        occupied_threshold: match occupied_threshold {
             0 => 65,
             t => i64::from(t),
         },
     })
 }
 
+fn path_out(reply: PathReply) -> proto::PathResponse {
+    let a = reply.answer;
+    proto::PathResponse {
+        path: a.path.into_iter().map(point_out).collect(),
+        length: a.length,
+        grid_length: a.grid_length,
+        expanded: a.expanded as u64,
+        micros: reply.micros,
+    }
+}
+
+/// A session message after the first, as a step.
+fn step_in(m: proto::SessionRequest) -> Result<SessionStep, Status> {
+    use proto::session_request::Message;
+    match m.message {
+        Some(Message::Pose(p)) => Ok(SessionStep::Pose([p.x, p.y])),
+        Some(Message::Update(u)) => Ok(SessionStep::Update(
+            u.cells
+                .iter()
+                .map(|c| CellChange {
+                    x: c.x as usize,
+                    y: c.y as usize,
+                    value: c.value,
+                })
+                .collect(),
+        )),
+        Some(Message::Open(_)) => Err(invalid("the session is open already: send pose or update")),
+        None => Err(invalid("a session message needs pose or update")),
+    }
+}
+
 #[tonic::async_trait]
 impl Paths for GrpcApi {
+    type SessionStream = std::pin::Pin<
+        Box<dyn tokio_stream::Stream<Item = Result<proto::SessionResponse, Status>> + Send>,
+    >;
+
+    async fn session(
+        &self,
+        request: Request<tonic::Streaming<proto::SessionRequest>>,
+    ) -> Result<Response<Self::SessionStream>, Status> {
+        self.authorize(&request)?;
+        let mut inbound = request.into_inner();
+        let service = self.service.clone();
+        let stream = async_stream::try_stream! {
+            let first = inbound
+                .message()
+                .await?
+                .ok_or_else(|| invalid("the stream ended before its open message"))?;
+            let open = match first.message {
+                Some(proto::session_request::Message::Open(open)) => open,
+                _ => Err::<proto::SessionOpen, Status>(invalid(
+                    "the first message of a session must be open",
+                ))?,
+            };
+            let grid = grid_in(open.map, open.robot_radius, &open.unknown, open.occupied_threshold)?;
+            let start = point_in(open.start, "open.start")?;
+            let goal = point_in(open.goal, "open.goal")?;
+            let (mut session, first) = service.open_session(&grid, start, goal).await?;
+            yield proto::SessionResponse {
+                sequence: 1,
+                result: Some(proto::session_response::Result::Path(path_out(first))),
+                changed_cells: 0,
+            };
+            let mut sequence = 1;
+            while let Some(message) = inbound.message().await? {
+                sequence += 1;
+                let step = step_in(message)?;
+                let (back, answer) = service.session_step(session, step).await?;
+                session = back;
+                yield proto::SessionResponse {
+                    sequence,
+                    result: Some(match answer.result {
+                        Ok(reply) => proto::session_response::Result::Path(path_out(reply)),
+                        Err(message) => proto::session_response::Result::Error(message),
+                    }),
+                    changed_cells: answer.changed_cells as u64,
+                };
+            }
+        };
+        Ok(Response::new(Box::pin(stream)))
+    }
+
     async fn plan(
         &self,
         request: Request<proto::PathRequest>,
@@ -156,13 +249,6 @@ impl Paths for GrpcApi {
             .service
             .plan_path(query_in(request.into_inner())?)
             .await?;
-        let a = reply.answer;
-        Ok(Response::new(proto::PathResponse {
-            path: a.path.into_iter().map(point_out).collect(),
-            length: a.length,
-            grid_length: a.grid_length,
-            expanded: a.expanded as u64,
-            micros: reply.micros,
-        }))
+        Ok(Response::new(path_out(reply)))
     }
 }

@@ -4,7 +4,9 @@
 
 use super::extract::{self, Json, NoParams, Path, Query};
 use super::{ApiResult, ErrorBody};
-use crate::api::{ApiError, ErrorKind, MapPage, MapSummary, PathQuery, PathReply, Service};
+use crate::api::{
+    ApiError, ErrorKind, MapPage, MapSummary, PathQuery, PathReply, PlanningGrid, Service,
+};
 use crate::geometry::{Point, PointSchema};
 use crate::occupancy::OccupancyMap;
 use crate::paths::Unknown;
@@ -92,14 +94,16 @@ pub(super) async fn create_map(
             .map_err(|e| ApiError::invalid(format!("ROS map: the YAML is not UTF-8: {e}")))?;
         service.import_ros_map(yaml, &upload.image, &name)?
     } else if extract::is_json_type(ct.as_deref()) {
+        // The body is read before any refusal, so that the connection stays usable.
+        let bytes = extract::body_within(request, service.limits.map_body_bytes).await?;
         if q.name.is_some() {
             return Err(ApiError::invalid(
                 "name is a multipart upload option; map JSON carries its own name",
             ));
         }
-        let bytes = extract::body_within(request, service.limits.map_body_bytes).await?;
         extract::parse_json(&bytes, "map")?
     } else {
+        extract::body_within(request, service.limits.map_body_bytes).await?;
         return Err(ApiError::new(
             ErrorKind::UnsupportedMediaType,
             format!(
@@ -128,7 +132,21 @@ struct Upload {
     yaml_stem: Option<String>,
 }
 
+/// Reads the upload's parts; on a refusal, reads the rest of the body first, so
+/// that the connection stays usable for the client's next request.
 async fn read_upload(mut multipart: Multipart, limit: usize) -> ApiResult<Upload> {
+    let parts = read_parts(&mut multipart, limit).await;
+    if parts.is_err() {
+        while let Ok(Some(field)) = multipart.next_field().await {
+            if field.bytes().await.is_err() {
+                break;
+            }
+        }
+    }
+    parts
+}
+
+async fn read_parts(multipart: &mut Multipart, limit: usize) -> ApiResult<Upload> {
     let part_error = |e: axum::extract::multipart::MultipartError| {
         if e.status() == StatusCode::PAYLOAD_TOO_LARGE {
             ApiError::new(
@@ -319,13 +337,15 @@ impl PathBody {
             ))
         })?;
         Ok(PathQuery {
-            map: self.map,
+            grid: PlanningGrid {
+                map: self.map,
+                robot_radius: self.robot_radius,
+                unknown: self.unknown,
+                occupied_threshold: self.occupied_threshold,
+            },
             start: self.start,
             goal: self.goal,
             algorithm,
-            robot_radius: self.robot_radius,
-            unknown: self.unknown,
-            occupied_threshold: self.occupied_threshold,
         })
     }
 }

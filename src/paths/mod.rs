@@ -16,6 +16,9 @@ use crate::grid::{Cell, Grid};
 use crate::occupancy::OccupancyMap;
 use crate::search::Algorithm;
 
+mod session;
+pub use session::{CellChange, PathSession};
+
 /// How unknown cells (-1) count.
 #[derive(
     Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize, utoipa::ToSchema,
@@ -179,10 +182,7 @@ impl Inflated {
         let obstacle: Vec<bool> = map
             .data
             .iter()
-            .map(|&v| match v {
-                -1 => unknown == Unknown::Blocked,
-                v => i64::from(v) >= occupied_threshold,
-            })
+            .map(|&v| is_obstacle(v, occupied_threshold, unknown))
             .collect();
         let distance_squared = distance_transform(map.width, map.height, &obstacle);
         let r = radius / map.resolution;
@@ -200,11 +200,23 @@ impl Inflated {
 
     /// Whether the straight segment between two points crosses only free cells.
     pub fn visible(&self, a: Point, b: Point) -> bool {
-        let free = |i: usize| !self.grid.is_blocked(self.grid.cell(i));
-        self.grid.cell_at(a).is_some()
-            && self.grid.cell_at(b).is_some()
-            && self.grid.walk(a, b, free)
+        visible(&self.grid, a, b)
     }
+}
+
+/// Whether a cell of value `v` is an obstacle.
+fn is_obstacle(v: i8, occupied_threshold: i64, unknown: Unknown) -> bool {
+    match v {
+        v if v < 0 => unknown == Unknown::Blocked,
+        v => i64::from(v) >= occupied_threshold,
+    }
+}
+
+/// Whether the straight segment between two points crosses only free cells of
+/// `grid`.
+pub(crate) fn visible(grid: &Grid, a: Point, b: Point) -> bool {
+    let free = |i: usize| !grid.is_blocked(grid.cell(i));
+    grid.cell_at(a).is_some() && grid.cell_at(b).is_some() && grid.walk(a, b, free)
 }
 
 /// A query's answer.
@@ -230,39 +242,51 @@ pub fn plan(
     algorithm: Algorithm,
 ) -> Result<PathAnswer, QueryError> {
     let g = &map.grid;
-    let cell = |which, p: Point| {
-        let o = g.origin();
-        let bounds = [
-            o[0],
-            o[1],
-            o[0] + g.width() as f64 * g.resolution(),
-            o[1] + g.height() as f64 * g.resolution(),
-        ];
-        let c = g.cell_at(p).ok_or(QueryError::OffMap {
-            which,
-            point: p,
-            bounds,
-        })?;
-        if g.is_blocked(c) {
-            return Err(QueryError::Blocked { which, point: p });
-        }
-        Ok(c)
-    };
-    let (s, t) = (cell("start", start)?, cell("goal", goal)?);
+    let (s, t) = (free_cell(g, "start", start)?, free_cell(g, "goal", goal)?);
     let found = algorithm
         .run(g, s, t)
         .expect("both endpoints were checked on the grid and free");
+    answer(g, start, goal, found)
+}
+
+/// The free cell of `grid` under `p`, or why there is none.
+pub(crate) fn free_cell(grid: &Grid, which: &'static str, p: Point) -> Result<Cell, QueryError> {
+    let o = grid.origin();
+    let bounds = [
+        o[0],
+        o[1],
+        o[0] + grid.width() as f64 * grid.resolution(),
+        o[1] + grid.height() as f64 * grid.resolution(),
+    ];
+    let c = grid.cell_at(p).ok_or(QueryError::OffMap {
+        which,
+        point: p,
+        bounds,
+    })?;
+    if grid.is_blocked(c) {
+        return Err(QueryError::Blocked { which, point: p });
+    }
+    Ok(c)
+}
+
+/// A search's path from `start` to `goal` on `grid`, shortened by line of sight;
+/// the exact start and goal stand in for their cells' centres.
+pub(crate) fn answer(
+    grid: &Grid,
+    start: Point,
+    goal: Point,
+    found: crate::search::Search,
+) -> Result<PathAnswer, QueryError> {
     let path = found.path.ok_or(QueryError::NoPath)?;
-    let mut points: Vec<Point> = path.cells.iter().map(|&c: &Cell| g.center(c)).collect();
-    // The exact start and goal stand in for their cells' centres.
+    let mut points: Vec<Point> = path.cells.iter().map(|&c: &Cell| grid.center(c)).collect();
     points[0] = start;
     *points.last_mut().expect("a path holds its start") = goal;
-    let shortened = crate::planners::shorten_by(&points, |a, b| map.visible(a, b));
+    let shortened = crate::planners::shorten_by(&points, |a, b| visible(grid, a, b));
     let length = shortened.windows(2).map(|w| dist(w[0], w[1])).sum();
     Ok(PathAnswer {
         path: shortened,
         length,
-        grid_length: path.cost * g.resolution(),
+        grid_length: path.cost * grid.resolution(),
         expanded: found.expanded,
     })
 }

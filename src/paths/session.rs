@@ -1,0 +1,386 @@
+//! An incremental path session: one robot, one goal, a map that changes.
+//!
+//! The session owns a copy of the map's values, its obstacle mask, the planning
+//! grid (obstacles inflated by the robot's radius) and a D* Lite planner over that
+//! grid. A pose moves the robot; a map update changes cells. Either way the
+//! planning grid changes only where it must, and D* Lite repairs its previous
+//! solution instead of searching again:
+//!
+//! * A cell that becomes an obstacle blocks every cell whose centre lies within the
+//!   radius of its centre (the disc of offsets, O(r²)).
+//! * A cell that stops being one may free cells of that disc; each is blocked again
+//!   only if another obstacle lies within the radius of it (O(r²) each, so O(r⁴)
+//!   per freed obstacle: cheap for robot-sized radii of a few cells).
+//!
+//! This gives exactly the grid [`Inflated::new`] computes from the updated map (the
+//! same rule, `dx² + dy² <= (radius / resolution)²`, in the same floating point).
+
+use super::{answer, free_cell, is_obstacle, Inflated, PathAnswer, QueryError, Unknown};
+use crate::geometry::Point;
+use crate::grid::Cell;
+use crate::occupancy::OccupancyMap;
+use crate::search::DStarLite;
+
+/// A changed cell of the map: column, row (from cell (0, 0)) and its new value.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct CellChange {
+    /// Column.
+    pub x: usize,
+    /// Row.
+    pub y: usize,
+    /// 0..100, or -1 for unknown (anything else is refused by name).
+    pub value: i32,
+}
+
+/// One robot's planning session on a changing map.
+#[derive(Clone, Debug)]
+pub struct PathSession {
+    values: Vec<i8>,
+    obstacle: Vec<bool>,
+    width: usize,
+    height: usize,
+    threshold: i64,
+    unknown: Unknown,
+    /// The offsets within the radius, (0, 0) included.
+    disc: Vec<(isize, isize)>,
+    planner: DStarLite,
+    start: Point,
+    goal: Point,
+}
+
+impl PathSession {
+    /// Opens a session on `map`, whose planning grid for `radius`, `threshold` and
+    /// `unknown` is `inflated` (as [`Inflated::new`] made it), and plans from
+    /// `start` to `goal`.
+    pub fn open(
+        map: &OccupancyMap,
+        inflated: &Inflated,
+        radius: f64,
+        threshold: i64,
+        unknown: Unknown,
+        start: Point,
+        goal: Point,
+    ) -> Result<(PathSession, PathAnswer), QueryError> {
+        let grid = &inflated.grid;
+        let s = free_cell(grid, "start", start)?;
+        let t = free_cell(grid, "goal", goal)?;
+        let r = radius / map.resolution;
+        let reach = r.floor() as isize;
+        let mut disc = Vec::new();
+        for dy in -reach..=reach {
+            for dx in -reach..=reach {
+                if ((dx * dx + dy * dy) as f64) <= r * r {
+                    disc.push((dx, dy));
+                }
+            }
+        }
+        let planner = DStarLite::new(grid.clone(), s, t)
+            .expect("both endpoints were checked on the grid and free");
+        let mut session = PathSession {
+            values: map.data.clone(),
+            obstacle: map
+                .data
+                .iter()
+                .map(|&v| is_obstacle(v, threshold, unknown))
+                .collect(),
+            width: map.width,
+            height: map.height,
+            threshold,
+            unknown,
+            disc,
+            planner,
+            start,
+            goal,
+        };
+        let first = session.answer()?;
+        Ok((session, first))
+    }
+
+    /// The robot's position now.
+    pub fn start(&self) -> Point {
+        self.start
+    }
+
+    /// The current planning grid (obstacles inflated).
+    pub fn grid(&self) -> &crate::grid::Grid {
+        self.planner.grid()
+    }
+
+    /// The map's values now.
+    pub fn values(&self) -> &[i8] {
+        &self.values
+    }
+
+    /// Moves the robot to `start` and repairs the path. A position off the map or
+    /// inside an inflated obstacle is refused and leaves the session as it was.
+    pub fn move_to(&mut self, start: Point) -> Result<PathAnswer, QueryError> {
+        let c = free_cell(self.planner.grid(), "start", start)?;
+        self.planner
+            .set_start(c)
+            .expect("the cell was checked on the grid and free");
+        self.start = start;
+        self.answer()
+    }
+
+    /// Applies map changes, updates the planning grid where they reach, and repairs
+    /// the path. Returns how many planning-grid cells changed and the answer. A
+    /// change off the map or with a value outside -1..=100 is refused before
+    /// anything is applied, naming it.
+    pub fn update(
+        &mut self,
+        changes: &[CellChange],
+    ) -> Result<(usize, Result<PathAnswer, QueryError>), String> {
+        for (i, c) in changes.iter().enumerate() {
+            if c.x >= self.width || c.y >= self.height {
+                return Err(format!(
+                    "cells[{i}]: ({}, {}) is off the {} x {} map",
+                    c.x, c.y, self.width, self.height
+                ));
+            }
+            if !(-1..=100).contains(&c.value) {
+                return Err(format!(
+                    "cells[{i}]: {} is not an occupancy (0..100, or -1 unknown)",
+                    c.value
+                ));
+            }
+        }
+        let (mut added, mut removed) = (Vec::new(), Vec::new());
+        for c in changes {
+            let i = c.y * self.width + c.x;
+            // Checked above: -1..=100 fits.
+            let value = c.value as i8;
+            self.values[i] = value;
+            let now = is_obstacle(value, self.threshold, self.unknown);
+            if now != self.obstacle[i] {
+                self.obstacle[i] = now;
+                if now {
+                    added.push((c.x, c.y));
+                } else {
+                    removed.push((c.x, c.y));
+                }
+            }
+        }
+        let mut blocked: Vec<(Cell, bool)> = Vec::new();
+        // Cells a new obstacle reaches are blocked; cells a removed one reached are
+        // free again unless another obstacle reaches them.
+        for &(x, y) in &added {
+            self.for_disc(x, y, |c| blocked.push((c, true)));
+        }
+        let mut freed = Vec::new();
+        for &(x, y) in &removed {
+            self.for_disc(x, y, |c| freed.push(c));
+        }
+        for c in freed {
+            let reached = self.reached(c.x as usize, c.y as usize);
+            blocked.push((c, reached));
+        }
+        // Later entries win: a cell both freed and reached ends up as `reached` says,
+        // and `added` cells stay blocked (they reach themselves).
+        let changed = self.planner.update_cells(&blocked);
+        Ok((changed, self.answer()))
+    }
+
+    /// Calls `f` with every grid cell within the radius of cell (x, y).
+    fn for_disc(&self, x: usize, y: usize, mut f: impl FnMut(Cell)) {
+        for &(dx, dy) in &self.disc {
+            let (cx, cy) = (x as isize + dx, y as isize + dy);
+            if cx >= 0 && cy >= 0 && (cx as usize) < self.width && (cy as usize) < self.height {
+                f(Cell::new(cx as u32, cy as u32));
+            }
+        }
+    }
+
+    /// Whether an obstacle lies within the radius of cell (x, y).
+    fn reached(&self, x: usize, y: usize) -> bool {
+        let mut any = false;
+        self.for_disc(x, y, |c| {
+            any |= self.obstacle[c.y as usize * self.width + c.x as usize];
+        });
+        any
+    }
+
+    /// The repaired path from the robot to the goal, shortened.
+    fn answer(&mut self) -> Result<PathAnswer, QueryError> {
+        let grid = self.planner.grid();
+        free_cell(grid, "start", self.start)?;
+        free_cell(grid, "goal", self.goal)?;
+        let found = self.planner.compute();
+        answer(self.planner.grid(), self.start, self.goal, found)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::search::Algorithm;
+
+    fn lcg(mut s: u64) -> impl FnMut(u64) -> u64 {
+        move |n| {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (s >> 33) % n
+        }
+    }
+
+    #[test]
+    fn the_grid_follows_the_map_exactly_and_repairs_equal_fresh_plans() {
+        let mut next = lcg(11);
+        let (w, h) = (60usize, 40usize);
+        let mut map = OccupancyMap {
+            name: "changing".into(),
+            resolution: 0.1,
+            origin: [0.0, 0.0, 0.0],
+            width: w,
+            height: h,
+            data: (0..w * h)
+                .map(|_| match next(1000) {
+                    0..=9 => 100,
+                    10..=14 => -1,
+                    15..=19 => 70,
+                    _ => 0,
+                })
+                .collect(),
+        };
+        let (radius, threshold) = (0.25, 65);
+        let (start, goal) = ([0.15, 0.15], [5.85, 3.85]);
+        for i in [
+            0,
+            1,
+            w,
+            w + 1,
+            w * h - 1,
+            w * h - 2,
+            w * h - 1 - w,
+            w * h - 2 - w,
+        ] {
+            map.data[i] = 0;
+        }
+        // The endpoints and their surroundings clear, so that both stay free.
+        for y in 0..h {
+            for x in 0..w {
+                if (x < 8 && y < 8) || (x >= w - 8 && y >= h - 8) {
+                    map.data[y * w + x] = 0;
+                }
+            }
+        }
+        for unknown in [Unknown::Free, Unknown::Blocked] {
+            let inflated = Inflated::new(&map, radius, threshold, unknown).unwrap();
+            let (mut session, _) =
+                PathSession::open(&map, &inflated, radius, threshold, unknown, start, goal)
+                    .unwrap();
+            let mut current = map.clone();
+            let mut found = 0;
+            for step in 0..60 {
+                let changes: Vec<CellChange> = (0..1 + next(6))
+                    .map(|_| {
+                        let (x, y) = (next(w as u64) as usize, next(h as u64) as usize);
+                        let near_end = (x < 8 && y < 8) || (x >= w - 8 && y >= h - 8);
+                        let value = if near_end {
+                            0
+                        } else {
+                            [0, 0, 0, 0, 100, -1, 70, 30][next(8) as usize]
+                        };
+                        CellChange { x, y, value }
+                    })
+                    .collect();
+                for c in &changes {
+                    current.data[c.y * w + c.x] = c.value as i8;
+                }
+                let (_, got) = session.update(&changes).unwrap();
+                let fresh = Inflated::new(&current, radius, threshold, unknown).unwrap();
+                assert_eq!(
+                    session.grid().blocked_mask(),
+                    fresh.grid.blocked_mask(),
+                    "step {step}"
+                );
+                let want = super::super::plan(&fresh, session.start(), goal, Algorithm::AStar);
+                match (got, want) {
+                    (Ok(g), Ok(a)) => {
+                        found += 1;
+                        assert!((g.grid_length - a.grid_length).abs() < 1e-9, "step {step}");
+                        assert!(g.path.windows(2).all(|p| fresh.visible(p[0], p[1])));
+                    }
+                    (g, a) => assert_eq!(g.map(|_| ()), a.map(|_| ()), "step {step}"),
+                }
+                if step % 7 == 3 {
+                    // The robot moves to a free cell near its start.
+                    let to = [0.15 + next(3) as f64 * 0.1, 0.15 + next(3) as f64 * 0.1];
+                    if let Ok(g) = session.move_to(to) {
+                        let a = super::super::plan(&fresh, to, goal, Algorithm::AStar).unwrap();
+                        assert!((g.grid_length - a.grid_length).abs() < 1e-9);
+                    }
+                }
+            }
+            // The changes leave a path most of the time: the repairs are exercised.
+            assert!(found >= 20, "{unknown:?}: {found} of 60 steps had a path");
+        }
+    }
+
+    #[test]
+    fn bad_changes_and_poses_are_refused_and_change_nothing() {
+        let map = OccupancyMap {
+            name: "small".into(),
+            resolution: 0.1,
+            origin: [0.0, 0.0, 0.0],
+            width: 10,
+            height: 10,
+            data: vec![0; 100],
+        };
+        let inflated = Inflated::new(&map, 0.1, 65, Unknown::Free).unwrap();
+        let (mut s, first) = PathSession::open(
+            &map,
+            &inflated,
+            0.1,
+            65,
+            Unknown::Free,
+            [0.05, 0.05],
+            [0.95, 0.95],
+        )
+        .unwrap();
+        let bad = [
+            CellChange {
+                x: 3,
+                y: 3,
+                value: 100,
+            },
+            CellChange {
+                x: 10,
+                y: 0,
+                value: 100,
+            },
+        ];
+        assert_eq!(
+            s.update(&bad).unwrap_err(),
+            "cells[1]: (10, 0) is off the 10 x 10 map"
+        );
+        let worse = [CellChange {
+            x: 3,
+            y: 3,
+            value: 101,
+        }];
+        assert!(s.update(&worse).unwrap_err().starts_with("cells[0]: 101"));
+        assert_eq!(s.values(), &map.data[..]);
+        assert!(matches!(
+            s.move_to([2.0, 0.5]),
+            Err(QueryError::OffMap { which: "start", .. })
+        ));
+        assert_eq!(s.start(), [0.05, 0.05]);
+        let (_, again) = s.update(&[]).unwrap();
+        assert_eq!(again.unwrap().grid_length, first.grid_length);
+        // A wall across the map: no path, then a door, then a path again.
+        let wall: Vec<CellChange> = (0..10)
+            .map(|y| CellChange {
+                x: 5,
+                y,
+                value: 100,
+            })
+            .collect();
+        let (changed, r) = s.update(&wall).unwrap();
+        assert_eq!(r.unwrap_err(), QueryError::NoPath);
+        assert!(changed >= 30, "{changed}");
+        let door: Vec<CellChange> = (4..7).map(|y| CellChange { x: 5, y, value: 0 }).collect();
+        let (_, r) = s.update(&door).unwrap();
+        assert!(r.is_ok());
+    }
+}
