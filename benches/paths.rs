@@ -10,7 +10,8 @@
 //!   gRPC on loopback (one client, one query at a time), so that the ratio to
 //!   `query` is what the service adds;
 //! - `session/*`: a D* Lite session's repair after a 3 x 3 crate appears on the
-//!   path halfway and goes again (two repairs per iteration: `repair_pair`),
+//!   path and goes again (two repairs per iteration: `repair_pair/near`, a tenth
+//!   of the way from the robot, and `repair_pair/halfway`),
 //!   beside what a client without sessions pays for the same two answers: a fresh
 //!   JPS query on a cached grid (`fresh_jps_pair`), and inflating the changed map
 //!   first (`inflate_and_jps_pair`).
@@ -119,8 +120,11 @@ fn session(c: &mut Criterion) {
             .unwrap()
             .path
             .unwrap();
-        let mid = grid_path.cells[grid_path.cells.len() / 2];
-        let crate_at = |value| -> Vec<CellChange> {
+        // A crate on the grid path: near the robot (a tenth of the way: what its
+        // own LiDAR sees first) and halfway.
+        let at =
+            |fraction: f64| grid_path.cells[(grid_path.cells.len() as f64 * fraction) as usize];
+        let crate_of = |mid: pathlab::grid::Cell, value| -> Vec<CellChange> {
             (0..9)
                 .map(|k| CellChange {
                     x: mid.x as usize + k % 3 - 1,
@@ -129,13 +133,21 @@ fn session(c: &mut Criterion) {
                 })
                 .collect()
         };
-        let (changed, blocked) = s.update(&crate_at(100)).unwrap();
-        let detour = blocked.unwrap();
-        s.update(&crate_at(0)).unwrap().1.unwrap();
-        eprintln!(
-            "{cells}x{cells} session: the crate changes {changed} grid cells; grid length {:.3} m -> {:.3} m",
-            first.grid_length, detour.grid_length
-        );
+        let (near, mid) = (at(0.1), at(0.5));
+        let crate_at = |value| crate_of(mid, value);
+        for (name, cell) in [("near", near), ("halfway", mid)] {
+            let (changed, blocked) = s.update(&crate_of(cell, 100)).unwrap();
+            let detour = blocked.unwrap();
+            let (_, back) = s.update(&crate_of(cell, 0)).unwrap();
+            eprintln!(
+                "{cells}x{cells} session, crate {name}: {changed} grid cells change; grid length \
+                 {:.3} m -> {:.3} m; the repairs expand {} and {} nodes",
+                first.grid_length,
+                detour.grid_length,
+                detour.expanded,
+                back.unwrap().expanded
+            );
+        }
         let mut changed_map = map.clone();
         for ch in crate_at(100) {
             changed_map.data[ch.y * cells + ch.x] = 100;
@@ -143,13 +155,15 @@ fn session(c: &mut Criterion) {
         let changed_grid = Inflated::new(&changed_map, 0.2, 65, Unknown::Free).unwrap();
         let mut g = c.benchmark_group(format!("session{cells}"));
         g.sample_size(10);
-        g.bench_function("repair_pair", |b| {
-            b.iter(|| {
-                let (_, a) = s.update(&crate_at(100)).unwrap();
-                let (_, b2) = s.update(&crate_at(0)).unwrap();
-                black_box((a.unwrap(), b2.unwrap()))
-            })
-        });
+        for (name, cell) in [("near", near), ("halfway", mid)] {
+            g.bench_function(BenchmarkId::new("repair_pair", name), |b| {
+                b.iter(|| {
+                    let (_, a) = s.update(&crate_of(cell, 100)).unwrap();
+                    let (_, b2) = s.update(&crate_of(cell, 0)).unwrap();
+                    black_box((a.unwrap(), b2.unwrap()))
+                })
+            });
+        }
         g.bench_function("fresh_jps_pair", |b| {
             b.iter(|| {
                 black_box((

@@ -16,10 +16,12 @@
 //! * [`metrics`]: the paper's metrics and the exact ones (SPEC §3).
 //! * [`occupancy`]: occupancy maps shaped like ROS's `nav_msgs/OccupancyGrid`.
 //! * [`paths`]: path queries on them: exact distance-transform inflation, a grid
-//!   search, line-of-sight shortening.
+//!   search, line-of-sight shortening; incremental sessions (D* Lite repairs as
+//!   the map changes).
 //! * [`analysis`]: Pareto fronts, the paper's best rule, t-tests.
 //! * [`grid`]: the 8-connected occupancy grid, rasterised from a world or a map.
-//! * [`search`]: A*, Fringe Search and D* Lite, one file each, one signature.
+//! * [`search`]: A*, Fringe Search, D* Lite and Jump Point Search, one file each,
+//!   one signature.
 //! * [`visibility`]: exact shortest paths among boxes (the oracle).
 //! * [`seed`]: per-run random generators derived from the run's identity.
 //! * [`integral`]: JSON integers as JSON Schema counts them (`5.0` is 5).

@@ -10,6 +10,9 @@
 //! envelope of parabolas, linear in the cells). The query then runs one of the grid
 //! searches (optimal octile paths without corner cutting) between the cells of start
 //! and goal, and shortens the cell path by line of sight on that grid.
+//!
+//! [`PathSession`] (in `session`) keeps one robot's query alive as the map changes:
+//! the grid is updated where a change reaches and D* Lite repairs the path.
 
 use crate::geometry::{dist, Point};
 use crate::grid::{Cell, Grid};
