@@ -61,6 +61,16 @@ pub enum QueryError {
         /// The point asked for (m).
         point: Point,
     },
+    /// A session's radius spans more cells than its incremental updates allow.
+    #[error("robot_radius {radius} m is {cells:.1} cells of this map; a session allows at most {max} cells (an update costs the radius in cells to the fourth power)")]
+    SessionRadius {
+        /// The radius asked for (m).
+        radius: f64,
+        /// The radius in cells of the map.
+        cells: f64,
+        /// The most cells a session's radius may span.
+        max: f64,
+    },
     /// Start and goal are not connected on the inflated grid.
     #[error("no path from start to goal: they are not connected once obstacles are inflated by robot_radius")]
     NoPath,

@@ -48,6 +48,10 @@ pub struct PathSession {
     goal: Point,
 }
 
+/// The largest radius a session takes, in cells: a removed obstacle re-checks
+/// about π r² cells against π r² offsets each (r = 32: about 10⁷ steps).
+pub const MAX_SESSION_RADIUS_CELLS: f64 = 32.0;
+
 impl PathSession {
     /// Opens a session on `map`, whose planning grid for `radius`, `threshold` and
     /// `unknown` is `inflated` (as [`Inflated::new`] made it), and plans from
@@ -61,10 +65,17 @@ impl PathSession {
         start: Point,
         goal: Point,
     ) -> Result<(PathSession, PathAnswer), QueryError> {
+        let r = radius / map.resolution;
+        if r.is_nan() || r > MAX_SESSION_RADIUS_CELLS {
+            return Err(QueryError::SessionRadius {
+                radius,
+                cells: r,
+                max: MAX_SESSION_RADIUS_CELLS,
+            });
+        }
         let grid = &inflated.grid;
         let s = free_cell(grid, "start", start)?;
         let t = free_cell(grid, "goal", goal)?;
-        let r = radius / map.resolution;
         let reach = r.floor() as isize;
         let mut disc = Vec::new();
         for dy in -reach..=reach {
@@ -361,6 +372,18 @@ mod tests {
         }];
         assert!(s.update(&worse).unwrap_err().starts_with("cells[0]: 101"));
         assert_eq!(s.values(), &map.data[..]);
+        assert!(matches!(
+            PathSession::open(
+                &map,
+                &inflated,
+                3.3,
+                65,
+                Unknown::Free,
+                [0.05, 0.05],
+                [0.95, 0.95]
+            ),
+            Err(QueryError::SessionRadius { .. })
+        ));
         assert!(matches!(
             s.move_to([2.0, 0.5]),
             Err(QueryError::OffMap { which: "start", .. })
