@@ -679,6 +679,39 @@ fn python_grpcio_works_from_reflection_alone() {
         .map(|p| [p["x"].as_f64().unwrap(), p["y"].as_f64().unwrap()])
         .collect();
     assert_eq!(path, expected.path);
+    // The map it stored and the path it asked for, as the library plans them.
+    assert_eq!(v["create_map"]["created"], true);
+    let mut data = vec![0i8; 200];
+    for y in 0..7 {
+        data[y * 20 + 10] = 100;
+    }
+    let room = pathlab::occupancy::OccupancyMap {
+        name: "py-room".into(),
+        resolution: 0.1,
+        origin: [-1.0, -0.5, 0.0],
+        width: 20,
+        height: 10,
+        data,
+    };
+    let inflated =
+        pathlab::paths::Inflated::new(&room, 0.1, 65, pathlab::paths::Unknown::Free).unwrap();
+    let want = pathlab::paths::plan(
+        &inflated,
+        [-0.75, -0.35],
+        [0.75, -0.35],
+        pathlab::search::Algorithm::Jps,
+    )
+    .unwrap();
+    let got: Vec<[f64; 2]> = v["path"]["path"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| [p["x"].as_f64().unwrap(), p["y"].as_f64().unwrap()])
+        .collect();
+    assert_eq!(got, want.path);
+    assert_eq!(v["path"]["length"].as_f64().unwrap(), want.length);
+    // JSON carries uint64 as text.
+    assert_eq!(v["path"]["expanded"], want.expanded.to_string());
 }
 
 /// BARN over gRPC: world_3 with its reference path as a World message (the path

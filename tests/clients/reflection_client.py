@@ -1,8 +1,10 @@
 """A generic gRPC client that knows nothing of pathlab's .proto: it learns the
 services and message types from server reflection (grpcio-reflection speaks only
-grpc.reflection.v1alpha), then calls Planning/Plan and Health/Check with messages
+grpc.reflection.v1alpha), then calls Planning/Plan, Maps/CreateMap (a 20 x 10 map
+with a wall, cells as bytes), Paths/Plan on that map and Health/Check with messages
 built from those descriptors. Prints one JSON object. Usage: reflection_client.py HOST:PORT
 """
+import base64
 import json
 import sys
 
@@ -27,6 +29,20 @@ def call(channel, pool, service, method, request):
     return json_format.MessageToDict(reply, preserving_proto_field_name=True)
 
 
+def room():
+    """20 x 10 cells of 0.1 m from (-1, -0.5): a wall at column 10, rows 0..6."""
+    w, h = 20, 10
+    cells = bytearray(w * h)
+    for y in range(7):
+        cells[y * w + 10] = 100
+    return {
+        "name": "py-room",
+        "info": {"resolution": 0.1, "width": w, "height": h,
+                 "origin": {"x": -1.0, "y": -0.5}},
+        "data": base64.b64encode(bytes(cells)).decode(),
+    }
+
+
 def main():
     channel = grpc.insecure_channel(sys.argv[1])
     db = ProtoReflectionDescriptorDatabase(channel)
@@ -39,6 +55,21 @@ def main():
             "pathlab.v1.Planning",
             "Plan",
             {"world_id": "easy", "planner": "astar", "seed": 3},
+        ),
+        "create_map": call(
+            channel,
+            pool,
+            "pathlab.v1.Maps",
+            "CreateMap",
+            {"map": room()},
+        ),
+        "path": call(
+            channel,
+            pool,
+            "pathlab.v1.Paths",
+            "Plan",
+            {"map": "py-room", "start": {"x": -0.75, "y": -0.35},
+             "goal": {"x": 0.75, "y": -0.35}, "robot_radius": 0.1, "algorithm": "jps"},
         ),
         "health": call(
             channel,
