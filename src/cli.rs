@@ -324,6 +324,10 @@ enum Command {
         /// Most synchronous plans computing at once (more get 429).
         #[arg(long, default_value_t = 16)]
         max_concurrent_plans: usize,
+        /// Seconds a path session (gRPC Paths/Session) may wait for its client's
+        /// next message before the server ends it and frees its map cells.
+        #[arg(long, default_value_t = 300)]
+        session_idle_seconds: u64,
         /// Seconds shutdown waits for runs in flight before it leaves them to the
         /// next start.
         #[arg(long, default_value_t = 30.0)]
@@ -947,6 +951,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
             max_runs,
             max_queued_runs,
             max_concurrent_plans,
+            session_idle_seconds,
             shutdown_grace,
             log_format,
         } => {
@@ -966,6 +971,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
                     runs_per_experiment: max_runs,
                     queued_runs: max_queued_runs,
                     concurrent_plans: max_concurrent_plans,
+                    session_idle: std::time::Duration::from_secs(session_idle_seconds),
                 },
                 shutdown_grace,
             };

@@ -487,7 +487,7 @@ async fn maps_upload_draw_and_answer_paths_as_the_library_on(db: &str) {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_session_repairs_its_path_as_the_map_changes_equal_to_fresh_plans() {
     use tokio_stream::StreamExt as _;
-    let server = Server::start("sqlite::memory:", &[]);
+    let server = Server::start("sqlite::memory:", &["--session-idle-seconds", "2"]);
     let pgm = office_pgm();
     let mut current = rosmap::import(YAML, &pgm, "office").unwrap();
     let c = reqwest::Client::new();
@@ -660,4 +660,31 @@ async fn a_session_repairs_its_path_as_the_map_changes_equal_to_fresh_plans() {
         .unwrap()
         .into_inner();
     assert_eq!(s.next().await.unwrap().unwrap_err().code(), Code::NotFound);
+    // A session whose client goes quiet for longer than --session-idle-seconds is
+    // closed (and its map cells freed).
+    let (tx, rx) = tokio::sync::mpsc::channel(1);
+    tx.send(proto::SessionRequest {
+        message: Some(Message::Open(proto::SessionOpen {
+            map: "office".into(),
+            start: Some(point(pose)),
+            goal: Some(point(goal)),
+            ..Default::default()
+        })),
+    })
+    .await
+    .unwrap();
+    let mut s = paths
+        .session(tokio_stream::wrappers::ReceiverStream::new(rx))
+        .await
+        .unwrap()
+        .into_inner();
+    assert!(s.next().await.unwrap().is_ok());
+    let e = s.next().await.unwrap().unwrap_err();
+    assert_eq!(e.code(), Code::DeadlineExceeded);
+    assert!(
+        e.message().contains("no message for 2 s"),
+        "{}",
+        e.message()
+    );
+    drop(tx);
 }

@@ -24,6 +24,8 @@ pub struct Limits {
     pub queued_runs: u64,
     /// Most synchronous plans (`POST /v1/plan`, `Planning/Plan`) computing at once.
     pub concurrent_plans: usize,
+    /// How long a path session waits for its client's next message.
+    pub session_idle: std::time::Duration,
 }
 
 impl Default for Limits {
@@ -34,6 +36,7 @@ impl Default for Limits {
             runs_per_experiment: 10_000,
             queued_runs: 1_000_000,
             concurrent_plans: 16,
+            session_idle: std::time::Duration::from_secs(300),
         }
     }
 }

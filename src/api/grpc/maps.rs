@@ -222,7 +222,16 @@ impl Paths for GrpcApi {
                 changed_cells: 0,
             };
             let mut sequence = 1;
-            while let Some(message) = inbound.message().await? {
+            let idle = service.limits.session_idle;
+            loop {
+                let Ok(next) = tokio::time::timeout(idle, inbound.message()).await else {
+                    Err(Status::deadline_exceeded(format!(
+                        "the session had no message for {} s and was closed; open a new one",
+                        idle.as_secs()
+                    )))?;
+                    break;
+                };
+                let Some(message) = next? else { break };
                 sequence += 1;
                 let step = step_in(message)?;
                 let (back, answer) = service.session_step(session, step).await?;
