@@ -688,3 +688,51 @@ async fn a_session_repairs_its_path_as_the_map_changes_equal_to_fresh_plans() {
     );
     drop(tx);
 }
+
+/// SIGTERM ends an open session with UNAVAILABLE rather than waiting for its
+/// client, and the server exits cleanly.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn shutdown_ends_open_sessions() {
+    use proto::session_request::Message;
+    use tokio_stream::StreamExt as _;
+    let server = Server::start("sqlite::memory:", &[]);
+    let c = reqwest::Client::new();
+    let r = c
+        .post(server.url("/v1/maps"))
+        .multipart(upload(YAML, office_pgm(), "office.yaml"))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), StatusCode::CREATED);
+    let channel = Channel::from_shared(server.grpc.clone())
+        .unwrap()
+        .connect()
+        .await
+        .unwrap();
+    let mut paths = PathsClient::new(channel);
+    let (tx, rx) = tokio::sync::mpsc::channel(1);
+    tx.send(proto::SessionRequest {
+        message: Some(Message::Open(proto::SessionOpen {
+            map: "office".into(),
+            start: Some(proto::Point { x: -1.5, y: -1.0 }),
+            goal: Some(proto::Point { x: 5.5, y: 4.0 }),
+            ..Default::default()
+        })),
+    })
+    .await
+    .unwrap();
+    let mut s = paths
+        .session(tokio_stream::wrappers::ReceiverStream::new(rx))
+        .await
+        .unwrap()
+        .into_inner();
+    assert!(s.next().await.unwrap().is_ok());
+    let code = tokio::task::spawn_blocking(move || server.terminate())
+        .await
+        .unwrap();
+    assert_eq!(code, Some(0));
+    let e = s.next().await.unwrap().unwrap_err();
+    assert_eq!(e.code(), Code::Unavailable, "{e:?}");
+    assert!(e.message().contains("shutting down"), "{}", e.message());
+    drop(tx);
+}

@@ -106,6 +106,12 @@ impl Service {
         *self.signals.shutdown.borrow()
     }
 
+    /// Resolves once shutdown has started (at once if it has).
+    pub(crate) async fn shutdown_started(&self) {
+        let mut shutdown = self.signals.shutdown.clone();
+        let _ = shutdown.wait_for(|s| *s).await;
+    }
+
     /// Workers executing a run now.
     pub(crate) fn busy_workers(&self) -> usize {
         self.signals.busy.load(Ordering::SeqCst)

@@ -224,7 +224,18 @@ impl Paths for GrpcApi {
             let mut sequence = 1;
             let idle = service.limits.session_idle;
             loop {
-                let Ok(next) = tokio::time::timeout(idle, inbound.message()).await else {
+                // Shutdown ends open sessions, as it ends event streams.
+                let next = tokio::select! {
+                    next = tokio::time::timeout(idle, inbound.message()) => Some(next),
+                    _ = service.shutdown_started() => None,
+                };
+                let Some(next) = next else {
+                    Err(Status::unavailable(
+                        "the server is shutting down; open a new session later or elsewhere",
+                    ))?;
+                    break;
+                };
+                let Ok(next) = next else {
                     Err(Status::deadline_exceeded(format!(
                         "the session had no message for {} s and was closed; open a new one",
                         idle.as_secs()
