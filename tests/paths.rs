@@ -480,20 +480,13 @@ async fn maps_upload_draw_and_answer_paths_as_the_library_on(db: &str) {
     assert_eq!(e.code(), Code::NotFound);
 }
 
-/// `Paths/Session` over a real socket: a scripted sequence of poses and map
-/// updates on the office map; after each message the server's repaired path costs
-/// what a fresh A* on the updated map costs, from the robot's pose, and every leg
-/// of it is clear on that map's planning grid. Refused steps change nothing.
-#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn a_session_repairs_its_path_as_the_map_changes_equal_to_fresh_plans() {
-    use tokio_stream::StreamExt as _;
-    let server = Server::start("sqlite::memory:", &["--session-idle-seconds", "2"]);
-    let pgm = office_pgm();
-    let mut current = rosmap::import(YAML, &pgm, "office").unwrap();
-    let c = reqwest::Client::new();
-    let r = c
+/// A server with the office map stored (uploaded as multipart), and a `Paths`
+/// client on it.
+async fn office_server(extra: &[&str]) -> (Server, PathsClient<Channel>) {
+    let server = Server::start("sqlite::memory:", extra);
+    let r = reqwest::Client::new()
         .post(server.url("/v1/maps"))
-        .multipart(upload(YAML, pgm, "office.yaml"))
+        .multipart(upload(YAML, office_pgm(), "office.yaml"))
         .send()
         .await
         .unwrap();
@@ -503,13 +496,60 @@ async fn a_session_repairs_its_path_as_the_map_changes_equal_to_fresh_plans() {
         .connect()
         .await
         .unwrap();
-    let mut paths = PathsClient::new(channel);
+    (server, PathsClient::new(channel))
+}
+
+/// An open session's two ends: the sender of the messages to come and the stream
+/// of answers.
+type SessionEnds = (
+    tokio::sync::mpsc::Sender<proto::SessionRequest>,
+    tonic::Streaming<proto::SessionResponse>,
+);
+
+/// Opens `Paths/Session` with `first` as its first message.
+async fn session_with(
+    paths: &mut PathsClient<Channel>,
+    first: proto::session_request::Message,
+) -> SessionEnds {
     let (tx, rx) = tokio::sync::mpsc::channel(4);
-    let mut answers = paths
+    tx.send(proto::SessionRequest {
+        message: Some(first),
+    })
+    .await
+    .unwrap();
+    let answers = paths
         .session(tokio_stream::wrappers::ReceiverStream::new(rx))
         .await
         .unwrap()
         .into_inner();
+    (tx, answers)
+}
+
+/// A session's open message on `map`, with the defaults' radius and rules.
+fn open_on(map: &str, start: [f64; 2], goal: [f64; 2]) -> proto::session_request::Message {
+    proto::session_request::Message::Open(proto::SessionOpen {
+        map: map.into(),
+        start: Some(proto::Point {
+            x: start[0],
+            y: start[1],
+        }),
+        goal: Some(proto::Point {
+            x: goal[0],
+            y: goal[1],
+        }),
+        ..Default::default()
+    })
+}
+
+/// `Paths/Session` over a real socket: a scripted sequence of poses and map
+/// updates on the office map; after each message the server's repaired path costs
+/// what a fresh A* on the updated map costs, from the robot's pose, and every leg
+/// of it is clear on that map's planning grid. Refused steps change nothing.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_session_repairs_its_path_as_the_map_changes_equal_to_fresh_plans() {
+    use tokio_stream::StreamExt as _;
+    let (_server, mut paths) = office_server(&["--session-idle-seconds", "2"]).await;
+    let mut current = rosmap::import(YAML, &office_pgm(), "office").unwrap();
     use proto::session_request::Message;
     let point = |p: [f64; 2]| proto::Point { x: p[0], y: p[1] };
     let cells = |xs: std::ops::Range<u32>, ys: std::ops::Range<u32>, value: i32| {
@@ -529,11 +569,11 @@ async fn a_session_repairs_its_path_as_the_map_changes_equal_to_fresh_plans() {
     let script = vec![
         (
             Message::Open(proto::SessionOpen {
-                map: "office".into(),
-                start: Some(point(pose)),
-                goal: Some(point(goal)),
                 robot_radius: 0.2,
-                ..Default::default()
+                ..match open_on("office", pose, goal) {
+                    Message::Open(o) => o,
+                    _ => unreachable!(),
+                }
             }),
             Expect::Path,
         ),
@@ -570,6 +610,8 @@ async fn a_session_repairs_its_path_as_the_map_changes_equal_to_fresh_plans() {
         (cells(100..108, 64..76, 0), Expect::Path),
         (cells(140..158, 100..118, 0), Expect::Path),
     ];
+    // The script's first message opens the session.
+    let mut session: Option<SessionEnds> = None;
     for (k, (message, expect)) in script.into_iter().enumerate() {
         let refused = matches!(expect, Expect::Error(m) if m.starts_with("cells") || m.starts_with("start ("));
         match &message {
@@ -581,11 +623,18 @@ async fn a_session_repairs_its_path_as_the_map_changes_equal_to_fresh_plans() {
             }
             _ => {}
         }
-        tx.send(proto::SessionRequest {
-            message: Some(message),
-        })
-        .await
-        .unwrap();
+        let (tx, answers) = match session.take() {
+            None => session_with(&mut paths, message).await,
+            Some((tx, answers)) => {
+                tx.send(proto::SessionRequest {
+                    message: Some(message),
+                })
+                .await
+                .unwrap();
+                (tx, answers)
+            }
+        };
+        let answers = &mut session.insert((tx, answers)).1;
         let answer = answers.next().await.unwrap().unwrap();
         assert_eq!(answer.sequence, k as u64 + 1);
         let fresh = Inflated::new(&current, 0.2, 65, Unknown::Free).unwrap();
@@ -616,6 +665,7 @@ async fn a_session_repairs_its_path_as_the_map_changes_equal_to_fresh_plans() {
         }
     }
     // A second open ends the stream with INVALID_ARGUMENT.
+    let (tx, mut answers) = session.expect("the script opened a session");
     tx.send(proto::SessionRequest {
         message: Some(Message::Open(proto::SessionOpen::default())),
     })
@@ -625,17 +675,7 @@ async fn a_session_repairs_its_path_as_the_map_changes_equal_to_fresh_plans() {
     assert_eq!(e.code(), Code::InvalidArgument);
     assert!(e.message().contains("open already"), "{}", e.message());
     // A session that starts with a pose is refused; one on an unknown map too.
-    let (tx, rx) = tokio::sync::mpsc::channel(1);
-    tx.send(proto::SessionRequest {
-        message: Some(Message::Pose(point(pose))),
-    })
-    .await
-    .unwrap();
-    let mut s = paths
-        .session(tokio_stream::wrappers::ReceiverStream::new(rx))
-        .await
-        .unwrap()
-        .into_inner();
+    let (_tx, mut s) = session_with(&mut paths, Message::Pose(point(pose))).await;
     let e = s.next().await.unwrap().unwrap_err();
     assert!(
         e.message()
@@ -643,41 +683,11 @@ async fn a_session_repairs_its_path_as_the_map_changes_equal_to_fresh_plans() {
         "{}",
         e.message()
     );
-    let (tx, rx) = tokio::sync::mpsc::channel(1);
-    tx.send(proto::SessionRequest {
-        message: Some(Message::Open(proto::SessionOpen {
-            map: "attic".into(),
-            start: Some(point(pose)),
-            goal: Some(point(goal)),
-            ..Default::default()
-        })),
-    })
-    .await
-    .unwrap();
-    let mut s = paths
-        .session(tokio_stream::wrappers::ReceiverStream::new(rx))
-        .await
-        .unwrap()
-        .into_inner();
+    let (_tx, mut s) = session_with(&mut paths, open_on("attic", pose, goal)).await;
     assert_eq!(s.next().await.unwrap().unwrap_err().code(), Code::NotFound);
     // A session whose client goes quiet for longer than --session-idle-seconds is
     // closed (and its map cells freed).
-    let (tx, rx) = tokio::sync::mpsc::channel(1);
-    tx.send(proto::SessionRequest {
-        message: Some(Message::Open(proto::SessionOpen {
-            map: "office".into(),
-            start: Some(point(pose)),
-            goal: Some(point(goal)),
-            ..Default::default()
-        })),
-    })
-    .await
-    .unwrap();
-    let mut s = paths
-        .session(tokio_stream::wrappers::ReceiverStream::new(rx))
-        .await
-        .unwrap()
-        .into_inner();
+    let (_tx, mut s) = session_with(&mut paths, open_on("office", pose, goal)).await;
     assert!(s.next().await.unwrap().is_ok());
     let e = s.next().await.unwrap().unwrap_err();
     assert_eq!(e.code(), Code::DeadlineExceeded);
@@ -686,46 +696,15 @@ async fn a_session_repairs_its_path_as_the_map_changes_equal_to_fresh_plans() {
         "{}",
         e.message()
     );
-    drop(tx);
 }
 
 /// SIGTERM ends an open session with UNAVAILABLE rather than waiting for its
 /// client, and the server exits cleanly.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn shutdown_ends_open_sessions() {
-    use proto::session_request::Message;
     use tokio_stream::StreamExt as _;
-    let server = Server::start("sqlite::memory:", &[]);
-    let c = reqwest::Client::new();
-    let r = c
-        .post(server.url("/v1/maps"))
-        .multipart(upload(YAML, office_pgm(), "office.yaml"))
-        .send()
-        .await
-        .unwrap();
-    assert_eq!(r.status(), StatusCode::CREATED);
-    let channel = Channel::from_shared(server.grpc.clone())
-        .unwrap()
-        .connect()
-        .await
-        .unwrap();
-    let mut paths = PathsClient::new(channel);
-    let (tx, rx) = tokio::sync::mpsc::channel(1);
-    tx.send(proto::SessionRequest {
-        message: Some(Message::Open(proto::SessionOpen {
-            map: "office".into(),
-            start: Some(proto::Point { x: -1.5, y: -1.0 }),
-            goal: Some(proto::Point { x: 5.5, y: 4.0 }),
-            ..Default::default()
-        })),
-    })
-    .await
-    .unwrap();
-    let mut s = paths
-        .session(tokio_stream::wrappers::ReceiverStream::new(rx))
-        .await
-        .unwrap()
-        .into_inner();
+    let (server, mut paths) = office_server(&[]).await;
+    let (_tx, mut s) = session_with(&mut paths, open_on("office", [-1.5, -1.0], [5.5, 4.0])).await;
     assert!(s.next().await.unwrap().is_ok());
     let code = tokio::task::spawn_blocking(move || server.terminate())
         .await
@@ -734,5 +713,4 @@ async fn shutdown_ends_open_sessions() {
     let e = s.next().await.unwrap().unwrap_err();
     assert_eq!(e.code(), Code::Unavailable, "{e:?}");
     assert!(e.message().contains("shutting down"), "{}", e.message());
-    drop(tx);
 }
