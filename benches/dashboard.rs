@@ -13,12 +13,13 @@
 //! Run with `cargo bench --bench dashboard`; the README records the medians.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use pathlab::api::{http, ExperimentSpec, Limits, Service};
-use pathlab::experiment::Experiment;
-use pathlab::run::{oracle_length, Params};
+use pathlab::api::{http, Limits, Service};
+use pathlab::job::ExperimentSpec;
+use pathlab::signals::{Shutdown, Signals};
 use pathlab::store::Store;
-use pathlab::worker::Signals;
-use pathlab::world::builtin;
+use pathlab_core::experiment::Experiment;
+use pathlab_core::run::{oracle_length, Params};
+use pathlab_core::world::builtin;
 use std::hint::black_box;
 use std::time::Duration;
 
@@ -96,19 +97,13 @@ fn experiment_page(c: &mut Criterion) {
     };
     let id = "00000000000010k0";
     rt.block_on(async {
-        let slots: Vec<(String, String, u32)> = records
-            .iter()
-            .map(|r| (r.world.clone(), r.planner.clone(), r.run_index))
-            .collect();
+        let new = pathlab::store::NewExperiment {
+            id: id.into(),
+            spec,
+            worlds: worlds.clone(),
+        };
         store
-            .insert_experiment(
-                id,
-                &serde_json::to_string(&spec).unwrap(),
-                &serde_json::to_string(&worlds).unwrap(),
-                0,
-                &slots,
-                1_000_000,
-            )
+            .insert_experiment(&new, 1_000_000)
             .await
             .unwrap()
             .unwrap();
@@ -134,7 +129,7 @@ fn experiment_page(c: &mut Criterion) {
     });
     eprintln!("{} runs stored", records.len());
 
-    let signals = Signals::new(tokio::sync::watch::channel(false).1);
+    let signals = Signals::new(Shutdown::channel().1);
     let service = Service::new(store, signals, Limits::default(), None);
     let url = rt.block_on(async {
         let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();

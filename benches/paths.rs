@@ -24,10 +24,10 @@ use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
 use pathlab::api::grpc::proto;
 use pathlab::api::{grpc, http, Limits, PathQuery, PlanningGrid, Service};
-use pathlab::occupancy::OccupancyMap;
-use pathlab::paths::{plan, Inflated, Unknown};
-use pathlab::search::Algorithm;
-use pathlab::worker::Signals;
+use pathlab::signals::{Shutdown, Signals};
+use pathlab_core::occupancy::OccupancyMap;
+use pathlab_core::paths::{plan, Inflated, Unknown};
+use pathlab_core::search::Algorithm;
 use serde_json::json;
 use std::hint::black_box;
 
@@ -38,7 +38,7 @@ fn serve(rt: &tokio::runtime::Runtime, maps: &[&OccupancyMap]) -> (Service, Stri
         let store = pathlab::store::Store::open("sqlite::memory:")
             .await
             .unwrap();
-        let signals = Signals::new(tokio::sync::watch::channel(false).1);
+        let signals = Signals::new(Shutdown::channel().1);
         let service = Service::new(store, signals, Limits::default(), None);
         for m in maps {
             service.create_map((*m).clone()).await.unwrap();
@@ -65,7 +65,7 @@ fn serve(rt: &tokio::runtime::Runtime, maps: &[&OccupancyMap]) -> (Service, Stri
 
 fn paths(c: &mut Criterion) {
     for cells in [400, 2000] {
-        let map = pathlab::occupancy::indoor(cells);
+        let map = pathlab_core::occupancy::indoor(cells);
         let inflated = Inflated::new(&map, 0.2, 65, Unknown::Free).unwrap();
         let side = cells as f64 * 0.05;
         let (start, goal) = ([0.6, 0.6], [side - 0.6, side - 0.6]);
@@ -102,9 +102,9 @@ fn paths(c: &mut Criterion) {
 }
 
 fn session(c: &mut Criterion) {
-    use pathlab::paths::{CellChange, PathSession};
+    use pathlab_core::paths::{CellChange, PathSession};
     for cells in [400, 2000] {
-        let map = pathlab::occupancy::indoor(cells);
+        let map = pathlab_core::occupancy::indoor(cells);
         let inflated = Inflated::new(&map, 0.2, 65, Unknown::Free).unwrap();
         let side = cells as f64 * 0.05;
         let (start, goal) = ([0.6, 0.6], [side - 0.6, side - 0.6]);
@@ -124,7 +124,7 @@ fn session(c: &mut Criterion) {
         // own LiDAR sees first) and halfway.
         let at =
             |fraction: f64| grid_path.cells[(grid_path.cells.len() as f64 * fraction) as usize];
-        let crate_of = |mid: pathlab::grid::Cell, value| -> Vec<CellChange> {
+        let crate_of = |mid: pathlab_core::grid::Cell, value| -> Vec<CellChange> {
             (0..9)
                 .map(|k| CellChange {
                     x: mid.x as usize + k % 3 - 1,
@@ -193,8 +193,8 @@ fn service(c: &mut Criterion) {
         .build()
         .unwrap();
     let maps = [
-        pathlab::occupancy::indoor(400),
-        pathlab::occupancy::indoor(2000),
+        pathlab_core::occupancy::indoor(400),
+        pathlab_core::occupancy::indoor(2000),
     ];
     let (service, rest, grpc_url) = serve(&rt, &[&maps[0], &maps[1]]);
     let client = reqwest::Client::new();

@@ -17,9 +17,10 @@
 mod postgres;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use pathlab::run::{execute, Params, RunRecord};
-use pathlab::store::{LeasePolicy, Store};
-use pathlab::world::builtin;
+use pathlab::job::ExperimentSpec;
+use pathlab::store::{LeasePolicy, NewExperiment, Store};
+use pathlab_core::run::{execute, Params, RunRecord};
+use pathlab_core::world::builtin;
 use std::io::BufRead;
 use std::time::{Duration, Instant};
 
@@ -35,15 +36,20 @@ fn one_run() -> RunRecord {
     .unwrap()
 }
 
-fn runs(n: u32) -> Vec<(String, String, u32)> {
-    (0..n)
-        .map(|i| ("easy".to_string(), "astar".to_string(), i))
-        .collect()
+/// An experiment of `n` A* runs in the built-in easy world.
+fn experiment(id: &str, priority: u32, n: u32) -> NewExperiment {
+    let mut spec = ExperimentSpec::new(vec!["easy".into()], vec!["astar".into()], n);
+    spec.priority = priority;
+    NewExperiment {
+        id: id.into(),
+        spec,
+        worlds: vec![pathlab_core::world::builtin("easy").unwrap()],
+    }
 }
 
 fn claim_and_store(c: &mut Criterion, name: &str, store: &Store, rt: &tokio::runtime::Runtime) {
     let record = one_run();
-    rt.block_on(store.insert_experiment(name, "{}", "[]", 0, &runs(200_000), u64::MAX))
+    rt.block_on(store.insert_experiment(&experiment(name, 0, 200_000), u64::MAX))
         .unwrap()
         .unwrap();
     let one = LeasePolicy {
@@ -69,7 +75,7 @@ fn claims_per_second(rt: &tokio::runtime::Runtime, db: &str, clients: usize, bat
         let id = format!("rate-{clients}-{batch}");
         let total = 4000;
         store
-            .insert_experiment(&id, "{}", "[]", 0, &runs(total), u64::MAX)
+            .insert_experiment(&experiment(&id, 0, total), u64::MAX)
             .await
             .unwrap()
             .unwrap();

@@ -12,13 +12,14 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use pathlab::api::grpc::proto;
-use pathlab::api::ExperimentSpec;
 use pathlab::api::{grpc, http, Limits, Service};
-use pathlab::experiment::Experiment;
-use pathlab::run::{execute, oracle_length, Params};
+use pathlab::job::ExperimentSpec;
+use pathlab::signals::{Shutdown, Signals};
 use pathlab::store::Store;
-use pathlab::worker::{Signals, WorkerConfig, WorkerPool};
-use pathlab::world::builtin;
+use pathlab::worker::{WorkerConfig, WorkerPool};
+use pathlab_core::experiment::Experiment;
+use pathlab_core::run::{execute, oracle_length, Params};
+use pathlab_core::world::builtin;
 use serde_json::json;
 use std::hint::black_box;
 use std::time::Duration;
@@ -52,7 +53,7 @@ fn start(db: &str) -> Running {
         .build()
         .unwrap();
     let store = rt.block_on(Store::open(db)).unwrap();
-    let signals = Signals::new(tokio::sync::watch::channel(false).1);
+    let signals = Signals::new(Shutdown::channel().1);
     let service = Service::new(store.clone(), signals.clone(), Limits::default(), None);
     let (http_addr, grpc_addr) = rt.block_on(async {
         let h = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
@@ -100,7 +101,7 @@ fn transports(c: &mut Criterion) {
 
     let mut g = c.benchmark_group("evaluate");
     g.bench_function("library", |b| {
-        b.iter(|| black_box(pathlab::metrics::evaluate(&easy, &PATH).unwrap()))
+        b.iter(|| black_box(pathlab_core::metrics::evaluate(&easy, &PATH).unwrap()))
     });
     let url = format!("{}/v1/evaluate", s.http);
     let body = json!({"world": "easy", "path": PATH});
@@ -180,15 +181,14 @@ fn queue(c: &mut Criterion) {
     let s = start(&db);
     let easy = builtin("easy").unwrap();
     let record = execute(&easy, "astar", 1, 0, &Params::default(), None).unwrap();
-    let runs: Vec<(String, String, u32)> = (0..200_000)
-        .map(|i| ("easy".to_string(), "astar".to_string(), i))
-        .collect();
-    s.rt.block_on(
-        s.store
-            .insert_experiment("bench", "{}", "[]", 0, &runs, u64::MAX),
-    )
-    .unwrap()
-    .unwrap();
+    let new = pathlab::store::NewExperiment {
+        id: "bench".into(),
+        spec: ExperimentSpec::new(vec!["easy".into()], vec!["astar".into()], 200_000),
+        worlds: vec![easy.clone()],
+    };
+    s.rt.block_on(s.store.insert_experiment(&new, u64::MAX))
+        .unwrap()
+        .unwrap();
     let mut g = c.benchmark_group("queue");
     g.bench_function("claim_and_store_one_run", |b| {
         b.iter(|| {

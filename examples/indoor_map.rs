@@ -10,5 +10,5 @@ fn main() {
             std::process::exit(2);
         }
     };
-    println!("{}", pathlab::occupancy::indoor(cells).to_json());
+    println!("{}", pathlab_core::occupancy::indoor(cells).to_json());
 }

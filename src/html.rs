@@ -3,10 +3,11 @@
 //! length and length/oracle ratios, success rates, t-tests with p < alpha
 //! marked), its plots inline as SVG, and its run table. Pure text in, text out.
 
-use crate::experiment::{pareto_fronts, ttests, MetricSet, TestResult, METRICS};
+use crate::job::ExperimentView;
 use crate::plots;
-use crate::run::{Outcome, RunRecord};
-use crate::world::World;
+use pathlab_core::experiment::{pareto_fronts, ttests, Experiment, MetricSet, TestResult, METRICS};
+use pathlab_core::run::{Outcome, RunRecord};
+use pathlab_core::world::World;
 use std::fmt::Write as _;
 
 /// The dashboard's stylesheet.
@@ -123,19 +124,19 @@ pub fn draw_plot(
 /// The per-world sections: tables, plots.
 pub fn report(r: &Report<'_>) -> String {
     let mut out = String::new();
-    let fronts: Vec<(MetricSet, Vec<crate::experiment::Front>)> = MetricSet::ALL
+    let fronts: Vec<(MetricSet, Vec<pathlab_core::experiment::Front>)> = MetricSet::ALL
         .iter()
         .map(|s| (*s, pareto_fronts(r.runs, *s)))
         .collect();
-    let tests: Vec<crate::experiment::TTests> = MetricSet::ALL
+    let tests: Vec<pathlab_core::experiment::TTests> = MetricSet::ALL
         .iter()
         .map(|s| ttests(r.runs, *s, r.reference, r.alpha))
         .collect();
-    let comparisons: Vec<crate::comparison::StatsTable> = MetricSet::ALL
+    let comparisons: Vec<pathlab_core::comparison::StatsTable> = MetricSet::ALL
         .iter()
         // Without the bootstrap intervals: they would make the page of a large
         // experiment ten times slower (the stats route has them).
-        .map(|s| crate::comparison::stats_with(r.runs, *s, r.reference, false))
+        .map(|s| pathlab_core::comparison::stats_with(r.runs, *s, r.reference, false))
         .collect();
     for (wi, world) in r.worlds.iter().enumerate() {
         let oracle = r.oracles.get(wi).copied().flatten();
@@ -254,7 +255,7 @@ pub fn report(r: &Report<'_>) -> String {
             let _ = writeln!(
                 out,
                 "<p class=\"pairing\">{}.</p>",
-                esc(crate::experiment::PAIRING)
+                esc(pathlab_core::experiment::PAIRING)
             );
         }
         // Beyond the t-tests: effect sizes, Holm, verdicts (SPEC §6).
@@ -415,7 +416,7 @@ pub fn experiment_report(
 /// per value and margins, each drawn over its world as given and mirrored, then
 /// the six published p-values beside every one of pathlab's, from `runs` runs per
 /// (world, planner) with `seed`.
-pub fn paper_report(report: &crate::paper::PaperReport, runs: u32, seed: u64) -> String {
+pub fn paper_report(report: &pathlab_core::paper::PaperReport, runs: u32, seed: u64) -> String {
     let mut out = String::from(
         "<section class=\"paper\"><h2>The nine published best paths (Tables 2-4)</h2>\n<p>Each \
          printed path recomputed with the paper's code's metrics on the worlds as its code read \
@@ -458,8 +459,9 @@ pub fn paper_report(report: &crate::paper::PaperReport, runs: u32, seed: u64) ->
             margin(p.margin_mirrored)
         );
     }
-    let count =
-        |f: &dyn Fn(&crate::paper::PathCheck) -> bool| report.paths.iter().filter(|p| f(p)).count();
+    let count = |f: &dyn Fn(&pathlab_core::paper::PathCheck) -> bool| {
+        report.paths.iter().filter(|p| f(p)).count()
+    };
     let _ = writeln!(
         out,
         "</tbody></table>\n<p class=\"paper-summary\">matches: length {}/9, smoothness {}/9, \
@@ -472,7 +474,7 @@ pub fn paper_report(report: &crate::paper::PaperReport, runs: u32, seed: u64) ->
     );
     out.push_str("<div class=\"plots paper-plots\">\n");
     for p in &report.paths {
-        let world = crate::world::builtin(p.world).expect("a paper world");
+        let world = pathlab_core::world::builtin(p.world).expect("a paper world");
         let title = format!("Table {} {} {}", p.table, p.world, p.planner);
         let svg = plots::path_in_both_frames_svg(
             &world,
@@ -505,7 +507,7 @@ pub fn paper_report(report: &crate::paper::PaperReport, runs: u32, seed: u64) ->
          beside every p-value pathlab computes from {runs} runs per (world, planner) with seed \
          {seed}; the closest on a log scale is marked. {}.</p>\n<table class=\"paper-ttests\">\
          <thead><tr><th>test</th>",
-        esc(crate::experiment::PAIRING)
+        esc(pathlab_core::experiment::PAIRING)
     );
     for t in &report.ttests {
         let _ = write!(out, "<th>{} vs {}</th>", esc(t.world), esc(t.opponent));
@@ -561,8 +563,8 @@ pub fn paper_report(report: &crate::paper::PaperReport, runs: u32, seed: u64) ->
 /// `failing` holds, for the failures table's rows, a failing run and its world
 /// to plot (the CLI has the records; the service's report has none).
 pub fn barn_report(
-    report: &crate::barn::BarnReport,
-    failing: &[(&crate::world::World, &RunRecord)],
+    report: &pathlab_core::barn::BarnReport,
+    failing: &[(&pathlab_core::world::World, &RunRecord)],
 ) -> String {
     let mut out = String::from(
         "<section class=\"barn\"><h2>Summary</h2>\n<table class=\"barn-summary\"><thead><tr>\
@@ -618,8 +620,8 @@ pub fn barn_report(
 /// Why runs failed: per planner and ending, how many runs in how many worlds,
 /// the first such run, and a plot of each given failing run.
 fn barn_failures(
-    report: &crate::barn::BarnReport,
-    failing: &[(&crate::world::World, &RunRecord)],
+    report: &pathlab_core::barn::BarnReport,
+    failing: &[(&pathlab_core::world::World, &RunRecord)],
 ) -> String {
     let mut out = String::from("<h2>Failures</h2>\n");
     if report.failures.is_empty() {
@@ -699,6 +701,257 @@ pub fn runs_table(runs: &[RunRecord]) -> String {
     }
     out.push_str("</tbody></table></section>\n");
     out
+}
+
+/// The `--html` document: the dashboard's experiment report (tables, plots, run
+/// table) as one self-contained file.
+pub fn reproduce_document(
+    experiment: &Experiment,
+    runs: &[RunRecord],
+    oracles: &[Option<f64>],
+    reference: &str,
+    alpha: f64,
+) -> String {
+    let names: Vec<&str> = experiment.worlds.iter().map(|w| w.name.as_str()).collect();
+    let head = format!(
+        "<h1>pathlab experiment</h1><p>{} runs per (world, planner), {}; worlds {}; \
+         planners {}. Made by <code>pathlab reproduce</code>.</p>",
+        experiment.runs,
+        experiment.seeds_label(),
+        esc(&names.join(", ")),
+        esc(&experiment.planners.join(", "))
+    );
+    let report = experiment_report(
+        &experiment.worlds,
+        &experiment.planners,
+        runs,
+        oracles,
+        experiment.params.planner.oracle_clearance,
+        reference,
+        alpha,
+    );
+    let body = format!("{head}{report}");
+    page("pathlab experiment", &body, true)
+}
+
+/// The `pathlab paper --html` document: [`paper_report`] as one
+/// self-contained file.
+pub fn paper_document(report: &pathlab_core::paper::PaperReport, runs: u32, seed: u64) -> String {
+    let body = format!(
+        "<h1>The paper, checked number by number</h1><p>{}. Made by <code>pathlab paper --runs {runs} --seed {seed} --html</code>.</p>{}",
+        esc(pathlab_core::paper::CITATION),
+        paper_report(report, runs, seed)
+    );
+    page("pathlab: the paper checked", &body, true)
+}
+
+/// The `pathlab benchmark barn --html` document: the summary, the difficulty
+/// plot, the per-world table and a plot of each `failing` run, as one
+/// self-contained file.
+pub fn barn_document(
+    report: &pathlab_core::barn::BarnReport,
+    failing: &[(&World, &RunRecord)],
+    worlds: usize,
+    runs: u32,
+    seed: u64,
+    robot: pathlab_core::profile::RobotProfile,
+) -> String {
+    let body = format!(
+        "<h1>BARN benchmark</h1><p>{worlds} worlds, {runs} runs per (world, planner), \
+         seed {seed}, robot {}. Made by <code>pathlab benchmark barn</code>.</p>{}",
+        robot.name(),
+        barn_report(report, failing)
+    );
+    page("pathlab: BARN", &body, true)
+}
+
+/// The dashboard's bar of links, atop every page.
+fn top() -> &'static str {
+    "<header class=\"top\"><a class=\"brand\" href=\"/\">pathlab</a>\
+     <a href=\"/#experiments\">experiments</a><a href=\"/#worlds\">worlds</a>\
+     <a href=\"/#submit\">submit</a><a href=\"/paper\">the paper</a>\
+     <a href=\"/v1/experiments\">API</a></header>"
+}
+
+fn progress(v: &ExperimentView, reload: bool) -> String {
+    let p = v.progress;
+    let failed = if p.failed > 0 {
+        format!(" ({} failed)", p.failed)
+    } else {
+        String::new()
+    };
+    format!(
+        "<span data-watch=\"{}\" data-final=\"{}\" data-reload=\"{reload}\">\
+         <span class=\"status\">{}</span> <progress max=\"{}\" value=\"{}\"></progress> \
+         <span class=\"count\">{}/{}{failed}</span></span>",
+        esc(&v.id),
+        v.is_final(),
+        v.status.name(),
+        p.planned,
+        p.done + p.failed,
+        p.done,
+        p.planned
+    )
+}
+
+/// A world as the dashboard's index lists it.
+pub struct WorldCard<'a> {
+    /// Id.
+    pub id: &'a str,
+    /// The world.
+    pub world: &'a World,
+    /// Whether it is built in.
+    pub builtin: bool,
+}
+
+/// The dashboard's index: experiments (newest first), the submit form, worlds.
+pub fn index_page(experiments: &[ExperimentView], worlds: &[WorldCard<'_>]) -> String {
+    let mut body = String::from(top());
+    body.push_str("<h1>Experiments</h1>\n<section id=\"experiments\">");
+    if experiments.is_empty() {
+        body.push_str(
+            "<p>None yet: submit one below, or with <code>POST /v1/experiments</code>.</p>",
+        );
+    } else {
+        body.push_str(
+            "<table class=\"experiments\"><thead><tr><th>id</th><th>worlds</th><th>planners</th>\
+             <th>runs</th><th>seed</th><th>progress</th><th>submitted</th><th></th></tr></thead><tbody>\n",
+        );
+        for v in experiments {
+            let cancel = if v.is_final() {
+                String::new()
+            } else {
+                format!("<button data-cancel=\"{}\">cancel</button>", esc(&v.id))
+            };
+            let _ = writeln!(
+                body,
+                "<tr><td><a href=\"/experiments/{0}\">{0}</a></td><td>{1}</td><td>{2}</td><td>{3}</td>\
+                 <td>{4}</td><td>{5}</td><td>{6}</td><td>{cancel}</td></tr>",
+                esc(&v.id),
+                esc(&v.spec.worlds.join(", ")),
+                esc(&v.spec.planners.join(", ")),
+                v.spec.runs,
+                v.spec.seed,
+                progress(v, false),
+                esc(&v.created_at),
+            );
+        }
+        body.push_str("</tbody></table>");
+    }
+    body.push_str("</section>\n<h2 id=\"submit\">Submit an experiment</h2>\n");
+    body.push_str("<form id=\"submit-form\" class=\"submit\"><fieldset><legend>Worlds</legend>");
+    for (i, w) in worlds.iter().enumerate() {
+        let _ = write!(
+            body,
+            "<label><input type=\"checkbox\" name=\"worlds\" value=\"{0}\"{1}> {0}</label>",
+            esc(w.id),
+            if i < 3 && w.builtin { " checked" } else { "" }
+        );
+    }
+    body.push_str("</fieldset><fieldset><legend>Planners</legend>");
+    for p in pathlab_core::planners::names() {
+        let checked = matches!(p, "psofs" | "psoa" | "psod");
+        let _ = write!(
+            body,
+            "<label><input type=\"checkbox\" name=\"planners\" value=\"{0}\"{1}> {0}</label>",
+            esc(p),
+            if checked { " checked" } else { "" }
+        );
+    }
+    body.push_str(
+        "</fieldset><label>Runs per world and planner <input type=\"number\" name=\"runs\" \
+         value=\"20\" min=\"1\"></label><label>Seed <input type=\"number\" name=\"seed\" value=\"1\" \
+         min=\"0\"></label><label>Token (if the server needs one) <input type=\"password\" \
+         name=\"token\" autocomplete=\"off\"></label><button type=\"submit\">Submit</button>\
+         <p id=\"submit-error\" class=\"error\"></p></form>\n",
+    );
+    body.push_str("<h2 id=\"worlds\">Worlds</h2><div class=\"worlds\">");
+    for w in worlds {
+        let _ = write!(
+            body,
+            "<figure><a href=\"/worlds/{0}\"><img src=\"/v1/worlds/{0}/map.svg\" alt=\"map of {0}\" \
+             loading=\"lazy\"></a><figcaption>{0}{1}: {2} obstacles, {3} walls</figcaption></figure>",
+            esc(w.id),
+            if w.builtin { " (built in)" } else { "" },
+            w.world.obstacles.len(),
+            w.world.walls.len()
+        );
+    }
+    body.push_str("</div>");
+    page("pathlab", &body, false)
+}
+
+/// The dashboard's page of one world: its figures and its map.
+pub fn world_page(id: &str, w: &World, map_svg: &str) -> String {
+    let body = format!(
+        "{}<h1>World {}</h1><p>bounds [{}, {}] – [{}, {}] m, start ({}, {}), goal ({}, {}), \
+         {} obstacles, {} walls. <a href=\"/v1/worlds/{1}\">JSON</a> · \
+         <a href=\"/v1/worlds/{1}/map.svg\">SVG</a></p><div class=\"plots\"><figure>{map_svg}</figure></div>",
+        top(),
+        esc(id),
+        w.bounds.min[0],
+        w.bounds.min[1],
+        w.bounds.max[0],
+        w.bounds.max[1],
+        w.start[0],
+        w.start[1],
+        w.goal[0],
+        w.goal[1],
+        w.obstacles.len(),
+        w.walls.len()
+    );
+    page(&format!("pathlab: {id}"), &body, false)
+}
+
+/// The dashboard's page of one experiment: its progress, downloads, and
+/// `report` (from [`experiment_report`]).
+pub fn experiment_page(view: &ExperimentView, report: &str) -> String {
+    let id = &view.id;
+    let head = {
+        let cancel = if view.is_final() {
+            String::new()
+        } else {
+            format!(" <button data-cancel=\"{}\">cancel</button>", esc(id))
+        };
+        format!(
+            "{}<h1>Experiment {}</h1><p>{}{cancel}</p><p>{} runs per (world, planner), {}; \
+             worlds {}; planners {}; submitted {}.</p><p class=\"downloads\">Download: \
+             <a href=\"/v1/experiments/{1}/runs.csv\">runs (CSV)</a>\
+             <a href=\"/v1/experiments/{1}/runs?limit=1000\">runs (JSON)</a>\
+             <a href=\"/v1/experiments/{1}/pareto\">Pareto fronts (JSON)</a>\
+             <a href=\"/v1/experiments/{1}/ttests\">t-tests (JSON)</a>\
+             <a href=\"/v1/experiments/{1}\">experiment (JSON)</a></p>",
+            top(),
+            esc(id),
+            progress(view, true),
+            view.spec.runs,
+            pathlab_core::experiment::seeds_label(
+                view.spec.seed,
+                view.spec.seeds.as_deref().unwrap_or_default()
+            ),
+            esc(&view.spec.worlds.join(", ")),
+            esc(&view.spec.planners.join(", ")),
+            esc(&view.created_at)
+        )
+    };
+    let body = format!("{head}{report}");
+    page(&format!("pathlab: experiment {id}"), &body, false)
+}
+
+/// The dashboard's `/paper` page: [`paper_report`] under the bar of links.
+pub fn paper_page(report: &pathlab_core::paper::PaperReport, runs: u32, seed: u64) -> String {
+    let body = paper_report(report, runs, seed);
+    let body = format!(
+        "{}<h1>The paper, checked number by number</h1><p>{}. <a href=\"/v1/paper?runs={runs}&amp;seed={seed}\">JSON</a></p>{body}",
+        top(),
+        esc(pathlab_core::paper::CITATION)
+    );
+    page("pathlab: the paper checked", &body, false)
+}
+
+/// BARN's report under its heading, as the dashboard's experiment page ends.
+pub fn barn_section(report: &pathlab_core::barn::BarnReport) -> String {
+    format!("<h1>BARN</h1>{}", barn_report(report, &[]))
 }
 
 #[cfg(test)]

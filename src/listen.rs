@@ -7,8 +7,8 @@
 //! (see `Service::watch`), so a notification lost meanwhile delays an event by
 //! at most that. SQLite has one process per file, whose own broadcast suffices.
 
+use crate::signals::Signals;
 use crate::store::{Store, PROGRESS_CHANNEL, QUEUE_CHANNEL};
-use crate::worker::Signals;
 use sqlx::postgres::PgListener;
 use std::time::Duration;
 use tokio::task::JoinHandle;
@@ -40,7 +40,6 @@ async fn listen(url: &str, signals: &Signals) -> Result<(), sqlx::Error> {
         .await?;
     // Whatever happened while no one listened: look again.
     signals.wake.notify_waiters();
-    let mut shutdown = signals.shutdown.clone();
     loop {
         tokio::select! {
             n = listener.recv() => {
@@ -48,10 +47,10 @@ async fn listen(url: &str, signals: &Signals) -> Result<(), sqlx::Error> {
                 if n.channel() == QUEUE_CHANNEL {
                     signals.wake.notify_waiters();
                 } else {
-                    let _ = signals.progress.send(n.payload().to_string());
+                    signals.progress.publish(n.payload());
                 }
             }
-            _ = shutdown.wait_for(|s| *s) => return Ok(()),
+            _ = signals.shutdown.wait() => return Ok(()),
         }
     }
 }

@@ -5,11 +5,11 @@
 //! Maps are drawn to scale: one metre is the same number of pixels on both axes,
 //! and the picture grows with the world's bounds (within limits).
 
-use crate::experiment::{pareto_fronts, MetricSet, METRICS};
-use crate::geometry::{OrientedBox, Shape};
-use crate::planners;
-use crate::run::RunRecord;
-use crate::world::World;
+use pathlab_core::experiment::{pareto_fronts, MetricSet, METRICS};
+use pathlab_core::geometry::{OrientedBox, Shape};
+use pathlab_core::planners;
+use pathlab_core::run::RunRecord;
+use pathlab_core::world::World;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -175,7 +175,7 @@ const MAP_DISPLAY_CELLS: usize = 800;
 
 /// An occupancy map to scale (metres on both axes): occupied cells black, unknown
 /// grey, free white; runs of equal cells along a row as one rectangle.
-pub fn occupancy_svg(map: &crate::occupancy::OccupancyMap) -> Result<String> {
+pub fn occupancy_svg(map: &pathlab_core::occupancy::OccupancyMap) -> Result<String> {
     let [x0, y0, x1, y1] = map.bounds();
     let k = map.width.max(map.height).div_ceil(MAP_DISPLAY_CELLS).max(1);
     let (cols, rows) = (map.width.div_ceil(k), map.height.div_ceil(k));
@@ -265,7 +265,7 @@ pub fn map_svg(world: &World) -> Result<String> {
 /// printed paths are checked against both frames.
 pub fn path_in_both_frames_svg(
     world: &World,
-    path: &[crate::geometry::Point],
+    path: &[pathlab_core::geometry::Point],
     planner: &str,
     captions: [&str; 2],
 ) -> Result<String> {
@@ -344,7 +344,7 @@ pub fn run_svg(world: &World, run: &RunRecord) -> Result<String> {
 /// BARN's difficulty plot: success and mean score per world against its
 /// difficulty (reference length over the straight line), one series per
 /// planner, side by side.
-pub fn barn_difficulty_svg(report: &crate::barn::BarnReport) -> Result<String> {
+pub fn barn_difficulty_svg(report: &pathlab_core::barn::BarnReport) -> Result<String> {
     if report.worlds.is_empty() {
         return Err(PlotError::NothingToPlot("no BARN worlds were run".into()));
     }
@@ -360,7 +360,7 @@ pub fn barn_difficulty_svg(report: &crate::barn::BarnReport) -> Result<String> {
         let root = SVGBackend::with_string(&mut svg, (1100, 440)).into_drawing_area();
         root.fill(&WHITE).map_err(draw_err)?;
         let panels = root.split_evenly((1, 2));
-        type Pick = fn(&crate::barn::BarnWorldRow) -> f64;
+        type Pick = fn(&pathlab_core::barn::BarnWorldRow) -> f64;
         let picks: [(&str, f64, Pick); 2] = [
             ("success", 1.05, |r| r.success),
             ("mean score", top_score * 1.05, |r| r.mean_score),
@@ -766,8 +766,8 @@ pub fn metrics_svg(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::experiment::Experiment;
-    use crate::run::Params;
+    use pathlab_core::experiment::Experiment;
+    use pathlab_core::run::Params;
 
     fn parse(svg: &str) -> roxmltree::Document<'_> {
         roxmltree::Document::parse(svg).expect("well-formed SVG")
@@ -775,7 +775,7 @@ mod tests {
 
     #[test]
     fn map_is_to_scale_and_grows_with_the_world() {
-        let easy = crate::world::builtin("easy").unwrap();
+        let easy = pathlab_core::world::builtin("easy").unwrap();
         let svg = map_svg(&easy).unwrap();
         let doc = parse(&svg);
         let root = doc.root_element();
@@ -821,7 +821,7 @@ mod tests {
     #[test]
     fn run_plots_parse_and_mark_the_best() {
         let e = Experiment {
-            worlds: vec![crate::world::builtin("easy").unwrap()],
+            worlds: vec![pathlab_core::world::builtin("easy").unwrap()],
             planners: vec!["astar".into(), "fringe".into()],
             runs: 3,
             seed: 2,
@@ -852,7 +852,7 @@ mod tests {
         assert!(text.contains("oracle 13.040 m"));
         assert!(metrics_svg(&runs, "easy", "speed", MetricSet::Paper, None).is_err());
         assert!(paths_svg(
-            &crate::world::builtin("hard").unwrap(),
+            &pathlab_core::world::builtin("hard").unwrap(),
             &runs,
             MetricSet::Paper,
             false

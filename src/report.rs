@@ -1,11 +1,11 @@
 //! `pathlab reproduce`'s output: the paper's tables as text, or one JSON document.
 //! An edge module: it prints, and shows a progress bar on stderr.
 
-use crate::experiment::{
+use indicatif::{ProgressBar, ProgressStyle};
+use pathlab_core::experiment::{
     pareto_fronts, ttests, Experiment, ExperimentError, Front, MetricSet, TTests,
 };
-use crate::run::{Outcome, RunRecord};
-use indicatif::{ProgressBar, ProgressStyle};
+use pathlab_core::run::{Outcome, RunRecord};
 use serde_json::json;
 use std::fmt::Write as _;
 
@@ -78,49 +78,6 @@ pub fn reproduce(
     Ok((runs, oracles))
 }
 
-/// The `--html` document: the dashboard's experiment report (tables, plots, run
-/// table) as one self-contained file.
-pub fn html_document(
-    experiment: &Experiment,
-    runs: &[RunRecord],
-    oracles: &[Option<f64>],
-    reference: &str,
-    alpha: f64,
-) -> String {
-    use crate::html;
-    let names: Vec<&str> = experiment.worlds.iter().map(|w| w.name.as_str()).collect();
-    let head = format!(
-        "<h1>pathlab experiment</h1><p>{} runs per (world, planner), {}; worlds {}; \
-         planners {}. Made by <code>pathlab reproduce</code>.</p>",
-        experiment.runs,
-        experiment.seeds_label(),
-        html::esc(&names.join(", ")),
-        html::esc(&experiment.planners.join(", "))
-    );
-    let report = html::experiment_report(
-        &experiment.worlds,
-        &experiment.planners,
-        runs,
-        oracles,
-        experiment.params.planner.oracle_clearance,
-        reference,
-        alpha,
-    );
-    let body = format!("{head}{report}");
-    html::page("pathlab experiment", &body, true)
-}
-
-/// The `pathlab paper --html` document: [`crate::html::paper_report`] as one
-/// self-contained file.
-pub fn paper_html_document(report: &crate::paper::PaperReport, runs: u32, seed: u64) -> String {
-    let body = format!(
-        "<h1>The paper, checked number by number</h1><p>{}. Made by <code>pathlab paper --runs {runs} --seed {seed} --html</code>.</p>{}",
-        crate::html::esc(crate::paper::CITATION),
-        crate::html::paper_report(report, runs, seed)
-    );
-    crate::html::page("pathlab: the paper checked", &body, true)
-}
-
 /// The `--json` document.
 pub fn document(
     experiment: &Experiment,
@@ -162,8 +119,8 @@ pub fn document(
             "exact": ttests(runs, MetricSet::Exact, reference, alpha),
         },
         "stats": {
-            "paper": crate::comparison::stats(runs, MetricSet::Paper, reference),
-            "exact": crate::comparison::stats(runs, MetricSet::Exact, reference),
+            "paper": pathlab_core::comparison::stats(runs, MetricSet::Paper, reference),
+            "exact": pathlab_core::comparison::stats(runs, MetricSet::Exact, reference),
         },
     })
 }
@@ -205,9 +162,9 @@ pub fn text_report(
         .iter()
         .map(|s| ttests(runs, *s, reference, alpha))
         .collect();
-    let comparisons: Vec<crate::comparison::StatsTable> = MetricSet::ALL
+    let comparisons: Vec<pathlab_core::comparison::StatsTable> = MetricSet::ALL
         .iter()
-        .map(|s| crate::comparison::stats_with(runs, *s, reference, false))
+        .map(|s| pathlab_core::comparison::stats_with(runs, *s, reference, false))
         .collect();
     for (wi, world) in experiment.worlds.iter().enumerate() {
         let oracle = oracles[wi];
@@ -275,7 +232,7 @@ pub fn text_report(
                 "\nt-tests, {} metrics, {reference} vs: metric | opponent | {reference} mean (sd) | opponent mean (sd) | Student p | Welch p | paired p   (* p < {alpha})",
                 t.metrics.name()
             );
-            let _ = writeln!(out, "  ({})", crate::experiment::PAIRING);
+            let _ = writeln!(out, "  ({})", pathlab_core::experiment::PAIRING);
             for r in t.rows.iter().filter(|r| r.world == world.name) {
                 let _ = writeln!(
                     out,
@@ -366,7 +323,7 @@ pub fn text_report(
 }
 
 /// The paper report as text tables.
-pub fn paper_text(report: &crate::paper::PaperReport) -> String {
+pub fn paper_text(report: &pathlab_core::paper::PaperReport) -> String {
     let mut out = String::new();
     let mark = |ok: bool| if ok { "=" } else { "≠" };
     let _ = writeln!(
@@ -449,7 +406,7 @@ pub fn paper_text(report: &crate::paper::PaperReport) -> String {
 }
 
 /// The BARN benchmark as text: the per-planner summary, then one row per world.
-pub fn barn_text(report: &crate::barn::BarnReport, runs: u32, seed: u64) -> String {
+pub fn barn_text(report: &pathlab_core::barn::BarnReport, runs: u32, seed: u64) -> String {
     let mut out = String::new();
     let worlds = report.summary.first().map_or(0, |s| s.worlds);
     let _ = writeln!(
@@ -457,8 +414,8 @@ pub fn barn_text(report: &crate::barn::BarnReport, runs: u32, seed: u64) -> Stri
         "BARN: {worlds} worlds, {runs} runs per (world, planner), seed {seed}; success = within \
          {} m of the goal without a collision within {} s; score = success x t_opt / \
          clip(t, 2 t_opt, 8 t_opt)\n",
-        crate::barn::SUCCESS_RADIUS,
-        crate::barn::TIME_LIMIT
+        pathlab_core::barn::SUCCESS_RADIUS,
+        pathlab_core::barn::TIME_LIMIT
     );
     let _ = writeln!(
         out,
@@ -512,7 +469,7 @@ pub fn barn_text(report: &crate::barn::BarnReport, runs: u32, seed: u64) -> Stri
         }
     }
     for name in names {
-        let cells: Vec<&crate::barn::BarnWorldRow> =
+        let cells: Vec<&pathlab_core::barn::BarnWorldRow> =
             report.worlds.iter().filter(|r| r.world == name).collect();
         let Some(first) = cells.first() else { continue };
         let per: Vec<String> = cells

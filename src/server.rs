@@ -7,12 +7,12 @@
 //! close the store.
 
 use crate::api::{grpc, http, Limits, Service};
+use crate::signals::{Shutdown, Signals};
 use crate::store::{LeasePolicy, Store, StoreError};
-use crate::worker::{process_owner, Signals, WorkerConfig, WorkerPool};
+use crate::worker::{process_owner, WorkerConfig, WorkerPool};
 use std::net::SocketAddr;
 use std::time::Duration;
 use tokio::net::TcpListener;
-use tokio::sync::watch;
 
 /// How to serve.
 #[derive(Clone, Debug)]
@@ -124,14 +124,14 @@ async fn set_grpc_health(health: &tonic_health::server::HealthReporter, serving:
 fn watch_store(
     store: Store,
     health: Option<tonic_health::server::HealthReporter>,
-    mut shutdown: watch::Receiver<bool>,
+    shutdown: Shutdown,
 ) -> tokio::task::JoinHandle<()> {
     tokio::spawn(async move {
         let mut serving = true;
         loop {
             tokio::select! {
                 _ = tokio::time::sleep(Duration::from_secs(1)) => {}
-                _ = shutdown.wait_for(|s| *s) => return,
+                _ = shutdown.wait() => return,
             }
             if !store.writable() {
                 let _ = store.probe_write().await;
@@ -155,8 +155,8 @@ fn watch_store(
 /// Runs the service until SIGTERM or Ctrl-C.
 pub async fn serve(config: ServeConfig) -> Result<(), ServeError> {
     let store = open_store(&config.db).await?;
-    let (shutdown_tx, shutdown_rx) = watch::channel(false);
-    let signals = Signals::new(shutdown_rx);
+    let (shutdown_tx, shutdown) = Shutdown::channel();
+    let signals = Signals::new(shutdown);
     let workers = config.workers;
     if workers == 0 && store.backend() == crate::store::Backend::Sqlite {
         tracing::warn!(
@@ -219,7 +219,7 @@ pub async fn serve(config: ServeConfig) -> Result<(), ServeError> {
         auth = config.token.is_some(), "listening"
     );
 
-    let mut http_shutdown = signals.shutdown.clone();
+    let http_shutdown = signals.shutdown.clone();
     // TCP_NODELAY on both: a response written in several pieces must not wait for
     // the client's delayed ACK (40 ms per plan over gRPC before this).
     use axum::serve::ListenerExt as _;
@@ -228,9 +228,9 @@ pub async fn serve(config: ServeConfig) -> Result<(), ServeError> {
     });
     let http_server = axum::serve(http_listener, http::router(service.clone()))
         .with_graceful_shutdown(async move {
-            let _ = http_shutdown.wait_for(|s| *s).await;
+            http_shutdown.wait().await;
         });
-    let mut grpc_shutdown = signals.shutdown.clone();
+    let grpc_shutdown = signals.shutdown.clone();
     let grpc_server = tonic::transport::Server::builder()
         .add_routes(routes)
         .add_service(health_service)
@@ -239,7 +239,7 @@ pub async fn serve(config: ServeConfig) -> Result<(), ServeError> {
         .serve_with_incoming_shutdown(
             tonic::transport::server::TcpIncoming::from(grpc_listener).with_nodelay(Some(true)),
             async move {
-                let _ = grpc_shutdown.wait_for(|s| *s).await;
+                grpc_shutdown.wait().await;
             },
         );
     let http_task = tokio::spawn(async move { http_server.await });
@@ -301,17 +301,17 @@ pub struct WorkerProcessConfig {
 /// `pathlab worker`: workers only, until SIGTERM or Ctrl-C.
 pub async fn work(config: WorkerProcessConfig) -> Result<(), ServeError> {
     let store = open_store(&config.db).await?;
-    let (shutdown_tx, shutdown_rx) = watch::channel(false);
-    let signals = Signals::new(shutdown_rx);
+    let (shutdown_tx, shutdown) = Shutdown::channel();
+    let signals = Signals::new(shutdown);
     let owner = process_owner();
     let metrics = match &config.metrics {
         Some(addr) => {
             let (listener, local) = bind(addr).await?;
             let service = Service::new(store.clone(), signals.clone(), Limits::default(), None);
-            let mut stop = signals.shutdown.clone();
+            let stop = signals.shutdown.clone();
             let server = axum::serve(listener, http::ops_router(service)).with_graceful_shutdown(
                 async move {
-                    let _ = stop.wait_for(|s| *s).await;
+                    stop.wait().await;
                 },
             );
             Some((local, tokio::spawn(async move { server.await })))

@@ -13,15 +13,13 @@
 //! stops claiming, lets its run in flight finish and stores it, returns the
 //! runs of its batch that never started, then exits.
 
-use crate::api::ExperimentSpec;
-use crate::experiment::{Experiment, RunSlot};
-use crate::run::{oracle_length, RunError, RunRecord};
+use crate::signals::Signals;
 use crate::store::{Claim, LeasePolicy, Retry, Store, StoreError};
+use pathlab_core::experiment::{Experiment, RunSlot};
+use pathlab_core::run::{oracle_length, RunError, RunRecord};
 use std::collections::HashMap;
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex, OnceLock};
 use std::time::Duration;
-use tokio::sync::{broadcast, watch, Notify};
 use tokio::task::JoinHandle;
 
 /// Why a claimed run produced no record; its text is stored as the run's error.
@@ -33,14 +31,6 @@ pub enum WorkerError {
     /// The experiment of a claimed run is not stored.
     #[error("experiment {0} is not stored")]
     MissingExperiment(String),
-    /// The stored spec does not parse.
-    #[error("stored spec of experiment {id}: {source}")]
-    Spec {
-        /// The experiment.
-        id: String,
-        /// Why it does not parse.
-        source: serde_json::Error,
-    },
     /// The claimed run names a world the experiment does not have.
     #[error("world {0:?} is not in the experiment")]
     UnknownWorld(String),
@@ -53,37 +43,6 @@ pub enum WorkerError {
     /// The run panicked; the message is the panic's.
     #[error("the run panicked: {0}")]
     Panicked(String),
-}
-
-/// The state shared between the workers and the API.
-#[derive(Clone, Debug)]
-pub struct Signals {
-    /// Woken when runs are queued.
-    pub wake: Arc<Notify>,
-    /// The id of every experiment whose progress changed.
-    pub progress: broadcast::Sender<String>,
-    /// Becomes `true` when the server starts shutting down.
-    pub shutdown: watch::Receiver<bool>,
-    /// Workers executing a run now.
-    pub busy: Arc<AtomicUsize>,
-    /// Workers in this process.
-    pub workers: Arc<AtomicUsize>,
-    /// Counters and histograms for `/metrics`.
-    pub telemetry: Arc<crate::telemetry::Telemetry>,
-}
-
-impl Signals {
-    /// Fresh signals that follow `shutdown`.
-    pub fn new(shutdown: watch::Receiver<bool>) -> Signals {
-        Signals {
-            wake: Arc::new(Notify::new()),
-            progress: broadcast::channel(1024).0,
-            shutdown,
-            busy: Arc::new(AtomicUsize::new(0)),
-            workers: Arc::new(AtomicUsize::new(0)),
-            telemetry: Default::default(),
-        }
-    }
 }
 
 /// One experiment, loaded for execution, with its worlds' oracle lengths computed
@@ -132,15 +91,10 @@ impl Jobs {
             .experiment(id)
             .await?
             .ok_or_else(|| WorkerError::MissingExperiment(id.to_string()))?;
-        let spec: ExperimentSpec =
-            serde_json::from_str(&row.spec_json).map_err(|source| WorkerError::Spec {
-                id: id.to_string(),
-                source,
-            })?;
         let worlds = store.experiment_worlds(id).await?.unwrap_or_default();
         let job = Arc::new(Job {
             oracles: worlds.iter().map(|_| OnceLock::new()).collect(),
-            experiment: spec.experiment(worlds),
+            experiment: row.spec.experiment(worlds),
         });
         let mut cache = self.0.lock().expect("job cache");
         if cache.len() >= JOB_CACHE {
@@ -194,7 +148,7 @@ impl WorkerPool {
                 tokio::spawn(async move { work(n, store, signals, jobs, config).await })
             })
             .collect();
-        signals.workers.store(handles.len(), Ordering::SeqCst);
+        signals.load.set_workers(handles.len());
         let renewer = tokio::spawn(renew(store, config));
         WorkerPool { handles, renewer }
     }
@@ -272,14 +226,14 @@ where
 async fn work(
     n: usize,
     store: Store,
-    mut signals: Signals,
+    signals: Signals,
     jobs: Arc<Jobs>,
     config: Arc<WorkerConfig>,
 ) {
     tracing::debug!(worker = n, "worker started");
     let mut backoff = Backoff::new();
     'claiming: loop {
-        if *signals.shutdown.borrow() {
+        if signals.shutdown.started() {
             break;
         }
         let mut batch = match store.claim(&config.owner, &config.policy).await {
@@ -291,7 +245,7 @@ async fn work(
                 tokio::select! {
                     _ = signals.wake.notified() => {}
                     _ = tokio::time::sleep(Duration::from_millis(500)) => {}
-                    _ = signals.shutdown.changed() => {}
+                    _ = signals.shutdown.wait() => {}
                 }
                 continue;
             }
@@ -302,7 +256,7 @@ async fn work(
             }
         };
         while let Some(claim) = batch.pop_front() {
-            if *signals.shutdown.borrow() {
+            if signals.shutdown.started() {
                 batch.push_front(claim);
                 let unstarted: Vec<Claim> = batch.into_iter().collect();
                 until_stored("returning unstarted runs", || store.release(&unstarted)).await;
@@ -324,10 +278,10 @@ async fn execute(
 ) {
     let result = match jobs.get(store, &claim.experiment_id).await {
         Ok(job) => {
-            signals.busy.fetch_add(1, Ordering::SeqCst);
+            let busy = signals.load.busy_guard();
             let c = claim.clone();
             let joined = tokio::task::spawn_blocking(move || job.run(&c)).await;
-            signals.busy.fetch_sub(1, Ordering::SeqCst);
+            drop(busy);
             match joined {
                 Ok(r) => r,
                 Err(e) => Err(WorkerError::Panicked(e.to_string())),
@@ -358,7 +312,7 @@ async fn execute(
             signals
                 .telemetry
                 .run_finished(&claim.planner, "failed", None);
-            let _ = signals.progress.send(claim.experiment_id.clone());
+            signals.progress.publish(&claim.experiment_id);
         }
         return;
     }
@@ -385,7 +339,7 @@ async fn execute(
                 .telemetry
                 .run_finished(&claim.planner, "failed", None),
         }
-        let _ = signals.progress.send(claim.experiment_id.clone());
+        signals.progress.publish(&claim.experiment_id);
     } else {
         tracing::info!(
             experiment = %claim.experiment_id, run_index = claim.run_index,

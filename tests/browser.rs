@@ -100,9 +100,10 @@ async fn the_experiment_page_renders_tables_and_plots_in_chromium() {
 
     let url = server.url(&format!("/experiments/{id}"));
     let dom = headless(browser, &["--dump-dom"], &url);
-    let easy = pathlab::world::builtin("easy").unwrap();
-    let oracle = pathlab::run::oracle_length(&easy, &pathlab::run::Params::default().planner)
-        .expect("easy has an oracle path");
+    let easy = pathlab_core::world::builtin("easy").unwrap();
+    let oracle =
+        pathlab_core::run::oracle_length(&easy, &pathlab_core::run::Params::default().planner)
+            .expect("easy has an oracle path");
     let oracle_line = format!("Oracle length <b>{oracle:.3} m</b>");
     for needle in [
         "<table class=\"success\"",

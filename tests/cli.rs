@@ -393,8 +393,8 @@ fn benchmark_barn_scores_by_barns_rules() {
     assert_eq!(code, 0, "{err}");
     let served: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
     // The library over the same worlds.
-    use pathlab::import::sdf::{import_sdf, PoseSource, Preset, SdfOptions};
-    let worlds: Vec<pathlab::barn::BarnWorld> = [3, 297]
+    use pathlab_core::import::sdf::{import_sdf, PoseSource, Preset, SdfOptions};
+    let worlds: Vec<pathlab_core::barn::BarnWorld> = [3, 297]
         .iter()
         .map(|n| {
             let text =
@@ -407,17 +407,18 @@ fn benchmark_barn_scores_by_barns_rules() {
                 PoseSource::State,
             );
             let mut world = import_sdf(&text, &opts).unwrap();
-            let cells = pathlab::barn::read_npy_pairs(
+            let cells = pathlab_core::barn::read_npy_pairs(
                 &std::fs::read(dir.join(format!("path_files/path_{n}.npy"))).unwrap(),
             )
             .unwrap();
-            world.reference_path = pathlab::barn::reference_path(&cells, world.start, world.goal);
-            pathlab::barn::BarnWorld::new(world).unwrap()
+            world.reference_path =
+                pathlab_core::barn::reference_path(&cells, world.start, world.goal);
+            pathlab_core::barn::BarnWorld::new(world).unwrap()
         })
         .collect();
     let planners = vec!["astar".to_string(), "psofs".to_string()];
     let library =
-        pathlab::barn::benchmark(&worlds, &planners, 2, 1, Default::default(), 1).unwrap();
+        pathlab_core::barn::benchmark(&worlds, &planners, 2, 1, Default::default(), 1).unwrap();
     assert_eq!(served, serde_json::to_value(&library).unwrap());
     assert_eq!(served["runs"].as_array().unwrap().len(), 8);
     for r in served["runs"].as_array().unwrap() {

@@ -8,8 +8,8 @@ mod common;
 
 use common::postgres::Postgres;
 use common::{Server, Worker};
-use pathlab::experiment::Experiment;
-use pathlab::run::{Params, RunRecord};
+use pathlab_core::experiment::Experiment;
+use pathlab_core::run::{Params, RunRecord};
 use serde_json::{json, Value};
 use std::collections::HashSet;
 use std::time::{Duration, Instant};
@@ -89,7 +89,7 @@ fn experiment(worlds: &[&str], planners: &[&str], runs: u32, seed: u64) -> Exper
     Experiment {
         worlds: worlds
             .iter()
-            .map(|w| pathlab::world::builtin(w).unwrap())
+            .map(|w| pathlab_core::world::builtin(w).unwrap())
             .collect(),
         planners: planners.iter().map(|p| p.to_string()).collect(),
         runs,

@@ -86,7 +86,7 @@ fn schemathesis_finds_nothing() {
         ],
     );
     // The map that path queries the fuzzer sends name (see hooks.py).
-    let mut map = pathlab::occupancy::indoor(100);
+    let mut map = pathlab_core::occupancy::indoor(100);
     map.name = "fuzz-map".into();
     let status = post_json(&server.http, "/v1/maps", "fuzz-token", &map.to_json());
     assert!(status.contains(" 201 "), "{status}");

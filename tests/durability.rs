@@ -6,8 +6,8 @@
 mod common;
 
 use common::Server;
-use pathlab::experiment::Experiment;
-use pathlab::run::{Params, RunRecord};
+use pathlab_core::experiment::Experiment;
+use pathlab_core::run::{Params, RunRecord};
 use serde_json::{json, Value};
 use std::collections::HashSet;
 use std::time::Duration;
@@ -135,8 +135,8 @@ async fn kill_and_restart(db: &str, args: &[&str]) {
     // Identical to an uninterrupted run of the same experiment.
     let experiment = Experiment {
         worlds: vec![
-            pathlab::world::builtin("easy").unwrap(),
-            pathlab::world::builtin("medium").unwrap(),
+            pathlab_core::world::builtin("easy").unwrap(),
+            pathlab_core::world::builtin("medium").unwrap(),
         ],
         planners: vec!["astar".into(), "psofs".into()],
         runs: 6,
@@ -295,8 +295,8 @@ async fn a_full_disk_pauses_the_queue_and_freeing_space_resumes_it() {
         .collect();
     let experiment = Experiment {
         worlds: vec![
-            pathlab::world::builtin("easy").unwrap(),
-            pathlab::world::builtin("medium").unwrap(),
+            pathlab_core::world::builtin("easy").unwrap(),
+            pathlab_core::world::builtin("medium").unwrap(),
         ],
         planners: vec!["astar".into(), "psofs".into()],
         runs: 15,

@@ -1,10 +1,10 @@
 //! The paper's experiment end to end: every planner on the three built-in worlds,
 //! the quality bar, determinism across thread counts, and each way a run can end.
 
-use pathlab::experiment::Experiment;
-use pathlab::geometry::OrientedBox;
-use pathlab::run::{execute, Outcome, Params};
-use pathlab::world::{builtin, Bounds, World};
+use pathlab_core::experiment::Experiment;
+use pathlab_core::geometry::OrientedBox;
+use pathlab_core::run::{execute, Outcome, Params};
+use pathlab_core::world::{builtin, Bounds, World};
 use std::collections::BTreeMap;
 use std::process::Command;
 
@@ -22,7 +22,7 @@ fn worlds() -> Vec<World> {
 /// it does not meet 5% on Easy (see the README).
 #[test]
 fn every_planner_reaches_every_goal_and_psofs_plus_is_near_the_oracle() {
-    let planners: Vec<String> = pathlab::planners::names().map(String::from).collect();
+    let planners: Vec<String> = pathlab_core::planners::names().map(String::from).collect();
     let exp = Experiment {
         worlds: worlds(),
         planners: planners.clone(),
@@ -240,8 +240,8 @@ fn bad_parameters_and_planners_are_errors() {
 /// each single-seed experiment gives on its own.
 #[test]
 fn several_seeds_repeat_the_single_seed_experiments() {
-    use pathlab::comparison::stats;
-    use pathlab::experiment::MetricSet;
+    use pathlab_core::comparison::stats;
+    use pathlab_core::experiment::MetricSet;
     let single = |seed: u64| Experiment {
         worlds: vec![builtin("easy").unwrap()],
         planners: vec!["psofs".into(), "psoa".into()],

@@ -9,8 +9,8 @@ use pathlab::api::grpc::proto;
 use pathlab::api::grpc::proto::experiments_client::ExperimentsClient;
 use pathlab::api::grpc::proto::planning_client::PlanningClient;
 use pathlab::api::grpc::proto::worlds_client::WorldsClient;
-use pathlab::experiment::{pareto_fronts, ttests, MetricSet};
-use pathlab::run::{Params, RunRecord};
+use pathlab_core::experiment::{pareto_fronts, ttests, MetricSet};
+use pathlab_core::run::{Params, RunRecord};
 use prost::Message as _;
 use tokio_stream::StreamExt;
 use tonic::service::interceptor::InterceptedService;
@@ -66,7 +66,7 @@ async fn grpc_mirrors_rest_and_the_library_on(db: &str) {
         .into_inner();
     let easy = list.worlds.iter().find(|w| w.id == "easy").unwrap();
     assert!(easy.builtin);
-    let easy_world = pathlab::world::builtin("easy").unwrap();
+    let easy_world = pathlab_core::world::builtin("easy").unwrap();
     assert_eq!(
         easy.world.as_ref().unwrap(),
         &pathlab::api::grpc::world_out(&easy_world)
@@ -95,14 +95,14 @@ async fn grpc_mirrors_rest_and_the_library_on(db: &str) {
     let mut round = room.clone();
     round.name = "round".into();
     round.obstacles.push(
-        pathlab::geometry::Circle {
+        pathlab_core::geometry::Circle {
             center: [0.5, -2.5],
             radius: 0.3,
         }
         .into(),
     );
     round.walls.push(
-        pathlab::geometry::Circle {
+        pathlab_core::geometry::Circle {
             center: [4.9, 4.9],
             radius: 0.05,
         }
@@ -122,7 +122,7 @@ async fn grpc_mirrors_rest_and_the_library_on(db: &str) {
         .unwrap()
         .into_inner();
     assert_eq!(created.world.unwrap(), message);
-    let served: pathlab::world::World = reqwest::get(server.url("/v1/worlds/round"))
+    let served: pathlab_core::world::World = reqwest::get(server.url("/v1/worlds/round"))
         .await
         .unwrap()
         .json::<serde_json::Value>()
@@ -194,9 +194,9 @@ async fn grpc_mirrors_rest_and_the_library_on(db: &str) {
         .await
         .unwrap()
         .into_inner();
-    let oracle = pathlab::run::oracle_length(&room, &Params::default().planner);
+    let oracle = pathlab_core::run::oracle_length(&room, &Params::default().planner);
     let mut expected =
-        pathlab::run::execute(&room, "astar", 4, 2, &Params::default(), oracle).unwrap();
+        pathlab_core::run::execute(&room, "astar", 4, 2, &Params::default(), oracle).unwrap();
     expected.trajectory.clear();
     let mut got: RunRecord = serde_json::from_str(&run.record_json).unwrap();
     got.wall_ms = 0.0;
@@ -216,7 +216,7 @@ async fn grpc_mirrors_rest_and_the_library_on(db: &str) {
         .await
         .unwrap()
         .into_inner();
-    let m = pathlab::metrics::evaluate(&room, &expected.path).unwrap();
+    let m = pathlab_core::metrics::evaluate(&room, &expected.path).unwrap();
     assert_eq!(metrics.paper.unwrap().safety, m.paper.safety);
     assert_eq!(metrics.exact.unwrap().clearance, m.exact.clearance);
     let short = planning
@@ -334,7 +334,7 @@ async fn grpc_mirrors_rest_and_the_library_on(db: &str) {
         .await
         .unwrap()
         .into_inner();
-    let library = pathlab::comparison::stats(&records, MetricSet::Exact, "astar");
+    let library = pathlab_core::comparison::stats(&records, MetricSet::Exact, "astar");
     assert_eq!(s.rows.len(), library.rows.len());
     for (g, l) in s.rows.iter().zip(&library.rows) {
         assert_eq!(
@@ -456,7 +456,7 @@ async fn grpc_mirrors_rest_and_the_library_on(db: &str) {
         .into_inner();
     let spec: serde_json::Value = serde_json::from_str(&jackal.spec_json).unwrap();
     assert_eq!(spec["robot"], "jackal");
-    let expect = pathlab::profile::RobotProfile::Jackal
+    let expect = pathlab_core::profile::RobotProfile::Jackal
         .params_with(&serde_json::json!({"sim": {"max_speed": 0.4}}))
         .unwrap();
     let stored: Params = serde_json::from_value(spec["params"].clone()).unwrap();
@@ -668,9 +668,10 @@ fn python_grpcio_works_from_reflection_alone() {
         ])
     );
     assert_eq!(v["health"]["status"], "SERVING");
-    let easy = pathlab::world::builtin("easy").unwrap();
-    let oracle = pathlab::run::oracle_length(&easy, &Params::default().planner);
-    let expected = pathlab::run::execute(&easy, "astar", 3, 0, &Params::default(), oracle).unwrap();
+    let easy = pathlab_core::world::builtin("easy").unwrap();
+    let oracle = pathlab_core::run::oracle_length(&easy, &Params::default().planner);
+    let expected =
+        pathlab_core::run::execute(&easy, "astar", 3, 0, &Params::default(), oracle).unwrap();
     assert_eq!(v["plan"]["outcome"], "reached");
     let path: Vec<[f64; 2]> = v["plan"]["path"]
         .as_array()
@@ -685,7 +686,7 @@ fn python_grpcio_works_from_reflection_alone() {
     for y in 0..7 {
         data[y * 20 + 10] = 100;
     }
-    let room = pathlab::occupancy::OccupancyMap {
+    let room = pathlab_core::occupancy::OccupancyMap {
         name: "py-room".into(),
         resolution: 0.1,
         origin: [-1.0, -0.5, 0.0],
@@ -694,12 +695,13 @@ fn python_grpcio_works_from_reflection_alone() {
         data,
     };
     let inflated =
-        pathlab::paths::Inflated::new(&room, 0.1, 65, pathlab::paths::Unknown::Free).unwrap();
-    let want = pathlab::paths::plan(
+        pathlab_core::paths::Inflated::new(&room, 0.1, 65, pathlab_core::paths::Unknown::Free)
+            .unwrap();
+    let want = pathlab_core::paths::plan(
         &inflated,
         [-0.75, -0.35],
         [0.75, -0.35],
-        pathlab::search::Algorithm::Jps,
+        pathlab_core::search::Algorithm::Jps,
     )
     .unwrap();
     let got: Vec<[f64; 2]> = v["path"]["path"]
@@ -723,7 +725,7 @@ async fn barn_report_over_grpc_equals_the_library() {
     let Some(dir) = common::shared_data("barn") else {
         return;
     };
-    use pathlab::import::sdf::{import_sdf, PoseSource, Preset, SdfOptions};
+    use pathlab_core::import::sdf::{import_sdf, PoseSource, Preset, SdfOptions};
     let text = std::fs::read_to_string(dir.join("worlds/world_3.world")).unwrap();
     let opts = SdfOptions::chosen(
         Some(Preset::Barn),
@@ -733,10 +735,11 @@ async fn barn_report_over_grpc_equals_the_library() {
         PoseSource::State,
     );
     let mut world = import_sdf(&text, &opts).unwrap();
-    let cells =
-        pathlab::barn::read_npy_pairs(&std::fs::read(dir.join("path_files/path_3.npy")).unwrap())
-            .unwrap();
-    world.reference_path = pathlab::barn::reference_path(&cells, world.start, world.goal);
+    let cells = pathlab_core::barn::read_npy_pairs(
+        &std::fs::read(dir.join("path_files/path_3.npy")).unwrap(),
+    )
+    .unwrap();
+    world.reference_path = pathlab_core::barn::reference_path(&cells, world.start, world.goal);
     let server = Server::start("sqlite::memory:", &["--workers", "2"]);
     let ch = channel(&server).await;
     let created = WorldsClient::new(ch.clone())
@@ -787,12 +790,12 @@ async fn barn_report_over_grpc_equals_the_library() {
         .unwrap()
         .into_inner();
     let planners = vec!["astar".to_string(), "psofs".to_string()];
-    let library = pathlab::barn::benchmark(
-        &[pathlab::barn::BarnWorld::new(world).unwrap()],
+    let library = pathlab_core::barn::benchmark(
+        &[pathlab_core::barn::BarnWorld::new(world).unwrap()],
         &planners,
         2,
         1,
-        pathlab::profile::RobotProfile::Jackal.params(),
+        pathlab_core::profile::RobotProfile::Jackal.params(),
         1,
     )
     .unwrap();

@@ -4,10 +4,10 @@
 mod common;
 
 use common::Server;
-use pathlab::experiment::{pareto_fronts, ttests, Experiment, MetricSet};
-use pathlab::import::sdf::{import_sdf, SdfOptions};
-use pathlab::run::{Params, RunRecord};
-use pathlab::world::World;
+use pathlab_core::experiment::{pareto_fronts, ttests, Experiment, MetricSet};
+use pathlab_core::import::sdf::{import_sdf, SdfOptions};
+use pathlab_core::run::{Params, RunRecord};
+use pathlab_core::world::World;
 use reqwest::StatusCode;
 use serde_json::{json, Value};
 use tokio_stream::StreamExt;
@@ -222,7 +222,7 @@ async fn sdf_world_experiment_and_summaries_match_the_library_on(db: &str) {
     let stored = without_timing(all_runs(&c, &server, &id, "").await);
     assert_eq!(stored.len(), 12);
     let experiment = Experiment {
-        worlds: vec![lab.clone(), pathlab::world::builtin("easy").unwrap()],
+        worlds: vec![lab.clone(), pathlab_core::world::builtin("easy").unwrap()],
         planners: vec!["psofs".into(), "astar".into()],
         runs: 3,
         seed: 7,
@@ -337,7 +337,7 @@ async fn sdf_world_experiment_and_summaries_match_the_library_on(db: &str) {
         .json()
         .await
         .unwrap();
-    let expected = pathlab::metrics::evaluate(&lab, &planned.path).unwrap();
+    let expected = pathlab_core::metrics::evaluate(&lab, &planned.path).unwrap();
     assert_eq!(m, serde_json::to_value(expected).unwrap());
 
     let health = c.get(server.url("/healthz")).send().await.unwrap();
@@ -847,11 +847,11 @@ async fn cancelling_stops_an_experiment_on(db: &str) {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_server_shutting_down_refuses_new_work() {
     use pathlab::api::{Limits, Service};
+    use pathlab::signals::{Shutdown, Signals};
     use pathlab::store::Store;
-    use pathlab::worker::Signals;
     let store = Store::open("sqlite::memory:").await.unwrap();
-    let (tx, rx) = tokio::sync::watch::channel(false);
-    let signals = Signals::new(rx);
+    let (tx, shutdown) = Shutdown::channel();
+    let signals = Signals::new(shutdown);
     let service = Service::new(store, signals, Limits::default(), None);
     let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
     let addr = listener.local_addr().unwrap();
@@ -1254,11 +1254,11 @@ async fn openapi_documents_every_route_of_the_router() {
 async fn round_obstacles_and_the_barn_preset_over_http() {
     let server = Server::start("sqlite::memory:", &["--workers", "1"]);
     let c = reqwest::Client::new();
-    let mut round = pathlab::world::builtin("easy").unwrap();
+    let mut round = pathlab_core::world::builtin("easy").unwrap();
     round.name = "round".into();
     round.obstacles.insert(
         1,
-        pathlab::geometry::Circle {
+        pathlab_core::geometry::Circle {
             center: [0.5, -2.5],
             radius: 0.3,
         }
@@ -1483,7 +1483,7 @@ async fn an_experiment_over_several_seeds_stores_each_seeds_runs_and_their_stabi
     .await;
     assert_eq!(events.last().unwrap().0, "end");
     let experiment = Experiment {
-        worlds: vec![pathlab::world::builtin("easy").unwrap()],
+        worlds: vec![pathlab_core::world::builtin("easy").unwrap()],
         planners: vec!["psofs".into(), "psod".into()],
         runs: 2,
         seed: 1,
@@ -1500,7 +1500,7 @@ async fn an_experiment_over_several_seeds_stores_each_seeds_runs_and_their_stabi
         .json()
         .await
         .unwrap();
-    let expected = serde_json::to_value(pathlab::comparison::stats(
+    let expected = serde_json::to_value(pathlab_core::comparison::stats(
         &library,
         MetricSet::Paper,
         "psofs",
@@ -1530,7 +1530,7 @@ async fn an_experiment_over_several_seeds_stores_each_seeds_runs_and_their_stabi
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn the_comparison_table_is_the_librarys_over_the_stored_runs() {
-    use pathlab::experiment::{Experiment, MetricSet};
+    use pathlab_core::experiment::{Experiment, MetricSet};
     let server = Server::start("sqlite::memory:", &["--workers", "2"]);
     let c = reqwest::Client::new();
     let r = c
@@ -1553,7 +1553,7 @@ async fn the_comparison_table_is_the_librarys_over_the_stored_runs() {
     .await;
     assert_eq!(events.last().unwrap().0, "end");
     let experiment = Experiment {
-        worlds: vec![pathlab::world::builtin("easy").unwrap()],
+        worlds: vec![pathlab_core::world::builtin("easy").unwrap()],
         planners: vec!["psofs".into(), "astar".into(), "psod".into()],
         runs: 5,
         seed: 9,
@@ -1574,7 +1574,8 @@ async fn the_comparison_table_is_the_librarys_over_the_stored_runs() {
             .await
             .unwrap();
         let expected =
-            serde_json::to_value(pathlab::comparison::stats(&library, set, reference)).unwrap();
+            serde_json::to_value(pathlab_core::comparison::stats(&library, set, reference))
+                .unwrap();
         assert_eq!(served, expected, "{query}");
         assert_eq!(served["rows"].as_array().unwrap().len(), 6);
         assert_eq!(served["success"].as_array().unwrap().len(), 3);
@@ -1623,7 +1624,7 @@ async fn barn_worlds_upload_and_score_with_the_jackal_as_the_library_does() {
         assert_eq!(r.status(), StatusCode::CREATED);
         let world = World::from_json(std::str::from_utf8(&out.stdout).unwrap()).unwrap();
         assert!(world.reference_path.len() > 2);
-        worlds.push(pathlab::barn::BarnWorld::new(world).unwrap());
+        worlds.push(pathlab_core::barn::BarnWorld::new(world).unwrap());
     }
     let rules = json!({"sim": {"goal_tolerance": 1.0, "time_limit": 100.0}});
     // Refused: an unknown robot, a mistyped override. Nothing is stored.
@@ -1694,8 +1695,8 @@ async fn barn_worlds_upload_and_score_with_the_jackal_as_the_library_does() {
         .await
         .unwrap();
     let planners: Vec<String> = planners.iter().map(|p| p.to_string()).collect();
-    let params = pathlab::profile::RobotProfile::Jackal.params();
-    let library = pathlab::barn::benchmark(&worlds, &planners, 2, 1, params, 1).unwrap();
+    let params = pathlab_core::profile::RobotProfile::Jackal.params();
+    let library = pathlab_core::barn::benchmark(&worlds, &planners, 2, 1, params, 1).unwrap();
     assert_eq!(served, serde_json::to_value(&library).unwrap());
     assert_eq!(served["runs"].as_array().unwrap().len(), 8);
     // The dashboard's page carries BARN's tables for such an experiment only.

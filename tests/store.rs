@@ -7,12 +7,20 @@
 mod common;
 
 use common::postgres::Postgres;
-use pathlab::store::{Claim, LeasePolicy, Retry, Store};
+use pathlab::job::ExperimentSpec;
+use pathlab::store::{Claim, LeasePolicy, NewExperiment, Retry, Store};
 use std::collections::HashMap;
 use std::time::Duration;
 
-fn runs(n: u32) -> Vec<(String, String, u32)> {
-    (0..n).map(|i| ("easy".into(), "astar".into(), i)).collect()
+/// An experiment of `n` A* runs in the built-in easy world.
+fn experiment(id: &str, priority: u32, n: u32) -> NewExperiment {
+    let mut spec = ExperimentSpec::new(vec!["easy".into()], vec!["astar".into()], n);
+    spec.priority = priority;
+    NewExperiment {
+        id: id.into(),
+        spec,
+        worlds: vec![pathlab_core::world::builtin("easy").unwrap()],
+    }
 }
 
 fn policy(batch: u32, ttl_ms: u64, max_attempts: u32) -> LeasePolicy {
@@ -23,14 +31,14 @@ fn policy(batch: u32, ttl_ms: u64, max_attempts: u32) -> LeasePolicy {
     }
 }
 
-fn record(index: u32) -> pathlab::run::RunRecord {
-    let world = pathlab::world::builtin("easy").unwrap();
-    let mut r = pathlab::run::execute(
+fn record(index: u32) -> pathlab_core::run::RunRecord {
+    let world = pathlab_core::world::builtin("easy").unwrap();
+    let mut r = pathlab_core::run::execute(
         &world,
         "astar",
         1,
         index,
-        &pathlab::run::Params::default(),
+        &pathlab_core::run::Params::default(),
         None,
     )
     .unwrap();
@@ -38,8 +46,8 @@ fn record(index: u32) -> pathlab::run::RunRecord {
     r
 }
 
-async fn insert(s: &Store, id: &str, priority: i64, n: u32) {
-    s.insert_experiment(id, "{}", "[]", priority, &runs(n), u64::MAX)
+async fn insert(s: &Store, id: &str, priority: u32, n: u32) {
+    s.insert_experiment(&experiment(id, priority, n), u64::MAX)
         .await
         .unwrap()
         .unwrap();
@@ -130,7 +138,7 @@ async fn attempts_run_out(s: &Store) {
     assert_eq!((row.done, row.failed), (0, 1));
     let errors = s.run_errors("dies", 5).await.unwrap();
     assert!(
-        errors[0].1.contains("gave up after 2 attempts"),
+        errors[0].error.contains("gave up after 2 attempts"),
         "{errors:?}"
     );
 
@@ -143,7 +151,7 @@ async fn attempts_run_out(s: &Store) {
     assert_eq!(b2.attempt, 2);
     assert_eq!(s.retry(&b2, "boom again", 2).await.unwrap(), Retry::Failed);
     let errors = s.run_errors("panics", 5).await.unwrap();
-    assert_eq!(errors[0].1, "gave up after 2 attempts: boom again");
+    assert_eq!(errors[0].error, "gave up after 2 attempts: boom again");
     assert!(s
         .experiment("panics")
         .await

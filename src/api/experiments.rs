@@ -5,8 +5,8 @@ use super::{
     ApiError, ErrorKind, ExperimentPage, ExperimentQuery, ExperimentSpec, ExperimentView, Progress,
     RunFailure, Service, PAGE,
 };
-use crate::api::types::MAX_PRIORITY;
-use crate::store::{CancelOutcome, ExperimentFilter, ExperimentRow, StoreError};
+use crate::job::MAX_PRIORITY;
+use crate::store::{CancelOutcome, ExperimentFilter, ExperimentRow, NewExperiment};
 
 impl Service {
     /// Validates an experiment, stores it with all its runs pending, wakes the
@@ -49,7 +49,7 @@ impl Service {
                     "seeds must not be empty (leave it out to use seed)",
                 ));
             }
-            crate::experiment::check_seeds(seeds).map_err(ApiError::invalid)?;
+            pathlab_core::experiment::check_seeds(seeds).map_err(ApiError::invalid)?;
         }
         let experiment = spec.experiment(worlds);
         let total = experiment.total_runs();
@@ -62,30 +62,15 @@ impl Service {
         experiment
             .validate()
             .map_err(|e| ApiError::invalid(e.to_string()))?;
-        let runs: Vec<(String, String, u32)> = experiment
-            .slots()
-            .iter()
-            .map(|s| {
-                (
-                    experiment.worlds[s.world].name.clone(),
-                    experiment.planners[s.planner].clone(),
-                    s.run_index,
-                )
-            })
-            .collect();
         let id = new_id();
-        let spec_json = serde_json::to_string(&spec).expect("specs serialise");
-        let worlds_json = serde_json::to_string(&experiment.worlds).expect("worlds serialise");
+        let new = NewExperiment {
+            id: id.clone(),
+            spec,
+            worlds: experiment.worlds,
+        };
         if let Err(queued) = self
             .store
-            .insert_experiment(
-                &id,
-                &spec_json,
-                &worlds_json,
-                i64::from(spec.priority),
-                &runs,
-                self.limits.queued_runs,
-            )
+            .insert_experiment(&new, self.limits.queued_runs)
             .await?
         {
             return Err(ApiError::new(
@@ -93,12 +78,11 @@ impl Service {
                 format!(
                     "the queue holds {queued} runs; {} more would pass its limit of {}; \
                      try again when some have finished",
-                    runs.len(),
-                    self.limits.queued_runs
+                    total, self.limits.queued_runs
                 ),
             ));
         }
-        tracing::info!(experiment = %id, runs = runs.len(), "experiment submitted");
+        tracing::info!(experiment = %id, runs = total, "experiment submitted");
         self.signals.wake.notify_waiters();
         self.experiment(&id).await
     }
@@ -115,17 +99,17 @@ impl Service {
                 .run_errors(id, 10)
                 .await?
                 .into_iter()
-                .map(|(c, error)| RunFailure {
-                    world: c.world,
-                    planner: c.planner,
-                    run_index: c.run_index,
-                    error,
+                .map(|f| RunFailure {
+                    world: f.claim.world,
+                    planner: f.claim.planner,
+                    run_index: f.claim.run_index,
+                    error: f.error,
                 })
                 .collect()
         } else {
             Vec::new()
         };
-        view(row, failures)
+        Ok(view(row, failures))
     }
 
     /// One page of experiments, newest first.
@@ -147,10 +131,7 @@ impl Service {
             None
         };
         Ok(ExperimentPage {
-            experiments: rows
-                .into_iter()
-                .map(|r| view(r, Vec::new()))
-                .collect::<Result<_, _>>()?,
+            experiments: rows.into_iter().map(|r| view(r, Vec::new())).collect(),
             next,
         })
     }
@@ -161,7 +142,7 @@ impl Service {
         match self.store.cancel(id).await? {
             CancelOutcome::Cancelled => {
                 tracing::info!(experiment = %id, "experiment cancelled");
-                let _ = self.signals.progress.send(id.to_string());
+                self.signals.progress.publish(id);
                 self.experiment(id).await
             }
             CancelOutcome::NotFound => {
@@ -188,18 +169,18 @@ impl Service {
         let first = self.experiment(id).await?;
         let service = self.clone();
         let id = id.to_string();
-        let mut shutdown = self.signals.shutdown.clone();
+        let shutdown = self.signals.shutdown.clone();
         Ok(async_stream::stream! {
             let mut last = first.clone();
             yield first;
-            while !last.is_final() && !*shutdown.borrow() {
+            while !last.is_final() && !shutdown.started() {
                 tokio::select! {
                     msg = changes.recv() => match msg {
                         Ok(changed) if changed != id => continue,
                         Ok(_) | Err(tokio::sync::broadcast::error::RecvError::Lagged(_)) => {}
                         Err(tokio::sync::broadcast::error::RecvError::Closed) => break,
                     },
-                    _ = shutdown.changed() => break,
+                    _ = shutdown.wait() => break,
                     // Progress stored by another process whose notification
                     // was lost still shows within a second.
                     _ = tokio::time::sleep(std::time::Duration::from_secs(1)) => {}
@@ -277,10 +258,8 @@ fn normalise_time(text: &str) -> Result<String, ApiError> {
         .map_err(|e| ApiError::bad_request(format!("since {text:?}: {e}")))
 }
 
-fn view(row: ExperimentRow, failures: Vec<RunFailure>) -> Result<ExperimentView, ApiError> {
-    let spec: ExperimentSpec = serde_json::from_str(&row.spec_json)
-        .map_err(|e| StoreError::Corrupt(format!("experiment {} spec: {e}", row.id)))?;
-    Ok(ExperimentView {
+fn view(row: ExperimentRow, failures: Vec<RunFailure>) -> ExperimentView {
+    ExperimentView {
         status: row.status(),
         progress: Progress {
             planned: row.planned,
@@ -288,13 +267,13 @@ fn view(row: ExperimentRow, failures: Vec<RunFailure>) -> Result<ExperimentView,
             failed: row.failed,
         },
         id: row.id,
-        spec,
+        spec: row.spec,
         created_at: row.created_at,
         started_at: row.started_at,
         finished_at: row.finished_at,
         cancelled_at: row.cancelled_at,
         failures,
-    })
+    }
 }
 
 /// A new experiment id: 16 random hex digits (ids need no determinism; runs do).

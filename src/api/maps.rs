@@ -9,12 +9,12 @@
 //! `get_or_insert_async` makes the others wait for it).
 
 use super::{blocking, ApiError, ErrorKind, Service};
-use crate::geometry::Point;
-use crate::import::rosmap;
-use crate::occupancy::{MapInfo, OccupancyMap};
-use crate::paths::{CellChange, Inflated, PathAnswer, PathSession, QueryError, Unknown};
-use crate::search::Algorithm;
 use crate::store::Insert;
+use pathlab_core::geometry::Point;
+use pathlab_core::import::rosmap;
+use pathlab_core::occupancy::{MapInfo, OccupancyMap};
+use pathlab_core::paths::{CellChange, Inflated, PathAnswer, PathSession, QueryError, Unknown};
+use pathlab_core::search::Algorithm;
 use serde::Serialize;
 use std::sync::Arc;
 
@@ -228,7 +228,7 @@ impl Service {
         let maps: Vec<MapSummary> = rows
             .into_iter()
             .take(limit as usize)
-            .map(|(id, info)| MapSummary::new(id, info))
+            .map(|m| MapSummary::new(m.id, m.info))
             .collect();
         let next = more.then(|| maps.last().map(|m| m.id.clone())).flatten();
         Ok(MapPage { maps, next })
@@ -287,7 +287,7 @@ impl Service {
         let started = std::time::Instant::now();
         let grid = self.inflated(&q.grid).await?;
         let answer = blocking("planning the path", move || {
-            crate::paths::plan(&grid, q.start, q.goal, q.algorithm)
+            pathlab_core::paths::plan(&grid, q.start, q.goal, q.algorithm)
         })
         .await?
         .map_err(query_error)?;

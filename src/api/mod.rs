@@ -8,8 +8,7 @@
 //! The operations are split by resource, one file each:
 //!
 //! * [`error`]: [`ApiError`] and its [`ErrorKind`].
-//! * [`types`]: what the operations take and return ([`ExperimentSpec`],
-//!   [`ExperimentView`], the paging queries, [`Limits`]).
+//! * [`types`]: what the operations take and return ([`ExperimentView`], the paging queries, [`Limits`]).
 //! * `worlds`, `experiments`, `results`, `planning`, `plots`, `maps` (maps and
 //!   path queries): the [`Service`] methods of each resource.
 
@@ -18,6 +17,7 @@ pub mod grpc;
 pub mod http;
 pub mod types;
 
+mod dashboard;
 mod experiments;
 mod maps;
 mod paper;
@@ -31,40 +31,14 @@ pub use maps::{
     MapPage, MapSummary, PathQuery, PathReply, PlanningGrid, Session, SessionAnswer, SessionStep,
 };
 pub use types::{
-    ExperimentPage, ExperimentQuery, ExperimentSpec, ExperimentView, Limits, PlanRequest,
-    PlotMetric, PlotRequest, Progress, RunFailure, RunPage, RunQuery, SdfImport, WorldEntry,
-    WorldRef, PAGE,
+    ExperimentPage, ExperimentQuery, Limits, PlanRequest, PlotMetric, PlotRequest, RunPage,
+    RunQuery, SdfImport, WorldEntry, WorldRef, PAGE,
 };
 
+use crate::job::{ExperimentSpec, ExperimentView, Progress, RunFailure};
+use crate::signals::Signals;
 use crate::store::Store;
-use crate::worker::Signals;
-use std::sync::atomic::Ordering;
 use std::sync::Arc;
-
-/// Rendered reports of finished experiments (whose runs never change), by id; a
-/// small cache, emptied when it fills.
-#[derive(Clone, Debug, Default)]
-pub(crate) struct ReportCache(
-    Arc<std::sync::Mutex<std::collections::HashMap<String, Arc<String>>>>,
-);
-
-/// How many finished experiments' reports the dashboard keeps (each a few MB at
-/// 10,000 runs).
-const REPORT_CACHE: usize = 16;
-
-impl ReportCache {
-    pub(crate) fn get(&self, id: &str) -> Option<Arc<String>> {
-        self.0.lock().expect("report cache").get(id).cloned()
-    }
-
-    pub(crate) fn insert(&self, id: &str, report: Arc<String>) {
-        let mut map = self.0.lock().expect("report cache");
-        if map.len() >= REPORT_CACHE {
-            map.clear();
-        }
-        map.insert(id.to_string(), report);
-    }
-}
 
 /// The service: store, signals and limits.
 #[derive(Clone, Debug)]
@@ -72,7 +46,7 @@ pub struct Service {
     store: Store,
     signals: Signals,
     plans: Arc<tokio::sync::Semaphore>,
-    pub(crate) reports: ReportCache,
+    pub(crate) reports: dashboard::ReportCache,
     /// `GET /v1/paper` reports by (runs, seed): deterministic, so computed once.
     pub(crate) paper_reports: paper::PaperCache,
     /// Decoded maps and their planning grids.
@@ -92,7 +66,7 @@ impl Service {
             store,
             signals,
             plans: Arc::new(tokio::sync::Semaphore::new(limits.concurrent_plans)),
-            reports: ReportCache::default(),
+            reports: Default::default(),
             paper_reports: Default::default(),
             map_cache: Default::default(),
             sessions: Default::default(),
@@ -103,18 +77,17 @@ impl Service {
 
     /// Whether the server is shutting down.
     pub(crate) fn shutting_down(&self) -> bool {
-        *self.signals.shutdown.borrow()
+        self.signals.shutdown.started()
     }
 
     /// Resolves once shutdown has started (at once if it has).
     pub(crate) async fn shutdown_started(&self) {
-        let mut shutdown = self.signals.shutdown.clone();
-        let _ = shutdown.wait_for(|s| *s).await;
+        self.signals.shutdown.wait().await;
     }
 
     /// Workers executing a run now.
     pub(crate) fn busy_workers(&self) -> usize {
-        self.signals.busy.load(Ordering::SeqCst)
+        self.signals.load.busy()
     }
 
     /// Checks a presented bearer token (`None`: none presented).
@@ -153,7 +126,7 @@ impl Service {
         Ok(self.signals.telemetry.render(&crate::telemetry::Snapshot {
             queue_depth,
             workers_busy: self.busy_workers(),
-            workers: self.signals.workers.load(Ordering::SeqCst),
+            workers: self.signals.load.workers(),
             store_write_failures: self.store.write_failures(),
             store_writable: self.store.writable(),
         }))

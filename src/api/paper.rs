@@ -3,7 +3,7 @@
 //! changes.
 
 use super::{blocking, ApiError, Service};
-use crate::paper::{PaperReport, MAX_REPORT_RUNS};
+use pathlab_core::paper::{PaperReport, MAX_REPORT_RUNS};
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
 
@@ -34,7 +34,7 @@ impl Service {
             return Ok(r.clone());
         }
         let report = blocking("the paper report", move || {
-            crate::paper::report(runs, seed, 0)
+            pathlab_core::paper::report(runs, seed, 0)
         })
         .await?
         .map_err(|e| ApiError::internal(format!("the paper report: {e}")))?;

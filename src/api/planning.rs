@@ -3,9 +3,9 @@
 //! so at once.
 
 use super::{blocking, ApiError, ErrorKind, PlanRequest, Service, WorldRef};
-use crate::geometry::Point;
-use crate::metrics::Metrics;
-use crate::run::RunRecord;
+use pathlab_core::geometry::Point;
+use pathlab_core::metrics::Metrics;
+use pathlab_core::run::RunRecord;
 
 impl Service {
     /// One run, now.
@@ -22,11 +22,13 @@ impl Service {
         req.params
             .validate()
             .map_err(|e| ApiError::invalid(format!("params: {e}")))?;
-        if !crate::planners::names().any(|n| n == req.planner) {
+        if !pathlab_core::planners::names().any(|n| n == req.planner) {
             return Err(ApiError::invalid(format!(
                 "planner {:?} is not a planner; expected one of {}",
                 req.planner,
-                crate::planners::names().collect::<Vec<_>>().join(", ")
+                pathlab_core::planners::names()
+                    .collect::<Vec<_>>()
+                    .join(", ")
             )));
         }
         // A bounded number of plans compute at once; more are refused, not queued, so
@@ -42,8 +44,8 @@ impl Service {
         })?;
         let run = blocking("the run", move || {
             let _permit = permit;
-            let oracle = crate::run::oracle_length(&world, &req.params.planner);
-            crate::run::execute(
+            let oracle = pathlab_core::run::oracle_length(&world, &req.params.planner);
+            pathlab_core::run::execute(
                 &world,
                 &req.planner,
                 req.seed,
@@ -66,7 +68,7 @@ impl Service {
             return Err(ApiError::invalid(format!("path[{i}] must be finite")));
         }
         let m = blocking("the evaluation", move || {
-            crate::metrics::evaluate(&world, &path)
+            pathlab_core::metrics::evaluate(&world, &path)
         })
         .await?
         .map_err(|e| ApiError::invalid(format!("path: {e}")))?;

@@ -2,10 +2,10 @@
 //! box plots, drawn from its stored runs.
 
 use super::{blocking, ApiError, PlotRequest, Service};
-use crate::experiment::MetricSet;
 use crate::plots::PlotError;
-use crate::run::RunRecord;
 use crate::store::{RunFilter, StoreError};
+use pathlab_core::experiment::MetricSet;
+use pathlab_core::run::RunRecord;
 
 impl Service {
     /// A world's map as SVG.
@@ -64,7 +64,7 @@ impl Service {
             .runs(id, &filter)
             .await?
             .into_iter()
-            .map(|(_, r)| r)
+            .map(|r| r.record)
             .collect();
         let world = self
             .store

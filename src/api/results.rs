@@ -3,10 +3,10 @@
 
 use super::experiments::page_limit;
 use super::{ApiError, RunPage, RunQuery, Service};
-use crate::experiment::{pareto_fronts, ttests, Front, MetricSet, TTests};
-use crate::run::RunRecord;
 use crate::store::RunFilter;
-use crate::world::World;
+use pathlab_core::experiment::{pareto_fronts, ttests, Front, MetricSet, TTests};
+use pathlab_core::run::RunRecord;
+use pathlab_core::world::World;
 
 impl Service {
     /// One page of an experiment's finished runs.
@@ -38,12 +38,12 @@ impl Service {
         let mut rows = self.store.runs(id, &filter).await?;
         let next = if rows.len() > limit as usize {
             rows.truncate(limit as usize);
-            rows.last().map(|(rowid, _)| rowid.to_string())
+            rows.last().map(|r| r.row.to_string())
         } else {
             None
         };
         Ok(RunPage {
-            runs: rows.into_iter().map(|(_, r)| r).collect(),
+            runs: rows.into_iter().map(|r| r.record).collect(),
             next,
         })
     }
@@ -56,7 +56,7 @@ impl Service {
             .runs(id, &RunFilter::default())
             .await?
             .into_iter()
-            .map(|(_, r)| r)
+            .map(|r| r.record)
             .collect())
     }
 
@@ -95,12 +95,12 @@ impl Service {
         id: &str,
         set: MetricSet,
         reference: Option<&str>,
-    ) -> Result<crate::comparison::StatsTable, ApiError> {
+    ) -> Result<pathlab_core::comparison::StatsTable, ApiError> {
         let reference = self.reference(id, reference).await?;
         let runs = self.all_runs(id).await?;
         // The bootstrap intervals are CPU work.
         super::blocking("the comparison table", move || {
-            crate::comparison::stats(&runs, set, &reference)
+            pathlab_core::comparison::stats(&runs, set, &reference)
         })
         .await
     }
@@ -112,12 +112,16 @@ impl Service {
     /// world needs its reference path, and the experiment must have run by
     /// BARN's rules (goal tolerance 1 m, time limit 100 s); otherwise 422 says
     /// which is missing.
-    pub async fn barn(&self, id: &str) -> Result<crate::barn::BarnReport, ApiError> {
+    pub async fn barn(&self, id: &str) -> Result<pathlab_core::barn::BarnReport, ApiError> {
         let spec = self.experiment(id).await?.spec;
-        let worlds = crate::barn::scorable(&self.experiment_worlds(id).await?, &spec.params)
+        let worlds = pathlab_core::barn::scorable(&self.experiment_worlds(id).await?, &spec.params)
             .map_err(|e| ApiError::invalid(format!("experiment {id}: {e}")))?;
         let runs = self.all_runs(id).await?;
-        Ok(crate::barn::score_runs(&worlds, &spec.planners, &runs))
+        Ok(pathlab_core::barn::score_runs(
+            &worlds,
+            &spec.planners,
+            &runs,
+        ))
     }
 }
 
@@ -128,7 +132,7 @@ impl Service {
         let spec = self.experiment(id).await?.spec;
         let reference = match asked {
             Some(r) => r.to_string(),
-            None => default_reference(&spec.planners),
+            None => pathlab_core::experiment::default_reference(&spec.planners),
         };
         if !spec.planners.contains(&reference) {
             return Err(ApiError::invalid(format!(
@@ -137,14 +141,5 @@ impl Service {
             )));
         }
         Ok(reference)
-    }
-}
-
-/// The t-tests' default reference: psofs if it ran, else the first planner.
-pub(crate) fn default_reference(planners: &[String]) -> String {
-    if planners.iter().any(|p| p == "psofs") {
-        "psofs".to_string()
-    } else {
-        planners[0].clone()
     }
 }

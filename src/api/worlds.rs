@@ -2,10 +2,10 @@
 //! seeds runs), and a stored world never changes under its id.
 
 use super::{ApiError, ErrorKind, SdfImport, Service, WorldEntry, WorldRef};
-use crate::burger::FOOTPRINT_RADIUS;
-use crate::import::sdf;
 use crate::store::Insert;
-use crate::world::{self, World};
+use pathlab_core::burger::FOOTPRINT_RADIUS;
+use pathlab_core::import::sdf;
+use pathlab_core::world::{self, World};
 
 impl Service {
     /// Validates and stores a world under its name; returns whether it was new.
@@ -23,7 +23,7 @@ impl Service {
                 ))
             };
         }
-        match self.store.insert_world(&id, &world).await? {
+        match self.store.insert_world(&world).await? {
             Insert::Created => Ok((true, entry(id, world, false))),
             Insert::Unchanged => Ok((false, entry(id, world, false))),
             Insert::Conflict => Err(ApiError::new(
@@ -63,8 +63,8 @@ impl Service {
         let mut out: Vec<WorldEntry> = world::builtin_names()
             .map(|n| entry(n.to_string(), world::builtin(n).expect("built in"), true))
             .collect();
-        for (id, w) in self.store.worlds().await? {
-            out.push(entry(id, w, false));
+        for w in self.store.worlds().await? {
+            out.push(entry(w.name.clone(), w, false));
         }
         Ok(out)
     }
@@ -97,7 +97,7 @@ pub(super) fn check_world(world: &World) -> Result<(), ApiError> {
     world
         .validate(FOOTPRINT_RADIUS)
         .map_err(|e| ApiError::invalid(format!("world: {e}")))?;
-    crate::sim::SimConfig::default()
+    pathlab_core::sim::SimConfig::default()
         .check_map_size(&world.bounds)
         .map_err(|e| ApiError::invalid(format!("world: {e}")))
 }

@@ -207,12 +207,12 @@ impl Drop for Worker {
 /// `experiment` (wall time aside; trajectories too, unless `with_trajectories`).
 #[allow(dead_code)]
 pub fn assert_same_as_library(
-    mut stored: Vec<pathlab::run::RunRecord>,
-    experiment: &pathlab::experiment::Experiment,
+    mut stored: Vec<pathlab_core::run::RunRecord>,
+    experiment: &pathlab_core::experiment::Experiment,
     with_trajectories: bool,
 ) {
     let mut library = experiment.run(2, |_| {}).unwrap();
-    let key = |r: &pathlab::run::RunRecord| (r.world.clone(), r.planner.clone(), r.run_index);
+    let key = |r: &pathlab_core::run::RunRecord| (r.world.clone(), r.planner.clone(), r.run_index);
     library.sort_by_key(key);
     stored.sort_by_key(key);
     for r in library.iter_mut().chain(stored.iter_mut()) {

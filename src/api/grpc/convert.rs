@@ -3,11 +3,11 @@
 
 use super::{invalid, proto};
 use crate::api::{ExperimentView, WorldEntry, WorldRef};
-use crate::experiment::{Front, MetricSet, TTests, TestResult};
-use crate::geometry::{Circle, OrientedBox, Shape};
-use crate::profile::RobotProfile;
-use crate::run::{Params, RunRecord};
-use crate::world::{Bounds, World};
+use pathlab_core::experiment::{Front, MetricSet, TTests, TestResult};
+use pathlab_core::geometry::{Circle, OrientedBox, Shape};
+use pathlab_core::profile::RobotProfile;
+use pathlab_core::run::{Params, RunRecord};
+use pathlab_core::world::{Bounds, World};
 use tonic::Status;
 
 pub(super) fn point_in(p: Option<proto::Point>, field: &str) -> Result<[f64; 2], Status> {
@@ -188,7 +188,7 @@ pub fn run_out(r: &RunRecord) -> proto::Run {
     }
 }
 
-pub(super) fn exact_out(m: crate::metrics::ExactMetrics) -> proto::ExactMetrics {
+pub(super) fn exact_out(m: pathlab_core::metrics::ExactMetrics) -> proto::ExactMetrics {
     proto::ExactMetrics {
         length: m.length,
         smoothness: m.smoothness,
@@ -223,7 +223,7 @@ fn test_out(t: TestResult) -> proto::TestResult {
     }
 }
 
-fn counts_out(c: crate::experiment::KindCounts) -> proto::KindCounts {
+fn counts_out(c: pathlab_core::experiment::KindCounts) -> proto::KindCounts {
     proto::KindCounts {
         student: c.student as u64,
         welch: c.welch as u64,
@@ -300,14 +300,14 @@ fn interval_out(i: Option<[f64; 2]>) -> Option<proto::Interval> {
     i.map(|[low, high]| proto::Interval { low, high })
 }
 
-fn rank_out(r: Option<crate::comparison::RankTest>) -> Option<proto::RankTest> {
+fn rank_out(r: Option<pathlab_core::comparison::RankTest>) -> Option<proto::RankTest> {
     r.map(|r| proto::RankTest {
         statistic: r.statistic,
         p: r.p,
     })
 }
 
-pub(super) fn stats_out(t: crate::comparison::StatsTable) -> proto::StatsResponse {
+pub(super) fn stats_out(t: pathlab_core::comparison::StatsTable) -> proto::StatsResponse {
     proto::StatsResponse {
         metrics: t.metrics.name().to_string(),
         reference: t.reference,
@@ -379,7 +379,7 @@ pub(super) fn stats_out(t: crate::comparison::StatsTable) -> proto::StatsRespons
 }
 
 /// BARN's report as a protobuf message.
-pub(super) fn barn_out(r: crate::barn::BarnReport) -> proto::BarnReport {
+pub(super) fn barn_out(r: pathlab_core::barn::BarnReport) -> proto::BarnReport {
     proto::BarnReport {
         runs: r
             .runs

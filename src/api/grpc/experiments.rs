@@ -7,7 +7,7 @@ use super::convert::{
 use super::proto::experiments_server::Experiments;
 use super::{invalid, proto, GrpcApi};
 use crate::api::{ExperimentQuery, ExperimentSpec, RunQuery};
-use crate::store::Status as ExperimentStatus;
+use crate::job::Status as ExperimentStatus;
 use std::pin::Pin;
 use tokio_stream::{Stream, StreamExt as _};
 use tonic::{Request, Response, Status};

@@ -6,9 +6,9 @@ use super::proto::maps_server::Maps;
 use super::proto::paths_server::Paths;
 use super::{invalid, proto, GrpcApi};
 use crate::api::{MapSummary, PathQuery, PathReply, PlanningGrid, SessionStep};
-use crate::occupancy::{MapInfo, OccupancyMap};
-use crate::paths::{CellChange, Unknown};
-use crate::search::Algorithm;
+use pathlab_core::occupancy::{MapInfo, OccupancyMap};
+use pathlab_core::paths::{CellChange, Unknown};
+use pathlab_core::search::Algorithm;
 use tonic::{Request, Response, Status};
 
 fn info_in(info: Option<proto::MapMetaData>) -> Result<MapInfo, Status> {

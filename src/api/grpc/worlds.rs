@@ -4,7 +4,7 @@ use super::convert::{entry_out, world_in};
 use super::proto::worlds_server::Worlds;
 use super::{invalid, proto, GrpcApi};
 use crate::api::SdfImport;
-use crate::import::sdf::{PoseSource, Preset};
+use pathlab_core::import::sdf::{PoseSource, Preset};
 use tonic::{Request, Response, Status};
 
 #[tonic::async_trait]

@@ -1,6 +1,6 @@
 //! The run table as CSV: one row per stored run, the most used fields flat.
 
-use crate::run::RunRecord;
+use pathlab_core::run::RunRecord;
 
 /// The CSV columns of one run.
 const HEADER: [&str; 22] = [

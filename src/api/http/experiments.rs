@@ -4,7 +4,7 @@
 use super::extract::{Json, NoParams, Path, Query};
 use super::{ApiResult, ErrorBody};
 use crate::api::{ExperimentQuery, ExperimentSpec, ExperimentView, Progress, Service};
-use crate::store::Status;
+use crate::job::Status;
 use axum::extract::State;
 use axum::http::{header, StatusCode};
 use axum::response::sse::{Event, KeepAlive, Sse};

@@ -175,10 +175,12 @@ pub(crate) fn world_param(value: Option<String>, name: &str) -> Result<Option<St
 /// A planner name in a query: it must be one of the registry's.
 pub(crate) fn planner_param(value: Option<String>, name: &str) -> Result<Option<String>, ApiError> {
     match value {
-        Some(v) if !crate::planners::names().any(|n| n == v) => {
+        Some(v) if !pathlab_core::planners::names().any(|n| n == v) => {
             Err(ApiError::bad_request(format!(
                 "query parameter {name}: {v:?} is not a planner; expected one of {}",
-                crate::planners::names().collect::<Vec<_>>().join(", ")
+                pathlab_core::planners::names()
+                    .collect::<Vec<_>>()
+                    .join(", ")
             )))
         }
         v => Ok(v),

@@ -7,15 +7,16 @@ use super::{ApiResult, ErrorBody};
 use crate::api::{
     ApiError, ErrorKind, MapPage, MapSummary, PathQuery, PathReply, PlanningGrid, Service,
 };
-use crate::geometry::{Point, PointSchema};
-use crate::occupancy::OccupancyMap;
-use crate::paths::Unknown;
-use crate::search::Algorithm;
 use axum::extract::{DefaultBodyLimit, FromRequest, Multipart, Request, State};
 use axum::http::{header, StatusCode};
 use axum::response::{IntoResponse, Response};
 use axum::routing::{get, post};
 use axum::Router;
+use pathlab_core::geometry::Point;
+use pathlab_core::occupancy::OccupancyMap;
+use pathlab_core::paths::Unknown;
+use pathlab_core::schema::PointSchema;
+use pathlab_core::search::Algorithm;
 use serde::Deserialize;
 
 pub(super) fn router(map_body_bytes: usize) -> Router<Service> {

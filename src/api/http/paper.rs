@@ -3,10 +3,10 @@
 use super::extract::Query;
 use super::{ApiResult, ErrorBody};
 use crate::api::Service;
-use crate::paper::PaperReport;
 use axum::extract::State;
 use axum::routing::get;
 use axum::{Json, Router};
+use pathlab_core::paper::PaperReport;
 use serde::Deserialize;
 
 pub(super) fn router() -> Router<Service> {

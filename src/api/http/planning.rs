@@ -4,14 +4,15 @@
 use super::extract::{from_value, Json, NoParams, Query};
 use super::{ApiResult, ErrorBody};
 use crate::api::{ApiError, PlanRequest, Service, WorldRef};
-use crate::geometry::{Point, PointSchema};
-use crate::metrics::Metrics;
-use crate::profile::RobotProfile;
-use crate::run::{Params, RunRecord};
-use crate::world::World;
 use axum::extract::State;
 use axum::routing::post;
 use axum::Router;
+use pathlab_core::geometry::Point;
+use pathlab_core::metrics::Metrics;
+use pathlab_core::profile::RobotProfile;
+use pathlab_core::run::{Params, RunRecord};
+use pathlab_core::schema::PointSchema;
+use pathlab_core::world::World;
 use serde::Deserialize;
 
 pub(super) fn router() -> Router<Service> {
@@ -77,12 +78,12 @@ pub struct PlanBody {
     /// The seed (default 1).
     #[serde(
         default = "default_seed",
-        deserialize_with = "crate::integral::unsigned"
+        deserialize_with = "pathlab_core::integral::unsigned"
     )]
     #[schema(minimum = 0, maximum = 18446744073709551615_u64, default = 1)]
     seed: u64,
     /// The run index (default 0), which with the seed picks the random draws.
-    #[serde(default, deserialize_with = "crate::integral::unsigned")]
+    #[serde(default, deserialize_with = "pathlab_core::integral::unsigned")]
     #[schema(minimum = 0, maximum = 4294967295_u64, default = 0)]
     run_index: u32,
     /// Overrides the world's start.

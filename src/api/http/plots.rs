@@ -4,12 +4,12 @@
 use super::extract::{planner_param, world_param, NoParams, Path, Query};
 use super::{ApiResult, ErrorBody};
 use crate::api::{PlotMetric, PlotRequest, Service};
-use crate::experiment::MetricSet;
 use axum::extract::State;
 use axum::http::header;
 use axum::response::{IntoResponse, Response};
 use axum::routing::get;
 use axum::Router;
+use pathlab_core::experiment::MetricSet;
 use serde::Deserialize;
 
 pub(super) fn router() -> Router<Service> {

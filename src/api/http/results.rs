@@ -3,13 +3,13 @@
 use super::extract::{planner_param, world_param, NoParams, Path, Query};
 use super::{ApiResult, ErrorBody};
 use crate::api::{ApiError, RunQuery, Service};
-use crate::experiment::{Front, MetricSet, TTests};
-use crate::run::RunRecord;
 use axum::extract::State;
 use axum::http::header;
 use axum::response::{IntoResponse, Response};
 use axum::routing::get;
 use axum::{Json, Router};
+use pathlab_core::experiment::{Front, MetricSet, TTests};
+use pathlab_core::run::RunRecord;
 use serde::Deserialize;
 
 pub(super) fn router() -> Router<Service> {
@@ -182,14 +182,14 @@ pub(super) async fn ttests(
         Mann-Whitney U, Wilcoxon signed-rank, A12, Cliff's delta, Hedges' g, bootstrap 95% \
         intervals of the mean difference and the medians, Holm-adjusted p over the world's \
         table and a verdict; per world and planner the success rate with Wilson's interval and \
-        Fisher's p against the reference", body = crate::comparison::StatsTable),
+        Fisher's p against the reference", body = pathlab_core::comparison::StatsTable),
         (status = 400, description = "Unknown parameter, bad metrics or not a planner", body = ErrorBody), (status = 404, description = "No such experiment", body = ErrorBody),
         (status = 422, description = "The reference planner is not in the experiment", body = ErrorBody)))]
 pub(super) async fn stats(
     State(service): State<Service>,
     Path(id): Path<String>,
     Query(q): Query<TTestsQuery>,
-) -> ApiResult<Json<crate::comparison::StatsTable>> {
+) -> ApiResult<Json<pathlab_core::comparison::StatsTable>> {
     let reference = planner_param(q.reference, "reference")?;
     Ok(Json(
         service
@@ -207,7 +207,7 @@ pub(super) async fn stats(
     responses((status = 200, description = "BARN's report over the finished runs (SPEC §5): \
         per run the outcome, time and score = success x t_opt / clip(t, 2 t_opt, 8 t_opt); \
         per planner the success, collision and timeout rates, mean time of successes and \
-        mean score; per world and planner the same", body = crate::barn::BarnReport),
+        mean score; per world and planner the same", body = pathlab_core::barn::BarnReport),
         (status = 400, description = "Unknown parameter", body = ErrorBody), (status = 404, description = "No such experiment", body = ErrorBody),
         (status = 422, description = "A world has no reference_path, or the experiment did not \
         run by BARN's rules (params.sim.goal_tolerance 1, params.sim.time_limit 100)", body = ErrorBody)))]
@@ -215,6 +215,6 @@ pub(super) async fn barn(
     State(service): State<Service>,
     Path(id): Path<String>,
     _: Query<NoParams>,
-) -> ApiResult<Json<crate::barn::BarnReport>> {
+) -> ApiResult<Json<pathlab_core::barn::BarnReport>> {
     Ok(Json(service.barn(&id).await?))
 }

@@ -3,14 +3,14 @@
 use super::extract::{self, NoParams, Path, Query};
 use super::{ApiResult, ErrorBody};
 use crate::api::{ApiError, ErrorKind, SdfImport, Service, WorldEntry};
-use crate::geometry::Point;
-use crate::import::sdf::{PoseSource, Preset};
-use crate::world::World;
 use axum::extract::{Request, State};
 use axum::http::{header, StatusCode};
 use axum::response::{IntoResponse, Response};
 use axum::routing::get;
 use axum::{Json, Router};
+use pathlab_core::geometry::Point;
+use pathlab_core::import::sdf::{PoseSource, Preset};
+use pathlab_core::world::World;
 use serde::Deserialize;
 
 pub(super) fn router() -> Router<Service> {

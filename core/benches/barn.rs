@@ -1,0 +1,125 @@
+//! BARN benchmarks: what many small round obstacles cost (SPEC §5). On the densest
+//! of the 50 BARN worlds in `../shared/data/barn/` (world_297, 200 cylinders plus
+//! the corridor's), with the Jackal profile:
+//! - one 1081-beam, 270° LiDAR scan by the sector test the simulation uses, beside a
+//!   brute-force cast of every beam against every shape;
+//! - the exact clearance of a path (`metrics::clearance`);
+//! - the oracle's exact tangent graph (`visibility::shortest_path`);
+//! - one whole Jackal run of PSOFS.
+//!
+//! Run with `cargo bench --bench barn`; the README records the medians. Without
+//! `../shared/data/barn/` it says so and measures nothing.
+
+use criterion::{criterion_group, criterion_main, Criterion};
+
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+use pathlab_core::geometry::Point;
+use pathlab_core::import::sdf::{import_sdf, PoseSource, Preset, SdfOptions};
+use pathlab_core::profile::RobotProfile;
+use pathlab_core::run::execute;
+use pathlab_core::sim::lidar::Lidar;
+use pathlab_core::world::World;
+use std::hint::black_box;
+
+fn barn_world() -> Option<World> {
+    let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../shared/data/barn/worlds/world_297.world");
+    let Ok(text) = std::fs::read_to_string(&file) else {
+        eprintln!("{} is absent: nothing to measure", file.display());
+        return None;
+    };
+    let opts = SdfOptions::chosen(
+        Some(Preset::Barn),
+        Some("world_297".into()),
+        None,
+        None,
+        PoseSource::default(),
+    );
+    Some(import_sdf(&text, &opts).expect("world_297 imports"))
+}
+
+/// Every beam against every shape and the bounds: what the sector test avoids.
+fn brute_force_scan(
+    world: &World,
+    origin: Point,
+    heading: f64,
+    beams: usize,
+    fov: f64,
+) -> Vec<f64> {
+    let step = fov / (beams - 1) as f64;
+    (0..beams)
+        .map(|i| {
+            let a = heading - 0.5 * fov + step * i as f64;
+            let dir = [a.cos(), a.sin()];
+            world
+                .shapes()
+                .filter_map(|s| s.ray_distance(origin, dir))
+                .fold(f64::INFINITY, f64::min)
+        })
+        .collect()
+}
+
+fn barn(c: &mut Criterion) {
+    let Some(world) = barn_world() else { return };
+    let params = RobotProfile::Jackal.params();
+    let lidar = Lidar::new(&world, &params.sim);
+    // In the middle of the field, looking up it.
+    let (origin, heading) = ([-2.25, 4.8], std::f64::consts::FRAC_PI_2);
+    let oracle = pathlab_core::visibility::shortest_path(
+        &world,
+        params.planner.oracle_clearance,
+        world.start,
+        world.goal,
+    )
+    .expect("world_297 has an oracle path");
+    eprintln!(
+        "world_297: {} shapes; oracle {:.3} m over {} waypoints",
+        world.shapes().count(),
+        oracle.length,
+        oracle.waypoints.len()
+    );
+    let mut g = c.benchmark_group("barn");
+    g.bench_function("lidar_scan_sector", |b| {
+        let mut rng = pathlab_core::seed::world_rng(1, &world.name, 0);
+        b.iter(|| black_box(lidar.scan(origin, heading, &mut rng)))
+    });
+    g.bench_function("lidar_scan_brute_force", |b| {
+        b.iter(|| {
+            black_box(brute_force_scan(
+                &world,
+                origin,
+                heading,
+                params.sim.beams,
+                params.sim.lidar_fov_deg.to_radians(),
+            ))
+        })
+    });
+    g.bench_function("clearance_of_oracle_path", |b| {
+        b.iter(|| {
+            black_box(pathlab_core::metrics::clearance(
+                world.shapes(),
+                &world.bounds,
+                &oracle.waypoints,
+            ))
+        })
+    });
+    g.bench_function("oracle", |b| {
+        b.iter(|| {
+            black_box(pathlab_core::visibility::shortest_path(
+                &world,
+                params.planner.oracle_clearance,
+                world.start,
+                world.goal,
+            ))
+        })
+    });
+    g.sample_size(10);
+    g.bench_function("jackal_psofs_run", |b| {
+        b.iter(|| black_box(execute(&world, "psofs", 1, 0, &params, Some(oracle.length))))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, barn);
+criterion_main!(benches);

@@ -1,0 +1,684 @@
+//! Experiments: worlds x planners x runs with one seed and one parameter set, run
+//! in parallel, then summarised as the paper does: per (world, planner) the Pareto
+//! front of the solutions and the best one, per world t-tests of a reference
+//! planner against each other planner on each metric (SPEC §1).
+//!
+//! Runs are independent and seeded from their own identity, so the records do not
+//! depend on the number of threads or the order in which runs finish; results are
+//! always returned in plan order (world, planner, run index).
+
+use crate::analysis::pareto::{best_paper, pareto_front, PAPER_SENSES};
+use crate::analysis::ttest::{paired, student, welch, TTest};
+use crate::geometry::Point;
+use crate::run::{execute, oracle_length, Outcome, Params, RunError, RunRecord};
+use crate::world::World;
+use rayon::prelude::*;
+use serde::Serialize;
+
+/// The most runs one experiment may plan.
+pub const MAX_RUNS: u64 = 1_000_000;
+
+/// What to run.
+#[derive(Clone, Debug)]
+pub struct Experiment {
+    /// The worlds, each validated.
+    pub worlds: Vec<World>,
+    /// Planner names (see [`crate::planners::names`]).
+    pub planners: Vec<String>,
+    /// Runs per (world, planner).
+    pub runs: u32,
+    /// Experiment seed (when `seeds` is empty).
+    pub seed: u64,
+    /// Several seeds: the experiment is repeated once per seed, `runs` runs per
+    /// (world, planner) each, and `seed` is not used. Empty: just `seed`.
+    pub seeds: Vec<u64>,
+    /// Simulation and planner parameters.
+    pub params: Params,
+}
+
+/// The most seeds an experiment repeats over.
+pub const MAX_SEEDS: usize = 100;
+
+/// One planned run: indices into the experiment's worlds and planners.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct RunSlot {
+    /// Index into `worlds`.
+    pub world: usize,
+    /// Index into `planners`.
+    pub planner: usize,
+    /// Run index.
+    pub run_index: u32,
+}
+
+/// Why an experiment cannot run.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ExperimentError {
+    /// The experiment's shape is unusable; the message names the field.
+    #[error("{0}")]
+    Invalid(String),
+    /// A run could not start.
+    #[error(transparent)]
+    Run(#[from] RunError),
+}
+
+/// The planner the t-tests compare the others against when no one chose: psofs
+/// if it ran, else the first planner.
+pub fn default_reference(planners: &[String]) -> String {
+    let psofs = "psofs";
+    if planners.iter().any(|p| p == psofs) {
+        psofs.to_string()
+    } else {
+        planners.first().map_or(psofs.to_string(), Clone::clone)
+    }
+}
+
+/// "seed S", or "seeds a, b, c (runs per seed)" when `seeds` is not empty.
+pub fn seeds_label(seed: u64, seeds: &[u64]) -> String {
+    if seeds.is_empty() {
+        format!("seed {seed}")
+    } else {
+        let list: Vec<String> = seeds.iter().map(u64::to_string).collect();
+        format!("seeds {} (runs per seed)", list.join(", "))
+    }
+}
+
+/// Checks a seed list: at most [`MAX_SEEDS`], each once (empty is allowed: the
+/// single `seed`).
+pub fn check_seeds(seeds: &[u64]) -> Result<(), String> {
+    if seeds.len() > MAX_SEEDS {
+        return Err(format!(
+            "seeds: {} seeds; the most is {MAX_SEEDS}",
+            seeds.len()
+        ));
+    }
+    for (i, s) in seeds.iter().enumerate() {
+        if seeds[..i].contains(s) {
+            return Err(format!("seeds[{i}] {s} is listed twice"));
+        }
+    }
+    Ok(())
+}
+
+impl Experiment {
+    /// Checks the experiment before anything runs.
+    pub fn validate(&self) -> Result<(), ExperimentError> {
+        if self.worlds.is_empty() {
+            return Err(ExperimentError::Invalid("worlds must not be empty".into()));
+        }
+        if self.planners.is_empty() {
+            return Err(ExperimentError::Invalid(
+                "planners must not be empty".into(),
+            ));
+        }
+        if self.runs == 0 {
+            return Err(ExperimentError::Invalid("runs must be > 0".into()));
+        }
+        check_seeds(&self.seeds).map_err(ExperimentError::Invalid)?;
+        let total = self.total_runs();
+        if total > MAX_RUNS {
+            return Err(ExperimentError::Invalid(format!(
+                "worlds x planners x runs x seeds = {total} runs; the limit is {MAX_RUNS}"
+            )));
+        }
+        for (i, w) in self.worlds.iter().enumerate() {
+            self.params
+                .sim
+                .check_map_size(&w.bounds)
+                .map_err(|e| ExperimentError::Invalid(format!("worlds[{i}]: {e}")))?;
+        }
+        for (i, p) in self.planners.iter().enumerate() {
+            if !crate::planners::names().any(|n| n == p) {
+                return Err(ExperimentError::Invalid(format!(
+                    "planners[{i}] {p:?} is not a planner; expected one of {}",
+                    crate::planners::names().collect::<Vec<_>>().join(", ")
+                )));
+            }
+        }
+        self.params.validate().map_err(ExperimentError::Invalid)
+    }
+
+    /// The seeds the experiment runs with: `seeds`, or `[seed]` when it is empty.
+    pub fn seed_list(&self) -> Vec<u64> {
+        if self.seeds.is_empty() {
+            vec![self.seed]
+        } else {
+            self.seeds.clone()
+        }
+    }
+
+    /// "seed 1", or "seeds 1, 2, 3 (runs per seed)" for reports.
+    pub fn seeds_label(&self) -> String {
+        seeds_label(self.seed, &self.seeds)
+    }
+
+    /// worlds x planners x runs x seeds.
+    pub fn total_runs(&self) -> u64 {
+        self.worlds.len() as u64
+            * self.planners.len() as u64
+            * u64::from(self.runs)
+            * self.seed_list().len() as u64
+    }
+
+    /// The seed and the index within that seed's runs of run `run_index`: with
+    /// seeds s0, s1, ... the runs of one (world, planner) are numbered through
+    /// the seeds in order, `runs` per seed, so run `k * runs + i` is run `i` of
+    /// seed `sk`, with exactly the draws of run `i` of an experiment with seed
+    /// `sk` alone (and the same world stream for every planner: common random
+    /// numbers hold within each seed).
+    pub fn seed_of_run(&self, run_index: u32) -> (u64, u32) {
+        let seeds = self.seed_list();
+        let k = (run_index / self.runs.max(1)) as usize;
+        (seeds[k.min(seeds.len() - 1)], run_index % self.runs.max(1))
+    }
+
+    /// Every run, in plan order.
+    pub fn slots(&self) -> Vec<RunSlot> {
+        let mut out = Vec::new();
+        let per_pair = self.runs * self.seed_list().len() as u32;
+        for world in 0..self.worlds.len() {
+            for planner in 0..self.planners.len() {
+                for run_index in 0..per_pair {
+                    out.push(RunSlot {
+                        world,
+                        planner,
+                        run_index,
+                    });
+                }
+            }
+        }
+        out
+    }
+
+    /// The oracle length of each world at the configured clearance.
+    pub fn oracle_lengths(&self) -> Vec<Option<f64>> {
+        self.worlds
+            .par_iter()
+            .map(|w| oracle_length(w, &self.params.planner))
+            .collect()
+    }
+
+    /// Runs one slot.
+    pub fn run_slot(&self, slot: RunSlot, oracle: Option<f64>) -> Result<RunRecord, RunError> {
+        let (seed, index) = self.seed_of_run(slot.run_index);
+        let mut record = execute(
+            &self.worlds[slot.world],
+            &self.planners[slot.planner],
+            seed,
+            index,
+            &self.params,
+            oracle,
+        )?;
+        record.run_index = slot.run_index;
+        Ok(record)
+    }
+
+    /// Runs everything on a pool of `threads` threads (0 = one per core), calling
+    /// `on_done` as each run finishes; returns the records in plan order.
+    pub fn run(
+        &self,
+        threads: usize,
+        on_done: impl Fn(&RunRecord) + Sync,
+    ) -> Result<Vec<RunRecord>, ExperimentError> {
+        self.run_with_oracles(threads, None, on_done)
+    }
+
+    /// [`run`](Self::run) with the worlds' oracle lengths already known (from
+    /// [`oracle_lengths`](Self::oracle_lengths)); `None` computes them.
+    pub fn run_with_oracles(
+        &self,
+        threads: usize,
+        oracles: Option<&[Option<f64>]>,
+        on_done: impl Fn(&RunRecord) + Sync,
+    ) -> Result<Vec<RunRecord>, ExperimentError> {
+        self.validate()?;
+        if oracles.is_some_and(|o| o.len() != self.worlds.len()) {
+            return Err(ExperimentError::Invalid(
+                "one oracle length per world is needed".into(),
+            ));
+        }
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .map_err(|e| {
+                ExperimentError::Invalid(format!("cannot start {threads} threads: {e}"))
+            })?;
+        pool.install(|| {
+            let computed;
+            let oracles = match oracles {
+                Some(o) => o,
+                None => {
+                    computed = self.oracle_lengths();
+                    &computed
+                }
+            };
+            self.slots()
+                .par_iter()
+                .map(|slot| {
+                    let r = self.run_slot(*slot, oracles[slot.world])?;
+                    on_done(&r);
+                    Ok(r)
+                })
+                .collect()
+        })
+    }
+}
+
+/// Which metric set a summary uses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
+#[serde(rename_all = "snake_case")]
+pub enum MetricSet {
+    /// The paper's: length, smoothness, safety.
+    Paper,
+    /// The exact ones: length, smoothness, clearance (in the "safety" slot).
+    Exact,
+}
+
+impl MetricSet {
+    /// Both, paper first.
+    pub const ALL: [MetricSet; 2] = [MetricSet::Paper, MetricSet::Exact];
+
+    /// The set's name.
+    pub fn name(self) -> &'static str {
+        match self {
+            MetricSet::Paper => "paper",
+            MetricSet::Exact => "exact",
+        }
+    }
+
+    /// A run's `[length, smoothness, safety]` in this set, if the run reached the
+    /// goal and has them (failed runs are not solutions).
+    pub fn solution(self, r: &RunRecord) -> Option<[f64; 3]> {
+        if r.outcome != Outcome::Reached {
+            return None;
+        }
+        match self {
+            MetricSet::Paper => {
+                let m = r.paper?;
+                Some([m.length, m.smoothness, m.safety?])
+            }
+            MetricSet::Exact => {
+                let m = r.exact?;
+                Some([m.length, m.smoothness, m.clearance])
+            }
+        }
+    }
+}
+
+/// The three metrics, in solution order.
+pub const METRICS: [&str; 3] = ["length", "smoothness", "safety"];
+
+/// One (world, planner) group's Pareto front.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
+pub struct Front {
+    /// World name.
+    pub world: String,
+    /// Planner name.
+    pub planner: String,
+    /// Run indices on the front.
+    pub front: Vec<u32>,
+    /// The best run by the paper's rule, if any run succeeded.
+    pub best: Option<u32>,
+    /// The best run's `[length, smoothness, safety]`.
+    pub solution: Option<[f64; 3]>,
+    /// The best run's turning points.
+    #[cfg_attr(feature = "schema", schema(value_type = Option<Vec<crate::schema::PointSchema>>))]
+    pub path: Option<Vec<Point>>,
+}
+
+/// The Pareto fronts of every (world, planner) group present in `runs`.
+pub fn pareto_fronts(runs: &[RunRecord], set: MetricSet) -> Vec<Front> {
+    let mut out = Vec::new();
+    for (world, planner) in groups(runs) {
+        let members: Vec<&RunRecord> = runs
+            .iter()
+            .filter(|r| r.world == world && r.planner == planner)
+            .filter(|r| set.solution(r).is_some())
+            .collect();
+        let sols: Vec<[f64; 3]> = members.iter().filter_map(|r| set.solution(r)).collect();
+        let front = pareto_front(&sols, PAPER_SENSES).expect("solutions are finite");
+        let best = best_paper(&sols, &front);
+        out.push(Front {
+            world,
+            planner,
+            front: front.iter().map(|&i| members[i].run_index).collect(),
+            best: best.map(|i| members[i].run_index),
+            solution: best.map(|i| sols[i]),
+            path: best.map(|i| members[i].path.clone()),
+        });
+    }
+    out
+}
+
+/// (world, planner) pairs in first-seen order.
+fn groups(runs: &[RunRecord]) -> Vec<(String, String)> {
+    let mut seen: Vec<(String, String)> = Vec::new();
+    for r in runs {
+        if !seen.iter().any(|(w, p)| *w == r.world && *p == r.planner) {
+            seen.push((r.world.clone(), r.planner.clone()));
+        }
+    }
+    seen
+}
+
+/// A t-test's numbers, or why there are none.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
+pub struct TestResult {
+    /// t statistic.
+    pub t: Option<f64>,
+    /// Degrees of freedom.
+    pub df: Option<f64>,
+    /// Two-sided p-value.
+    pub p: Option<f64>,
+    /// Why the test could not be computed, if it could not.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub error: Option<String>,
+}
+
+impl From<Result<TTest, crate::analysis::StatsError>> for TestResult {
+    fn from(r: Result<TTest, crate::analysis::StatsError>) -> Self {
+        match r {
+            Ok(t) => TestResult {
+                t: Some(t.t),
+                df: Some(t.df),
+                p: Some(t.p),
+                error: None,
+            },
+            Err(e) => TestResult {
+                t: None,
+                df: None,
+                p: None,
+                error: Some(e.to_string()),
+            },
+        }
+    }
+}
+
+/// One row of the t-test table: the reference against one opponent on one metric.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
+pub struct TTestRow {
+    /// World name.
+    pub world: String,
+    /// `length`, `smoothness` or `safety` (the clearance in the exact set).
+    pub metric: &'static str,
+    /// The other planner.
+    pub opponent: String,
+    /// Mean of the reference's successful runs.
+    pub reference_mean: Option<f64>,
+    /// Their standard deviation.
+    pub reference_sd: Option<f64>,
+    /// Mean of the opponent's successful runs.
+    pub opponent_mean: Option<f64>,
+    /// Their standard deviation.
+    pub opponent_sd: Option<f64>,
+    /// Student's pooled test over all successful runs.
+    pub student: TestResult,
+    /// Welch's test over all successful runs.
+    pub welch: TestResult,
+    /// Paired test over the run indices both planners completed.
+    pub paired: TestResult,
+}
+
+/// How often the reference came out significantly better or worse.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
+pub struct TTestSummary {
+    /// The reference planner.
+    pub reference: String,
+    /// Significance level.
+    pub alpha: f64,
+    /// Number of (world, metric, opponent) comparisons.
+    pub tests: usize,
+    /// Comparisons where the reference is significantly better, per test kind.
+    pub better: KindCounts,
+    /// Comparisons where the reference is significantly worse, per test kind.
+    pub worse: KindCounts,
+    /// One line in the paper's words per test kind.
+    pub text: Vec<String>,
+}
+
+/// Counts per t-test kind.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
+pub struct KindCounts {
+    /// Student's pooled test.
+    pub student: usize,
+    /// Welch's test.
+    pub welch: usize,
+    /// The paired test.
+    pub paired: usize,
+}
+
+/// The t-test table and its summary.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
+pub struct TTests {
+    /// Metric set used.
+    pub metrics: MetricSet,
+    /// Reference planner.
+    pub reference: String,
+    /// One row per (world, metric, opponent).
+    pub rows: Vec<TTestRow>,
+    /// Counts of significant results.
+    pub summary: TTestSummary,
+}
+
+/// The worlds and the planners of `runs`, each once, in order of appearance.
+pub(crate) fn worlds_and_planners(runs: &[RunRecord]) -> (Vec<String>, Vec<String>) {
+    let mut worlds: Vec<String> = Vec::new();
+    let mut planners: Vec<String> = Vec::new();
+    for r in runs {
+        if !worlds.contains(&r.world) {
+            worlds.push(r.world.clone());
+        }
+        if !planners.contains(&r.planner) {
+            planners.push(r.planner.clone());
+        }
+    }
+    (worlds, planners)
+}
+
+/// (run index, solution) of one (world, planner)'s runs that reached the goal.
+pub(crate) fn solutions(
+    runs: &[RunRecord],
+    set: MetricSet,
+    world: &str,
+    planner: &str,
+) -> Vec<(u32, [f64; 3])> {
+    runs.iter()
+        .filter(|r| r.world == world && r.planner == planner)
+        .filter_map(|r| Some((r.run_index, set.solution(r)?)))
+        .collect()
+}
+
+/// What a paired test pairs, for reports (common random numbers, see `seed`).
+pub const PAIRING: &str = "paired tests pair run i of the reference with run i of the opponent \
+in the same world; each pair shares the world's noise draws (LiDAR, odometry: common random \
+numbers), while each planner's own random choices stay its own";
+
+/// Metric `k` of two groups' solutions: all of each, then the pairs of the run
+/// indices both have (for the paired tests).
+pub(crate) fn metric_samples(
+    refs: &[(u32, [f64; 3])],
+    opps: &[(u32, [f64; 3])],
+    k: usize,
+) -> (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>) {
+    let a: Vec<f64> = refs.iter().map(|(_, s)| s[k]).collect();
+    let b: Vec<f64> = opps.iter().map(|(_, s)| s[k]).collect();
+    let (pa, pb): (Vec<f64>, Vec<f64>) = refs
+        .iter()
+        .filter_map(|(i, s)| opps.iter().find(|(j, _)| j == i).map(|(_, o)| (s[k], o[k])))
+        .unzip();
+    (a, b, pa, pb)
+}
+
+/// (mean, sample sd) of a sample: none for no value, no sd for one.
+pub(crate) fn mean_sd(x: &[f64]) -> (Option<f64>, Option<f64>) {
+    match x.len() {
+        0 => (None, None),
+        1 => (Some(x[0]), None),
+        _ => {
+            let (m, v) = crate::analysis::ttest::mean_var(x);
+            (Some(m), Some(v.sqrt()))
+        }
+    }
+}
+
+/// t-tests of `reference` against every other planner, per world and metric.
+pub fn ttests(runs: &[RunRecord], set: MetricSet, reference: &str, alpha: f64) -> TTests {
+    let mut rows = Vec::new();
+    let (worlds, planners) = worlds_and_planners(runs);
+    let (mut better, mut worse) = (KindCounts::default(), KindCounts::default());
+    for world in &worlds {
+        let refs = solutions(runs, set, world, reference);
+        for opponent in planners.iter().filter(|p| *p != reference) {
+            let opps = solutions(runs, set, world, opponent);
+            for (k, metric) in METRICS.iter().enumerate() {
+                let (a, b, pa, pb) = metric_samples(&refs, &opps, k);
+                let (ma, sa) = mean_sd(&a);
+                let (mb, sb) = mean_sd(&b);
+                let row = TTestRow {
+                    world: world.clone(),
+                    metric,
+                    opponent: opponent.clone(),
+                    reference_mean: ma,
+                    reference_sd: sa,
+                    opponent_mean: mb,
+                    opponent_sd: sb,
+                    student: student(&a, &b).into(),
+                    welch: welch(&a, &b).into(),
+                    paired: paired(&pa, &pb).into(),
+                };
+                // Safety is maximised, length and smoothness minimised.
+                let reference_ahead = match (ma, mb) {
+                    (Some(x), Some(y)) if k == 2 => Some(x > y),
+                    (Some(x), Some(y)) => Some(x < y),
+                    _ => None,
+                };
+                let mut tally = |res: &TestResult, pick: fn(&mut KindCounts) -> &mut usize| {
+                    if let (Some(p), Some(ahead)) = (res.p, reference_ahead) {
+                        if p < alpha {
+                            *pick(if ahead { &mut better } else { &mut worse }) += 1;
+                        }
+                    }
+                };
+                tally(&row.student, |c| &mut c.student);
+                tally(&row.welch, |c| &mut c.welch);
+                tally(&row.paired, |c| &mut c.paired);
+                rows.push(row);
+            }
+        }
+    }
+    let n = rows.len();
+    let text = [
+        ("Student", better.student),
+        ("Welch", better.welch),
+        ("paired", better.paired),
+    ]
+    .iter()
+    .map(|(kind, k)| format!("{reference} better in {k} of {n} tests at alpha {alpha} ({kind})"))
+    .collect();
+    TTests {
+        metrics: set,
+        reference: reference.to_string(),
+        rows,
+        summary: TTestSummary {
+            reference: reference.to_string(),
+            alpha,
+            tests: n,
+            better,
+            worse,
+            text,
+        },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::metrics::{ExactMetrics, PaperMetrics};
+    use crate::run::RunStats;
+
+    fn record(planner: &str, i: u32, sol: [f64; 3], outcome: Outcome) -> RunRecord {
+        RunRecord {
+            world: "w".into(),
+            planner: planner.into(),
+            run_index: i,
+            seed: 1,
+            outcome,
+            path: vec![[0.0, 0.0], [sol[0], 0.0]],
+            trajectory: vec![],
+            paper: Some(PaperMetrics {
+                length: sol[0],
+                smoothness: sol[1],
+                safety: Some(sol[2]),
+            }),
+            exact: Some(ExactMetrics {
+                length: sol[0],
+                smoothness: sol[1],
+                max_turn: sol[1],
+                clearance: sol[2],
+                margin: sol[2] - 0.105,
+            }),
+            trajectory_exact: None,
+            oracle_length: None,
+            length_ratio: None,
+            sim_time_s: 1.0,
+            wall_ms: 1.0,
+            stats: RunStats::default(),
+        }
+    }
+
+    /// R's `sleep` data (SPEC §5) as the two planners' lengths: the table's Student,
+    /// Welch and paired p-values are R's.
+    #[test]
+    fn ttest_rows_carry_r_values() {
+        let a = [0.7, -1.6, -0.2, -1.2, -0.1, 3.4, 3.7, 0.8, 0.0, 2.0];
+        let b = [1.9, 0.8, 1.1, 0.1, -0.1, 4.4, 5.5, 1.6, 4.6, 3.4];
+        let mut runs = vec![];
+        for i in 0..10 {
+            runs.push(record(
+                "ref",
+                i,
+                [a[i as usize], 0.1 * f64::from(i), 1.0],
+                Outcome::Reached,
+            ));
+            runs.push(record(
+                "other",
+                i,
+                [b[i as usize], 0.1 * f64::from(i), 1.0],
+                Outcome::Reached,
+            ));
+        }
+        let t = ttests(&runs, MetricSet::Paper, "ref", 0.05);
+        let row = t.rows.iter().find(|r| r.metric == "length").unwrap();
+        assert!((row.student.p.unwrap() - 0.0791867).abs() < 1e-6);
+        assert!((row.welch.p.unwrap() - 0.0793941).abs() < 1e-6);
+        assert!((row.paired.p.unwrap() - 0.00283289).abs() < 1e-6);
+        // Lengths are minimised: "ref" is shorter, significantly so only when paired.
+        assert_eq!(t.summary.better.paired, 1);
+        assert_eq!(t.summary.better.student, 0);
+        // Identical smoothness and safety: p = 1 for the unpaired tests, and the
+        // paired test reports its zero-variance case instead of a NaN.
+        let s = t.rows.iter().find(|r| r.metric == "safety").unwrap();
+        assert_eq!(s.student.p, Some(1.0));
+        assert_eq!(t.summary.tests, 3);
+    }
+
+    #[test]
+    fn fronts_keep_only_successful_runs_and_pick_the_safest() {
+        let runs = vec![
+            record("p", 0, [13.0, 0.2, 0.9], Outcome::Reached),
+            record("p", 1, [14.0, 0.1, 1.2], Outcome::Reached),
+            record("p", 2, [15.0, 0.3, 0.8], Outcome::Reached),
+            record("p", 3, [10.0, 0.0, 2.0], Outcome::Collision),
+        ];
+        let f = &pareto_fronts(&runs, MetricSet::Paper)[0];
+        assert_eq!(f.front, vec![0, 1]);
+        assert_eq!(f.best, Some(1));
+        assert_eq!(f.solution, Some([14.0, 0.1, 1.2]));
+    }
+}

@@ -1,0 +1,65 @@
+//! pathlab-core: the domain of pathlab, with no I/O, no async and no global state.
+//!
+//! The service crate (`pathlab`: store, worker, REST, gRPC, CLI) translates and
+//! calls in; nothing here knows it exists. Its normal dependencies are the
+//! numerical and parsing crates only: no tokio, sqlx, axum, tonic, hyper,
+//! tracing-subscriber, prometheus-client or utoipa (the last behind the `schema`
+//! feature, which only the service turns on, for its OpenAPI document).
+//!
+//! # Layout
+//!
+//! * [`burger`]: the robot's physical figures (SPEC §2).
+//! * [`geometry`]: points, oriented boxes, circles, exact distances (via `parry2d`).
+//! * [`world`]: the world model, its validation, and the built-in worlds.
+//! * [`import`]: Gazebo SDF and Moving AI importers, text in, world out; ROS
+//!   map_server maps (YAML + PGM/PNG bytes) into occupancy maps.
+//! * [`metrics`]: the paper's metrics and the exact ones (SPEC §3).
+//! * [`occupancy`]: occupancy maps shaped like ROS's `nav_msgs/OccupancyGrid`.
+//! * [`paths`]: path queries on them: exact distance-transform inflation, a grid
+//!   search, line-of-sight shortening; incremental sessions (D* Lite repairs as
+//!   the map changes).
+//! * [`analysis`]: Pareto fronts, the paper's best rule, t-tests, rank tests,
+//!   effect sizes, intervals.
+//! * [`grid`]: the 8-connected occupancy grid, rasterised from a world or a map.
+//! * [`search`]: A*, Fringe Search, D* Lite and Jump Point Search, one file each,
+//!   one signature.
+//! * [`visibility`]: exact shortest paths among boxes and circles (the oracle).
+//! * [`seed`]: per-run random generators derived from the run's identity.
+//! * [`integral`]: JSON integers as JSON Schema counts them (`5.0` is 5).
+//! * [`sim`]: the robot: kinematics, controller, LiDAR, occupancy mapping.
+//! * [`planners`]: the `Planner` trait, PSOFS / PSOA / PSOD, grid baselines, oracle.
+//! * [`run`]: one run, the loop that ties robot, map and planner together.
+//! * [`experiment`]: worlds x planners x runs, Pareto fronts and t-test tables.
+//! * [`comparison`]: rank tests, effect sizes, intervals and Holm per world (SPEC §6).
+//! * [`paper`]: the paper's nine published best paths and solutions, as data.
+//! * [`barn`]: the BARN benchmark's reference paths (`.npy`) and score (SPEC §5).
+//! * [`profile`]: robot profiles (Burger, Jackal): each robot's simulation defaults.
+//!
+//! Each module has its own `thiserror` error type; only the service turns them
+//! into messages, exit codes, HTTP statuses and gRPC codes.
+
+#![warn(missing_docs)]
+
+pub mod analysis;
+pub mod barn;
+pub mod burger;
+pub mod comparison;
+pub mod experiment;
+pub mod geometry;
+pub mod grid;
+pub mod import;
+pub mod integral;
+pub mod metrics;
+pub mod occupancy;
+pub mod paper;
+pub mod paths;
+pub mod planners;
+pub mod profile;
+pub mod run;
+#[cfg(feature = "schema")]
+pub mod schema;
+pub mod search;
+pub mod seed;
+pub mod sim;
+pub mod visibility;
+pub mod world;

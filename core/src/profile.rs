@@ -1,0 +1,180 @@
+//! Robot profiles: each robot's simulation defaults (SPEC §2 for the Burger,
+//! §5 for the Jackal), which `params` then override field by field.
+//!
+//! Where SPEC is silent for the Jackal, the choices are named here:
+//! - accelerations 2.0 m/s² and 4.0 rad/s²: SPEC gives none; these sit within what
+//!   ROS navigation configurations of the Jackal use, and below its motor limits;
+//! - the LiDAR's noise σ = 0.02 m: the UST-10LX's ±40 mm accuracy read as 2σ;
+//! - safety margin 0.05 m, not SPEC's 0.1 m padding as such. BARN pads the Jackal's
+//!   0.42 x 0.33 m rectangle by 0.1 m, to 0.62 x 0.53 m. pathlab's robot is a disc
+//!   (it cannot turn a rectangle to pass a gap), the 0.27 m one that covers the
+//!   rectangle, so padding that disc by 0.1 m (0.37 m) would be stricter than BARN
+//!   in every direction: gaps under 0.74 m closed, where BARN's padded Jackal
+//!   passes 0.53 m head-on. The profile plans with 0.27 + 0.05 = 0.32 m, the padded
+//!   rectangle's half-length (0.31 m) rounded up: as cautious as BARN ahead, more
+//!   so sideways (0.265 m). `{"sim": {"safety_margin": 0.1}}` gives SPEC's figure
+//!   literally (README: both). The 0.30 m inflation radius is a cost gradient in
+//!   move_base's costmap, which pathlab's binary planning grid does not have, so it
+//!   is not added;
+//! - the 40 Hz LiDAR scans once per 20 Hz control step (the simulation's rate).
+
+use crate::run::Params;
+use crate::sim::SimConfig;
+use serde::{Deserialize, Serialize};
+
+/// A robot whose figures an experiment starts from.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
+#[serde(rename_all = "snake_case")]
+pub enum RobotProfile {
+    /// The TurtleBot3 Burger of the paper (SPEC §2): the default.
+    #[default]
+    Burger,
+    /// The Clearpath Jackal of BARN (SPEC §5).
+    Jackal,
+}
+
+impl RobotProfile {
+    /// The profile's name, as in JSON.
+    pub fn name(self) -> &'static str {
+        match self {
+            RobotProfile::Burger => "burger",
+            RobotProfile::Jackal => "jackal",
+        }
+    }
+
+    /// The profile's simulation settings.
+    pub fn sim(self) -> SimConfig {
+        match self {
+            RobotProfile::Burger => SimConfig::default(),
+            RobotProfile::Jackal => SimConfig {
+                footprint: 0.27,
+                safety_margin: 0.05,
+                max_speed: 0.5,
+                max_turn_rate: 1.57,
+                max_accel: 2.0,
+                max_turn_accel: 4.0,
+                beams: 1081,
+                lidar_fov_deg: 270.0,
+                range_min: 0.06,
+                range_max: 10.0,
+                scan_rate_hz: 40.0,
+                range_noise_sd: 0.02,
+                ..SimConfig::default()
+            },
+        }
+    }
+
+    /// The profile's parameters (planner settings are the same for every robot).
+    pub fn params(self) -> Params {
+        Params {
+            sim: self.sim(),
+            ..Params::default()
+        }
+    }
+
+    /// The profile's parameters with `overrides` (a params JSON object, as the
+    /// API and `--params` take it) laid over them field by field.
+    ///
+    /// ```
+    /// use pathlab_core::profile::RobotProfile;
+    /// let p = RobotProfile::Jackal
+    ///     .params_with(&serde_json::json!({"sim": {"max_speed": 0.3}}))
+    ///     .unwrap();
+    /// assert_eq!((p.sim.max_speed, p.sim.footprint), (0.3, 0.27));
+    /// ```
+    ///
+    /// An error names the field's path: `sim.max_speed: invalid type: ...`.
+    pub fn params_with(self, overrides: &serde_json::Value) -> Result<Params, String> {
+        self.params_under(overrides, "")
+    }
+
+    /// [`params_with`](Self::params_with) for overrides found at `root` in a larger
+    /// document (e.g. `params`), which the error's path then starts with.
+    pub fn params_under(self, overrides: &serde_json::Value, root: &str) -> Result<Params, String> {
+        let mut base = serde_json::to_value(self.params()).expect("params serialise");
+        merge(&mut base, overrides);
+        serde_path_to_error::deserialize(base).map_err(|e| {
+            let path = match (root, e.path().to_string()) {
+                (root, p) if p == "." => root.to_string(),
+                ("", p) => p,
+                (root, p) => format!("{root}.{p}"),
+            };
+            let inner = e.into_inner();
+            if path.is_empty() {
+                inner.to_string()
+            } else {
+                format!("{path}: {inner}")
+            }
+        })
+    }
+
+    /// The profile named `name` as in JSON; the empty name is the default (proto3
+    /// cannot tell an absent string from an empty one).
+    pub fn named(name: &str) -> Result<Self, String> {
+        match name {
+            "" => Ok(RobotProfile::default()),
+            _ => serde_json::from_value(serde_json::Value::String(name.into()))
+                .map_err(|_| format!("unknown robot {name:?}: expected \"burger\" or \"jackal\"")),
+        }
+    }
+}
+
+/// Lays `over` onto `base`: objects key by key, anything else replaced.
+fn merge(base: &mut serde_json::Value, over: &serde_json::Value) {
+    match (base, over) {
+        (serde_json::Value::Object(b), serde_json::Value::Object(o)) => {
+            for (k, v) in o {
+                match b.get_mut(k) {
+                    Some(slot) => merge(slot, v),
+                    None => {
+                        b.insert(k.clone(), v.clone());
+                    }
+                }
+            }
+        }
+        (b, o) => *b = o.clone(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_jackal_has_spec_section_5s_figures() {
+        let s = RobotProfile::Jackal.sim();
+        assert_eq!(
+            (s.footprint, s.max_speed, s.max_turn_rate),
+            (0.27, 0.5, 1.57)
+        );
+        assert_eq!(
+            (s.beams, s.range_min, s.range_max, s.scan_rate_hz),
+            (1081, 0.06, 10.0, 40.0)
+        );
+        assert_eq!(s.lidar_fov_deg, 270.0);
+        s.validate().unwrap();
+        assert_eq!(RobotProfile::Burger.params(), Params::default());
+    }
+
+    #[test]
+    fn overrides_lay_over_the_profile_and_errors_name_the_field() {
+        let p = RobotProfile::Jackal
+            .params_with(&serde_json::json!({"planner": {"population": 30}}))
+            .unwrap();
+        assert_eq!((p.planner.population, p.sim.beams), (30, 1081));
+        let e = RobotProfile::Jackal
+            .params_with(&serde_json::json!({"sim": {"colour": 1}}))
+            .unwrap_err();
+        assert!(e.contains("colour"), "{e}");
+        let e = RobotProfile::Jackal
+            .params_with(&serde_json::json!({"sim": {"max_speed": "fast"}}))
+            .unwrap_err();
+        assert!(e.starts_with("sim.max_speed: invalid type"), "{e}");
+        assert_eq!(RobotProfile::named(""), Ok(RobotProfile::Burger));
+        assert_eq!(RobotProfile::named("jackal"), Ok(RobotProfile::Jackal));
+        assert!(RobotProfile::named("husky")
+            .unwrap_err()
+            .contains("\"husky\""));
+    }
+}

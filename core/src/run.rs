@@ -1,0 +1,412 @@
+//! One run: a planner drives the simulated Burger from start to goal through a world
+//! it discovers with its LiDAR (SPEC §4).
+//!
+//! The loop, at the control rate: every `steps_per_scan` steps the LiDAR scans and
+//! the map is updated; if the segment to the current waypoint is now blocked in the
+//! known map the robot stops there and the planner decides again (as do baselines
+//! whose plan the change invalidated). Without a waypoint the planner is asked for
+//! one; the controller then drives toward it. The run ends when the robot is
+//! within the goal tolerance (`reached`), touches a box or the bounds in the true
+//! world (`collision`), the planner knows no way (`no_path`), the time limit passes
+//! (`timeout`), or it makes no progress toward the goal for `stuck_time` (`stuck`).
+//!
+//! The run's path (the paper's "path") is the start, each position at which the
+//! planner chose a new turning point, and the goal when reached.
+
+use crate::geometry::{dist, Point};
+use crate::metrics::{ExactMetrics, PaperMetrics, Scorer};
+use crate::planners::{self, PlanContext, PlannerConfig, PlannerStats};
+use crate::seed::{odometry_rng, run_rng, world_rng};
+use crate::sim::lidar;
+use crate::sim::map::KnownMap;
+use crate::sim::odometry::Odometry;
+use crate::sim::robot::Robot;
+use crate::sim::SimConfig;
+use crate::world::World;
+use serde::{Deserialize, Serialize};
+use std::time::Instant;
+
+/// Settings of a run: simulation and planner parameters.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
+#[serde(default, deny_unknown_fields)]
+pub struct Params {
+    /// Simulation settings.
+    pub sim: SimConfig,
+    /// Planner parameters.
+    pub planner: PlannerConfig,
+}
+
+impl Params {
+    /// Checks every setting; the error names the field.
+    pub fn validate(&self) -> Result<(), String> {
+        self.sim.validate()?;
+        self.planner.validate()
+    }
+}
+
+/// How a run ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
+#[serde(rename_all = "snake_case")]
+pub enum Outcome {
+    /// Within the goal tolerance.
+    Reached,
+    /// The footprint touched a box or the bounds.
+    Collision,
+    /// The simulated time limit passed.
+    Timeout,
+    /// No progress toward the goal for too long.
+    Stuck,
+    /// The planner knew no way to the goal.
+    NoPath,
+    /// The robot stopped where it believed the goal was, and it was not there
+    /// (only with odometry noise: its believed pose had drifted).
+    Missed,
+}
+
+impl Outcome {
+    /// The outcome's name, as in JSON.
+    pub fn name(self) -> &'static str {
+        match self {
+            Outcome::Reached => "reached",
+            Outcome::Collision => "collision",
+            Outcome::Timeout => "timeout",
+            Outcome::Stuck => "stuck",
+            Outcome::NoPath => "no_path",
+            Outcome::Missed => "missed",
+        }
+    }
+
+    /// Every way a run can fail, in the order reports list them.
+    pub const FAILURES: [Outcome; 5] = [
+        Outcome::Collision,
+        Outcome::Timeout,
+        Outcome::Stuck,
+        Outcome::NoPath,
+        Outcome::Missed,
+    ];
+}
+
+/// Counters of a run.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
+pub struct RunStats {
+    /// The planner's counters.
+    #[serde(flatten)]
+    pub planner: PlannerStats,
+    /// LiDAR scans taken.
+    pub scans: u32,
+    /// Control steps simulated.
+    pub steps: u64,
+    /// How far the believed pose was from the true one at the end (m); 0, and
+    /// left out of the JSON, without odometry noise.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub pose_error_m: f64,
+}
+
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
+}
+
+/// Everything one run produced.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
+pub struct RunRecord {
+    /// World name.
+    pub world: String,
+    /// Planner name.
+    pub planner: String,
+    /// Run index within its (world, planner) group.
+    pub run_index: u32,
+    /// Experiment seed.
+    pub seed: u64,
+    /// How it ended.
+    pub outcome: Outcome,
+    /// The turning points.
+    #[cfg_attr(feature = "schema", schema(value_type = Vec<crate::schema::PointSchema>))]
+    pub path: Vec<Point>,
+    /// The executed trajectory, `[t, x, y, θ]` at every scan.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub trajectory: Vec<[f64; 4]>,
+    /// The paper's metrics of the turning points (`None` if the path is degenerate).
+    pub paper: Option<PaperMetrics>,
+    /// The exact metrics of the turning points.
+    pub exact: Option<ExactMetrics>,
+    /// The exact metrics of the executed trajectory.
+    pub trajectory_exact: Option<ExactMetrics>,
+    /// The oracle's length at its clearance, if known.
+    pub oracle_length: Option<f64>,
+    /// Path length over oracle length.
+    pub length_ratio: Option<f64>,
+    /// Simulated time (s).
+    pub sim_time_s: f64,
+    /// Wall-clock time of the run (ms); the only field that varies between
+    /// identical runs.
+    pub wall_ms: f64,
+    /// Counters.
+    pub stats: RunStats,
+}
+
+/// Why a run could not start.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RunError {
+    /// A parameter is unusable; the message names it.
+    #[error("invalid parameter: {0}")]
+    Params(String),
+    /// The planner could not be built (unknown name, or the oracle finds no path).
+    #[error(transparent)]
+    Planner(#[from] crate::planners::CreateError),
+}
+
+/// The oracle's length for a world at the planner config's clearance, if a path exists.
+pub fn oracle_length(world: &World, cfg: &PlannerConfig) -> Option<f64> {
+    crate::visibility::shortest_path(world, cfg.oracle_clearance, world.start, world.goal)
+        .map(|p| p.length)
+}
+
+/// Runs one simulation. `oracle` is the world's oracle length, when the caller has
+/// it already (experiments compute it once per world).
+pub fn execute(
+    world: &World,
+    planner_name: &str,
+    seed: u64,
+    run_index: u32,
+    params: &Params,
+    oracle: Option<f64>,
+) -> Result<RunRecord, RunError> {
+    execute_as(
+        world,
+        planner_name,
+        planner_name,
+        seed,
+        run_index,
+        params,
+        oracle,
+    )
+}
+
+/// [`execute`], with the planner stream named `stream` instead of the planner (so a
+/// test can show that a planner's own draws are the only ones the name changes).
+fn execute_as(
+    world: &World,
+    planner_name: &str,
+    stream: &str,
+    seed: u64,
+    run_index: u32,
+    params: &Params,
+    oracle: Option<f64>,
+) -> Result<RunRecord, RunError> {
+    params.validate().map_err(RunError::Params)?;
+    params
+        .sim
+        .check_map_size(&world.bounds)
+        .map_err(RunError::Params)?;
+    let wall = Instant::now();
+    let cfg = &params.sim;
+    let mut planner = planners::create(planner_name, world, &params.planner)?;
+    // The planner's own choices, and the world's noise shared by every planner's
+    // run `run_index` (common random numbers: see `seed`).
+    let mut rng = run_rng(seed, &world.name, stream, run_index);
+    let mut world_noise = world_rng(seed, &world.name, run_index);
+    let mut odometry_noise = odometry_rng(seed, &world.name, run_index);
+    let odometry = Odometry::new(cfg);
+    let mut map = KnownMap::new(&world.bounds, cfg);
+    let heading = (world.goal[1] - world.start[1]).atan2(world.goal[0] - world.start[0]);
+    // `robot` is the truth; `believed` is the pose the robot knows (the same
+    // without odometry noise). The robot maps, plans and steers from its belief;
+    // collisions, progress and the goal are judged on the truth.
+    let mut robot = Robot::at(world.start, heading);
+    let mut believed = robot;
+    let mut stats = RunStats::default();
+    let mut path = vec![world.start];
+    let mut trajectory = Vec::new();
+    let mut waypoint: Option<Point> = None;
+    let steps_per_scan = cfg.steps_per_scan();
+    let max_steps = (cfg.time_limit / cfg.dt).ceil() as u64;
+    let mut best_goal_dist = dist(world.start, world.goal);
+    let mut last_progress_t = 0.0;
+    let shapes: Vec<_> = world.shapes().copied().collect();
+    let lidar = lidar::Lidar::new(world, cfg);
+    let outcome = loop {
+        let t = stats.steps as f64 * cfg.dt;
+        let here = believed.position();
+        let truth = robot.position();
+        if stats.steps % steps_per_scan == 0 {
+            let mut scan = lidar.scan(truth, robot.theta, &mut world_noise);
+            if odometry.is_some() {
+                scan = scan.seen_from(here, believed.theta);
+            }
+            stats.scans += 1;
+            trajectory.push([t, robot.x, robot.y, robot.theta]);
+            if map.integrate(&scan) {
+                if let Some(wp) = waypoint {
+                    if !map.segment_clear(here, wp) || planner.plan_invalidated(&map, here) {
+                        waypoint = None;
+                        stats.planner.replans += 1;
+                    }
+                }
+            }
+        }
+        if dist(here, world.goal) <= cfg.goal_tolerance {
+            // The robot stops where it believes the goal is.
+            break if dist(truth, world.goal) <= cfg.goal_tolerance {
+                Outcome::Reached
+            } else {
+                Outcome::Missed
+            };
+        }
+        if stats.steps >= max_steps {
+            break Outcome::Timeout;
+        }
+        let d_goal = dist(truth, world.goal);
+        if d_goal < best_goal_dist - 0.05 {
+            best_goal_dist = d_goal;
+            last_progress_t = t;
+        } else if t - last_progress_t > cfg.stuck_time {
+            break Outcome::Stuck;
+        }
+        if waypoint.is_none() {
+            if stats.planner.decisions >= cfg.max_decisions {
+                break Outcome::Stuck;
+            }
+            let mut ctx = PlanContext {
+                robot: believed,
+                goal: world.goal,
+                map: &map,
+                sim: cfg,
+                rng: &mut rng,
+                stats: &mut stats.planner,
+            };
+            match planner.decide(&mut ctx) {
+                planners::Decision::Waypoint(p) => {
+                    if path.last() != Some(&truth) {
+                        path.push(truth);
+                    }
+                    waypoint = Some(p);
+                }
+                planners::Decision::NoPath => break Outcome::NoPath,
+            }
+        }
+        let wp = waypoint.expect("set above");
+        if dist(here, wp) <= cfg.waypoint_tolerance {
+            waypoint = None;
+            continue;
+        }
+        let (v, w) = believed.command_toward(wp, cfg);
+        let before = robot;
+        robot.step(v, w, cfg);
+        match &odometry {
+            Some(o) => o.update(&mut believed, &before, &robot, &mut odometry_noise),
+            None => believed = robot,
+        }
+        stats.steps += 1;
+        let p = robot.position();
+        let collided = world.bounds.inner_distance(p) < cfg.footprint
+            || shapes
+                .iter()
+                .any(|b| b.signed_distance_to_point(p) < cfg.footprint);
+        if collided {
+            break Outcome::Collision;
+        }
+    };
+    stats.pose_error_m = dist(believed.position(), robot.position());
+    let end = robot.position();
+    if path.last() != Some(&end) {
+        path.push(end);
+    }
+    if outcome == Outcome::Reached && path.last() != Some(&world.goal) {
+        path.push(world.goal);
+    }
+    let t_end = stats.steps as f64 * cfg.dt;
+    if trajectory.last().is_none_or(|last| last[0] != t_end) {
+        trajectory.push([t_end, robot.x, robot.y, robot.theta]);
+    }
+    let scorer = Scorer::with_footprint(world, cfg.footprint);
+    let paper = scorer.paper(&path).ok();
+    let exact = scorer.exact(&path).ok();
+    let traj_points: Vec<Point> = trajectory.iter().map(|s| [s[1], s[2]]).collect();
+    let trajectory_exact = scorer.exact(&traj_points).ok();
+    let length_ratio = match (oracle, &paper) {
+        (Some(o), Some(m)) if o > 0.0 => Some(m.length / o),
+        _ => None,
+    };
+    Ok(RunRecord {
+        world: world.name.clone(),
+        planner: planner_name.to_string(),
+        run_index,
+        seed,
+        outcome,
+        path,
+        trajectory,
+        paper,
+        exact,
+        trajectory_exact,
+        oracle_length: oracle,
+        length_ratio,
+        sim_time_s: t_end,
+        wall_ms: wall.elapsed().as_secs_f64() * 1e3,
+        stats,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::world::builtin;
+
+    /// Common random numbers: the sensor noise of run i is the world's, not the
+    /// planner's. A* draws nothing of its own, so naming its planner stream
+    /// differently must change nothing, while another run index (other noise)
+    /// must change the run.
+    #[test]
+    fn sensor_noise_is_shared_by_planners() {
+        let world = builtin("medium").unwrap();
+        let params = Params::default();
+        let run = |stream: &str, index: u32| {
+            let r = execute_as(&world, "astar", stream, 3, index, &params, None).unwrap();
+            (r.path, r.trajectory)
+        };
+        let a = run("astar", 0);
+        assert_eq!(
+            a,
+            run("psofs", 0),
+            "the planner's name changed the sensor noise"
+        );
+        assert_ne!(
+            a,
+            run("astar", 1),
+            "the run index did not change the sensor noise"
+        );
+    }
+
+    /// With odometry noise the robot stops where it believes the goal is, and the
+    /// run is judged on where it truly is: reached within the tolerance, missed
+    /// beyond it. Without noise the belief is the truth.
+    #[test]
+    fn odometry_noise_is_judged_on_the_true_pose() {
+        let world = builtin("easy").unwrap();
+        let mut params = Params::default();
+        for i in 0..4 {
+            let r = execute(&world, "astar", 1, i, &params, None).unwrap();
+            assert_eq!((r.outcome, r.stats.pose_error_m), (Outcome::Reached, 0.0));
+        }
+        params.sim.odometry_translation_noise = 0.02;
+        params.sim.odometry_heading_noise = 0.03;
+        params.sim.odometry_turn_noise = 0.05;
+        let mut outcomes = Vec::new();
+        for i in 0..8 {
+            let r = execute(&world, "astar", 1, i, &params, None).unwrap();
+            let end = r.trajectory.last().unwrap();
+            let off = dist([end[1], end[2]], world.goal);
+            assert!(r.stats.pose_error_m > 0.0, "run {i}");
+            match r.outcome {
+                Outcome::Reached => assert!(off <= params.sim.goal_tolerance, "run {i}: {off}"),
+                Outcome::Missed => assert!(off > params.sim.goal_tolerance, "run {i}: {off}"),
+                _ => {}
+            }
+            outcomes.push(r.outcome);
+        }
+        assert!(outcomes.contains(&Outcome::Missed), "{outcomes:?}");
+    }
+}

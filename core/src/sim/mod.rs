@@ -1,0 +1,294 @@
+//! The Burger simulation: kinematics, LiDAR and mapping (SPEC §2).
+//!
+//! * [`robot`]: differential-drive kinematics with speed and acceleration limits,
+//!   and the waypoint controller.
+//! * [`lidar`]: the LDS-01 ray-cast against the true world, with Gaussian noise.
+//! * [`map`]: the robot's own map: a log-odds occupancy grid built from scans, and
+//!   the inflated planning grid derived from it.
+//! * [`odometry`]: the pose the robot believes it has, from noisy wheel odometry
+//!   (off by default: the belief is the truth).
+//!
+//! The run loop that ties them to a planner lives in [`crate::run`].
+
+pub mod lidar;
+pub mod map;
+pub mod odometry;
+pub mod robot;
+
+use crate::burger;
+use serde::{Deserialize, Serialize};
+
+/// The most cells the robot's map may have (about 64 bytes each across the map
+/// and an incremental search): 100 m x 100 m at 0.05 m.
+pub const MAX_MAP_CELLS: f64 = 4_000_000.0;
+
+/// The largest value of any simulation or planner quantity (seconds, metres,
+/// rates, gains): far beyond any robot, and small enough that products of two stay
+/// finite.
+pub const MAX_QUANTITY: f64 = 1e6;
+
+/// Every simulation setting, with the Burger's figures as defaults.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
+#[serde(default, deny_unknown_fields)]
+pub struct SimConfig {
+    /// Integration and control step (s); 20 Hz as in the paper's code.
+    #[cfg_attr(feature = "schema", schema(exclusive_minimum = 0.0, maximum = 1e6))]
+    pub dt: f64,
+    /// LiDAR scans per second.
+    #[cfg_attr(feature = "schema", schema(exclusive_minimum = 0.0, maximum = 1e6))]
+    pub scan_rate_hz: f64,
+    /// LiDAR beams per scan, evenly spaced over 360°.
+    #[cfg_attr(feature = "schema", schema(minimum = 1, maximum = 4096))]
+    #[serde(deserialize_with = "crate::integral::unsigned")]
+    pub beams: usize,
+    /// Minimum valid range (m).
+    #[cfg_attr(feature = "schema", schema(minimum = 0.0, maximum = 1e6))]
+    pub range_min: f64,
+    /// Maximum range (m).
+    #[cfg_attr(feature = "schema", schema(exclusive_minimum = 0.0, maximum = 1e6))]
+    pub range_max: f64,
+    /// Standard deviation of the range noise (m).
+    #[cfg_attr(feature = "schema", schema(minimum = 0.0, maximum = 1e6))]
+    pub range_noise_sd: f64,
+    /// Occupancy grid cell size (m).
+    #[cfg_attr(feature = "schema", schema(exclusive_minimum = 0.0, maximum = 1e6))]
+    pub map_resolution: f64,
+    /// Log-odds added to a cell a beam ends in.
+    #[cfg_attr(
+        feature = "schema",
+        schema(exclusive_minimum = 0.0, maximum = 3.4028235e38)
+    )]
+    pub log_odds_hit: f32,
+    /// Log-odds added to a cell a beam passes through (negative).
+    #[cfg_attr(feature = "schema", schema(exclusive_maximum = 0.0, minimum = -3.4028235e38))]
+    pub log_odds_miss: f32,
+    /// Log-odds above which a cell counts as occupied.
+    #[cfg_attr(feature = "schema", schema(minimum = -3.4028235e38, maximum = 3.4028235e38))]
+    pub log_odds_occupied: f32,
+    /// Clamp for log-odds, both signs.
+    #[cfg_attr(
+        feature = "schema",
+        schema(exclusive_minimum = 0.0, maximum = 3.4028235e38)
+    )]
+    pub log_odds_clamp: f32,
+    /// Robot footprint radius (m), at most 5.
+    #[cfg_attr(feature = "schema", schema(exclusive_minimum = 0.0, maximum = 5.0))]
+    pub footprint: f64,
+    /// Extra clearance the planners keep beyond the footprint (m): occupied cells
+    /// are inflated by `footprint + safety_margin`. At most 5: the inflation disc
+    /// is drawn around every occupied cell, so its cost grows with the square of
+    /// the radius (a run took 9 s at 50 m, in a debug build).
+    #[cfg_attr(feature = "schema", schema(minimum = 0.0, maximum = 5.0))]
+    pub safety_margin: f64,
+    /// Maximum linear speed (m/s).
+    #[cfg_attr(feature = "schema", schema(exclusive_minimum = 0.0, maximum = 1e6))]
+    pub max_speed: f64,
+    /// Maximum angular speed (rad/s).
+    #[cfg_attr(feature = "schema", schema(exclusive_minimum = 0.0, maximum = 1e6))]
+    pub max_turn_rate: f64,
+    /// Linear acceleration limit (m/s²).
+    #[cfg_attr(feature = "schema", schema(exclusive_minimum = 0.0, maximum = 1e6))]
+    pub max_accel: f64,
+    /// Angular acceleration limit (rad/s²).
+    #[cfg_attr(feature = "schema", schema(exclusive_minimum = 0.0, maximum = 1e6))]
+    pub max_turn_accel: f64,
+    /// Distance to the goal that counts as arrival (m).
+    #[cfg_attr(feature = "schema", schema(exclusive_minimum = 0.0, maximum = 1e6))]
+    pub goal_tolerance: f64,
+    /// Distance to a waypoint that counts as reaching it (m).
+    #[cfg_attr(feature = "schema", schema(exclusive_minimum = 0.0, maximum = 1e6))]
+    pub waypoint_tolerance: f64,
+    /// Heading error above which the robot turns on the spot (rad).
+    #[cfg_attr(feature = "schema", schema(exclusive_minimum = 0.0, maximum = 1e6))]
+    pub turn_in_place: f64,
+    /// Proportional gain from heading error to turn rate (1/s).
+    #[cfg_attr(feature = "schema", schema(exclusive_minimum = 0.0, maximum = 1e6))]
+    pub heading_gain: f64,
+    /// Distance from a waypoint at which the robot starts to slow down (m).
+    #[cfg_attr(feature = "schema", schema(exclusive_minimum = 0.0, maximum = 1e6))]
+    pub slow_radius: f64,
+    /// Simulated time limit (s).
+    #[cfg_attr(feature = "schema", schema(exclusive_minimum = 0.0, maximum = 1e6))]
+    pub time_limit: f64,
+    /// A run with no 0.05 m of progress toward the goal for this long is stuck (s).
+    #[cfg_attr(feature = "schema", schema(exclusive_minimum = 0.0, maximum = 1e6))]
+    pub stuck_time: f64,
+    /// Most planner decisions per run before the run counts as stuck.
+    #[cfg_attr(feature = "schema", schema(minimum = 1, maximum = 4294967295_u64))]
+    #[serde(deserialize_with = "crate::integral::unsigned")]
+    pub max_decisions: u32,
+    /// The LiDAR's field of view (degrees), centred on the heading: 360 (the
+    /// default, the LDS-01) sees all around; less leaves what is behind unseen.
+    #[cfg_attr(feature = "schema", schema(exclusive_minimum = 0.0, maximum = 360.0))]
+    pub lidar_fov_deg: f64,
+    /// Odometry noise on travel, m per √m driven (0: exact odometry, the
+    /// default). See [`odometry`].
+    #[cfg_attr(feature = "schema", schema(minimum = 0.0, maximum = 1.0))]
+    pub odometry_translation_noise: f64,
+    /// Odometry heading drift while driving, rad per √m (0: none, the default).
+    #[cfg_attr(feature = "schema", schema(minimum = 0.0, maximum = 1.0))]
+    pub odometry_heading_noise: f64,
+    /// Odometry heading noise while turning, rad per √rad (0: none, the default).
+    #[cfg_attr(feature = "schema", schema(minimum = 0.0, maximum = 1.0))]
+    pub odometry_turn_noise: f64,
+}
+
+impl Default for SimConfig {
+    fn default() -> Self {
+        SimConfig {
+            dt: 1.0 / burger::CONTROL_RATE_HZ,
+            scan_rate_hz: burger::LIDAR_RATE_HZ,
+            beams: burger::LIDAR_BEAMS,
+            range_min: burger::LIDAR_RANGE_MIN,
+            range_max: burger::LIDAR_RANGE_MAX,
+            range_noise_sd: burger::LIDAR_NOISE_SD,
+            map_resolution: 0.05,
+            log_odds_hit: 0.85,
+            log_odds_miss: -0.4,
+            log_odds_occupied: 0.6,
+            log_odds_clamp: 3.5,
+            footprint: burger::FOOTPRINT_RADIUS,
+            safety_margin: 0.15,
+            max_speed: burger::MAX_LINEAR_SPEED,
+            max_turn_rate: burger::MAX_ANGULAR_SPEED,
+            max_accel: burger::MAX_LINEAR_ACCEL,
+            max_turn_accel: burger::MAX_ANGULAR_ACCEL,
+            goal_tolerance: 0.1,
+            waypoint_tolerance: 0.05,
+            turn_in_place: 0.35,
+            heading_gain: 3.0,
+            slow_radius: 0.2,
+            time_limit: 600.0,
+            stuck_time: 60.0,
+            max_decisions: 2000,
+            lidar_fov_deg: 360.0,
+            odometry_translation_noise: 0.0,
+            odometry_heading_noise: 0.0,
+            odometry_turn_noise: 0.0,
+        }
+    }
+}
+
+impl SimConfig {
+    /// Checks that every setting is usable; the error names the field.
+    pub fn validate(&self) -> Result<(), String> {
+        let positive = [
+            ("dt", self.dt),
+            ("scan_rate_hz", self.scan_rate_hz),
+            ("range_max", self.range_max),
+            ("map_resolution", self.map_resolution),
+            ("footprint", self.footprint),
+            ("max_speed", self.max_speed),
+            ("max_turn_rate", self.max_turn_rate),
+            ("max_accel", self.max_accel),
+            ("max_turn_accel", self.max_turn_accel),
+            ("goal_tolerance", self.goal_tolerance),
+            ("waypoint_tolerance", self.waypoint_tolerance),
+            ("turn_in_place", self.turn_in_place),
+            ("heading_gain", self.heading_gain),
+            ("slow_radius", self.slow_radius),
+            ("time_limit", self.time_limit),
+            ("stuck_time", self.stuck_time),
+        ];
+        // Every quantity has a generous upper bound, so that no product of two of
+        // them overflows to infinity (and then to NaN) inside a run.
+        for (name, v) in positive {
+            if !(v.is_finite() && v > 0.0 && v <= MAX_QUANTITY) {
+                return Err(format!(
+                    "sim.{name} must be a number > 0 and at most {MAX_QUANTITY} (got {v})"
+                ));
+            }
+        }
+        for (name, v) in [
+            ("range_min", self.range_min),
+            ("range_noise_sd", self.range_noise_sd),
+            ("safety_margin", self.safety_margin),
+        ] {
+            if !(v.is_finite() && (0.0..=MAX_QUANTITY).contains(&v)) {
+                return Err(format!(
+                    "sim.{name} must be a number >= 0 and at most {MAX_QUANTITY} (got {v})"
+                ));
+            }
+        }
+        for (name, v) in [
+            (
+                "odometry_translation_noise",
+                self.odometry_translation_noise,
+            ),
+            ("odometry_heading_noise", self.odometry_heading_noise),
+            ("odometry_turn_noise", self.odometry_turn_noise),
+        ] {
+            if !(v.is_finite() && (0.0..=1.0).contains(&v)) {
+                return Err(format!("sim.{name} must be a number from 0 to 1 (got {v})"));
+            }
+        }
+        for (name, v) in [
+            ("footprint", self.footprint),
+            ("safety_margin", self.safety_margin),
+        ] {
+            if v > 5.0 {
+                return Err(format!("sim.{name} must be at most 5 m (got {v})"));
+            }
+        }
+        if !(self.lidar_fov_deg > 0.0 && self.lidar_fov_deg <= 360.0) {
+            return Err(format!(
+                "sim.lidar_fov_deg must be a number > 0 and at most 360 (got {})",
+                self.lidar_fov_deg
+            ));
+        }
+        if self.range_min >= self.range_max {
+            return Err("sim.range_min must be < sim.range_max".into());
+        }
+        if !(1..=4096).contains(&self.beams) {
+            return Err(format!(
+                "sim.beams must be in 1..=4096 (got {})",
+                self.beams
+            ));
+        }
+        if self.time_limit / self.dt > 1e7 {
+            return Err("sim.time_limit / sim.dt must be at most 10^7 steps".into());
+        }
+        for (name, v) in [
+            ("log_odds_hit", self.log_odds_hit),
+            ("log_odds_clamp", self.log_odds_clamp),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(format!("sim.{name} must be a finite number > 0 (got {v})"));
+            }
+        }
+        if !(self.log_odds_miss.is_finite() && self.log_odds_miss < 0.0) {
+            return Err("sim.log_odds_miss must be a finite number < 0".into());
+        }
+        if !self.log_odds_occupied.is_finite() {
+            return Err("sim.log_odds_occupied must be finite".into());
+        }
+        if self.max_decisions == 0 {
+            return Err("sim.max_decisions must be > 0".into());
+        }
+        Ok(())
+    }
+
+    /// Checks that the map of a world with these `bounds` fits [`MAX_MAP_CELLS`].
+    pub fn check_map_size(&self, bounds: &crate::world::Bounds) -> Result<(), String> {
+        let [w, h] = bounds.extent();
+        let cells = (w / self.map_resolution).ceil() * (h / self.map_resolution).ceil();
+        if cells > MAX_MAP_CELLS {
+            return Err(format!(
+                "a {w} m x {h} m world at sim.map_resolution {} m makes {cells} map cells; the limit is {MAX_MAP_CELLS}",
+                self.map_resolution
+            ));
+        }
+        Ok(())
+    }
+
+    /// Radius by which the planners inflate occupied cells (m).
+    pub fn inflation_radius(&self) -> f64 {
+        self.footprint + self.safety_margin
+    }
+
+    /// Control steps per LiDAR scan (at least 1).
+    pub fn steps_per_scan(&self) -> u64 {
+        ((1.0 / (self.scan_rate_hz * self.dt)).round() as u64).max(1)
+    }
+}

@@ -1,0 +1,95 @@
+//! `pathlab benchmark`: a benchmark suite by its own rules (BARN, SPEC §5).
+
+use super::args::ParamArgs;
+use super::files::{open_html, read_barn, write_html};
+use super::CliError;
+use clap::ValueEnum;
+use pathlab_core::run::RunRecord;
+use pathlab_core::world::World;
+use std::path::PathBuf;
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub(super) enum Suite {
+    /// The BARN benchmark (SPEC §5).
+    Barn,
+}
+
+/// Runs a benchmark suite: `barn DIR` runs every DIR/worlds/world_N.world
+/// (imported with --preset barn) against its DIR/path_files/path_N.npy by
+/// BARN's rules (success within 1 m of the goal, no collision, within 100 s;
+/// score = success x t_opt / clip(t, 2 t_opt, 8 t_opt)) and prints the
+/// per-planner summary and the per-world table, or --json. BARN's goal radius
+/// and time limit are applied over --params.
+#[derive(clap::Args, Debug)]
+pub(super) struct Args {
+    /// The suite.
+    #[arg(value_enum)]
+    suite: Suite,
+    /// The suite's directory (for barn: the layout of ../shared/data/barn/).
+    dir: PathBuf,
+    /// Comma-separated planners.
+    #[arg(long, default_value = "psofs,psoa,psod", value_delimiter = ',')]
+    planners: Vec<String>,
+    /// Runs per (world, planner).
+    #[arg(long, default_value_t = 10)]
+    runs: u32,
+    /// The experiment seed.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Worker threads (0: one per core).
+    #[arg(long, default_value_t = 0)]
+    threads: usize,
+    #[command(flatten)]
+    params: ParamArgs,
+    /// Print one JSON document: {"runs", "summary", "worlds"}.
+    #[arg(long)]
+    json: bool,
+    /// Also write the summary, the difficulty plot and the per-world table as
+    /// one self-contained HTML file.
+    #[arg(long)]
+    html: Option<PathBuf>,
+}
+
+pub(super) fn exec(a: Args) -> Result<(), CliError> {
+    let Suite::Barn = a.suite;
+    let robot = pathlab_core::profile::RobotProfile::from(a.params.robot);
+    let params = a.params.resolve()?;
+    let worlds = read_barn(&a.dir)?;
+    let html_file = open_html(a.html.as_deref())?;
+    let (report, records) = pathlab_core::barn::benchmark_with_records(
+        &worlds,
+        &a.planners,
+        a.runs,
+        a.seed,
+        params,
+        a.threads,
+    )?;
+    if let Some(file) = html_file {
+        // The first run of each (planner, ending) that failed, to plot.
+        let failing: Vec<(&World, &RunRecord)> = report
+            .failures
+            .iter()
+            .filter_map(|f| {
+                let run = records.iter().find(|r| {
+                    r.planner == f.planner
+                        && r.world == f.first_world
+                        && r.run_index == f.first_run_index
+                })?;
+                let world = worlds.iter().find(|w| w.world.name == run.world)?;
+                Some((&world.world, run))
+            })
+            .collect();
+        let doc =
+            crate::html::barn_document(&report, &failing, worlds.len(), a.runs, a.seed, robot);
+        write_html(file, &doc)?;
+    }
+    if a.json {
+        println!(
+            "{}",
+            serde_json::to_string(&report).expect("reports serialise")
+        );
+    } else {
+        print!("{}", crate::report::barn_text(&report, a.runs, a.seed));
+    }
+    Ok(())
+}

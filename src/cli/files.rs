@@ -1,0 +1,235 @@
+//! Files in and out: reading and importing worlds, maps and BARN's directory,
+//! and the `--html` files the reports are written to. The core's importers take
+//! text and bytes; opening the files is done here.
+
+use super::CliError;
+use pathlab_core::geometry::Point;
+use pathlab_core::import::{movingai, sdf, ImportError};
+use pathlab_core::world::{self, World};
+use std::path::Path;
+
+/// An `--html` file being written, opened before any work so that a bad path
+/// fails at once.
+pub(super) struct HtmlFile {
+    file: std::fs::File,
+    path: String,
+}
+
+pub(super) fn open_html(path: Option<&std::path::Path>) -> Result<Option<HtmlFile>, CliError> {
+    let Some(path) = path else { return Ok(None) };
+    let path = path.display().to_string();
+    match std::fs::File::create(&path) {
+        Ok(file) => Ok(Some(HtmlFile { file, path })),
+        Err(source) => Err(CliError::Write {
+            what: "--html",
+            path,
+            source,
+        }),
+    }
+}
+
+pub(super) fn write_html(mut out: HtmlFile, doc: &str) -> Result<(), CliError> {
+    use std::io::Write;
+    out.file
+        .write_all(doc.as_bytes())
+        .map_err(|source| CliError::Write {
+            what: "--html",
+            path: out.path,
+            source,
+        })
+}
+
+pub(super) fn read(path: &Path) -> Result<String, CliError> {
+    std::fs::read_to_string(path).map_err(|source| CliError::Read {
+        path: path.display().to_string(),
+        source,
+    })
+}
+
+/// The BARN worlds of `dir` (`worlds/world_N.world`, each with
+/// `path_files/path_N.npy`), in the order of N.
+pub(super) fn read_barn(dir: &Path) -> Result<Vec<pathlab_core::barn::BarnWorld>, CliError> {
+    use pathlab_core::import::sdf;
+    let worlds_dir = dir.join("worlds");
+    let entries = std::fs::read_dir(&worlds_dir).map_err(|source| CliError::Read {
+        path: worlds_dir.display().to_string(),
+        source,
+    })?;
+    let mut indexed = Vec::new();
+    for entry in entries {
+        let path = entry
+            .map_err(|source| CliError::Read {
+                path: worlds_dir.display().to_string(),
+                source,
+            })?
+            .path();
+        let stem = file_stem(&path);
+        let index = stem
+            .strip_prefix("world_")
+            .and_then(|n| n.parse::<u32>().ok())
+            .filter(|_| path.extension().is_some_and(|e| e == "world"));
+        if let Some(n) = index {
+            indexed.push((n, path));
+        }
+    }
+    if indexed.is_empty() {
+        return Err(CliError::Usage(format!(
+            "{} holds no world_N.world files",
+            worlds_dir.display()
+        )));
+    }
+    indexed.sort();
+    let mut out = Vec::new();
+    for (n, path) in indexed {
+        let name = format!("world_{n}");
+        let options = sdf::SdfOptions::chosen(
+            Some(sdf::Preset::Barn),
+            Some(name.clone()),
+            None,
+            None,
+            sdf::PoseSource::State,
+        );
+        let mut world =
+            sdf::import_sdf(&read(&path)?, &options).map_err(|source| CliError::Import {
+                path: path.display().to_string(),
+                source,
+            })?;
+        let npy = dir.join("path_files").join(format!("path_{n}.npy"));
+        world.reference_path = read_reference(&npy, &world)?;
+        out.push(pathlab_core::barn::BarnWorld::new(world).map_err(CliError::Usage)?);
+    }
+    Ok(out)
+}
+
+/// A ROS map_server map: the YAML file and the image it names (relative to it),
+/// named `name` or after the YAML file.
+pub(super) fn import_ros_map(
+    yaml_path: &Path,
+    name: Option<&str>,
+) -> Result<pathlab_core::occupancy::OccupancyMap, CliError> {
+    use pathlab_core::import::rosmap;
+    let text = read(yaml_path)?;
+    let wrap = |path: &Path| {
+        let path = path.display().to_string();
+        move |source| CliError::RosMap { path, source }
+    };
+    let yaml = rosmap::parse_yaml(&text).map_err(wrap(yaml_path))?;
+    let image_path = yaml_path
+        .parent()
+        .unwrap_or_else(|| Path::new("."))
+        .join(&yaml.image);
+    let bytes = std::fs::read(&image_path).map_err(|source| CliError::Read {
+        path: format!(
+            "{} (the image {} names)",
+            image_path.display(),
+            yaml_path.display()
+        ),
+        source,
+    })?;
+    let image = rosmap::decode_image(&bytes).map_err(wrap(&image_path))?;
+    let name = name.map_or_else(|| file_stem(yaml_path), str::to_string);
+    rosmap::occupancy(&yaml, &image, &name).map_err(wrap(yaml_path))
+}
+
+/// A BARN reference path from its `.npy` cells, between `world`'s start and goal.
+pub(super) fn read_reference(
+    npy: &Path,
+    world: &pathlab_core::world::World,
+) -> Result<Vec<Point>, CliError> {
+    let bytes = std::fs::read(npy).map_err(|source| CliError::Read {
+        path: npy.display().to_string(),
+        source,
+    })?;
+    let cells = pathlab_core::barn::read_npy_pairs(&bytes)
+        .map_err(|e| CliError::Usage(format!("{}: {e}", npy.display())))?;
+    Ok(pathlab_core::barn::reference_path(
+        &cells,
+        world.start,
+        world.goal,
+    ))
+}
+
+pub(super) fn file_stem(path: &Path) -> String {
+    path.file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "world".into())
+}
+
+pub(super) struct ImportOptions {
+    pub(super) name: Option<String>,
+    pub(super) start: Option<Point>,
+    pub(super) goal: Option<Point>,
+    pub(super) poses: sdf::PoseSource,
+    pub(super) cell_size: f64,
+    pub(super) preset: Option<sdf::Preset>,
+}
+
+impl Default for ImportOptions {
+    fn default() -> Self {
+        ImportOptions {
+            name: None,
+            start: None,
+            goal: None,
+            poses: sdf::PoseSource::State,
+            cell_size: 1.0,
+            preset: None,
+        }
+    }
+}
+
+/// Reads a world from a file, choosing the importer by extension.
+pub(super) fn import_file(path: &Path, o: &ImportOptions) -> Result<World, CliError> {
+    let text = read(path)?;
+    let ext = path.extension().map(|e| e.to_string_lossy().to_lowercase());
+    let wrap = |source| CliError::Import {
+        path: path.display().to_string(),
+        source,
+    };
+    let mut world = match ext.as_deref() {
+        Some("world") | Some("sdf") | Some("xml") => {
+            // Every BARN world is named "default": name it after its file.
+            let name = o
+                .name
+                .clone()
+                .or_else(|| o.preset.is_some().then(|| file_stem(path)));
+            let opts = sdf::SdfOptions::chosen(o.preset, name, o.start, o.goal, o.poses);
+            sdf::import_sdf(&text, &opts).map_err(wrap)?
+        }
+        Some("map") => {
+            let name = o.name.clone().unwrap_or_else(|| file_stem(path));
+            movingai::map_to_world(&text, &name, o.cell_size, o.start, o.goal).map_err(wrap)?
+        }
+        _ => World::from_json(&text).map_err(|e| wrap(ImportError::World(e)))?,
+    };
+    if ext.as_deref() == Some("json")
+        || !matches!(ext.as_deref(), Some("world" | "sdf" | "xml" | "map"))
+    {
+        if let Some(n) = &o.name {
+            world.name = n.clone();
+        }
+        if let Some(s) = o.start {
+            world.start = s;
+        }
+        if let Some(g) = o.goal {
+            world.goal = g;
+        }
+        world.validate(pathlab_core::burger::FOOTPRINT_RADIUS)?;
+    }
+    Ok(world)
+}
+
+/// A built-in world's name, or a file to import.
+pub(super) fn resolve_world(spec: &str) -> Result<World, CliError> {
+    if let Some(w) = world::builtin(spec) {
+        return Ok(w);
+    }
+    let path = Path::new(spec);
+    if !path.exists() {
+        let names: Vec<_> = world::builtin_names().collect();
+        return Err(CliError::Usage(format!(
+            "--world {spec:?} is neither a built-in world ({}) nor a file",
+            names.join(", ")
+        )));
+    }
+    import_file(path, &ImportOptions::default())
+}

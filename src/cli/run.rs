@@ -1,0 +1,43 @@
+//! `pathlab run`: one simulated run, printed as JSON.
+
+use super::args::ParamArgs;
+use super::files::resolve_world;
+use super::CliError;
+
+/// Runs one simulated run and prints it as JSON.
+#[derive(clap::Args, Debug)]
+pub(super) struct Args {
+    /// A built-in world name, a world JSON file, an SDF .world or a .map file.
+    #[arg(long)]
+    world: String,
+    /// The planner (psofs, psoa, psod, astar, fringe, dstar-lite, oracle).
+    #[arg(long, default_value = "psofs")]
+    planner: String,
+    /// The experiment seed.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// The run's index within its (world, planner) group.
+    #[arg(long, default_value_t = 0)]
+    run_index: u32,
+    #[command(flatten)]
+    params: ParamArgs,
+    /// Leave the trajectory out of the output.
+    #[arg(long)]
+    no_trajectory: bool,
+}
+
+pub(super) fn exec(a: Args) -> Result<(), CliError> {
+    let world = resolve_world(&a.world)?;
+    let params = a.params.resolve()?;
+    let oracle = pathlab_core::run::oracle_length(&world, &params.planner);
+    let mut record =
+        pathlab_core::run::execute(&world, &a.planner, a.seed, a.run_index, &params, oracle)?;
+    if a.no_trajectory {
+        record.trajectory.clear();
+    }
+    println!(
+        "{}",
+        serde_json::to_string(&record).expect("records serialise")
+    );
+    Ok(())
+}

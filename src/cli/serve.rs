@@ -1,0 +1,86 @@
+//! `pathlab serve`: the REST and gRPC service with its workers.
+
+use super::args::{cores, grace, init_logging, listen_address, LogFormat, QueueArgs};
+use super::CliError;
+
+/// Serves the REST API (under /v1) and the gRPC API, with a pool of workers
+/// running submitted experiments, on a SQLite file or a shared PostgreSQL.
+#[derive(clap::Args, Debug)]
+pub(super) struct Args {
+    /// HTTP listen address; port 0 (or just "0") picks a free port.
+    #[arg(long, default_value = "127.0.0.1:8080")]
+    http: String,
+    /// gRPC listen address; port 0 (or just "0") picks a free port.
+    #[arg(long, default_value = "127.0.0.1:50051")]
+    grpc: String,
+    /// The store: a SQLite file (or sqlite:PATH), sqlite::memory: for a
+    /// throwaway one, or postgres://... shared with other processes.
+    #[arg(long, env = "PATHLAB_DB", default_value = "pathlab.db")]
+    db: String,
+    /// Workers running experiment runs (default: one per core; 0: none,
+    /// an API-only process, with `pathlab worker` processes elsewhere).
+    #[arg(long)]
+    workers: Option<usize>,
+    #[command(flatten)]
+    queue: QueueArgs,
+    /// Bearer token required on every mutating request (POST; gRPC
+    /// CreateWorld, Submit, Cancel, Plan, Evaluate).
+    #[arg(long, env = "PATHLAB_TOKEN", hide_env_values = true)]
+    token: Option<String>,
+    /// Largest request body in bytes.
+    #[arg(long, default_value_t = 2 * 1024 * 1024)]
+    max_body_bytes: usize,
+    /// Largest map upload in bytes (POST /v1/maps, gRPC CreateMap): the
+    /// largest map, 16M cells, is about 64 MB as JSON.
+    #[arg(long, default_value_t = 80 * 1024 * 1024)]
+    max_map_bytes: usize,
+    /// Most runs one experiment may plan.
+    #[arg(long, default_value_t = 10_000)]
+    max_runs: u64,
+    /// Most runs waiting or running at once, over all experiments.
+    #[arg(long, default_value_t = 1_000_000)]
+    max_queued_runs: u64,
+    /// Most synchronous plans computing at once (more get 429).
+    #[arg(long, default_value_t = 16)]
+    max_concurrent_plans: usize,
+    /// Seconds a path session (gRPC Paths/Session) may wait for its client's
+    /// next message before the server ends it and frees its map cells.
+    #[arg(long, default_value_t = 300)]
+    session_idle_seconds: u64,
+    /// Seconds shutdown waits for runs in flight before it leaves them to the
+    /// next start.
+    #[arg(long, default_value_t = 30.0)]
+    shutdown_grace: f64,
+    /// Log as text lines or as JSON objects (one per line, on stderr).
+    #[arg(long, value_enum, default_value = "text")]
+    log_format: LogFormat,
+}
+
+pub(super) fn exec(a: Args) -> Result<(), CliError> {
+    let shutdown_grace = grace(a.shutdown_grace)?;
+    let policy = a.queue.policy()?;
+    init_logging(a.log_format);
+    let config = crate::server::ServeConfig {
+        http: listen_address(&a.http),
+        grpc: listen_address(&a.grpc),
+        db: a.db,
+        workers: a.workers.unwrap_or_else(cores),
+        policy,
+        token: a.token.filter(|t| !t.is_empty()),
+        limits: crate::api::Limits {
+            body_bytes: a.max_body_bytes,
+            map_body_bytes: a.max_map_bytes,
+            runs_per_experiment: a.max_runs,
+            queued_runs: a.max_queued_runs,
+            concurrent_plans: a.max_concurrent_plans,
+            session_idle: std::time::Duration::from_secs(a.session_idle_seconds),
+        },
+        shutdown_grace,
+    };
+    let runtime = tokio::runtime::Builder::new_multi_thread()
+        .enable_all()
+        .build()
+        .map_err(CliError::Runtime)?;
+    runtime.block_on(crate::server::serve(config))?;
+    Ok(())
+}

@@ -1,0 +1,426 @@
+//! The job queue over the `runs` table (the module comment of [`super`] gives
+//! the rules): claim, renew, finish, retry, release, and the start-up release of
+//! a dead process's runs.
+
+use super::{Backend, Result, Store, PROGRESS_CHANNEL};
+use pathlab_core::run::RunRecord;
+use sqlx::any::AnyRow;
+use sqlx::{AnyConnection, Row};
+use std::time::Duration;
+
+/// A run a worker has claimed.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Claim {
+    /// The run's row id.
+    pub id: i64,
+    /// Which claim of the run this is (1 for the first): the fencing token.
+    pub attempt: i64,
+    /// Its experiment.
+    pub experiment_id: String,
+    /// World id (= name).
+    pub world: String,
+    /// Planner name.
+    pub planner: String,
+    /// Run index.
+    pub run_index: u32,
+}
+
+/// How a worker process claims: its lease length, batch size and attempt limit.
+#[derive(Clone, Debug)]
+pub struct LeasePolicy {
+    /// How long a claim holds a run without a renewal.
+    pub ttl: Duration,
+    /// Runs taken per claim.
+    pub batch: u32,
+    /// Claims of one run before it ends `failed` (a panic or a lost lease each
+    /// spends one).
+    pub max_attempts: u32,
+}
+
+impl Default for LeasePolicy {
+    fn default() -> Self {
+        LeasePolicy {
+            ttl: Duration::from_secs(30),
+            batch: 2,
+            max_attempts: 3,
+        }
+    }
+}
+
+/// What returning a failed attempt to the queue did.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Retry {
+    /// Pending again, for another attempt.
+    Requeued,
+    /// That was its last attempt: the run ended `failed`.
+    Failed,
+    /// The claim no longer held the run (reclaimed or cancelled).
+    Lost,
+}
+
+impl Store {
+    /// Number of runs waiting or running, over all experiments.
+    pub async fn queued_runs(&self) -> Result<u64> {
+        let n: i64 =
+            sqlx::query_scalar("SELECT COUNT(*) FROM runs WHERE state IN ('pending', 'running')")
+                .fetch_one(&self.pool)
+                .await?;
+        Ok(n as u64)
+    }
+
+    /// Returns the runs a previous process left claimed to the queue (without
+    /// spending an attempt); SQLite only, whose file only this process can
+    /// have open. On PostgreSQL other processes may hold them: their leases
+    /// decide.
+    pub async fn release_running(&self) -> Result<u64> {
+        if self.backend == Backend::Postgres {
+            return Ok(0);
+        }
+        self.write(async |conn| {
+            Ok(sqlx::query(
+                "UPDATE runs SET state = 'pending', attempts = MAX(attempts - 1, 0),
+                     lease_owner = NULL, lease_expires = NULL
+                 WHERE state = 'running'",
+            )
+            .execute(&mut *conn)
+            .await
+            .map(|r| r.rows_affected())?)
+        })
+        .await
+    }
+
+    /// Claims up to `policy.batch` runs for `owner`, by the scheduling rule in the
+    /// module comment. Runs whose lease expired after their last attempt end
+    /// `failed` here instead.
+    pub async fn claim(&self, owner: &str, policy: &LeasePolicy) -> Result<Vec<Claim>> {
+        let batch = i64::from(policy.batch.max(1));
+        let ttl_ms = policy.ttl.as_millis().min(i64::MAX as u128) as i64;
+        self.write(async |conn| {
+            let mut ids: Vec<(i64, String)> = Vec::new();
+            // Lost leases first: their runs have waited longest.
+            let expired = sqlx::query(&format!(
+                "SELECT id, experiment_id, attempts, error FROM runs
+                 WHERE state = 'running' AND lease_expires < {now_ms}
+                 ORDER BY lease_expires LIMIT $1 {skip}",
+                now_ms = self.now_ms(),
+                skip = self.skip_locked()
+            ))
+            .bind(batch)
+            .fetch_all(&mut *conn)
+            .await?;
+            for r in &expired {
+                let id: i64 = r.get("id");
+                let experiment: String = r.get("experiment_id");
+                let attempts: i64 = r.get("attempts");
+                if attempts >= i64::from(policy.max_attempts) {
+                    let last: Option<String> = r.get("error");
+                    let error = format!(
+                        "gave up after {attempts} attempts: the worker running it stopped \
+                         renewing its lease{}",
+                        last.map(|e| format!(" (an earlier attempt: {e})"))
+                            .unwrap_or_default()
+                    );
+                    self.end_failed(conn, id, &experiment, &error).await?;
+                } else {
+                    ids.push((id, experiment));
+                }
+            }
+            if ids.is_empty() {
+                let open: Vec<String> = sqlx::query_scalar(
+                    "SELECT id FROM experiments
+                     WHERE cancelled_at IS NULL AND finished_at IS NULL
+                       AND EXISTS (SELECT 1 FROM runs
+                                   WHERE runs.experiment_id = experiments.id
+                                     AND runs.state = 'pending')
+                     ORDER BY priority DESC, claim_seq, created_at, id LIMIT 16",
+                )
+                .fetch_all(&mut *conn)
+                .await?;
+                for experiment in open {
+                    let pending: Vec<i64> = sqlx::query_scalar(&format!(
+                        "SELECT id FROM runs WHERE experiment_id = $1 AND state = 'pending'
+                         ORDER BY id LIMIT $2 {}",
+                        self.skip_locked()
+                    ))
+                    .bind(&experiment)
+                    .bind(batch)
+                    .fetch_all(&mut *conn)
+                    .await?;
+                    if !pending.is_empty() {
+                        ids.extend(pending.into_iter().map(|id| (id, experiment.clone())));
+                        break;
+                    }
+                }
+            }
+            let mut claims = Vec::with_capacity(ids.len());
+            let mut experiments: Vec<&str> = Vec::new();
+            for (id, experiment) in &ids {
+                let row = sqlx::query(&format!(
+                    "UPDATE runs SET state = 'running', attempts = attempts + 1,
+                         lease_owner = $1, lease_expires = {} + $2
+                     WHERE id = $3
+                     RETURNING id, attempts, experiment_id, world, planner, run_index",
+                    self.now_ms()
+                ))
+                .bind(owner)
+                .bind(ttl_ms)
+                .bind(*id)
+                .fetch_one(&mut *conn)
+                .await?;
+                claims.push(claim_row(&row));
+                if !experiments.contains(&experiment.as_str()) {
+                    experiments.push(experiment);
+                }
+            }
+            for experiment in experiments {
+                sqlx::query(&format!(
+                    "UPDATE experiments SET
+                         claim_seq = (SELECT COALESCE(MAX(claim_seq), 0) + 1 FROM experiments),
+                         started_at = COALESCE(started_at, {})
+                     WHERE id = $1",
+                    self.now()
+                ))
+                .bind(experiment)
+                .execute(&mut *conn)
+                .await?;
+            }
+            Ok(claims)
+        })
+        .await
+    }
+
+    /// Ends a run `failed` with `error` and counts it in its experiment.
+    async fn end_failed(
+        &self,
+        conn: &mut AnyConnection,
+        id: i64,
+        experiment: &str,
+        error: &str,
+    ) -> Result<()> {
+        sqlx::query(&format!(
+            "UPDATE runs SET state = 'failed', error = $1, finished_at = {},
+                 lease_owner = NULL, lease_expires = NULL
+             WHERE id = $2",
+            self.now()
+        ))
+        .bind(error)
+        .bind(id)
+        .execute(&mut *conn)
+        .await?;
+        self.count_finished(conn, experiment, false).await
+    }
+
+    /// Adds one finished run to an experiment's counters.
+    async fn count_finished(
+        &self,
+        conn: &mut AnyConnection,
+        experiment: &str,
+        done: bool,
+    ) -> Result<()> {
+        let (done, failed) = if done { (1i64, 0i64) } else { (0, 1) };
+        sqlx::query(&format!(
+            "UPDATE experiments SET done = done + $1, failed = failed + $2,
+                 finished_at = CASE WHEN done + failed + 1 >= planned THEN {}
+                                    ELSE finished_at END
+             WHERE id = $3",
+            self.now()
+        ))
+        .bind(done)
+        .bind(failed)
+        .bind(experiment)
+        .execute(&mut *conn)
+        .await?;
+        self.notify(conn, PROGRESS_CHANNEL, experiment).await
+    }
+
+    /// Extends the lease of every run `owner` holds; returns how many it holds.
+    pub async fn renew(&self, owner: &str, ttl: Duration) -> Result<u64> {
+        let ttl_ms = ttl.as_millis().min(i64::MAX as u128) as i64;
+        self.write(async |conn| {
+            Ok(sqlx::query(&format!(
+                "UPDATE runs SET lease_expires = {} + $1 WHERE lease_owner = $2 AND state = 'running'",
+                self.now_ms()
+            ))
+            .bind(ttl_ms)
+            .bind(owner)
+            .execute(&mut *conn)
+            .await
+            .map(|r| r.rows_affected())?)
+        })
+        .await
+    }
+
+    /// Stores a claimed run's result if the claim still holds the run (not
+    /// cancelled, not claimed again after its lease expired, not already
+    /// stored); returns whether it was stored.
+    pub async fn finish(
+        &self,
+        claim: &Claim,
+        result: &std::result::Result<RunRecord, String>,
+    ) -> Result<bool> {
+        let (state, outcome, record, trajectory, error) = match result {
+            Ok(r) => {
+                let mut without = r.clone();
+                let traj = std::mem::take(&mut without.trajectory);
+                (
+                    "done",
+                    Some(r.outcome.name()),
+                    Some(serde_json::to_string(&without).expect("records serialise")),
+                    Some(serde_json::to_string(&traj).expect("trajectories serialise")),
+                    None,
+                )
+            }
+            Err(e) => ("failed", None, None, None, Some(e.as_str())),
+        };
+        self.write(async |conn| {
+            let updated = sqlx::query(&format!(
+                "UPDATE runs SET state = $1, outcome = $2, record_json = $3,
+                     trajectory_json = $4, error = $5, finished_at = {},
+                     lease_owner = NULL, lease_expires = NULL
+                 WHERE id = $6 AND state = 'running' AND attempts = $7",
+                self.now()
+            ))
+            .bind(state)
+            .bind(outcome)
+            .bind(record)
+            .bind(trajectory)
+            .bind(error)
+            .bind(claim.id)
+            .bind(claim.attempt)
+            .execute(&mut *conn)
+            .await?;
+            if updated.rows_affected() == 0 {
+                return Ok(false);
+            }
+            self.count_finished(conn, &claim.experiment_id, result.is_ok())
+                .await?;
+            Ok(true)
+        })
+        .await
+    }
+
+    /// Ends a claimed run's attempt in `error` (a panic): pending again for
+    /// another attempt, or `failed` with the error after `max_attempts`.
+    pub async fn retry(&self, claim: &Claim, error: &str, max_attempts: u32) -> Result<Retry> {
+        self.write(async |conn| {
+            if claim.attempt >= i64::from(max_attempts) {
+                let held: Option<i64> = sqlx::query_scalar(
+                    "SELECT id FROM runs WHERE id = $1 AND state = 'running' AND attempts = $2",
+                )
+                .bind(claim.id)
+                .bind(claim.attempt)
+                .fetch_optional(&mut *conn)
+                .await?;
+                if held.is_none() {
+                    return Ok(Retry::Lost);
+                }
+                let error = format!("gave up after {} attempts: {error}", claim.attempt);
+                self.end_failed(conn, claim.id, &claim.experiment_id, &error)
+                    .await?;
+                return Ok(Retry::Failed);
+            }
+            let updated = sqlx::query(
+                "UPDATE runs SET state = 'pending', error = $1,
+                     lease_owner = NULL, lease_expires = NULL
+                 WHERE id = $2 AND state = 'running' AND attempts = $3",
+            )
+            .bind(error)
+            .bind(claim.id)
+            .bind(claim.attempt)
+            .execute(&mut *conn)
+            .await?;
+            Ok(if updated.rows_affected() == 1 {
+                Retry::Requeued
+            } else {
+                Retry::Lost
+            })
+        })
+        .await
+    }
+
+    /// Returns claimed runs that never started to the queue, without spending
+    /// their attempt (a worker shutting down with a batch half done).
+    pub async fn release(&self, claims: &[Claim]) -> Result<()> {
+        if claims.is_empty() {
+            return Ok(());
+        }
+        self.write(async |conn| {
+            for c in claims {
+                sqlx::query(
+                    "UPDATE runs SET state = 'pending', attempts = attempts - 1,
+                         lease_owner = NULL, lease_expires = NULL
+                     WHERE id = $1 AND state = 'running' AND attempts = $2",
+                )
+                .bind(c.id)
+                .bind(c.attempt)
+                .execute(&mut *conn)
+                .await?;
+            }
+            Ok(())
+        })
+        .await
+    }
+}
+
+fn claim_row(r: &AnyRow) -> Claim {
+    Claim {
+        id: r.get("id"),
+        attempt: r.get("attempts"),
+        experiment_id: r.get("experiment_id"),
+        world: r.get("world"),
+        planner: r.get("planner"),
+        run_index: r.get::<i64, _>("run_index") as u32,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::tests::rt;
+    use super::super::*;
+    use crate::job::{ExperimentSpec, Status};
+
+    #[test]
+    fn queue_claims_in_order_and_stores_each_run_once() {
+        rt().block_on(async {
+            let s = Store::open("sqlite::memory:").await.unwrap();
+            let one = LeasePolicy {
+                batch: 1,
+                ..LeasePolicy::default()
+            };
+            let new = |id: &str| NewExperiment {
+                id: id.into(),
+                spec: ExperimentSpec::new(vec!["easy".into()], vec!["astar".into()], 3),
+                worlds: vec![pathlab_core::world::builtin("easy").unwrap()],
+            };
+            s.insert_experiment(&new("e1"), 10).await.unwrap().unwrap();
+            // Over the queue limit: nothing stored.
+            assert_eq!(s.insert_experiment(&new("e2"), 5).await.unwrap(), Err(3));
+            assert!(s.experiment("e2").await.unwrap().is_none());
+            let c0 = s.claim("w", &one).await.unwrap().remove(0);
+            assert_eq!((c0.run_index, c0.attempt), (0, 1));
+            assert_eq!(
+                s.experiment("e1").await.unwrap().unwrap().status(),
+                Status::Running
+            );
+            assert!(s.finish(&c0, &Err("boom".into())).await.unwrap());
+            // A second store of the same claim is refused.
+            assert!(!s.finish(&c0, &Err("again".into())).await.unwrap());
+            let c1 = s.claim("w", &one).await.unwrap().remove(0);
+            assert_eq!(c1.run_index, 1);
+            // A crash leaves c1 running; the next start returns it to the queue
+            // without spending an attempt.
+            assert_eq!(s.release_running().await.unwrap(), 1);
+            let again = s.claim("w", &one).await.unwrap().remove(0);
+            assert_eq!((again.run_index, again.attempt), (1, 1));
+            let row = s.experiment("e1").await.unwrap().unwrap();
+            assert_eq!((row.planned, row.done, row.failed), (3, 0, 1));
+            assert_eq!(s.cancel("e1").await.unwrap(), CancelOutcome::Cancelled);
+            assert_eq!(s.cancel("e1").await.unwrap(), CancelOutcome::AlreadyFinal);
+            assert_eq!(s.cancel("nope").await.unwrap(), CancelOutcome::NotFound);
+            assert!(s.claim("w", &one).await.unwrap().is_empty());
+            assert_eq!(s.duplicate_runs("e1").await.unwrap(), 0);
+            assert!(s.writable());
+            assert_eq!(s.write_failures(), 0);
+        });
+    }
+}
