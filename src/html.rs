@@ -5,7 +5,9 @@
 
 use crate::job::ExperimentView;
 use crate::plots;
-use pathlab_core::experiment::{pareto_fronts, ttests, Experiment, MetricSet, TestResult, METRICS};
+use pathlab_core::experiment::{
+    pareto_fronts, ttests, Experiment, Metric, MetricSet, TestResult, METRICS,
+};
 use pathlab_core::run::{Outcome, RunRecord};
 use pathlab_core::world::World;
 use std::fmt::Write as _;
@@ -97,7 +99,7 @@ pub enum PlotKind<'a> {
     /// Paths of every planner in a world.
     Paths(&'a World),
     /// Box plots of a metric in a world.
-    Metric(&'a World, &'a str),
+    Metric(&'a World, Metric),
     /// A (world, planner) group's Pareto projections.
     Pareto(&'a World, &'a str),
 }
@@ -530,8 +532,8 @@ pub fn paper_report(report: &pathlab_core::paper::PaperReport, runs: u32, seed: 
         let _ = write!(
             out,
             "<tr><th>{} {}, {}</th>",
-            esc(what.metrics),
-            esc(what.metric),
+            esc(what.metrics.name()),
+            esc(what.metric.name()),
             esc(what.kind)
         );
         for t in &report.ttests {

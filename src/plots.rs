@@ -5,7 +5,7 @@
 //! Maps are drawn to scale: one metre is the same number of pixels on both axes,
 //! and the picture grows with the world's bounds (within limits).
 
-use pathlab_core::experiment::{pareto_fronts, MetricSet, METRICS};
+use pathlab_core::experiment::{pareto_fronts, Metric, MetricSet, METRICS};
 use pathlab_core::geometry::{OrientedBox, Shape};
 use pathlab_core::planners;
 use pathlab_core::run::RunRecord;
@@ -20,9 +20,6 @@ pub enum PlotError {
     /// of what.
     #[error("{0}")]
     NothingToPlot(String),
-    /// The metric is not one of `METRICS`.
-    #[error("metric {0:?} must be one of length, smoothness, safety")]
-    UnknownMetric(String),
     /// The drawing backend failed.
     #[error("drawing failed: {0}")]
     Draw(String),
@@ -660,14 +657,11 @@ pub fn pareto_svg(
 pub fn metrics_svg(
     runs: &[RunRecord],
     world: &str,
-    metric: &str,
+    metric: Metric,
     set: MetricSet,
     oracle: Option<f64>,
 ) -> Result<String> {
-    let k = METRICS
-        .iter()
-        .position(|m| *m == metric)
-        .ok_or_else(|| PlotError::UnknownMetric(metric.to_string()))?;
+    let k = metric.slot();
     let mut planners: Vec<String> = Vec::new();
     for r in runs.iter().filter(|r| r.world == world) {
         if !planners.contains(&r.planner) {
@@ -847,10 +841,11 @@ mod tests {
         for i in ["0", "1", "2"] {
             assert!(labels.contains(&i), "run {i} numbered: {labels:?}");
         }
-        let svg = metrics_svg(&runs, "easy", "length", MetricSet::Paper, Some(13.04)).unwrap();
+        let svg =
+            metrics_svg(&runs, "easy", Metric::Length, MetricSet::Paper, Some(13.04)).unwrap();
         let text: String = parse(&svg).descendants().filter_map(|n| n.text()).collect();
         assert!(text.contains("oracle 13.040 m"));
-        assert!(metrics_svg(&runs, "easy", "speed", MetricSet::Paper, None).is_err());
+        assert!(metrics_svg(&runs, "nowhere", Metric::Length, MetricSet::Paper, None).is_err());
         assert!(paths_svg(
             &pathlab_core::world::builtin("hard").unwrap(),
             &runs,

@@ -388,7 +388,7 @@ pub fn paper_text(report: &pathlab_core::paper::PaperReport) -> String {
         let (p, what) = match t.closest.map(|i| &t.ours[i]) {
             Some(o) => (
                 format!("{:.3e}", o.p.unwrap_or(f64::NAN)),
-                format!("{} {}, {}", o.metrics, o.metric, o.kind),
+                format!("{} {}, {}", o.metrics.name(), o.metric, o.kind),
             ),
             None => ("-".into(), "no test could be computed".into()),
         };

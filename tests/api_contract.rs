@@ -225,7 +225,7 @@ async fn the_experiment_list_pages_newest_first_with_filters_on(db: &str) {
             ..Default::default()
         },
         proto::ListExperimentsRequest {
-            status: "finished".into(),
+            status: 99,
             ..Default::default()
         },
         proto::ListExperimentsRequest {

@@ -352,6 +352,13 @@ fn reproduce_over_several_seeds_reports_verdict_stability() {
     let (code, _, err) = pathlab(&["reproduce", "--seed", "2", "--seeds", "1,2"]);
     assert_eq!(code, 2);
     assert!(err.contains("cannot be used with"), "{err}");
+    // A planner listed twice is refused as the API refuses it.
+    let (code, _, err) = pathlab(&["reproduce", "--runs", "1", "--planners", "psofs,psofs"]);
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        err.contains("planners[1] \"psofs\" is listed twice"),
+        "{err}"
+    );
 }
 
 /// `pathlab benchmark barn DIR` on two BARN worlds from `../shared/data/barn/`
@@ -393,19 +400,17 @@ fn benchmark_barn_scores_by_barns_rules() {
     assert_eq!(code, 0, "{err}");
     let served: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
     // The library over the same worlds.
-    use pathlab_core::import::sdf::{import_sdf, PoseSource, Preset, SdfOptions};
+    use pathlab_core::import::sdf::{import_sdf, Preset, SdfOptions};
     let worlds: Vec<pathlab_core::barn::BarnWorld> = [3, 297]
         .iter()
         .map(|n| {
             let text =
                 std::fs::read_to_string(dir.join(format!("worlds/world_{n}.world"))).unwrap();
-            let opts = SdfOptions::chosen(
-                Some(Preset::Barn),
-                Some(format!("world_{n}")),
-                None,
-                None,
-                PoseSource::State,
-            );
+            let opts = SdfOptions {
+                name: Some(format!("world_{n}")),
+                preset: Some(Preset::Barn),
+                ..SdfOptions::default()
+            };
             let mut world = import_sdf(&text, &opts).unwrap();
             let cells = pathlab_core::barn::read_npy_pairs(
                 &std::fs::read(dir.join(format!("path_files/path_{n}.npy"))).unwrap(),

@@ -337,4 +337,21 @@ fn several_seeds_repeat_the_single_seed_experiments() {
         twice.validate().unwrap_err().to_string(),
         "seeds[2] 1 is listed twice"
     );
+    // So are worlds and planners, by the experiment itself (the CLI and the API
+    // refuse them alike).
+    let planners = Experiment {
+        planners: vec!["psofs".into(), "astar".into(), "psofs".into()],
+        ..single(1)
+    };
+    assert_eq!(
+        planners.validate().unwrap_err().to_string(),
+        "planners[2] \"psofs\" is listed twice"
+    );
+    let mut worlds = single(1);
+    worlds.worlds.push(worlds.worlds[0].clone());
+    let e = worlds.validate().unwrap_err().to_string();
+    assert!(
+        e.starts_with("worlds[1] \"") && e.ends_with("is listed twice"),
+        "{e}"
+    );
 }

@@ -198,11 +198,15 @@ async fn grpc_mirrors_rest_and_the_library_on(db: &str) {
     let mut expected =
         pathlab_core::run::execute(&room, "astar", 4, 2, &Params::default(), oracle).unwrap();
     expected.trajectory.clear();
-    let mut got: RunRecord = serde_json::from_str(&run.record_json).unwrap();
+    let mut got: RunRecord = pathlab::api::grpc::run_in(run.clone()).unwrap();
     got.wall_ms = 0.0;
     expected.wall_ms = 0.0;
     assert_eq!(got, expected);
-    assert_eq!(run.outcome, "reached");
+    assert_eq!(run.outcome(), proto::Outcome::Reached);
+    assert_eq!(
+        run.stats.unwrap().decisions,
+        expected.stats.planner.decisions
+    );
     assert_eq!(
         run.path,
         expected.path.iter().map(|p| point(*p)).collect::<Vec<_>>()
@@ -235,10 +239,10 @@ async fn grpc_mirrors_rest_and_the_library_on(db: &str) {
             planners: vec!["astar".into(), "fringe".into()],
             runs: 3,
             seed: 5,
-            params_json: String::new(),
+            params: None,
             priority: 0,
             seeds: vec![5, 6],
-            robot: String::new(),
+            robot: 0,
         })
         .await
         .unwrap()
@@ -256,7 +260,7 @@ async fn grpc_mirrors_rest_and_the_library_on(db: &str) {
         seen.push(update.unwrap());
     }
     let last = seen.last().unwrap();
-    assert_eq!(last.status, "done");
+    assert_eq!(last.status(), proto::ExperimentStatus::Done);
     assert_eq!(last.progress.unwrap().done, 12);
     let done: Vec<u64> = seen.iter().map(|e| e.progress.unwrap().done).collect();
     assert!(done.windows(2).all(|w| w[0] < w[1]), "{done:?}");
@@ -283,17 +287,17 @@ async fn grpc_mirrors_rest_and_the_library_on(db: &str) {
     assert_eq!(runs.len(), 12);
     let records: Vec<RunRecord> = runs
         .iter()
-        .map(|r| serde_json::from_str(&r.record_json).unwrap())
+        .map(|r| pathlab::api::grpc::run_in(r.clone()).unwrap())
         .collect();
     let fronts = experiments
         .get_pareto_front(proto::ParetoRequest {
             id: submitted.id.clone(),
-            metrics: "exact".into(),
+            metrics: proto::MetricSet::Exact.into(),
         })
         .await
         .unwrap()
         .into_inner();
-    assert_eq!(fronts.metrics, "exact");
+    assert_eq!(fronts.metrics(), proto::MetricSet::Exact);
     let library = pareto_fronts(&records, MetricSet::Exact);
     assert_eq!(fronts.fronts.len(), library.len());
     for (g, l) in fronts.fronts.iter().zip(&library) {
@@ -309,7 +313,7 @@ async fn grpc_mirrors_rest_and_the_library_on(db: &str) {
     let t = experiments
         .get_t_tests(proto::TTestsRequest {
             id: submitted.id.clone(),
-            metrics: "paper".into(),
+            metrics: proto::MetricSet::Paper.into(),
             reference: "astar".into(),
         })
         .await
@@ -318,7 +322,10 @@ async fn grpc_mirrors_rest_and_the_library_on(db: &str) {
     let library = ttests(&records, MetricSet::Paper, "astar", 0.05);
     assert_eq!(t.rows.len(), library.rows.len());
     for (g, l) in t.rows.iter().zip(&library.rows) {
-        assert_eq!(g.metric, l.metric);
+        assert_eq!(
+            g.metric().as_str_name(),
+            format!("METRIC_{}", l.metric.name().to_uppercase())
+        );
         assert_eq!(g.opponent, l.opponent);
         assert_eq!(g.reference_mean, l.reference_mean);
         assert_eq!(g.welch.as_ref().unwrap().t, l.welch.t);
@@ -328,7 +335,7 @@ async fn grpc_mirrors_rest_and_the_library_on(db: &str) {
     let s = experiments
         .get_stats(proto::TTestsRequest {
             id: submitted.id.clone(),
-            metrics: "exact".into(),
+            metrics: proto::MetricSet::Exact.into(),
             reference: "astar".into(),
         })
         .await
@@ -338,8 +345,11 @@ async fn grpc_mirrors_rest_and_the_library_on(db: &str) {
     assert_eq!(s.rows.len(), library.rows.len());
     for (g, l) in s.rows.iter().zip(&library.rows) {
         assert_eq!(
-            (g.metric.as_str(), g.opponent.as_str()),
-            (l.metric, l.opponent.as_str())
+            (g.metric().as_str_name(), g.opponent.as_str()),
+            (
+                format!("METRIC_{}", l.metric.name().to_uppercase()).as_str(),
+                l.opponent.as_str()
+            )
         );
         assert_eq!(g.mann_whitney.map(|m| m.p), l.mann_whitney.map(|m| m.p));
         assert_eq!(g.a12, l.a12);
@@ -382,10 +392,7 @@ async fn grpc_mirrors_rest_and_the_library_on(db: &str) {
             planners: vec!["rrt".into()],
             runs: 1,
             seed: 1,
-            params_json: String::new(),
-            priority: 0,
-            seeds: vec![],
-            robot: String::new(),
+            ..Default::default()
         })
         .await
         .unwrap_err();
@@ -397,10 +404,14 @@ async fn grpc_mirrors_rest_and_the_library_on(db: &str) {
             planners: vec!["astar".into()],
             runs: 1,
             seed: 1,
-            params_json: r#"{"sim": {"dt": "fast"}}"#.into(),
-            priority: 0,
-            seeds: vec![],
-            robot: String::new(),
+            params: Some(proto::Params {
+                sim: Some(proto::SimParams {
+                    dt: Some(-1.0),
+                    ..Default::default()
+                }),
+                planner: None,
+            }),
+            ..Default::default()
         })
         .await
         .unwrap_err();
@@ -422,44 +433,58 @@ async fn grpc_mirrors_rest_and_the_library_on(db: &str) {
         bad_seeds.message()
     );
     assert!(
-        bad_params.message().contains("params_json.sim.dt"),
+        bad_params.message().contains("sim.dt must be a number > 0"),
         "{}",
         bad_params.message()
     );
-    // The robot: unknown names are refused; the Jackal's figures are stored,
-    // with params_json laid over them.
+    // The robot: an unknown one is refused; the Jackal's figures are stored,
+    // with the parameters laid over them.
     let bad_robot = experiments
         .submit(proto::SubmitRequest {
             worlds: vec!["room".into()],
             planners: vec!["astar".into()],
             runs: 1,
-            robot: "husky".into(),
+            robot: 7,
             ..Default::default()
         })
         .await
         .unwrap_err();
     assert_eq!(bad_robot.code(), Code::InvalidArgument);
-    assert!(bad_robot
-        .message()
-        .contains("robot: unknown robot \"husky\""));
+    assert!(
+        bad_robot.message().contains("robot 7 is not a Robot"),
+        "{}",
+        bad_robot.message()
+    );
     let jackal = experiments
         .submit(proto::SubmitRequest {
             worlds: vec!["room".into()],
             planners: vec!["astar".into()],
             runs: 1,
-            robot: "jackal".into(),
-            params_json: r#"{"sim": {"max_speed": 0.4}}"#.into(),
+            robot: proto::Robot::Jackal.into(),
+            params: Some(proto::Params {
+                sim: Some(proto::SimParams {
+                    max_speed: Some(0.4),
+                    ..Default::default()
+                }),
+                planner: None,
+            }),
             ..Default::default()
         })
         .await
         .unwrap()
         .into_inner();
-    let spec: serde_json::Value = serde_json::from_str(&jackal.spec_json).unwrap();
-    assert_eq!(spec["robot"], "jackal");
+    let spec = jackal.spec.unwrap();
+    assert_eq!(spec.robot(), proto::Robot::Jackal);
     let expect = pathlab_core::profile::RobotProfile::Jackal
         .params_with(&serde_json::json!({"sim": {"max_speed": 0.4}}))
         .unwrap();
-    let stored: Params = serde_json::from_value(spec["params"].clone()).unwrap();
+    // Every parameter comes back set, each the stored spec's.
+    let params = spec.params.unwrap();
+    let stored: Params = serde_json::from_value(serde_json::json!({
+        "sim": serde_json::to_value(params.sim.unwrap()).unwrap(),
+        "planner": serde_json::to_value(params.planner.unwrap()).unwrap(),
+    }))
+    .unwrap();
     assert_eq!(stored, expect);
     let too_many = experiments
         .submit(proto::SubmitRequest {
@@ -467,10 +492,7 @@ async fn grpc_mirrors_rest_and_the_library_on(db: &str) {
             planners: vec!["astar".into()],
             runs: 20_000,
             seed: 1,
-            params_json: String::new(),
-            priority: 0,
-            seeds: vec![],
-            robot: String::new(),
+            ..Default::default()
         })
         .await
         .unwrap_err();
@@ -517,10 +539,7 @@ async fn queue_full_is_resource_exhausted() {
             planners: vec!["astar".into()],
             runs: 4,
             seed: 1,
-            params_json: String::new(),
-            priority: 0,
-            seeds: vec![],
-            robot: String::new(),
+            ..Default::default()
         })
         .await
         .unwrap_err();
@@ -625,6 +644,108 @@ async fn health_and_both_reflection_versions_describe_every_service() {
     check_reflection!(tonic_reflection::pb::v1alpha);
 }
 
+/// With a token set, every method the server's reflection lists is called once
+/// without it, over the socket, with an empty message: exactly the methods that
+/// change something (all but `READ_ONLY_METHODS`) answer UNAUTHENTICATED, one
+/// layer deciding for every service, streams included.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn every_mutating_rpc_and_only_those_need_the_token() {
+    use pb::server_reflection_request::MessageRequest;
+    use pb::server_reflection_response::MessageResponse;
+    use tonic_reflection::pb::v1 as pb;
+    let server = Server::start("sqlite::memory:", &["--token", "t0k", "--workers", "0"]);
+    let ch = channel(&server).await;
+    let mut reflection = pb::server_reflection_client::ServerReflectionClient::new(ch.clone());
+    let ask = |m: MessageRequest| pb::ServerReflectionRequest {
+        host: String::new(),
+        message_request: Some(m),
+    };
+    let mut answers = reflection
+        .server_reflection_info(tokio_stream::iter(vec![
+            ask(MessageRequest::ListServices(String::new())),
+            ask(MessageRequest::FileContainingSymbol(
+                "pathlab.v1.Worlds".into(),
+            )),
+        ]))
+        .await
+        .unwrap()
+        .into_inner();
+    let Some(Ok(pb::ServerReflectionResponse {
+        message_response: Some(MessageResponse::ListServicesResponse(list)),
+        ..
+    })) = answers.next().await
+    else {
+        panic!("no service list");
+    };
+    let Some(Ok(pb::ServerReflectionResponse {
+        message_response: Some(MessageResponse::FileDescriptorResponse(files)),
+        ..
+    })) = answers.next().await
+    else {
+        panic!("no descriptor");
+    };
+    let file = files
+        .file_descriptor_proto
+        .iter()
+        .map(|b| prost_types::FileDescriptorProto::decode(b.as_slice()).unwrap())
+        .find(|f| f.package() == "pathlab.v1")
+        .unwrap();
+    let listed: Vec<&str> = list.service.iter().map(|s| s.name.as_str()).collect();
+    let mut called = 0;
+    for service in &file.service {
+        let full = format!("pathlab.v1.{}", service.name());
+        assert!(listed.contains(&full.as_str()), "{full} is not listed");
+        for method in &service.method {
+            let path = format!("/{full}/{}", method.name());
+            let mut grpc = tonic::client::Grpc::new(ch.clone());
+            grpc.ready().await.unwrap();
+            let codec = tonic_prost::ProstCodec::<(), ()>::default();
+            let route = tonic::codegen::http::uri::PathAndQuery::try_from(path.as_str()).unwrap();
+            // An empty message of any type is a valid (all-default) one.
+            let code = match (method.client_streaming(), method.server_streaming()) {
+                (false, false) => grpc
+                    .unary(Request::new(()), route, codec)
+                    .await
+                    .err()
+                    .map(|s| s.code()),
+                (false, true) => {
+                    match grpc.server_streaming(Request::new(()), route, codec).await {
+                        Err(s) => Some(s.code()),
+                        Ok(mut stream) => stream.get_mut().message().await.err().map(|s| s.code()),
+                    }
+                }
+                (true, _) => match grpc
+                    .streaming(Request::new(tokio_stream::iter(vec![()])), route, codec)
+                    .await
+                {
+                    Err(s) => Some(s.code()),
+                    Ok(mut stream) => stream.get_mut().message().await.err().map(|s| s.code()),
+                },
+            };
+            let guarded = !pathlab::api::grpc::READ_ONLY_METHODS.contains(&path.as_str());
+            assert_eq!(
+                code == Some(Code::Unauthenticated),
+                guarded,
+                "{path}: {code:?} without a token"
+            );
+            called += 1;
+        }
+    }
+    // Every read-only method exists, so the list cannot name a method that was
+    // renamed away.
+    for m in pathlab::api::grpc::READ_ONLY_METHODS {
+        let (service, method) = m[1..].split_once('/').unwrap();
+        assert!(
+            file.service
+                .iter()
+                .any(|s| format!("pathlab.v1.{}", s.name()) == service
+                    && s.method.iter().any(|x| x.name() == method)),
+            "{m} is not a method"
+        );
+    }
+    assert!(called >= 20, "{called} methods");
+}
+
 #[test]
 fn python_grpcio_works_from_reflection_alone() {
     use std::process::Command;
@@ -672,7 +793,7 @@ fn python_grpcio_works_from_reflection_alone() {
     let oracle = pathlab_core::run::oracle_length(&easy, &Params::default().planner);
     let expected =
         pathlab_core::run::execute(&easy, "astar", 3, 0, &Params::default(), oracle).unwrap();
-    assert_eq!(v["plan"]["outcome"], "reached");
+    assert_eq!(v["plan"]["outcome"], "OUTCOME_REACHED");
     let path: Vec<[f64; 2]> = v["plan"]["path"]
         .as_array()
         .unwrap()
@@ -714,6 +835,39 @@ fn python_grpcio_works_from_reflection_alone() {
     assert_eq!(v["path"]["length"].as_f64().unwrap(), want.length);
     // JSON carries uint64 as text.
     assert_eq!(v["path"]["expanded"], want.expanded.to_string());
+    // The experiment it submitted with typed parameters: stored over the
+    // Jackal's figures, every parameter set in the spec it reads back, and runs
+    // that are the library's.
+    let e = &v["experiment"];
+    assert_eq!(e["status"], "EXPERIMENT_STATUS_DONE", "{e}");
+    assert_eq!(e["spec"]["robot"], "ROBOT_JACKAL");
+    let params = pathlab_core::profile::RobotProfile::Jackal
+        .params_with(&serde_json::json!({"sim": {"max_speed": 0.4}, "planner": {"population": 12}}))
+        .unwrap();
+    let sim = &e["spec"]["params"]["sim"];
+    assert_eq!(sim["max_speed"], 0.4);
+    assert_eq!(sim["footprint"].as_f64(), Some(params.sim.footprint));
+    assert_eq!(e["spec"]["params"]["planner"]["population"], 12);
+    let runs = v["runs"]["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), 2);
+    for (i, r) in runs.iter().enumerate() {
+        let oracle = pathlab_core::run::oracle_length(&easy, &params.planner);
+        let want =
+            pathlab_core::run::execute(&easy, "astar", 3, i as u32, &params, oracle).unwrap();
+        assert_eq!(
+            r["outcome"],
+            format!("OUTCOME_{}", want.outcome.name().to_uppercase())
+        );
+        let path: Vec<[f64; 2]> = r["path"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|p| [p["x"].as_f64().unwrap(), p["y"].as_f64().unwrap()])
+            .collect();
+        assert_eq!(path, want.path);
+        assert_eq!(r["stats"]["decisions"], want.stats.planner.decisions);
+        assert_eq!(r["sim_time_s"].as_f64(), Some(want.sim_time_s));
+    }
 }
 
 /// BARN over gRPC: world_3 with its reference path as a World message (the path
@@ -725,15 +879,13 @@ async fn barn_report_over_grpc_equals_the_library() {
     let Some(dir) = common::shared_data("barn") else {
         return;
     };
-    use pathlab_core::import::sdf::{import_sdf, PoseSource, Preset, SdfOptions};
+    use pathlab_core::import::sdf::{import_sdf, Preset, SdfOptions};
     let text = std::fs::read_to_string(dir.join("worlds/world_3.world")).unwrap();
-    let opts = SdfOptions::chosen(
-        Some(Preset::Barn),
-        Some("world_3".into()),
-        None,
-        None,
-        PoseSource::State,
-    );
+    let opts = SdfOptions {
+        name: Some("world_3".into()),
+        preset: Some(Preset::Barn),
+        ..SdfOptions::default()
+    };
     let mut world = import_sdf(&text, &opts).unwrap();
     let cells = pathlab_core::barn::read_npy_pairs(
         &std::fs::read(dir.join("path_files/path_3.npy")).unwrap(),
@@ -757,19 +909,24 @@ async fn barn_report_over_grpc_equals_the_library() {
         world.reference_path.len()
     );
     let mut experiments = ExperimentsClient::new(ch);
-    let submit = |params_json: &str| proto::SubmitRequest {
+    let submit = |sim: proto::SimParams| proto::SubmitRequest {
         worlds: vec!["world_3".into()],
         planners: vec!["astar".into(), "psofs".into()],
         runs: 2,
         seed: 1,
-        robot: "jackal".into(),
-        params_json: params_json.into(),
+        robot: proto::Robot::Jackal.into(),
+        params: Some(proto::Params {
+            sim: Some(sim),
+            planner: None,
+        }),
         ..Default::default()
     };
     let id = experiments
-        .submit(submit(
-            r#"{"sim": {"goal_tolerance": 1, "time_limit": 100}}"#,
-        ))
+        .submit(submit(proto::SimParams {
+            goal_tolerance: Some(1.0),
+            time_limit: Some(100.0),
+            ..Default::default()
+        }))
         .await
         .unwrap()
         .into_inner()
@@ -780,7 +937,7 @@ async fn barn_report_over_grpc_equals_the_library() {
         .unwrap()
         .into_inner();
     while let Some(e) = watch.next().await {
-        if e.unwrap().status == "done" {
+        if e.unwrap().status() == proto::ExperimentStatus::Done {
             break;
         }
     }
@@ -802,8 +959,13 @@ async fn barn_report_over_grpc_equals_the_library() {
     assert_eq!(served.runs.len(), 4);
     for (s, l) in served.runs.iter().zip(&library.runs) {
         assert_eq!(
-            (&s.world, &s.planner, s.run_index, s.outcome.as_str()),
-            (&l.world, &l.planner, l.run_index, l.outcome.name())
+            (&s.world, &s.planner, s.run_index, s.outcome().as_str_name()),
+            (
+                &l.world,
+                &l.planner,
+                l.run_index,
+                format!("OUTCOME_{}", l.outcome.name().to_uppercase()).as_str()
+            )
         );
         assert_eq!((s.time_s, s.score, s.length), (l.time_s, l.score, l.length));
     }
@@ -822,7 +984,7 @@ async fn barn_report_over_grpc_equals_the_library() {
     assert_eq!(served.worlds.len(), library.worlds.len());
     assert_eq!(served.failures.len(), library.failures.len());
     let loose = experiments
-        .submit(submit(""))
+        .submit(submit(proto::SimParams::default()))
         .await
         .unwrap()
         .into_inner()

@@ -440,7 +440,12 @@ async fn maps_upload_draw_and_answer_paths_as_the_library_on(db: &str) {
                 goal: Some(p("goal")),
                 algorithm: q["algorithm"].as_str().unwrap_or("").into(),
                 robot_radius: q["robot_radius"].as_f64().unwrap_or(0.0),
-                unknown: q["unknown"].as_str().unwrap_or("").into(),
+                unknown: match q["unknown"].as_str() {
+                    Some("blocked") => proto::UnknownCells::Blocked,
+                    Some("free") => proto::UnknownCells::Free,
+                    _ => proto::UnknownCells::Unspecified,
+                }
+                .into(),
                 occupied_threshold: q["occupied_threshold"].as_u64().unwrap_or(0) as u32,
             })
             .await

@@ -136,8 +136,8 @@ async fn sdf_world_experiment_and_summaries_match_the_library_on(db: &str) {
     let expected = import_sdf(
         LAB_SDF,
         &SdfOptions {
-            start: [-2.0, -2.0],
-            goal: [2.0, 2.0],
+            start: Some([-2.0, -2.0]),
+            goal: Some([2.0, 2.0]),
             ..SdfOptions::default()
         },
     )

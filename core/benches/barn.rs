@@ -15,7 +15,7 @@ use criterion::{criterion_group, criterion_main, Criterion};
 #[global_allocator]
 static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
 use pathlab_core::geometry::Point;
-use pathlab_core::import::sdf::{import_sdf, PoseSource, Preset, SdfOptions};
+use pathlab_core::import::sdf::{import_sdf, Preset, SdfOptions};
 use pathlab_core::profile::RobotProfile;
 use pathlab_core::run::execute;
 use pathlab_core::sim::lidar::Lidar;
@@ -29,13 +29,11 @@ fn barn_world() -> Option<World> {
         eprintln!("{} is absent: nothing to measure", file.display());
         return None;
     };
-    let opts = SdfOptions::chosen(
-        Some(Preset::Barn),
-        Some("world_297".into()),
-        None,
-        None,
-        PoseSource::default(),
-    );
+    let opts = SdfOptions {
+        name: Some("world_297".into()),
+        preset: Some(Preset::Barn),
+        ..SdfOptions::default()
+    };
     Some(import_sdf(&text, &opts).expect("world_297 imports"))
 }
 

@@ -10,7 +10,7 @@
 //! Pure: bytes and worlds in, numbers out (the CLI reads the directory).
 
 use crate::experiment::{Experiment, ExperimentError};
-use crate::geometry::{dist, Point};
+use crate::geometry::{dist, polyline_length, Point};
 use crate::run::{Outcome, Params, RunRecord};
 use crate::world::World;
 use serde::Serialize;
@@ -163,7 +163,7 @@ pub const REFERENCE_SPEED: f64 = 2.0;
 
 /// t_opt: the reference path's length at [`REFERENCE_SPEED`].
 pub fn optimal_time(reference: &[Point]) -> f64 {
-    reference.windows(2).map(|w| dist(w[0], w[1])).sum::<f64>() / REFERENCE_SPEED
+    polyline_length(reference) / REFERENCE_SPEED
 }
 
 /// A run's score: `t_opt / clip(t, 2 t_opt, 8 t_opt)` if it succeeded, else 0.
@@ -196,6 +196,29 @@ pub fn rules(mut params: Params) -> Params {
     params
 }
 
+/// Why BARN cannot score a world or an experiment's runs.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum BarnError {
+    /// The world has no reference path, which t_opt needs.
+    #[error(
+        "world {0:?} has no reference_path, which BARN's score needs for t_opt \
+         (`pathlab import world_N.world --preset barn --reference path_N.npy` adds it)"
+    )]
+    NoReference(String),
+    /// The runs were not made by BARN's rules.
+    #[error(
+        "the runs were made with params.sim.goal_tolerance {goal_tolerance} m and \
+         params.sim.time_limit {time_limit} s; BARN scores runs made by its rules, \
+         {SUCCESS_RADIUS} m and {TIME_LIMIT} s"
+    )]
+    Rules {
+        /// The runs' goal tolerance (m).
+        goal_tolerance: f64,
+        /// The runs' time limit (s).
+        time_limit: f64,
+    },
+}
+
 /// One BARN world: a world with its reference path (`world.reference_path`).
 #[derive(Clone, Debug)]
 pub struct BarnWorld {
@@ -205,13 +228,9 @@ pub struct BarnWorld {
 
 impl BarnWorld {
     /// A world BARN can score: one with a reference path.
-    pub fn new(world: World) -> Result<BarnWorld, String> {
+    pub fn new(world: World) -> Result<BarnWorld, BarnError> {
         if world.reference_path.len() < 2 {
-            return Err(format!(
-                "world {:?} has no reference_path, which BARN's score needs for t_opt \
-                 (`pathlab import world_N.world --preset barn --reference path_N.npy` adds it)",
-                world.name
-            ));
+            return Err(BarnError::NoReference(world.name));
         }
         Ok(BarnWorld { world })
     }
@@ -230,7 +249,7 @@ impl BarnWorld {
     /// much the cylinders make a robot detour.
     pub fn difficulty(&self) -> f64 {
         let straight = dist(self.world.start, self.world.goal);
-        let length: f64 = self.reference().windows(2).map(|w| dist(w[0], w[1])).sum();
+        let length = polyline_length(self.reference());
         if straight > 0.0 {
             length / straight
         } else {
@@ -242,15 +261,13 @@ impl BarnWorld {
 /// The worlds of an experiment that BARN can score, or why not: every world needs
 /// its reference path, and the runs must have been made by BARN's rules
 /// ([`rules`]: goal tolerance [`SUCCESS_RADIUS`], time limit [`TIME_LIMIT`]).
-pub fn scorable(worlds: &[World], params: &Params) -> Result<Vec<BarnWorld>, String> {
+pub fn scorable(worlds: &[World], params: &Params) -> Result<Vec<BarnWorld>, BarnError> {
     let sim = &params.sim;
     if sim.goal_tolerance != SUCCESS_RADIUS || sim.time_limit != TIME_LIMIT {
-        return Err(format!(
-            "the runs were made with params.sim.goal_tolerance {} m and \
-             params.sim.time_limit {} s; BARN scores runs made by its rules, \
-             {SUCCESS_RADIUS} m and {TIME_LIMIT} s",
-            sim.goal_tolerance, sim.time_limit
-        ));
+        return Err(BarnError::Rules {
+            goal_tolerance: sim.goal_tolerance,
+            time_limit: sim.time_limit,
+        });
     }
     worlds.iter().cloned().map(BarnWorld::new).collect()
 }

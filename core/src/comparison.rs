@@ -10,7 +10,7 @@
 
 use crate::analysis::{effect, fisher, holm, interval, mann_whitney, ttest, wilcoxon};
 use crate::experiment::{
-    mean_sd, metric_samples, solutions, worlds_and_planners, MetricSet, TestResult,
+    mean_sd, metric_samples, solutions, worlds_and_planners, Metric, MetricSet, TestResult,
 };
 use crate::run::{Outcome, RunRecord};
 use serde::Serialize;
@@ -52,7 +52,7 @@ pub struct StatsRow {
     /// World name.
     pub world: String,
     /// `length`, `smoothness`, and `safety` (paper set) or `clearance` (exact).
-    pub metric: &'static str,
+    pub metric: Metric,
     /// The other planner.
     pub opponent: String,
     /// Solutions of the reference and of the opponent.
@@ -126,8 +126,8 @@ pub struct VerdictShare {
 pub struct StabilityRow {
     /// The world.
     pub world: String,
-    /// The metric's name in its set.
-    pub metric: &'static str,
+    /// The metric, by its name in its set.
+    pub metric: Metric,
     /// The planner compared with the reference.
     pub opponent: String,
     /// The verdict on every seed's runs pooled (the row of `rows`).
@@ -264,13 +264,6 @@ fn stability(
         .collect()
 }
 
-fn metric_names(set: MetricSet) -> [&'static str; 3] {
-    match set {
-        MetricSet::Paper => ["length", "smoothness", "safety"],
-        MetricSet::Exact => ["length", "smoothness", "clearance"],
-    }
-}
-
 /// A stable seed from the names (FNV-1a).
 fn seed_of(parts: &[&str]) -> u64 {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
@@ -326,7 +319,7 @@ pub fn stats_with(
     intervals: bool,
 ) -> StatsTable {
     let (worlds, planners) = worlds_and_planners(runs);
-    let names = metric_names(set);
+    let names = Metric::of(set);
     let mut rows = Vec::new();
     let mut success = Vec::new();
     for world in &worlds {
@@ -334,12 +327,12 @@ pub fn stats_with(
         let refs = solutions(runs, set, world, reference);
         for opponent in planners.iter().filter(|p| *p != reference) {
             let opps = solutions(runs, set, world, opponent);
-            for (k, metric) in names.iter().enumerate() {
+            for (k, &metric) in names.iter().enumerate() {
                 let (a, b, pa, pb) = metric_samples(&refs, &opps, k);
                 let (ma, sa) = mean_sd(&a);
                 let (mb, sb) = mean_sd(&b);
                 let (meda, medb) = (median(&a), median(&b));
-                let seed = seed_of(&[world, metric, opponent]);
+                let seed = seed_of(&[world, metric.name(), opponent]);
                 let mw = mann_whitney::mann_whitney(&a, &b).ok();
                 let a12 = effect::a12(&a, &b).ok();
                 let pair = |r: Result<(f64, f64), _>| r.ok().map(|(lo, hi)| [lo, hi]);
@@ -451,7 +444,7 @@ fn leaning(r: &StatsRow) -> Option<Leaning> {
     r.p_holm.mann_whitney?;
     let a12 = r.a12?;
     // Safety and clearance are maximised, length and smoothness minimised.
-    let higher_is_better = r.metric == "safety" || r.metric == "clearance";
+    let higher_is_better = r.metric.higher_is_better();
     Some(if magnitude(a12) == "negligible" {
         Leaning::Negligible
     } else if (a12 > 0.5) == higher_is_better {
@@ -466,10 +459,10 @@ fn verdict(reference: &str, r: &StatsRow) -> String {
         return "not enough solutions to compare".into();
     };
     let word = match (r.metric, a12 > 0.5) {
-        ("length", false) => "shorter",
-        ("length", true) => "longer",
-        ("smoothness", false) => "smoother",
-        ("smoothness", true) => "less smooth",
+        (Metric::Length, false) => "shorter",
+        (Metric::Length, true) => "longer",
+        (Metric::Smoothness, false) => "smoother",
+        (Metric::Smoothness, true) => "less smooth",
         (_, true) => "safer",
         (_, false) => "less safe",
     };
@@ -511,7 +504,7 @@ mod tests {
         }
         let t = stats(&runs, MetricSet::Exact, "psofs");
         assert_eq!(t.rows.len(), 2 * 3);
-        assert_eq!(t.rows[2].metric, "clearance");
+        assert_eq!(t.rows[2].metric, Metric::Clearance);
         let row = &t.rows[0];
         let a: Vec<f64> = runs
             .iter()

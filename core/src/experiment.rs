@@ -10,6 +10,7 @@
 use crate::analysis::pareto::{best_paper, pareto_front, PAPER_SENSES};
 use crate::analysis::ttest::{paired, student, welch, TTest};
 use crate::geometry::Point;
+use crate::param::ParamError;
 use crate::run::{execute, oracle_length, Outcome, Params, RunError, RunRecord};
 use crate::world::World;
 use rayon::prelude::*;
@@ -53,9 +54,69 @@ pub struct RunSlot {
 /// Why an experiment cannot run.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ExperimentError {
-    /// The experiment's shape is unusable; the message names the field.
-    #[error("{0}")]
-    Invalid(String),
+    /// `worlds` or `planners` is empty.
+    #[error("{0} must not be empty")]
+    Empty(&'static str),
+    /// `runs` is 0.
+    #[error("runs must be > 0")]
+    NoRuns,
+    /// A world, planner or seed is listed twice: `field` is its place
+    /// (`planners[2]`), `value` it as shown.
+    #[error("{field} {value} is listed twice")]
+    Listed {
+        /// Where the second copy is.
+        field: String,
+        /// The entry.
+        value: String,
+    },
+    /// More seeds than [`MAX_SEEDS`].
+    #[error("seeds: {0} seeds; the most is {MAX_SEEDS}")]
+    TooManySeeds(usize),
+    /// More runs than the limit.
+    #[error("worlds x planners x runs x seeds = {total} runs; the limit is {limit}")]
+    TooManyRuns {
+        /// Runs the experiment plans.
+        total: u64,
+        /// The most allowed.
+        limit: u64,
+    },
+    /// A planner name the registry does not have.
+    #[error("planners[{index}] {name:?} is not a planner; expected one of {known}")]
+    UnknownPlanner {
+        /// Its place in `planners`.
+        index: usize,
+        /// The name.
+        name: String,
+        /// The registry's names.
+        known: String,
+    },
+    /// A world's map would be too large at these parameters.
+    #[error("worlds[{index}]: {source}")]
+    World {
+        /// Its place in `worlds`.
+        index: usize,
+        /// Why.
+        source: ParamError,
+    },
+    /// A parameter is wrong.
+    #[error(transparent)]
+    Params(#[from] ParamError),
+    /// A caller's oracle lengths are not one per world.
+    #[error("{given} oracle lengths for {worlds} worlds: one per world is needed")]
+    Oracles {
+        /// Lengths given.
+        given: usize,
+        /// Worlds.
+        worlds: usize,
+    },
+    /// The thread pool could not start.
+    #[error("cannot start {threads} threads: {reason}")]
+    Threads {
+        /// Threads asked for.
+        threads: usize,
+        /// rayon's account.
+        reason: String,
+    },
     /// A run could not start.
     #[error(transparent)]
     Run(#[from] RunError),
@@ -84,16 +145,25 @@ pub fn seeds_label(seed: u64, seeds: &[u64]) -> String {
 
 /// Checks a seed list: at most [`MAX_SEEDS`], each once (empty is allowed: the
 /// single `seed`).
-pub fn check_seeds(seeds: &[u64]) -> Result<(), String> {
+pub fn check_seeds(seeds: &[u64]) -> Result<(), ExperimentError> {
     if seeds.len() > MAX_SEEDS {
-        return Err(format!(
-            "seeds: {} seeds; the most is {MAX_SEEDS}",
-            seeds.len()
-        ));
+        return Err(ExperimentError::TooManySeeds(seeds.len()));
     }
-    for (i, s) in seeds.iter().enumerate() {
-        if seeds[..i].contains(s) {
-            return Err(format!("seeds[{i}] {s} is listed twice"));
+    once_each("seeds", seeds, |s| s.to_string())
+}
+
+/// Refuses a list that holds an entry twice, naming the second copy.
+fn once_each<T: PartialEq>(
+    field: &str,
+    items: &[T],
+    show: impl Fn(&T) -> String,
+) -> Result<(), ExperimentError> {
+    for (i, item) in items.iter().enumerate() {
+        if items[..i].contains(item) {
+            return Err(ExperimentError::Listed {
+                field: format!("{field}[{i}]"),
+                value: show(item),
+            });
         }
     }
     Ok(())
@@ -103,38 +173,41 @@ impl Experiment {
     /// Checks the experiment before anything runs.
     pub fn validate(&self) -> Result<(), ExperimentError> {
         if self.worlds.is_empty() {
-            return Err(ExperimentError::Invalid("worlds must not be empty".into()));
+            return Err(ExperimentError::Empty("worlds"));
         }
         if self.planners.is_empty() {
-            return Err(ExperimentError::Invalid(
-                "planners must not be empty".into(),
-            ));
+            return Err(ExperimentError::Empty("planners"));
         }
         if self.runs == 0 {
-            return Err(ExperimentError::Invalid("runs must be > 0".into()));
+            return Err(ExperimentError::NoRuns);
         }
-        check_seeds(&self.seeds).map_err(ExperimentError::Invalid)?;
+        let names: Vec<&str> = self.worlds.iter().map(|w| w.name.as_str()).collect();
+        once_each("worlds", &names, |n| format!("{n:?}"))?;
+        once_each("planners", &self.planners, |p| format!("{p:?}"))?;
+        check_seeds(&self.seeds)?;
         let total = self.total_runs();
         if total > MAX_RUNS {
-            return Err(ExperimentError::Invalid(format!(
-                "worlds x planners x runs x seeds = {total} runs; the limit is {MAX_RUNS}"
-            )));
+            return Err(ExperimentError::TooManyRuns {
+                total,
+                limit: MAX_RUNS,
+            });
         }
-        for (i, w) in self.worlds.iter().enumerate() {
+        for (index, w) in self.worlds.iter().enumerate() {
             self.params
                 .sim
                 .check_map_size(&w.bounds)
-                .map_err(|e| ExperimentError::Invalid(format!("worlds[{i}]: {e}")))?;
+                .map_err(|source| ExperimentError::World { index, source })?;
         }
-        for (i, p) in self.planners.iter().enumerate() {
+        for (index, p) in self.planners.iter().enumerate() {
             if !crate::planners::names().any(|n| n == p) {
-                return Err(ExperimentError::Invalid(format!(
-                    "planners[{i}] {p:?} is not a planner; expected one of {}",
-                    crate::planners::names().collect::<Vec<_>>().join(", ")
-                )));
+                return Err(ExperimentError::UnknownPlanner {
+                    index,
+                    name: p.clone(),
+                    known: crate::planners::names().collect::<Vec<_>>().join(", "),
+                });
             }
         }
-        self.params.validate().map_err(ExperimentError::Invalid)
+        Ok(self.params.validate()?)
     }
 
     /// The seeds the experiment runs with: `seeds`, or `[seed]` when it is empty.
@@ -232,15 +305,17 @@ impl Experiment {
     ) -> Result<Vec<RunRecord>, ExperimentError> {
         self.validate()?;
         if oracles.is_some_and(|o| o.len() != self.worlds.len()) {
-            return Err(ExperimentError::Invalid(
-                "one oracle length per world is needed".into(),
-            ));
+            return Err(ExperimentError::Oracles {
+                given: oracles.map_or(0, <[_]>::len),
+                worlds: self.worlds.len(),
+            });
         }
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
-            .map_err(|e| {
-                ExperimentError::Invalid(format!("cannot start {threads} threads: {e}"))
+            .map_err(|e| ExperimentError::Threads {
+                threads,
+                reason: e.to_string(),
             })?;
         pool.install(|| {
             let computed;
@@ -280,10 +355,7 @@ impl MetricSet {
 
     /// The set's name.
     pub fn name(self) -> &'static str {
-        match self {
-            MetricSet::Paper => "paper",
-            MetricSet::Exact => "exact",
-        }
+        crate::names::serde_name(&self)
     }
 
     /// A run's `[length, smoothness, safety]` in this set, if the run reached the
@@ -305,8 +377,65 @@ impl MetricSet {
     }
 }
 
+/// A metric of a solution, as every table, plot and API names it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
+#[serde(rename_all = "snake_case")]
+pub enum Metric {
+    /// Path length (m): minimised.
+    Length,
+    /// Smoothness (the paper's, or the exact total heading change): minimised.
+    Smoothness,
+    /// The paper's safety: maximised.
+    Safety,
+    /// The exact clearance (m), the exact set's third metric: maximised.
+    Clearance,
+}
+
+impl Metric {
+    /// The metrics of a solution, `[length, smoothness, safety]`, as the paper's
+    /// tables and the t-tests name them in either set.
+    pub const SOLUTION: [Metric; 3] = [Metric::Length, Metric::Smoothness, Metric::Safety];
+
+    /// A set's three metrics by their own names (the exact set's third is the
+    /// clearance).
+    pub fn of(set: MetricSet) -> [Metric; 3] {
+        match set {
+            MetricSet::Paper => Metric::SOLUTION,
+            MetricSet::Exact => [Metric::Length, Metric::Smoothness, Metric::Clearance],
+        }
+    }
+
+    /// The metric's place in a solution `[length, smoothness, safety]`.
+    pub fn slot(self) -> usize {
+        match self {
+            Metric::Length => 0,
+            Metric::Smoothness => 1,
+            Metric::Safety | Metric::Clearance => 2,
+        }
+    }
+
+    /// Whether more is better (safety, clearance); length and smoothness are
+    /// minimised.
+    pub fn higher_is_better(self) -> bool {
+        self.slot() == 2
+    }
+
+    /// The name, as in JSON.
+    pub fn name(self) -> &'static str {
+        crate::names::serde_name(&self)
+    }
+}
+
+impl std::fmt::Display for Metric {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        // `pad`, so that a width in a format string (the text tables) applies.
+        f.pad(self.name())
+    }
+}
+
 /// The three metrics, in solution order.
-pub const METRICS: [&str; 3] = ["length", "smoothness", "safety"];
+pub const METRICS: [Metric; 3] = Metric::SOLUTION;
 
 /// One (world, planner) group's Pareto front.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -403,7 +532,7 @@ pub struct TTestRow {
     /// World name.
     pub world: String,
     /// `length`, `smoothness` or `safety` (the clearance in the exact set).
-    pub metric: &'static str,
+    pub metric: Metric,
     /// The other planner.
     pub opponent: String,
     /// Mean of the reference's successful runs.
@@ -536,7 +665,7 @@ pub fn ttests(runs: &[RunRecord], set: MetricSet, reference: &str, alpha: f64) -
         let refs = solutions(runs, set, world, reference);
         for opponent in planners.iter().filter(|p| *p != reference) {
             let opps = solutions(runs, set, world, opponent);
-            for (k, metric) in METRICS.iter().enumerate() {
+            for (k, &metric) in METRICS.iter().enumerate() {
                 let (a, b, pa, pb) = metric_samples(&refs, &opps, k);
                 let (ma, sa) = mean_sd(&a);
                 let (mb, sb) = mean_sd(&b);
@@ -654,7 +783,7 @@ mod tests {
             ));
         }
         let t = ttests(&runs, MetricSet::Paper, "ref", 0.05);
-        let row = t.rows.iter().find(|r| r.metric == "length").unwrap();
+        let row = t.rows.iter().find(|r| r.metric == Metric::Length).unwrap();
         assert!((row.student.p.unwrap() - 0.0791867).abs() < 1e-6);
         assert!((row.welch.p.unwrap() - 0.0793941).abs() < 1e-6);
         assert!((row.paired.p.unwrap() - 0.00283289).abs() < 1e-6);
@@ -663,7 +792,7 @@ mod tests {
         assert_eq!(t.summary.better.student, 0);
         // Identical smoothness and safety: p = 1 for the unpaired tests, and the
         // paired test reports its zero-variance case instead of a NaN.
-        let s = t.rows.iter().find(|r| r.metric == "safety").unwrap();
+        let s = t.rows.iter().find(|r| r.metric == Metric::Safety).unwrap();
         assert_eq!(s.student.p, Some(1.0));
         assert_eq!(t.summary.tests, 3);
     }

@@ -20,6 +20,12 @@ pub fn dist(a: Point, b: Point) -> f64 {
     (dx * dx + dy * dy).sqrt()
 }
 
+/// Total Euclidean length of a polyline (0 for fewer than two points): the one
+/// definition metrics, planners, path queries and BARN's t_opt all use.
+pub fn polyline_length(path: &[Point]) -> f64 {
+    path.windows(2).map(|w| dist(w[0], w[1])).sum()
+}
+
 /// `x.floor() as i64`, without the libm call `floor` becomes on baseline x86-64
 /// (exact for |x| < 2⁶³; the map code calls it for every cell it visits).
 #[inline]

@@ -71,6 +71,39 @@ pub fn octile(a: Cell, b: Cell) -> f64 {
     hi + (SQRT_2 - 1.0) * lo
 }
 
+/// The rule for "within a radius" on a grid, which the path queries' inflated
+/// grids ([`crate::paths::Inflated`]) and sessions ([`crate::paths::PathSession`])
+/// share: a cell is within `r_cells` (a radius in cells) of another when the
+/// squared distance between their centres, `d2` = dx² + dy² (exact for cell
+/// offsets), is at most `r_cells²`, computed in f64 exactly like this so that a
+/// distance transform and a disc of offsets agree on every cell. (The
+/// simulation's map grows its disc by half a cell instead: see
+/// `sim::map::disc_offsets`.)
+#[inline]
+pub fn within_radius(d2: f64, r_cells: f64) -> bool {
+    d2 <= r_cells * r_cells
+}
+
+/// Every cell offset (dx, dy) within `r_cells` of (0, 0) by [`within_radius`],
+/// (0, 0) included, row by row.
+///
+/// ```
+/// let disc = pathlab_core::grid::disc_offsets(1.0);
+/// assert_eq!(disc, [(0, -1), (-1, 0), (0, 0), (1, 0), (0, 1)]);
+/// ```
+pub fn disc_offsets(r_cells: f64) -> Vec<(isize, isize)> {
+    let reach = r_cells.max(0.0).floor() as isize;
+    let mut disc = Vec::new();
+    for dy in -reach..=reach {
+        for dx in -reach..=reach {
+            if within_radius((dx * dx + dy * dy) as f64, r_cells) {
+                disc.push((dx, dy));
+            }
+        }
+    }
+    disc
+}
+
 /// An occupancy grid placed in the world: cell (x, y) covers
 /// `origin + [x, y] * resolution` to `origin + [x + 1, y + 1] * resolution`.
 #[derive(Clone, Debug, PartialEq)]

@@ -79,17 +79,15 @@ mod tests {
         n: u32,
     }
 
-    fn n(json: &str) -> Result<u32, String> {
-        serde_json::from_str::<Count>(json)
-            .map(|c| c.n)
-            .map_err(|e| e.to_string())
+    fn n(json: &str) -> Result<u32, serde_json::Error> {
+        serde_json::from_str::<Count>(json).map(|c| c.n)
     }
 
     #[test]
     fn integral_numbers_of_either_form_are_integers() {
-        assert_eq!(n(r#"{"n": 5}"#), Ok(5));
-        assert_eq!(n(r#"{"n": 5.0}"#), Ok(5));
-        assert_eq!(n(r#"{"n": 4294967295}"#), Ok(u32::MAX));
+        assert_eq!(n(r#"{"n": 5}"#).unwrap(), 5);
+        assert_eq!(n(r#"{"n": 5.0}"#).unwrap(), 5);
+        assert_eq!(n(r#"{"n": 4294967295}"#).unwrap(), u32::MAX);
         for bad in [
             r#"{"n": 5.5}"#,
             r#"{"n": -1}"#,
@@ -100,6 +98,7 @@ mod tests {
         }
         assert!(n(r#"{"n": 5.5}"#)
             .unwrap_err()
+            .to_string()
             .contains("an integer from 0 to"));
     }
 }

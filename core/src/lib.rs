@@ -14,6 +14,7 @@
 //! * [`import`]: Gazebo SDF and Moving AI importers, text in, world out; ROS
 //!   map_server maps (YAML + PGM/PNG bytes) into occupancy maps.
 //! * [`metrics`]: the paper's metrics and the exact ones (SPEC §3).
+//! * [`names`]: unit variants' JSON names, from their serde attributes.
 //! * [`occupancy`]: occupancy maps shaped like ROS's `nav_msgs/OccupancyGrid`.
 //! * [`paths`]: path queries on them: exact distance-transform inflation, a grid
 //!   search, line-of-sight shortening; incremental sessions (D* Lite repairs as
@@ -24,6 +25,7 @@
 //! * [`search`]: A*, Fringe Search, D* Lite and Jump Point Search, one file each,
 //!   one signature.
 //! * [`visibility`]: exact shortest paths among boxes and circles (the oracle).
+//! * [`param`]: [`param::ParamError`], a parameter that is wrong, by its path.
 //! * [`seed`]: per-run random generators derived from the run's identity.
 //! * [`integral`]: JSON integers as JSON Schema counts them (`5.0` is 5).
 //! * [`sim`]: the robot: kinematics, controller, LiDAR, occupancy mapping.
@@ -50,8 +52,10 @@ pub mod grid;
 pub mod import;
 pub mod integral;
 pub mod metrics;
+pub mod names;
 pub mod occupancy;
 pub mod paper;
+pub mod param;
 pub mod paths;
 pub mod planners;
 pub mod profile;

@@ -11,7 +11,7 @@
 //! worth building once per world (the k-d tree of obstacle centres).
 
 use crate::burger::FOOTPRINT_RADIUS;
-use crate::geometry::{dist, point_segment_distance, Point, Shape};
+use crate::geometry::{dist, point_segment_distance, polyline_length, Point, Shape};
 use crate::world::{Bounds, World};
 use kiddo::{KdTree, SquaredEuclidean};
 use serde::{Deserialize, Serialize};
@@ -116,11 +116,6 @@ fn check_path(path: &[Point]) -> Result<(), MetricsError> {
     Ok(())
 }
 
-/// Total Euclidean length of a polyline.
-pub fn path_length(path: &[Point]) -> f64 {
-    path.windows(2).map(|w| dist(w[0], w[1])).sum()
-}
-
 /// The paper's slope: dy/dx, with 0 for a vertical (or zero-length) segment.
 fn paper_slope(a: Point, b: Point) -> f64 {
     let dx = b[0] - a[0];
@@ -206,7 +201,7 @@ impl<'w> Scorer<'w> {
     pub fn paper(&self, path: &[Point]) -> Result<PaperMetrics, MetricsError> {
         check_path(path)?;
         Ok(PaperMetrics {
-            length: path_length(path),
+            length: polyline_length(path),
             smoothness: paper_smoothness(path),
             safety: self.paper_safety(path),
         })
@@ -218,7 +213,7 @@ impl<'w> Scorer<'w> {
         let (smoothness, max_turn) = heading_changes(path);
         let clearance = clearance(self.world.shapes(), &self.world.bounds, path);
         Ok(ExactMetrics {
-            length: path_length(path),
+            length: polyline_length(path),
             smoothness,
             max_turn,
             clearance,

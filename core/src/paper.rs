@@ -10,7 +10,7 @@
 //! worlds (the `<state>` poses, where the boxes really are), as printed and
 //! mirrored across the diagonal (SPEC §3).
 
-use crate::experiment::{ttests, Experiment, ExperimentError, MetricSet};
+use crate::experiment::{ttests, Experiment, ExperimentError, Metric, MetricSet};
 use crate::geometry::Point;
 use crate::metrics::Scorer;
 use crate::run::RunRecord;
@@ -307,9 +307,9 @@ pub fn check_paths() -> Vec<PathCheck> {
 #[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 pub struct OwnP {
     /// `paper` or `exact`.
-    pub metrics: &'static str,
+    pub metrics: MetricSet,
     /// `length`, `smoothness` or `safety` (the clearance in the exact set).
-    pub metric: &'static str,
+    pub metric: Metric,
     /// `student`, `welch` or `paired`.
     pub kind: &'static str,
     /// The p-value, if the test could be computed.
@@ -354,7 +354,7 @@ pub fn compare_ttests(runs: &[RunRecord]) -> Vec<PCompare> {
                         ("paired", &row.paired),
                     ] {
                         ours.push(OwnP {
-                            metrics: set.name(),
+                            metrics: *set,
                             metric: row.metric,
                             kind,
                             p: test.p,

@@ -18,6 +18,7 @@
 //!   is not added;
 //! - the 40 Hz LiDAR scans once per 20 Hz control step (the simulation's rate).
 
+use crate::param::ParamError;
 use crate::run::Params;
 use crate::sim::SimConfig;
 use serde::{Deserialize, Serialize};
@@ -37,10 +38,7 @@ pub enum RobotProfile {
 impl RobotProfile {
     /// The profile's name, as in JSON.
     pub fn name(self) -> &'static str {
-        match self {
-            RobotProfile::Burger => "burger",
-            RobotProfile::Jackal => "jackal",
-        }
+        crate::names::serde_name(&self)
     }
 
     /// The profile's simulation settings.
@@ -85,40 +83,45 @@ impl RobotProfile {
     /// ```
     ///
     /// An error names the field's path: `sim.max_speed: invalid type: ...`.
-    pub fn params_with(self, overrides: &serde_json::Value) -> Result<Params, String> {
+    pub fn params_with(self, overrides: &serde_json::Value) -> Result<Params, ParamError> {
         self.params_under(overrides, "")
     }
 
     /// [`params_with`](Self::params_with) for overrides found at `root` in a larger
     /// document (e.g. `params`), which the error's path then starts with.
-    pub fn params_under(self, overrides: &serde_json::Value, root: &str) -> Result<Params, String> {
+    pub fn params_under(
+        self,
+        overrides: &serde_json::Value,
+        root: &str,
+    ) -> Result<Params, ParamError> {
         let mut base = serde_json::to_value(self.params()).expect("params serialise");
         merge(&mut base, overrides);
         serde_path_to_error::deserialize(base).map_err(|e| {
-            let path = match (root, e.path().to_string()) {
-                (root, p) if p == "." => root.to_string(),
-                ("", p) => p,
-                (root, p) => format!("{root}.{p}"),
-            };
-            let inner = e.into_inner();
-            if path.is_empty() {
-                inner.to_string()
-            } else {
-                format!("{path}: {inner}")
+            let path = e.path().to_string();
+            let field = if path == "." { String::new() } else { path };
+            ParamError::Malformed {
+                field,
+                reason: e.into_inner().to_string(),
             }
+            .under(root)
         })
     }
 
     /// The profile named `name` as in JSON; the empty name is the default (proto3
     /// cannot tell an absent string from an empty one).
-    pub fn named(name: &str) -> Result<Self, String> {
+    pub fn named(name: &str) -> Result<Self, UnknownRobot> {
         match name {
             "" => Ok(RobotProfile::default()),
             _ => serde_json::from_value(serde_json::Value::String(name.into()))
-                .map_err(|_| format!("unknown robot {name:?}: expected \"burger\" or \"jackal\"")),
+                .map_err(|_| UnknownRobot(name.to_string())),
         }
     }
 }
+
+/// A robot name no profile has.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("unknown robot {0:?}: expected \"burger\" or \"jackal\"")]
+pub struct UnknownRobot(pub String);
 
 /// Lays `over` onto `base`: objects key by key, anything else replaced.
 fn merge(base: &mut serde_json::Value, over: &serde_json::Value) {
@@ -165,16 +168,20 @@ mod tests {
         assert_eq!((p.planner.population, p.sim.beams), (30, 1081));
         let e = RobotProfile::Jackal
             .params_with(&serde_json::json!({"sim": {"colour": 1}}))
-            .unwrap_err();
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("colour"), "{e}");
         let e = RobotProfile::Jackal
             .params_with(&serde_json::json!({"sim": {"max_speed": "fast"}}))
             .unwrap_err();
+        assert_eq!(e.field(), "sim.max_speed");
+        let e = e.to_string();
         assert!(e.starts_with("sim.max_speed: invalid type"), "{e}");
         assert_eq!(RobotProfile::named(""), Ok(RobotProfile::Burger));
         assert_eq!(RobotProfile::named("jackal"), Ok(RobotProfile::Jackal));
         assert!(RobotProfile::named("husky")
             .unwrap_err()
+            .to_string()
             .contains("\"husky\""));
     }
 }

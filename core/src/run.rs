@@ -15,6 +15,7 @@
 
 use crate::geometry::{dist, Point};
 use crate::metrics::{ExactMetrics, PaperMetrics, Scorer};
+use crate::param::ParamError;
 use crate::planners::{self, PlanContext, PlannerConfig, PlannerStats};
 use crate::seed::{odometry_rng, run_rng, world_rng};
 use crate::sim::lidar;
@@ -39,7 +40,7 @@ pub struct Params {
 
 impl Params {
     /// Checks every setting; the error names the field.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), ParamError> {
         self.sim.validate()?;
         self.planner.validate()
     }
@@ -68,14 +69,7 @@ pub enum Outcome {
 impl Outcome {
     /// The outcome's name, as in JSON.
     pub fn name(self) -> &'static str {
-        match self {
-            Outcome::Reached => "reached",
-            Outcome::Collision => "collision",
-            Outcome::Timeout => "timeout",
-            Outcome::Stuck => "stuck",
-            Outcome::NoPath => "no_path",
-            Outcome::Missed => "missed",
-        }
+        crate::names::serde_name(&self)
     }
 
     /// Every way a run can fail, in the order reports list them.
@@ -151,9 +145,9 @@ pub struct RunRecord {
 /// Why a run could not start.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum RunError {
-    /// A parameter is unusable; the message names it.
+    /// A parameter is unusable.
     #[error("invalid parameter: {0}")]
-    Params(String),
+    Params(#[from] ParamError),
     /// The planner could not be built (unknown name, or the oracle finds no path).
     #[error(transparent)]
     Planner(#[from] crate::planners::CreateError),
@@ -197,11 +191,8 @@ fn execute_as(
     params: &Params,
     oracle: Option<f64>,
 ) -> Result<RunRecord, RunError> {
-    params.validate().map_err(RunError::Params)?;
-    params
-        .sim
-        .check_map_size(&world.bounds)
-        .map_err(RunError::Params)?;
+    params.validate()?;
+    params.sim.check_map_size(&world.bounds)?;
     let wall = Instant::now();
     let cfg = &params.sim;
     let mut planner = planners::create(planner_name, world, &params.planner)?;

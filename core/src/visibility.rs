@@ -670,8 +670,8 @@ fn trace(nodes: &[Node], discs: &[Disc]) -> ShortestPath {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geometry::polyline_length;
     use crate::geometry::{Circle, OrientedBox};
-    use crate::metrics::path_length;
 
     fn world(obstacles: Vec<Shape>, start: Point, goal: Point) -> World {
         World {
@@ -692,7 +692,7 @@ mod tests {
     fn check_polyline(w: &World, clearance: f64, p: &ShortestPath) {
         let clear = crate::metrics::clearance(w.shapes(), &w.bounds, &p.waypoints);
         assert!(clear >= clearance - 1e-6, "clearance {clear} < {clearance}");
-        let l = path_length(&p.waypoints);
+        let l = polyline_length(&p.waypoints);
         assert!(
             l >= p.length - 1e-9 && l <= p.length * 1.001,
             "{l} vs {}",

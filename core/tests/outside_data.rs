@@ -243,7 +243,7 @@ fn grid_paths_on_builtin_worlds_bracket_the_oracle() {
 /// this project's import of the paper's SDF files, so this also checks the import.
 #[test]
 fn oracle_lengths_match_spec() {
-    use pathlab_core::metrics::path_length;
+    use pathlab_core::geometry::polyline_length;
     use pathlab_core::visibility::shortest_path;
     for (name, at_footprint, at_03) in [
         ("easy", 12.90, 13.04),
@@ -254,7 +254,7 @@ fn oracle_lengths_match_spec() {
         for (c, expect) in [(0.105, at_footprint), (0.3, at_03)] {
             let p = shortest_path(&w, c, w.start, w.goal).unwrap();
             let l = p.length;
-            assert!(path_length(&p.waypoints) - l < 1e-3 * l);
+            assert!(polyline_length(&p.waypoints) - l < 1e-3 * l);
             assert!(
                 (l - expect).abs() <= 0.005 + 1e-9,
                 "{name} at {c}: {l} vs {expect}"
@@ -371,13 +371,11 @@ fn barn_worlds_import_with_their_cylinders() {
         return;
     };
     let text = std::fs::read_to_string(dir.join("world_3.world")).unwrap();
-    let options = pathlab_core::import::sdf::SdfOptions::chosen(
-        Some(Preset::Barn),
-        Some("world_3".into()),
-        None,
-        None,
-        PoseSource::State,
-    );
+    let options = pathlab_core::import::sdf::SdfOptions {
+        name: Some("world_3".into()),
+        preset: Some(Preset::Barn),
+        ..Default::default()
+    };
     let w = import_sdf(&text, &options).unwrap();
     let state = state_poses(&text);
     let cylinders: Vec<(&String, &(f64, f64))> = state

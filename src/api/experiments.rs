@@ -14,12 +14,9 @@ impl Service {
     pub async fn submit(&self, spec: ExperimentSpec) -> Result<ExperimentView, ApiError> {
         self.accepting()?;
         let mut worlds = Vec::with_capacity(spec.worlds.len());
+        // Duplicates, like every other check of the experiment's shape, are
+        // Experiment::validate's (below), so the CLI refuses them the same way.
         for (i, id) in spec.worlds.iter().enumerate() {
-            if spec.worlds[..i].contains(id) {
-                return Err(ApiError::invalid(format!(
-                    "worlds[{i}] {id:?} is listed twice"
-                )));
-            }
             match self.world(id).await {
                 Ok(e) => worlds.push(e.world),
                 Err(e) if e.kind == ErrorKind::NotFound => {
@@ -28,13 +25,6 @@ impl Service {
                     )))
                 }
                 Err(e) => return Err(e),
-            }
-        }
-        for (i, p) in spec.planners.iter().enumerate() {
-            if spec.planners[..i].contains(p) {
-                return Err(ApiError::invalid(format!(
-                    "planners[{i}] {p:?} is listed twice"
-                )));
             }
         }
         if spec.priority > MAX_PRIORITY {
@@ -49,7 +39,8 @@ impl Service {
                     "seeds must not be empty (leave it out to use seed)",
                 ));
             }
-            pathlab_core::experiment::check_seeds(seeds).map_err(ApiError::invalid)?;
+            pathlab_core::experiment::check_seeds(seeds)
+                .map_err(|e| ApiError::invalid(e.to_string()))?;
         }
         let experiment = spec.experiment(worlds);
         let total = experiment.total_runs();

@@ -411,8 +411,8 @@ impl Service {
                         result: result.map(|a| reply(a, started)).map_err(|e| e.to_string()),
                         changed_cells: changed,
                     },
-                    Err(message) => SessionAnswer {
-                        result: Err(message),
+                    Err(refused) => SessionAnswer {
+                        result: Err(refused.to_string()),
                         changed_cells: 0,
                     },
                 },

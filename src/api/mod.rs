@@ -31,8 +31,8 @@ pub use maps::{
     MapPage, MapSummary, PathQuery, PathReply, PlanningGrid, Session, SessionAnswer, SessionStep,
 };
 pub use types::{
-    ExperimentPage, ExperimentQuery, Limits, PlanRequest, PlotMetric, PlotRequest, RunPage,
-    RunQuery, SdfImport, WorldEntry, WorldRef, PAGE,
+    ExperimentPage, ExperimentQuery, Limits, PlanRequest, PlotRequest, RunPage, RunQuery,
+    WorldEntry, WorldRef, PAGE,
 };
 
 use crate::job::{ExperimentSpec, ExperimentView, Progress, RunFailure};

@@ -83,7 +83,7 @@ impl Service {
             }
             PlotRequest::Metrics { world, metric } => {
                 let oracle = runs.iter().find_map(|r| r.oracle_length);
-                crate::plots::metrics_svg(&runs, &world, metric.name(), set, oracle)
+                crate::plots::metrics_svg(&runs, &world, metric, set, oracle)
             }
         })
         .await
@@ -98,7 +98,6 @@ async fn render(
     match blocking("plotting", f).await? {
         Ok(svg) => Ok(svg),
         Err(e @ PlotError::NothingToPlot(_)) => Err(ApiError::not_found(e.to_string())),
-        Err(e @ PlotError::UnknownMetric(_)) => Err(ApiError::bad_request(e.to_string())),
         Err(e @ PlotError::Draw(_)) => Err(ApiError::internal(e.to_string())),
     }
 }

@@ -5,10 +5,9 @@
 pub use crate::job::{is_world_id, PlannerName, WorldId, WORLD_ID_PATTERN};
 use crate::job::{ExperimentView, Status};
 use pathlab_core::geometry::Point;
-use pathlab_core::import::sdf::PoseSource;
 use pathlab_core::run::{Params, RunRecord};
 use pathlab_core::world::World;
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 
 /// Limits on what one request may ask for.
 #[derive(Clone, Debug)]
@@ -50,21 +49,6 @@ pub struct WorldEntry {
     pub world: World,
     /// Whether it is one of the paper's worlds, compiled in.
     pub builtin: bool,
-}
-
-/// Options for importing an SDF world.
-#[derive(Clone, Debug, Default)]
-pub struct SdfImport {
-    /// World name (default: the SDF world's).
-    pub name: Option<String>,
-    /// Start (default: the paper's).
-    pub start: Option<Point>,
-    /// Goal (default: the paper's).
-    pub goal: Option<Point>,
-    /// Which poses place the models.
-    pub poses: PoseSource,
-    /// A benchmark's start, goal, bounds and obstacle rule (`barn`).
-    pub preset: Option<pathlab_core::import::sdf::Preset>,
 }
 
 /// A world named by id or given inline.
@@ -144,29 +128,6 @@ pub struct ExperimentPage {
     pub next: Option<String>,
 }
 
-/// A metric of the box plots.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, utoipa::ToSchema)]
-#[serde(rename_all = "snake_case")]
-pub enum PlotMetric {
-    /// Path length.
-    Length,
-    /// Smoothness.
-    Smoothness,
-    /// Safety (the clearance in the exact set).
-    Safety,
-}
-
-impl PlotMetric {
-    /// The metric's name, as `plots` knows it.
-    pub fn name(self) -> &'static str {
-        match self {
-            PlotMetric::Length => "length",
-            PlotMetric::Smoothness => "smoothness",
-            PlotMetric::Safety => "safety",
-        }
-    }
-}
-
 /// Which plot of an experiment, and of what.
 #[derive(Clone, Debug)]
 pub enum PlotRequest {
@@ -191,6 +152,6 @@ pub enum PlotRequest {
         /// World id.
         world: String,
         /// The metric.
-        metric: PlotMetric,
+        metric: pathlab_core::experiment::Metric,
     },
 }

@@ -1,7 +1,7 @@
 //! Worlds: built-in ones, stored ones, SDF import. A world's id is its name (it
 //! seeds runs), and a stored world never changes under its id.
 
-use super::{ApiError, ErrorKind, SdfImport, Service, WorldEntry, WorldRef};
+use super::{ApiError, ErrorKind, Service, WorldEntry, WorldRef};
 use crate::store::Insert;
 use pathlab_core::burger::FOOTPRINT_RADIUS;
 use pathlab_core::import::sdf;
@@ -37,14 +37,13 @@ impl Service {
     }
 
     /// Parses a Gazebo SDF world.
-    pub fn import_sdf(&self, text: &str, o: &SdfImport) -> Result<World, ApiError> {
+    pub fn import_sdf(&self, text: &str, o: &sdf::SdfOptions) -> Result<World, ApiError> {
         if o.preset == Some(sdf::Preset::Barn) && o.name.is_none() {
             return Err(ApiError::invalid(
                 "name is required with preset barn: every BARN world is named \"default\"",
             ));
         }
-        let opts = sdf::SdfOptions::chosen(o.preset, o.name.clone(), o.start, o.goal, o.poses);
-        sdf::import_sdf(text, &opts).map_err(|e| ApiError::invalid(format!("SDF world: {e}")))
+        sdf::import_sdf(text, o).map_err(|e| ApiError::invalid(format!("SDF world: {e}")))
     }
 
     /// A world by id.

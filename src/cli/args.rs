@@ -141,7 +141,7 @@ pub(super) fn parse_seeds(s: &str) -> Result<SeedList, String> {
     } else {
         s.split(',').map(number).collect::<Result<_, _>>()?
     };
-    pathlab_core::experiment::check_seeds(&seeds)?;
+    pathlab_core::experiment::check_seeds(&seeds).map_err(|e| e.to_string())?;
     Ok(SeedList(seeds))
 }
 

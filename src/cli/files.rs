@@ -82,13 +82,11 @@ pub(super) fn read_barn(dir: &Path) -> Result<Vec<pathlab_core::barn::BarnWorld>
     let mut out = Vec::new();
     for (n, path) in indexed {
         let name = format!("world_{n}");
-        let options = sdf::SdfOptions::chosen(
-            Some(sdf::Preset::Barn),
-            Some(name.clone()),
-            None,
-            None,
-            sdf::PoseSource::State,
-        );
+        let options = sdf::SdfOptions {
+            name: Some(name.clone()),
+            preset: Some(sdf::Preset::Barn),
+            ..sdf::SdfOptions::default()
+        };
         let mut world =
             sdf::import_sdf(&read(&path)?, &options).map_err(|source| CliError::Import {
                 path: path.display().to_string(),
@@ -96,7 +94,10 @@ pub(super) fn read_barn(dir: &Path) -> Result<Vec<pathlab_core::barn::BarnWorld>
             })?;
         let npy = dir.join("path_files").join(format!("path_{n}.npy"));
         world.reference_path = read_reference(&npy, &world)?;
-        out.push(pathlab_core::barn::BarnWorld::new(world).map_err(CliError::Usage)?);
+        out.push(
+            pathlab_core::barn::BarnWorld::new(world)
+                .map_err(|e| CliError::Usage(e.to_string()))?,
+        );
     }
     Ok(out)
 }
@@ -155,24 +156,18 @@ pub(super) fn file_stem(path: &Path) -> String {
         .unwrap_or_else(|| "world".into())
 }
 
+/// How `import` and `--world` read a file: the SDF choices, whose name, start
+/// and goal apply to every format, and the cell size of a Moving AI map.
 pub(super) struct ImportOptions {
-    pub(super) name: Option<String>,
-    pub(super) start: Option<Point>,
-    pub(super) goal: Option<Point>,
-    pub(super) poses: sdf::PoseSource,
+    pub(super) sdf: sdf::SdfOptions,
     pub(super) cell_size: f64,
-    pub(super) preset: Option<sdf::Preset>,
 }
 
 impl Default for ImportOptions {
     fn default() -> Self {
         ImportOptions {
-            name: None,
-            start: None,
-            goal: None,
-            poses: sdf::PoseSource::State,
+            sdf: sdf::SdfOptions::default(),
             cell_size: 1.0,
-            preset: None,
         }
     }
 }
@@ -189,28 +184,33 @@ pub(super) fn import_file(path: &Path, o: &ImportOptions) -> Result<World, CliEr
         Some("world") | Some("sdf") | Some("xml") => {
             // Every BARN world is named "default": name it after its file.
             let name = o
+                .sdf
                 .name
                 .clone()
-                .or_else(|| o.preset.is_some().then(|| file_stem(path)));
-            let opts = sdf::SdfOptions::chosen(o.preset, name, o.start, o.goal, o.poses);
+                .or_else(|| o.sdf.preset.is_some().then(|| file_stem(path)));
+            let opts = sdf::SdfOptions {
+                name,
+                ..o.sdf.clone()
+            };
             sdf::import_sdf(&text, &opts).map_err(wrap)?
         }
         Some("map") => {
-            let name = o.name.clone().unwrap_or_else(|| file_stem(path));
-            movingai::map_to_world(&text, &name, o.cell_size, o.start, o.goal).map_err(wrap)?
+            let name = o.sdf.name.clone().unwrap_or_else(|| file_stem(path));
+            movingai::map_to_world(&text, &name, o.cell_size, o.sdf.start, o.sdf.goal)
+                .map_err(wrap)?
         }
         _ => World::from_json(&text).map_err(|e| wrap(ImportError::World(e)))?,
     };
     if ext.as_deref() == Some("json")
         || !matches!(ext.as_deref(), Some("world" | "sdf" | "xml" | "map"))
     {
-        if let Some(n) = &o.name {
+        if let Some(n) = &o.sdf.name {
             world.name = n.clone();
         }
-        if let Some(s) = o.start {
+        if let Some(s) = o.sdf.start {
             world.start = s;
         }
-        if let Some(g) = o.goal {
+        if let Some(g) = o.sdf.goal {
             world.goal = g;
         }
         world.validate(pathlab_core::burger::FOOTPRINT_RADIUS)?;

@@ -4,6 +4,7 @@ use super::args::{parse_point, Poses, PresetArg};
 use super::files::{import_file, import_ros_map, read_reference, ImportOptions};
 use super::CliError;
 use pathlab_core::geometry::Point;
+use pathlab_core::import::sdf::SdfOptions;
 use std::path::PathBuf;
 
 /// Imports a Gazebo SDF world (.world, .sdf), a Moving AI map (.map) or a world
@@ -41,19 +42,21 @@ pub(super) struct Args {
 
 pub(super) fn exec(a: Args) -> Result<(), CliError> {
     let opts = ImportOptions {
-        name: a.name,
-        start: a.start,
-        goal: a.goal,
-        poses: a.poses.into(),
+        sdf: SdfOptions {
+            name: a.name,
+            start: a.start,
+            goal: a.goal,
+            poses: a.poses.into(),
+            preset: a.preset.map(Into::into),
+        },
         cell_size: a.cell_size,
-        preset: a.preset.map(Into::into),
     };
     let ext = a
         .file
         .extension()
         .map(|e| e.to_string_lossy().to_lowercase());
     if matches!(ext.as_deref(), Some("yaml" | "yml")) {
-        let map = import_ros_map(&a.file, opts.name.as_deref())?;
+        let map = import_ros_map(&a.file, opts.sdf.name.as_deref())?;
         println!("{}", map.to_json());
         return Ok(());
     }

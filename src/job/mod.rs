@@ -12,9 +12,9 @@ use serde::{Deserialize, Serialize};
 /// Why a spec is refused or cannot be read back.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum SpecError {
-    /// A parameter is wrong; the message names its path.
-    #[error("{0}")]
-    Params(String),
+    /// A parameter is wrong.
+    #[error(transparent)]
+    Params(#[from] pathlab_core::param::ParamError),
     /// A stored spec does not read (the database was edited by hand or damaged).
     #[error("{0}")]
     Stored(String),
@@ -244,13 +244,7 @@ pub enum Status {
 impl Status {
     /// The status's name, as in the APIs.
     pub fn name(self) -> &'static str {
-        match self {
-            Status::Queued => "queued",
-            Status::Running => "running",
-            Status::Done => "done",
-            Status::Failed => "failed",
-            Status::Cancelled => "cancelled",
-        }
+        pathlab_core::names::serde_name(&self)
     }
 
     /// Whether nothing more will happen to the experiment.

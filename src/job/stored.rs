@@ -113,10 +113,9 @@ fn object(v: Value) -> Map<String, Value> {
 pub fn encode(spec: &ExperimentSpec) -> String {
     // Through text, not `to_value`: an f32 widened to f64 would be written with
     // f64 digits (0.8500000238418579 for 0.85).
-    let params: Value = serde_json::from_str(
-        &serde_json::to_string(&spec.params).expect("params serialise"),
-    )
-    .expect("serde_json reads what it writes");
+    let params: Value =
+        serde_json::from_str(&serde_json::to_string(&spec.params).expect("params serialise"))
+            .expect("serde_json reads what it writes");
     let mut params = object(params);
     let sim = object(params.remove("sim").unwrap_or_default());
     let planner = object(params.remove("planner").unwrap_or_default());

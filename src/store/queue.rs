@@ -96,97 +96,137 @@ impl Store {
         let batch = i64::from(policy.batch.max(1));
         let ttl_ms = policy.ttl.as_millis().min(i64::MAX as u128) as i64;
         self.write(async |conn| {
-            let mut ids: Vec<(i64, String)> = Vec::new();
             // Lost leases first: their runs have waited longest.
-            let expired = sqlx::query(&format!(
-                "SELECT id, experiment_id, attempts, error FROM runs
-                 WHERE state = 'running' AND lease_expires < {now_ms}
-                 ORDER BY lease_expires LIMIT $1 {skip}",
-                now_ms = self.now_ms(),
-                skip = self.skip_locked()
+            let mut runs = self.take_expired(conn, batch, policy.max_attempts).await?;
+            if runs.is_empty() {
+                runs = self.next_pending(conn, batch).await?;
+            }
+            self.lease(conn, owner, ttl_ms, &runs).await
+        })
+        .await
+    }
+
+    /// Up to `batch` runs whose lease expired, as (run, experiment); those that
+    /// have had their last attempt end `failed` instead.
+    async fn take_expired(
+        &self,
+        conn: &mut AnyConnection,
+        batch: i64,
+        max_attempts: u32,
+    ) -> Result<Vec<(i64, String)>> {
+        let expired = sqlx::query(&format!(
+            "SELECT id, experiment_id, attempts, error FROM runs
+             WHERE state = 'running' AND lease_expires < {now_ms}
+             ORDER BY lease_expires LIMIT $1 {skip}",
+            now_ms = self.now_ms(),
+            skip = self.skip_locked()
+        ))
+        .bind(batch)
+        .fetch_all(&mut *conn)
+        .await?;
+        let mut runs = Vec::new();
+        for r in &expired {
+            let id: i64 = r.get("id");
+            let experiment: String = r.get("experiment_id");
+            let attempts: i64 = r.get("attempts");
+            if attempts >= i64::from(max_attempts) {
+                let last: Option<String> = r.get("error");
+                let error = format!(
+                    "gave up after {attempts} attempts: the worker running it stopped \
+                     renewing its lease{}",
+                    last.map(|e| format!(" (an earlier attempt: {e})"))
+                        .unwrap_or_default()
+                );
+                self.end_failed(conn, id, &experiment, &error).await?;
+            } else {
+                runs.push((id, experiment));
+            }
+        }
+        Ok(runs)
+    }
+
+    /// Up to `batch` pending runs, in plan order, of the open experiment the
+    /// scheduling rule picks (highest priority, then the one claimed least
+    /// recently).
+    async fn next_pending(
+        &self,
+        conn: &mut AnyConnection,
+        batch: i64,
+    ) -> Result<Vec<(i64, String)>> {
+        let open: Vec<String> = sqlx::query_scalar(
+            "SELECT id FROM experiments
+             WHERE cancelled_at IS NULL AND finished_at IS NULL
+               AND EXISTS (SELECT 1 FROM runs
+                           WHERE runs.experiment_id = experiments.id
+                             AND runs.state = 'pending')
+             ORDER BY priority DESC, claim_seq, created_at, id LIMIT 16",
+        )
+        .fetch_all(&mut *conn)
+        .await?;
+        for experiment in open {
+            let pending: Vec<i64> = sqlx::query_scalar(&format!(
+                "SELECT id FROM runs WHERE experiment_id = $1 AND state = 'pending'
+                 ORDER BY id LIMIT $2 {}",
+                self.skip_locked()
             ))
+            .bind(&experiment)
             .bind(batch)
             .fetch_all(&mut *conn)
             .await?;
-            for r in &expired {
-                let id: i64 = r.get("id");
-                let experiment: String = r.get("experiment_id");
-                let attempts: i64 = r.get("attempts");
-                if attempts >= i64::from(policy.max_attempts) {
-                    let last: Option<String> = r.get("error");
-                    let error = format!(
-                        "gave up after {attempts} attempts: the worker running it stopped \
-                         renewing its lease{}",
-                        last.map(|e| format!(" (an earlier attempt: {e})"))
-                            .unwrap_or_default()
-                    );
-                    self.end_failed(conn, id, &experiment, &error).await?;
-                } else {
-                    ids.push((id, experiment));
-                }
+            // Another claimer may hold this experiment's pending runs (SKIP
+            // LOCKED): try the next one.
+            if !pending.is_empty() {
+                return Ok(pending
+                    .into_iter()
+                    .map(|id| (id, experiment.clone()))
+                    .collect());
             }
-            if ids.is_empty() {
-                let open: Vec<String> = sqlx::query_scalar(
-                    "SELECT id FROM experiments
-                     WHERE cancelled_at IS NULL AND finished_at IS NULL
-                       AND EXISTS (SELECT 1 FROM runs
-                                   WHERE runs.experiment_id = experiments.id
-                                     AND runs.state = 'pending')
-                     ORDER BY priority DESC, claim_seq, created_at, id LIMIT 16",
-                )
-                .fetch_all(&mut *conn)
-                .await?;
-                for experiment in open {
-                    let pending: Vec<i64> = sqlx::query_scalar(&format!(
-                        "SELECT id FROM runs WHERE experiment_id = $1 AND state = 'pending'
-                         ORDER BY id LIMIT $2 {}",
-                        self.skip_locked()
-                    ))
-                    .bind(&experiment)
-                    .bind(batch)
-                    .fetch_all(&mut *conn)
-                    .await?;
-                    if !pending.is_empty() {
-                        ids.extend(pending.into_iter().map(|id| (id, experiment.clone())));
-                        break;
-                    }
-                }
+        }
+        Ok(Vec::new())
+    }
+
+    /// Puts `runs` under a lease of `owner` for `ttl_ms` (a new attempt each),
+    /// and marks their experiments claimed now (the round-robin's turn).
+    async fn lease(
+        &self,
+        conn: &mut AnyConnection,
+        owner: &str,
+        ttl_ms: i64,
+        runs: &[(i64, String)],
+    ) -> Result<Vec<Claim>> {
+        let mut claims = Vec::with_capacity(runs.len());
+        let mut experiments: Vec<&str> = Vec::new();
+        for (id, experiment) in runs {
+            let row = sqlx::query(&format!(
+                "UPDATE runs SET state = 'running', attempts = attempts + 1,
+                     lease_owner = $1, lease_expires = {} + $2
+                 WHERE id = $3
+                 RETURNING id, attempts, experiment_id, world, planner, run_index",
+                self.now_ms()
+            ))
+            .bind(owner)
+            .bind(ttl_ms)
+            .bind(*id)
+            .fetch_one(&mut *conn)
+            .await?;
+            claims.push(claim_row(&row));
+            if !experiments.contains(&experiment.as_str()) {
+                experiments.push(experiment);
             }
-            let mut claims = Vec::with_capacity(ids.len());
-            let mut experiments: Vec<&str> = Vec::new();
-            for (id, experiment) in &ids {
-                let row = sqlx::query(&format!(
-                    "UPDATE runs SET state = 'running', attempts = attempts + 1,
-                         lease_owner = $1, lease_expires = {} + $2
-                     WHERE id = $3
-                     RETURNING id, attempts, experiment_id, world, planner, run_index",
-                    self.now_ms()
-                ))
-                .bind(owner)
-                .bind(ttl_ms)
-                .bind(*id)
-                .fetch_one(&mut *conn)
-                .await?;
-                claims.push(claim_row(&row));
-                if !experiments.contains(&experiment.as_str()) {
-                    experiments.push(experiment);
-                }
-            }
-            for experiment in experiments {
-                sqlx::query(&format!(
-                    "UPDATE experiments SET
-                         claim_seq = (SELECT COALESCE(MAX(claim_seq), 0) + 1 FROM experiments),
-                         started_at = COALESCE(started_at, {})
-                     WHERE id = $1",
-                    self.now()
-                ))
-                .bind(experiment)
-                .execute(&mut *conn)
-                .await?;
-            }
-            Ok(claims)
-        })
-        .await
+        }
+        for experiment in experiments {
+            sqlx::query(&format!(
+                "UPDATE experiments SET
+                     claim_seq = (SELECT COALESCE(MAX(claim_seq), 0) + 1 FROM experiments),
+                     started_at = COALESCE(started_at, {})
+                 WHERE id = $1",
+                self.now()
+            ))
+            .bind(experiment)
+            .execute(&mut *conn)
+            .await?;
+        }
+        Ok(claims)
     }
 
     /// Ends a run `failed` with `error` and counts it in its experiment.

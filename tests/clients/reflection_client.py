@@ -1,12 +1,15 @@
 """A generic gRPC client that knows nothing of pathlab's .proto: it learns the
 services and message types from server reflection (grpcio-reflection speaks only
 grpc.reflection.v1alpha), then calls Planning/Plan, Maps/CreateMap (a 20 x 10 map
-with a wall, cells as bytes), Paths/Plan on that map and Health/Check with messages
-built from those descriptors. Prints one JSON object. Usage: reflection_client.py HOST:PORT
+with a wall, cells as bytes), Paths/Plan on that map, Experiments/Submit with typed
+parameters and a robot (enums by name), Experiments/Get until the experiment is
+done, Experiments/ListRuns (typed runs), and Health/Check, with messages built from
+those descriptors. Prints one JSON object. Usage: reflection_client.py HOST:PORT
 """
 import base64
 import json
 import sys
+import time
 
 import grpc
 from google.protobuf import json_format, message_factory
@@ -71,6 +74,15 @@ def main():
             {"map": "py-room", "start": {"x": -0.75, "y": -0.35},
              "goal": {"x": 0.75, "y": -0.35}, "robot_radius": 0.1, "algorithm": "jps"},
         ),
+        "submitted": call(
+            channel,
+            pool,
+            "pathlab.v1.Experiments",
+            "Submit",
+            {"worlds": ["easy"], "planners": ["astar"], "runs": 2, "seed": 3,
+             "robot": "ROBOT_JACKAL",
+             "params": {"sim": {"max_speed": 0.4}, "planner": {"population": 12}}},
+        ),
         "health": call(
             channel,
             pool,
@@ -79,6 +91,15 @@ def main():
             {"service": "pathlab.v1.Experiments"},
         ),
     }
+    experiment = {"id": out["submitted"]["id"]}
+    deadline = time.monotonic() + 120
+    while True:
+        got = call(channel, pool, "pathlab.v1.Experiments", "Get", experiment)
+        if got["status"] == "EXPERIMENT_STATUS_DONE" or time.monotonic() > deadline:
+            break
+        time.sleep(0.2)
+    out["experiment"] = got
+    out["runs"] = call(channel, pool, "pathlab.v1.Experiments", "ListRuns", experiment)
     print(json.dumps(out))
 
 

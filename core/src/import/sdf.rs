@@ -33,55 +33,53 @@ pub enum PoseSource {
     Model,
 }
 
-/// How to turn an SDF world into a pathlab world.
-#[derive(Clone, Debug)]
+/// How to turn an SDF world into a pathlab world: what a caller chooses (the
+/// CLI's flags, the REST query, the gRPC fields). Each choice left out is the
+/// preset's, or the paper's without one: start (-4.5, -4.5), goal (4.5, 4.5),
+/// `Gazebo/Wood` models as obstacles, bounds around every shape.
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct SdfOptions {
     /// World name; defaults to the SDF `<world name>`.
     pub name: Option<String>,
-    /// Start of every run; defaults to the paper's (-4.5, -4.5).
-    pub start: Point,
-    /// Goal of every run; defaults to the paper's (4.5, 4.5).
-    pub goal: Point,
-    /// Visual material whose shapes are interior obstacles (`*`: every model's).
-    pub obstacle_material: String,
+    /// Start of every run.
+    pub start: Option<Point>,
+    /// Goal of every run.
+    pub goal: Option<Point>,
     /// Which poses place the models.
     pub poses: PoseSource,
-    /// World bounds; defaults to the bounding box of every box, start and goal.
-    pub bounds: Option<Bounds>,
+    /// A benchmark's start, goal, bounds and obstacle rule.
+    pub preset: Option<Preset>,
 }
 
-impl Default for SdfOptions {
-    fn default() -> Self {
-        SdfOptions {
-            name: None,
-            start: [-4.5, -4.5],
-            goal: [4.5, 4.5],
-            obstacle_material: "Gazebo/Wood".into(),
-            poses: PoseSource::State,
-            bounds: None,
-        }
-    }
+/// What an import runs with once the choices are resolved.
+struct Settings {
+    start: Point,
+    goal: Point,
+    /// Visual material whose shapes are interior obstacles (`*`: every model's).
+    obstacle_material: &'static str,
+    /// World bounds; `None`: the bounding box of every shape, start and goal.
+    bounds: Option<Bounds>,
 }
 
 impl SdfOptions {
-    /// The defaults (the paper's, or `preset`'s), with the name, start, goal and
-    /// pose source a user chose (a start or goal left out stays the default).
-    pub fn chosen(
-        preset: Option<Preset>,
-        name: Option<String>,
-        start: Option<Point>,
-        goal: Option<Point>,
-        poses: PoseSource,
-    ) -> Self {
-        let defaults = match preset {
-            None => SdfOptions::default(),
-            Some(p) => p.options(),
+    fn settings(&self) -> Settings {
+        let defaults = match self.preset {
+            None => Settings {
+                start: [-4.5, -4.5],
+                goal: [4.5, 4.5],
+                obstacle_material: "Gazebo/Wood",
+                bounds: None,
+            },
+            Some(Preset::Barn) => Settings {
+                start: BARN_START,
+                goal: BARN_GOAL,
+                obstacle_material: "*",
+                bounds: Some(BARN_BOUNDS),
+            },
         };
-        SdfOptions {
-            name,
-            start: start.unwrap_or(defaults.start),
-            goal: goal.unwrap_or(defaults.goal),
-            poses,
+        Settings {
+            start: self.start.unwrap_or(defaults.start),
+            goal: self.goal.unwrap_or(defaults.goal),
             ..defaults
         }
     }
@@ -112,20 +110,6 @@ impl Preset {
         match name {
             "barn" => Some(Preset::Barn),
             _ => None,
-        }
-    }
-
-    /// The import options the preset stands for.
-    pub fn options(self) -> SdfOptions {
-        match self {
-            Preset::Barn => SdfOptions {
-                name: None,
-                start: BARN_START,
-                goal: BARN_GOAL,
-                obstacle_material: "*".into(),
-                poses: PoseSource::State,
-                bounds: Some(BARN_BOUNDS),
-            },
         }
     }
 }
@@ -247,6 +231,7 @@ fn material_names<'a>(model: Node<'a, '_>) -> impl Iterator<Item = &'a str> {
 
 /// Imports an SDF world.
 pub fn import_sdf(text: &str, options: &SdfOptions) -> Result<World, ImportError> {
+    let settings = options.settings();
     let doc = Document::parse(text).map_err(|e| ImportError::Xml(e.to_string()))?;
     let root = doc.root_element();
     let world = if root.has_tag_name("world") {
@@ -275,8 +260,8 @@ pub fn import_sdf(text: &str, options: &SdfOptions) -> Result<World, ImportError
         let own_pose = optional_pose(model, &what)?;
         let st = state.get(name);
         let model_pose = st.and_then(|s| s.model).or(own_pose);
-        let is_obstacle = options.obstacle_material == "*"
-            || material_names(model).any(|m| m == options.obstacle_material);
+        let is_obstacle = settings.obstacle_material == "*"
+            || material_names(model).any(|m| m == settings.obstacle_material);
 
         let mut boxes = Vec::new();
         for link in children(model, "link") {
@@ -350,18 +335,18 @@ pub fn import_sdf(text: &str, options: &SdfOptions) -> Result<World, ImportError
         Some(n) => n.clone(),
         None => world.attribute("name").unwrap_or("world").to_string(),
     };
-    let bounds = match options.bounds {
+    let bounds = match settings.bounds {
         Some(b) => b,
         None => enclosing_bounds(
             obstacles.iter().chain(&walls),
-            &[options.start, options.goal],
+            &[settings.start, settings.goal],
         ),
     };
     let world = World {
         name,
         bounds,
-        start: options.start,
-        goal: options.goal,
+        start: settings.start,
+        goal: settings.goal,
         obstacles,
         walls,
         reference_path: vec![],
@@ -413,8 +398,8 @@ mod tests {
 
     fn opts() -> SdfOptions {
         SdfOptions {
-            start: [-2.0, 0.0],
-            goal: [3.0, 0.0],
+            start: Some([-2.0, 0.0]),
+            goal: Some([3.0, 0.0]),
             ..Default::default()
         }
     }

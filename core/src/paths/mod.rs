@@ -14,13 +14,13 @@
 //! [`PathSession`] (in `session`) keeps one robot's query alive as the map changes:
 //! the grid is updated where a change reaches and D* Lite repairs the path.
 
-use crate::geometry::{dist, Point};
+use crate::geometry::{polyline_length, Point};
 use crate::grid::{Cell, Grid};
 use crate::occupancy::OccupancyMap;
 use crate::search::Algorithm;
 
 mod session;
-pub use session::{CellChange, PathSession};
+pub use session::{CellChange, PathSession, UpdateError};
 
 /// How unknown cells (-1) count.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
@@ -198,7 +198,10 @@ impl Inflated {
             .collect();
         let distance_squared = distance_transform(map.width, map.height, &obstacle);
         let r = radius / map.resolution;
-        let blocked = distance_squared.iter().map(|&d| d <= r * r).collect();
+        let blocked = distance_squared
+            .iter()
+            .map(|&d2| crate::grid::within_radius(d2, r))
+            .collect();
         Ok(Inflated {
             grid: Grid::from_blocked(
                 map.width,
@@ -295,7 +298,7 @@ pub(crate) fn answer(
     points[0] = start;
     *points.last_mut().expect("a path holds its start") = goal;
     let shortened = crate::planners::shorten_by(&points, |a, b| visible(grid, a, b));
-    let length = shortened.windows(2).map(|w| dist(w[0], w[1])).sum();
+    let length = polyline_length(&shortened);
     Ok(PathAnswer {
         path: shortened,
         length,

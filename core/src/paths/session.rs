@@ -13,13 +13,40 @@
 //!   per freed obstacle: cheap for robot-sized radii of a few cells).
 //!
 //! This gives exactly the grid [`Inflated::new`] computes from the updated map (the
-//! same rule, `dx² + dy² <= (radius / resolution)²`, in the same floating point).
+//! same rule, [`crate::grid::within_radius`], in the same floating point).
 
 use super::{answer, free_cell, is_obstacle, Inflated, PathAnswer, QueryError, Unknown};
 use crate::geometry::Point;
 use crate::grid::Cell;
 use crate::occupancy::OccupancyMap;
 use crate::search::DStarLite;
+
+/// Why a map update was refused (nothing of it applied).
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum UpdateError {
+    /// A change names a cell off the map.
+    #[error("cells[{index}]: ({x}, {y}) is off the {width} x {height} map")]
+    OffMap {
+        /// Its place in the update.
+        index: usize,
+        /// Column.
+        x: usize,
+        /// Row.
+        y: usize,
+        /// The map's width (cells).
+        width: usize,
+        /// The map's height (cells).
+        height: usize,
+    },
+    /// A change's value is not an occupancy.
+    #[error("cells[{index}]: {value} is not an occupancy (0..100, or -1 unknown)")]
+    NotOccupancy {
+        /// Its place in the update.
+        index: usize,
+        /// The value.
+        value: i32,
+    },
+}
 
 /// A changed cell of the map: column, row (from cell (0, 0)) and its new value.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -76,15 +103,7 @@ impl PathSession {
         let grid = &inflated.grid;
         let s = free_cell(grid, "start", start)?;
         let t = free_cell(grid, "goal", goal)?;
-        let reach = r.floor() as isize;
-        let mut disc = Vec::new();
-        for dy in -reach..=reach {
-            for dx in -reach..=reach {
-                if ((dx * dx + dy * dy) as f64) <= r * r {
-                    disc.push((dx, dy));
-                }
-            }
-        }
+        let disc = crate::grid::disc_offsets(r);
         let planner = DStarLite::new(grid.clone(), s, t)
             .expect("both endpoints were checked on the grid and free");
         let mut session = PathSession {
@@ -140,19 +159,22 @@ impl PathSession {
     pub fn update(
         &mut self,
         changes: &[CellChange],
-    ) -> Result<(usize, Result<PathAnswer, QueryError>), String> {
-        for (i, c) in changes.iter().enumerate() {
+    ) -> Result<(usize, Result<PathAnswer, QueryError>), UpdateError> {
+        for (index, c) in changes.iter().enumerate() {
             if c.x >= self.width || c.y >= self.height {
-                return Err(format!(
-                    "cells[{i}]: ({}, {}) is off the {} x {} map",
-                    c.x, c.y, self.width, self.height
-                ));
+                return Err(UpdateError::OffMap {
+                    index,
+                    x: c.x,
+                    y: c.y,
+                    width: self.width,
+                    height: self.height,
+                });
             }
             if !(-1..=100).contains(&c.value) {
-                return Err(format!(
-                    "cells[{i}]: {} is not an occupancy (0..100, or -1 unknown)",
-                    c.value
-                ));
+                return Err(UpdateError::NotOccupancy {
+                    index,
+                    value: c.value,
+                });
             }
         }
         let (mut added, mut removed) = (Vec::new(), Vec::new());
@@ -362,7 +384,7 @@ mod tests {
             },
         ];
         assert_eq!(
-            s.update(&bad).unwrap_err(),
+            s.update(&bad).unwrap_err().to_string(),
             "cells[1]: (10, 0) is off the 10 x 10 map"
         );
         let worse = [CellChange {
@@ -370,7 +392,11 @@ mod tests {
             y: 3,
             value: 101,
         }];
-        assert!(s.update(&worse).unwrap_err().starts_with("cells[0]: 101"));
+        assert!(s
+            .update(&worse)
+            .unwrap_err()
+            .to_string()
+            .starts_with("cells[0]: 101"));
         assert_eq!(s.values(), &map.data[..]);
         assert!(matches!(
             PathSession::open(

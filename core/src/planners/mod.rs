@@ -18,6 +18,7 @@ mod psod;
 mod psofs;
 
 use crate::geometry::{dist, Point};
+use crate::param::ParamError;
 use crate::search::Algorithm;
 use crate::seed::RunRng;
 use crate::sim::map::KnownMap;
@@ -161,18 +162,18 @@ impl Default for PlannerConfig {
 
 impl PlannerConfig {
     /// Checks every parameter; the error names the field.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), ParamError> {
         if !(1..=1000).contains(&self.population) {
-            return Err(format!(
+            return Err(ParamError::invalid(format!(
                 "planner.population must be in 1..=1000 (got {})",
                 self.population
-            ));
+            )));
         }
         if !(1..=1000).contains(&self.iterations) {
-            return Err(format!(
+            return Err(ParamError::invalid(format!(
                 "planner.iterations must be in 1..=1000 (got {})",
                 self.iterations
-            ));
+            )));
         }
         for (name, v) in [
             ("inertia", self.inertia),
@@ -186,52 +187,55 @@ impl PlannerConfig {
             ("fringe_slack", self.fringe_slack),
         ] {
             if !(v.is_finite() && (0.0..=crate::sim::MAX_QUANTITY).contains(&v)) {
-                return Err(format!(
+                return Err(ParamError::invalid(format!(
                     "planner.{name} must be a number >= 0 and at most {} (got {v})",
                     crate::sim::MAX_QUANTITY
-                ));
+                )));
             }
         }
         if self.fringe_slack > 10.0 {
-            return Err(format!(
+            return Err(ParamError::invalid(format!(
                 "planner.fringe_slack must be at most 10 (got {})",
                 self.fringe_slack
-            ));
+            )));
         }
         if self.oracle_clearance <= 0.0 {
-            return Err(format!(
+            return Err(ParamError::invalid(format!(
                 "planner.oracle_clearance must be > 0 (got {})",
                 self.oracle_clearance
-            ));
+            )));
         }
         if let Some(r) = self.search_radius {
             if !(r.is_finite() && r > 0.0 && r <= crate::sim::MAX_QUANTITY) {
-                return Err(format!(
+                return Err(ParamError::invalid(format!(
                     "planner.search_radius must be a number > 0 and at most {} (got {r})",
                     crate::sim::MAX_QUANTITY
-                ));
+                )));
             }
         }
         if self.diversity_low > self.diversity_high {
-            return Err("planner.diversity_low must be <= planner.diversity_high".into());
+            return Err(ParamError::invalid(
+                "planner.diversity_low must be <= planner.diversity_high",
+            ));
         }
         if !(1..=16).contains(&self.via_points) {
-            return Err(format!(
+            return Err(ParamError::invalid(format!(
                 "planner.via_points must be in 1..=16 (got {})",
                 self.via_points
-            ));
+            )));
         }
         if !(1..=64).contains(&self.spline_samples) {
-            return Err(format!(
+            return Err(ParamError::invalid(format!(
                 "planner.spline_samples must be in 1..=64 (got {})",
                 self.spline_samples
-            ));
+            )));
         }
         Ok(())
     }
 }
 
-type Factory = fn(&World, &PlannerConfig) -> Result<Box<dyn Planner>, String>;
+/// Builds a planner for one run in a world, or says why it cannot.
+type Factory = fn(&World, &PlannerConfig) -> Result<Box<dyn Planner>, CreateError>;
 
 /// Every planner by name. Add a line here to add a planner.
 pub const REGISTRY: &[(&str, Factory)] = &[
@@ -266,10 +270,7 @@ pub fn create(
     cfg: &PlannerConfig,
 ) -> Result<Box<dyn Planner>, CreateError> {
     match REGISTRY.iter().find(|(n, _)| *n == name) {
-        Some((_, make)) => make(world, cfg).map_err(|reason| CreateError::Failed {
-            planner: name.to_string(),
-            reason,
-        }),
+        Some((_, make)) => make(world, cfg),
         None => Err(CreateError::Unknown {
             name: name.to_string(),
             known: names().collect::<Vec<_>>().join(", "),
@@ -288,13 +289,13 @@ pub enum CreateError {
         /// The registry's names.
         known: String,
     },
-    /// The planner refused this world (e.g. the oracle finds no path).
-    #[error("{planner}: {reason}")]
-    Failed {
-        /// The planner.
-        planner: String,
-        /// Why.
-        reason: String,
+    /// The oracle finds no path in the world at its clearance.
+    #[error("oracle: the oracle finds no path in world {world:?} with clearance {clearance} m")]
+    NoOraclePath {
+        /// The world.
+        world: String,
+        /// `planner.oracle_clearance` (m).
+        clearance: f64,
     },
 }
 
@@ -425,9 +426,4 @@ impl IncrementalSearch {
         ctx.stats.expansions += r.expanded as u64;
         Some(cells_to_points(map, &r.path?.cells, ctx.goal))
     }
-}
-
-/// Length of a polyline (for comparing candidate plans).
-pub(crate) fn polyline_length(p: &[Point]) -> f64 {
-    p.windows(2).map(|w| dist(w[0], w[1])).sum()
 }

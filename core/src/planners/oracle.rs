@@ -3,7 +3,7 @@
 //! bound that every planner's length is measured against; as a planner it simply
 //! drives its vertices in turn.
 
-use super::{Decision, PlanContext, Planner, PlannerConfig};
+use super::{CreateError, Decision, PlanContext, Planner, PlannerConfig};
 use crate::geometry::{dist, Point};
 use crate::visibility::shortest_path;
 use crate::world::World;
@@ -13,13 +13,11 @@ pub(super) struct Oracle {
     next: usize,
 }
 
-pub(super) fn new(world: &World, cfg: &PlannerConfig) -> Result<Box<dyn Planner>, String> {
+pub(super) fn new(world: &World, cfg: &PlannerConfig) -> Result<Box<dyn Planner>, CreateError> {
     let path = shortest_path(world, cfg.oracle_clearance, world.start, world.goal)
-        .ok_or_else(|| {
-            format!(
-                "the oracle finds no path in world {:?} with clearance {} m",
-                world.name, cfg.oracle_clearance
-            )
+        .ok_or_else(|| CreateError::NoOraclePath {
+            world: world.name.clone(),
+            clearance: cfg.oracle_clearance,
         })?
         .waypoints;
     Ok(Box::new(Oracle { path, next: 1 }))

@@ -12,7 +12,7 @@ pub(super) struct Psoa {
     cfg: PlannerConfig,
 }
 
-pub(super) fn new(_: &World, cfg: &PlannerConfig) -> Result<Box<dyn Planner>, String> {
+pub(super) fn new(_: &World, cfg: &PlannerConfig) -> Result<Box<dyn Planner>, super::CreateError> {
     Ok(Box::new(Psoa { cfg: cfg.clone() }))
 }
 

@@ -11,10 +11,9 @@
 
 use super::psofs::swarm;
 use super::{
-    next_turning_point, polyline_length, shorten, Decision, IncrementalSearch, PlanContext,
-    Planner, PlannerConfig,
+    next_turning_point, shorten, Decision, IncrementalSearch, PlanContext, Planner, PlannerConfig,
 };
-use crate::geometry::{dist, Point};
+use crate::geometry::{dist, polyline_length, Point};
 use crate::sim::map::KnownMap;
 use crate::world::World;
 use rand::seq::index::sample;
@@ -25,7 +24,7 @@ pub(super) struct Psod {
     incremental: IncrementalSearch,
 }
 
-pub(super) fn new(_: &World, cfg: &PlannerConfig) -> Result<Box<dyn Planner>, String> {
+pub(super) fn new(_: &World, cfg: &PlannerConfig) -> Result<Box<dyn Planner>, super::CreateError> {
     Ok(Box::new(Psod {
         cfg: cfg.clone(),
         incremental: IncrementalSearch::default(),

@@ -15,7 +15,7 @@ pub(super) struct Psofs {
     fitness: Fitness,
 }
 
-pub(super) fn new(_: &World, cfg: &PlannerConfig) -> Result<Box<dyn Planner>, String> {
+pub(super) fn new(_: &World, cfg: &PlannerConfig) -> Result<Box<dyn Planner>, super::CreateError> {
     Ok(Box::new(Psofs {
         cfg: cfg.clone(),
         fitness: Fitness::DistanceToGoal,
@@ -28,7 +28,10 @@ pub(super) fn new(_: &World, cfg: &PlannerConfig) -> Result<Box<dyn Planner>, St
 /// Fringe Search fallback included, is PSOFS. The paper's score is greedy: the disc
 /// point nearest the goal wins even when reaching it costs a detour, which is where
 /// PSOFS's extra length comes from (see the README's results).
-pub(super) fn new_plus(_: &World, cfg: &PlannerConfig) -> Result<Box<dyn Planner>, String> {
+pub(super) fn new_plus(
+    _: &World,
+    cfg: &PlannerConfig,
+) -> Result<Box<dyn Planner>, super::CreateError> {
     Ok(Box::new(Psofs {
         cfg: cfg.clone(),
         fitness: Fitness::ViaPoint,

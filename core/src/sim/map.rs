@@ -62,8 +62,12 @@ fn zone_of(inflation: u16, lethal: u16) -> u8 {
 }
 
 fn disc_offsets(radius: f64, res: f64) -> Vec<(i32, i32)> {
-    // A cell is in the disc when its centre is within `radius` of the occupied
-    // cell's centre, plus half a cell so that the whole occupied cell is covered.
+    // Not grid::within_radius, on purpose: a cell of this map is occupied when a
+    // LiDAR return fell anywhere in it, so the obstacle may reach half a cell past
+    // the centre and the disc grows by half a cell to cover the whole cell (an
+    // occupancy map's cell is the obstacle, centre to centre). Kept in metres as
+    // it always was: the same radius in cells differs at a few boundary radii
+    // (22 of 10,000 tried), which would move the published results.
     let r = radius + 0.5 * res;
     let n = (r / res).ceil() as i32;
     let mut out = vec![];

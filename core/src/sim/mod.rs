@@ -16,6 +16,7 @@ pub mod odometry;
 pub mod robot;
 
 use crate::burger;
+use crate::param::ParamError;
 use serde::{Deserialize, Serialize};
 
 /// The most cells the robot's map may have (about 64 bytes each across the map
@@ -172,7 +173,7 @@ impl Default for SimConfig {
 
 impl SimConfig {
     /// Checks that every setting is usable; the error names the field.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), ParamError> {
         let positive = [
             ("dt", self.dt),
             ("scan_rate_hz", self.scan_rate_hz),
@@ -195,9 +196,9 @@ impl SimConfig {
         // them overflows to infinity (and then to NaN) inside a run.
         for (name, v) in positive {
             if !(v.is_finite() && v > 0.0 && v <= MAX_QUANTITY) {
-                return Err(format!(
+                return Err(ParamError::invalid(format!(
                     "sim.{name} must be a number > 0 and at most {MAX_QUANTITY} (got {v})"
-                ));
+                )));
             }
         }
         for (name, v) in [
@@ -206,9 +207,9 @@ impl SimConfig {
             ("safety_margin", self.safety_margin),
         ] {
             if !(v.is_finite() && (0.0..=MAX_QUANTITY).contains(&v)) {
-                return Err(format!(
+                return Err(ParamError::invalid(format!(
                     "sim.{name} must be a number >= 0 and at most {MAX_QUANTITY} (got {v})"
-                ));
+                )));
             }
         }
         for (name, v) in [
@@ -220,7 +221,9 @@ impl SimConfig {
             ("odometry_turn_noise", self.odometry_turn_noise),
         ] {
             if !(v.is_finite() && (0.0..=1.0).contains(&v)) {
-                return Err(format!("sim.{name} must be a number from 0 to 1 (got {v})"));
+                return Err(ParamError::invalid(format!(
+                    "sim.{name} must be a number from 0 to 1 (got {v})"
+                )));
             }
         }
         for (name, v) in [
@@ -228,56 +231,64 @@ impl SimConfig {
             ("safety_margin", self.safety_margin),
         ] {
             if v > 5.0 {
-                return Err(format!("sim.{name} must be at most 5 m (got {v})"));
+                return Err(ParamError::invalid(format!(
+                    "sim.{name} must be at most 5 m (got {v})"
+                )));
             }
         }
         if !(self.lidar_fov_deg > 0.0 && self.lidar_fov_deg <= 360.0) {
-            return Err(format!(
+            return Err(ParamError::invalid(format!(
                 "sim.lidar_fov_deg must be a number > 0 and at most 360 (got {})",
                 self.lidar_fov_deg
-            ));
+            )));
         }
         if self.range_min >= self.range_max {
-            return Err("sim.range_min must be < sim.range_max".into());
+            return Err(ParamError::invalid("sim.range_min must be < sim.range_max"));
         }
         if !(1..=4096).contains(&self.beams) {
-            return Err(format!(
+            return Err(ParamError::invalid(format!(
                 "sim.beams must be in 1..=4096 (got {})",
                 self.beams
-            ));
+            )));
         }
         if self.time_limit / self.dt > 1e7 {
-            return Err("sim.time_limit / sim.dt must be at most 10^7 steps".into());
+            return Err(ParamError::invalid(
+                "sim.time_limit / sim.dt must be at most 10^7 steps",
+            ));
         }
         for (name, v) in [
             ("log_odds_hit", self.log_odds_hit),
             ("log_odds_clamp", self.log_odds_clamp),
         ] {
             if !(v.is_finite() && v > 0.0) {
-                return Err(format!("sim.{name} must be a finite number > 0 (got {v})"));
+                return Err(ParamError::invalid(format!(
+                    "sim.{name} must be a finite number > 0 (got {v})"
+                )));
             }
         }
         if !(self.log_odds_miss.is_finite() && self.log_odds_miss < 0.0) {
-            return Err("sim.log_odds_miss must be a finite number < 0".into());
+            return Err(ParamError::invalid(
+                "sim.log_odds_miss must be a finite number < 0",
+            ));
         }
         if !self.log_odds_occupied.is_finite() {
-            return Err("sim.log_odds_occupied must be finite".into());
+            return Err(ParamError::invalid("sim.log_odds_occupied must be finite"));
         }
         if self.max_decisions == 0 {
-            return Err("sim.max_decisions must be > 0".into());
+            return Err(ParamError::invalid("sim.max_decisions must be > 0"));
         }
         Ok(())
     }
 
     /// Checks that the map of a world with these `bounds` fits [`MAX_MAP_CELLS`].
-    pub fn check_map_size(&self, bounds: &crate::world::Bounds) -> Result<(), String> {
+    pub fn check_map_size(&self, bounds: &crate::world::Bounds) -> Result<(), ParamError> {
         let [w, h] = bounds.extent();
         let cells = (w / self.map_resolution).ceil() * (h / self.map_resolution).ceil();
         if cells > MAX_MAP_CELLS {
-            return Err(format!(
-                "a {w} m x {h} m world at sim.map_resolution {} m makes {cells} map cells; the limit is {MAX_MAP_CELLS}",
+            return Err(ParamError::invalid(format!(
+                "sim.map_resolution {} m makes {cells} map cells of a {w} m x {h} m world; the limit is {MAX_MAP_CELLS}",
                 self.map_resolution
-            ));
+            )));
         }
         Ok(())
     }

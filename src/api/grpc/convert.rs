@@ -2,11 +2,13 @@
 //! INVALID_ARGUMENT naming it.
 
 use super::{invalid, proto};
-use crate::api::{ExperimentView, WorldEntry, WorldRef};
-use pathlab_core::experiment::{Front, MetricSet, TTests, TestResult};
+use crate::api::{WorldEntry, WorldRef};
+use crate::job::{ExperimentSpec, ExperimentView, Status as Status_};
+use pathlab_core::experiment::{Front, Metric, MetricSet, TTests, TestResult};
 use pathlab_core::geometry::{Circle, OrientedBox, Shape};
+use pathlab_core::paths::Unknown;
 use pathlab_core::profile::RobotProfile;
-use pathlab_core::run::{Params, RunRecord};
+use pathlab_core::run::{Outcome, Params, RunRecord};
 use pathlab_core::world::{Bounds, World};
 use tonic::Status;
 
@@ -130,26 +132,146 @@ pub(super) fn entry_out(e: WorldEntry) -> proto::WorldEntry {
     }
 }
 
-/// Parameters from `params_json` laid over `robot`'s (empty JSON: the robot's own).
-pub(super) fn params_in(json: &str, robot: RobotProfile) -> Result<Params, Status> {
-    if json.trim().is_empty() {
+// Parameters cross the wire as `SimParams` / `PlannerParams`, whose fields are
+// the Rust structs' own names and types, every one optional; build.rs derives
+// serde for both (`deny_unknown_fields`), so the conversion is the JSON shape
+// REST takes, and a field the proto lacks or has extra fails the tests.
+
+/// The parameters a request sets, laid over `robot`'s (unset: the robot's own).
+pub(super) fn params_in(p: Option<proto::Params>, robot: RobotProfile) -> Result<Params, Status> {
+    let Some(p) = p else {
         return Ok(robot.params());
-    }
-    let overrides: serde_json::Value =
-        serde_json::from_str(json).map_err(|e| invalid(format!("params_json is not JSON: {e}")))?;
+    };
+    let mut overrides = serde_json::json!({
+        "sim": serde_json::to_value(p.sim.unwrap_or_default()).expect("params serialise"),
+        "planner": serde_json::to_value(p.planner.unwrap_or_default()).expect("params serialise"),
+    });
+    drop_unset(&mut overrides);
     robot
-        .params_under(&overrides, "params_json")
-        .map_err(invalid)
+        .params_under(&overrides, "params")
+        .map_err(|e| invalid(e.to_string()))
 }
 
-/// The robot named by a request's `robot` field ("" is the Burger).
-pub(super) fn robot_in(name: &str) -> Result<RobotProfile, Status> {
-    RobotProfile::named(name).map_err(|e| invalid(format!("robot: {e}")))
+/// Removes the null members (unset optional fields) of every object.
+fn drop_unset(v: &mut serde_json::Value) {
+    if let serde_json::Value::Object(m) = v {
+        m.retain(|_, x| !x.is_null());
+        m.values_mut().for_each(drop_unset);
+    }
+}
+
+/// Every parameter, set.
+pub(super) fn params_out(p: &Params) -> proto::Params {
+    // Through text, so that f32 fields keep their own digits.
+    let v: serde_json::Value =
+        serde_json::from_str(&serde_json::to_string(p).expect("params serialise"))
+            .expect("serde_json reads what it writes");
+    proto::Params {
+        sim: Some(serde_json::from_value(v["sim"].clone()).expect("SimParams has every sim field")),
+        planner: Some(
+            serde_json::from_value(v["planner"].clone())
+                .expect("PlannerParams has every planner field"),
+        ),
+    }
+}
+
+/// A request's robot (unspecified: the Burger).
+pub(super) fn robot_in(robot: i32) -> Result<RobotProfile, Status> {
+    match proto::Robot::try_from(robot) {
+        Ok(proto::Robot::Unspecified | proto::Robot::Burger) => Ok(RobotProfile::Burger),
+        Ok(proto::Robot::Jackal) => Ok(RobotProfile::Jackal),
+        Err(_) => Err(invalid(format!("robot {robot} is not a Robot"))),
+    }
+}
+
+fn robot_out(r: RobotProfile) -> proto::Robot {
+    match r {
+        RobotProfile::Burger => proto::Robot::Burger,
+        RobotProfile::Jackal => proto::Robot::Jackal,
+    }
+}
+
+/// A request's status filter (unspecified: any).
+pub(super) fn status_in(status: i32) -> Result<Option<Status_>, Status> {
+    use proto::ExperimentStatus as S;
+    Ok(match S::try_from(status) {
+        Ok(S::Unspecified) => None,
+        Ok(S::Queued) => Some(Status_::Queued),
+        Ok(S::Running) => Some(Status_::Running),
+        Ok(S::Done) => Some(Status_::Done),
+        Ok(S::Failed) => Some(Status_::Failed),
+        Ok(S::Cancelled) => Some(Status_::Cancelled),
+        Err(_) => {
+            return Err(invalid(format!(
+                "status {status} is not an ExperimentStatus"
+            )))
+        }
+    })
+}
+
+fn status_out(s: Status_) -> proto::ExperimentStatus {
+    use proto::ExperimentStatus as S;
+    match s {
+        Status_::Queued => S::Queued,
+        Status_::Running => S::Running,
+        Status_::Done => S::Done,
+        Status_::Failed => S::Failed,
+        Status_::Cancelled => S::Cancelled,
+    }
+}
+
+pub(super) fn outcome_out(o: Outcome) -> proto::Outcome {
+    match o {
+        Outcome::Reached => proto::Outcome::Reached,
+        Outcome::Collision => proto::Outcome::Collision,
+        Outcome::Timeout => proto::Outcome::Timeout,
+        Outcome::Stuck => proto::Outcome::Stuck,
+        Outcome::NoPath => proto::Outcome::NoPath,
+        Outcome::Missed => proto::Outcome::Missed,
+    }
+}
+
+fn metric_out(m: Metric) -> proto::Metric {
+    match m {
+        Metric::Length => proto::Metric::Length,
+        Metric::Smoothness => proto::Metric::Smoothness,
+        Metric::Safety => proto::Metric::Safety,
+        Metric::Clearance => proto::Metric::Clearance,
+    }
+}
+
+pub(super) fn metric_set_out(m: MetricSet) -> proto::MetricSet {
+    match m {
+        MetricSet::Paper => proto::MetricSet::Paper,
+        MetricSet::Exact => proto::MetricSet::Exact,
+    }
+}
+
+/// A request's unknown-cell policy (unspecified: free).
+pub(super) fn unknown_in(u: i32) -> Result<Unknown, Status> {
+    match proto::UnknownCells::try_from(u) {
+        Ok(proto::UnknownCells::Unspecified | proto::UnknownCells::Free) => Ok(Unknown::Free),
+        Ok(proto::UnknownCells::Blocked) => Ok(Unknown::Blocked),
+        Err(_) => Err(invalid(format!("unknown {u} is not an UnknownCells"))),
+    }
+}
+
+pub(super) fn spec_out(s: &ExperimentSpec) -> proto::ExperimentSpec {
+    proto::ExperimentSpec {
+        worlds: s.worlds.clone(),
+        planners: s.planners.clone(),
+        runs: s.runs,
+        seed: s.seed,
+        seeds: s.seeds.clone().unwrap_or_default(),
+        robot: robot_out(s.robot).into(),
+        params: Some(params_out(&s.params)),
+        priority: s.priority,
+    }
 }
 
 pub(super) fn experiment_out(v: ExperimentView) -> proto::Experiment {
     proto::Experiment {
-        status: v.status.name().to_string(),
+        status: status_out(v.status).into(),
         progress: Some(proto::Progress {
             planned: v.progress.planned,
             done: v.progress.done,
@@ -159,7 +281,7 @@ pub(super) fn experiment_out(v: ExperimentView) -> proto::Experiment {
         planners: v.spec.planners.clone(),
         runs: v.spec.runs,
         seed: v.spec.seed,
-        spec_json: serde_json::to_string(&v.spec).expect("specs serialise"),
+        spec: Some(spec_out(&v.spec)),
         created_at: v.created_at,
         id: v.id,
     }
@@ -172,7 +294,7 @@ pub fn run_out(r: &RunRecord) -> proto::Run {
         planner: r.planner.clone(),
         run_index: r.run_index,
         seed: r.seed,
-        outcome: r.outcome.name().to_string(),
+        outcome: outcome_out(r.outcome).into(),
         path: r.path.iter().map(|p| point_out(*p)).collect(),
         paper: r.paper.map(|m| proto::PaperMetrics {
             length: m.length,
@@ -184,8 +306,84 @@ pub fn run_out(r: &RunRecord) -> proto::Run {
         length_ratio: r.length_ratio,
         sim_time_s: r.sim_time_s,
         wall_ms: r.wall_ms,
-        record_json: serde_json::to_string(r).expect("records serialise"),
+        trajectory_exact: r.trajectory_exact.map(exact_out),
+        trajectory: r
+            .trajectory
+            .iter()
+            .map(|&[t, x, y, theta]| proto::TrajectoryPoint { t, x, y, theta })
+            .collect(),
+        stats: Some(proto::RunStats {
+            decisions: r.stats.planner.decisions,
+            pso_iterations: r.stats.planner.pso_iterations,
+            grid_searches: r.stats.planner.grid_searches,
+            expansions: r.stats.planner.expansions,
+            fallbacks: r.stats.planner.fallbacks,
+            replans: r.stats.planner.replans,
+            scans: r.stats.scans,
+            steps: r.stats.steps,
+            pose_error_m: r.stats.pose_error_m,
+        }),
     }
+}
+
+/// A run record from its message (what a Rust client of the gRPC API reads
+/// back); `run_in(run_out(r)) == r`. Fails on an outcome this build does not
+/// know.
+pub fn run_in(r: proto::Run) -> Result<RunRecord, Status> {
+    let outcome = match proto::Outcome::try_from(r.outcome) {
+        Ok(proto::Outcome::Reached) => Outcome::Reached,
+        Ok(proto::Outcome::Collision) => Outcome::Collision,
+        Ok(proto::Outcome::Timeout) => Outcome::Timeout,
+        Ok(proto::Outcome::Stuck) => Outcome::Stuck,
+        Ok(proto::Outcome::NoPath) => Outcome::NoPath,
+        Ok(proto::Outcome::Missed) => Outcome::Missed,
+        _ => return Err(invalid(format!("outcome {} is not an Outcome", r.outcome))),
+    };
+    let exact_in = |m: proto::ExactMetrics| pathlab_core::metrics::ExactMetrics {
+        length: m.length,
+        smoothness: m.smoothness,
+        max_turn: m.max_turn,
+        clearance: m.clearance,
+        margin: m.margin,
+    };
+    let s = r.stats.unwrap_or_default();
+    Ok(RunRecord {
+        world: r.world,
+        planner: r.planner,
+        run_index: r.run_index,
+        seed: r.seed,
+        outcome,
+        path: r.path.iter().map(|p| [p.x, p.y]).collect(),
+        trajectory: r
+            .trajectory
+            .iter()
+            .map(|p| [p.t, p.x, p.y, p.theta])
+            .collect(),
+        paper: r.paper.map(|m| pathlab_core::metrics::PaperMetrics {
+            length: m.length,
+            smoothness: m.smoothness,
+            safety: m.safety,
+        }),
+        exact: r.exact.map(exact_in),
+        trajectory_exact: r.trajectory_exact.map(exact_in),
+        oracle_length: r.oracle_length,
+        length_ratio: r.length_ratio,
+        sim_time_s: r.sim_time_s,
+        wall_ms: r.wall_ms,
+        stats: pathlab_core::run::RunStats {
+            planner: pathlab_core::planners::PlannerStats {
+                decisions: s.decisions,
+                pso_iterations: s.pso_iterations,
+                grid_searches: s.grid_searches,
+                expansions: s.expansions,
+                fallbacks: s.fallbacks,
+                replans: s.replans,
+            },
+            scans: s.scans,
+            steps: s.steps,
+            pose_error_m: s.pose_error_m,
+        },
+    })
 }
 
 pub(super) fn exact_out(m: pathlab_core::metrics::ExactMetrics) -> proto::ExactMetrics {
@@ -233,14 +431,14 @@ fn counts_out(c: pathlab_core::experiment::KindCounts) -> proto::KindCounts {
 
 pub(super) fn ttests_out(t: TTests) -> proto::TTestsResponse {
     proto::TTestsResponse {
-        metrics: t.metrics.name().to_string(),
+        metrics: metric_set_out(t.metrics).into(),
         reference: t.reference,
         rows: t
             .rows
             .into_iter()
             .map(|r| proto::TTestRow {
                 world: r.world,
-                metric: r.metric.to_string(),
+                metric: metric_out(r.metric).into(),
                 opponent: r.opponent,
                 reference_mean: r.reference_mean,
                 reference_sd: r.reference_sd,
@@ -273,13 +471,12 @@ pub(super) fn world_ref_in(r: Option<proto::plan_request::WorldRef>) -> Result<W
 }
 
 /// A metric set by name (empty: paper).
-pub(super) fn metric_set_in(name: &str) -> Result<MetricSet, Status> {
-    match name {
-        "" | "paper" => Ok(MetricSet::Paper),
-        "exact" => Ok(MetricSet::Exact),
-        other => Err(invalid(format!(
-            "metrics {other:?} must be \"paper\" or \"exact\""
-        ))),
+/// A request's metric set (unspecified: the paper's).
+pub(super) fn metric_set_in(set: i32) -> Result<MetricSet, Status> {
+    match proto::MetricSet::try_from(set) {
+        Ok(proto::MetricSet::Unspecified | proto::MetricSet::Paper) => Ok(MetricSet::Paper),
+        Ok(proto::MetricSet::Exact) => Ok(MetricSet::Exact),
+        Err(_) => Err(invalid(format!("metrics {set} is not a MetricSet"))),
     }
 }
 
@@ -309,14 +506,14 @@ fn rank_out(r: Option<pathlab_core::comparison::RankTest>) -> Option<proto::Rank
 
 pub(super) fn stats_out(t: pathlab_core::comparison::StatsTable) -> proto::StatsResponse {
     proto::StatsResponse {
-        metrics: t.metrics.name().to_string(),
+        metrics: metric_set_out(t.metrics).into(),
         reference: t.reference,
         rows: t
             .rows
             .into_iter()
             .map(|r| proto::StatsRow {
                 world: r.world,
-                metric: r.metric.to_string(),
+                metric: metric_out(r.metric).into(),
                 opponent: r.opponent,
                 n_reference: r.n[0] as u64,
                 n_opponent: r.n[1] as u64,
@@ -359,7 +556,7 @@ pub(super) fn stats_out(t: pathlab_core::comparison::StatsTable) -> proto::Stats
             .into_iter()
             .map(|r| proto::StabilityRow {
                 world: r.world,
-                metric: r.metric.to_string(),
+                metric: metric_out(r.metric).into(),
                 opponent: r.opponent,
                 pooled: r.pooled,
                 pooled_fraction: r.pooled_fraction,
@@ -388,7 +585,7 @@ pub(super) fn barn_out(r: pathlab_core::barn::BarnReport) -> proto::BarnReport {
                 world: x.world,
                 planner: x.planner,
                 run_index: x.run_index,
-                outcome: x.outcome.name().to_string(),
+                outcome: outcome_out(x.outcome).into(),
                 time_s: x.time_s,
                 score: x.score,
                 length: x.length,
@@ -427,7 +624,7 @@ pub(super) fn barn_out(r: pathlab_core::barn::BarnReport) -> proto::BarnReport {
             .into_iter()
             .map(|x| proto::BarnFailure {
                 planner: x.planner,
-                outcome: x.outcome.name().to_string(),
+                outcome: outcome_out(x.outcome).into(),
                 runs: x.runs as u64,
                 worlds: x.worlds as u64,
                 first_world: x.first_world,

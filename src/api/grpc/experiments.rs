@@ -2,12 +2,13 @@
 //! summaries.
 
 use super::convert::{
-    experiment_out, front_out, metric_set_in, params_in, robot_in, run_out, ttests_out,
+    experiment_out, front_out, metric_set_in, metric_set_out, params_in, robot_in, run_out,
+    status_in, ttests_out,
 };
 use super::proto::experiments_server::Experiments;
-use super::{invalid, proto, GrpcApi};
-use crate::api::{ExperimentQuery, ExperimentSpec, RunQuery};
-use crate::job::Status as ExperimentStatus;
+use super::{proto, GrpcApi};
+use crate::api::{ExperimentQuery, RunQuery};
+use crate::job::ExperimentSpec;
 use std::pin::Pin;
 use tokio_stream::{Stream, StreamExt as _};
 use tonic::{Request, Response, Status};
@@ -24,9 +25,8 @@ impl Experiments for GrpcApi {
         &self,
         request: Request<proto::SubmitRequest>,
     ) -> Result<Response<proto::Experiment>, Status> {
-        self.authorize(&request)?;
         let r = request.into_inner();
-        let robot = robot_in(&r.robot)?;
+        let robot = robot_in(r.robot)?;
         let spec = ExperimentSpec {
             worlds: r.worlds,
             planners: r.planners,
@@ -35,7 +35,7 @@ impl Experiments for GrpcApi {
             // An empty list is "just seed", as proto3 cannot tell absent from empty.
             seeds: (!r.seeds.is_empty()).then_some(r.seeds),
             robot,
-            params: params_in(&r.params_json, robot)?,
+            params: params_in(r.params, robot)?,
             priority: r.priority,
         };
         Ok(Response::new(experiment_out(
@@ -56,17 +56,7 @@ impl Experiments for GrpcApi {
         request: Request<proto::ListExperimentsRequest>,
     ) -> Result<Response<proto::ListExperimentsResponse>, Status> {
         let r = request.into_inner();
-        let status = match r.status.as_str() {
-            "" => None,
-            s => Some(
-                serde_json::from_value::<ExperimentStatus>(serde_json::Value::String(s.into()))
-                    .map_err(|_| {
-                        invalid(format!(
-                            "status {s:?} must be queued, running, done, failed or cancelled"
-                        ))
-                    })?,
-            ),
-        };
+        let status = status_in(r.status)?;
         let page = self
             .service
             .experiments(&ExperimentQuery {
@@ -86,7 +76,6 @@ impl Experiments for GrpcApi {
         &self,
         request: Request<proto::GetExperimentRequest>,
     ) -> Result<Response<proto::Experiment>, Status> {
-        self.authorize(&request)?;
         let v = self.service.cancel(&request.into_inner().id).await?;
         Ok(Response::new(experiment_out(v)))
     }
@@ -132,10 +121,10 @@ impl Experiments for GrpcApi {
         request: Request<proto::ParetoRequest>,
     ) -> Result<Response<proto::ParetoResponse>, Status> {
         let r = request.into_inner();
-        let set = metric_set_in(&r.metrics)?;
+        let set = metric_set_in(r.metrics)?;
         let fronts = self.service.pareto(&r.id, set).await?;
         Ok(Response::new(proto::ParetoResponse {
-            metrics: set.name().to_string(),
+            metrics: metric_set_out(set).into(),
             fronts: fronts.into_iter().map(front_out).collect(),
         }))
     }
@@ -145,7 +134,7 @@ impl Experiments for GrpcApi {
         request: Request<proto::TTestsRequest>,
     ) -> Result<Response<proto::TTestsResponse>, Status> {
         let r = request.into_inner();
-        let set = metric_set_in(&r.metrics)?;
+        let set = metric_set_in(r.metrics)?;
         let reference = nonempty(r.reference);
         let t = self
             .service
@@ -159,7 +148,7 @@ impl Experiments for GrpcApi {
         request: Request<proto::TTestsRequest>,
     ) -> Result<Response<proto::StatsResponse>, Status> {
         let r = request.into_inner();
-        let set = metric_set_in(&r.metrics)?;
+        let set = metric_set_in(r.metrics)?;
         let reference = nonempty(r.reference);
         let t = self.service.stats(&r.id, set, reference.as_deref()).await?;
         Ok(Response::new(super::convert::stats_out(t)))

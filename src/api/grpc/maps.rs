@@ -7,7 +7,7 @@ use super::proto::paths_server::Paths;
 use super::{invalid, proto, GrpcApi};
 use crate::api::{MapSummary, PathQuery, PathReply, PlanningGrid, SessionStep};
 use pathlab_core::occupancy::{MapInfo, OccupancyMap};
-use pathlab_core::paths::{CellChange, Unknown};
+use pathlab_core::paths::CellChange;
 use pathlab_core::search::Algorithm;
 use tonic::{Request, Response, Status};
 
@@ -66,7 +66,6 @@ impl Maps for GrpcApi {
         &self,
         request: Request<proto::CreateMapRequest>,
     ) -> Result<Response<proto::CreateMapResponse>, Status> {
-        self.authorize(&request)?;
         let map = match request.into_inner().source {
             Some(proto::create_map_request::Source::Map(m)) => map_in(m)?,
             Some(proto::create_map_request::Source::Ros(r)) => {
@@ -125,7 +124,7 @@ fn query_in(r: proto::PathRequest) -> Result<PathQuery, Status> {
     Ok(PathQuery {
         start: point_in(r.start, "start")?,
         goal: point_in(r.goal, "goal")?,
-        grid: grid_in(r.map, r.robot_radius, &r.unknown, r.occupied_threshold)?,
+        grid: grid_in(r.map, r.robot_radius, r.unknown, r.occupied_threshold)?,
         algorithm,
     })
 }
@@ -134,18 +133,10 @@ fn query_in(r: proto::PathRequest) -> Result<PathQuery, Status> {
 fn grid_in(
     map: String,
     robot_radius: f64,
-    unknown: &str,
+    unknown: i32,
     occupied_threshold: u32,
 ) -> Result<PlanningGrid, Status> {
-    let unknown = match unknown {
-        "" | "free" => Unknown::Free,
-        "blocked" => Unknown::Blocked,
-        other => {
-            return Err(invalid(format!(
-                "unknown {other:?} must be \"free\" or \"blocked\""
-            )))
-        }
-    };
+    let unknown = super::convert::unknown_in(unknown)?;
     Ok(PlanningGrid {
         map,
         robot_radius,
@@ -198,7 +189,6 @@ impl Paths for GrpcApi {
         &self,
         request: Request<tonic::Streaming<proto::SessionRequest>>,
     ) -> Result<Response<Self::SessionStream>, Status> {
-        self.authorize(&request)?;
         let mut inbound = request.into_inner();
         let service = self.service.clone();
         let stream = async_stream::try_stream! {
@@ -212,7 +202,7 @@ impl Paths for GrpcApi {
                     "the first message of a session must be open",
                 ))?,
             };
-            let grid = grid_in(open.map, open.robot_radius, &open.unknown, open.occupied_threshold)?;
+            let grid = grid_in(open.map, open.robot_radius, open.unknown, open.occupied_threshold)?;
             let start = point_in(open.start, "open.start")?;
             let goal = point_in(open.goal, "open.goal")?;
             let (mut session, first) = service.open_session(&grid, start, goal).await?;
@@ -264,7 +254,6 @@ impl Paths for GrpcApi {
         &self,
         request: Request<proto::PathRequest>,
     ) -> Result<Response<proto::PathResponse>, Status> {
-        self.authorize(&request)?;
         let reply = self
             .service
             .plan_path(query_in(request.into_inner())?)

@@ -15,11 +15,11 @@ mod maps;
 mod planning;
 mod worlds;
 
-pub use convert::{run_out, world_out};
+pub use convert::{run_in, run_out, world_out};
 
 use crate::api::error::new_request_id;
 use crate::api::{ApiError, ErrorKind, Service};
-use tonic::{Request, Status};
+use tonic::Status;
 
 /// The code generated from `proto/pathlab/v1/pathlab.proto`.
 #[allow(missing_docs, clippy::all)]
@@ -68,17 +68,25 @@ impl From<ApiError> for Status {
 pub fn routes(service: Service) -> tonic::service::Routes {
     let limit = service.limits.body_bytes;
     let map_limit = service.limits.map_body_bytes;
-    let api = GrpcApi { service };
-    tonic::service::Routes::new(WorldsServer::new(api.clone()).max_decoding_message_size(limit))
-        .add_service(ExperimentsServer::new(api.clone()).max_decoding_message_size(limit))
-        .add_service(PlanningServer::new(api.clone()).max_decoding_message_size(limit))
-        // A 16M-cell map is 16 MB as bytes; GetMap's answer is as large.
-        .add_service(
-            MapsServer::new(api.clone())
-                .max_decoding_message_size(map_limit)
-                .max_encoding_message_size(map_limit),
-        )
-        .add_service(PathsServer::new(api).max_decoding_message_size(limit))
+    let api = GrpcApi {
+        service: service.clone(),
+    };
+    let routes = tonic::service::Routes::new(
+        WorldsServer::new(api.clone()).max_decoding_message_size(limit),
+    )
+    .add_service(ExperimentsServer::new(api.clone()).max_decoding_message_size(limit))
+    .add_service(PlanningServer::new(api.clone()).max_decoding_message_size(limit))
+    // A 16M-cell map is 16 MB as bytes; GetMap's answer is as large.
+    .add_service(
+        MapsServer::new(api.clone())
+            .max_decoding_message_size(map_limit)
+            .max_encoding_message_size(map_limit),
+    )
+    .add_service(PathsServer::new(api).max_decoding_message_size(limit));
+    let guarded = routes
+        .into_axum_router()
+        .layer(axum::middleware::from_fn_with_state(service, authorize));
+    tonic::service::Routes::from(guarded)
 }
 
 /// The names of every pathlab service, for health reporting.
@@ -99,16 +107,49 @@ pub struct GrpcApi {
     service: Service,
 }
 
-impl GrpcApi {
-    fn authorize<T>(&self, request: &Request<T>) -> Result<(), Status> {
+/// The pathlab methods anyone may call: they only read. Every other method of
+/// a `pathlab.v1` service needs the token (when the server has one), as every
+/// REST request but GET does; health and reflection are open. A new RPC is
+/// guarded until it is listed here.
+pub const READ_ONLY_METHODS: &[&str] = &[
+    "/pathlab.v1.Worlds/GetWorld",
+    "/pathlab.v1.Worlds/ListWorlds",
+    "/pathlab.v1.Experiments/Get",
+    "/pathlab.v1.Experiments/List",
+    "/pathlab.v1.Experiments/Watch",
+    "/pathlab.v1.Experiments/ListRuns",
+    "/pathlab.v1.Experiments/GetParetoFront",
+    "/pathlab.v1.Experiments/GetTTests",
+    "/pathlab.v1.Experiments/GetStats",
+    "/pathlab.v1.Experiments/GetBarn",
+    "/pathlab.v1.Maps/GetMap",
+    "/pathlab.v1.Maps/ListMaps",
+];
+
+/// Whether calling `path` (`/package.Service/Method`) needs the token.
+pub fn needs_token(path: &str) -> bool {
+    path.starts_with("/pathlab.v1.") && !READ_ONLY_METHODS.contains(&path)
+}
+
+/// The token check of every gRPC call, in one place: a layer over all of
+/// pathlab's services that refuses a guarded method without the bearer token
+/// (`authorization: Bearer T`) before the method runs.
+async fn authorize(
+    axum::extract::State(service): axum::extract::State<Service>,
+    request: axum::extract::Request,
+    next: axum::middleware::Next,
+) -> axum::response::Response {
+    if needs_token(request.uri().path()) {
         let presented = request
-            .metadata()
+            .headers()
             .get("authorization")
             .and_then(|v| v.to_str().ok())
             .map(|v| v.strip_prefix("Bearer ").unwrap_or("").trim());
-        self.service.authorize(presented)?;
-        Ok(())
+        if let Err(e) = service.authorize(presented) {
+            return Status::from(e).into_http();
+        }
     }
+    next.run(request).await
 }
 
 fn invalid(message: impl Into<String>) -> Status {

@@ -3,8 +3,7 @@
 use super::convert::{entry_out, world_in};
 use super::proto::worlds_server::Worlds;
 use super::{invalid, proto, GrpcApi};
-use crate::api::SdfImport;
-use pathlab_core::import::sdf::{PoseSource, Preset};
+use pathlab_core::import::sdf::{self, PoseSource, Preset};
 use tonic::{Request, Response, Status};
 
 #[tonic::async_trait]
@@ -13,7 +12,6 @@ impl Worlds for GrpcApi {
         &self,
         request: Request<proto::CreateWorldRequest>,
     ) -> Result<Response<proto::WorldEntry>, Status> {
-        self.authorize(&request)?;
         let r = request.into_inner();
         let world = match r.source {
             Some(proto::create_world_request::Source::World(w)) => {
@@ -47,7 +45,7 @@ impl Worlds for GrpcApi {
                         ))
                     })?),
                 };
-                let options = SdfImport {
+                let options = sdf::SdfOptions {
                     name: (!r.name.is_empty()).then_some(r.name),
                     start: r.start.map(|p| [p.x, p.y]),
                     goal: r.goal.map(|p| [p.x, p.y]),

@@ -38,7 +38,7 @@ pub(super) fn router() -> Router<Service> {
         super::maps::create_map, super::maps::list_maps, super::maps::get_map, super::maps::map_svg,
         super::maps::map_png, super::maps::plan_path),
     // The schemas that only query parameters name (utoipa collects the others).
-    components(schemas(super::ErrorBody, crate::api::PlotMetric, pathlab_core::experiment::MetricSet,
+    components(schemas(super::ErrorBody, pathlab_core::experiment::Metric, pathlab_core::experiment::MetricSet,
         crate::job::Status, crate::api::types::WorldId, crate::api::types::PlannerName,
         super::results::Include, super::plots::Flag, super::worlds::Poses, super::worlds::PresetName,
         super::maps::AlgorithmName, pathlab_core::paths::Unknown))

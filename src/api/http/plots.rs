@@ -3,7 +3,7 @@
 
 use super::extract::{planner_param, world_param, NoParams, Path, Query};
 use super::{ApiResult, ErrorBody};
-use crate::api::{PlotMetric, PlotRequest, Service};
+use crate::api::{PlotRequest, Service};
 use axum::extract::State;
 use axum::http::header;
 use axum::response::{IntoResponse, Response};
@@ -140,7 +140,7 @@ pub(super) struct MetricsPlotQuery {
     #[param(value_type = crate::api::types::WorldId)]
     world: String,
     /// The metric.
-    metric: PlotMetric,
+    metric: pathlab_core::experiment::Metric,
     /// `paper` (default) or `exact`.
     metrics: Option<MetricSet>,
 }

@@ -2,14 +2,14 @@
 
 use super::extract::{self, NoParams, Path, Query};
 use super::{ApiResult, ErrorBody};
-use crate::api::{ApiError, ErrorKind, SdfImport, Service, WorldEntry};
+use crate::api::{ApiError, ErrorKind, Service, WorldEntry};
 use axum::extract::{Request, State};
 use axum::http::{header, StatusCode};
 use axum::response::{IntoResponse, Response};
 use axum::routing::get;
 use axum::{Json, Router};
 use pathlab_core::geometry::Point;
-use pathlab_core::import::sdf::{PoseSource, Preset};
+use pathlab_core::import::sdf::{PoseSource, Preset, SdfOptions};
 use pathlab_core::world::World;
 use serde::Deserialize;
 
@@ -121,7 +121,7 @@ pub(super) async fn create_world(
     let world: World = if is_xml {
         let text = std::str::from_utf8(&bytes)
             .map_err(|e| ApiError::bad_request(format!("the SDF body is not UTF-8: {e}")))?;
-        let options = SdfImport {
+        let options = SdfOptions {
             name: q.name,
             start: q.start.map(|s| parse_point(&s, "start")).transpose()?,
             goal: q.goal.map(|s| parse_point(&s, "goal")).transpose()?,
