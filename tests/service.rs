@@ -1086,6 +1086,14 @@ async fn metrics_count_runs_requests_and_the_queue_on(db: &str) {
         .send()
         .await
         .unwrap();
+    // Made-up methods are counted under one label, not one series each.
+    for made_up in ["QQQ1", "QQQ2"] {
+        let method = reqwest::Method::from_bytes(made_up.as_bytes()).unwrap();
+        c.request(method, server.url("/v1/worlds"))
+            .send()
+            .await
+            .unwrap();
+    }
     let r = c.get(server.url("/metrics")).send().await.unwrap();
     assert_eq!(r.status(), StatusCode::OK);
     assert!(r.headers()["content-type"]
@@ -1140,6 +1148,15 @@ async fn metrics_count_runs_requests_and_the_queue_on(db: &str) {
         ),
         4.0
     );
+    assert!(!text.contains("QQQ"), "{text}");
+    let other: f64 = samples
+        .iter()
+        .filter(|(k, _)| {
+            k.starts_with("pathlab_http_requests_total{") && k.contains(r#"method="other""#)
+        })
+        .map(|(_, v)| v)
+        .sum();
+    assert_eq!(other, 2.0, "{text}");
 }
 
 /// The (path, methods) of every `.route(...)` in the REST routers' sources: each

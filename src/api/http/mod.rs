@@ -92,6 +92,27 @@ async fn guard(State(service): State<Service>, request: Request, next: Next) -> 
     next.run(request).await
 }
 
+/// A request's method as a metrics label: the standard methods by name, any
+/// other as `other`, so that a client sending made-up methods cannot add series
+/// without bound.
+fn method_label(method: &Method) -> &'static str {
+    static STANDARD: [Method; 9] = [
+        Method::GET,
+        Method::HEAD,
+        Method::POST,
+        Method::PUT,
+        Method::DELETE,
+        Method::CONNECT,
+        Method::OPTIONS,
+        Method::TRACE,
+        Method::PATCH,
+    ];
+    STANDARD
+        .iter()
+        .find(|m| *m == method)
+        .map_or("other", |m| m.as_str())
+}
+
 /// Counts every request by its matched route (or `unmatched`) and status.
 async fn count(State(service): State<Service>, request: Request, next: Next) -> Response {
     let started = std::time::Instant::now();
@@ -100,11 +121,11 @@ async fn count(State(service): State<Service>, request: Request, next: Next) -> 
         .get::<axum::extract::MatchedPath>()
         .map_or("unmatched", |m| m.as_str())
         .to_string();
-    let method = request.method().to_string();
+    let method = method_label(request.method());
     let response = next.run(request).await;
     service.telemetry().request(
         &route,
-        &method,
+        method,
         response.status().as_u16(),
         started.elapsed().as_secs_f64(),
     );
