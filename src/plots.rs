@@ -174,6 +174,8 @@ const MAP_DISPLAY_CELLS: usize = 800;
 /// grey, free white; runs of equal cells along a row as one rectangle.
 pub fn occupancy_svg(map: &pathlab_core::occupancy::OccupancyMap) -> Result<String> {
     let [x0, y0, x1, y1] = map.bounds();
+    drawable_range(x0, x1)?;
+    drawable_range(y0, y1)?;
     let k = map.width.max(map.height).div_ceil(MAP_DISPLAY_CELLS).max(1);
     let (cols, rows) = (map.width.div_ceil(k), map.height.div_ceil(k));
     // 0 free, 1 unknown, 2 occupied (at or above map_server's 65).
@@ -516,6 +518,19 @@ fn faint_sample<'a>(runs: &[&'a RunRecord]) -> Vec<&'a RunRecord> {
     out
 }
 
+/// Refuses an axis range plotters cannot draw: its tick loop never ends on an
+/// infinite range (validated maps and worlds never have one; this is the last
+/// guard).
+fn drawable_range(lo: f64, hi: f64) -> Result<()> {
+    if lo.is_finite() && hi.is_finite() && (hi - lo).is_finite() && hi > lo {
+        Ok(())
+    } else {
+        Err(PlotError::Draw(format!(
+            "the axis range {lo} to {hi} is not drawable"
+        )))
+    }
+}
+
 fn padded(values: impl Iterator<Item = f64> + Clone) -> (f64, f64) {
     let lo = values.clone().fold(f64::INFINITY, f64::min);
     let hi = values.fold(f64::NEG_INFINITY, f64::max);
@@ -765,6 +780,30 @@ mod tests {
 
     fn parse(svg: &str) -> roxmltree::Document<'_> {
         roxmltree::Document::parse(svg).expect("well-formed SVG")
+    }
+
+    #[test]
+    fn an_infinite_axis_is_refused_not_drawn() {
+        assert!(drawable_range(-1.0, 1.0).is_ok());
+        for (lo, hi) in [
+            (0.0, f64::INFINITY),
+            (f64::NEG_INFINITY, 0.0),
+            (-f64::MAX, f64::MAX),
+            (1.0, 1.0),
+        ] {
+            assert!(drawable_range(lo, hi).is_err(), "{lo} {hi}");
+        }
+        // A map past the validated bounds, built by hand: an error, at once.
+        let map = pathlab_core::occupancy::OccupancyMap {
+            name: "far".into(),
+            resolution: 1e308,
+            origin: [0.0, 0.0, 0.0],
+            width: 10,
+            height: 1,
+            data: vec![0; 10],
+        };
+        assert!(map.validate().is_err(), "the service never stores it");
+        assert!(occupancy_svg(&map).is_err());
     }
 
     #[test]

@@ -94,16 +94,51 @@ async fn bind(addr: &str) -> Result<(TcpListener, SocketAddr), ServeError> {
 }
 
 /// Opens the store and returns what a dead process left claimed (SQLite).
-async fn open_store(db: &str) -> Result<Store, ServeError> {
+async fn open_store(db: &str, policy: &LeasePolicy) -> Result<Store, ServeError> {
     let store = Store::open(db).await?;
-    let released = store.release_running().await?;
-    if released > 0 {
+    let released = store.release_running(policy.max_attempts).await?;
+    if released.requeued > 0 {
         tracing::warn!(
-            runs = released,
+            runs = released.requeued,
             "returned runs a previous process left unfinished to the queue"
         );
     }
+    if released.failed > 0 {
+        tracing::warn!(
+            runs = released.failed,
+            "runs a previous process was executing on their last attempt ended failed"
+        );
+    }
     Ok(store)
+}
+
+/// Waits for `task` (a server draining its requests) until `deadline`, then
+/// aborts it; a failure or a cut-off is described.
+async fn drain<E: std::fmt::Display>(
+    what: &str,
+    task: tokio::task::JoinHandle<Result<(), E>>,
+    deadline: tokio::time::Instant,
+) -> Option<String> {
+    let abort = task.abort_handle();
+    match tokio::time::timeout_at(deadline, task).await {
+        Ok(Ok(Ok(()))) => None,
+        Ok(Ok(Err(e))) => Some(format!("{what}: {e}")),
+        Ok(Err(e)) => Some(format!("{what}: {e}")),
+        Err(_) => {
+            abort.abort();
+            tracing::warn!("{what}: requests still in flight when the grace ended; cut off");
+            None
+        }
+    }
+}
+
+/// Closes the store, waiting for connections in use until `deadline` at most
+/// (a request cut off at shutdown may still hold one).
+async fn close_store(store: &Store, deadline: tokio::time::Instant) {
+    let until = deadline.max(tokio::time::Instant::now() + Duration::from_millis(200));
+    if tokio::time::timeout_at(until, store.close()).await.is_err() {
+        tracing::warn!("the store did not close in time; its connections are dropped");
+    }
 }
 
 /// Sets every gRPC service's health (and the server's, the empty name).
@@ -154,7 +189,7 @@ fn watch_store(
 
 /// Runs the service until SIGTERM or Ctrl-C.
 pub async fn serve(config: ServeConfig) -> Result<(), ServeError> {
-    let store = open_store(&config.db).await?;
+    let store = open_store(&config.db, &config.policy).await?;
     let (shutdown_tx, shutdown) = Shutdown::channel();
     let signals = Signals::new(shutdown);
     let workers = config.workers;
@@ -232,6 +267,11 @@ pub async fn serve(config: ServeConfig) -> Result<(), ServeError> {
         });
     let grpc_shutdown = signals.shutdown.clone();
     let grpc_server = tonic::transport::Server::builder()
+        // Pings find peers that vanished without closing (a dead network, a
+        // killed VM); their streams and sessions end instead of waiting.
+        .http2_keepalive_interval(Some(Duration::from_secs(30)))
+        .http2_keepalive_timeout(Some(Duration::from_secs(10)))
+        .tcp_keepalive(Some(Duration::from_secs(60)))
         .add_routes(routes)
         .add_service(health_service)
         .add_service(reflection_v1)
@@ -246,36 +286,38 @@ pub async fn serve(config: ServeConfig) -> Result<(), ServeError> {
     let grpc_task = tokio::spawn(grpc_server);
 
     terminated.await;
+    // The grace bounds the whole shutdown: draining requests, finishing runs,
+    // closing the store.
+    let deadline = tokio::time::Instant::now() + config.shutdown_grace;
     tracing::info!("shutting down: no new work; finishing runs in flight");
     set_grpc_health(&health, false).await;
     let _ = shutdown_tx.send(true);
     signals.wake.notify_waiters();
 
-    let mut failure = None;
-    match http_task.await {
-        Ok(Err(e)) => failure = Some(format!("HTTP server: {e}")),
-        Err(e) => failure = Some(format!("HTTP server: {e}")),
-        Ok(Ok(())) => {}
-    }
-    match grpc_task.await {
-        Ok(Err(e)) => failure = Some(format!("gRPC server: {e}")),
-        Err(e) => failure = Some(format!("gRPC server: {e}")),
-        Ok(Ok(())) => {}
-    }
-    if let Some(pool) = pool {
-        if !pool.join(config.shutdown_grace).await {
-            tracing::warn!("runs still in flight after the grace period; they will run again");
+    // Requests and runs finish side by side, against one deadline.
+    let servers = async {
+        let http = drain("HTTP server", http_task, deadline).await;
+        let grpc = drain("gRPC server", grpc_task, deadline).await;
+        http.or(grpc)
+    };
+    let runs = async {
+        match pool {
+            Some(pool) => pool.join(deadline).await,
+            None => true,
         }
+    };
+    let (failure, stopped) = tokio::join!(servers, runs);
+    if !stopped {
+        tracing::warn!(
+            "runs still in flight when the grace ended; left running, for the next start \
+             to count as an attempt and run again"
+        );
     }
-    let _ = watcher.await;
+    let _ = tokio::time::timeout_at(deadline, watcher).await;
     if let Some(l) = listener {
-        let _ = l.await;
+        let _ = tokio::time::timeout_at(deadline, l).await;
     }
-    let released = store.release_running().await?;
-    if released > 0 {
-        tracing::info!(runs = released, "returned unfinished runs to the queue");
-    }
-    store.close().await;
+    close_store(&store, deadline).await;
     tracing::info!("stopped");
     match failure {
         Some(f) => Err(ServeError::Server(f)),
@@ -300,7 +342,7 @@ pub struct WorkerProcessConfig {
 
 /// `pathlab worker`: workers only, until SIGTERM or Ctrl-C.
 pub async fn work(config: WorkerProcessConfig) -> Result<(), ServeError> {
-    let store = open_store(&config.db).await?;
+    let store = open_store(&config.db, &config.policy).await?;
     let (shutdown_tx, shutdown) = Shutdown::channel();
     let signals = Signals::new(shutdown);
     let owner = process_owner();
@@ -337,26 +379,22 @@ pub async fn work(config: WorkerProcessConfig) -> Result<(), ServeError> {
         "working"
     );
     terminated.await;
+    let deadline = tokio::time::Instant::now() + config.shutdown_grace;
     tracing::info!("shutting down: no new claims; finishing runs in flight");
     let _ = shutdown_tx.send(true);
     signals.wake.notify_waiters();
-    if !pool.join(config.shutdown_grace).await {
+    if !pool.join(deadline).await {
         tracing::warn!("runs still in flight after the grace period; their leases will expire");
     }
-    let _ = watcher.await;
+    let _ = tokio::time::timeout_at(deadline, watcher).await;
     if let Some(l) = listener {
-        let _ = l.await;
+        let _ = tokio::time::timeout_at(deadline, l).await;
     }
-    let mut failure = None;
-    if let Some((_, task)) = metrics {
-        match task.await {
-            Ok(Err(e)) => failure = Some(format!("metrics server: {e}")),
-            Err(e) => failure = Some(format!("metrics server: {e}")),
-            Ok(Ok(())) => {}
-        }
-    }
-    store.release_running().await?;
-    store.close().await;
+    let failure = match metrics {
+        Some((_, task)) => drain("metrics server", task, deadline).await,
+        None => None,
+    };
+    close_store(&store, deadline).await;
     tracing::info!("stopped");
     match failure {
         Some(f) => Err(ServeError::Server(f)),

@@ -9,9 +9,12 @@
 //! attempt. A store error never loses a result: the worker keeps it and retries
 //! with backoff (100 ms doubling to 5 s) until the store takes it, or says the
 //! claim was lost (its lease expired and another worker took the run). A panic
-//! spends one attempt and the run goes back to the queue. On shutdown a worker
-//! stops claiming, lets its run in flight finish and stores it, returns the
-//! runs of its batch that never started, then exits.
+//! spends one attempt and the run goes back to the queue. A run is marked
+//! started just before it executes (its attempt is spent from then on, even if
+//! the process dies). On shutdown a worker stops claiming, lets its run in
+//! flight finish and stores it, returns the runs of its batch that never
+//! started, then exits; a run still executing when the grace ends is left
+//! `running`, for the next start to count as an attempt.
 
 use crate::signals::Signals;
 use crate::store::{Claim, LeasePolicy, Retry, Store, StoreError};
@@ -154,14 +157,20 @@ impl WorkerPool {
     }
 
     /// Waits for every worker to stop (they stop once shutdown is signalled and
-    /// their run in flight is stored), at most `grace`; returns whether all stopped.
-    pub async fn join(self, grace: Duration) -> bool {
+    /// their run in flight is stored), until `deadline`; returns whether all
+    /// stopped. Workers still running then are aborted at their next await; the
+    /// run each was executing is left `running` in the store.
+    pub async fn join(self, deadline: tokio::time::Instant) -> bool {
+        let aborts: Vec<_> = self.handles.iter().map(|h| h.abort_handle()).collect();
         let all = async {
             for h in self.handles {
                 let _ = h.await;
             }
         };
-        let stopped = tokio::time::timeout(grace, all).await.is_ok();
+        let stopped = tokio::time::timeout_at(deadline, all).await.is_ok();
+        for a in aborts {
+            a.abort();
+        }
         self.renewer.abort();
         stopped
     }
@@ -278,6 +287,15 @@ async fn execute(
 ) {
     let result = match jobs.get(store, &claim.experiment_id).await {
         Ok(job) => {
+            // From here the attempt is spent, even if this process dies.
+            if !until_stored("marking a run started", || store.start(&claim)).await {
+                tracing::info!(
+                    experiment = %claim.experiment_id, run_index = claim.run_index,
+                    attempt = claim.attempt,
+                    "not started: the run was cancelled, or claimed again after its lease expired"
+                );
+                return;
+            }
             let busy = signals.load.busy_guard();
             let c = claim.clone();
             let joined = tokio::task::spawn_blocking(move || job.run(&c)).await;

@@ -182,6 +182,28 @@ fn a_second_process_on_the_same_sqlite_file_is_refused() {
 /// A tmpfs mounted for one test, unmounted on drop.
 struct Mount(std::path::PathBuf);
 
+impl Mount {
+    /// A 3 MB tmpfs in a scratch directory, or None (said) without the right
+    /// to mount one.
+    fn tmpfs(name: &str) -> Option<Mount> {
+        let mnt = common::scratch(name).join("mnt");
+        std::fs::create_dir_all(&mnt).unwrap();
+        let mounted = unsafe { libc::geteuid() } == 0
+            && std::process::Command::new("mount")
+                .args(["-t", "tmpfs", "-o", "size=3m", "tmpfs"])
+                .arg(&mnt)
+                .status()
+                .is_ok_and(|s| s.success());
+        if !mounted {
+            // Not a missing tool but a missing privilege (root, or CAP_SYS_ADMIN
+            // in a container), so not a failure even under PATHLAB_REQUIRE_TOOLS.
+            eprintln!("SKIPPED: cannot mount a 3 MB tmpfs (needs root and mount rights)");
+            return None;
+        }
+        Some(Mount(mnt))
+    }
+}
+
 impl Drop for Mount {
     fn drop(&mut self) {
         let _ = std::process::Command::new("umount")
@@ -197,22 +219,10 @@ impl Drop for Mount {
 /// and every run is stored once.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_full_disk_pauses_the_queue_and_freeing_space_resumes_it() {
-    let dir = common::scratch("full-disk");
-    let mnt = dir.join("mnt");
-    std::fs::create_dir_all(&mnt).unwrap();
-    let mounted = unsafe { libc::geteuid() } == 0
-        && std::process::Command::new("mount")
-            .args(["-t", "tmpfs", "-o", "size=3m", "tmpfs"])
-            .arg(&mnt)
-            .status()
-            .is_ok_and(|s| s.success());
-    if !mounted {
-        // Not a missing tool but a missing privilege (root, or CAP_SYS_ADMIN in a
-        // container), so not a failure even under PATHLAB_REQUIRE_TOOLS.
-        eprintln!("SKIPPED: cannot mount a 3 MB tmpfs (needs root and mount rights)");
+    let Some(mount) = Mount::tmpfs("full-disk") else {
         return;
-    }
-    let _mount = Mount(mnt.clone());
+    };
+    let mnt = mount.0.clone();
     let db = mnt.join("pathlab.db").display().to_string();
     let c = reqwest::Client::new();
     let server = Server::start(&db, &["--workers", "2"]);
@@ -306,4 +316,123 @@ async fn a_full_disk_pauses_the_queue_and_freeing_space_resumes_it() {
     };
     common::assert_same_as_library(stored, &experiment, false);
     drop(server);
+}
+
+/// A full disk with an idle worker: every submission fails, and `/readyz` says
+/// so after each, although the idle worker's empty claims still commit (they
+/// once made the store look writable again every 500 ms).
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn readiness_follows_writes_that_wrote_not_empty_commits() {
+    let Some(mount) = Mount::tmpfs("full-disk-idle") else {
+        return;
+    };
+    let db = mount.0.join("pathlab.db").display().to_string();
+    let c = reqwest::Client::new();
+    let server = Server::start(&db, &["--workers", "1"]);
+    assert_eq!(
+        c.get(server.url("/readyz")).send().await.unwrap().status(),
+        200
+    );
+    // Fill what is left of the 3 MB.
+    {
+        use std::io::Write;
+        let mut filler = std::fs::File::create(mount.0.join("filler")).unwrap();
+        let block = vec![0u8; 64 * 1024];
+        while filler.write_all(&block).is_ok() {}
+        let one = [0u8; 1];
+        while filler.write_all(&one).is_ok() {}
+    }
+    let submission = json!({"worlds": ["easy", "medium", "hard"],
+                            "planners": ["astar", "psofs", "psod"], "runs": 100});
+    for i in 0..7 {
+        let r = c
+            .post(server.url("/v1/experiments"))
+            .json(&submission)
+            .send()
+            .await
+            .unwrap();
+        assert_eq!(
+            r.status(),
+            500,
+            "submission {i}: {}",
+            r.text().await.unwrap()
+        );
+        // Longer than the idle worker's 500 ms between claims.
+        tokio::time::sleep(Duration::from_millis(700)).await;
+        let ready = c.get(server.url("/readyz")).send().await.unwrap();
+        assert_eq!(ready.status(), 503, "after failed submission {i}");
+    }
+    // Space again: ready again, by the probe alone.
+    std::fs::remove_file(mount.0.join("filler")).unwrap();
+    let start = std::time::Instant::now();
+    while c.get(server.url("/readyz")).send().await.unwrap().status() != 200 {
+        assert!(
+            start.elapsed() < Duration::from_secs(30),
+            "never ready again"
+        );
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    }
+    let r = c
+        .post(server.url("/v1/experiments"))
+        .json(&submission)
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), 202);
+    drop(server);
+}
+
+/// SIGTERM with a request stuck in flight (its body never arrives) and runs
+/// executing: the process is gone soon after `--shutdown-grace`, not held open
+/// by the request (it once waited for it forever), and the runs it cut off are
+/// run again by the next start, each stored once.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn shutdown_is_bounded_by_the_grace_with_a_request_stuck_in_flight() {
+    use std::io::Write;
+    let dir = common::scratch("bounded-shutdown");
+    let db = dir.join("pathlab.db").display().to_string();
+    let c = reqwest::Client::new();
+    let server = Server::start(&db, &["--workers", "2", "--shutdown-grace", "1"]);
+    let r = c
+        .post(server.url("/v1/experiments"))
+        .json(&json!({"worlds": ["easy", "medium"], "planners": ["psofs"], "runs": 20, "seed": 5}))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), 202);
+    let id = r.json::<Value>().await.unwrap()["id"]
+        .as_str()
+        .unwrap()
+        .to_string();
+    wait_done(&c, &server, &id, 1).await;
+    let addr = server.http.trim_start_matches("http://").to_string();
+    let mut stuck = std::net::TcpStream::connect(&addr).unwrap();
+    stuck
+        .write_all(
+            b"POST /v1/worlds HTTP/1.1\r\nHost: pathlab\r\nContent-Type: application/json\r\n\
+              Content-Length: 100000\r\n\r\n{\"name\": ",
+        )
+        .unwrap();
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    let log = server.log.clone();
+    let exited =
+        tokio::task::spawn_blocking(move || server.terminate_within(Duration::from_secs(20)))
+            .await
+            .unwrap();
+    let code = exited.unwrap();
+    assert_eq!(code, Some(0), "{:?}", log.lock().unwrap());
+    assert!(
+        log.lock().unwrap().iter().any(|l| l.contains("cut off")),
+        "the cut-off is logged: {:?}",
+        log.lock().unwrap()
+    );
+    drop(stuck);
+    // The next start runs what was cut off; every run is stored once.
+    let server = Server::start(&db, &["--workers", "2"]);
+    let v = wait_done(&c, &server, &id, 40).await;
+    assert_eq!(
+        v["progress"],
+        json!({"planned": 40, "done": 40, "failed": 0})
+    );
+    let _ = std::fs::remove_dir_all(dir);
 }

@@ -60,12 +60,44 @@ async fn grpc_mirrors_rest_and_the_library_on(db: &str) {
 
     // Worlds: the built-ins, an inline world, errors.
     let list = worlds
-        .list_worlds(proto::ListWorldsRequest {})
+        .list_worlds(proto::ListWorldsRequest::default())
         .await
         .unwrap()
         .into_inner();
     let easy = list.worlds.iter().find(|w| w.id == "easy").unwrap();
     assert!(easy.builtin);
+    assert!(list.next.is_empty(), "one page holds the built-ins");
+    // Paged: two at a time, the cursor the last id.
+    let first = worlds
+        .list_worlds(proto::ListWorldsRequest {
+            limit: 2,
+            cursor: String::new(),
+        })
+        .await
+        .unwrap()
+        .into_inner();
+    let ids: Vec<&str> = first.worlds.iter().map(|w| w.id.as_str()).collect();
+    assert_eq!(
+        (ids.as_slice(), first.next.as_str()),
+        (["easy", "medium"].as_slice(), "medium")
+    );
+    let rest = worlds
+        .list_worlds(proto::ListWorldsRequest {
+            limit: 2,
+            cursor: first.next,
+        })
+        .await
+        .unwrap()
+        .into_inner();
+    assert_eq!(rest.worlds[0].id, "hard");
+    let bad = worlds
+        .list_worlds(proto::ListWorldsRequest {
+            limit: 5000,
+            cursor: String::new(),
+        })
+        .await
+        .unwrap_err();
+    assert_eq!(bad.code(), tonic::Code::InvalidArgument, "{bad:?}");
     let easy_world = pathlab_core::world::builtin("easy").unwrap();
     assert_eq!(
         easy.world.as_ref().unwrap(),

@@ -342,6 +342,45 @@ async fn maps_upload_draw_and_answer_paths_as_the_library_on(db: &str) {
     let (s, message) = error_of(r).await;
     assert_eq!(s, StatusCode::UNPROCESSABLE_ENTITY);
     assert!(message.contains("over the limit of 16777216"), "{message}");
+    // Resolutions and origins out of physical bounds are refused by name (a map
+    // at 1e308 m a cell was once stored, and its map.svg pinned a core forever).
+    for (field, value, needle) in [
+        (
+            "resolution",
+            json!(1e308),
+            "resolution: must be a number > 0 and at most 100 m (got 1e308)",
+        ),
+        (
+            "origin",
+            json!([1e308, 0.0, 0.0]),
+            "origin[0]: must be a number from -1000000 to 1000000 (got 1e308)",
+        ),
+        (
+            "origin",
+            json!([0.0, -2e6, 0.0]),
+            "origin[1]: must be a number from -1000000 to 1000000 (got -2000000)",
+        ),
+    ] {
+        let mut far = json!({"name": "far", "resolution": 0.1, "origin": [0.0, 0.0, 0.0],
+                             "width": 2, "height": 2, "data": [0, 0, 0, 0]});
+        far[field] = value;
+        let r = c
+            .post(server.url("/v1/maps"))
+            .bearer_auth("t0k")
+            .json(&far)
+            .send()
+            .await
+            .unwrap();
+        let (s, message) = error_of(r).await;
+        assert_eq!(s, StatusCode::UNPROCESSABLE_ENTITY, "{far}");
+        assert!(message.contains(needle), "{message}");
+    }
+    let r = c
+        .get(server.url("/v1/maps/far/map.svg"))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), StatusCode::NOT_FOUND, "nothing was stored");
     let r = c
         .post(server.url("/v1/maps?name=x"))
         .bearer_auth("t0k")
@@ -718,4 +757,76 @@ async fn shutdown_ends_open_sessions() {
     let e = s.next().await.unwrap().unwrap_err();
     assert_eq!(e.code(), Code::Unavailable, "{e:?}");
     assert!(e.message().contains("shutting down"), "{}", e.message());
+}
+
+/// A session whose client stops reading its answers (but keeps sending) is
+/// closed after the idle time and its map cells go back to the budget: another
+/// client gets a session then. (The answer it could not send once held the
+/// session, and its cells, forever.)
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_session_whose_client_stops_reading_is_closed_and_frees_its_cells() {
+    use tokio_stream::StreamExt as _;
+    // Room for one session on the office map (160 x 120 cells).
+    let (server, mut paths) = office_server(&[
+        "--session-idle-seconds",
+        "2",
+        "--max-session-cells",
+        "19200",
+    ])
+    .await;
+    // The client that will not read, on a small HTTP/2 window so that unread
+    // answers fill it soon.
+    let small_window = Channel::from_shared(server.grpc.clone())
+        .unwrap()
+        .initial_stream_window_size(Some(16 * 1024))
+        .connect()
+        .await
+        .unwrap();
+    let (goal, pose) = ([5.5, 4.0], [-1.5, -1.0]);
+    // (Kept alive: dropping the last client of a channel closes its connection.)
+    let mut quiet = PathsClient::new(small_window);
+    let (tx, mut unread) = session_with(&mut quiet, open_on("office", pose, goal)).await;
+    assert!(unread.next().await.unwrap().is_ok());
+    // A burst of poses whose answers overflow the client's window, then
+    // nothing: the client neither sends nor reads, and keeps the stream open.
+    // (A client that keeps sending into a full stream is reset by HTTP/2 by
+    // itself; this one is not.)
+    for i in 0..3000u32 {
+        let x = if i % 2 == 0 { -1.4 } else { -1.5 };
+        let pose = proto::session_request::Message::Pose(proto::Point { x, y: -1.0 });
+        tx.send(proto::SessionRequest {
+            message: Some(pose),
+        })
+        .await
+        .unwrap();
+    }
+    let start = std::time::Instant::now();
+    let mut refused = 0;
+    loop {
+        let (_tx, mut s) = session_with(&mut paths, open_on("office", pose, goal)).await;
+        match s.next().await.unwrap() {
+            Ok(_) => break,
+            Err(e) => {
+                assert_eq!(e.code(), Code::ResourceExhausted, "{e:?}");
+                refused += 1;
+            }
+        }
+        assert!(
+            start.elapsed() < std::time::Duration::from_secs(60),
+            "the unread session still holds its cells after {refused} tries"
+        );
+        tokio::time::sleep(std::time::Duration::from_millis(200)).await;
+    }
+    assert!(refused > 0, "the first session held the budget at first");
+    // What the quiet client gets when it reads at last: the answers that were
+    // sent before the session was closed, then the end.
+    let mut answered = 0;
+    while let Some(Ok(_)) = unread.next().await {
+        answered += 1;
+    }
+    assert!(
+        answered < 3000,
+        "{answered} answers: the session was closed early"
+    );
+    drop(tx);
 }

@@ -168,6 +168,34 @@ async fn sdf_world_experiment_and_summaries_match_the_library_on(db: &str) {
         .map(|w| w["id"].as_str().unwrap())
         .collect();
     assert_eq!(ids, ["easy", "medium", "hard", "lab"]);
+    // Paged like the other listings: built-in worlds first, then stored ones.
+    let mut pages = Vec::new();
+    let mut cursor: Option<String> = None;
+    loop {
+        let mut url = server.url("/v1/worlds?limit=2");
+        if let Some(c) = &cursor {
+            url.push_str(&format!("&cursor={c}"));
+        }
+        let page: Value = c.get(url).send().await.unwrap().json().await.unwrap();
+        let ids: Vec<String> = page["worlds"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|w| w["id"].as_str().unwrap().to_string())
+            .collect();
+        pages.push(ids);
+        match page["next"].as_str() {
+            Some(n) => cursor = Some(n.to_string()),
+            None => break,
+        }
+    }
+    assert_eq!(pages, [vec!["easy", "medium"], vec!["hard", "lab"]]);
+    let r = c
+        .get(server.url("/v1/worlds?limit=0"))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), StatusCode::BAD_REQUEST);
 
     // A small experiment, watched to the end over server-sent events.
     let spec =
@@ -905,8 +933,10 @@ async fn plans_beyond_the_concurrency_limit_get_429() {
     for send in sends {
         let r = send.await.unwrap().unwrap();
         let status = r.status().as_u16();
+        let retry_after = r.headers().get("retry-after").cloned();
         let v: Value = r.json().await.unwrap();
         if status == 429 {
+            assert_eq!(retry_after.unwrap(), "1", "a 429 says when to retry");
             assert_eq!(v["error"]["code"], "queue_full");
             assert!(v["error"]["message"].as_str().unwrap().contains("1 plans"));
         }
@@ -916,6 +946,87 @@ async fn plans_beyond_the_concurrency_limit_get_429() {
         statuses.contains(&200) && statuses.contains(&429),
         "{statuses:?}"
     );
+}
+
+/// Costly anonymous GETs are admitted a bounded number at a time: a paper
+/// report computes one at a time (another seed meanwhile gets 429 with
+/// Retry-After), identical requests in flight share one computation, and a
+/// finished experiment's tables are computed once and then served from the
+/// cache. (Every new seed once simulated 891 runs, any number at once.)
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn costly_reads_are_admitted_shared_and_cached() {
+    let server = Server::start("sqlite::memory:", &["--workers", "1"]);
+    let c = reqwest::Client::new();
+    let get = |q: &str| tokio::spawn(c.get(server.url(&format!("/v1/paper?{q}"))).send());
+    let (a, b, other) = (
+        get("runs=3&seed=11"),
+        get("runs=3&seed=11"),
+        get("runs=3&seed=12"),
+    );
+    let (a, b, other) = (
+        a.await.unwrap().unwrap(),
+        b.await.unwrap().unwrap(),
+        other.await.unwrap().unwrap(),
+    );
+    let statuses = [
+        a.status().as_u16(),
+        b.status().as_u16(),
+        other.status().as_u16(),
+    ];
+    // Whichever seed went first, the other waited for no permit: 429.
+    assert!(statuses.contains(&429), "{statuses:?}");
+    let refused = [&a, &b, &other]
+        .into_iter()
+        .find(|r| r.status() == 429)
+        .unwrap();
+    assert_eq!(refused.headers()["retry-after"], "1");
+    if other.status() == 429 {
+        // The two identical ones shared the computation: both answered.
+        assert_eq!((statuses[0], statuses[1]), (200, 200));
+        let (a, b): (Value, Value) = (a.json().await.unwrap(), b.json().await.unwrap());
+        assert_eq!(a, b);
+    }
+    // Later, both seeds are answered.
+    for seed in [11, 12] {
+        let r = c
+            .get(server.url(&format!("/v1/paper?runs=3&seed={seed}")))
+            .send()
+            .await
+            .unwrap();
+        assert_eq!(r.status(), 200, "seed {seed}");
+    }
+    // A finished experiment's comparison table: computed once, then kept (the
+    // same bytes, however many ask at once).
+    let id = c
+        .post(server.url("/v1/experiments"))
+        .json(&json!({"worlds": ["easy"], "planners": ["astar", "psofs"], "runs": 4}))
+        .send()
+        .await
+        .unwrap()
+        .json::<Value>()
+        .await
+        .unwrap()["id"]
+        .as_str()
+        .unwrap()
+        .to_string();
+    read_events(
+        c.get(server.url(&format!("/v1/experiments/{id}/events")))
+            .send()
+            .await
+            .unwrap(),
+    )
+    .await;
+    let stats_url = server.url(&format!("/v1/experiments/{id}/stats"));
+    let asks: Vec<_> = (0..6)
+        .map(|_| tokio::spawn(c.get(&stats_url).send()))
+        .collect();
+    let mut bodies = Vec::new();
+    for ask in asks {
+        let r = ask.await.unwrap().unwrap();
+        assert_eq!(r.status(), 200, "identical requests share one computation");
+        bodies.push(r.text().await.unwrap());
+    }
+    assert!(bodies.windows(2).all(|w| w[0] == w[1]));
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]

@@ -124,14 +124,34 @@ async fn expired_leases_are_taken_and_fenced(s: &Store) {
     assert!(s.claim("other", &short).await.unwrap().is_empty());
 }
 
-/// Attempts run out: by lost leases, and by panics.
+/// Attempts run out: by lost leases of started runs, and by panics; a claim
+/// that lapses before its run started spends nothing.
 async fn attempts_run_out(s: &Store) {
-    insert(s, "dies", 0, 1).await;
+    insert(s, "unstarted", 0, 1).await;
     let p = policy(1, 100, 2);
+    // Claimed and lost three times without starting: still there to run.
+    let mut last = None;
+    for attempt in 1..=3 {
+        let c = s.claim("w", &p).await.unwrap().remove(0);
+        assert_eq!(c.attempt, attempt, "each claim is a new fencing token");
+        tokio::time::sleep(Duration::from_millis(150)).await;
+        last = Some(c);
+    }
+    let c = s.claim("w", &p).await.unwrap().remove(0);
+    assert!(
+        !s.start(&last.unwrap()).await.unwrap(),
+        "a lapsed claim cannot start"
+    );
+    assert!(s.start(&c).await.unwrap());
+    assert!(s.finish(&c, &Ok(record(c.run_index))).await.unwrap());
+
+    insert(s, "dies", 0, 1).await;
     let a1 = s.claim("w", &p).await.unwrap().remove(0);
+    assert!(s.start(&a1).await.unwrap());
     tokio::time::sleep(Duration::from_millis(150)).await;
     let a2 = s.claim("w", &p).await.unwrap().remove(0);
     assert_eq!((a2.id, a2.attempt), (a1.id, 2));
+    assert!(s.start(&a2).await.unwrap());
     tokio::time::sleep(Duration::from_millis(150)).await;
     assert!(s.claim("w", &p).await.unwrap().is_empty());
     let row = s.experiment("dies").await.unwrap().unwrap();
@@ -145,10 +165,12 @@ async fn attempts_run_out(s: &Store) {
     insert(s, "panics", 0, 1).await;
     let p = policy(1, 60_000, 2);
     let b1 = s.claim("w", &p).await.unwrap().remove(0);
+    assert!(s.start(&b1).await.unwrap());
     assert_eq!(s.retry(&b1, "boom", 2).await.unwrap(), Retry::Requeued);
     assert_eq!(s.retry(&b1, "boom", 2).await.unwrap(), Retry::Lost);
     let b2 = s.claim("w", &p).await.unwrap().remove(0);
     assert_eq!(b2.attempt, 2);
+    assert!(s.start(&b2).await.unwrap());
     assert_eq!(s.retry(&b2, "boom again", 2).await.unwrap(), Retry::Failed);
     let errors = s.run_errors("panics", 5).await.unwrap();
     assert_eq!(errors[0].error, "gave up after 2 attempts: boom again");

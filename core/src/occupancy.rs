@@ -12,6 +12,16 @@ use serde::{Deserialize, Serialize};
 /// size of the map is allocated.
 pub const MAX_CELLS: usize = 16 * 1024 * 1024;
 
+/// The coarsest cell a map may have (m): far past any real map (ROS maps are
+/// 0.01 to 1 m a cell), and small enough that a map's extent stays finite.
+pub const MAX_RESOLUTION: f64 = 100.0;
+
+/// The farthest a map's origin may lie from (0, 0) on either axis (m), and the
+/// largest yaw magnitude (rad): physical bounds, so that every coordinate a
+/// map's cells reach is finite (an origin near 1e308 once made an infinite plot
+/// range whose tick loop never ended).
+pub const MAX_ORIGIN: f64 = 1e6;
+
 /// An occupancy map, as pathlab's map JSON and the API carry it.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
@@ -62,6 +72,16 @@ pub struct MapError {
     pub message: String,
 }
 
+/// A number as an error message shows it: in exponent form when plain digits
+/// would run to dozens (1e308 has 309 of them).
+pub(crate) fn shown(v: f64) -> String {
+    if v.is_finite() && v != 0.0 && !(1e-4..1e7).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
 fn invalid(field: impl Into<String>, message: impl Into<String>) -> MapError {
     MapError {
         field: field.into(),
@@ -81,8 +101,8 @@ pub fn check_size(width: usize, height: usize) -> Result<usize, MapError> {
 }
 
 impl OccupancyMap {
-    /// Checks every rule: a usable name, a finite positive resolution, a finite
-    /// origin, at least one cell and at most [`MAX_CELLS`], `data` of width x height
+    /// Checks every rule: a usable name, a resolution in (0, [`MAX_RESOLUTION`]],
+    /// an origin within [`MAX_ORIGIN`] on each axis, at least one cell and at most [`MAX_CELLS`], `data` of width x height
     /// values each in -1..=100.
     pub fn validate(&self) -> Result<(), MapError> {
         let name_ok = !self.name.is_empty()
@@ -101,15 +121,27 @@ impl OccupancyMap {
                 ),
             ));
         }
-        if !(self.resolution.is_finite() && self.resolution > 0.0) {
+        if !(self.resolution.is_finite()
+            && self.resolution > 0.0
+            && self.resolution <= MAX_RESOLUTION)
+        {
             return Err(invalid(
                 "resolution",
-                format!("must be a finite number > 0 (got {})", self.resolution),
+                format!(
+                    "must be a number > 0 and at most {MAX_RESOLUTION} m (got {})",
+                    shown(self.resolution)
+                ),
             ));
         }
         for (i, v) in self.origin.iter().enumerate() {
-            if !v.is_finite() {
-                return Err(invalid(format!("origin[{i}]"), "must be a finite number"));
+            if !(v.is_finite() && v.abs() <= MAX_ORIGIN) {
+                return Err(invalid(
+                    format!("origin[{i}]"),
+                    format!(
+                        "must be a number from -{MAX_ORIGIN} to {MAX_ORIGIN} (got {})",
+                        shown(*v)
+                    ),
+                ));
             }
         }
         if self.width == 0 || self.height == 0 {

@@ -108,10 +108,20 @@ fn invalid(field: impl Into<String>, problem: impl Into<String>) -> WorldError {
     }
 }
 
+/// The farthest any coordinate or length of a world may reach (m): a physical
+/// bound, so that every extent, plot range and grid size computed from a world
+/// stays finite (bounds of +-1e308 once made an infinite range).
+pub const MAX_COORDINATE: f64 = 1e6;
+
 fn check_finite(field: &str, values: &[f64]) -> Result<(), WorldError> {
     for (i, v) in values.iter().enumerate() {
-        if !v.is_finite() {
-            return Err(invalid(format!("{field}[{i}]"), "must be a finite number"));
+        if !(v.is_finite() && v.abs() <= MAX_COORDINATE) {
+            return Err(invalid(
+                format!("{field}[{i}]"),
+                format!(
+                    "must be a finite number from -{MAX_COORDINATE} to {MAX_COORDINATE} (got {v})"
+                ),
+            ));
         }
     }
     Ok(())
@@ -224,10 +234,13 @@ impl World {
                         }
                     }
                     Shape::Circle(c) => {
-                        if !(c.radius.is_finite() && c.radius > 0.0) {
+                        if !(c.radius.is_finite() && c.radius > 0.0 && c.radius <= MAX_COORDINATE) {
                             return Err(invalid(
                                 format!("{list}[{i}].radius"),
-                                format!("must be a finite number > 0 (got {})", c.radius),
+                                format!(
+                                    "must be a finite number > 0 and at most {MAX_COORDINATE} (got {})",
+                                    crate::occupancy::shown(c.radius)
+                                ),
                             ));
                         }
                     }
@@ -288,7 +301,7 @@ pub fn builtin(name: &str) -> Option<World> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::OrientedBox;
+    use crate::geometry::{Circle, OrientedBox};
 
     fn small() -> World {
         World {
@@ -331,8 +344,29 @@ mod tests {
             .push(OrientedBox::axis_aligned([1.0, f64::NAN], [1.0, 1.0]).into());
         assert_eq!(
             w.validate(0.1).unwrap_err().to_string(),
-            "walls[0].center[1] must be a finite number"
+            "walls[0].center[1] must be a finite number from -1000000 to 1000000 (got NaN)"
         );
+        // Physical bounds: a world of +-1e308 would give infinite extents.
+        let mut w = small();
+        w.bounds.min[0] = -1e308;
+        assert!(w
+            .validate(0.1)
+            .unwrap_err()
+            .to_string()
+            .starts_with("bounds.min[0] must be a finite number from -1000000 to 1000000"));
+        let mut w = small();
+        w.obstacles.push(
+            Circle {
+                center: [2.0, 2.0],
+                radius: 1e300,
+            }
+            .into(),
+        );
+        assert!(w
+            .validate(0.1)
+            .unwrap_err()
+            .to_string()
+            .starts_with("obstacles[1].radius must be a finite number > 0 and at most 1000000"));
         let mut w = small();
         w.goal = [5.0, 5.55];
         let e = w.validate(0.105).unwrap_err().to_string();

@@ -1,37 +1,26 @@
 //! The dashboard's operations: what its pages show, computed from the same
 //! store as the JSON API. An experiment's report (tables, plots, BARN's scores
-//! where its worlds and rules allow) is rendered once a finished experiment is
-//! first shown, since its runs never change.
+//! where its worlds and rules allow) is rendered once per count of finished
+//! runs, behind the reports gate, and kept.
 
+use super::costly::{Costly, Gate};
 use super::{blocking, ApiError, ExperimentView, Service};
-use std::collections::HashMap;
-use std::sync::{Arc, Mutex};
+use std::sync::Arc;
 
 /// The significance level of the dashboard's summaries (as `reproduce`'s
 /// default).
 pub const DASHBOARD_ALPHA: f64 = 0.05;
 
-/// How many finished experiments' reports the dashboard keeps (each a few MB at
-/// 10,000 runs).
+/// How many reports the dashboard keeps (each a few MB at 10,000 runs).
 const REPORT_CACHE: usize = 16;
 
-/// Rendered reports of finished experiments, by id; a small cache, emptied when
-/// it fills.
-#[derive(Clone, Debug, Default)]
-pub(crate) struct ReportCache(Arc<Mutex<HashMap<String, Arc<String>>>>);
+/// Rendered reports by (experiment, finished runs): a report at a given count
+/// of finished runs never changes.
+pub(crate) type ReportCache = Costly<(String, u64, u64), Arc<String>>;
 
-impl ReportCache {
-    fn get(&self, id: &str) -> Option<Arc<String>> {
-        self.0.lock().expect("report cache").get(id).cloned()
-    }
-
-    fn insert(&self, id: &str, report: Arc<String>) {
-        let mut map = self.0.lock().expect("report cache");
-        if map.len() >= REPORT_CACHE {
-            map.clear();
-        }
-        map.insert(id.to_string(), report);
-    }
+/// The dashboard's report cache, behind the reports gate.
+pub(crate) fn cache(gate: &Gate) -> ReportCache {
+    Costly::new(gate.clone(), REPORT_CACHE)
 }
 
 impl Service {
@@ -43,9 +32,20 @@ impl Service {
         id: &str,
     ) -> Result<(ExperimentView, Arc<String>), ApiError> {
         let view = self.experiment(id).await?;
-        if let Some(cached) = self.reports.get(id).filter(|_| view.is_final()) {
-            return Ok((view, cached));
-        }
+        let key = (id.to_string(), view.progress.done, view.progress.failed);
+        let report = self
+            .reports
+            .get(&key, self.render_report(id, &view))
+            .await?;
+        Ok((view, report))
+    }
+
+    /// Renders an experiment's report from its stored runs.
+    async fn render_report(
+        &self,
+        id: &str,
+        view: &ExperimentView,
+    ) -> Result<Arc<String>, ApiError> {
         let runs = self.all_runs(id).await?;
         let worlds = self.experiment_worlds(id).await?;
         let spec = view.spec.clone();
@@ -78,9 +78,6 @@ impl Service {
             Arc::new(format!("{tables}{barn}"))
         })
         .await?;
-        if view.is_final() {
-            self.reports.insert(id, report.clone());
-        }
-        Ok((view, report))
+        Ok(report)
     }
 }

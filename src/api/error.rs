@@ -69,6 +69,9 @@ pub struct ApiError {
     pub kind: ErrorKind,
     /// What was wrong (for `Internal`: the detail that goes to the log only).
     pub message: String,
+    /// For `QueueFull`: seconds after which a retry may succeed (HTTP's
+    /// `Retry-After`, gRPC's `retry-after` metadata).
+    pub retry_after: Option<u32>,
 }
 
 impl ApiError {
@@ -77,7 +80,15 @@ impl ApiError {
         ApiError {
             kind,
             message: message.into(),
+            // Refused for load: a moment later is worth a try.
+            retry_after: (kind == ErrorKind::QueueFull).then_some(1),
         }
+    }
+
+    /// The same error with another retry hint (seconds).
+    pub(crate) fn retry_after(mut self, seconds: u32) -> Self {
+        self.retry_after = Some(seconds);
+        self
     }
 
     pub(crate) fn invalid(message: impl Into<String>) -> Self {
@@ -112,6 +123,14 @@ impl ApiError {
 
 impl From<StoreError> for ApiError {
     fn from(e: StoreError) -> Self {
+        if e.is_transient() {
+            tracing::warn!(error = %e, "a request met a busy or conflicting store");
+            return ApiError::new(
+                ErrorKind::Unavailable,
+                "the store is busy (a lock conflict or every connection in use); try again",
+            )
+            .retry_after(1);
+        }
         ApiError::internal(format!("the store failed: {e}"))
     }
 }

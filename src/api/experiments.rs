@@ -71,7 +71,9 @@ impl Service {
                      try again when some have finished",
                     total, self.limits.queued_runs
                 ),
-            ));
+            )
+            // Runs take seconds each: the queue drains slowly.
+            .retry_after(30));
         }
         tracing::info!(experiment = %id, runs = total, "experiment submitted");
         self.signals.wake.notify_waiters();
@@ -155,6 +157,8 @@ impl Service {
         &self,
         id: &str,
     ) -> Result<impl futures_core::Stream<Item = ExperimentView> + Send + 'static, ApiError> {
+        // A bounded number of streams at once: each reads the store every second.
+        let permit = self.streams.enter()?;
         // Subscribe before the first read, so that no change falls between them.
         let mut changes = self.signals.progress.subscribe();
         let first = self.experiment(id).await?;
@@ -162,6 +166,7 @@ impl Service {
         let id = id.to_string();
         let shutdown = self.signals.shutdown.clone();
         Ok(async_stream::stream! {
+            let _permit = permit;
             let mut last = first.clone();
             yield first;
             while !last.is_final() && !shutdown.started() {

@@ -3,17 +3,24 @@
 //!
 //! A stored map never changes under its id, so what is derived from it is cached
 //! without invalidation, in memory, weighed by cells: the decoded maps, and each
-//! planning grid per (map, robot radius, occupied threshold, unknown rule), whose
-//! inflation (an exact distance transform) is the costly part of a first query.
-//! Concurrent first queries of one key compute it once (`quick_cache`'s
-//! `get_or_insert_async` makes the others wait for it).
+//! distance transform per (map, occupied threshold, unknown rule) (the costly
+//! part of a first query, shared by every radius), and each planning grid per
+//! (map, radius class, threshold, unknown rule). A radius class is what the
+//! grid depends on (`Clearance::radius_class`), so radii that give the same
+//! grid share one entry and a client cannot grow the cache by varying the
+//! radius's last digits. Concurrent first queries of one key compute it once
+//! (`quick_cache`'s `get_or_insert_async` makes the others wait for it). Path
+//! queries take a permit of the synchronous-planning limit (shared with
+//! `/v1/plan`): past it they are refused, not queued.
 
 use super::{blocking, ApiError, ErrorKind, Service};
 use crate::store::Insert;
 use pathlab_core::geometry::Point;
 use pathlab_core::import::rosmap;
 use pathlab_core::occupancy::{MapInfo, OccupancyMap};
-use pathlab_core::paths::{CellChange, Inflated, PathAnswer, PathSession, QueryError, Unknown};
+use pathlab_core::paths::{
+    CellChange, Clearance, Inflated, PathAnswer, PathSession, QueryError, Unknown,
+};
 use pathlab_core::search::Algorithm;
 use serde::Serialize;
 use std::sync::Arc;
@@ -38,13 +45,26 @@ impl quick_cache::Weighter<InflateKey, Arc<Inflated>> for Cells {
     }
 }
 
-/// What a planning grid depends on besides its map.
+impl quick_cache::Weighter<ClearanceKey, Arc<Clearance>> for Cells {
+    fn weight(&self, _: &ClearanceKey, c: &Arc<Clearance>) -> u64 {
+        // Eight bytes a cell: weighed as eight cells.
+        c.bytes() as u64
+    }
+}
+
+/// What a distance transform depends on besides its map.
 #[derive(Clone, Debug, PartialEq, Eq, Hash)]
-struct InflateKey {
+struct ClearanceKey {
     map: String,
-    radius_bits: u64,
     threshold: i64,
     unknown: Unknown,
+}
+
+/// What a planning grid depends on besides its map: the radius by its class.
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+struct InflateKey {
+    clearance: ClearanceKey,
+    radius_class: u64,
 }
 
 /// The service's caches of maps and their planning grids.
@@ -52,6 +72,7 @@ struct InflateKey {
 pub(crate) struct MapCache {
     maps: Arc<quick_cache::sync::Cache<String, Arc<OccupancyMap>, Cells>>,
     grids: Arc<quick_cache::sync::Cache<InflateKey, Arc<Inflated>, Cells>>,
+    clearances: Arc<quick_cache::sync::Cache<ClearanceKey, Arc<Clearance>, Cells>>,
 }
 
 impl Default for MapCache {
@@ -67,6 +88,11 @@ impl Default for MapCache {
                 CACHED_CELLS,
                 Cells,
             )),
+            clearances: Arc::new(quick_cache::sync::Cache::with_weighter(
+                16,
+                CACHED_CELLS,
+                Cells,
+            )),
         }
     }
 }
@@ -76,6 +102,7 @@ impl std::fmt::Debug for MapCache {
         f.debug_struct("MapCache")
             .field("maps", &self.maps.len())
             .field("grids", &self.grids.len())
+            .field("clearances", &self.clearances.len())
             .finish()
     }
 }
@@ -158,7 +185,8 @@ impl Service {
     /// Validates and stores a map under its name; returns whether it was new.
     pub async fn create_map(&self, map: OccupancyMap) -> Result<(bool, MapSummary), ApiError> {
         self.accepting()?;
-        map.validate()
+        let map = blocking("checking the map", move || map.validate().map(|()| map))
+            .await?
             .map_err(|e| ApiError::invalid(format!("map: {e}")))?;
         let summary = MapSummary::new(map.name.clone(), map.info());
         let map = Arc::new(map);
@@ -180,20 +208,32 @@ impl Service {
         }
     }
 
+    /// A permit to decode an uploaded map (a ROS import, an 80 MB JSON body):
+    /// CPU work, done off the async threads, a bounded number at once.
+    pub(crate) fn import_permit(&self) -> Result<tokio::sync::OwnedSemaphorePermit, ApiError> {
+        self.imports.enter()
+    }
+
     /// Reads a ROS map_server map: its YAML text and the bytes of its image.
-    pub fn import_ros_map(
+    pub async fn import_ros_map(
         &self,
-        yaml: &str,
-        image: &[u8],
-        name: &str,
+        yaml: String,
+        image: Vec<u8>,
+        name: String,
     ) -> Result<OccupancyMap, ApiError> {
-        if !super::types::is_world_id(name) {
+        if !super::types::is_world_id(&name) {
             return Err(ApiError::invalid(format!(
                 "name {name:?} must be 1 to 64 letters, digits, '.', '_' or '-', starting \
                  with a letter or digit (it is the map's id)"
             )));
         }
-        rosmap::import(yaml, image, name).map_err(|e| ApiError::invalid(format!("ROS map: {e}")))
+        let permit = self.import_permit()?;
+        blocking("importing the ROS map", move || {
+            let _permit = permit;
+            rosmap::import(&yaml, &image, &name)
+        })
+        .await?
+        .map_err(|e| ApiError::invalid(format!("ROS map: {e}")))
     }
 
     /// A stored map by id.
@@ -261,23 +301,37 @@ impl Service {
         if !(robot_radius.is_finite() && robot_radius >= 0.0) {
             return Err(query_error(QueryError::Radius(robot_radius)));
         }
-        let key = InflateKey {
+        if !(1..=100).contains(&occupied_threshold) {
+            return Err(query_error(QueryError::Threshold(occupied_threshold)));
+        }
+        let clearance_key = ClearanceKey {
             map: map.clone(),
-            // 0.0 and -0.0 are one radius.
-            radius_bits: (robot_radius + 0.0).to_bits(),
             threshold: occupied_threshold,
             unknown,
         };
-        let grids = self.map_cache.grids.clone();
-        grids
-            .get_or_insert_async(&key, async {
+        let clearances = self.map_cache.clearances.clone();
+        let clearance = clearances
+            .get_or_insert_async(&clearance_key, async {
                 let m = self.map(&map).await?;
-                blocking("inflating the map", move || {
-                    Inflated::new(&m, robot_radius, occupied_threshold, unknown)
+                blocking("the map's distance transform", move || {
+                    Clearance::new(&m, occupied_threshold, unknown)
                 })
                 .await?
                 .map(Arc::new)
                 .map_err(query_error)
+            })
+            .await?;
+        let key = InflateKey {
+            clearance: clearance_key,
+            radius_class: clearance.radius_class(robot_radius).map_err(query_error)?,
+        };
+        let grids = self.map_cache.grids.clone();
+        grids
+            .get_or_insert_async(&key, async {
+                blocking("inflating the map", move || clearance.inflate(robot_radius))
+                    .await?
+                    .map(Arc::new)
+                    .map_err(query_error)
             })
             .await
     }
@@ -285,8 +339,10 @@ impl Service {
     /// An optimal grid path on a stored map, shortened by line of sight.
     pub async fn plan_path(&self, q: PathQuery) -> Result<PathReply, ApiError> {
         let started = std::time::Instant::now();
+        let permit = self.plan_permit()?;
         let grid = self.inflated(&q.grid).await?;
         let answer = blocking("planning the path", move || {
+            let _permit = permit;
             pathlab_core::paths::plan(&grid, q.start, q.goal, q.algorithm)
         })
         .await?
@@ -295,18 +351,20 @@ impl Service {
     }
 }
 
-/// The most map cells all open sessions may hold together: each keeps its own
-/// planning grid and D* Lite state (about 30 bytes a cell), so 64M cells is about
-/// 2 GB at most.
-const SESSION_CELLS: usize = 64 * 1024 * 1024;
-
-/// The service's budget of session cells.
+/// The service's budget of session cells ([`super::Limits::session_cells`]).
 #[derive(Clone, Debug)]
-pub(crate) struct SessionBudget(Arc<tokio::sync::Semaphore>);
+pub(crate) struct SessionBudget {
+    cells: Arc<tokio::sync::Semaphore>,
+    total: usize,
+}
 
-impl Default for SessionBudget {
-    fn default() -> Self {
-        SessionBudget(Arc::new(tokio::sync::Semaphore::new(SESSION_CELLS)))
+impl SessionBudget {
+    pub(crate) fn new(total: usize) -> Self {
+        let total = total.min(tokio::sync::Semaphore::MAX_PERMITS);
+        SessionBudget {
+            cells: Arc::new(tokio::sync::Semaphore::new(total)),
+            total,
+        }
     }
 }
 
@@ -351,18 +409,19 @@ impl Service {
         let inflated = self.inflated(grid).await?;
         let map = self.map(&grid.map).await?;
         let cells = u32::try_from(map.data.len()).unwrap_or(u32::MAX);
-        let permit = self
-            .sessions
-            .0
+        let budget = &self.sessions;
+        let permit = budget
+            .cells
             .clone()
             .try_acquire_many_owned(cells)
             .map_err(|_| {
                 ApiError::new(
                     ErrorKind::QueueFull,
                     format!(
-                        "open sessions hold {} of {SESSION_CELLS} map cells; this map's {} do \
-                         not fit now (close a session, or retry later)",
-                        SESSION_CELLS - self.sessions.0.available_permits(),
+                        "open sessions hold {} of {} map cells; this map's {} do not fit now \
+                         (close a session, or retry later)",
+                        budget.total - budget.cells.available_permits(),
+                        budget.total,
                         map.data.len()
                     ),
                 )

@@ -17,6 +17,7 @@ pub mod grpc;
 pub mod http;
 pub mod types;
 
+mod costly;
 mod dashboard;
 mod experiments;
 mod maps;
@@ -32,21 +33,28 @@ pub use maps::{
 };
 pub use types::{
     ExperimentPage, ExperimentQuery, Limits, PlanRequest, PlotRequest, RunPage, RunQuery,
-    WorldEntry, WorldRef, PAGE,
+    WorldEntry, WorldPage, WorldRef, PAGE,
 };
 
 use crate::job::{ExperimentSpec, ExperimentView, Progress, RunFailure};
 use crate::signals::Signals;
 use crate::store::Store;
-use std::sync::Arc;
 
 /// The service: store, signals and limits.
 #[derive(Clone, Debug)]
 pub struct Service {
     store: Store,
     signals: Signals,
-    plans: Arc<tokio::sync::Semaphore>,
+    /// Synchronous plans and path queries computing now.
+    plans: costly::Gate,
+    /// Map uploads decoding now.
+    imports: costly::Gate,
+    /// Open progress streams (SSE and gRPC Watch).
+    streams: costly::Gate,
+    /// The dashboard's rendered reports.
     pub(crate) reports: dashboard::ReportCache,
+    /// Pareto fronts, t-tests, comparison tables and BARN reports.
+    summaries: results::Summaries,
     /// `GET /v1/paper` reports by (runs, seed): deterministic, so computed once.
     pub(crate) paper_reports: paper::PaperCache,
     /// Decoded maps and their planning grids.
@@ -62,14 +70,18 @@ pub struct Service {
 impl Service {
     /// A service over `store`.
     pub fn new(store: Store, signals: Signals, limits: Limits, token: Option<String>) -> Self {
+        let reports = costly::Gate::new("reports", limits.concurrent_reports);
         Service {
             store,
             signals,
-            plans: Arc::new(tokio::sync::Semaphore::new(limits.concurrent_plans)),
-            reports: Default::default(),
-            paper_reports: Default::default(),
+            plans: costly::Gate::new("plans and path queries", limits.concurrent_plans),
+            imports: costly::Gate::new("map uploads", limits.concurrent_reports),
+            streams: costly::Gate::new("progress streams", limits.streams),
+            reports: dashboard::cache(&reports),
+            summaries: results::Summaries::new(&reports),
+            paper_reports: paper::cache(),
             map_cache: Default::default(),
-            sessions: Default::default(),
+            sessions: maps::SessionBudget::new(limits.session_cells),
             limits,
             token,
         }
@@ -142,7 +154,7 @@ impl Service {
     /// database is back).
     pub async fn ready(&self) -> Result<(), ApiError> {
         self.accepting()?;
-        if let Err(e) = self.store.queued_runs().await {
+        if let Err(e) = self.store.ping().await {
             return Err(ApiError::new(
                 ErrorKind::Unavailable,
                 format!("the store does not answer ({e}); retrying"),

@@ -2,12 +2,19 @@
 //! (`evaluate`). Plans are bounded in number, not queued: a saturated server says
 //! so at once.
 
-use super::{blocking, ApiError, ErrorKind, PlanRequest, Service, WorldRef};
+use super::{blocking, ApiError, PlanRequest, Service, WorldRef};
 use pathlab_core::geometry::Point;
 use pathlab_core::metrics::Metrics;
 use pathlab_core::run::RunRecord;
 
 impl Service {
+    /// A permit to plan now (`/v1/plan` and path queries). A bounded number of
+    /// plans compute at once; more are refused, not queued, so that a caller
+    /// learns at once that the server is saturated.
+    pub(crate) fn plan_permit(&self) -> Result<tokio::sync::OwnedSemaphorePermit, ApiError> {
+        self.plans.enter()
+    }
+
     /// One run, now.
     pub async fn plan(&self, req: PlanRequest) -> Result<RunRecord, ApiError> {
         self.accepting()?;
@@ -31,17 +38,7 @@ impl Service {
                     .join(", ")
             )));
         }
-        // A bounded number of plans compute at once; more are refused, not queued, so
-        // that a caller learns at once that the server is saturated.
-        let permit = self.plans.clone().try_acquire_owned().map_err(|_| {
-            ApiError::new(
-                ErrorKind::QueueFull,
-                format!(
-                    "{} plans are computing, the limit; try again shortly",
-                    self.limits.concurrent_plans
-                ),
-            )
-        })?;
+        let permit = self.plan_permit()?;
         let run = blocking("the run", move || {
             let _permit = permit;
             let oracle = pathlab_core::run::oracle_length(&world, &req.params.planner);

@@ -1,12 +1,54 @@
 //! Results of an experiment: its stored runs a page at a time, and the summaries
-//! computed from them (Pareto fronts, t-tests).
+//! computed from them (Pareto fronts, t-tests, comparison tables, BARN's
+//! report). Summaries are CPU work over every finished run: they are computed
+//! off the async threads behind the reports gate, once per experiment,
+//! progress and query (finished runs never change, so a summary at a given
+//! count of finished runs is what it was), and the last few are kept.
 
+use super::costly::{Costly, Gate};
 use super::experiments::page_limit;
-use super::{ApiError, RunPage, RunQuery, Service};
+use super::{blocking, ApiError, RunPage, RunQuery, Service};
 use crate::store::RunFilter;
+use pathlab_core::barn::BarnReport;
+use pathlab_core::comparison::StatsTable;
 use pathlab_core::experiment::{pareto_fronts, ttests, Front, MetricSet, TTests};
 use pathlab_core::run::RunRecord;
 use pathlab_core::world::World;
+use std::sync::Arc;
+
+/// What a summary depends on: the experiment at a count of finished runs, the
+/// metric set and the reference planner (where they apply).
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub(crate) struct SummaryKey {
+    id: String,
+    done: u64,
+    failed: u64,
+    set: Option<MetricSet>,
+    reference: Option<String>,
+}
+
+/// How many of each summary are kept.
+const SUMMARIES_KEPT: usize = 32;
+
+/// The summaries computed so far, behind one gate.
+#[derive(Clone, Debug)]
+pub(crate) struct Summaries {
+    pareto: Costly<SummaryKey, Arc<Vec<Front>>>,
+    ttests: Costly<SummaryKey, Arc<TTests>>,
+    stats: Costly<SummaryKey, Arc<StatsTable>>,
+    barn: Costly<SummaryKey, Arc<BarnReport>>,
+}
+
+impl Summaries {
+    pub(crate) fn new(gate: &Gate) -> Summaries {
+        Summaries {
+            pareto: Costly::new(gate.clone(), SUMMARIES_KEPT),
+            ttests: Costly::new(gate.clone(), SUMMARIES_KEPT),
+            stats: Costly::new(gate.clone(), SUMMARIES_KEPT),
+            barn: Costly::new(gate.clone(), SUMMARIES_KEPT),
+        }
+    }
+}
 
 impl Service {
     /// One page of an experiment's finished runs.
@@ -68,9 +110,38 @@ impl Service {
             .ok_or_else(|| ApiError::not_found(format!("no experiment with id {id:?}")))
     }
 
+    /// The key of a summary of `id` as it is now.
+    async fn summary_key(
+        &self,
+        id: &str,
+        set: Option<MetricSet>,
+        reference: Option<String>,
+    ) -> Result<SummaryKey, ApiError> {
+        let progress = self.experiment(id).await?.progress;
+        Ok(SummaryKey {
+            id: id.to_string(),
+            done: progress.done,
+            failed: progress.failed,
+            set,
+            reference,
+        })
+    }
+
     /// Pareto fronts over the finished runs.
     pub async fn pareto(&self, id: &str, set: MetricSet) -> Result<Vec<Front>, ApiError> {
-        Ok(pareto_fronts(&self.all_runs(id).await?, set))
+        let key = self.summary_key(id, Some(set), None).await?;
+        let fronts = self
+            .summaries
+            .pareto
+            .get(&key, async {
+                let runs = self.all_runs(id).await?;
+                blocking("the Pareto fronts", move || {
+                    Arc::new(pareto_fronts(&runs, set))
+                })
+                .await
+            })
+            .await?;
+        Ok((*fronts).clone())
     }
 
     /// t-tests over the finished runs, `reference` (default: psofs if it ran, else
@@ -82,7 +153,21 @@ impl Service {
         reference: Option<&str>,
     ) -> Result<TTests, ApiError> {
         let reference = self.reference(id, reference).await?;
-        Ok(ttests(&self.all_runs(id).await?, set, &reference, 0.05))
+        let key = self
+            .summary_key(id, Some(set), Some(reference.clone()))
+            .await?;
+        let t = self
+            .summaries
+            .ttests
+            .get(&key, async {
+                let runs = self.all_runs(id).await?;
+                blocking("the t-tests", move || {
+                    Arc::new(ttests(&runs, set, &reference, 0.05))
+                })
+                .await
+            })
+            .await?;
+        Ok((*t).clone())
     }
 }
 
@@ -95,14 +180,24 @@ impl Service {
         id: &str,
         set: MetricSet,
         reference: Option<&str>,
-    ) -> Result<pathlab_core::comparison::StatsTable, ApiError> {
+    ) -> Result<StatsTable, ApiError> {
         let reference = self.reference(id, reference).await?;
-        let runs = self.all_runs(id).await?;
-        // The bootstrap intervals are CPU work.
-        super::blocking("the comparison table", move || {
-            pathlab_core::comparison::stats(&runs, set, &reference)
-        })
-        .await
+        let key = self
+            .summary_key(id, Some(set), Some(reference.clone()))
+            .await?;
+        let table = self
+            .summaries
+            .stats
+            .get(&key, async {
+                let runs = self.all_runs(id).await?;
+                // The bootstrap intervals are CPU work.
+                blocking("the comparison table", move || {
+                    Arc::new(pathlab_core::comparison::stats(&runs, set, &reference))
+                })
+                .await
+            })
+            .await?;
+        Ok((*table).clone())
     }
 }
 
@@ -112,16 +207,27 @@ impl Service {
     /// world needs its reference path, and the experiment must have run by
     /// BARN's rules (goal tolerance 1 m, time limit 100 s); otherwise 422 says
     /// which is missing.
-    pub async fn barn(&self, id: &str) -> Result<pathlab_core::barn::BarnReport, ApiError> {
+    pub async fn barn(&self, id: &str) -> Result<BarnReport, ApiError> {
         let spec = self.experiment(id).await?.spec;
         let worlds = pathlab_core::barn::scorable(&self.experiment_worlds(id).await?, &spec.params)
             .map_err(|e| ApiError::invalid(format!("experiment {id}: {e}")))?;
-        let runs = self.all_runs(id).await?;
-        Ok(pathlab_core::barn::score_runs(
-            &worlds,
-            &spec.planners,
-            &runs,
-        ))
+        let key = self.summary_key(id, None, None).await?;
+        let report = self
+            .summaries
+            .barn
+            .get(&key, async {
+                let runs = self.all_runs(id).await?;
+                blocking("BARN's report", move || {
+                    Arc::new(pathlab_core::barn::score_runs(
+                        &worlds,
+                        &spec.planners,
+                        &runs,
+                    ))
+                })
+                .await
+            })
+            .await?;
+        Ok((*report).clone())
     }
 }
 

@@ -21,10 +21,20 @@ pub struct Limits {
     pub runs_per_experiment: u64,
     /// Most runs waiting or running over all experiments.
     pub queued_runs: u64,
-    /// Most synchronous plans (`POST /v1/plan`, `Planning/Plan`) computing at once.
+    /// Most synchronous plans (`POST /v1/plan`, `Planning/Plan`) and path
+    /// queries computing at once.
     pub concurrent_plans: usize,
-    /// How long a path session waits for its client's next message.
+    /// Most reports (Pareto fronts, t-tests, comparison tables, BARN's report,
+    /// the dashboard's pages) computing at once.
+    pub concurrent_reports: usize,
+    /// How long a path session waits for its client's next message, and for
+    /// its client to take an answer.
     pub session_idle: std::time::Duration,
+    /// The most map cells all open path sessions may hold together: each keeps
+    /// its own planning grid and D* Lite state (about 30 bytes a cell).
+    pub session_cells: usize,
+    /// The most progress streams (SSE, gRPC Watch) open at once.
+    pub streams: usize,
 }
 
 impl Default for Limits {
@@ -35,7 +45,11 @@ impl Default for Limits {
             runs_per_experiment: 10_000,
             queued_runs: 1_000_000,
             concurrent_plans: 16,
+            concurrent_reports: 2,
             session_idle: std::time::Duration::from_secs(300),
+            // About 2 GB at most.
+            session_cells: 64 * 1024 * 1024,
+            streams: 256,
         }
     }
 }
@@ -49,6 +63,15 @@ pub struct WorldEntry {
     pub world: World,
     /// Whether it is one of the paper's worlds, compiled in.
     pub builtin: bool,
+}
+
+/// One page of worlds: built-in ones first, then stored ones by id.
+#[derive(Clone, Debug, PartialEq, Serialize, utoipa::ToSchema)]
+pub struct WorldPage {
+    /// The worlds.
+    pub worlds: Vec<WorldEntry>,
+    /// The cursor of the next page (the last id of this one), or null on the last.
+    pub next: Option<String>,
 }
 
 /// A world named by id or given inline.

@@ -1,7 +1,7 @@
 //! Worlds: built-in ones, stored ones, SDF import. A world's id is its name (it
 //! seeds runs), and a stored world never changes under its id.
 
-use super::{ApiError, ErrorKind, Service, WorldEntry, WorldRef};
+use super::{ApiError, ErrorKind, Service, WorldEntry, WorldPage, WorldRef};
 use crate::store::Insert;
 use pathlab_core::burger::FOOTPRINT_RADIUS;
 use pathlab_core::import::sdf;
@@ -57,15 +57,46 @@ impl Service {
         }
     }
 
-    /// Built-in worlds, then stored ones.
-    pub async fn worlds(&self) -> Result<Vec<WorldEntry>, ApiError> {
-        let mut out: Vec<WorldEntry> = world::builtin_names()
+    /// One page of worlds: the built-in ones first (in their fixed order), then
+    /// stored ones by id, after `cursor` (a previous page's `next`).
+    pub async fn worlds(
+        &self,
+        limit: Option<u32>,
+        cursor: Option<&str>,
+    ) -> Result<WorldPage, ApiError> {
+        let limit = super::experiments::page_limit(limit)? as usize;
+        if let Some(c) = cursor.filter(|c| !super::types::is_world_id(c)) {
+            return Err(ApiError::bad_request(format!(
+                "cursor {c:?} is not a world id; give a previous page's next"
+            )));
+        }
+        let builtins: Vec<&str> = world::builtin_names().collect();
+        // Where the page starts: after a built-in, or among the stored ones.
+        let (skip_builtins, stored_after) = match cursor {
+            None => (0, ""),
+            Some(c) => match builtins.iter().position(|b| *b == c) {
+                Some(i) => (i + 1, ""),
+                None => (builtins.len(), c),
+            },
+        };
+        let mut out: Vec<WorldEntry> = builtins[skip_builtins..]
+            .iter()
+            .take(limit + 1)
             .map(|n| entry(n.to_string(), world::builtin(n).expect("built in"), true))
             .collect();
-        for w in self.store.worlds().await? {
-            out.push(entry(w.name.clone(), w, false));
+        if out.len() <= limit {
+            let wanted = (limit + 1 - out.len()) as u32;
+            for w in self.store.worlds(stored_after, wanted).await? {
+                out.push(entry(w.name.clone(), w, false));
+            }
         }
-        Ok(out)
+        let next = if out.len() > limit {
+            out.truncate(limit);
+            out.last().map(|w| w.id.clone())
+        } else {
+            None
+        };
+        Ok(WorldPage { worlds: out, next })
     }
 
     /// The world a request names or carries, validated.

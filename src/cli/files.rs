@@ -39,10 +39,37 @@ pub(super) fn write_html(mut out: HtmlFile, doc: &str) -> Result<(), CliError> {
         })
 }
 
-pub(super) fn read(path: &Path) -> Result<String, CliError> {
-    std::fs::read_to_string(path).map_err(|source| CliError::Read {
-        path: path.display().to_string(),
+/// The largest file the CLI reads (bytes): past any world, map or image it
+/// takes (a map of `MAX_CELLS` cells as ASCII PGM is about 64 MB), and a
+/// bound on what a path like `/dev/zero` can make it hold.
+pub(super) const MAX_FILE_BYTES: u64 = 128 * 1024 * 1024;
+
+/// The bytes of `path`, at most [`MAX_FILE_BYTES`]; `shown` is how errors name it.
+fn read_capped(path: &Path, shown: impl Fn() -> String) -> Result<Vec<u8>, CliError> {
+    use std::io::Read;
+    let error = |source| CliError::Read {
+        path: shown(),
         source,
+    };
+    let file = std::fs::File::open(path).map_err(error)?;
+    let mut bytes = Vec::new();
+    file.take(MAX_FILE_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(error)?;
+    if bytes.len() as u64 > MAX_FILE_BYTES {
+        return Err(error(std::io::Error::other(format!(
+            "it is over the limit of {MAX_FILE_BYTES} bytes"
+        ))));
+    }
+    Ok(bytes)
+}
+
+/// The text of `path`, at most [`MAX_FILE_BYTES`].
+pub(super) fn read(path: &Path) -> Result<String, CliError> {
+    let shown = || path.display().to_string();
+    String::from_utf8(read_capped(path, shown)?).map_err(|_| CliError::Read {
+        path: shown(),
+        source: std::io::Error::new(std::io::ErrorKind::InvalidData, "it is not UTF-8 text"),
     })
 }
 
@@ -119,13 +146,12 @@ pub(super) fn import_ros_map(
         .parent()
         .unwrap_or_else(|| Path::new("."))
         .join(&yaml.image);
-    let bytes = std::fs::read(&image_path).map_err(|source| CliError::Read {
-        path: format!(
+    let bytes = read_capped(&image_path, || {
+        format!(
             "{} (the image {} names)",
             image_path.display(),
             yaml_path.display()
-        ),
-        source,
+        )
     })?;
     let image = rosmap::decode_image(&bytes).map_err(wrap(&image_path))?;
     let name = name.map_or_else(|| file_stem(yaml_path), str::to_string);
@@ -137,10 +163,7 @@ pub(super) fn read_reference(
     npy: &Path,
     world: &pathlab_core::world::World,
 ) -> Result<Vec<Point>, CliError> {
-    let bytes = std::fs::read(npy).map_err(|source| CliError::Read {
-        path: npy.display().to_string(),
-        source,
-    })?;
+    let bytes = read_capped(npy, || npy.display().to_string())?;
     let cells = pathlab_core::barn::read_npy_pairs(&bytes)
         .map_err(|e| CliError::Usage(format!("{}: {e}", npy.display())))?;
     Ok(pathlab_core::barn::reference_path(
@@ -232,4 +255,35 @@ pub(super) fn resolve_world(spec: &str) -> Result<World, CliError> {
         )));
     }
     import_file(path, &ImportOptions::default())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_endless_file_is_refused_at_the_cap_not_read_to_the_end() {
+        // /dev/zero never ends: it once ran `pathlab import` out of memory as
+        // a map's image.
+        let e = read_capped(Path::new("/dev/zero"), || "/dev/zero".into()).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            format!("cannot read /dev/zero: it is over the limit of {MAX_FILE_BYTES} bytes")
+        );
+        let dir = std::env::temp_dir().join(format!("pathlab-files-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let yaml = dir.join("zero.yaml");
+        std::fs::write(
+            &yaml,
+            "image: /dev/zero\nresolution: 0.05\norigin: [0.0, 0.0, 0.0]\n\
+             negate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n",
+        )
+        .unwrap();
+        let e = import_ros_map(&yaml, None).unwrap_err().to_string();
+        assert!(
+            e.contains("the image") && e.contains("over the limit"),
+            "{e}"
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }

@@ -115,6 +115,22 @@ fn exec(command: Command) -> Result<(), CliError> {
     }
 }
 
+/// Runs a server (`serve`, `worker`) on a multi-threaded runtime. The server
+/// has already spent the shutdown grace when it returns: the runtime is then
+/// shut down without waiting for blocking tasks (a run cut off at the grace, a
+/// plot still drawing), which end with the process.
+fn run_server(
+    server: impl std::future::Future<Output = Result<(), crate::server::ServeError>>,
+) -> Result<(), CliError> {
+    let runtime = tokio::runtime::Builder::new_multi_thread()
+        .enable_all()
+        .build()
+        .map_err(CliError::Runtime)?;
+    let result = runtime.block_on(server);
+    runtime.shutdown_timeout(std::time::Duration::from_millis(100));
+    Ok(result?)
+}
+
 /// Runs the command line; the binary's `main`.
 pub fn main() -> ExitCode {
     let cli = Cli::parse();

@@ -40,15 +40,31 @@ pub(super) struct Args {
     /// Most runs waiting or running at once, over all experiments.
     #[arg(long, default_value_t = 1_000_000)]
     max_queued_runs: u64,
-    /// Most synchronous plans computing at once (more get 429).
+    /// Most synchronous plans and path queries computing at once (more get 429
+    /// with Retry-After).
     #[arg(long, default_value_t = 16)]
     max_concurrent_plans: usize,
+    /// Most reports (Pareto fronts, t-tests, comparison tables, BARN, the
+    /// dashboard's pages) computing at once (more get 429 with Retry-After;
+    /// identical requests share one computation).
+    #[arg(long, default_value_t = 2)]
+    max_concurrent_reports: usize,
     /// Seconds a path session (gRPC Paths/Session) may wait for its client's
-    /// next message before the server ends it and frees its map cells.
+    /// next message, or for its client to take an answer, before the server
+    /// ends it and frees its map cells.
     #[arg(long, default_value_t = 300)]
     session_idle_seconds: u64,
-    /// Seconds shutdown waits for runs in flight before it leaves them to the
-    /// next start.
+    /// The most map cells all open path sessions may hold together (about 30
+    /// bytes a cell); a session that does not fit gets RESOURCE_EXHAUSTED.
+    #[arg(long, default_value_t = 64 * 1024 * 1024)]
+    max_session_cells: usize,
+    /// The most progress streams (SSE events, gRPC Watch) open at once; more
+    /// get 429 (RESOURCE_EXHAUSTED) with Retry-After.
+    #[arg(long, default_value_t = 256)]
+    max_streams: usize,
+    /// Seconds the whole shutdown may take: requests in flight drain and runs
+    /// finish within it; then both are cut off (the runs are left for the next
+    /// start, which counts them as an attempt).
     #[arg(long, default_value_t = 30.0)]
     shutdown_grace: f64,
     /// Log as text lines or as JSON objects (one per line, on stderr).
@@ -73,14 +89,12 @@ pub(super) fn exec(a: Args) -> Result<(), CliError> {
             runs_per_experiment: a.max_runs,
             queued_runs: a.max_queued_runs,
             concurrent_plans: a.max_concurrent_plans,
+            concurrent_reports: a.max_concurrent_reports,
             session_idle: std::time::Duration::from_secs(a.session_idle_seconds),
+            session_cells: a.max_session_cells,
+            streams: a.max_streams,
         },
         shutdown_grace,
     };
-    let runtime = tokio::runtime::Builder::new_multi_thread()
-        .enable_all()
-        .build()
-        .map_err(CliError::Runtime)?;
-    runtime.block_on(crate::server::serve(config))?;
-    Ok(())
+    super::run_server(crate::server::serve(config))
 }

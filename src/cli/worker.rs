@@ -36,10 +36,5 @@ pub(super) fn exec(a: Args) -> Result<(), CliError> {
         shutdown_grace: grace(a.shutdown_grace)?,
     };
     init_logging(a.log_format);
-    let runtime = tokio::runtime::Builder::new_multi_thread()
-        .enable_all()
-        .build()
-        .map_err(CliError::Runtime)?;
-    runtime.block_on(crate::server::work(config))?;
-    Ok(())
+    super::run_server(crate::server::work(config))
 }

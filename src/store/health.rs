@@ -13,7 +13,8 @@ pub(super) struct WriteHealth {
 }
 
 impl Store {
-    /// Whether the last write succeeded.
+    /// Whether the last write that had something to write succeeded (or the
+    /// probe after it did).
     pub fn writable(&self) -> bool {
         !self.health.failing.load(Ordering::SeqCst)
     }
@@ -23,19 +24,29 @@ impl Store {
         self.health.failures.load(Ordering::SeqCst)
     }
 
-    /// Records a committed write: the store is writable again.
+    /// Records a committed write that changed rows: the store is writable again.
     pub(super) fn write_succeeded(&self) {
         self.health.failing.store(false, Ordering::SeqCst);
     }
 
     pub(super) fn write_failed(&self, e: StoreError) -> StoreError {
-        // A write that found nothing wrong with the store (a damaged stored
-        // value) is not a storage fault.
-        if !matches!(e, StoreError::Corrupt(_)) {
+        if is_storage_fault(&e, self.pool_saturated()) {
             self.health.failing.store(true, Ordering::SeqCst);
             self.health.failures.fetch_add(1, Ordering::SeqCst);
         }
         e
+    }
+
+    /// Whether every connection the pool may open is open and in use.
+    pub(crate) fn pool_saturated(&self) -> bool {
+        self.pool.size() >= self.pool.options().get_max_connections() && self.pool.num_idle() == 0
+    }
+
+    /// Whether the database answers: one round trip, no table read (the
+    /// readiness check of a healthy store, called on every `/readyz`).
+    pub async fn ping(&self) -> Result<()> {
+        sqlx::query("SELECT 1").execute(&self.pool).await?;
+        Ok(())
     }
 
     /// Writes one row: the readiness probe of a store whose writes failed.
@@ -52,4 +63,26 @@ impl Store {
         })
         .await
     }
+}
+
+/// Whether a failed write says the store cannot take writes. Not so: a damaged
+/// stored value (the store is fine), a wait for a connection while every one
+/// the pool may open is open and busy (`saturated`: load, not a fault; with
+/// fewer open, the wait means no new one could be made: the database is gone),
+/// and PostgreSQL's deadlock and serialization aborts (two writers in each
+/// other's way; the next try goes through).
+pub(crate) fn is_storage_fault(e: &StoreError, saturated: bool) -> bool {
+    match e {
+        StoreError::Corrupt(_) => false,
+        StoreError::Db(sqlx::Error::PoolTimedOut) => !saturated,
+        StoreError::Db(db) => !is_conflict(db),
+        _ => true,
+    }
+}
+
+/// PostgreSQL's `deadlock_detected` (40P01) or `serialization_failure` (40001).
+pub(crate) fn is_conflict(e: &sqlx::Error) -> bool {
+    e.as_database_error()
+        .and_then(|d| d.code())
+        .is_some_and(|code| code == "40P01" || code == "40001")
 }

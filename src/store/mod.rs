@@ -6,13 +6,20 @@
 //! The `runs` table doubles as the job queue. Every planned run is inserted as
 //! `pending` with its experiment, in one transaction. A worker claims a small
 //! batch ([`Store::claim`]): each claimed run becomes `running` with a lease (the
-//! claiming process and an expiry by the database's clock) and its attempt count
-//! goes up by one. The attempt is the fencing token: [`Store::finish`] stores a
+//! claiming process and an expiry by the database's clock) and its claim count
+//! (`attempts`) goes up by one. The attempt is the fencing token: [`Store::finish`] stores a
 //! result only while the run is still `running` under that same attempt, so a run
 //! is never stored twice, and the late result of a run whose lease expired and was
 //! claimed again, or whose experiment was cancelled, is dropped. A lease the owner
 //! stops renewing ([`Store::renew`]) expires, and the next claim by anyone takes
-//! the run again, until it has had `max_attempts`; then it ends `failed`.
+//! the run again. An attempt is spent when the run starts: a worker marks each
+//! claimed run `started` ([`Store::start`]) just before it executes, which
+//! counts one in `spent`; a run that has spent `max_attempts` and fails again
+//! (a panic, a lost lease, a dead process) ends `failed`. A claim that lapses
+//! before its run started spends nothing. A SQLite process that dies leaves its
+//! runs `running`; the next start ([`Store::release_running`]) returns them,
+//! those that started still spent, so a run that kills its process still runs
+//! out of attempts.
 //!
 //! Which runs a claim takes (the scheduling rule): first runs whose lease expired;
 //! then pending runs of the open experiment with the highest `priority`, among
@@ -27,7 +34,9 @@
 //! to the pool, or closes the connection if even that fails: an error never
 //! leaves a transaction open (an open one held SQLite's write lock forever).
 //! Writes that fail are counted, and [`Store::writable`] says whether the last
-//! one succeeded.
+//! one that had something to write succeeded (an empty commit proves nothing:
+//! it goes through on a full disk). Deadlock and serialization aborts and pool
+//! timeouts are not storage faults.
 //!
 //! With SQLite, one process owns the file: the store holds an exclusive `flock`
 //! on it and a second process is refused at start.
@@ -42,7 +51,7 @@ mod worlds;
 
 pub use experiments::{CancelOutcome, ExperimentFilter, ExperimentRow, NewExperiment};
 pub use maps::MapEntry;
-pub use queue::{Claim, LeasePolicy, Retry};
+pub use queue::{Claim, LeasePolicy, Released, Retry};
 pub use runs::{FailedRun, RunFilter, RunState, StoredRun};
 
 use health::WriteHealth;
@@ -90,6 +99,20 @@ pub enum StoreError {
 }
 
 type Result<T> = std::result::Result<T, StoreError>;
+
+impl StoreError {
+    /// Whether trying again soon may succeed with nothing repaired: a wait for
+    /// a connection that timed out, or a transaction PostgreSQL aborted for a
+    /// deadlock or a serialization failure (the queue's own writes retry these
+    /// with backoff; a request is answered 503 with Retry-After).
+    pub fn is_transient(&self) -> bool {
+        match self {
+            StoreError::Db(sqlx::Error::PoolTimedOut) => true,
+            StoreError::Db(e) => health::is_conflict(e),
+            _ => false,
+        }
+    }
+}
 
 /// What inserting a world or a map did.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

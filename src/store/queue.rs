@@ -32,8 +32,9 @@ pub struct LeasePolicy {
     pub ttl: Duration,
     /// Runs taken per claim.
     pub batch: u32,
-    /// Claims of one run before it ends `failed` (a panic or a lost lease each
-    /// spends one).
+    /// Started attempts of one run before it ends `failed` (a panic, or a
+    /// lost lease or a dead process after the run started, each spends one; a
+    /// claim that lapses before its run starts spends nothing).
     pub max_attempts: u32,
 }
 
@@ -45,6 +46,15 @@ impl Default for LeasePolicy {
             max_attempts: 3,
         }
     }
+}
+
+/// What [`Store::release_running`] did with a dead process's runs.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Released {
+    /// Pending again.
+    pub requeued: u64,
+    /// Started on their last attempt: ended `failed`.
+    pub failed: u64,
 }
 
 /// What returning a failed attempt to the queue did.
@@ -68,23 +78,75 @@ impl Store {
         Ok(n as u64)
     }
 
-    /// Returns the runs a previous process left claimed to the queue (without
-    /// spending an attempt); SQLite only, whose file only this process can
-    /// have open. On PostgreSQL other processes may hold them: their leases
-    /// decide.
-    pub async fn release_running(&self) -> Result<u64> {
+    /// Returns the runs a previous process left claimed to the queue; SQLite
+    /// only, whose file only this process can have open (on PostgreSQL other
+    /// processes may hold them: their leases decide). A run that never started
+    /// gets its attempt back; one that started keeps it spent (it may be what
+    /// killed the process), and one that started on its last attempt ends
+    /// `failed`, so a run that crashes every process that tries it still ends.
+    pub async fn release_running(&self, max_attempts: u32) -> Result<Released> {
         if self.backend == Backend::Postgres {
-            return Ok(0);
+            return Ok(Released::default());
         }
         self.write(async |conn| {
-            Ok(sqlx::query(
-                "UPDATE runs SET state = 'pending', attempts = MAX(attempts - 1, 0),
+            let last = sqlx::query(
+                "SELECT id, experiment_id, spent, error FROM runs
+                 WHERE state = 'running' AND started = 1 AND spent >= $1",
+            )
+            .bind(i64::from(max_attempts))
+            .fetch_all(&mut *conn)
+            .await?;
+            for r in &last {
+                let spent: i64 = r.get("spent");
+                let earlier: Option<String> = r.get("error");
+                let error = format!(
+                    "gave up after {spent} attempts: the process running it stopped \
+                     before it finished (killed, crashed, or cut off at shutdown){}",
+                    earlier
+                        .map(|e| format!(" (an earlier attempt: {e})"))
+                        .unwrap_or_default()
+                );
+                self.end_failed(
+                    conn,
+                    r.get("id"),
+                    &r.get::<String, _>("experiment_id"),
+                    &error,
+                )
+                .await?;
+            }
+            let requeued = sqlx::query(
+                "UPDATE runs SET state = 'pending', started = 0,
+                     attempts = CASE WHEN started = 1 THEN attempts
+                                     ELSE MAX(attempts - 1, 0) END,
                      lease_owner = NULL, lease_expires = NULL
                  WHERE state = 'running'",
             )
             .execute(&mut *conn)
-            .await
-            .map(|r| r.rows_affected())?)
+            .await?
+            .rows_affected();
+            Ok(Released {
+                requeued,
+                failed: last.len() as u64,
+            })
+        })
+        .await
+    }
+
+    /// Marks a claimed run as started, just before it executes: from here on
+    /// its attempt is spent even if the process dies. False if the claim no
+    /// longer holds the run (cancelled, or claimed again).
+    pub async fn start(&self, claim: &Claim) -> Result<bool> {
+        self.write(async |conn| {
+            Ok(sqlx::query(
+                "UPDATE runs SET started = 1, spent = spent + 1
+                 WHERE id = $1 AND state = 'running' AND attempts = $2 AND started = 0",
+            )
+            .bind(claim.id)
+            .bind(claim.attempt)
+            .execute(&mut *conn)
+            .await?
+            .rows_affected()
+                == 1)
         })
         .await
     }
@@ -107,7 +169,7 @@ impl Store {
     }
 
     /// Up to `batch` runs whose lease expired, as (run, experiment); those that
-    /// have had their last attempt end `failed` instead.
+    /// have spent their last attempt end `failed` instead.
     async fn take_expired(
         &self,
         conn: &mut AnyConnection,
@@ -115,7 +177,7 @@ impl Store {
         max_attempts: u32,
     ) -> Result<Vec<(i64, String)>> {
         let expired = sqlx::query(&format!(
-            "SELECT id, experiment_id, attempts, error FROM runs
+            "SELECT id, experiment_id, spent, error FROM runs
              WHERE state = 'running' AND lease_expires < {now_ms}
              ORDER BY lease_expires LIMIT $1 {skip}",
             now_ms = self.now_ms(),
@@ -128,11 +190,12 @@ impl Store {
         for r in &expired {
             let id: i64 = r.get("id");
             let experiment: String = r.get("experiment_id");
-            let attempts: i64 = r.get("attempts");
-            if attempts >= i64::from(max_attempts) {
+            // A lapsed claim whose run never started spent nothing.
+            let spent: i64 = r.get("spent");
+            if spent >= i64::from(max_attempts) {
                 let last: Option<String> = r.get("error");
                 let error = format!(
-                    "gave up after {attempts} attempts: the worker running it stopped \
+                    "gave up after {spent} attempts: the worker running it stopped \
                      renewing its lease{}",
                     last.map(|e| format!(" (an earlier attempt: {e})"))
                         .unwrap_or_default()
@@ -198,7 +261,7 @@ impl Store {
         let mut experiments: Vec<&str> = Vec::new();
         for (id, experiment) in runs {
             let row = sqlx::query(&format!(
-                "UPDATE runs SET state = 'running', attempts = attempts + 1,
+                "UPDATE runs SET state = 'running', attempts = attempts + 1, started = 0,
                      lease_owner = $1, lease_expires = {} + $2
                  WHERE id = $3
                  RETURNING id, attempts, experiment_id, world, planner, run_index",
@@ -214,6 +277,9 @@ impl Store {
                 experiments.push(experiment);
             }
         }
+        // One order for every claimer: two claims that lock two experiments
+        // in opposite orders would deadlock (PostgreSQL aborts one).
+        experiments.sort_unstable();
         for experiment in experiments {
             sqlx::query(&format!(
                 "UPDATE experiments SET
@@ -340,40 +406,36 @@ impl Store {
     }
 
     /// Ends a claimed run's attempt in `error` (a panic): pending again for
-    /// another attempt, or `failed` with the error after `max_attempts`.
+    /// another attempt, or `failed` with the error once it has spent
+    /// `max_attempts`.
     pub async fn retry(&self, claim: &Claim, error: &str, max_attempts: u32) -> Result<Retry> {
         self.write(async |conn| {
-            if claim.attempt >= i64::from(max_attempts) {
-                let held: Option<i64> = sqlx::query_scalar(
-                    "SELECT id FROM runs WHERE id = $1 AND state = 'running' AND attempts = $2",
-                )
-                .bind(claim.id)
-                .bind(claim.attempt)
-                .fetch_optional(&mut *conn)
-                .await?;
-                if held.is_none() {
-                    return Ok(Retry::Lost);
-                }
-                let error = format!("gave up after {} attempts: {error}", claim.attempt);
+            let spent: Option<i64> = sqlx::query_scalar(
+                "SELECT spent FROM runs WHERE id = $1 AND state = 'running' AND attempts = $2",
+            )
+            .bind(claim.id)
+            .bind(claim.attempt)
+            .fetch_optional(&mut *conn)
+            .await?;
+            let Some(spent) = spent else {
+                return Ok(Retry::Lost);
+            };
+            if spent >= i64::from(max_attempts) {
+                let error = format!("gave up after {spent} attempts: {error}");
                 self.end_failed(conn, claim.id, &claim.experiment_id, &error)
                     .await?;
                 return Ok(Retry::Failed);
             }
-            let updated = sqlx::query(
-                "UPDATE runs SET state = 'pending', error = $1,
+            sqlx::query(
+                "UPDATE runs SET state = 'pending', error = $1, started = 0,
                      lease_owner = NULL, lease_expires = NULL
-                 WHERE id = $2 AND state = 'running' AND attempts = $3",
+                 WHERE id = $2",
             )
             .bind(error)
             .bind(claim.id)
-            .bind(claim.attempt)
             .execute(&mut *conn)
             .await?;
-            Ok(if updated.rows_affected() == 1 {
-                Retry::Requeued
-            } else {
-                Retry::Lost
-            })
+            Ok(Retry::Requeued)
         })
         .await
     }
@@ -389,7 +451,8 @@ impl Store {
                 sqlx::query(
                     "UPDATE runs SET state = 'pending', attempts = attempts - 1,
                          lease_owner = NULL, lease_expires = NULL
-                     WHERE id = $1 AND state = 'running' AND attempts = $2",
+                     WHERE id = $1 AND state = 'running' AND attempts = $2
+                       AND started = 0",
                 )
                 .bind(c.id)
                 .bind(c.attempt)
@@ -447,13 +510,36 @@ mod tests {
             assert!(!s.finish(&c0, &Err("again".into())).await.unwrap());
             let c1 = s.claim("w", &one).await.unwrap().remove(0);
             assert_eq!(c1.run_index, 1);
-            // A crash leaves c1 running; the next start returns it to the queue
-            // without spending an attempt.
-            assert_eq!(s.release_running().await.unwrap(), 1);
+            // A crash leaves c1 claimed but not started; the next start returns
+            // it to the queue without spending an attempt.
+            let released = s.release_running(3).await.unwrap();
+            assert_eq!((released.requeued, released.failed), (1, 0));
             let again = s.claim("w", &one).await.unwrap().remove(0);
             assert_eq!((again.run_index, again.attempt), (1, 1));
+            // Started, then the process died: the attempt stays spent, and the
+            // third start that dies ends the run failed (it came back pending
+            // with one attempt fewer each time before).
+            for attempt in 1..=3 {
+                let c = if attempt == 1 {
+                    again.clone()
+                } else {
+                    s.claim("w", &one).await.unwrap().remove(0)
+                };
+                assert_eq!((c.run_index, c.attempt), (1, attempt));
+                assert!(s.start(&c).await.unwrap());
+                let released = s.release_running(3).await.unwrap();
+                let expected = if attempt < 3 { (1, 0) } else { (0, 1) };
+                assert_eq!((released.requeued, released.failed), expected);
+            }
+            let errors = s.run_errors("e1", 5).await.unwrap();
+            assert!(
+                errors.iter().any(|e| e.error.starts_with(
+                    "gave up after 3 attempts: the process running it stopped before it finished"
+                )),
+                "{errors:?}"
+            );
             let row = s.experiment("e1").await.unwrap().unwrap();
-            assert_eq!((row.planned, row.done, row.failed), (3, 0, 1));
+            assert_eq!((row.planned, row.done, row.failed), (3, 0, 2));
             assert_eq!(s.cancel("e1").await.unwrap(), CancelOutcome::Cancelled);
             assert_eq!(s.cancel("e1").await.unwrap(), CancelOutcome::AlreadyFinal);
             assert_eq!(s.cancel("nope").await.unwrap(), CancelOutcome::NotFound);

@@ -1,6 +1,8 @@
 //! Transactions: every write runs in one, through [`Store::write`], which begins
 //! it (`BEGIN IMMEDIATE` on SQLite), commits if the body succeeded and rolls back
-//! otherwise, and closes a connection whose transaction cannot be ended.
+//! otherwise, and closes a connection whose transaction cannot be ended. Only a
+//! commit that wrote something counts as proof that the store takes writes: an
+//! empty one (an idle claim, a renewal of no lease) commits even on a full disk.
 
 use super::{Backend, Result, Store};
 use sqlx::pool::PoolConnection;
@@ -14,13 +16,41 @@ impl Store {
         &self,
         body: impl AsyncFnOnce(&mut AnyConnection) -> Result<T>,
     ) -> Result<T> {
-        let mut conn = self.begin().await?;
+        let (mut conn, before) = self.begin().await?;
         let r = body(&mut conn).await;
-        self.end(conn, r).await
+        self.end(conn, before, r).await
     }
 
-    /// Starts a write transaction on a connection of its own.
-    async fn begin(&self) -> Result<PoolConnection<Any>> {
+    /// A mark of what the connection has written so far: SQLite's
+    /// `total_changes()` (rows changed since the connection opened); nothing on
+    /// PostgreSQL, which says by itself whether a transaction wrote.
+    async fn changes(&self, conn: &mut AnyConnection) -> Result<i64> {
+        Ok(match self.backend {
+            Backend::Sqlite => {
+                sqlx::query_scalar("SELECT total_changes()")
+                    .fetch_one(conn)
+                    .await?
+            }
+            Backend::Postgres => 0,
+        })
+    }
+
+    /// Whether the open transaction changed any row since `before`: on
+    /// PostgreSQL a transaction gets an id at its first write.
+    async fn wrote(&self, conn: &mut AnyConnection, before: i64) -> Result<bool> {
+        Ok(match self.backend {
+            Backend::Sqlite => self.changes(conn).await? != before,
+            Backend::Postgres => {
+                sqlx::query_scalar("SELECT txid_current_if_assigned() IS NOT NULL")
+                    .fetch_one(conn)
+                    .await?
+            }
+        })
+    }
+
+    /// Starts a write transaction on a connection of its own, with the mark
+    /// [`Store::wrote`] compares against.
+    async fn begin(&self) -> Result<(PoolConnection<Any>, i64)> {
         let begin = match self.backend {
             // IMMEDIATE takes the write lock now: two deferred transactions that
             // both read and then write would deadlock on the upgrade.
@@ -35,16 +65,37 @@ impl Store {
             self.abandon(conn).await;
             return Err(self.write_failed(e.into()));
         }
-        Ok(conn)
+        match self.changes(&mut conn).await {
+            Ok(before) => Ok((conn, before)),
+            Err(e) => {
+                self.abandon(conn).await;
+                Err(self.write_failed(e))
+            }
+        }
     }
 
     /// Commits if `result` is Ok, rolls back otherwise; a transaction that
-    /// cannot be ended is closed with its connection.
-    async fn end<T>(&self, mut conn: PoolConnection<Any>, result: Result<T>) -> Result<T> {
+    /// cannot be ended is closed with its connection. A commit restores write
+    /// health only if the transaction wrote.
+    async fn end<T>(
+        &self,
+        mut conn: PoolConnection<Any>,
+        before: i64,
+        result: Result<T>,
+    ) -> Result<T> {
+        let result = match result {
+            Ok(value) => match self.wrote(&mut conn, before).await {
+                Ok(wrote) => Ok((value, wrote)),
+                Err(e) => Err(e),
+            },
+            Err(e) => Err(e),
+        };
         match result {
-            Ok(value) => match sqlx::query("COMMIT").execute(&mut *conn).await {
+            Ok((value, wrote)) => match sqlx::query("COMMIT").execute(&mut *conn).await {
                 Ok(_) => {
-                    self.write_succeeded();
+                    if wrote {
+                        self.write_succeeded();
+                    }
                     Ok(value)
                 }
                 Err(e) => {

@@ -44,9 +44,11 @@ impl Store {
         json.map(|j| parse_json(&j, "world")).transpose()
     }
 
-    /// Every stored world, oldest first.
-    pub async fn worlds(&self) -> Result<Vec<World>> {
-        let rows = sqlx::query("SELECT world_json FROM worlds ORDER BY created_at, id")
+    /// Up to `limit` stored worlds by id, after `after`.
+    pub async fn worlds(&self, after: &str, limit: u32) -> Result<Vec<World>> {
+        let rows = sqlx::query("SELECT world_json FROM worlds WHERE id > $1 ORDER BY id LIMIT $2")
+            .bind(after)
+            .bind(i64::from(limit))
             .fetch_all(&self.pool)
             .await?;
         rows.iter()

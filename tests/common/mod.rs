@@ -77,6 +77,25 @@ impl Server {
         self.child.wait().unwrap().code()
     }
 
+    /// SIGTERM, then waits up to `limit` for the process to exit: its exit
+    /// code, or Err if it was still alive then (it is killed).
+    pub fn terminate_within(mut self, limit: std::time::Duration) -> Result<Option<i32>, String> {
+        unsafe {
+            libc::kill(self.child.id() as i32, libc::SIGTERM);
+        }
+        let start = std::time::Instant::now();
+        while start.elapsed() < limit {
+            if let Some(status) = self.child.try_wait().unwrap() {
+                return Ok(status.code());
+            }
+            std::thread::sleep(std::time::Duration::from_millis(50));
+        }
+        Err(format!(
+            "still running {limit:?} after SIGTERM; its log: {:?}",
+            self.log.lock().unwrap()
+        ))
+    }
+
     /// Whether any log line contains `text`.
     pub fn logged(&self, text: &str) -> bool {
         self.log.lock().unwrap().iter().any(|l| l.contains(text))

@@ -107,18 +107,29 @@ pub fn parse_yaml(text: &str) -> Result<MapYaml, RosMapError> {
     if raw.image.trim().is_empty() {
         return Err(key("image", "must name the image file".into()));
     }
-    if !(raw.resolution.is_finite() && raw.resolution > 0.0) {
+    if !(raw.resolution.is_finite()
+        && raw.resolution > 0.0
+        && raw.resolution <= crate::occupancy::MAX_RESOLUTION)
+    {
         return Err(key(
             "resolution",
-            format!("must be a finite number > 0 (got {})", raw.resolution),
+            format!(
+                "must be a number > 0 and at most {} m (got {})",
+                crate::occupancy::MAX_RESOLUTION,
+                crate::occupancy::shown(raw.resolution)
+            ),
         ));
     }
+    let bounded = |v: f64| v.is_finite() && v.abs() <= crate::occupancy::MAX_ORIGIN;
     let origin: [f64; 3] = match raw.origin.as_slice() {
-        &[x, y, yaw] if x.is_finite() && y.is_finite() && yaw.is_finite() => [x, y, yaw],
+        &[x, y, yaw] if bounded(x) && bounded(y) && bounded(yaw) => [x, y, yaw],
         other => {
             return Err(key(
                 "origin",
-                format!("must be three finite numbers [x, y, yaw] (got {other:?})"),
+                format!(
+                    "must be three numbers [x, y, yaw], each from -{m} to {m} (got {other:?})",
+                    m = crate::occupancy::MAX_ORIGIN
+                ),
             ))
         }
     };
@@ -510,6 +521,20 @@ mod tests {
         let neg = YAML.replace("negate: 0", "negate: 1");
         let m3 = import(&neg, &p5(), "lab").unwrap();
         assert_eq!(m3.data, vec![100, 100, 0, 0, 100, 100]);
+    }
+
+    #[test]
+    fn resolutions_and_origins_past_physical_bounds_are_refused_by_key() {
+        let huge = YAML.replace("resolution: 0.05", "resolution: 1e308");
+        let e = import(&huge, &p5(), "lab").unwrap_err().to_string();
+        assert!(
+            e.contains("resolution") && e.contains("at most 100 m"),
+            "{e}"
+        );
+        let far = YAML.replace("[-1.0, -2.0, 0.0]", "[1.0e308, -2.0, 0.0]");
+        assert_ne!(far, YAML, "the test's YAML has that origin");
+        let e = import(&far, &p5(), "lab").unwrap_err().to_string();
+        assert!(e.contains("origin") && e.contains("from -1000000"), "{e}");
     }
 
     #[test]

@@ -175,6 +175,89 @@ impl Scratch {
     }
 }
 
+/// A map's obstacles for one threshold and unknown rule, with their exact
+/// distance transform: the costly part of a planning grid, shared by every
+/// radius (each radius's grid is then one pass over it, [`Clearance::inflate`]).
+#[derive(Clone, Debug)]
+pub struct Clearance {
+    width: usize,
+    height: usize,
+    origin: Point,
+    resolution: f64,
+    /// Per cell, the squared distance in cells to the nearest obstacle's centre
+    /// (an integer, exact in f64; infinite without obstacles).
+    distance_squared: Vec<f64>,
+}
+
+impl Clearance {
+    /// The obstacles of `map`: cells with a value at or above
+    /// `occupied_threshold`, unknown ones too if `unknown` is [`Unknown::Blocked`].
+    pub fn new(
+        map: &OccupancyMap,
+        occupied_threshold: i64,
+        unknown: Unknown,
+    ) -> Result<Clearance, QueryError> {
+        if !(1..=100).contains(&occupied_threshold) {
+            return Err(QueryError::Threshold(occupied_threshold));
+        }
+        let obstacle: Vec<bool> = map
+            .data
+            .iter()
+            .map(|&v| is_obstacle(v, occupied_threshold, unknown))
+            .collect();
+        Ok(Clearance {
+            width: map.width,
+            height: map.height,
+            origin: [map.origin[0], map.origin[1]],
+            resolution: map.resolution,
+            distance_squared: distance_transform(map.width, map.height, &obstacle),
+        })
+    }
+
+    /// Bytes this holds (for cache weights).
+    pub fn bytes(&self) -> usize {
+        self.distance_squared.len() * std::mem::size_of::<f64>()
+    }
+
+    /// Which grid a robot of `radius` metres gets: radii of one class give the
+    /// same grid, so a cache keyed by class holds each grid once, however many
+    /// radii ask for it. A cell is blocked when its squared distance (an
+    /// integer) is at most (radius in cells)², that is at most that square's
+    /// floor; past the map's diagonal every radius blocks the same cells.
+    pub fn radius_class(&self, radius: f64) -> Result<u64, QueryError> {
+        if !(radius.is_finite() && radius >= 0.0) {
+            return Err(QueryError::Radius(radius));
+        }
+        let r = radius / self.resolution;
+        let (w, h) = ((self.width - 1) as f64, (self.height - 1) as f64);
+        let diagonal = w * w + h * h;
+        Ok((r * r).min(diagonal + 1.0).floor() as u64)
+    }
+
+    /// The planning grid for a robot of `radius` metres: obstacles and every
+    /// cell within the radius of one.
+    pub fn inflate(&self, radius: f64) -> Result<Inflated, QueryError> {
+        if !(radius.is_finite() && radius >= 0.0) {
+            return Err(QueryError::Radius(radius));
+        }
+        let r = radius / self.resolution;
+        let blocked = self
+            .distance_squared
+            .iter()
+            .map(|&d2| crate::grid::within_radius(d2, r))
+            .collect();
+        Ok(Inflated {
+            grid: Grid::from_blocked(
+                self.width,
+                self.height,
+                blocked,
+                self.origin,
+                self.resolution,
+            ),
+        })
+    }
+}
+
 impl Inflated {
     /// The planning grid of `map` for a robot of `radius` metres: cells with a
     /// value at or above `occupied_threshold` are obstacles, unknown ones too if
@@ -188,29 +271,7 @@ impl Inflated {
         if !(radius.is_finite() && radius >= 0.0) {
             return Err(QueryError::Radius(radius));
         }
-        if !(1..=100).contains(&occupied_threshold) {
-            return Err(QueryError::Threshold(occupied_threshold));
-        }
-        let obstacle: Vec<bool> = map
-            .data
-            .iter()
-            .map(|&v| is_obstacle(v, occupied_threshold, unknown))
-            .collect();
-        let distance_squared = distance_transform(map.width, map.height, &obstacle);
-        let r = radius / map.resolution;
-        let blocked = distance_squared
-            .iter()
-            .map(|&d2| crate::grid::within_radius(d2, r))
-            .collect();
-        Ok(Inflated {
-            grid: Grid::from_blocked(
-                map.width,
-                map.height,
-                blocked,
-                [map.origin[0], map.origin[1]],
-                map.resolution,
-            ),
-        })
+        Clearance::new(map, occupied_threshold, unknown)?.inflate(radius)
     }
 
     /// Whether the straight segment between two points crosses only free cells.
@@ -390,6 +451,30 @@ mod tests {
         let narrower = Inflated::new(&m, 0.25, 65, Unknown::Free).unwrap();
         assert!(plan(&narrower, s, t, Algorithm::Jps).is_ok());
         assert_eq!(plan(&wide, s, t, Algorithm::Jps), Err(QueryError::NoPath));
+        // Radii of one class give one grid; the next class a different one.
+        let clearance = Clearance::new(&m, 65, Unknown::Free).unwrap();
+        for radius in [0.0, 0.05, 0.1, 0.1414, 0.2, 0.25, 0.35, 3.0, 1e9] {
+            let class = clearance.radius_class(radius).unwrap();
+            let grid = clearance.inflate(radius).unwrap().grid;
+            assert_eq!(
+                grid,
+                Inflated::new(&m, radius, 65, Unknown::Free).unwrap().grid
+            );
+            for other in [radius * 0.999, radius * 1.001, radius + 0.01] {
+                let same_class = clearance.radius_class(other).unwrap() == class;
+                let same_grid = clearance.inflate(other).unwrap().grid == grid;
+                assert!(
+                    !same_class || same_grid,
+                    "{radius} and {other}: one class, two grids"
+                );
+            }
+        }
+        assert_eq!(
+            clearance.radius_class(1e9).unwrap(),
+            clearance.radius_class(1e300).unwrap(),
+            "past the diagonal, one class"
+        );
+        assert!(clearance.radius_class(f64::NAN).is_err());
         let blocked = Inflated::new(&m, 0.0, 65, Unknown::Blocked).unwrap();
         let e = plan(&blocked, [-0.65, -0.45], t, Algorithm::AStar).unwrap_err();
         assert_eq!(

@@ -68,12 +68,21 @@ pub struct PathSession {
     height: usize,
     threshold: i64,
     unknown: Unknown,
+    /// The radius in cells.
+    radius_cells: f64,
+    /// Updates done by a full rebuild (for the tests to see both ways run).
+    #[cfg(test)]
+    rebuilds: usize,
     /// The offsets within the radius, (0, 0) included.
     disc: Vec<(isize, isize)>,
     planner: DStarLite,
     start: Point,
     goal: Point,
 }
+
+/// How many passes over the map's cells an update may cost before a full
+/// rebuild (a distance transform, a few passes itself) is done instead.
+const REBUILD_PASSES: usize = 8;
 
 /// The largest radius a session takes, in cells: a removed obstacle re-checks
 /// about π r² cells against π r² offsets each (r = 32: about 10⁷ steps).
@@ -117,6 +126,9 @@ impl PathSession {
             height: map.height,
             threshold,
             unknown,
+            radius_cells: r,
+            #[cfg(test)]
+            rebuilds: 0,
             disc,
             planner,
             start,
@@ -177,40 +189,85 @@ impl PathSession {
                 });
             }
         }
-        let (mut added, mut removed) = (Vec::new(), Vec::new());
+        // The net change per cell: the last value wins, and a cell toggled back
+        // and forth within one message is no change (a message repeating one
+        // cell 100,000 times once cost 100,000 removals).
+        let mut touched: Vec<usize> = changes.iter().map(|c| c.y * self.width + c.x).collect();
+        touched.sort_unstable();
+        touched.dedup();
+        let before: Vec<bool> = touched.iter().map(|&i| self.obstacle[i]).collect();
         for c in changes {
-            let i = c.y * self.width + c.x;
             // Checked above: -1..=100 fits.
-            let value = c.value as i8;
-            self.values[i] = value;
-            let now = is_obstacle(value, self.threshold, self.unknown);
-            if now != self.obstacle[i] {
-                self.obstacle[i] = now;
-                if now {
-                    added.push((c.x, c.y));
-                } else {
-                    removed.push((c.x, c.y));
-                }
+            self.values[c.y * self.width + c.x] = c.value as i8;
+        }
+        let (mut added, mut removed) = (Vec::new(), Vec::new());
+        for (&i, &was) in touched.iter().zip(&before) {
+            let now = is_obstacle(self.values[i], self.threshold, self.unknown);
+            self.obstacle[i] = now;
+            match (was, now) {
+                (false, true) => added.push((i % self.width, i / self.width)),
+                (true, false) => removed.push((i % self.width, i / self.width)),
+                _ => {}
             }
         }
+        let cells = self.width * self.height;
+        let disc = self.disc.len();
+        // Incremental work: a disc of cells listed per changed obstacle, and per
+        // removed one each of those re-checked against a disc. Past a pass over
+        // the map in cells listed, or a few passes in steps, one distance
+        // transform of the whole map is cheaper and holds less.
+        let listed = (added.len() + removed.len()).saturating_mul(disc);
+        let steps = listed.saturating_add(removed.len().saturating_mul(disc).saturating_mul(disc));
+        let blocked = if listed > cells || steps > REBUILD_PASSES.saturating_mul(cells) {
+            #[cfg(test)]
+            {
+                self.rebuilds += 1;
+            }
+            self.rebuilt()
+        } else {
+            self.repaired(&added, &removed)
+        };
+        let changed = self.planner.update_cells(&blocked);
+        Ok((changed, self.answer()))
+    }
+
+    /// The planning-grid cells whose state `added` and `removed` obstacles
+    /// change: cells a new obstacle reaches are blocked; cells a removed one
+    /// reached are free again unless another obstacle reaches them.
+    fn repaired(&self, added: &[(usize, usize)], removed: &[(usize, usize)]) -> Vec<(Cell, bool)> {
         let mut blocked: Vec<(Cell, bool)> = Vec::new();
-        // Cells a new obstacle reaches are blocked; cells a removed one reached are
-        // free again unless another obstacle reaches them.
-        for &(x, y) in &added {
+        for &(x, y) in added {
             self.for_disc(x, y, |c| blocked.push((c, true)));
         }
         let mut freed = Vec::new();
-        for &(x, y) in &removed {
+        for &(x, y) in removed {
             self.for_disc(x, y, |c| freed.push(c));
         }
+        // Each freed cell is checked once, however many removals reached it.
+        freed.sort_unstable_by_key(|c| (c.y, c.x));
+        freed.dedup();
         for c in freed {
             let reached = self.reached(c.x as usize, c.y as usize);
             blocked.push((c, reached));
         }
-        // Later entries win: a cell both freed and reached ends up as `reached` says,
-        // and `added` cells stay blocked (they reach themselves).
-        let changed = self.planner.update_cells(&blocked);
-        Ok((changed, self.answer()))
+        // Later entries win: a cell both freed and reached ends up as `reached`
+        // says, and `added` cells stay blocked (they reach themselves).
+        blocked
+    }
+
+    /// Every planning-grid cell whose state differs from the grid of the map as
+    /// it is now, from one distance transform (what [`Inflated::new`] computes).
+    fn rebuilt(&self) -> Vec<(Cell, bool)> {
+        let d2 = super::distance_transform(self.width, self.height, &self.obstacle);
+        let grid = self.planner.grid();
+        let mask = grid.blocked_mask();
+        d2.iter()
+            .enumerate()
+            .filter_map(|(i, &d)| {
+                let now = crate::grid::within_radius(d, self.radius_cells);
+                (now != mask[i]).then(|| (grid.cell(i), now))
+            })
+            .collect()
     }
 
     /// Calls `f` with every grid cell within the radius of cell (x, y).
@@ -305,7 +362,8 @@ mod tests {
             let mut current = map.clone();
             let mut found = 0;
             for step in 0..60 {
-                let changes: Vec<CellChange> = (0..1 + next(6))
+                let n = 1 + next(6);
+                let changes: Vec<CellChange> = (0..n)
                     .map(|_| {
                         let (x, y) = (next(w as u64) as usize, next(h as u64) as usize);
                         let near_end = (x < 8 && y < 8) || (x >= w - 8 && y >= h - 8);
@@ -347,7 +405,85 @@ mod tests {
             }
             // The changes leave a path most of the time: the repairs are exercised.
             assert!(found >= 20, "{unknown:?}: {found} of 60 steps had a path");
+            assert_eq!(session.rebuilds, 0, "small messages are repaired in place");
+            // One message that rewrites half the map: rebuilt, and still the
+            // grid a fresh inflation makes, with the path a fresh plan finds.
+            let changes: Vec<CellChange> = (0..w * h / 2)
+                .map(|_| {
+                    let (x, y) = (next(w as u64) as usize, next(h as u64) as usize);
+                    let near_end = (x < 8 && y < 8) || (x >= w - 8 && y >= h - 8);
+                    let value = if near_end {
+                        0
+                    } else {
+                        [0, 0, 0, 100, -1][next(5) as usize]
+                    };
+                    CellChange { x, y, value }
+                })
+                .collect();
+            for c in &changes {
+                current.data[c.y * w + c.x] = c.value as i8;
+            }
+            let (_, got) = session.update(&changes).unwrap();
+            assert_eq!(session.rebuilds, 1, "{unknown:?}");
+            let fresh = Inflated::new(&current, radius, threshold, unknown).unwrap();
+            assert_eq!(session.grid().blocked_mask(), fresh.grid.blocked_mask());
+            let want = super::super::plan(&fresh, session.start(), goal, Algorithm::AStar);
+            match (got, want) {
+                (Ok(g), Ok(a)) => assert!((g.grid_length - a.grid_length).abs() < 1e-9),
+                (g, a) => assert_eq!(g.map(|_| ()), a.map(|_| ())),
+            }
         }
+    }
+
+    #[test]
+    fn a_message_repeating_cells_costs_its_net_change_not_its_length() {
+        // Radius 32 cells; one message toggling one cell 200,000 times and
+        // removing a block of obstacles. It once cost |disc|² (10⁷) steps per
+        // removal listed: about 10¹² here.
+        let (w, h) = (200usize, 200usize);
+        let mut data = vec![0i8; w * h];
+        for y in 90..110 {
+            for x in 90..110 {
+                data[y * w + x] = 100;
+            }
+        }
+        let map = OccupancyMap {
+            name: "wide".into(),
+            resolution: 0.01,
+            origin: [0.0, 0.0, 0.0],
+            width: w,
+            height: h,
+            data,
+        };
+        let radius = 0.32;
+        let inflated = Inflated::new(&map, radius, 65, Unknown::Free).unwrap();
+        let (mut s, _) = PathSession::open(
+            &map,
+            &inflated,
+            radius,
+            65,
+            Unknown::Free,
+            [0.05, 0.05],
+            [1.95, 1.95],
+        )
+        .unwrap();
+        let mut changes: Vec<CellChange> = (0..200_000)
+            .map(|i| CellChange {
+                x: 100,
+                y: 100,
+                value: if i % 2 == 0 { 0 } else { 100 },
+            })
+            .collect();
+        changes
+            .extend((90..110).flat_map(|y| (90..100).map(move |x| CellChange { x, y, value: 0 })));
+        let mut current = map.clone();
+        for c in &changes {
+            current.data[c.y * w + c.x] = c.value as i8;
+        }
+        let (_, _answer) = s.update(&changes).unwrap();
+        assert_eq!(s.rebuilds, 1, "the 200 removals are cheaper as a rebuild");
+        let fresh = Inflated::new(&current, radius, 65, Unknown::Free).unwrap();
+        assert_eq!(s.grid().blocked_mask(), fresh.grid.blocked_mask());
     }
 
     #[test]

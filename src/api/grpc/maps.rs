@@ -72,7 +72,7 @@ impl Maps for GrpcApi {
                 if r.name.is_empty() {
                     return Err(invalid("ros.name is required"));
                 }
-                self.service.import_ros_map(&r.yaml, &r.image, &r.name)?
+                self.service.import_ros_map(r.yaml, r.image, r.name).await?
             }
             None => return Err(invalid("map or ros is required")),
         };
@@ -191,7 +191,9 @@ impl Paths for GrpcApi {
     ) -> Result<Response<Self::SessionStream>, Status> {
         let mut inbound = request.into_inner();
         let service = self.service.clone();
-        let stream = async_stream::try_stream! {
+        let idle = service.limits.session_idle;
+        let stopping = service.clone();
+        let steps = async_stream::try_stream! {
             let first = inbound
                 .message()
                 .await?
@@ -212,7 +214,6 @@ impl Paths for GrpcApi {
                 changed_cells: 0,
             };
             let mut sequence = 1;
-            let idle = service.limits.session_idle;
             loop {
                 // Shutdown ends open sessions, as it ends event streams.
                 let next = tokio::select! {
@@ -247,7 +248,41 @@ impl Paths for GrpcApi {
                 };
             }
         };
-        Ok(Response::new(Box::pin(stream)))
+        // The session runs in a task of its own that hands each answer over
+        // with a deadline: a client that stops reading (its HTTP/2 window full,
+        // so the answer cannot be sent) loses its session after the idle time,
+        // and shutdown ends it, instead of both waiting on the client forever
+        // with its map cells held.
+        let (tx, rx) = tokio::sync::mpsc::channel(1);
+        tokio::spawn(async move {
+            let mut steps = std::pin::pin!(steps);
+            while let Some(item) = tokio_stream::StreamExt::next(&mut steps).await {
+                let last = item.is_err();
+                let handed = tokio::select! {
+                    // An answer the client can take now goes first (the
+                    // UNAVAILABLE that shutdown makes, too).
+                    biased;
+                    sent = tokio::time::timeout(idle, tx.send(item)) => match sent {
+                        Ok(Ok(())) => true,
+                        Ok(Err(_)) => false,
+                        Err(_) => {
+                            tracing::info!(
+                                idle_s = idle.as_secs(),
+                                "path session closed: its client took no answer"
+                            );
+                            false
+                        }
+                    },
+                    _ = stopping.shutdown_started() => false,
+                };
+                if last || !handed {
+                    break;
+                }
+            }
+        });
+        Ok(Response::new(Box::pin(
+            tokio_stream::wrappers::ReceiverStream::new(rx),
+        )))
     }
 
     async fn plan(

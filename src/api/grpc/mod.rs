@@ -51,7 +51,13 @@ impl From<ApiError> for Status {
             ErrorKind::Internal => tonic::Code::Internal,
         };
         if e.kind != ErrorKind::Internal {
-            return Status::new(code, e.message);
+            let mut status = Status::new(code, e.message);
+            if let Some(seconds) = e.retry_after {
+                status
+                    .metadata_mut()
+                    .insert("retry-after", seconds.to_string().parse().expect("digits"));
+            }
+            return status;
         }
         let id = new_request_id();
         tracing::error!(request_id = %id, detail = %e.message, "internal error");

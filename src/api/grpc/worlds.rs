@@ -70,11 +70,19 @@ impl Worlds for GrpcApi {
 
     async fn list_worlds(
         &self,
-        _request: Request<proto::ListWorldsRequest>,
+        request: Request<proto::ListWorldsRequest>,
     ) -> Result<Response<proto::ListWorldsResponse>, Status> {
-        let worlds = self.service.worlds().await?;
+        let r = request.into_inner();
+        let page = self
+            .service
+            .worlds(
+                (r.limit > 0).then_some(r.limit),
+                (!r.cursor.is_empty()).then_some(r.cursor.as_str()),
+            )
+            .await?;
         Ok(Response::new(proto::ListWorldsResponse {
-            worlds: worlds.into_iter().map(entry_out).collect(),
+            worlds: page.worlds.into_iter().map(entry_out).collect(),
+            next: page.next.unwrap_or_default(),
         }))
     }
 }

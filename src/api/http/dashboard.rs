@@ -47,7 +47,8 @@ async fn index(
         .experiments(&ExperimentQuery::default())
         .await?
         .experiments;
-    let worlds = service.worlds().await?;
+    // The first page's worth (a thousand) is what a form's list can show.
+    let worlds = service.worlds(Some(crate::api::PAGE.1), None).await?.worlds;
     let cards: Vec<html::WorldCard<'_>> = worlds
         .iter()
         .map(|w| html::WorldCard {

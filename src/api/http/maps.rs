@@ -91,9 +91,13 @@ pub(super) async fn create_map(
                     "name is required: give ?name=, a name part, or a file name on the yaml part",
                 )),
             };
-        let yaml = std::str::from_utf8(&upload.yaml)
-            .map_err(|e| ApiError::invalid(format!("ROS map: the YAML is not UTF-8: {e}")))?;
-        service.import_ros_map(yaml, &upload.image, &name)?
+        let yaml = String::from_utf8(upload.yaml).map_err(|e| {
+            ApiError::invalid(format!(
+                "ROS map: the YAML is not UTF-8: {}",
+                e.utf8_error()
+            ))
+        })?;
+        service.import_ros_map(yaml, upload.image, name).await?
     } else if extract::is_json_type(ct.as_deref()) {
         // The body is read before any refusal, so that the connection stays usable.
         let bytes = extract::body_within(request, service.limits.map_body_bytes).await?;
@@ -102,7 +106,12 @@ pub(super) async fn create_map(
                 "name is a multipart upload option; map JSON carries its own name",
             ));
         }
-        extract::parse_json(&bytes, "map")?
+        let permit = service.import_permit()?;
+        crate::api::blocking("parsing the map", move || {
+            let _permit = permit;
+            extract::parse_json::<OccupancyMap>(&bytes, "map")
+        })
+        .await??
     } else {
         extract::body_within(request, service.limits.map_body_bytes).await?;
         return Err(ApiError::new(

@@ -2,7 +2,7 @@
 
 use super::extract::{self, NoParams, Path, Query};
 use super::{ApiResult, ErrorBody};
-use crate::api::{ApiError, ErrorKind, Service, WorldEntry};
+use crate::api::{ApiError, ErrorKind, Service, WorldEntry, WorldPage};
 use axum::extract::{Request, State};
 use axum::http::{header, StatusCode};
 use axum::response::{IntoResponse, Response};
@@ -19,11 +19,17 @@ pub(super) fn router() -> Router<Service> {
         .route("/v1/worlds/{id}", get(get_world))
 }
 
-/// Every world.
-#[derive(serde::Serialize, utoipa::ToSchema)]
-pub struct WorldList {
-    /// Built-in worlds, then stored ones.
-    worlds: Vec<WorldEntry>,
+/// The query of a world listing.
+#[derive(Deserialize, utoipa::IntoParams)]
+#[serde(deny_unknown_fields)]
+#[into_params(parameter_in = Query)]
+pub(super) struct WorldListQuery {
+    /// Page size, 1 to 1000 (default 100).
+    #[param(minimum = 1, maximum = 1000)]
+    limit: Option<u32>,
+    /// The previous page's `next`.
+    #[param(pattern = "^[A-Za-z0-9][A-Za-z0-9._-]{0,63}$")]
+    cursor: Option<String>,
 }
 
 /// Which poses place an SDF world's models.
@@ -162,14 +168,13 @@ pub(super) async fn create_world(
 }
 
 #[utoipa::path(get, path = "/v1/worlds", tag = "worlds",
-    responses((status = 200, description = "Built-in worlds, then stored ones", body = WorldList)))]
+    params(WorldListQuery),
+    responses((status = 200, description = "One page of worlds: built-in ones, then stored ones by id", body = WorldPage)))]
 pub(super) async fn list_worlds(
     State(service): State<Service>,
-    _: Query<NoParams>,
-) -> ApiResult<Json<WorldList>> {
-    Ok(Json(WorldList {
-        worlds: service.worlds().await?,
-    }))
+    Query(q): Query<WorldListQuery>,
+) -> ApiResult<Json<WorldPage>> {
+    Ok(Json(service.worlds(q.limit, q.cursor.as_deref()).await?))
 }
 
 #[utoipa::path(get, path = "/v1/worlds/{id}", tag = "worlds",
