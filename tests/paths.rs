@@ -830,3 +830,64 @@ async fn a_session_whose_client_stops_reading_is_closed_and_frees_its_cells() {
     );
     drop(tx);
 }
+
+/// Path queries are admitted like plans: under `--max-concurrent-plans 1`,
+/// eight first queries of a 4M-cell map with eight radii at once are not all
+/// computed side by side; some are refused with 429 and Retry-After, and each
+/// radius is answered once the permit is free. (They once had no limit, and
+/// each new radius was a fresh distance transform of the whole map.)
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn path_queries_beyond_the_concurrency_limit_get_429() {
+    let server = Server::start("sqlite::memory:", &["--max-concurrent-plans", "1"]);
+    let c = reqwest::Client::new();
+    let mut map = pathlab_core::occupancy::indoor(2000);
+    map.name = "big".into();
+    let r = c
+        .post(server.url("/v1/maps"))
+        .header("content-type", "application/json")
+        .body(map.to_json())
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), StatusCode::CREATED);
+    let query = |radius: f64| {
+        json!({"map": "big", "start": [0.5, 0.5], "goal": [4.5, 4.5],
+               "robot_radius": radius, "algorithm": "jps"})
+    };
+    let sends: Vec<_> = (0..8)
+        .map(|i| {
+            let body = query(0.1 + 0.01 * i as f64);
+            tokio::spawn(c.post(server.url("/v1/paths")).json(&body).send())
+        })
+        .collect();
+    let mut refused = Vec::new();
+    let mut answered = 0;
+    for (i, send) in sends.into_iter().enumerate() {
+        let r = send.await.unwrap().unwrap();
+        match r.status().as_u16() {
+            // 422: the grid was made, and an endpoint is inside an obstacle.
+            200 | 422 => answered += 1,
+            429 => {
+                assert_eq!(r.headers()["retry-after"], "1");
+                let (_, message) = error_of(r).await;
+                assert!(message.contains("1 plans and path queries"), "{message}");
+                refused.push(i);
+            }
+            other => panic!("{other}: {}", r.text().await.unwrap()),
+        }
+    }
+    assert!(
+        answered >= 1 && !refused.is_empty(),
+        "{answered} answered, {refused:?} refused"
+    );
+    // Later, one at a time, every radius is answered.
+    for i in refused {
+        let r = c
+            .post(server.url("/v1/paths"))
+            .json(&query(0.1 + 0.01 * i as f64))
+            .send()
+            .await
+            .unwrap();
+        assert!(matches!(r.status().as_u16(), 200 | 422), "{}", r.status());
+    }
+}

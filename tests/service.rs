@@ -1029,6 +1029,54 @@ async fn costly_reads_are_admitted_shared_and_cached() {
     assert!(bodies.windows(2).all(|w| w[0] == w[1]));
 }
 
+/// Progress streams are capped per process (`--max-streams`): past the cap a
+/// new one gets 429 with Retry-After, and once one closes another opens.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn progress_streams_past_the_cap_get_429() {
+    let server = Server::start("sqlite::memory:", &["--workers", "0", "--max-streams", "1"]);
+    let c = reqwest::Client::new();
+    // No workers: the experiment stays queued, so its stream stays open.
+    let id = c
+        .post(server.url("/v1/experiments"))
+        .json(&json!({"worlds": ["easy"], "planners": ["astar"], "runs": 2}))
+        .send()
+        .await
+        .unwrap()
+        .json::<Value>()
+        .await
+        .unwrap()["id"]
+        .as_str()
+        .unwrap()
+        .to_string();
+    let events = server.url(&format!("/v1/experiments/{id}/events"));
+    let first = c.get(&events).send().await.unwrap();
+    assert_eq!(first.status(), StatusCode::OK);
+    let second = c.get(&events).send().await.unwrap();
+    assert_eq!(second.status(), StatusCode::TOO_MANY_REQUESTS);
+    assert_eq!(second.headers()["retry-after"], "1");
+    let body: Value = second.json().await.unwrap();
+    assert!(
+        body["error"]["message"]
+            .as_str()
+            .unwrap()
+            .contains("1 progress streams"),
+        "{body}"
+    );
+    drop(first);
+    let start = std::time::Instant::now();
+    loop {
+        let again = c.get(&events).send().await.unwrap();
+        if again.status() == StatusCode::OK {
+            break;
+        }
+        assert!(
+            start.elapsed() < std::time::Duration::from_secs(30),
+            "the cap was never freed"
+        );
+        tokio::time::sleep(std::time::Duration::from_millis(100)).await;
+    }
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn plots_are_svg_drawn_to_scale_from_the_stored_runs() {
     let server = Server::start("sqlite::memory:", &[]);

@@ -140,7 +140,8 @@ pub(super) async fn cancel_experiment(
 
 #[utoipa::path(get, path = "/v1/experiments/{id}/events", tag = "experiments", params(("id" = String, Path, description = "Experiment id")),
     responses((status = 200, description = "Server-sent events: `progress` with the experiment (as JSON) each time a run finishes, then `end`", content_type = "text/event-stream", body = String),
-        (status = 404, description = "No such experiment", body = ErrorBody)))]
+        (status = 404, description = "No such experiment", body = ErrorBody),
+        (status = 429, description = "Too many progress streams open (Retry-After)", body = ErrorBody)))]
 pub(super) async fn experiment_events(
     State(service): State<Service>,
     Path(id): Path<String>,

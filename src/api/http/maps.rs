@@ -68,7 +68,8 @@ pub(super) struct MapUpload {
         (status = 200, description = "The same map was already stored", body = MapSummary),
         (status = 400, description = "Malformed JSON, multipart body or query", body = ErrorBody), (status = 409, description = "A different map has that name", body = ErrorBody),
         (status = 413, description = "Body over the map limit", body = ErrorBody), (status = 415, description = "Neither JSON nor multipart", body = ErrorBody),
-        (status = 422, description = "Invalid map (sizes, values, name), YAML (the key named) or image (the byte offset named), or a name with a JSON body", body = ErrorBody)),
+        (status = 422, description = "Invalid map (sizes, values, name), YAML (the key named) or image (the byte offset named), or a name with a JSON body", body = ErrorBody),
+        (status = 429, description = "Too many map uploads decoding (Retry-After)", body = ErrorBody)),
     security(("bearer" = [])))]
 pub(super) async fn create_map(
     State(service): State<Service>,
@@ -365,7 +366,8 @@ impl PathBody {
     responses((status = 200, description = "An optimal octile grid path, shortened by line of sight", body = PathReply),
         (status = 400, description = "Malformed JSON", body = ErrorBody), (status = 404, description = "No such map", body = ErrorBody),
         (status = 413, description = "Body over the limit", body = ErrorBody), (status = 415, description = "Not JSON", body = ErrorBody),
-        (status = 422, description = "Start or goal off the map or inside an inflated obstacle, no path, or a bad radius, threshold or algorithm; the message names which", body = ErrorBody)),
+        (status = 422, description = "Start or goal off the map or inside an inflated obstacle, no path, or a bad radius, threshold or algorithm; the message names which", body = ErrorBody),
+        (status = 429, description = "Too many plans and path queries computing (Retry-After)", body = ErrorBody)),
     security(("bearer" = [])))]
 pub(super) async fn plan_path(
     State(service): State<Service>,

@@ -43,7 +43,8 @@ fn default_seed() -> u64 {
         for every metric set, metric and test kind (the same as `pathlab paper --json`)",
         body = PaperReport),
         (status = 400, description = "Unknown or invalid query parameter", body = ErrorBody),
-        (status = 422, description = "runs out of range", body = ErrorBody)))]
+        (status = 422, description = "runs out of range", body = ErrorBody),
+        (status = 429, description = "Another paper report is computing (Retry-After)", body = ErrorBody)))]
 pub(super) async fn paper(
     State(service): State<Service>,
     Query(q): Query<PaperQuery>,

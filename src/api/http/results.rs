@@ -131,7 +131,8 @@ pub(super) struct ParetoQuery {
 #[utoipa::path(get, path = "/v1/experiments/{id}/pareto", tag = "results",
     params(("id" = String, Path, description = "Experiment id"), ParetoQuery),
     responses((status = 200, description = "Per (world, planner): front, best run, its solution and path", body = ParetoBody),
-        (status = 400, description = "Unknown parameter or bad metrics", body = ErrorBody), (status = 404, description = "No such experiment", body = ErrorBody)))]
+        (status = 400, description = "Unknown parameter or bad metrics", body = ErrorBody), (status = 404, description = "No such experiment", body = ErrorBody),
+        (status = 429, description = "Too many reports computing (Retry-After)", body = ErrorBody)))]
 pub(super) async fn pareto(
     State(service): State<Service>,
     Path(id): Path<String>,
@@ -158,7 +159,8 @@ pub(super) struct TTestsQuery {
     params(("id" = String, Path, description = "Experiment id"), TTestsQuery),
     responses((status = 200, description = "Student, Welch and paired t-tests per world, metric and opponent", body = TTests),
         (status = 400, description = "Unknown parameter, bad metrics or not a planner", body = ErrorBody), (status = 404, description = "No such experiment", body = ErrorBody),
-        (status = 422, description = "The reference planner is not in the experiment", body = ErrorBody)))]
+        (status = 422, description = "The reference planner is not in the experiment", body = ErrorBody),
+        (status = 429, description = "Too many reports computing (Retry-After)", body = ErrorBody)))]
 pub(super) async fn ttests(
     State(service): State<Service>,
     Path(id): Path<String>,
@@ -184,7 +186,8 @@ pub(super) async fn ttests(
         table and a verdict; per world and planner the success rate with Wilson's interval and \
         Fisher's p against the reference", body = pathlab_core::comparison::StatsTable),
         (status = 400, description = "Unknown parameter, bad metrics or not a planner", body = ErrorBody), (status = 404, description = "No such experiment", body = ErrorBody),
-        (status = 422, description = "The reference planner is not in the experiment", body = ErrorBody)))]
+        (status = 422, description = "The reference planner is not in the experiment", body = ErrorBody),
+        (status = 429, description = "Too many reports computing (Retry-After)", body = ErrorBody)))]
 pub(super) async fn stats(
     State(service): State<Service>,
     Path(id): Path<String>,
@@ -210,7 +213,8 @@ pub(super) async fn stats(
         mean score; per world and planner the same", body = pathlab_core::barn::BarnReport),
         (status = 400, description = "Unknown parameter", body = ErrorBody), (status = 404, description = "No such experiment", body = ErrorBody),
         (status = 422, description = "A world has no reference_path, or the experiment did not \
-        run by BARN's rules (params.sim.goal_tolerance 1, params.sim.time_limit 100)", body = ErrorBody)))]
+        run by BARN's rules (params.sim.goal_tolerance 1, params.sim.time_limit 100)", body = ErrorBody),
+        (status = 429, description = "Too many reports computing (Retry-After)", body = ErrorBody)))]
 pub(super) async fn barn(
     State(service): State<Service>,
     Path(id): Path<String>,
