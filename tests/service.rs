@@ -45,6 +45,33 @@ pub const LAB_SDF: &str = r#"<?xml version="1.0"?>
 </sdf>
 "#;
 
+/// Submits `spec` and returns the experiment's id.
+async fn submit(c: &reqwest::Client, server: &Server, spec: Value) -> String {
+    let r = c
+        .post(server.url("/v1/experiments"))
+        .json(&spec)
+        .send()
+        .await
+        .unwrap();
+    r.json::<Value>().await.unwrap()["id"]
+        .as_str()
+        .unwrap()
+        .to_string()
+}
+
+/// Submits `spec` and follows its event stream to the end; returns its id.
+async fn submit_and_finish(c: &reqwest::Client, server: &Server, spec: Value) -> String {
+    let id = submit(c, server, spec).await;
+    read_events(
+        c.get(server.url(&format!("/v1/experiments/{id}/events")))
+            .send()
+            .await
+            .unwrap(),
+    )
+    .await;
+    id
+}
+
 /// Reads a server-sent-events stream to its `end` event; returns every event's data.
 async fn read_events(response: reqwest::Response) -> Vec<(String, Value)> {
     let mut stream = response.bytes_stream();
@@ -997,23 +1024,10 @@ async fn costly_reads_are_admitted_shared_and_cached() {
     }
     // A finished experiment's comparison table: computed once, then kept (the
     // same bytes, however many ask at once).
-    let id = c
-        .post(server.url("/v1/experiments"))
-        .json(&json!({"worlds": ["easy"], "planners": ["astar", "psofs"], "runs": 4}))
-        .send()
-        .await
-        .unwrap()
-        .json::<Value>()
-        .await
-        .unwrap()["id"]
-        .as_str()
-        .unwrap()
-        .to_string();
-    read_events(
-        c.get(server.url(&format!("/v1/experiments/{id}/events")))
-            .send()
-            .await
-            .unwrap(),
+    let id = submit_and_finish(
+        &c,
+        &server,
+        json!({"worlds": ["easy"], "planners": ["astar", "psofs"], "runs": 4}),
     )
     .await;
     let stats_url = server.url(&format!("/v1/experiments/{id}/stats"));
@@ -1036,18 +1050,12 @@ async fn progress_streams_past_the_cap_get_429() {
     let server = Server::start("sqlite::memory:", &["--workers", "0", "--max-streams", "1"]);
     let c = reqwest::Client::new();
     // No workers: the experiment stays queued, so its stream stays open.
-    let id = c
-        .post(server.url("/v1/experiments"))
-        .json(&json!({"worlds": ["easy"], "planners": ["astar"], "runs": 2}))
-        .send()
-        .await
-        .unwrap()
-        .json::<Value>()
-        .await
-        .unwrap()["id"]
-        .as_str()
-        .unwrap()
-        .to_string();
+    let id = submit(
+        &c,
+        &server,
+        json!({"worlds": ["easy"], "planners": ["astar"], "runs": 2}),
+    )
+    .await;
     let events = server.url(&format!("/v1/experiments/{id}/events"));
     let first = c.get(&events).send().await.unwrap();
     assert_eq!(first.status(), StatusCode::OK);
@@ -1089,23 +1097,10 @@ async fn plots_are_svg_drawn_to_scale_from_the_stored_runs() {
         .await
         .unwrap();
     assert_eq!(r.status(), StatusCode::CREATED);
-    let id = c
-        .post(server.url("/v1/experiments"))
-        .json(&json!({"worlds": ["lab"], "planners": ["astar", "psofs"], "runs": 3}))
-        .send()
-        .await
-        .unwrap()
-        .json::<Value>()
-        .await
-        .unwrap()["id"]
-        .as_str()
-        .unwrap()
-        .to_string();
-    read_events(
-        c.get(server.url(&format!("/v1/experiments/{id}/events")))
-            .send()
-            .await
-            .unwrap(),
+    let id = submit_and_finish(
+        &c,
+        &server,
+        json!({"worlds": ["lab"], "planners": ["astar", "psofs"], "runs": 3}),
     )
     .await;
     let get_svg = |path: String| {
@@ -1216,23 +1211,10 @@ async fn metrics_count_runs_requests_and_the_queue_on_postgres() {
 async fn metrics_count_runs_requests_and_the_queue_on(db: &str) {
     let server = Server::start(db, &[]);
     let c = reqwest::Client::new();
-    let id = c
-        .post(server.url("/v1/experiments"))
-        .json(&json!({"worlds": ["easy"], "planners": ["astar", "fringe"], "runs": 2}))
-        .send()
-        .await
-        .unwrap()
-        .json::<Value>()
-        .await
-        .unwrap()["id"]
-        .as_str()
-        .unwrap()
-        .to_string();
-    read_events(
-        c.get(server.url(&format!("/v1/experiments/{id}/events")))
-            .send()
-            .await
-            .unwrap(),
+    let id = submit_and_finish(
+        &c,
+        &server,
+        json!({"worlds": ["easy"], "planners": ["astar", "fringe"], "runs": 2}),
     )
     .await;
     for _ in 0..3 {
