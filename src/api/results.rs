@@ -127,19 +127,33 @@ impl Service {
         })
     }
 
+    /// A summary of the finished runs: cached under `key`, or computed by `f`
+    /// over them on the blocking pool behind the reports gate.
+    async fn summarise<T: Send + Sync + 'static>(
+        &self,
+        cache: &Costly<SummaryKey, Arc<T>>,
+        key: &SummaryKey,
+        what: &'static str,
+        f: impl FnOnce(Vec<RunRecord>) -> T + Send + 'static,
+    ) -> Result<Arc<T>, ApiError> {
+        cache
+            .get(key, async {
+                let runs = self.all_runs(&key.id).await?;
+                blocking(what, move || Arc::new(f(runs))).await
+            })
+            .await
+    }
+
     /// Pareto fronts over the finished runs.
     pub async fn pareto(&self, id: &str, set: MetricSet) -> Result<Vec<Front>, ApiError> {
         let key = self.summary_key(id, Some(set), None).await?;
         let fronts = self
-            .summaries
-            .pareto
-            .get(&key, async {
-                let runs = self.all_runs(id).await?;
-                blocking("the Pareto fronts", move || {
-                    Arc::new(pareto_fronts(&runs, set))
-                })
-                .await
-            })
+            .summarise(
+                &self.summaries.pareto,
+                &key,
+                "the Pareto fronts",
+                move |runs| pareto_fronts(&runs, set),
+            )
             .await?;
         Ok((*fronts).clone())
     }
@@ -157,14 +171,8 @@ impl Service {
             .summary_key(id, Some(set), Some(reference.clone()))
             .await?;
         let t = self
-            .summaries
-            .ttests
-            .get(&key, async {
-                let runs = self.all_runs(id).await?;
-                blocking("the t-tests", move || {
-                    Arc::new(ttests(&runs, set, &reference, 0.05))
-                })
-                .await
+            .summarise(&self.summaries.ttests, &key, "the t-tests", move |runs| {
+                ttests(&runs, set, &reference, 0.05)
             })
             .await?;
         Ok((*t).clone())
@@ -186,16 +194,12 @@ impl Service {
             .summary_key(id, Some(set), Some(reference.clone()))
             .await?;
         let table = self
-            .summaries
-            .stats
-            .get(&key, async {
-                let runs = self.all_runs(id).await?;
-                // The bootstrap intervals are CPU work.
-                blocking("the comparison table", move || {
-                    Arc::new(pathlab_core::comparison::stats(&runs, set, &reference))
-                })
-                .await
-            })
+            .summarise(
+                &self.summaries.stats,
+                &key,
+                "the comparison table",
+                move |runs| pathlab_core::comparison::stats(&runs, set, &reference),
+            )
             .await?;
         Ok((*table).clone())
     }
@@ -213,18 +217,8 @@ impl Service {
             .map_err(|e| ApiError::invalid(format!("experiment {id}: {e}")))?;
         let key = self.summary_key(id, None, None).await?;
         let report = self
-            .summaries
-            .barn
-            .get(&key, async {
-                let runs = self.all_runs(id).await?;
-                blocking("BARN's report", move || {
-                    Arc::new(pathlab_core::barn::score_runs(
-                        &worlds,
-                        &spec.planners,
-                        &runs,
-                    ))
-                })
-                .await
+            .summarise(&self.summaries.barn, &key, "BARN's report", move |runs| {
+                pathlab_core::barn::score_runs(&worlds, &spec.planners, &runs)
             })
             .await?;
         Ok((*report).clone())
