@@ -307,3 +307,66 @@ async fn a_second_process_on_one_sqlite_file_is_refused_but_postgres_is_shared()
     insert(&a, "x", 0, 1).await;
     assert_eq!(b.experiment("x").await.unwrap().unwrap().planned, 1);
 }
+
+/// A write PostgreSQL aborts for a deadlock is tried again, not failed (the
+/// transaction was rolled back, so nothing is lost or done twice). Another
+/// session locks an experiment's row; the store's cancel locks the runs and
+/// waits for that row; the other session then asks for one of the runs.
+/// PostgreSQL breaks the cycle by aborting the cancel, whose wait began first
+/// (the other session's `deadlock_timeout` is a minute), and the cancel runs
+/// again once the other session commits.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_write_aborted_by_a_deadlock_is_tried_again_on_postgres() {
+    use sqlx::Connection;
+    let Some(pg) = Postgres::start("deadlock") else {
+        return;
+    };
+    let s = Store::open(&pg.url()).await.unwrap();
+    insert(&s, "d", 0, 3).await;
+    let mut other = sqlx::PgConnection::connect(&pg.url()).await.unwrap();
+    for sql in [
+        "SET deadlock_timeout = '60s'",
+        "BEGIN",
+        "UPDATE experiments SET priority = priority WHERE id = 'd'",
+    ] {
+        sqlx::query(sql).execute(&mut other).await.unwrap();
+    }
+    let cancel = tokio::spawn({
+        let s = s.clone();
+        async move { s.cancel("d").await }
+    });
+    // Until the cancel holds the runs and waits for the experiment's row (the
+    // only lock anyone can wait for here; pg_stat_activity's query text lags
+    // behind sqlx's prepared statements, so it is not matched).
+    let waiting = "SELECT COUNT(*) FROM pg_stat_activity WHERE wait_event_type = 'Lock'";
+    for i in 0..500 {
+        let n: i64 = sqlx::query_scalar(waiting)
+            .fetch_one(&mut other)
+            .await
+            .unwrap();
+        if n == 1 {
+            break;
+        }
+        assert!(i < 499, "the cancel never waited for the experiment's row");
+        tokio::time::sleep(Duration::from_millis(10)).await;
+    }
+    // Returns once PostgreSQL has aborted the cancel's first try.
+    sqlx::query("UPDATE runs SET error = error WHERE experiment_id = 'd'")
+        .execute(&mut other)
+        .await
+        .unwrap();
+    sqlx::query("COMMIT").execute(&mut other).await.unwrap();
+    let outcome = cancel.await.unwrap();
+    assert!(
+        pg.log().contains("deadlock detected"),
+        "PostgreSQL saw no deadlock, so this test proved nothing:\n{}",
+        pg.log()
+    );
+    assert_eq!(
+        outcome.expect("the deadlocked cancel is tried again"),
+        pathlab::store::CancelOutcome::Cancelled
+    );
+    assert!(s.writable(), "a deadlock is not a storage fault");
+    let row = s.experiment("d").await.unwrap().unwrap();
+    assert!(row.cancelled_at.is_some());
+}

@@ -1,6 +1,7 @@
 //! Experiments: the stored spec and worlds, the run counters and times, their
 //! pages newest first, and cancellation.
 
+use super::tx::retry_conflicts;
 use super::{parse_json, Backend, Result, Store, StoreError, PROGRESS_CHANNEL, QUEUE_CHANNEL};
 use crate::job::{stored, ExperimentSpec, Status};
 use pathlab_core::world::World;
@@ -113,55 +114,57 @@ impl Store {
             })
             .collect();
         let priority = i64::from(new.spec.priority);
-        self.write(async |conn| {
-            if self.backend == Backend::Postgres {
-                // Submissions one at a time, so that the queue check and the
-                // insert see the same queue (claims only shorten it).
-                sqlx::query("SELECT pg_advisory_xact_lock(7010)")
-                    .execute(&mut *conn)
-                    .await?;
-            }
-            let queued: i64 = sqlx::query_scalar(
-                "SELECT COUNT(*) FROM runs WHERE state IN ('pending', 'running')",
-            )
-            .fetch_one(&mut *conn)
-            .await?;
-            if queued as u64 + runs.len() as u64 > max_queued {
-                return Ok(Err(queued as u64));
-            }
-            sqlx::query(&format!(
+        retry_conflicts(|| {
+            self.write(async |conn| {
+                if self.backend == Backend::Postgres {
+                    // Submissions one at a time, so that the queue check and the
+                    // insert see the same queue (claims only shorten it).
+                    sqlx::query("SELECT pg_advisory_xact_lock(7010)")
+                        .execute(&mut *conn)
+                        .await?;
+                }
+                let queued: i64 = sqlx::query_scalar(
+                    "SELECT COUNT(*) FROM runs WHERE state IN ('pending', 'running')",
+                )
+                .fetch_one(&mut *conn)
+                .await?;
+                if queued as u64 + runs.len() as u64 > max_queued {
+                    return Ok(Err(queued as u64));
+                }
+                sqlx::query(&format!(
                 "INSERT INTO experiments (id, spec_json, worlds_json, planned, priority, created_at)
                  VALUES ($1, $2, $3, $4, $5, {})",
                 self.now()
             ))
-            .bind(id)
-            .bind(&spec_json)
-            .bind(&worlds_json)
-            .bind(runs.len() as i64)
-            .bind(priority)
-            .execute(&mut *conn)
-            .await?;
-            for chunk in runs.chunks(500) {
-                // Numbered placeholders ($1...), which both engines read
-                // (sqlx's query builder writes `?` for Any, which PostgreSQL does not).
-                let values: Vec<String> = (0..chunk.len())
-                    .map(|i| {
-                        let n = 4 * i;
-                        format!("(${}, ${}, ${}, ${})", n + 1, n + 2, n + 3, n + 4)
-                    })
-                    .collect();
-                let sql = format!(
-                    "INSERT INTO runs (experiment_id, world, planner, run_index) VALUES {}",
-                    values.join(", ")
-                );
-                let mut q = sqlx::query(&sql);
-                for &(world, planner, index) in chunk {
-                    q = q.bind(id).bind(world).bind(planner).bind(i64::from(index));
+                .bind(id)
+                .bind(&spec_json)
+                .bind(&worlds_json)
+                .bind(runs.len() as i64)
+                .bind(priority)
+                .execute(&mut *conn)
+                .await?;
+                for chunk in runs.chunks(500) {
+                    // Numbered placeholders ($1...), which both engines read
+                    // (sqlx's query builder writes `?` for Any, which PostgreSQL does not).
+                    let values: Vec<String> = (0..chunk.len())
+                        .map(|i| {
+                            let n = 4 * i;
+                            format!("(${}, ${}, ${}, ${})", n + 1, n + 2, n + 3, n + 4)
+                        })
+                        .collect();
+                    let sql = format!(
+                        "INSERT INTO runs (experiment_id, world, planner, run_index) VALUES {}",
+                        values.join(", ")
+                    );
+                    let mut q = sqlx::query(&sql);
+                    for &(world, planner, index) in chunk {
+                        q = q.bind(id).bind(world).bind(planner).bind(i64::from(index));
+                    }
+                    q.execute(&mut *conn).await?;
                 }
-                q.execute(&mut *conn).await?;
-            }
-            self.notify(conn, QUEUE_CHANNEL, id).await?;
-            Ok(Ok(()))
+                self.notify(conn, QUEUE_CHANNEL, id).await?;
+                Ok(Ok(()))
+            })
         })
         .await
     }
@@ -227,35 +230,38 @@ impl Store {
     pub async fn cancel(&self, id: &str) -> Result<CancelOutcome> {
         // A final experiment has no unfinished runs, so the runs update above
         // changed nothing then, and committing it is harmless.
-        self.write(async |conn| {
-            // Runs before their experiment, the order every writer locks them in.
-            sqlx::query(
-                "UPDATE runs SET state = 'cancelled', lease_owner = NULL, lease_expires = NULL
+        retry_conflicts(|| {
+            self.write(async |conn| {
+                // Runs before their experiment, the order every writer locks them in.
+                sqlx::query(
+                    "UPDATE runs SET state = 'cancelled', lease_owner = NULL, lease_expires = NULL
                  WHERE experiment_id = $1 AND state IN ('pending', 'running')",
-            )
-            .bind(id)
-            .execute(&mut *conn)
-            .await?;
-            let updated = sqlx::query(&format!(
-                "UPDATE experiments SET cancelled_at = {}
-                 WHERE id = $1 AND cancelled_at IS NULL AND done + failed < planned",
-                self.now()
-            ))
-            .bind(id)
-            .execute(&mut *conn)
-            .await?;
-            if updated.rows_affected() == 1 {
-                self.notify(conn, PROGRESS_CHANNEL, id).await?;
-                return Ok(CancelOutcome::Cancelled);
-            }
-            let exists: Option<i64> = sqlx::query_scalar("SELECT 1 FROM experiments WHERE id = $1")
+                )
                 .bind(id)
-                .fetch_optional(&mut *conn)
+                .execute(&mut *conn)
                 .await?;
-            Ok(if exists.is_some() {
-                CancelOutcome::AlreadyFinal
-            } else {
-                CancelOutcome::NotFound
+                let updated = sqlx::query(&format!(
+                    "UPDATE experiments SET cancelled_at = {}
+                 WHERE id = $1 AND cancelled_at IS NULL AND done + failed < planned",
+                    self.now()
+                ))
+                .bind(id)
+                .execute(&mut *conn)
+                .await?;
+                if updated.rows_affected() == 1 {
+                    self.notify(conn, PROGRESS_CHANNEL, id).await?;
+                    return Ok(CancelOutcome::Cancelled);
+                }
+                let exists: Option<i64> =
+                    sqlx::query_scalar("SELECT 1 FROM experiments WHERE id = $1")
+                        .bind(id)
+                        .fetch_optional(&mut *conn)
+                        .await?;
+                Ok(if exists.is_some() {
+                    CancelOutcome::AlreadyFinal
+                } else {
+                    CancelOutcome::NotFound
+                })
             })
         })
         .await

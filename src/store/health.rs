@@ -2,6 +2,7 @@
 //! unwritable until one succeeds (the readiness that `/readyz` and gRPC health
 //! report), and the probe write that tries again.
 
+use super::tx::retry_conflicts;
 use super::{Result, Store, StoreError};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
@@ -51,15 +52,17 @@ impl Store {
 
     /// Writes one row: the readiness probe of a store whose writes failed.
     pub async fn probe_write(&self) -> Result<()> {
-        self.write(async |conn| {
-            Ok(sqlx::query(&format!(
-                "INSERT INTO probe (id, at) VALUES (1, {now})
+        retry_conflicts(|| {
+            self.write(async |conn| {
+                Ok(sqlx::query(&format!(
+                    "INSERT INTO probe (id, at) VALUES (1, {now})
                  ON CONFLICT (id) DO UPDATE SET at = {now}",
-                now = self.now()
-            ))
-            .execute(&mut *conn)
-            .await
-            .map(|_| ())?)
+                    now = self.now()
+                ))
+                .execute(&mut *conn)
+                .await
+                .map(|_| ())?)
+            })
         })
         .await
     }

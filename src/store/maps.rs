@@ -1,6 +1,7 @@
 //! Occupancy maps: metadata as JSON and cells as a blob, under the map's name,
 //! immutable once stored.
 
+use super::tx::retry_conflicts;
 use super::{parse_json, Insert, Result, Store, StoreError};
 use pathlab_core::occupancy::{MapInfo, OccupancyMap};
 use sqlx::Row;
@@ -19,7 +20,7 @@ impl Store {
     pub async fn insert_map(&self, map: &OccupancyMap) -> Result<Insert> {
         let meta = serde_json::to_string(&map.info()).expect("map info serialises");
         let cells: Vec<u8> = map.data.iter().map(|&v| v as u8).collect();
-        self.write(async |conn| {
+        retry_conflicts(|| self.write(async |conn| {
             let existing = sqlx::query("SELECT meta_json, cells FROM maps WHERE id = $1")
                 .bind(&map.name)
                 .fetch_optional(&mut *conn)
@@ -47,7 +48,7 @@ impl Store {
                     Insert::Created
                 }
             })
-        })
+        }))
         .await
     }
 

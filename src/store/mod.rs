@@ -36,7 +36,8 @@
 //! Writes that fail are counted, and [`Store::writable`] says whether the last
 //! one that had something to write succeeded (an empty commit proves nothing:
 //! it goes through on a full disk). Deadlock and serialization aborts and pool
-//! timeouts are not storage faults.
+//! timeouts are not storage faults; a write PostgreSQL aborted for a conflict
+//! is run again, a few times, before its caller sees the error.
 //!
 //! With SQLite, one process owns the file: the store holds an exclusive `flock`
 //! on it and a second process is refused at start.
@@ -103,8 +104,9 @@ type Result<T> = std::result::Result<T, StoreError>;
 impl StoreError {
     /// Whether trying again soon may succeed with nothing repaired: a wait for
     /// a connection that timed out, or a transaction PostgreSQL aborted for a
-    /// deadlock or a serialization failure (the queue's own writes retry these
-    /// with backoff; a request is answered 503 with Retry-After).
+    /// deadlock or a serialization failure that kept recurring after the
+    /// store's own tries (the queue's writes go on retrying with backoff; a
+    /// request is answered 503 with Retry-After).
     pub fn is_transient(&self) -> bool {
         match self {
             StoreError::Db(sqlx::Error::PoolTimedOut) => true,

@@ -2,6 +2,7 @@
 //! the rules): claim, renew, finish, retry, release, and the start-up release of
 //! a dead process's runs.
 
+use super::tx::retry_conflicts;
 use super::{Backend, Result, Store, PROGRESS_CHANNEL};
 use pathlab_core::run::RunRecord;
 use sqlx::any::AnyRow;
@@ -88,45 +89,47 @@ impl Store {
         if self.backend == Backend::Postgres {
             return Ok(Released::default());
         }
-        self.write(async |conn| {
-            let last = sqlx::query(
-                "SELECT id, experiment_id, spent, error FROM runs
+        retry_conflicts(|| {
+            self.write(async |conn| {
+                let last = sqlx::query(
+                    "SELECT id, experiment_id, spent, error FROM runs
                  WHERE state = 'running' AND started = 1 AND spent >= $1",
-            )
-            .bind(i64::from(max_attempts))
-            .fetch_all(&mut *conn)
-            .await?;
-            for r in &last {
-                let spent: i64 = r.get("spent");
-                let earlier: Option<String> = r.get("error");
-                let error = format!(
-                    "gave up after {spent} attempts: the process running it stopped \
-                     before it finished (killed, crashed, or cut off at shutdown){}",
-                    earlier
-                        .map(|e| format!(" (an earlier attempt: {e})"))
-                        .unwrap_or_default()
-                );
-                self.end_failed(
-                    conn,
-                    r.get("id"),
-                    &r.get::<String, _>("experiment_id"),
-                    &error,
                 )
+                .bind(i64::from(max_attempts))
+                .fetch_all(&mut *conn)
                 .await?;
-            }
-            let requeued = sqlx::query(
-                "UPDATE runs SET state = 'pending', started = 0,
+                for r in &last {
+                    let spent: i64 = r.get("spent");
+                    let earlier: Option<String> = r.get("error");
+                    let error = format!(
+                        "gave up after {spent} attempts: the process running it stopped \
+                     before it finished (killed, crashed, or cut off at shutdown){}",
+                        earlier
+                            .map(|e| format!(" (an earlier attempt: {e})"))
+                            .unwrap_or_default()
+                    );
+                    self.end_failed(
+                        conn,
+                        r.get("id"),
+                        &r.get::<String, _>("experiment_id"),
+                        &error,
+                    )
+                    .await?;
+                }
+                let requeued = sqlx::query(
+                    "UPDATE runs SET state = 'pending', started = 0,
                      attempts = CASE WHEN started = 1 THEN attempts
                                      ELSE MAX(attempts - 1, 0) END,
                      lease_owner = NULL, lease_expires = NULL
                  WHERE state = 'running'",
-            )
-            .execute(&mut *conn)
-            .await?
-            .rows_affected();
-            Ok(Released {
-                requeued,
-                failed: last.len() as u64,
+                )
+                .execute(&mut *conn)
+                .await?
+                .rows_affected();
+                Ok(Released {
+                    requeued,
+                    failed: last.len() as u64,
+                })
             })
         })
         .await
@@ -136,17 +139,19 @@ impl Store {
     /// its attempt is spent even if the process dies. False if the claim no
     /// longer holds the run (cancelled, or claimed again).
     pub async fn start(&self, claim: &Claim) -> Result<bool> {
-        self.write(async |conn| {
-            Ok(sqlx::query(
-                "UPDATE runs SET started = 1, spent = spent + 1
+        retry_conflicts(|| {
+            self.write(async |conn| {
+                Ok(sqlx::query(
+                    "UPDATE runs SET started = 1, spent = spent + 1
                  WHERE id = $1 AND state = 'running' AND attempts = $2 AND started = 0",
-            )
-            .bind(claim.id)
-            .bind(claim.attempt)
-            .execute(&mut *conn)
-            .await?
-            .rows_affected()
-                == 1)
+                )
+                .bind(claim.id)
+                .bind(claim.attempt)
+                .execute(&mut *conn)
+                .await?
+                .rows_affected()
+                    == 1)
+            })
         })
         .await
     }
@@ -157,13 +162,15 @@ impl Store {
     pub async fn claim(&self, owner: &str, policy: &LeasePolicy) -> Result<Vec<Claim>> {
         let batch = i64::from(policy.batch.max(1));
         let ttl_ms = policy.ttl.as_millis().min(i64::MAX as u128) as i64;
-        self.write(async |conn| {
-            // Lost leases first: their runs have waited longest.
-            let mut runs = self.take_expired(conn, batch, policy.max_attempts).await?;
-            if runs.is_empty() {
-                runs = self.next_pending(conn, batch).await?;
-            }
-            self.lease(conn, owner, ttl_ms, &runs).await
+        retry_conflicts(|| {
+            self.write(async |conn| {
+                // Lost leases first: their runs have waited longest.
+                let mut runs = self.take_expired(conn, batch, policy.max_attempts).await?;
+                if runs.is_empty() {
+                    runs = self.next_pending(conn, batch).await?;
+                }
+                self.lease(conn, owner, ttl_ms, &runs).await
+            })
         })
         .await
     }
@@ -342,7 +349,7 @@ impl Store {
     /// Extends the lease of every run `owner` holds; returns how many it holds.
     pub async fn renew(&self, owner: &str, ttl: Duration) -> Result<u64> {
         let ttl_ms = ttl.as_millis().min(i64::MAX as u128) as i64;
-        self.write(async |conn| {
+        retry_conflicts(|| self.write(async |conn| {
             Ok(sqlx::query(&format!(
                 "UPDATE runs SET lease_expires = {} + $1 WHERE lease_owner = $2 AND state = 'running'",
                 self.now_ms()
@@ -352,7 +359,7 @@ impl Store {
             .execute(&mut *conn)
             .await
             .map(|r| r.rows_affected())?)
-        })
+        }))
         .await
     }
 
@@ -378,29 +385,31 @@ impl Store {
             }
             Err(e) => ("failed", None, None, None, Some(e.as_str())),
         };
-        self.write(async |conn| {
-            let updated = sqlx::query(&format!(
-                "UPDATE runs SET state = $1, outcome = $2, record_json = $3,
+        retry_conflicts(|| {
+            self.write(async |conn| {
+                let updated = sqlx::query(&format!(
+                    "UPDATE runs SET state = $1, outcome = $2, record_json = $3,
                      trajectory_json = $4, error = $5, finished_at = {},
                      lease_owner = NULL, lease_expires = NULL
                  WHERE id = $6 AND state = 'running' AND attempts = $7",
-                self.now()
-            ))
-            .bind(state)
-            .bind(outcome)
-            .bind(record)
-            .bind(trajectory)
-            .bind(error)
-            .bind(claim.id)
-            .bind(claim.attempt)
-            .execute(&mut *conn)
-            .await?;
-            if updated.rows_affected() == 0 {
-                return Ok(false);
-            }
-            self.count_finished(conn, &claim.experiment_id, result.is_ok())
+                    self.now()
+                ))
+                .bind(state)
+                .bind(outcome)
+                .bind(record.as_deref())
+                .bind(trajectory.as_deref())
+                .bind(error)
+                .bind(claim.id)
+                .bind(claim.attempt)
+                .execute(&mut *conn)
                 .await?;
-            Ok(true)
+                if updated.rows_affected() == 0 {
+                    return Ok(false);
+                }
+                self.count_finished(conn, &claim.experiment_id, result.is_ok())
+                    .await?;
+                Ok(true)
+            })
         })
         .await
     }
@@ -409,33 +418,35 @@ impl Store {
     /// another attempt, or `failed` with the error once it has spent
     /// `max_attempts`.
     pub async fn retry(&self, claim: &Claim, error: &str, max_attempts: u32) -> Result<Retry> {
-        self.write(async |conn| {
-            let spent: Option<i64> = sqlx::query_scalar(
-                "SELECT spent FROM runs WHERE id = $1 AND state = 'running' AND attempts = $2",
-            )
-            .bind(claim.id)
-            .bind(claim.attempt)
-            .fetch_optional(&mut *conn)
-            .await?;
-            let Some(spent) = spent else {
-                return Ok(Retry::Lost);
-            };
-            if spent >= i64::from(max_attempts) {
-                let error = format!("gave up after {spent} attempts: {error}");
-                self.end_failed(conn, claim.id, &claim.experiment_id, &error)
-                    .await?;
-                return Ok(Retry::Failed);
-            }
-            sqlx::query(
-                "UPDATE runs SET state = 'pending', error = $1, started = 0,
+        retry_conflicts(|| {
+            self.write(async |conn| {
+                let spent: Option<i64> = sqlx::query_scalar(
+                    "SELECT spent FROM runs WHERE id = $1 AND state = 'running' AND attempts = $2",
+                )
+                .bind(claim.id)
+                .bind(claim.attempt)
+                .fetch_optional(&mut *conn)
+                .await?;
+                let Some(spent) = spent else {
+                    return Ok(Retry::Lost);
+                };
+                if spent >= i64::from(max_attempts) {
+                    let error = format!("gave up after {spent} attempts: {error}");
+                    self.end_failed(conn, claim.id, &claim.experiment_id, &error)
+                        .await?;
+                    return Ok(Retry::Failed);
+                }
+                sqlx::query(
+                    "UPDATE runs SET state = 'pending', error = $1, started = 0,
                      lease_owner = NULL, lease_expires = NULL
                  WHERE id = $2",
-            )
-            .bind(error)
-            .bind(claim.id)
-            .execute(&mut *conn)
-            .await?;
-            Ok(Retry::Requeued)
+                )
+                .bind(error)
+                .bind(claim.id)
+                .execute(&mut *conn)
+                .await?;
+                Ok(Retry::Requeued)
+            })
         })
         .await
     }
@@ -446,20 +457,22 @@ impl Store {
         if claims.is_empty() {
             return Ok(());
         }
-        self.write(async |conn| {
-            for c in claims {
-                sqlx::query(
-                    "UPDATE runs SET state = 'pending', attempts = attempts - 1,
+        retry_conflicts(|| {
+            self.write(async |conn| {
+                for c in claims {
+                    sqlx::query(
+                        "UPDATE runs SET state = 'pending', attempts = attempts - 1,
                          lease_owner = NULL, lease_expires = NULL
                      WHERE id = $1 AND state = 'running' AND attempts = $2
                        AND started = 0",
-                )
-                .bind(c.id)
-                .bind(c.attempt)
-                .execute(&mut *conn)
-                .await?;
-            }
-            Ok(())
+                    )
+                    .bind(c.id)
+                    .bind(c.attempt)
+                    .execute(&mut *conn)
+                    .await?;
+                }
+                Ok(())
+            })
         })
         .await
     }

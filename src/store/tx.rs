@@ -3,10 +3,41 @@
 //! otherwise, and closes a connection whose transaction cannot be ended. Only a
 //! commit that wrote something counts as proof that the store takes writes: an
 //! empty one (an idle claim, a renewal of no lease) commits even on a full disk.
+//!
+//! A transaction PostgreSQL aborts for a deadlock or a serialization failure
+//! left nothing behind, so the store's public writes run it again
+//! ([`retry_conflicts`]) a few times before the error reaches their caller.
 
-use super::{Backend, Result, Store};
+use super::{Backend, Result, Store, StoreError};
 use sqlx::pool::PoolConnection;
 use sqlx::{Any, AnyConnection};
+use std::time::Duration;
+
+/// How many times one write is tried when PostgreSQL keeps aborting it for a
+/// conflict; the waits between (10 ms doubling) add up to 150 ms.
+const CONFLICT_TRIES: u32 = 5;
+
+/// Runs `transaction` (one whole [`Store::write`]) again while it fails with a
+/// deadlock or a serialization failure (PostgreSQL rolled it back, so trying
+/// again is safe), at most [`CONFLICT_TRIES`] times in all.
+pub(super) async fn retry_conflicts<T, F>(mut transaction: impl FnMut() -> F) -> Result<T>
+where
+    F: std::future::Future<Output = Result<T>>,
+{
+    let mut wait = Duration::from_millis(10);
+    let mut tries = 1;
+    loop {
+        match transaction().await {
+            Err(StoreError::Db(e)) if super::health::is_conflict(&e) && tries < CONFLICT_TRIES => {
+                tracing::debug!(error = %e, tries, "write aborted by a conflict; trying again");
+                tokio::time::sleep(wait).await;
+                wait *= 2;
+                tries += 1;
+            }
+            other => return other,
+        }
+    }
+}
 
 impl Store {
     /// Runs `body` in one write transaction: committed if it returns Ok, rolled

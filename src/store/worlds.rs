@@ -1,5 +1,6 @@
 //! Worlds: stored as JSON under their id (= name), immutable once stored.
 
+use super::tx::retry_conflicts;
 use super::{parse_json, Insert, Result, Store};
 use pathlab_core::world::World;
 use sqlx::Row;
@@ -9,26 +10,28 @@ impl Store {
     pub async fn insert_world(&self, world: &World) -> Result<Insert> {
         let id = world.name.as_str();
         let json = serde_json::to_string(world).expect("worlds serialise");
-        self.write(async |conn| {
-            let existing: Option<String> =
-                sqlx::query_scalar("SELECT world_json FROM worlds WHERE id = $1")
-                    .bind(id)
-                    .fetch_optional(&mut *conn)
-                    .await?;
-            Ok(match existing {
-                Some(old) if old == json => Insert::Unchanged,
-                Some(_) => Insert::Conflict,
-                None => {
-                    sqlx::query(&format!(
-                        "INSERT INTO worlds (id, world_json, created_at) VALUES ($1, $2, {})",
-                        self.now()
-                    ))
-                    .bind(id)
-                    .bind(&json)
-                    .execute(&mut *conn)
-                    .await?;
-                    Insert::Created
-                }
+        retry_conflicts(|| {
+            self.write(async |conn| {
+                let existing: Option<String> =
+                    sqlx::query_scalar("SELECT world_json FROM worlds WHERE id = $1")
+                        .bind(id)
+                        .fetch_optional(&mut *conn)
+                        .await?;
+                Ok(match existing {
+                    Some(old) if old == json => Insert::Unchanged,
+                    Some(_) => Insert::Conflict,
+                    None => {
+                        sqlx::query(&format!(
+                            "INSERT INTO worlds (id, world_json, created_at) VALUES ($1, $2, {})",
+                            self.now()
+                        ))
+                        .bind(id)
+                        .bind(&json)
+                        .execute(&mut *conn)
+                        .await?;
+                        Insert::Created
+                    }
+                })
             })
         })
         .await
