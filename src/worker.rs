@@ -1,8 +1,10 @@
 //! The worker pool: a fixed number of async tasks that claim small batches of runs
 //! from the store under one lease owner (this process), execute each on tokio's
 //! blocking pool (simulation is CPU work and must not stall the runtime), and
-//! store each result as soon as it exists; one more task renews the process's
-//! leases while its runs execute.
+//! store each result as soon as it exists; a thread of its own, with its own
+//! runtime and connection, renews the process's leases while its runs execute,
+//! so that no load on the main runtime can make them lapse (a lapsed lease lets
+//! another worker claim the run again and spend an attempt).
 //!
 //! Runs are deterministic (SPEC §4), so a run claimed twice, after its worker
 //! died, gives the same record; the store keeps only the one of the current
@@ -136,7 +138,7 @@ pub fn process_owner() -> String {
 /// The running workers.
 pub struct WorkerPool {
     handles: Vec<JoinHandle<()>>,
-    renewer: JoinHandle<()>,
+    renewer: Renewer,
 }
 
 impl WorkerPool {
@@ -152,7 +154,7 @@ impl WorkerPool {
             })
             .collect();
         signals.load.set_workers(handles.len());
-        let renewer = tokio::spawn(renew(store, config));
+        let renewer = Renewer::start(store, config);
         WorkerPool { handles, renewer }
     }
 
@@ -160,7 +162,7 @@ impl WorkerPool {
     /// their run in flight is stored), until `deadline`; returns whether all
     /// stopped. Workers still running then are aborted at their next await; the
     /// run each was executing is left `running` in the store.
-    pub async fn join(self, deadline: tokio::time::Instant) -> bool {
+    pub async fn join(mut self, deadline: tokio::time::Instant) -> bool {
         let aborts: Vec<_> = self.handles.iter().map(|h| h.abort_handle()).collect();
         let all = async {
             for h in self.handles {
@@ -171,14 +173,96 @@ impl WorkerPool {
         for a in aborts {
             a.abort();
         }
-        self.renewer.abort();
+        self.renewer.stop();
         stopped
     }
 }
 
+/// The lease renewer, on a thread named `lease-renewer` with a one-thread
+/// runtime; it stops when told or when this is dropped.
+struct Renewer {
+    stop: Option<tokio::sync::oneshot::Sender<()>>,
+    /// The fallback when no thread could be started: a task on the main runtime.
+    task: Option<JoinHandle<()>>,
+}
+
+impl Renewer {
+    fn start(store: Store, config: Arc<WorkerConfig>) -> Renewer {
+        let (stop, stopped) = tokio::sync::oneshot::channel::<()>();
+        let (s, c) = (store.clone(), config.clone());
+        let spawned = std::thread::Builder::new()
+            .name("lease-renewer".into())
+            .spawn(move || renew_on_own_runtime(s, c, stopped));
+        match spawned {
+            Ok(_) => Renewer {
+                stop: Some(stop),
+                task: None,
+            },
+            Err(e) => {
+                tracing::error!(error = %e, "no thread for the lease renewer; renewing on the main runtime");
+                Renewer {
+                    stop: None,
+                    task: Some(tokio::spawn(async move { renew(&store, &config).await })),
+                }
+            }
+        }
+    }
+
+    fn stop(&mut self) {
+        if let Some(stop) = self.stop.take() {
+            let _ = stop.send(());
+        }
+        if let Some(task) = self.task.take() {
+            task.abort();
+        }
+    }
+}
+
+impl Drop for Renewer {
+    fn drop(&mut self) {
+        self.stop();
+    }
+}
+
+/// The renewer thread's body: its own runtime, its own connection where the
+/// engine needs one, until `stopped` fires (or its sender is dropped).
+fn renew_on_own_runtime(
+    store: Store,
+    config: Arc<WorkerConfig>,
+    stopped: tokio::sync::oneshot::Receiver<()>,
+) {
+    let runtime = match tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .build()
+    {
+        Ok(r) => r,
+        Err(e) => {
+            tracing::error!(error = %e, "cannot start the lease renewer's runtime; leases are not renewed");
+            return;
+        }
+    };
+    runtime.block_on(async move {
+        let own = match store.for_own_runtime() {
+            Ok(own) => own,
+            Err(e) => {
+                tracing::error!(error = %e, "cannot open the lease renewer's connection; using the shared pool");
+                None
+            }
+        };
+        let store_used = own.as_ref().unwrap_or(&store);
+        tokio::select! {
+            _ = renew(store_used, &config) => {}
+            _ = stopped => {}
+        }
+        if let Some(own) = own {
+            own.close().await;
+        }
+    });
+}
+
 /// Renews this process's leases three times per lease length, for as long as
 /// the pool lives.
-async fn renew(store: Store, config: Arc<WorkerConfig>) {
+async fn renew(store: &Store, config: &WorkerConfig) {
     let every = (config.policy.ttl / 3).max(Duration::from_millis(50));
     loop {
         tokio::time::sleep(every).await;

@@ -370,3 +370,86 @@ async fn a_write_aborted_by_a_deadlock_is_tried_again_on_postgres() {
     let row = s.experiment("d").await.unwrap().unwrap();
     assert!(row.cancelled_at.is_some());
 }
+
+/// Leases are renewed while the runtime the workers run on is starved: the
+/// renewer has a thread, a runtime and a PostgreSQL connection of its own. The
+/// one worker thread of the pool's runtime is blocked for five lease lengths
+/// while another process's claimer, on a thread of its own, keeps trying to
+/// take the run; it never gets it, and the run keeps its first attempt.
+#[test]
+fn leases_are_renewed_while_the_workers_runtime_is_starved() {
+    use pathlab::signals::{Shutdown, Signals};
+    use pathlab::worker::{WorkerConfig, WorkerPool};
+    let Some(pg) = Postgres::start("starved") else {
+        return;
+    };
+    let url = pg.url();
+    let lease = policy(1, 400, 3);
+    let starved = tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(1)
+        .enable_all()
+        .build()
+        .unwrap();
+    let (store, claimed) = starved.block_on(async {
+        let s = Store::open(&url).await.unwrap();
+        insert(&s, "one", 0, 1).await;
+        let c = s.claim("this", &lease).await.unwrap();
+        assert_eq!(c.len(), 1);
+        (s, c.into_iter().next().unwrap())
+    });
+    let (_stop, shutdown) = Shutdown::channel();
+    let pool = {
+        let _entered = starved.enter();
+        WorkerPool::start(
+            store.clone(),
+            WorkerConfig {
+                workers: 1,
+                policy: lease.clone(),
+                owner: "this".into(),
+            },
+            Signals::new(shutdown),
+        )
+    };
+    let thief = std::thread::spawn({
+        let (url, lease) = (url.clone(), lease.clone());
+        move || {
+            let rt = tokio::runtime::Builder::new_current_thread()
+                .enable_all()
+                .build()
+                .unwrap();
+            rt.block_on(async {
+                let other = Store::open(&url).await.unwrap();
+                let mut taken = Vec::new();
+                let until = std::time::Instant::now() + Duration::from_millis(2000);
+                while std::time::Instant::now() < until {
+                    taken.extend(other.claim("thief", &lease).await.unwrap());
+                    tokio::time::sleep(Duration::from_millis(50)).await;
+                }
+                taken
+            })
+        }
+    });
+    starved.block_on(async {
+        // Holds the runtime's only worker thread (the workers and the main
+        // pool's sockets) for the whole time the thief tries.
+        tokio::spawn(async { std::thread::sleep(Duration::from_millis(2000)) })
+            .await
+            .unwrap();
+    });
+    let taken = thief.join().unwrap();
+    assert!(
+        taken.is_empty(),
+        "the lease lapsed while the runtime was starved; another worker took {taken:?}"
+    );
+    starved.block_on(async {
+        pool.join(tokio::time::Instant::now()).await;
+        let states = store.run_states("one").await.unwrap();
+        assert_eq!(states.len(), 1);
+        assert_eq!(
+            i64::from(states[0].attempts),
+            claimed.attempt,
+            "claimed once"
+        );
+        assert_eq!(states[0].state, "running");
+    });
+}

@@ -265,6 +265,28 @@ impl Store {
         self.url.as_deref()
     }
 
+    /// A handle on the same database for a thread with a runtime of its own
+    /// (the lease renewer), or None when this one serves it as well. On
+    /// PostgreSQL a pool of one connection, opened on first use from the
+    /// calling runtime: a socket is driven by the runtime that opened it, so a
+    /// connection of the main pool stalls whenever that runtime is starved.
+    /// SQLite's connections run on threads of their own and are shared.
+    pub(crate) fn for_own_runtime(&self) -> Result<Option<Store>> {
+        match (self.backend, &self.url) {
+            (Backend::Postgres, Some(url)) => {
+                let pool = AnyPoolOptions::new()
+                    .max_connections(1)
+                    .acquire_timeout(Duration::from_secs(10))
+                    .connect_lazy(url)?;
+                Ok(Some(Store {
+                    pool,
+                    ..self.clone()
+                }))
+            }
+            _ => Ok(None),
+        }
+    }
+
     /// Closes every connection, after the queries in flight finish.
     pub async fn close(&self) {
         self.pool.close().await;
