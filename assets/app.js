@@ -1,5 +1,7 @@
 // pathlab dashboard: live progress over server-sent events, cancel, the run
-// filter and the submit form. Plain JavaScript, no build step.
+// table (filtered in the page in a self-contained file, read page by page from
+// the runs API on the dashboard) and the submit form. Plain JavaScript, no
+// build step.
 (function () {
   "use strict";
   const tokenKey = "pathlab-token";
@@ -55,6 +57,8 @@
     });
   });
 
+  // A self-contained file's run table: every row is in the page; the filter
+  // hides those whose text lacks a word.
   const filter = document.getElementById("run-filter");
   if (filter) {
     const rows = Array.from(document.querySelectorAll("#runs tbody tr"));
@@ -71,6 +75,84 @@
     };
     filter.addEventListener("input", apply);
     apply();
+  }
+
+  // The dashboard's run table: the first page is in the page; later pages and
+  // every filter come from the runs API, so that a filter covers every run.
+  const query = document.getElementById("run-query");
+  if (query) {
+    const body = document.querySelector("#runs tbody");
+    const more = document.getElementById("runs-more");
+    const count = document.getElementById("run-count");
+    const total = Number(query.dataset.total);
+    let next = more.dataset.next || null;
+    let matched = total;
+    let generation = 0;
+    let loading = false;
+    // As html::run_row formats a run.
+    const num = (v, digits) => (v === null || v === undefined ? "\u2013" : v.toFixed(digits));
+    const row = (r) => {
+      const paper = r.paper || {};
+      const exact = r.exact || {};
+      const cells = [
+        r.world, r.planner, String(r.run_index), r.outcome,
+        num(paper.length, 3), num(paper.smoothness, 3), num(paper.safety, 3),
+        num(exact.smoothness, 3), num(exact.clearance, 3), num(exact.margin, 3),
+        num(r.length_ratio, 3), r.sim_time_s.toFixed(2), r.wall_ms.toFixed(1),
+      ];
+      const tr = document.createElement("tr");
+      cells.forEach((text, i) => {
+        const td = document.createElement("td");
+        td.textContent = text;
+        if (i === 3) td.className = "outcome-" + text;
+        tr.appendChild(td);
+      });
+      return tr;
+    };
+    const show = () => {
+      const shown = body.rows.length;
+      count.textContent = matched + " of " + total + " runs" + (shown < matched ? " (" + shown + " shown)" : "");
+      more.hidden = !next;
+    };
+    const load = async (fresh) => {
+      if (fresh) generation += 1;
+      else if (loading || !next) return;
+      const mine = generation;
+      loading = true;
+      query.dataset.loading = "true";
+      const params = new URLSearchParams();
+      for (const [key, value] of new FormData(query)) if (value) params.set(key, value);
+      params.set("limit", "200");
+      if (!fresh) params.set("cursor", next);
+      try {
+        const r = await fetch(query.dataset.runs + "?" + params);
+        const v = await r.json();
+        if (mine !== generation) return; // a newer filter's answer wins
+        if (!r.ok) {
+          count.textContent = v.error.message;
+          return;
+        }
+        if (fresh) body.replaceChildren();
+        v.runs.forEach((run) => body.appendChild(row(run)));
+        next = v.next;
+        matched = v.matched;
+        show();
+      } finally {
+        if (mine === generation) {
+          loading = false;
+          delete query.dataset.loading;
+        }
+      }
+    };
+    query.addEventListener("change", () => load(true));
+    query.addEventListener("submit", (event) => event.preventDefault());
+    more.addEventListener("click", () => load(false));
+    if (window.IntersectionObserver) {
+      new IntersectionObserver((seen) => {
+        if (seen.some((e) => e.isIntersecting)) load(false);
+      }).observe(more);
+    }
+    show();
   }
 
   const form = document.getElementById("submit-form");

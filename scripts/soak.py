@@ -8,7 +8,8 @@ finished experiment, and a /healthz probe every 100 ms. Then it waits for every
 submitted experiment to finish and checks that each planned run was stored
 exactly once. It prints one JSON report: per operation the count, throughput,
 p50/p99 latency and status counts (429s included); /healthz p50/p99/max; the
-server's resident memory after warm-up and at the end; the run check.
+server's resident memory after warm-up, each minute and at the end; the run
+check.
 
 Usage:
   cargo build --release
@@ -330,7 +331,10 @@ def main():
         "machine": f"{os.cpu_count()} cores",
         "ops": stats.report(elapsed),
         "rss_mb": {"after_warm_up": round(rss_start / 1024, 1), "end": round(rss_end / 1024, 1),
-                   "max": round(max(samples) / 1024, 1)},
+                   "max": round(max(samples) / 1024, 1),
+                   # One sample a minute (every sixth of the 10 s samples), to
+                   # tell growth that levels off from growth that does not.
+                   "per_minute": [round(k / 1024, 1) for k in samples[::6]]},
         "runs": {"experiments": len(submitted), "planned": sum(p for _, p in submitted),
                  "stored": stored, "doubled": dupes, "missing": missing},
     }

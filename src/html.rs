@@ -671,38 +671,126 @@ fn barn_failures(
     out
 }
 
-/// The filterable table of every run.
+/// The run table's header row.
+const RUNS_HEAD: &str = "<table id=\"runs\" class=\"runs\"><thead><tr><th>world</th>\
+    <th>planner</th><th>run</th><th>outcome</th><th>length</th><th>paper smoothness</th>\
+    <th>paper safety</th><th>exact smoothness</th><th>clearance</th><th>margin</th>\
+    <th>length / oracle</th><th>sim time (s)</th><th>wall (ms)</th></tr></thead><tbody>\n";
+
+/// One row of the run table (the dashboard's script renders later pages'
+/// rows the same way, from the runs API's JSON).
+fn run_row(out: &mut String, r: &RunRecord) {
+    let _ = writeln!(
+        out,
+        "<tr><td>{}</td><td>{}</td><td>{}</td><td class=\"outcome-{outcome}\">{outcome}</td><td>{}</td><td>{}</td>\
+         <td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.2}</td><td>{:.1}</td></tr>",
+        esc(&r.world),
+        esc(&r.planner),
+        r.run_index,
+        num(r.paper.map(|m| m.length), 3),
+        num(r.paper.map(|m| m.smoothness), 3),
+        num(r.paper.and_then(|m| m.safety), 3),
+        num(r.exact.map(|m| m.smoothness), 3),
+        num(r.exact.map(|m| m.clearance), 3),
+        num(r.exact.map(|m| m.margin), 3),
+        num(r.length_ratio, 3),
+        r.sim_time_s,
+        r.wall_ms,
+        outcome = r.outcome.name(),
+    );
+}
+
+/// The table of every run, filtered in the page by its text (for a
+/// self-contained file, where no server answers).
 pub fn runs_table(runs: &[RunRecord]) -> String {
-    let mut out = String::from(
+    let mut out = format!(
         "<section class=\"runs\"><h2>Runs</h2>\n<p><input type=\"search\" id=\"run-filter\" \
          placeholder=\"filter runs (world, planner, outcome...)\"> <span id=\"run-count\"></span></p>\n\
-         <table id=\"runs\" class=\"runs\"><thead><tr><th>world</th><th>planner</th><th>run</th>\
-         <th>outcome</th><th>length</th><th>paper smoothness</th><th>paper safety</th>\
-         <th>exact smoothness</th><th>clearance</th><th>margin</th><th>length / oracle</th>\
-         <th>sim time (s)</th><th>wall (ms)</th></tr></thead><tbody>\n",
+         {RUNS_HEAD}"
     );
     for r in runs {
-        let _ = writeln!(
-            out,
-            "<tr><td>{}</td><td>{}</td><td>{}</td><td class=\"outcome-{outcome}\">{outcome}</td><td>{}</td><td>{}</td>\
-             <td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.2}</td><td>{:.1}</td></tr>",
-            esc(&r.world),
-            esc(&r.planner),
-            r.run_index,
-            num(r.paper.map(|m| m.length), 3),
-            num(r.paper.map(|m| m.smoothness), 3),
-            num(r.paper.and_then(|m| m.safety), 3),
-            num(r.exact.map(|m| m.smoothness), 3),
-            num(r.exact.map(|m| m.clearance), 3),
-            num(r.exact.map(|m| m.margin), 3),
-            num(r.length_ratio, 3),
-            r.sim_time_s,
-            r.wall_ms,
-            outcome = r.outcome.name(),
-        );
+        run_row(&mut out, r);
     }
     out.push_str("</tbody></table></section>\n");
     out
+}
+
+/// The dashboard's run table: its first page of runs, the rest read page by
+/// page from the runs API by the page's script (on scroll or "more"), and
+/// filters by world, planner and outcome that ask the server, so that a filter
+/// covers every run however many there are. `total` is how many finished runs
+/// the experiment has; `next` is the runs API's cursor after `first`.
+pub fn runs_page_table(
+    id: &str,
+    worlds: &[String],
+    planners: &[String],
+    first: &[RunRecord],
+    next: Option<&str>,
+    total: u64,
+) -> String {
+    let options = |name: &str, label: &str, values: &mut dyn Iterator<Item = &str>| {
+        let mut s =
+            format!("<label>{label} <select name=\"{name}\"><option value=\"\">all</option>");
+        for v in values {
+            let _ = write!(s, "<option value=\"{0}\">{0}</option>", esc(v));
+        }
+        s.push_str("</select></label> ");
+        s
+    };
+    let mut out = format!(
+        "<section class=\"runs\"><h2>Runs</h2>\n<form id=\"run-query\" \
+         data-runs=\"/v1/experiments/{}/runs\" data-total=\"{total}\">{}{}{}\
+         <span id=\"run-count\"></span></form>\n{RUNS_HEAD}",
+        esc(id),
+        options("world", "world", &mut worlds.iter().map(String::as_str)),
+        options(
+            "planner",
+            "planner",
+            &mut planners.iter().map(String::as_str)
+        ),
+        options(
+            "outcome",
+            "outcome",
+            &mut Outcome::ALL.iter().map(|o| o.name())
+        ),
+    );
+    for r in first {
+        run_row(&mut out, r);
+    }
+    let _ = writeln!(
+        out,
+        "</tbody></table>\n<p><button type=\"button\" id=\"runs-more\" data-next=\"{}\"{}>more runs\
+         </button></p></section>",
+        esc(next.unwrap_or("")),
+        if next.is_some() { "" } else { " hidden" }
+    );
+    out
+}
+
+/// A figure the dashboard serves apart from its page (`src`), loaded when it
+/// scrolls into view, at the size it was drawn (read from `svg`'s own width
+/// and height, so that it stays to scale and the page does not move as it
+/// loads).
+pub fn lazy_figure(src: &str, svg: &str) -> String {
+    let size = svg_size(svg)
+        .map(|(w, h)| format!(" width=\"{w}\" height=\"{h}\""))
+        .unwrap_or_default();
+    format!(
+        "<img loading=\"lazy\" decoding=\"async\" alt=\"\" src=\"{}\"{size}>",
+        esc(src)
+    )
+}
+
+/// The `width` and `height` of an SVG document's root element, in pixels.
+fn svg_size(svg: &str) -> Option<(u32, u32)> {
+    let start = svg.find("<svg")?;
+    let tag = &svg[start..start + svg[start..].find('>')?];
+    let attr = |name: &str| -> Option<u32> {
+        let at = tag.find(&format!(" {name}=\""))? + name.len() + 3;
+        let value = &tag[at..at + tag[at..].find('"')?];
+        value.trim_end_matches("px").parse().ok()
+    };
+    Some((attr("width")?, attr("height")?))
 }
 
 /// The `--html` document: the dashboard's experiment report (tables, plots, run
@@ -959,6 +1047,21 @@ pub fn barn_section(report: &pathlab_core::barn::BarnReport) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_lazy_figure_has_the_size_plotters_drew_it_at() {
+        let world = pathlab_core::world::builtin("easy").unwrap();
+        let svg = plots::map_svg(&world).unwrap();
+        let (w, h) = svg_size(&svg).expect("plotters writes width and height");
+        assert!(w > 100 && h > 100, "{w} x {h}");
+        let tag = lazy_figure("/experiments/x/figures/0?at=1-0", &svg);
+        assert!(
+            tag.contains(&format!(" width=\"{w}\" height=\"{h}\"")),
+            "{tag}"
+        );
+        assert!(tag.contains("loading=\"lazy\"") && tag.contains("at=1-0"));
+        assert_eq!(svg_size("<svg viewBox=\"0 0 1 1\">"), None);
+    }
 
     #[test]
     fn escapes_markup() {

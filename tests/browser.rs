@@ -3,7 +3,9 @@
 //! and the page's script must have run. And a user's clicks, through chromedriver
 //! and Selenium (`tests/clients/dashboard_clicks.py`): submit with the form, watch
 //! the progress bar reach done over SSE, filter the run table, cancel a running
-//! experiment. Screenshots are saved under the test's target directory.
+//! experiment, filter a thousand-run experiment's table (the server counts every
+//! run) and scroll to its next page. Screenshots are saved under the test's
+//! target directory.
 //! `.ci/run` installs Debian's chromium and chromium-driver and Python's selenium,
 //! and sets `PATHLAB_REQUIRE_TOOLS=1` so that a missing one fails the test there.
 
@@ -120,14 +122,32 @@ async fn the_experiment_page_renders_tables_and_plots_in_chromium() {
     ] {
         assert!(dom.contains(needle), "the rendered page lacks {needle}");
     }
-    // Paths, three box plots, one Pareto figure per planner.
-    assert!(
-        dom.matches("<svg").count() >= 6,
-        "{} SVG plots",
-        dom.matches("<svg").count()
-    );
-    assert!(dom.contains("psofs (best: run") && dom.contains("astar (best: run"));
-    // The script ran: it counted the run table's rows.
+    // Paths, three box plots, one Pareto figure per planner: images loaded as
+    // they scroll into view, each at the size its SVG was drawn.
+    let figures = lazy_figures(&dom);
+    assert!(figures.len() >= 6, "{} plots: {figures:?}", figures.len());
+    let mut legends = String::new();
+    for (src, width, height) in &figures {
+        assert!(
+            src.starts_with(&format!("/experiments/{id}/figures/")),
+            "{src}"
+        );
+        let r = c.get(server.url(src)).send().await.unwrap();
+        assert_eq!(r.status(), 200, "{src}");
+        assert_eq!(r.headers()["content-type"], "image/svg+xml");
+        let svg = r.text().await.unwrap();
+        let root = &svg[svg.find("<svg").unwrap()..];
+        let root = &root[..root.find('>').unwrap()];
+        assert!(
+            root.contains(&format!("width=\"{width}\""))
+                && root.contains(&format!("height=\"{height}\"")),
+            "{src} is drawn at another size than the page says ({width} x {height}): {root}"
+        );
+        legends.push_str(&svg);
+    }
+    assert!(legends.contains("psofs (best: run") && legends.contains("astar (best: run"));
+    assert!(!dom.contains("<svg"), "the page inlines no plot");
+    // The script ran: it wrote the run table's count.
     assert!(dom.contains("4 of 4 runs"), "the page's script did not run");
 
     let index = headless(browser, &["--dump-dom"], &server.url("/"));
@@ -151,6 +171,21 @@ async fn the_experiment_page_renders_tables_and_plots_in_chromium() {
     assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
     assert!(png.len() > 50_000, "screenshot of {} bytes", png.len());
     eprintln!("screenshot: {}", shot.display());
+}
+
+/// Every lazily loaded image of a page: (src, width, height).
+fn lazy_figures(dom: &str) -> Vec<(String, String, String)> {
+    let attr = |tag: &str, name: &str| -> String {
+        let at = tag.find(&format!(" {name}=\"")).map(|i| i + name.len() + 3);
+        at.map(|i| tag[i..i + tag[i..].find('"').unwrap()].replace("&amp;", "&"))
+            .unwrap_or_default()
+    };
+    dom.split("<img ")
+        .skip(1)
+        .map(|rest| &rest[..rest.find('>').unwrap()])
+        .filter(|tag| tag.contains("loading=\"lazy\""))
+        .map(|tag| (attr(tag, "src"), attr(tag, "width"), attr(tag, "height")))
+        .collect()
 }
 
 fn selenium_and_driver() -> bool {
@@ -214,6 +249,46 @@ async fn a_user_submits_watches_filters_and_cancels_in_chromium() {
     let second = common::get_json(&c, &experiment("second")).await;
     assert_eq!(second["status"], "cancelled");
     assert!(second["progress"]["done"].as_u64().unwrap() < 200);
+    // The thousand-run page: 100 rows came with the page; the filter's count is
+    // the server's over every run, as counted here from every page of the API.
+    assert_eq!(seen["big_before"], "1000 of 1000 runs (100 shown)");
+    assert_eq!(seen["big_rows_before"], 100);
+    let big = seen["big"].as_str().unwrap();
+    let mut reached = 0u64;
+    let mut cursor = String::new();
+    loop {
+        let page = common::get_json(
+            &c,
+            &server.url(&format!("/v1/experiments/{big}/runs?limit=1000{cursor}")),
+        )
+        .await;
+        for r in page["runs"].as_array().unwrap() {
+            if r["planner"] == "fringe" && r["outcome"] == "reached" {
+                reached += 1;
+            }
+        }
+        match page["next"].as_str() {
+            Some(n) => cursor = format!("&cursor={n}"),
+            None => break,
+        }
+    }
+    assert!(reached > 200, "{reached} fringe runs reached the goal");
+    assert_eq!(
+        seen["big_filtered"],
+        format!("{reached} of 1000 runs (200 shown)")
+    );
+    assert_eq!(seen["big_planners"], json!(["fringe"]));
+    assert_eq!(seen["big_outcomes"], json!(["reached"]));
+    let after = reached.min(400);
+    assert_eq!(seen["big_rows_after_scroll"], after);
+    assert_eq!(
+        seen["big_count_after_scroll"],
+        if after < reached {
+            format!("{reached} of 1000 runs ({after} shown)")
+        } else {
+            format!("{reached} of 1000 runs")
+        }
+    );
     let pngs = std::fs::read_dir(&shots)
         .unwrap()
         .filter(|e| {
@@ -224,5 +299,5 @@ async fn a_user_submits_watches_filters_and_cancels_in_chromium() {
                 .is_some_and(|x| x == "png")
         })
         .count();
-    assert_eq!(pngs, 6, "screenshots in {}", shots.display());
+    assert_eq!(pngs, 7, "screenshots in {}", shots.display());
 }

@@ -436,3 +436,76 @@ async fn shutdown_is_bounded_by_the_grace_with_a_request_stuck_in_flight() {
     );
     let _ = std::fs::remove_dir_all(dir);
 }
+
+/// A run that takes its process down with it (here: SIGKILL while it executes,
+/// as an OOM kill or an abort would) still runs out of attempts on SQLite: each
+/// restart counts the attempt it started, and the start after the last one
+/// ends it `failed` instead of running it forever.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_run_that_kills_its_process_every_time_ends_failed_after_its_attempts() {
+    use sqlx::Connection;
+    let dir = common::scratch("crashing-run");
+    let file = dir.join("q.db");
+    let db = file.to_str().unwrap().to_string();
+    let args = ["--workers", "1", "--max-attempts", "3"];
+    let c = reqwest::Client::new();
+    let mut server = Server::start(&db, &args);
+    // One run slow enough to be caught executing (the largest swarm allowed).
+    let r = c
+        .post(server.url("/v1/experiments"))
+        .json(
+            &json!({"worlds": ["hard"], "planners": ["psofs"], "runs": 1, "seed": 1,
+                      "params": {"planner": {"population": 1000, "iterations": 1000}}}),
+        )
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), 202);
+    let id = r.json::<Value>().await.unwrap()["id"]
+        .as_str()
+        .unwrap()
+        .to_string();
+    // Read beside the server (WAL lets a reader in; the server's flock is advisory).
+    let read = sqlx::sqlite::SqliteConnectOptions::new()
+        .filename(&file)
+        .read_only(true);
+    for attempt in 1..=3i64 {
+        let mut seen = None;
+        for _ in 0..600 {
+            let mut conn = sqlx::SqliteConnection::connect_with(&read).await.unwrap();
+            let row: Option<(String, i64, i64)> =
+                sqlx::query_as("SELECT state, started, spent FROM runs")
+                    .fetch_optional(&mut conn)
+                    .await
+                    .unwrap();
+            conn.close().await.unwrap();
+            if row == Some(("running".into(), 1, attempt)) {
+                seen = row;
+                break;
+            }
+            tokio::time::sleep(Duration::from_millis(50)).await;
+        }
+        assert!(seen.is_some(), "attempt {attempt} never started");
+        server.kill();
+        server = Server::start(&db, &args);
+    }
+    // The start after the third crash gives up on it.
+    let v = wait_finished(&c, &server, &id).await;
+    assert_eq!(v["status"], "failed", "{v}");
+    assert_eq!(v["progress"], json!({"planned": 1, "done": 0, "failed": 1}));
+    assert!(
+        v.to_string().contains("gave up after 3 attempts"),
+        "the run's error says why: {v}"
+    );
+}
+
+async fn wait_finished(c: &reqwest::Client, s: &Server, id: &str) -> Value {
+    for _ in 0..200 {
+        let v = progress(c, s, id).await;
+        if v["status"] != "running" && v["status"] != "queued" {
+            return v;
+        }
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    }
+    panic!("experiment {id} never finished");
+}

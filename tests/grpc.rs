@@ -296,6 +296,7 @@ async fn grpc_mirrors_rest_and_the_library_on(db: &str) {
     assert_eq!(last.progress.unwrap().done, 12);
     let done: Vec<u64> = seen.iter().map(|e| e.progress.unwrap().done).collect();
     assert!(done.windows(2).all(|w| w[0] < w[1]), "{done:?}");
+    assert!(seen.iter().all(|e| e.id == submitted.id));
 
     let mut runs = Vec::new();
     let mut cursor = String::new();

@@ -261,6 +261,17 @@ async fn sdf_world_experiment_and_summaries_match_the_library_on(db: &str) {
         done.windows(2).all(|w| w[0] < w[1]),
         "progress only grows: {done:?}"
     );
+    // Each event is the id, status and counts, not the whole experiment.
+    for (_, e) in &events {
+        let keys: Vec<&str> = e.as_object().unwrap().keys().map(|k| k.as_str()).collect();
+        assert_eq!(keys, ["id", "progress", "status"], "{e}");
+        assert_eq!(e["id"], id.as_str());
+        assert!(
+            e.to_string().len() < 120,
+            "{} bytes: {e}",
+            e.to_string().len()
+        );
+    }
     let status: Value = c
         .get(server.url(&location))
         .send()

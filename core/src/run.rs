@@ -72,6 +72,16 @@ impl Outcome {
         crate::names::serde_name(&self)
     }
 
+    /// Every outcome, success first, then the failures in [`Outcome::FAILURES`]'s order.
+    pub const ALL: [Outcome; 6] = [
+        Outcome::Reached,
+        Outcome::Collision,
+        Outcome::Timeout,
+        Outcome::Stuck,
+        Outcome::NoPath,
+        Outcome::Missed,
+    ];
+
     /// Every way a run can fail, in the order reports list them.
     pub const FAILURES: [Outcome; 5] = [
         Outcome::Collision,

@@ -5,7 +5,7 @@ use super::{
     ApiError, ErrorKind, ExperimentPage, ExperimentQuery, ExperimentSpec, ExperimentView, Progress,
     RunFailure, Service, PAGE,
 };
-use crate::job::MAX_PRIORITY;
+use crate::job::{ProgressEvent, MAX_PRIORITY};
 use crate::store::{CancelOutcome, ExperimentFilter, ExperimentRow, NewExperiment};
 
 impl Service {
@@ -156,12 +156,12 @@ impl Service {
     pub async fn watch(
         &self,
         id: &str,
-    ) -> Result<impl futures_core::Stream<Item = ExperimentView> + Send + 'static, ApiError> {
+    ) -> Result<impl futures_core::Stream<Item = ProgressEvent> + Send + 'static, ApiError> {
         // A bounded number of streams at once: each reads the store every second.
         let permit = self.streams.enter()?;
         // Subscribe before the first read, so that no change falls between them.
         let mut changes = self.signals.progress.subscribe();
-        let first = self.experiment(id).await?;
+        let first = self.experiment(id).await?.progress_event();
         let service = self.clone();
         let id = id.to_string();
         let shutdown = self.signals.shutdown.clone();
@@ -181,7 +181,7 @@ impl Service {
                     // was lost still shows within a second.
                     _ = tokio::time::sleep(std::time::Duration::from_secs(1)) => {}
                 }
-                match service.experiment(&id).await {
+                match service.experiment(&id).await.map(|v| v.progress_event()) {
                     Ok(now) if now != last => {
                         last = now.clone();
                         yield now;

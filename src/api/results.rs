@@ -73,11 +73,13 @@ impl Service {
         let filter = RunFilter {
             world: q.world,
             planner: q.planner,
+            outcome: q.outcome.map(|o| o.name()),
             after,
             limit: Some(limit + 1),
             trajectory: q.trajectory,
         };
         let mut rows = self.store.runs(id, &filter).await?;
+        let matched = self.store.count_runs(id, &filter).await?;
         let next = if rows.len() > limit as usize {
             rows.truncate(limit as usize);
             rows.last().map(|r| r.row.to_string())
@@ -87,6 +89,7 @@ impl Service {
         Ok(RunPage {
             runs: rows.into_iter().map(|r| r.record).collect(),
             next,
+            matched,
         })
     }
 

@@ -112,6 +112,8 @@ pub struct RunQuery {
     pub world: Option<String>,
     /// Only this planner.
     pub planner: Option<String>,
+    /// Only runs that ended so.
+    pub outcome: Option<pathlab_core::run::Outcome>,
     /// Page size (default 100, at most 1000).
     pub limit: Option<u32>,
     /// The previous page's `next`.
@@ -127,6 +129,8 @@ pub struct RunPage {
     pub runs: Vec<RunRecord>,
     /// The cursor of the next page.
     pub next: Option<String>,
+    /// How many finished runs pass the filters, on every page together.
+    pub matched: u64,
 }
 
 /// Which experiments to list, newest first, one page at a time.

@@ -306,4 +306,34 @@ impl ExperimentView {
     pub fn is_final(&self) -> bool {
         self.status.is_final()
     }
+
+    /// What a progress event says of it.
+    pub fn progress_event(&self) -> ProgressEvent {
+        ProgressEvent {
+            id: self.id.clone(),
+            status: self.status,
+            progress: self.progress,
+        }
+    }
+}
+
+/// One progress event (SSE `progress`/`end`, gRPC `Watch`): which experiment,
+/// where it is, its counts. Small on purpose: a watcher of a 10,000-run
+/// experiment gets an event per run, and the spec, which never changes, is
+/// read once from the experiment itself.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, utoipa::ToSchema)]
+pub struct ProgressEvent {
+    /// Experiment id.
+    pub id: String,
+    /// Where it is in its life.
+    pub status: Status,
+    /// Run counts.
+    pub progress: Progress,
+}
+
+impl ProgressEvent {
+    /// Whether this is the last event (nothing more will happen).
+    pub fn is_final(&self) -> bool {
+        self.status.is_final()
+    }
 }

@@ -12,6 +12,8 @@ pub struct RunFilter {
     pub world: Option<String>,
     /// Only this planner.
     pub planner: Option<String>,
+    /// Only runs that ended so (an [`Outcome`](pathlab_core::run::Outcome) name).
+    pub outcome: Option<&'static str>,
     /// Only rows after this row id (the paging cursor).
     pub after: Option<i64>,
     /// At most this many.
@@ -37,6 +39,11 @@ pub struct StoredRun {
     /// The record.
     pub record: RunRecord,
 }
+
+/// The stored records of experiment $1 with world $2, planner $3 and outcome
+/// $4, each filter off when empty.
+const RUNS_MATCHING: &str = "WHERE experiment_id = $1 AND state = 'done'
+    AND ($2 = '' OR world = $2) AND ($3 = '' OR planner = $3) AND ($4 = '' OR outcome = $4)";
 
 impl Store {
     /// The first few errors of an experiment's failed runs.
@@ -74,14 +81,12 @@ impl Store {
             "id, record_json, NULL AS trajectory_json"
         };
         let rows = sqlx::query(&format!(
-            "SELECT {columns} FROM runs
-             WHERE experiment_id = $1 AND state = 'done'
-               AND ($2 = '' OR world = $2) AND ($3 = '' OR planner = $3) AND id > $4
-             ORDER BY id LIMIT $5"
+            "SELECT {columns} FROM runs {RUNS_MATCHING} AND id > $5 ORDER BY id LIMIT $6"
         ))
         .bind(experiment_id)
         .bind(f.world.as_deref().unwrap_or(""))
         .bind(f.planner.as_deref().unwrap_or(""))
+        .bind(f.outcome.unwrap_or(""))
         .bind(f.after.unwrap_or(0))
         .bind(f.limit.map_or(i64::MAX, i64::from))
         .fetch_all(&self.pool)
@@ -98,6 +103,19 @@ impl Store {
                 })
             })
             .collect()
+    }
+
+    /// How many stored run records of an experiment pass `f`'s world, planner
+    /// and outcome filters (its cursor and limit aside).
+    pub async fn count_runs(&self, experiment_id: &str, f: &RunFilter) -> Result<u64> {
+        let n: i64 = sqlx::query_scalar(&format!("SELECT COUNT(*) FROM runs {RUNS_MATCHING}"))
+            .bind(experiment_id)
+            .bind(f.world.as_deref().unwrap_or(""))
+            .bind(f.planner.as_deref().unwrap_or(""))
+            .bind(f.outcome.unwrap_or(""))
+            .fetch_one(&self.pool)
+            .await?;
+        Ok(n as u64)
     }
 
     /// How many (world, planner, run index) of an experiment have more than one

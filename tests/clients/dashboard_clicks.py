@@ -1,7 +1,9 @@
 """Drives pathlab's dashboard in headless Chromium through chromedriver (Selenium),
 as a user would: submit an experiment with the form, watch its progress bar reach
 done over server-sent events, read its page, filter the run table, and cancel a
-second, running experiment from the index. Saves a screenshot after each step.
+second, running experiment from the index, and filter the run table of a
+thousand-run experiment (the filter asks the server; later pages load as the
+table's end scrolls into view). Saves a screenshot after each step.
 
 Usage: dashboard_clicks.py BASE_URL TOKEN SCREENSHOT_DIR
 Prints one JSON line of what it saw; exits non-zero (with the reason) on failure.
@@ -12,12 +14,13 @@ import json
 import os
 import sys
 import time
+import urllib.request
 
 from selenium import webdriver
 from selenium.webdriver.chrome.service import Service
 from selenium.webdriver.common.by import By
 from selenium.webdriver.support import expected_conditions as EC
-from selenium.webdriver.support.ui import WebDriverWait
+from selenium.webdriver.support.ui import Select, WebDriverWait
 
 base, token, shots = sys.argv[1], sys.argv[2], sys.argv[3]
 os.makedirs(shots, exist_ok=True)
@@ -49,12 +52,32 @@ def shot(name):
     driver.save_screenshot(os.path.join(shots, f"{step[0]:02d}-{name}.png"))
 
 
+def api(path, body=None):
+    request = urllib.request.Request(
+        base + path,
+        data=None if body is None else json.dumps(body).encode(),
+        headers={"Content-Type": "application/json", "Authorization": "Bearer " + token},
+    )
+    with urllib.request.urlopen(request, timeout=60) as r:
+        return json.loads(r.read())
+
+
+def settled(d):
+    """Whether the run table has no request of its own in flight."""
+    return d.find_element(By.ID, "run-query").get_attribute("data-loading") is None
+
+
 def check(box, on):
     if box.is_selected() != on:
         box.click()
 
 
 try:
+    # The thousand-run experiment of step 5 runs while the others are clicked.
+    big = api("/v1/experiments", {"worlds": ["easy"], "planners": ["astar", "fringe"],
+                                   "runs": 500, "seed": 3})["id"]
+    seen["big"] = big
+
     # 1. The index and its form: one world, two grid planners, 2 runs, seed 7.
     driver.get(base + "/")
     form = wait.until(EC.presence_of_element_located((By.ID, "submit-form")))
@@ -85,11 +108,11 @@ try:
     shot("done")
 
     # 3. The run table and its filter.
-    filt = driver.find_element(By.ID, "run-filter")
     count = driver.find_element(By.ID, "run-count")
+    wait.until(lambda d: count.text != "")
     seen["runs_before"] = count.text
-    filt.send_keys("fringe")
-    wait.until(lambda d: count.text != seen["runs_before"])
+    Select(driver.find_element(By.NAME, "planner")).select_by_value("fringe")
+    wait.until(settled)
     seen["runs_filtered"] = count.text
     visible = [r for r in driver.find_elements(By.CSS_SELECTOR, "#runs tbody tr") if r.is_displayed()]
     seen["visible_planners"] = sorted({r.text.split()[1] for r in visible})
@@ -123,6 +146,34 @@ try:
         driver.find_elements(By.CSS_SELECTOR, f"button[data-cancel='{second}']")
     )
     shot("cancelled")
+
+    # 5. The thousand-run experiment's page: its first page of runs, a filter
+    # the server answers for every run, then the next page as the end of the
+    # table scrolls into view.
+    deadline = time.monotonic() + 900
+    while api(f"/v1/experiments/{big}")["status"] != "done":
+        if time.monotonic() > deadline:
+            raise RuntimeError("the thousand-run experiment did not finish")
+        time.sleep(1)
+    driver.get(base + "/experiments/" + big)
+    count = wait.until(EC.presence_of_element_located((By.ID, "run-count")))
+    wait.until(lambda d: count.text != "")
+    rows = lambda: driver.find_elements(By.CSS_SELECTOR, "#runs tbody tr")
+    seen["big_before"] = count.text
+    seen["big_rows_before"] = len(rows())
+    Select(driver.find_element(By.NAME, "planner")).select_by_value("fringe")
+    Select(driver.find_element(By.NAME, "outcome")).select_by_value("reached")
+    wait.until(settled)
+    seen["big_filtered"] = count.text
+    seen["big_planners"] = sorted({r.text.split()[1] for r in rows()})
+    seen["big_outcomes"] = sorted({r.text.split()[3] for r in rows()})
+    first_page = len(rows())
+    more = driver.find_element(By.ID, "runs-more")
+    driver.execute_script("arguments[0].scrollIntoView()", more)
+    wait.until(lambda d: len(rows()) > first_page and settled(d))
+    seen["big_rows_after_scroll"] = len(rows())
+    seen["big_count_after_scroll"] = count.text
+    shot("big-filtered")
     print(json.dumps(seen))
 except Exception as e:  # report what was seen so far, and where it stopped
     try:

@@ -3,7 +3,7 @@
 
 use super::{invalid, proto};
 use crate::api::{WorldEntry, WorldRef};
-use crate::job::{ExperimentSpec, ExperimentView, Status as Status_};
+use crate::job::{ExperimentSpec, ExperimentView, ProgressEvent, Status as Status_};
 use pathlab_core::experiment::{Front, Metric, MetricSet, TTests, TestResult};
 use pathlab_core::geometry::{Circle, OrientedBox, Shape};
 use pathlab_core::paths::Unknown;
@@ -231,6 +231,20 @@ pub(super) fn outcome_out(o: Outcome) -> proto::Outcome {
     }
 }
 
+/// A filter's outcome: unspecified is none; a number no `Outcome` has is refused.
+pub(super) fn outcome_in(o: i32) -> Result<Option<Outcome>, Status> {
+    Ok(match proto::Outcome::try_from(o) {
+        Ok(proto::Outcome::Unspecified) => None,
+        Ok(proto::Outcome::Reached) => Some(Outcome::Reached),
+        Ok(proto::Outcome::Collision) => Some(Outcome::Collision),
+        Ok(proto::Outcome::Timeout) => Some(Outcome::Timeout),
+        Ok(proto::Outcome::Stuck) => Some(Outcome::Stuck),
+        Ok(proto::Outcome::NoPath) => Some(Outcome::NoPath),
+        Ok(proto::Outcome::Missed) => Some(Outcome::Missed),
+        Err(_) => return Err(invalid(format!("outcome {o} is not an Outcome"))),
+    })
+}
+
 fn metric_out(m: Metric) -> proto::Metric {
     match m {
         Metric::Length => proto::Metric::Length,
@@ -287,6 +301,19 @@ pub(super) fn experiment_out(v: ExperimentView) -> proto::Experiment {
     }
 }
 
+/// A progress event as a protobuf message.
+pub(super) fn progress_out(p: ProgressEvent) -> proto::ExperimentProgress {
+    proto::ExperimentProgress {
+        id: p.id,
+        status: status_out(p.status).into(),
+        progress: Some(proto::Progress {
+            planned: p.progress.planned,
+            done: p.progress.done,
+            failed: p.progress.failed,
+        }),
+    }
+}
+
 /// A run record as a protobuf message.
 pub fn run_out(r: &RunRecord) -> proto::Run {
     proto::Run {
@@ -330,15 +357,8 @@ pub fn run_out(r: &RunRecord) -> proto::Run {
 /// back); `run_in(run_out(r)) == r`. Fails on an outcome this build does not
 /// know.
 pub fn run_in(r: proto::Run) -> Result<RunRecord, Status> {
-    let outcome = match proto::Outcome::try_from(r.outcome) {
-        Ok(proto::Outcome::Reached) => Outcome::Reached,
-        Ok(proto::Outcome::Collision) => Outcome::Collision,
-        Ok(proto::Outcome::Timeout) => Outcome::Timeout,
-        Ok(proto::Outcome::Stuck) => Outcome::Stuck,
-        Ok(proto::Outcome::NoPath) => Outcome::NoPath,
-        Ok(proto::Outcome::Missed) => Outcome::Missed,
-        _ => return Err(invalid(format!("outcome {} is not an Outcome", r.outcome))),
-    };
+    let outcome = outcome_in(r.outcome)?
+        .ok_or_else(|| invalid("a run's outcome is unspecified".to_string()))?;
     let exact_in = |m: proto::ExactMetrics| pathlab_core::metrics::ExactMetrics {
         length: m.length,
         smoothness: m.smoothness,

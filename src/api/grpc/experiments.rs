@@ -2,8 +2,8 @@
 //! summaries.
 
 use super::convert::{
-    experiment_out, front_out, metric_set_in, metric_set_out, params_in, robot_in, run_out,
-    status_in, ttests_out,
+    experiment_out, front_out, metric_set_in, metric_set_out, outcome_in, params_in, progress_out,
+    robot_in, run_out, status_in, ttests_out,
 };
 use super::proto::experiments_server::Experiments;
 use super::{proto, GrpcApi};
@@ -13,7 +13,7 @@ use std::pin::Pin;
 use tokio_stream::{Stream, StreamExt as _};
 use tonic::{Request, Response, Status};
 
-type WatchStream = Pin<Box<dyn Stream<Item = Result<proto::Experiment, Status>> + Send>>;
+type WatchStream = Pin<Box<dyn Stream<Item = Result<proto::ExperimentProgress, Status>> + Send>>;
 
 fn nonempty(s: String) -> Option<String> {
     (!s.is_empty()).then_some(s)
@@ -87,9 +87,7 @@ impl Experiments for GrpcApi {
         request: Request<proto::GetExperimentRequest>,
     ) -> Result<Response<WatchStream>, Status> {
         let stream = self.service.watch(&request.into_inner().id).await?;
-        Ok(Response::new(Box::pin(
-            stream.map(|v| Ok(experiment_out(v))),
-        )))
+        Ok(Response::new(Box::pin(stream.map(|p| Ok(progress_out(p))))))
     }
 
     async fn list_runs(
@@ -104,6 +102,7 @@ impl Experiments for GrpcApi {
                 RunQuery {
                     world: nonempty(r.world),
                     planner: nonempty(r.planner),
+                    outcome: outcome_in(r.outcome)?,
                     limit: (r.limit > 0).then_some(r.limit),
                     cursor: nonempty(r.cursor),
                     trajectory: r.include_trajectory,
@@ -113,6 +112,7 @@ impl Experiments for GrpcApi {
         Ok(Response::new(proto::ListRunsResponse {
             runs: page.runs.iter().map(run_out).collect(),
             next: page.next.unwrap_or_default(),
+            matched: page.matched,
         }))
     }
 

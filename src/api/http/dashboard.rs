@@ -1,7 +1,8 @@
 //! The dashboard: HTML pages rendered on the server from the same [`Service`]
-//! calls as the JSON API (tables and SVG plots inline, so a page is complete
-//! without JavaScript), plus the stylesheet and script they link. The script only
-//! adds live progress, cancel, the run filter and the submit form.
+//! calls as the JSON API (tables in the page, an experiment's plots as images
+//! served beside it and loaded as they scroll into view), plus the stylesheet
+//! and script they link. The script adds live progress, cancel, the run
+//! table's later pages and filters (from the runs API) and the submit form.
 
 use super::extract::{NoParams, Path, Query};
 use crate::api::{ApiError, ExperimentQuery, Service};
@@ -17,6 +18,7 @@ pub(super) fn router() -> Router<Service> {
     Router::new()
         .route("/", get(index))
         .route("/experiments/{id}", get(experiment_page))
+        .route("/experiments/{id}/figures/{n}", get(experiment_figure))
         .route("/worlds/{id}", get(world_page))
         .route("/paper", get(paper_page))
         .route("/assets/style.css", get(style))
@@ -89,5 +91,28 @@ async fn experiment_page(
     _: Query<NoParams>,
 ) -> Result<Html<String>, ApiError> {
     let (view, report) = service.experiment_report(&id).await?;
-    Ok(Html(html::experiment_page(&view, &report)))
+    Ok(Html(html::experiment_page(&view, &report.html)))
+}
+
+/// `?at=DONE-FAILED`: the count of runs the page was drawn at; it only keeps a
+/// browser from taking a cached plot for a newer one (the plot served is the
+/// report's as it is now).
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FigureQuery {
+    #[allow(dead_code)]
+    at: Option<String>,
+}
+
+/// One plot of an experiment's report, as its page names it.
+async fn experiment_figure(
+    State(service): State<Service>,
+    Path((id, n)): Path<(String, String)>,
+    Query(_): Query<FigureQuery>,
+) -> Result<Response, ApiError> {
+    let n: usize = n
+        .parse()
+        .map_err(|_| ApiError::bad_request(format!("plot {n:?} is not a plot number")))?;
+    let svg = service.experiment_figure(&id, n).await?;
+    Ok(([(header::CONTENT_TYPE, "image/svg+xml")], svg).into_response())
 }

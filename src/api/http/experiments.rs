@@ -139,7 +139,7 @@ pub(super) async fn cancel_experiment(
 }
 
 #[utoipa::path(get, path = "/v1/experiments/{id}/events", tag = "experiments", params(("id" = String, Path, description = "Experiment id")),
-    responses((status = 200, description = "Server-sent events: `progress` with the experiment (as JSON) each time a run finishes, then `end`", content_type = "text/event-stream", body = String),
+    responses((status = 200, description = "Server-sent events: `progress` with the experiment's id, status and counts (as JSON) each time a run finishes, then `end`", content_type = "text/event-stream", body = String),
         (status = 404, description = "No such experiment", body = ErrorBody),
         (status = 429, description = "Too many progress streams open (Retry-After)", body = ErrorBody)))]
 pub(super) async fn experiment_events(
@@ -147,11 +147,11 @@ pub(super) async fn experiment_events(
     Path(id): Path<String>,
     _: Query<NoParams>,
 ) -> ApiResult<Response> {
-    let stream = service.watch(&id).await?.map(|view| {
+    let stream = service.watch(&id).await?.map(|p| {
         let event = Event::default()
-            .event(if view.is_final() { "end" } else { "progress" })
-            .json_data(&view)
-            .expect("views serialise");
+            .event(if p.is_final() { "end" } else { "progress" })
+            .json_data(&p)
+            .expect("progress events serialise");
         Ok::<_, Infallible>(event)
     });
     Ok(Sse::new(stream)

@@ -39,7 +39,7 @@ pub(super) fn router() -> Router<Service> {
         super::maps::map_png, super::maps::plan_path),
     // The schemas that only query parameters name (utoipa collects the others).
     components(schemas(super::ErrorBody, pathlab_core::experiment::Metric, pathlab_core::experiment::MetricSet,
-        crate::job::Status, crate::api::types::WorldId, crate::api::types::PlannerName,
+        crate::job::Status, crate::job::ProgressEvent, crate::api::types::WorldId, crate::api::types::PlannerName,
         super::results::Include, super::plots::Flag, super::worlds::Poses, super::worlds::PresetName,
         super::maps::AlgorithmName, pathlab_core::paths::Unknown))
 )]
@@ -132,8 +132,8 @@ pub fn document(service: &Service) -> Value {
             "properties": {
                 "event": {"type": "string", "enum": ["progress", "end"]},
                 "data": {"type": "string", "contentMediaType": "application/json",
-                    "contentSchema": {"$ref": "#/components/schemas/ExperimentView"},
-                    "description": "The experiment as JSON"},
+                    "contentSchema": {"$ref": "#/components/schemas/ProgressEvent"},
+                    "description": "The experiment's id, status and counts as JSON"},
                 "id": {"type": "string"},
                 "retry": {"type": "integer"}
             }

@@ -29,6 +29,8 @@ pub struct RunPageBody {
     runs: Vec<RunRecord>,
     /// The cursor of the next page, or null on the last.
     next: Option<String>,
+    /// How many finished runs pass the filters, on every page together.
+    matched: u64,
 }
 
 /// The Pareto fronts.
@@ -59,6 +61,8 @@ pub(super) struct RunsQuery {
     /// Only this planner.
     #[param(value_type = Option<crate::api::types::PlannerName>)]
     planner: Option<String>,
+    /// Only runs that ended so.
+    outcome: Option<pathlab_core::run::Outcome>,
     /// Page size, 1 to 1000 (default 100).
     #[param(minimum = 1, maximum = 1000)]
     limit: Option<u32>,
@@ -72,7 +76,7 @@ pub(super) struct RunsQuery {
 #[utoipa::path(get, path = "/v1/experiments/{id}/runs", tag = "results",
     params(("id" = String, Path, description = "Experiment id"), RunsQuery),
     responses((status = 200, description = "One page of finished runs in plan order", body = RunPageBody),
-        (status = 400, description = "Unknown parameter, or a bad limit, cursor, world or planner", body = ErrorBody), (status = 404, description = "No such experiment", body = ErrorBody)))]
+        (status = 400, description = "Unknown parameter, or a bad limit, cursor, world, planner or outcome", body = ErrorBody), (status = 404, description = "No such experiment", body = ErrorBody)))]
 pub(super) async fn list_runs(
     State(service): State<Service>,
     Path(id): Path<String>,
@@ -84,6 +88,7 @@ pub(super) async fn list_runs(
             RunQuery {
                 world: world_param(q.world, "world")?,
                 planner: planner_param(q.planner, "planner")?,
+                outcome: q.outcome,
                 limit: q.limit,
                 cursor: q.cursor,
                 trajectory: matches!(q.include, Some(Include::Trajectory)),
@@ -93,6 +98,7 @@ pub(super) async fn list_runs(
     Ok(Json(RunPageBody {
         runs: page.runs,
         next: page.next,
+        matched: page.matched,
     }))
 }
 
