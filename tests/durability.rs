@@ -22,6 +22,21 @@ async fn progress(c: &reqwest::Client, s: &Server, id: &str) -> Value {
         .unwrap()
 }
 
+/// Submits `spec`; checks it is accepted and returns the experiment's id.
+async fn submit(c: &reqwest::Client, s: &Server, spec: Value) -> String {
+    let r = c
+        .post(s.url("/v1/experiments"))
+        .json(&spec)
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), 202);
+    r.json::<Value>().await.unwrap()["id"]
+        .as_str()
+        .unwrap()
+        .to_string()
+}
+
 /// Polls until at least `n` runs are done; returns the experiment then.
 async fn wait_done(c: &reqwest::Client, s: &Server, id: &str, n: u64) -> Value {
     for _ in 0..6000 {
@@ -56,17 +71,12 @@ async fn kill_and_restart(db: &str, args: &[&str]) {
     let planned = 2 * 2 * 6;
 
     let first = Server::start(db, args);
-    let r = c
-        .post(first.url("/v1/experiments"))
-        .json(&json!({"worlds": ["easy", "medium"], "planners": ["astar", "psofs"], "runs": 6, "seed": 3}))
-        .send()
-        .await
-        .unwrap();
-    assert_eq!(r.status(), 202);
-    let id = r.json::<Value>().await.unwrap()["id"]
-        .as_str()
-        .unwrap()
-        .to_string();
+    let id = submit(
+        &c,
+        &first,
+        json!({"worlds": ["easy", "medium"], "planners": ["astar", "psofs"], "runs": 6, "seed": 3}),
+    )
+    .await;
     let at_kill = wait_done(&c, &first, &id, 3).await;
     first.kill();
     let done_at_kill = at_kill["progress"]["done"].as_u64().unwrap();
@@ -226,17 +236,7 @@ async fn a_full_disk_pauses_the_queue_and_freeing_space_resumes_it() {
     let db = mnt.join("pathlab.db").display().to_string();
     let c = reqwest::Client::new();
     let server = Server::start(&db, &["--workers", "2"]);
-    let r = c
-        .post(server.url("/v1/experiments"))
-        .json(&json!({"worlds": ["easy", "medium"], "planners": ["astar", "psofs"], "runs": 15, "seed": 8}))
-        .send()
-        .await
-        .unwrap();
-    assert_eq!(r.status(), 202);
-    let id = r.json::<Value>().await.unwrap()["id"]
-        .as_str()
-        .unwrap()
-        .to_string();
+    let id = submit(&c, &server, json!({"worlds": ["easy", "medium"], "planners": ["astar", "psofs"], "runs": 15, "seed": 8})).await;
     // The runs' trajectories fill the 3 MB by themselves.
     let start = std::time::Instant::now();
     loop {
@@ -393,17 +393,12 @@ async fn shutdown_is_bounded_by_the_grace_with_a_request_stuck_in_flight() {
     let db = dir.join("pathlab.db").display().to_string();
     let c = reqwest::Client::new();
     let server = Server::start(&db, &["--workers", "2", "--shutdown-grace", "1"]);
-    let r = c
-        .post(server.url("/v1/experiments"))
-        .json(&json!({"worlds": ["easy", "medium"], "planners": ["psofs"], "runs": 20, "seed": 5}))
-        .send()
-        .await
-        .unwrap();
-    assert_eq!(r.status(), 202);
-    let id = r.json::<Value>().await.unwrap()["id"]
-        .as_str()
-        .unwrap()
-        .to_string();
+    let id = submit(
+        &c,
+        &server,
+        json!({"worlds": ["easy", "medium"], "planners": ["psofs"], "runs": 20, "seed": 5}),
+    )
+    .await;
     wait_done(&c, &server, &id, 1).await;
     let addr = server.http.trim_start_matches("http://").to_string();
     let mut stuck = std::net::TcpStream::connect(&addr).unwrap();
@@ -451,20 +446,9 @@ async fn a_run_that_kills_its_process_every_time_ends_failed_after_its_attempts(
     let c = reqwest::Client::new();
     let mut server = Server::start(&db, &args);
     // One run slow enough to be caught executing (the largest swarm allowed).
-    let r = c
-        .post(server.url("/v1/experiments"))
-        .json(
-            &json!({"worlds": ["hard"], "planners": ["psofs"], "runs": 1, "seed": 1,
-                      "params": {"planner": {"population": 1000, "iterations": 1000}}}),
-        )
-        .send()
-        .await
-        .unwrap();
-    assert_eq!(r.status(), 202);
-    let id = r.json::<Value>().await.unwrap()["id"]
-        .as_str()
-        .unwrap()
-        .to_string();
+    let spec = json!({"worlds": ["hard"], "planners": ["psofs"], "runs": 1, "seed": 1,
+                      "params": {"planner": {"population": 1000, "iterations": 1000}}});
+    let id = submit(&c, &server, spec).await;
     // Read beside the server (WAL lets a reader in; the server's flock is advisory).
     let read = sqlx::sqlite::SqliteConnectOptions::new()
         .filename(&file)

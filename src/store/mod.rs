@@ -136,6 +136,9 @@ pub enum Backend {
     Postgres,
 }
 
+/// How long a PostgreSQL query waits for a connection of its pool.
+const PG_ACQUIRE_TIMEOUT: Duration = Duration::from_secs(10);
+
 /// The channel PostgreSQL notifies with an experiment id whenever its progress
 /// changes (a run stored, the experiment cancelled).
 pub const PROGRESS_CHANNEL: &str = "pathlab_progress";
@@ -181,7 +184,7 @@ impl Store {
         if db.starts_with("postgres://") || db.starts_with("postgresql://") {
             let pool = AnyPoolOptions::new()
                 .max_connections(16)
-                .acquire_timeout(Duration::from_secs(10))
+                .acquire_timeout(PG_ACQUIRE_TIMEOUT)
                 .connect(db)
                 .await?;
             sqlx::migrate!("./migrations/postgres").run(&pool).await?;
@@ -276,7 +279,7 @@ impl Store {
             (Backend::Postgres, Some(url)) => {
                 let pool = AnyPoolOptions::new()
                     .max_connections(1)
-                    .acquire_timeout(Duration::from_secs(10))
+                    .acquire_timeout(PG_ACQUIRE_TIMEOUT)
                     .connect_lazy(url)?;
                 Ok(Some(Store {
                     pool,
