@@ -34,6 +34,7 @@
 //! * [`experiment`]: worlds x planners x runs, Pareto fronts and t-test tables.
 //! * [`comparison`]: rank tests, effect sizes, intervals and Holm per world (SPEC §6).
 //! * [`paper`]: the paper's nine published best paths and solutions, as data.
+//! * [`movebase`]: BARN's baseline stack (move_base, NavFn, DWA, costmap_2d; SPEC §8).
 //! * [`barn`]: the BARN benchmark's reference paths (`.npy`) and score (SPEC §5).
 //! * [`profile`]: robot profiles (Burger, Jackal): each robot's simulation defaults.
 //!
@@ -52,6 +53,7 @@ pub mod grid;
 pub mod import;
 pub mod integral;
 pub mod metrics;
+pub mod movebase;
 pub mod names;
 pub mod occupancy;
 pub mod paper;

@@ -1,13 +1,16 @@
 //! Robot profiles: each robot's simulation defaults (SPEC §2 for the Burger,
 //! §5 for the Jackal), which `params` then override field by field.
 //!
+//! The Jackal's body is its 0.42 x 0.33 m rectangle, which is what collides;
+//! its limits are its velocity controller's (2.0 m/s, 20 m/s², 4.0 rad/s,
+//! 25 rad/s², commands dropped after 0.25 s; SPEC §5), which every planner may
+//! use (the `dwa` stack keeps its own 0.5 m/s and 1.57 rad/s, SPEC §8).
 //! Where SPEC is silent for the Jackal, the choices are named here:
-//! - accelerations 2.0 m/s² and 4.0 rad/s²: SPEC gives none; these sit within what
-//!   ROS navigation configurations of the Jackal use, and below its motor limits;
 //! - the LiDAR's noise σ = 0.02 m: the UST-10LX's ±40 mm accuracy read as 2σ;
-//! - safety margin 0.05 m, not SPEC's 0.1 m padding as such. BARN pads the Jackal's
-//!   0.42 x 0.33 m rectangle by 0.1 m, to 0.62 x 0.53 m. pathlab's robot is a disc
-//!   (it cannot turn a rectangle to pass a gap), the 0.27 m one that covers the
+//! - the disc planners (every planner but `dwa`) plan with a disc: safety
+//!   margin 0.05 m, not SPEC's 0.1 m padding as such. BARN pads the Jackal's
+//!   0.42 x 0.33 m rectangle by 0.1 m, to 0.62 x 0.53 m. Those planners' robot is a disc
+//!   (they cannot turn a rectangle to pass a gap), the 0.27 m one that covers the
 //!   rectangle, so padding that disc by 0.1 m (0.37 m) would be stricter than BARN
 //!   in every direction: gaps under 0.74 m closed, where BARN's padded Jackal
 //!   passes 0.53 m head-on. The profile plans with 0.27 + 0.05 = 0.32 m, the padded
@@ -48,10 +51,13 @@ impl RobotProfile {
             RobotProfile::Jackal => SimConfig {
                 footprint: 0.27,
                 safety_margin: 0.05,
-                max_speed: 0.5,
-                max_turn_rate: 1.57,
-                max_accel: 2.0,
-                max_turn_accel: 4.0,
+                footprint_length: 0.42,
+                footprint_width: 0.33,
+                max_speed: 2.0,
+                max_turn_rate: 4.0,
+                max_accel: 20.0,
+                max_turn_accel: 25.0,
+                command_timeout: 0.25,
                 beams: 1081,
                 lidar_fov_deg: 270.0,
                 range_min: 0.06,
@@ -149,8 +155,13 @@ mod tests {
         let s = RobotProfile::Jackal.sim();
         assert_eq!(
             (s.footprint, s.max_speed, s.max_turn_rate),
-            (0.27, 0.5, 1.57)
+            (0.27, 2.0, 4.0)
         );
+        assert_eq!(
+            (s.max_accel, s.max_turn_accel, s.command_timeout),
+            (20.0, 25.0, 0.25)
+        );
+        assert_eq!((s.footprint_length, s.footprint_width), (0.42, 0.33));
         assert_eq!(
             (s.beams, s.range_min, s.range_max, s.scan_rate_hz),
             (1081, 0.06, 10.0, 40.0)

@@ -16,15 +16,17 @@
 use crate::geometry::{dist, Point};
 use crate::metrics::{ExactMetrics, PaperMetrics, Scorer};
 use crate::param::ParamError;
-use crate::planners::{self, PlanContext, PlannerConfig, PlannerStats};
+use crate::planners::{self, Control, ControlContext, PlanContext, PlannerConfig, PlannerStats};
 use crate::seed::{odometry_rng, run_rng, world_rng};
-use crate::sim::lidar;
+use crate::sim::base::Base;
+use crate::sim::lidar::{self, Scan};
 use crate::sim::map::KnownMap;
 use crate::sim::odometry::Odometry;
 use crate::sim::robot::Robot;
 use crate::sim::SimConfig;
 use crate::world::World;
 use serde::{Deserialize, Serialize};
+use std::collections::VecDeque;
 use std::time::Instant;
 
 /// Settings of a run: simulation and planner parameters.
@@ -206,6 +208,10 @@ fn execute_as(
     let wall = Instant::now();
     let cfg = &params.sim;
     let mut planner = planners::create(planner_name, world, &params.planner)?;
+    // A planner that steers itself (move_base's stack) gets every scan and is
+    // asked for a velocity every step; the others pick waypoints the
+    // controller drives to.
+    let steers = planner.controller().is_some();
     // The planner's own choices, and the world's noise shared by every planner's
     // run `run_index` (common random numbers: see `seed`).
     let mut rng = run_rng(seed, &world.name, stream, run_index);
@@ -219,11 +225,15 @@ fn execute_as(
     // collisions, progress and the goal are judged on the truth.
     let mut robot = Robot::at(world.start, heading);
     let mut believed = robot;
+    let mut base = Base::new();
+    let body = cfg.body();
     let mut stats = RunStats::default();
     let mut path = vec![world.start];
     let mut trajectory = Vec::new();
     let mut waypoint: Option<Point> = None;
     let steps_per_scan = cfg.steps_per_scan();
+    let scan_delay = cfg.steps_of(cfg.scan_latency) as u64;
+    let mut scans_in_flight: VecDeque<(u64, Scan)> = VecDeque::new();
     let max_steps = (cfg.time_limit / cfg.dt).ceil() as u64;
     let mut best_goal_dist = dist(world.start, world.goal);
     let mut last_progress_t = 0.0;
@@ -240,7 +250,16 @@ fn execute_as(
             }
             stats.scans += 1;
             trajectory.push([t, robot.x, robot.y, robot.theta]);
-            if map.integrate(&scan) {
+            scans_in_flight.push_back((stats.steps + scan_delay, scan));
+        }
+        while scans_in_flight
+            .front()
+            .is_some_and(|(due, _)| *due <= stats.steps)
+        {
+            let (_, scan) = scans_in_flight.pop_front().expect("checked");
+            if let Some(controller) = planner.controller() {
+                controller.observe(&scan, &believed, t);
+            } else if map.integrate(&scan) {
                 if let Some(wp) = waypoint {
                     if !map.segment_clear(here, wp) || planner.plan_invalidated(&map, here) {
                         waypoint = None;
@@ -267,47 +286,63 @@ fn execute_as(
         } else if t - last_progress_t > cfg.stuck_time {
             break Outcome::Stuck;
         }
-        if waypoint.is_none() {
-            if stats.planner.decisions >= cfg.max_decisions {
-                break Outcome::Stuck;
-            }
-            let mut ctx = PlanContext {
+        if steers {
+            let controller = planner.controller().expect("a steering planner");
+            let mut ctx = ControlContext {
                 robot: believed,
                 goal: world.goal,
-                map: &map,
+                t,
                 sim: cfg,
-                rng: &mut rng,
                 stats: &mut stats.planner,
             };
-            match planner.decide(&mut ctx) {
-                planners::Decision::Waypoint(p) => {
-                    if path.last() != Some(&truth) {
-                        path.push(truth);
-                    }
-                    waypoint = Some(p);
-                }
-                planners::Decision::NoPath => break Outcome::NoPath,
+            match controller.control(&mut ctx) {
+                Control::Velocity(v, w) => base.command(stats.steps, v, w, cfg),
+                Control::Hold => {}
+                Control::Abort => break Outcome::NoPath,
             }
+            // The path of a steering planner: where it was every half metre.
+            if path.last().is_none_or(|&last| dist(last, truth) >= 0.5) {
+                path.push(truth);
+            }
+        } else {
+            if waypoint.is_none() {
+                if stats.planner.decisions >= cfg.max_decisions {
+                    break Outcome::Stuck;
+                }
+                let mut ctx = PlanContext {
+                    robot: believed,
+                    goal: world.goal,
+                    map: &map,
+                    sim: cfg,
+                    rng: &mut rng,
+                    stats: &mut stats.planner,
+                };
+                match planner.decide(&mut ctx) {
+                    planners::Decision::Waypoint(p) => {
+                        if path.last() != Some(&truth) {
+                            path.push(truth);
+                        }
+                        waypoint = Some(p);
+                    }
+                    planners::Decision::NoPath => break Outcome::NoPath,
+                }
+            }
+            let wp = waypoint.expect("set above");
+            if dist(here, wp) <= cfg.waypoint_tolerance {
+                waypoint = None;
+                continue;
+            }
+            let (v, w) = believed.command_toward(wp, cfg);
+            base.command(stats.steps, v, w, cfg);
         }
-        let wp = waypoint.expect("set above");
-        if dist(here, wp) <= cfg.waypoint_tolerance {
-            waypoint = None;
-            continue;
-        }
-        let (v, w) = believed.command_toward(wp, cfg);
         let before = robot;
-        robot.step(v, w, cfg);
+        base.step(&mut robot, stats.steps, cfg);
         match &odometry {
             Some(o) => o.update(&mut believed, &before, &robot, &mut odometry_noise),
             None => believed = robot,
         }
         stats.steps += 1;
-        let p = robot.position();
-        let collided = world.bounds.inner_distance(p) < cfg.footprint
-            || shapes
-                .iter()
-                .any(|b| b.signed_distance_to_point(p) < cfg.footprint);
-        if collided {
+        if body.collides(robot.position(), robot.theta, &shapes, &world.bounds) {
             break Outcome::Collision;
         }
     };

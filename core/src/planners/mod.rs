@@ -11,6 +11,7 @@
 //! [`PlannerConfig`] with the paper's Table 1 values as defaults.
 
 mod baseline;
+mod dwa;
 mod oracle;
 pub mod pso;
 mod psoa;
@@ -81,6 +82,49 @@ pub trait Planner: Send {
     fn plan_invalidated(&mut self, _map: &KnownMap, _robot: Point) -> bool {
         false
     }
+
+    /// A planner that steers the robot itself at the control rate (a
+    /// navigation stack with its own costmaps and local planner, like `dwa`)
+    /// returns itself as a [`Controller`]; the run loop then hands it every
+    /// scan and asks it for a velocity every step, and never calls `decide`.
+    fn controller(&mut self) -> Option<&mut dyn Controller> {
+        None
+    }
+}
+
+/// What a steering planner sees at each control step.
+pub struct ControlContext<'a> {
+    /// The robot's pose and measured velocity now (its belief).
+    pub robot: Robot,
+    /// Where it is going.
+    pub goal: Point,
+    /// Simulated time (s).
+    pub t: f64,
+    /// Simulation settings.
+    pub sim: &'a SimConfig,
+    /// The run's counters.
+    pub stats: &'a mut PlannerStats,
+}
+
+/// A steering planner's answer for one control step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Control {
+    /// Command these velocities (m/s, rad/s).
+    Velocity(f64, f64),
+    /// Send no command this step (the last one holds until the robot's
+    /// `command_timeout` drops it).
+    Hold,
+    /// Give up: the stack aborted its goal (the robot stops where it is).
+    Abort,
+}
+
+/// A planner that steers at the control rate; see [`Planner::controller`].
+pub trait Controller: Send {
+    /// A scan, as the robot's belief places it, at time `t` (s).
+    fn observe(&mut self, scan: &crate::sim::lidar::Scan, robot: &Robot, t: f64);
+
+    /// The command for this control step.
+    fn control(&mut self, ctx: &mut ControlContext) -> Control;
 }
 
 /// Planner parameters; the defaults are the paper's (Table 1) where it gives them.
@@ -256,6 +300,7 @@ pub const REGISTRY: &[(&str, Factory)] = &[
         )))
     }),
     ("oracle", oracle::new),
+    ("dwa", dwa::new),
 ];
 
 /// The registered planner names.

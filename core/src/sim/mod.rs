@@ -5,11 +5,16 @@
 //! * [`lidar`]: the LDS-01 ray-cast against the true world, with Gaussian noise.
 //! * [`map`]: the robot's own map: a log-odds occupancy grid built from scans, and
 //!   the inflated planning grid derived from it.
+//! * [`footprint`]: the body that collides: a disc, or an oriented rectangle.
+//! * [`base`]: the robot's own velocity controller between a command and the
+//!   wheels (latency, dropped commands, lag).
 //! * [`odometry`]: the pose the robot believes it has, from noisy wheel odometry
 //!   (off by default: the belief is the truth).
 //!
 //! The run loop that ties them to a planner lives in [`crate::run`].
 
+pub mod base;
+pub mod footprint;
 pub mod lidar;
 pub mod map;
 pub mod odometry;
@@ -133,6 +138,31 @@ pub struct SimConfig {
     /// Odometry heading noise while turning, rad per √rad (0: none, the default).
     #[cfg_attr(feature = "schema", schema(minimum = 0.0, maximum = 1.0))]
     pub odometry_turn_noise: f64,
+    /// Length of the robot's body along its heading (m): with
+    /// `footprint_width`, the rectangle that collides with the world (the
+    /// Jackal's 0.42 x 0.33 m). 0 (the default) makes the body the disc of
+    /// radius `footprint`. Disc planners still plan with `footprint`.
+    #[cfg_attr(feature = "schema", schema(minimum = 0.0, maximum = 10.0))]
+    pub footprint_length: f64,
+    /// Width of the robot's body across its heading (m); see `footprint_length`.
+    #[cfg_attr(feature = "schema", schema(minimum = 0.0, maximum = 10.0))]
+    pub footprint_width: f64,
+    /// Time from a velocity command to the robot's controller acting on it (s);
+    /// 0 (the default): at once. Rounded to whole steps of `dt`.
+    #[cfg_attr(feature = "schema", schema(minimum = 0.0, maximum = 10.0))]
+    pub command_latency: f64,
+    /// The robot's controller stops the wheels when no command has come for
+    /// this long (s); 0 (the default): a command holds until the next.
+    #[cfg_attr(feature = "schema", schema(minimum = 0.0, maximum = 1e6))]
+    pub command_timeout: f64,
+    /// Time constant of the wheels' first-order lag behind the commanded
+    /// velocity (s), inside the acceleration limits; 0 (the default): none.
+    #[cfg_attr(feature = "schema", schema(minimum = 0.0, maximum = 10.0))]
+    pub velocity_lag: f64,
+    /// Age of a scan when the planner first sees it (s); 0 (the default): at
+    /// once. Rounded to whole steps of `dt`.
+    #[cfg_attr(feature = "schema", schema(minimum = 0.0, maximum = 10.0))]
+    pub scan_latency: f64,
 }
 
 impl Default for SimConfig {
@@ -167,6 +197,12 @@ impl Default for SimConfig {
             odometry_translation_noise: 0.0,
             odometry_heading_noise: 0.0,
             odometry_turn_noise: 0.0,
+            footprint_length: 0.0,
+            footprint_width: 0.0,
+            command_latency: 0.0,
+            command_timeout: 0.0,
+            velocity_lag: 0.0,
+            scan_latency: 0.0,
         }
     }
 }
@@ -236,6 +272,27 @@ impl SimConfig {
                 )));
             }
         }
+        for (name, v, max) in [
+            ("footprint_length", self.footprint_length, 10.0),
+            ("footprint_width", self.footprint_width, 10.0),
+            ("command_latency", self.command_latency, 10.0),
+            ("command_timeout", self.command_timeout, MAX_QUANTITY),
+            ("velocity_lag", self.velocity_lag, 10.0),
+            ("scan_latency", self.scan_latency, 10.0),
+        ] {
+            if !(v.is_finite() && (0.0..=max).contains(&v)) {
+                return Err(ParamError::invalid(format!(
+                    "sim.{name} must be a number from 0 to {max} (got {v})"
+                )));
+            }
+        }
+        if (self.footprint_length > 0.0) != (self.footprint_width > 0.0) {
+            return Err(ParamError::invalid(format!(
+                "sim.footprint_length and sim.footprint_width are both 0 (a disc) or both > 0 \
+                 (a rectangle); got {} and {}",
+                self.footprint_length, self.footprint_width
+            )));
+        }
         if !(self.lidar_fov_deg > 0.0 && self.lidar_fov_deg <= 360.0) {
             return Err(ParamError::invalid(format!(
                 "sim.lidar_fov_deg must be a number > 0 and at most 360 (got {})",
@@ -296,6 +353,16 @@ impl SimConfig {
     /// Radius by which the planners inflate occupied cells (m).
     pub fn inflation_radius(&self) -> f64 {
         self.footprint + self.safety_margin
+    }
+
+    /// The robot's body, as it collides with the world.
+    pub fn body(&self) -> footprint::Body {
+        footprint::Body::of(self)
+    }
+
+    /// Whole control steps of `seconds`, as the latencies count them.
+    pub fn steps_of(&self, seconds: f64) -> usize {
+        (seconds / self.dt).round() as usize
     }
 
     /// Control steps per LiDAR scan (at least 1).

@@ -1,0 +1,524 @@
+//! base_local_planner's TrajectoryPlanner with `dwa: true`, as BARN configures
+//! it (SPEC §8): velocities sampled in the window the acceleration limits
+//! reach in one control period, each simulated for `sim_time` from the robot's
+//! measured velocity, the padded footprint's outline tested against the local
+//! costmap along it, and the legal ones scored by (meter scoring) the distance
+//! from the global path, the distance to the local goal and the highest cost
+//! under the footprint, all three at the trajectory's end (the cost over the
+//! whole of it), scaled by the cell size.
+//!
+//! When no forward trajectory is better, it rotates in place toward the side
+//! whose look-ahead point is nearer the goal, not back toward a side it has
+//! just tried (the oscillation flags, reset after `oscillation_reset_dist`);
+//! when nothing is legal it backs up at `escape_vel`, and then does not drive
+//! forward again until it has moved `escape_reset_dist` or turned
+//! `escape_reset_theta`.
+
+use super::costmap::{line_cells, oriented, Costmap, INSCRIBED, LETHAL, NO_INFORMATION};
+use crate::geometry::Point;
+use crate::sim::robot::wrap_angle;
+use std::collections::VecDeque;
+
+/// The local planner's parameters; the defaults are BARN's (SPEC §8).
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrajectoryConfig {
+    /// Fastest forward speed (m/s).
+    pub max_vel_x: f64,
+    /// Slowest forward speed sampled (m/s).
+    pub min_vel_x: f64,
+    /// Fastest turn (rad/s); the slowest is its negative.
+    pub max_vel_theta: f64,
+    /// Slowest turn in place (rad/s).
+    pub min_in_place_vel_theta: f64,
+    /// Linear acceleration limit (m/s²).
+    pub acc_lim_x: f64,
+    /// Angular acceleration limit (rad/s²).
+    pub acc_lim_theta: f64,
+    /// Speed of backing up when nothing else is legal (m/s, negative).
+    pub escape_vel: f64,
+    /// Time each trajectory is simulated for (s).
+    pub sim_time: f64,
+    /// Step along a trajectory (m).
+    pub sim_granularity: f64,
+    /// Step of heading along a trajectory (rad).
+    pub angular_sim_granularity: f64,
+    /// Forward speeds sampled.
+    pub vx_samples: usize,
+    /// Turn rates sampled.
+    pub vtheta_samples: usize,
+    /// Control rate (Hz): the window is what one period's acceleration reaches.
+    pub controller_frequency: f64,
+    /// Weight of the distance from the global path.
+    pub pdist_scale: f64,
+    /// Weight of the distance to the local goal.
+    pub gdist_scale: f64,
+    /// Weight of the costmap cost under the footprint.
+    pub occdist_scale: f64,
+    /// Scales the three weights by the cell size.
+    pub meter_scoring: bool,
+    /// Look-ahead of a rotation's end when choosing its side (m).
+    pub heading_lookahead: f64,
+    /// Distance that resets the oscillation flags (m).
+    pub oscillation_reset_dist: f64,
+    /// Distance that ends an escape (m).
+    pub escape_reset_dist: f64,
+    /// Turn that ends an escape (rad).
+    pub escape_reset_theta: f64,
+}
+
+impl Default for TrajectoryConfig {
+    fn default() -> Self {
+        TrajectoryConfig {
+            max_vel_x: 0.5,
+            min_vel_x: 0.1,
+            max_vel_theta: 1.57,
+            min_in_place_vel_theta: 0.314,
+            acc_lim_x: 10.0,
+            acc_lim_theta: 20.0,
+            escape_vel: -0.5,
+            sim_time: 2.0,
+            sim_granularity: 0.02,
+            angular_sim_granularity: 0.02,
+            vx_samples: 6,
+            vtheta_samples: 20,
+            controller_frequency: 20.0,
+            pdist_scale: 0.75,
+            gdist_scale: 1.0,
+            occdist_scale: 0.1,
+            meter_scoring: true,
+            heading_lookahead: 0.325,
+            oscillation_reset_dist: 0.05,
+            escape_reset_dist: 0.1,
+            escape_reset_theta: 0.1,
+        }
+    }
+}
+
+/// A trajectory's verdict: its cost (>= 0 legal; -1 hits something or leaves
+/// the map; -2 has no way to the path or the goal).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Scored {
+    v: f64,
+    w: f64,
+    cost: f64,
+    end: [f64; 3],
+}
+
+/// The planner's state between control steps.
+#[derive(Clone, Debug)]
+pub struct TrajectoryPlanner {
+    cfg: TrajectoryConfig,
+    path_dist: Vec<u32>,
+    goal_dist: Vec<u32>,
+    queue: VecDeque<usize>,
+    marked: Vec<bool>,
+    rotating_left: bool,
+    rotating_right: bool,
+    stuck_left: bool,
+    stuck_right: bool,
+    prev: Point,
+    escaping: bool,
+    escape: [f64; 3],
+    /// Trajectories simulated, over the run.
+    pub rollouts: u64,
+}
+
+impl TrajectoryPlanner {
+    /// A planner with no history.
+    pub fn new(cfg: TrajectoryConfig) -> TrajectoryPlanner {
+        TrajectoryPlanner {
+            cfg,
+            path_dist: Vec::new(),
+            goal_dist: Vec::new(),
+            queue: VecDeque::new(),
+            marked: Vec::new(),
+            rotating_left: false,
+            rotating_right: false,
+            stuck_left: false,
+            stuck_right: false,
+            prev: [0.0, 0.0],
+            escaping: false,
+            escape: [0.0; 3],
+            rollouts: 0,
+        }
+    }
+
+    /// The parameters.
+    pub fn config(&self) -> &TrajectoryConfig {
+        &self.cfg
+    }
+
+    /// The velocity for this control step, or `None` when no trajectory is
+    /// legal (the rollout planner "failed to find a valid plan").
+    ///
+    /// `plan` is the global plan (world points from the robot on), `pose` the
+    /// robot's (x, y, θ), `vel` its measured (v, ω), `footprint` the padded
+    /// footprint's corners in the robot's frame, `goal` the final goal.
+    pub fn best_velocity(
+        &mut self,
+        map: &Costmap,
+        plan: &[Point],
+        pose: [f64; 3],
+        vel: [f64; 2],
+        footprint: &[Point],
+        goal: Point,
+    ) -> Option<[f64; 2]> {
+        let local = local_plan(map, plan, pose);
+        if local.is_empty() {
+            return None;
+        }
+        self.distances(map, &local);
+        let best = self.create_trajectories(map, pose, vel, footprint, goal);
+        (best.cost >= 0.0).then_some([best.v, best.w])
+    }
+
+    /// Fills the path and goal distance grids (BFS, 4-connected, through cells
+    /// below the inscribed cost).
+    fn distances(&mut self, map: &Costmap, local: &[(usize, usize)]) {
+        let cells = map.cells * map.cells;
+        let unreachable = cells as u32 + 1;
+        self.path_dist.clear();
+        self.path_dist.resize(cells, unreachable);
+        self.goal_dist.clear();
+        self.goal_dist.resize(cells, unreachable);
+        let mut grid = std::mem::take(&mut self.path_dist);
+        self.bfs(map, local.iter().copied(), &mut grid);
+        self.path_dist = grid;
+        let mut grid = std::mem::take(&mut self.goal_dist);
+        let last = *local.last().expect("non-empty");
+        self.bfs(map, std::iter::once(last), &mut grid);
+        self.goal_dist = grid;
+    }
+
+    fn bfs(
+        &mut self,
+        map: &Costmap,
+        seeds: impl Iterator<Item = (usize, usize)>,
+        grid: &mut [u32],
+    ) {
+        let n = map.cells;
+        let obstacle = (n * n) as u32;
+        let mut marked = std::mem::take(&mut self.marked);
+        marked.clear();
+        marked.resize(n * n, false);
+        self.queue.clear();
+        for (x, y) in seeds {
+            let i = y * n + x;
+            grid[i] = 0;
+            if !marked[i] {
+                marked[i] = true;
+                self.queue.push_back(i);
+            }
+        }
+        let costs = map.costs();
+        while let Some(i) = self.queue.pop_front() {
+            let (x, y) = (i % n, i / n);
+            let d = grid[i] + 1;
+            let mut visit = |k: usize| {
+                if marked[k] {
+                    return;
+                }
+                marked[k] = true;
+                let c = costs[k];
+                if c == LETHAL || c == INSCRIBED || c == NO_INFORMATION {
+                    grid[k] = obstacle;
+                    return;
+                }
+                if d < grid[k] {
+                    grid[k] = d;
+                }
+                self.queue.push_back(k);
+            };
+            if x > 0 {
+                visit(i - 1);
+            }
+            if x + 1 < n {
+                visit(i + 1);
+            }
+            if y > 0 {
+                visit(i - n);
+            }
+            if y + 1 < n {
+                visit(i + n);
+            }
+        }
+        self.marked = marked;
+    }
+
+    fn create_trajectories(
+        &mut self,
+        map: &Costmap,
+        pose: [f64; 3],
+        vel: [f64; 2],
+        footprint: &[Point],
+        goal: Point,
+    ) -> Scored {
+        let c = &self.cfg;
+        let period = 1.0 / c.controller_frequency;
+        let goal_dist = (goal[0] - pose[0]).hypot(goal[1] - pose[1]);
+        let max_x = c.max_vel_x.min(goal_dist / c.sim_time);
+        let max_vel_x = max_x.min(vel[0] + c.acc_lim_x * period).max(c.min_vel_x);
+        let min_vel_x = c.min_vel_x.max(vel[0] - c.acc_lim_x * period);
+        let max_vel_theta = c.max_vel_theta.min(vel[1] + c.acc_lim_theta * period);
+        let min_vel_theta = (-c.max_vel_theta).max(vel[1] - c.acc_lim_theta * period);
+        let dvx = (max_vel_x - min_vel_x) / (c.vx_samples.max(2) - 1) as f64;
+        let dvtheta = (max_vel_theta - min_vel_theta) / (c.vtheta_samples.max(2) - 1) as f64;
+        let (vx_samples, vtheta_samples) = (c.vx_samples, c.vtheta_samples);
+        let min_in_place = c.min_in_place_vel_theta;
+        let lookahead = c.heading_lookahead;
+        let escape_vel = c.escape_vel;
+        let mut best = Scored {
+            v: 0.0,
+            w: 0.0,
+            cost: -1.0,
+            end: pose,
+        };
+        if !self.escaping {
+            let mut vx = min_vel_x;
+            for _ in 0..vx_samples {
+                let t = self.trajectory(map, pose, vel, [vx, 0.0], footprint);
+                if t.cost >= 0.0 && (t.cost < best.cost || best.cost < 0.0) {
+                    best = t;
+                }
+                let mut vtheta = min_vel_theta;
+                for _ in 0..vtheta_samples.saturating_sub(1) {
+                    let t = self.trajectory(map, pose, vel, [vx, vtheta], footprint);
+                    if t.cost >= 0.0 && (t.cost < best.cost || best.cost < 0.0) {
+                        best = t;
+                    }
+                    vtheta += dvtheta;
+                }
+                vx += dvx;
+            }
+        }
+        // Rotations in place, toward open space.
+        let mut heading_dist = f64::INFINITY;
+        let mut vtheta = min_vel_theta;
+        for _ in 0..vtheta_samples {
+            let limited = if vtheta > 0.0 {
+                vtheta.max(min_in_place)
+            } else {
+                vtheta.min(-min_in_place)
+            };
+            let t = self.trajectory(map, pose, vel, [0.0, limited], footprint);
+            let better = t.cost >= 0.0 && (t.cost <= best.cost || best.cost < 0.0);
+            if better && (vtheta > dvtheta || vtheta < -dvtheta) {
+                let ahead = [
+                    t.end[0] + lookahead * t.end[2].cos(),
+                    t.end[1] + lookahead * t.end[2].sin(),
+                ];
+                if let Some((x, y)) = map.cell_of(ahead) {
+                    let ahead_dist = f64::from(self.goal_dist[y * map.cells + x]);
+                    if ahead_dist < heading_dist {
+                        // Not back toward a side just tried.
+                        let allowed = (vtheta < 0.0 && !self.stuck_left)
+                            || (vtheta > 0.0 && !self.stuck_right);
+                        if allowed {
+                            best = t;
+                            heading_dist = ahead_dist;
+                        }
+                    }
+                }
+            }
+            vtheta += dvtheta;
+        }
+        let here = [pose[0], pose[1]];
+        if best.cost >= 0.0 {
+            if best.v <= 0.0 {
+                if best.w < 0.0 {
+                    if self.rotating_right {
+                        self.stuck_right = true;
+                    }
+                    self.rotating_left = true;
+                } else if best.w > 0.0 {
+                    if self.rotating_left {
+                        self.stuck_left = true;
+                    }
+                    self.rotating_right = true;
+                }
+                self.prev = here;
+            }
+            self.reset_flags_if_moved(here);
+            self.end_escape_if_left(pose);
+            return best;
+        }
+        // Nothing legal: back up slowly, even into what the map shows blocked.
+        let mut back = self.trajectory(map, pose, vel, [escape_vel, 0.0], footprint);
+        self.reset_flags_if_moved(here);
+        if !self.escaping && back.cost > -2.0 {
+            self.escape = pose;
+            self.escaping = true;
+        }
+        self.end_escape_if_left(pose);
+        if back.cost == -1.0 {
+            back.cost = 1.0;
+        }
+        back
+    }
+
+    fn reset_flags_if_moved(&mut self, here: Point) {
+        if (here[0] - self.prev[0]).hypot(here[1] - self.prev[1]) > self.cfg.oscillation_reset_dist
+        {
+            self.rotating_left = false;
+            self.rotating_right = false;
+            self.stuck_left = false;
+            self.stuck_right = false;
+        }
+    }
+
+    fn end_escape_if_left(&mut self, pose: [f64; 3]) {
+        let moved = (pose[0] - self.escape[0]).hypot(pose[1] - self.escape[1]);
+        let turned = wrap_angle(pose[2] - self.escape[2]).abs();
+        if moved > self.cfg.escape_reset_dist || turned > self.cfg.escape_reset_theta {
+            self.escaping = false;
+        }
+    }
+
+    /// Simulates the sample `target` (v, ω) from `pose` at measured `vel`, and
+    /// scores it.
+    fn trajectory(
+        &mut self,
+        map: &Costmap,
+        pose: [f64; 3],
+        vel: [f64; 2],
+        target: [f64; 2],
+        footprint: &[Point],
+    ) -> Scored {
+        self.rollouts += 1;
+        let c = &self.cfg;
+        let steps = ((target[0].abs() * c.sim_time / c.sim_granularity)
+            .max(target[1].abs() / c.angular_sim_granularity)
+            + 0.5) as usize;
+        let steps = steps.max(1);
+        let dt = c.sim_time / steps as f64;
+        let scale = if c.meter_scoring { map.resolution } else { 1.0 };
+        let impossible = (map.cells * map.cells) as u32;
+        let (mut x, mut y, mut th) = (pose[0], pose[1], pose[2]);
+        let (mut v, mut w) = (vel[0], vel[1]);
+        let (mut path_dist, mut goal_dist, mut occ) = (0u32, 0u32, 0.0f64);
+        let invalid = |cost: f64, end: [f64; 3]| Scored {
+            v: target[0],
+            w: target[1],
+            cost,
+            end,
+        };
+        for _ in 0..steps {
+            let Some((cx, cy)) = map.cell_of([x, y]) else {
+                return invalid(-1.0, [x, y, th]);
+            };
+            let Some(fp) = footprint_cost(map, [x, y, th], footprint) else {
+                return invalid(-1.0, [x, y, th]);
+            };
+            occ = occ.max(fp).max(f64::from(map.cost(cx, cy)));
+            let i = cy * map.cells + cx;
+            path_dist = self.path_dist[i];
+            goal_dist = self.goal_dist[i];
+            if path_dist >= impossible || goal_dist >= impossible {
+                return invalid(-2.0, [x, y, th]);
+            }
+            v = next_velocity(target[0], v, c.acc_lim_x, dt);
+            w = next_velocity(target[1], w, c.acc_lim_theta, dt);
+            x += v * th.cos() * dt;
+            y += v * th.sin() * dt;
+            th += w * dt;
+        }
+        let cost = scale
+            * (c.pdist_scale * f64::from(path_dist)
+                + c.gdist_scale * f64::from(goal_dist)
+                + c.occdist_scale * occ);
+        Scored {
+            v: target[0],
+            w: target[1],
+            cost,
+            end: [x, y, th],
+        }
+    }
+}
+
+/// base_local_planner's velocity update: toward the sample within the
+/// acceleration limit.
+fn next_velocity(goal: f64, v: f64, acc: f64, dt: f64) -> f64 {
+    if goal >= v {
+        goal.min(v + acc * dt)
+    } else {
+        goal.max(v - acc * dt)
+    }
+}
+
+/// The highest cost on the outline of the footprint at `pose`, or `None` when
+/// it touches a lethal or unknown cell or leaves the map (CostmapModel's
+/// polygon test: the outline only, each edge a line of cells).
+pub fn footprint_cost(map: &Costmap, pose: [f64; 3], footprint: &[Point]) -> Option<f64> {
+    let corners = oriented(footprint, pose);
+    let cells: Vec<(i64, i64)> = corners.iter().map(|&c| map.cell_coords(c)).collect();
+    let (mut lo, mut hi) = ((i64::MAX, i64::MAX), (i64::MIN, i64::MIN));
+    for &(x, y) in &cells {
+        lo = (lo.0.min(x), lo.1.min(y));
+        hi = (hi.0.max(x), hi.1.max(y));
+    }
+    let n = map.cells as i64;
+    if lo.0 >= 0 && lo.1 >= 0 && hi.0 < n && hi.1 < n {
+        // The outline lies in its corners' box: nothing there, nothing on it.
+        let free = map.all_free(lo.0 as usize, lo.1 as usize, hi.0 as usize, hi.1 as usize);
+        if free == Some(true) {
+            return Some(0.0);
+        }
+    }
+    let mut worst = 0u8;
+    for i in 0..cells.len() {
+        let (a, b) = (cells[i], cells[(i + 1) % cells.len()]);
+        for (x, y) in line_cells(a, b) {
+            let c = map.cost_at(x, y)?;
+            if c == LETHAL || c == NO_INFORMATION {
+                return None;
+            }
+            worst = worst.max(c);
+        }
+    }
+    Some(f64::from(worst))
+}
+
+/// The global plan's points within the local map (from the first within half
+/// the map's size of the robot, while they stay within it), as cells, with
+/// points added wherever two are more than a cell apart. Cells of unknown cost
+/// end it.
+fn local_plan(map: &Costmap, plan: &[Point], pose: [f64; 3]) -> Vec<(usize, usize)> {
+    let threshold = 0.5 * map.cells as f64 * map.resolution;
+    let near = |p: &Point| (p[0] - pose[0]).hypot(p[1] - pose[1]) <= threshold;
+    let Some(first) = plan.iter().position(near) else {
+        return Vec::new();
+    };
+    let kept: Vec<Point> = plan[first..]
+        .iter()
+        .take_while(|p| near(p))
+        .copied()
+        .collect();
+    let mut dense = Vec::with_capacity(kept.len() * 2);
+    for (k, p) in kept.iter().enumerate() {
+        if k > 0 {
+            let q = kept[k - 1];
+            let gap = (p[0] - q[0]).hypot(p[1] - q[1]);
+            let extra = (gap / map.resolution).ceil() as usize;
+            for j in 1..extra {
+                let t = j as f64 / extra as f64;
+                dense.push([q[0] + t * (p[0] - q[0]), q[1] + t * (p[1] - q[1])]);
+            }
+        }
+        dense.push(*p);
+    }
+    let mut cells = Vec::with_capacity(dense.len());
+    let mut started = false;
+    for p in dense {
+        match map.cell_of(p) {
+            Some((x, y)) if map.cost(x, y) != NO_INFORMATION => {
+                started = true;
+                if cells.last() != Some(&(x, y)) {
+                    cells.push((x, y));
+                }
+            }
+            _ if started => break,
+            _ => {}
+        }
+    }
+    cells
+}

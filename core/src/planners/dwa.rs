@@ -1,0 +1,101 @@
+//! `dwa`: BARN's baseline, move_base with NavFn and base_local_planner's DWA
+//! (SPEC §8), steering the robot itself at the control rate
+//! ([`crate::movebase`]). The footprint is the robot's rectangle
+//! (`sim.footprint_length` x `sim.footprint_width`) when it has one, else a
+//! 16-sided polygon around the disc of radius `sim.footprint`; every other
+//! setting is SPEC §8's.
+//!
+//! Counters: `decisions` counts control steps, `grid_searches` global plans,
+//! `expansions` NavFn's cells, `fallbacks` control steps with no legal
+//! trajectory, `replans` recovery behaviours.
+
+use super::{
+    Control, ControlContext, Controller, CreateError, Decision, PlanContext, Planner, PlannerConfig,
+};
+use crate::geometry::Point;
+use crate::movebase::{Command, MoveBase, MoveBaseConfig};
+use crate::sim::lidar::Scan;
+use crate::sim::robot::Robot;
+use crate::sim::SimConfig;
+use crate::world::World;
+
+/// The registry's factory.
+pub fn new(_world: &World, _cfg: &PlannerConfig) -> Result<Box<dyn Planner>, CreateError> {
+    Ok(Box::new(Dwa {
+        stack: None,
+        scan: None,
+        counted: Default::default(),
+    }))
+}
+
+/// The stack, built at the first control step (when the robot's body and the
+/// goal are known).
+struct Dwa {
+    stack: Option<MoveBase>,
+    scan: Option<Scan>,
+    counted: crate::movebase::StackStats,
+}
+
+/// The stack's settings for a robot.
+pub fn config_for(sim: &SimConfig) -> MoveBaseConfig {
+    let mut cfg = MoveBaseConfig::default();
+    if sim.footprint_length > 0.0 && sim.footprint_width > 0.0 {
+        let (hl, hw) = (0.5 * sim.footprint_length, 0.5 * sim.footprint_width);
+        cfg.footprint = vec![[-hl, -hw], [-hl, hw], [hl, hw], [hl, -hw]];
+    } else {
+        let r = sim.footprint;
+        cfg.footprint = (0..16)
+            .map(|k| {
+                let a = f64::from(k) * std::f64::consts::TAU / 16.0;
+                [r * a.cos(), r * a.sin()]
+            })
+            .collect::<Vec<Point>>();
+    }
+    cfg
+}
+
+impl Planner for Dwa {
+    fn decide(&mut self, _ctx: &mut PlanContext) -> Decision {
+        // Never asked: the run loop steers through `controller`.
+        Decision::NoPath
+    }
+
+    fn controller(&mut self) -> Option<&mut dyn Controller> {
+        Some(self)
+    }
+}
+
+impl Controller for Dwa {
+    fn observe(&mut self, scan: &Scan, _robot: &Robot, _t: f64) {
+        match &mut self.stack {
+            Some(stack) => stack.observe(scan),
+            None => self.scan = Some(scan.clone()),
+        }
+    }
+
+    fn control(&mut self, ctx: &mut ControlContext) -> Control {
+        let stack = self.stack.get_or_insert_with(|| {
+            let mut stack = MoveBase::new(config_for(ctx.sim), ctx.robot.position(), ctx.goal);
+            if let Some(scan) = self.scan.take() {
+                stack.observe(&scan);
+            }
+            stack
+        });
+        let command = stack.step(&ctx.robot, ctx.t);
+        let now = stack.stats;
+        let s = &mut ctx.stats;
+        s.grid_searches += now.plans - self.counted.plans;
+        s.expansions += now.expansions - self.counted.expansions;
+        s.fallbacks += now.failed_controls - self.counted.failed_controls;
+        s.replans += now.recoveries - self.counted.recoveries;
+        self.counted = now;
+        match command {
+            Command::Velocity(v, w) => {
+                s.decisions += 1;
+                Control::Velocity(v, w)
+            }
+            Command::Nothing => Control::Hold,
+            Command::Aborted => Control::Abort,
+        }
+    }
+}
