@@ -840,6 +840,7 @@ pub fn paper_document(report: &pathlab_core::paper::PaperReport, runs: u32, seed
 /// self-contained file.
 pub fn barn_document(
     report: &pathlab_core::barn::BarnReport,
+    comparisons: &[pathlab_core::barn::compare::Comparison],
     failing: &[(&World, &RunRecord)],
     worlds: usize,
     runs: u32,
@@ -848,11 +849,72 @@ pub fn barn_document(
 ) -> String {
     let body = format!(
         "<h1>BARN benchmark</h1><p>{worlds} worlds, {runs} runs per (world, planner), \
-         seed {seed}, robot {}. Made by <code>pathlab benchmark barn</code>.</p>{}",
+         seed {seed}, robot {}. Made by <code>pathlab benchmark barn</code>.</p>{}{}",
         robot.name(),
-        barn_report(report, failing)
+        barn_report(report, failing),
+        comparisons.iter().map(barn_comparison).collect::<String>()
     );
     page("pathlab: BARN", &body, true)
+}
+
+/// A `--compare` section: the overall figures side by side, the rank
+/// correlations, the scatters, and the per-world table.
+fn barn_comparison(c: &pathlab_core::barn::compare::Comparison) -> String {
+    use pathlab_core::barn::compare::Figures;
+    let cells = |f: &Figures| {
+        format!(
+            "<td>{}</td><td>{:.3}</td><td>{:.3}</td><td>{:.3}</td><td>{}</td><td>{:.3}</td>",
+            f.runs,
+            f.success,
+            f.collision,
+            f.timeout,
+            num(f.mean_time_s, 1),
+            f.mean_score
+        )
+    };
+    let rho = |k: &pathlab_core::barn::compare::Correlation| {
+        let r = k.rho.map_or("undefined".to_string(), |r| format!("{r:.3}"));
+        let ci = k.ci95.map_or(String::new(), |(lo, hi)| {
+            format!(" (95% bootstrap {lo:.3} to {hi:.3})")
+        });
+        format!("{r}{ci} over {} worlds", k.worlds)
+    };
+    let mut out = format!(
+        "<section class=\"barn-compare\"><h2>pathlab {} beside {}</h2>\
+         <p>Scores on the 2 t<sub>opt</sub> scale, recomputed from each run's time; \
+         pathlab's stuck and no-path endings count as timeouts. Spearman of per-world \
+         success: {}; of per-world mean time: {}. Disagree most: {}.</p>\
+         <table class=\"barn-compare\"><thead><tr><th>world</th><th>side</th><th>runs</th>\
+         <th>success</th><th>collision</th><th>timeout</th><th>mean time (s)</th>\
+         <th>mean score</th></tr></thead><tbody>\n",
+        esc(&c.planner),
+        esc(&c.published),
+        rho(&c.success_rank),
+        rho(&c.time_rank),
+        esc(&c.disagreements.join(", "))
+    );
+    for r in std::iter::once(&c.overall).chain(&c.worlds) {
+        let _ = writeln!(
+            out,
+            "<tr><td rowspan=\"2\">{}</td><td>pathlab</td>{}</tr><tr><td>{}</td>{}</tr>",
+            esc(&r.world),
+            cells(&r.pathlab),
+            esc(&c.published),
+            cells(&r.published)
+        );
+    }
+    out.push_str("</tbody></table><div class=\"plots\"><figure>");
+    match plots::barn_comparison_svg(c) {
+        Ok(svg) => out.push_str(&svg),
+        Err(e) => {
+            let _ = write!(out, "<p class=\"na\">{}</p>", esc(&e.to_string()));
+        }
+    }
+    out.push_str(
+        "<figcaption>one point per world, its area by the runs behind it; on the grey \
+         line the two agree</figcaption></figure></div></section>\n",
+    );
+    out
 }
 
 /// The dashboard's bar of links, atop every page.

@@ -340,6 +340,92 @@ pub fn run_svg(world: &World, run: &RunRecord) -> Result<String> {
     Ok(svg)
 }
 
+/// A `--compare` as two scatters, one point per world: success and mean time
+/// of successes, the published entry's (Gazebo's) along x and pathlab's along
+/// y, each point's area by the runs behind it, and the line of agreement.
+pub fn barn_comparison_svg(c: &pathlab_core::barn::compare::Comparison) -> Result<String> {
+    if c.worlds.is_empty() {
+        return Err(PlotError::NothingToPlot(format!(
+            "no world was run by both pathlab and {}",
+            c.published
+        )));
+    }
+    let times: Vec<(f64, f64, usize)> = c
+        .worlds
+        .iter()
+        .filter_map(|r| {
+            Some((
+                r.published.mean_time_s?,
+                r.pathlab.mean_time_s?,
+                r.pathlab.runs + r.published.runs,
+            ))
+        })
+        .collect();
+    let top_time = times.iter().map(|t| t.0.max(t.1)).fold(1.0f64, f64::max) * 1.08;
+    let success: Vec<(f64, f64, usize)> = c
+        .worlds
+        .iter()
+        .map(|r| {
+            (
+                r.published.success,
+                r.pathlab.success,
+                r.pathlab.runs + r.published.runs,
+            )
+        })
+        .collect();
+    let most = success.iter().map(|p| p.2).max().unwrap_or(1).max(1) as f64;
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (1000, 460)).into_drawing_area();
+        root.fill(&WHITE).map_err(draw_err)?;
+        let panels = root.split_evenly((1, 2));
+        type Points<'a> = &'a [(f64, f64, usize)];
+        let sets: [(&str, f64, Points); 2] = [
+            ("success", 1.05, &success),
+            ("mean time of successes (s)", top_time, &times),
+        ];
+        for (area, (what, top, points)) in panels.iter().zip(sets) {
+            let low = if top > 1.5 { 0.0 } else { -0.05 };
+            let mut chart = ChartBuilder::on(area)
+                .caption(
+                    format!(
+                        "{what} per world: {} (Gazebo) and pathlab {}",
+                        c.published, c.planner
+                    ),
+                    ("sans-serif", 14),
+                )
+                .margin(10)
+                .x_label_area_size(34)
+                .y_label_area_size(46)
+                .build_cartesian_2d(low..top, low..top)
+                .map_err(draw_err)?;
+            chart
+                .configure_mesh()
+                .x_desc(format!("{} (published)", c.published))
+                .y_desc(format!("pathlab {}", c.planner))
+                .label_style(("sans-serif", 11))
+                .light_line_style(RGBColor(240, 240, 240))
+                .draw()
+                .map_err(draw_err)?;
+            chart
+                .draw_series(LineSeries::new(
+                    [(low, low), (top, top)],
+                    RGBColor(160, 160, 160),
+                ))
+                .map_err(draw_err)?;
+            let colour = planner_colour(&c.planner);
+            chart
+                .draw_series(points.iter().map(|&(x, y, runs)| {
+                    let radius = (3.0 + 5.0 * (runs as f64 / most).sqrt()) as i32;
+                    Circle::new((x, y), radius, colour.mix(0.55).filled())
+                }))
+                .map_err(draw_err)?;
+        }
+        root.present().map_err(draw_err)?;
+    }
+    Ok(svg)
+}
+
 /// BARN's difficulty plot: success and mean score per world against its
 /// difficulty (reference length over the straight line), one series per
 /// planner, side by side.

@@ -487,3 +487,70 @@ pub fn barn_text(report: &pathlab_core::barn::BarnReport, runs: u32, seed: u64) 
     }
     out
 }
+
+/// A `--compare`: pathlab's planner beside a published per-run file, overall
+/// and per world, with the rank correlations and the worlds that disagree most.
+pub fn barn_comparison_text(c: &pathlab_core::barn::compare::Comparison) -> String {
+    use pathlab_core::barn::compare::{Correlation, Figures};
+    let mut out = String::new();
+    let time = |t: Option<f64>| t.map_or("-".to_string(), |t| format!("{t:.1}"));
+    let side = |f: &Figures| {
+        format!(
+            "{:>4} {:>5.3} {:>5.3} {:>5.3} {:>6} {:>6.3}",
+            f.runs,
+            f.success,
+            f.collision,
+            f.timeout,
+            time(f.mean_time_s),
+            f.mean_score
+        )
+    };
+    let _ = writeln!(
+        out,
+        "\npathlab {} beside {} (scores on the 2 t_opt scale, recomputed from each run's time; \
+         pathlab's stuck / no path count as timeouts)",
+        c.planner, c.published
+    );
+    let head = "runs succ  coll  tout  time s  score";
+    let _ = writeln!(
+        out,
+        "{:<10} | pathlab: {head} | {}: {head}",
+        "world", c.published
+    );
+    for r in c.worlds.iter().chain(std::iter::once(&c.overall)) {
+        let _ = writeln!(
+            out,
+            "{:<10} | pathlab: {} | {}: {}",
+            r.world,
+            side(&r.pathlab),
+            c.published,
+            side(&r.published)
+        );
+    }
+    let corr = |what: &str, k: &Correlation| {
+        let rho = k.rho.map_or("undefined".to_string(), |r| format!("{r:.3}"));
+        let ci = k.ci95.map_or(String::new(), |(lo, hi)| {
+            format!(" (95% bootstrap over worlds {lo:.3} to {hi:.3})")
+        });
+        format!(
+            "Spearman of per-world {what}: {rho}{ci}, {} worlds",
+            k.worlds
+        )
+    };
+    let _ = writeln!(out, "{}", corr("success", &c.success_rank));
+    let _ = writeln!(out, "{}", corr("mean time of successes", &c.time_rank));
+    let _ = writeln!(out, "disagree most: {}", c.disagreements.join(", "));
+    if !c.unmatched_worlds.is_empty() {
+        let _ = writeln!(
+            out,
+            "worlds in {} that were not run: {}",
+            c.published,
+            c.unmatched_worlds
+                .iter()
+                .map(|w| w.to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+    }
+    out
+}

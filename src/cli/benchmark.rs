@@ -4,6 +4,7 @@ use super::args::ParamArgs;
 use super::files::{open_html, read_barn, write_html};
 use super::CliError;
 use clap::ValueEnum;
+use pathlab_core::barn::compare::{self, Comparison};
 use pathlab_core::run::RunRecord;
 use pathlab_core::world::World;
 use std::path::PathBuf;
@@ -41,13 +42,55 @@ pub(super) struct Args {
     threads: usize,
     #[command(flatten)]
     params: ParamArgs,
-    /// Print one JSON document: {"runs", "summary", "worlds"}.
+    /// Print one JSON document: {"runs", "summary", "worlds", "failures"}, and
+    /// "comparisons" with --compare.
     #[arg(long)]
     json: bool,
     /// Also write the summary, the difficulty plot and the per-world table as
     /// one self-contained HTML file.
     #[arg(long)]
     html: Option<PathBuf>,
+    /// Compare with a published per-run file (`world success collision
+    /// timeout time score` a line, as the BARN Challenge publishes them):
+    /// `[PLANNER=]FILE`, repeatable. Without PLANNER, the planner the file is
+    /// named after (dwa.txt: dwa) if it ran, else the first planner.
+    #[arg(long, value_name = "[PLANNER=]FILE")]
+    compare: Vec<String>,
+}
+
+/// One `--compare`: pathlab's planner, the entry's name, its runs.
+struct Published {
+    planner: String,
+    name: String,
+    runs: Vec<pathlab_core::barn::compare::PublishedRun>,
+}
+
+fn read_compare(spec: &str, planners: &[String]) -> Result<Published, CliError> {
+    let (planner, file) = match spec.split_once('=') {
+        Some((p, f)) if !p.is_empty() && !p.contains('/') => (Some(p.to_string()), f),
+        _ => (None, spec),
+    };
+    let path = std::path::Path::new(file);
+    let name = super::files::file_stem(path);
+    let planner = match planner {
+        Some(p) if planners.contains(&p) => p,
+        Some(p) => {
+            return Err(CliError::Usage(format!(
+                "--compare {spec}: planner {p:?} is not among --planners ({})",
+                planners.join(",")
+            )))
+        }
+        None if planners.contains(&name) => name.clone(),
+        None => planners.first().cloned().unwrap_or_default(),
+    };
+    let text = super::files::read(path)?;
+    let runs = pathlab_core::barn::compare::read_published(&text)
+        .map_err(|e| CliError::Usage(format!("--compare {}: {e}", path.display())))?;
+    Ok(Published {
+        planner,
+        name,
+        runs,
+    })
 }
 
 pub(super) fn exec(a: Args) -> Result<(), CliError> {
@@ -55,6 +98,11 @@ pub(super) fn exec(a: Args) -> Result<(), CliError> {
     let robot = pathlab_core::profile::RobotProfile::from(a.params.robot);
     let params = a.params.resolve()?;
     let worlds = read_barn(&a.dir)?;
+    let published = a
+        .compare
+        .iter()
+        .map(|spec| read_compare(spec, &a.planners))
+        .collect::<Result<Vec<_>, _>>()?;
     let html_file = open_html(a.html.as_deref())?;
     let (report, records) = pathlab_core::barn::benchmark_with_records(
         &worlds,
@@ -64,6 +112,10 @@ pub(super) fn exec(a: Args) -> Result<(), CliError> {
         params,
         a.threads,
     )?;
+    let comparisons: Vec<Comparison> = published
+        .iter()
+        .map(|p| compare::compare(&p.planner, &p.name, &report.runs, &worlds, &p.runs, a.seed))
+        .collect();
     if let Some(file) = html_file {
         // The first run of each (planner, ending) that failed, to plot.
         let failing: Vec<(&World, &RunRecord)> = report
@@ -79,17 +131,38 @@ pub(super) fn exec(a: Args) -> Result<(), CliError> {
                 Some((&world.world, run))
             })
             .collect();
-        let doc =
-            crate::html::barn_document(&report, &failing, worlds.len(), a.runs, a.seed, robot);
+        let doc = crate::html::barn_document(
+            &report,
+            &comparisons,
+            &failing,
+            worlds.len(),
+            a.runs,
+            a.seed,
+            robot,
+        );
         write_html(file, &doc)?;
     }
     if a.json {
+        #[derive(serde::Serialize)]
+        struct Document<'a> {
+            #[serde(flatten)]
+            report: &'a pathlab_core::barn::BarnReport,
+            #[serde(skip_serializing_if = "<[Comparison]>::is_empty")]
+            comparisons: &'a [Comparison],
+        }
+        let doc = Document {
+            report: &report,
+            comparisons: &comparisons,
+        };
         println!(
             "{}",
-            serde_json::to_string(&report).expect("reports serialise")
+            serde_json::to_string(&doc).expect("reports serialise")
         );
     } else {
         print!("{}", crate::report::barn_text(&report, a.runs, a.seed));
+        for c in &comparisons {
+            print!("{}", crate::report::barn_comparison_text(c));
+        }
     }
     Ok(())
 }

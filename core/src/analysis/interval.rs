@@ -116,6 +116,29 @@ pub fn mean_diff_ci95(a: &[f64], b: &[f64], seed: u64) -> Result<(f64, f64), Sta
     Ok(percentile_interval(stats))
 }
 
+/// A 95% percentile bootstrap interval for Spearman's correlation of paired
+/// samples, resampling the pairs ([`RESAMPLES`] times, from `seed`); resamples
+/// whose correlation is undefined (a constant sample) are left out. `None`
+/// when fewer than two pairs or no resample has a correlation.
+pub fn spearman_ci95(x: &[f64], y: &[f64], seed: u64) -> Option<(f64, f64)> {
+    if x.len() != y.len() || x.len() < 2 {
+        return None;
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let (mut rx, mut ry) = (vec![0.0; x.len()], vec![0.0; x.len()]);
+    let stats: Vec<f64> = (0..RESAMPLES)
+        .filter_map(|_| {
+            for k in 0..x.len() {
+                let i = rng.random_range(0..x.len());
+                rx[k] = x[i];
+                ry[k] = y[i];
+            }
+            super::rank::spearman(&rx, &ry)
+        })
+        .collect();
+    (!stats.is_empty()).then(|| percentile_interval(stats))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

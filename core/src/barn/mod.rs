@@ -9,6 +9,8 @@
 //! over BARN worlds by those rules and tallies what the BARN Challenge reports.
 //! Pure: bytes and worlds in, numbers out (the CLI reads the directory).
 
+pub mod compare;
+
 use crate::experiment::{Experiment, ExperimentError};
 use crate::geometry::{dist, polyline_length, Point};
 use crate::run::{Outcome, Params, RunRecord};
