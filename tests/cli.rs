@@ -361,6 +361,24 @@ fn reproduce_over_several_seeds_reports_verdict_stability() {
     );
 }
 
+/// A temp dir holding BARN's layout (`worlds/`, `path_files/`) with the
+/// worlds `indices` of `shared` copied in.
+fn barn_subset(shared: &std::path::Path, indices: &[i64], tag: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("pathlab-{tag}-{}", std::process::id()));
+    for sub in ["worlds", "path_files"] {
+        std::fs::create_dir_all(dir.join(sub)).unwrap();
+    }
+    for n in indices {
+        for (sub, file) in [
+            ("worlds", format!("world_{n}.world")),
+            ("path_files", format!("path_{n}.npy")),
+        ] {
+            std::fs::copy(shared.join(sub).join(&file), dir.join(sub).join(&file)).unwrap();
+        }
+    }
+    dir
+}
+
 /// `pathlab benchmark barn DIR` on two BARN worlds from `../shared/data/barn/`
 /// (copied into a temp dir): the JSON is the library's `barn::benchmark` of the
 /// same worlds, scores follow BARN's formula, and a bad directory is named.
@@ -374,18 +392,7 @@ fn benchmark_barn_scores_by_barns_rules() {
         );
         return;
     }
-    let dir = std::env::temp_dir().join(format!("pathlab-barn-{}", std::process::id()));
-    for sub in ["worlds", "path_files"] {
-        std::fs::create_dir_all(dir.join(sub)).unwrap();
-    }
-    for n in [3, 297] {
-        for (sub, file) in [
-            ("worlds", format!("world_{n}.world")),
-            ("path_files", format!("path_{n}.npy")),
-        ] {
-            std::fs::copy(shared.join(sub).join(&file), dir.join(sub).join(&file)).unwrap();
-        }
-    }
+    let dir = barn_subset(&shared, &[3, 297], "barn");
     let d = dir.to_str().unwrap();
     let (code, out, err) = pathlab(&[
         "benchmark",
@@ -696,4 +703,118 @@ fn ros_maps_import_as_their_generator_drew_them() {
         "{err}"
     );
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `pathlab benchmark barn DIR --compare [PLANNER=]FILE` on two of BARN's
+/// calibration worlds (`../shared/data/barn-calibration/`, copied into a temp
+/// dir) against the published DWA file: the published side's figures are the
+/// file's own lines for those worlds (counted here from the text), its scores
+/// recomputed on the 2 t_opt scale, the other 23 worlds named as not run; a
+/// malformed file is refused before any run, naming its line.
+#[test]
+fn benchmark_barn_compares_with_a_published_per_run_file() {
+    let shared =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/barn-calibration");
+    if !shared.exists() {
+        eprintln!(
+            "SKIPPED: {} is absent (outside data lives in ../shared/)",
+            shared.display()
+        );
+        return;
+    }
+    let indices = [36, 204];
+    let dir = barn_subset(&shared, &indices, "barn-compare");
+    let published = shared.join("results/dwa.txt");
+    let spec = format!("astar={}", published.display());
+    let d = dir.to_str().unwrap();
+    let args = [
+        "benchmark",
+        "barn",
+        d,
+        "--robot",
+        "jackal",
+        "--runs",
+        "1",
+        "--planners",
+        "astar",
+    ];
+    let (code, out, err) = pathlab(&[&args[..], &["--compare", &spec, "--json"]].concat());
+    assert_eq!(code, 0, "{err}");
+    let doc: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let c = &doc["comparisons"][0];
+    assert_eq!(
+        (c["planner"].as_str(), c["published"].as_str()),
+        (Some("astar"), Some("dwa"))
+    );
+    // The file's lines for the two worlds, read here without pathlab.
+    let text = std::fs::read_to_string(&published).unwrap();
+    let lines: Vec<Vec<f64>> = text
+        .lines()
+        .map(|l| l.split_whitespace().map(|f| f.parse().unwrap()).collect())
+        .filter(|f: &Vec<f64>| indices.contains(&(f[0] as i64)))
+        .collect();
+    let overall = &c["overall"]["published"];
+    assert_eq!(overall["runs"].as_u64(), Some(lines.len() as u64));
+    let success = lines.iter().filter(|f| f[1] == 1.0).count() as f64 / lines.len() as f64;
+    assert!((overall["success"].as_f64().unwrap() - success).abs() < 1e-12);
+    // Scores on the 2 t_opt scale from each line's time: t_opt is the
+    // reference path (start, cells, goal) at 2 m/s.
+    let mut total = 0.0;
+    for f in &lines {
+        let n = f[0] as i64;
+        let bytes = std::fs::read(shared.join(format!("path_files/path_{n}.npy"))).unwrap();
+        let cells = pathlab_core::barn::read_npy_pairs(&bytes).unwrap();
+        let mut points = vec![[-2.25, 3.0]];
+        points.extend(cells.iter().map(|c| {
+            [
+                c[0] as f64 * 0.15 - 0.075 - 4.5,
+                c[1] as f64 * 0.15 + 0.075 + 5.0,
+            ]
+        }));
+        points.push([-2.25, 13.0]);
+        let length: f64 = points
+            .windows(2)
+            .map(|p| (p[1][0] - p[0][0]).hypot(p[1][1] - p[0][1]))
+            .sum();
+        let t_opt = length / 2.0;
+        if f[1] == 1.0 {
+            total += t_opt / f[4].clamp(2.0 * t_opt, 8.0 * t_opt);
+        }
+    }
+    let score = overall["mean_score"].as_f64().unwrap();
+    assert!((score - total / lines.len() as f64).abs() < 1e-9, "{score}");
+    assert_eq!(c["unmatched_worlds"].as_array().unwrap().len(), 23);
+    assert_eq!(c["worlds"].as_array().unwrap().len(), 2);
+    assert!(c["success_rank"]["worlds"].as_u64() == Some(2));
+    // The text and the page.
+    let html = dir.join("compare.html");
+    let html_arg = html.to_str().unwrap().to_string();
+    let (code, text, err) =
+        pathlab(&[&args[..], &["--compare", &spec, "--html", &html_arg]].concat());
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        text.contains("pathlab astar beside dwa") && text.contains("Spearman of per-world success"),
+        "{text}"
+    );
+    let page = std::fs::read_to_string(&html).unwrap();
+    assert!(
+        page.contains("<section class=\"barn-compare\">")
+            && page.contains("(Gazebo) and pathlab astar")
+    );
+    // A malformed line, and a planner that did not run.
+    let bad = dir.join("bad.txt");
+    std::fs::write(&bad, "36 1 0 0 20.0 0.2\n36 yes 0 0 20.0 0.2\n").unwrap();
+    let (code, _, err) = pathlab(&[&args[..], &["--compare", bad.to_str().unwrap()]].concat());
+    assert_eq!(code, 1);
+    assert!(err.contains("line 2") && err.contains("\"yes\""), "{err}");
+    let (code, _, err) = pathlab(
+        &[
+            &args[..],
+            &["--compare", &format!("dwa={}", published.display())],
+        ]
+        .concat(),
+    );
+    assert_eq!(code, 1);
+    assert!(err.contains("\"dwa\" is not among --planners"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
 }

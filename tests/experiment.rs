@@ -22,7 +22,12 @@ fn worlds() -> Vec<World> {
 /// it does not meet 5% on Easy (see the README).
 #[test]
 fn every_planner_reaches_every_goal_and_psofs_plus_is_near_the_oracle() {
-    let planners: Vec<String> = pathlab_core::planners::names().map(String::from).collect();
+    // Every planner but `dwa`, BARN's move_base stack: it is the Jackal's, held
+    // to Gazebo on BARN's worlds (core/tests/outside_data.rs, README "BARN").
+    let planners: Vec<String> = pathlab_core::planners::names()
+        .filter(|p| *p != "dwa")
+        .map(String::from)
+        .collect();
     let exp = Experiment {
         worlds: worlds(),
         planners: planners.clone(),

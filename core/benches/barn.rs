@@ -5,7 +5,8 @@
 //!   brute-force cast of every beam against every shape;
 //! - the exact clearance of a path (`metrics::clearance`);
 //! - the oracle's exact tangent graph (`visibility::shortest_path`);
-//! - one whole Jackal run of PSOFS.
+//! - one whole Jackal run of PSOFS, and one of `dwa` (BARN's move_base stack)
+//!   by BARN's rules, whose simulated time the bench prints.
 //!
 //! Run with `cargo bench --bench barn`; the README records the medians. Without
 //! `../shared/data/barn/` it says so and measures nothing.
@@ -115,6 +116,18 @@ fn barn(c: &mut Criterion) {
     g.sample_size(10);
     g.bench_function("jackal_psofs_run", |b| {
         b.iter(|| black_box(execute(&world, "psofs", 1, 0, &params, Some(oracle.length))))
+    });
+    // BARN's baseline stack by BARN's rules: divide the simulated time printed
+    // here by the median to get how much faster than real time it runs.
+    let rules = pathlab_core::barn::rules(params.clone());
+    let dwa = execute(&world, "dwa", 1, 0, &rules, None).expect("dwa runs");
+    eprintln!(
+        "dwa in world_297: {} after {:.2} s simulated",
+        dwa.outcome.name(),
+        dwa.sim_time_s
+    );
+    g.bench_function("jackal_dwa_run", |b| {
+        b.iter(|| black_box(execute(&world, "dwa", 1, 0, &rules, None)))
     });
     g.finish();
 }

@@ -6,6 +6,15 @@
 //! 25 rad/s², commands dropped after 0.25 s; SPEC §5), which every planner may
 //! use (the `dwa` stack keeps its own 0.5 m/s and 1.57 rad/s, SPEC §8).
 //! Where SPEC is silent for the Jackal, the choices are named here:
+//! - latencies: a command acts 0.1 s after it is given and a scan reaches the
+//!   planner 0.1 s after it is taken (`command_latency`, `scan_latency`). In
+//!   ROS a scan waits for the next costmap update (20 Hz) and the controller
+//!   for the next cycle (20 Hz), and a command for the velocity controller's
+//!   next update: two or three periods of 50 ms each way. Calibrated on BARN's
+//!   25 calibration worlds against Gazebo's DWA runs (README "BARN"), this pair
+//!   came closest among 0, 0.1 and 0.2 s each, though within the run-to-run
+//!   noise of the others; the wheels' lag, slip and noise and the body margin
+//!   stay 0 (no setting tried moved the figures beyond that noise either);
 //! - the LiDAR's noise σ = 0.02 m: the UST-10LX's ±40 mm accuracy read as 2σ;
 //! - the disc planners (every planner but `dwa`) plan with a disc: safety
 //!   margin 0.05 m, not SPEC's 0.1 m padding as such. BARN pads the Jackal's
@@ -58,6 +67,8 @@ impl RobotProfile {
                 max_accel: 20.0,
                 max_turn_accel: 25.0,
                 command_timeout: 0.25,
+                command_latency: 0.1,
+                scan_latency: 0.1,
                 beams: 1081,
                 lidar_fov_deg: 270.0,
                 range_min: 0.06,

@@ -17,7 +17,7 @@ use crate::geometry::{dist, Point};
 use crate::metrics::{ExactMetrics, PaperMetrics, Scorer};
 use crate::param::ParamError;
 use crate::planners::{self, Control, ControlContext, PlanContext, PlannerConfig, PlannerStats};
-use crate::seed::{odometry_rng, run_rng, world_rng};
+use crate::seed::{odometry_rng, run_rng, wheel_rng, world_rng};
 use crate::sim::base::Base;
 use crate::sim::lidar::{self, Scan};
 use crate::sim::map::KnownMap;
@@ -217,6 +217,7 @@ fn execute_as(
     let mut rng = run_rng(seed, &world.name, stream, run_index);
     let mut world_noise = world_rng(seed, &world.name, run_index);
     let mut odometry_noise = odometry_rng(seed, &world.name, run_index);
+    let mut wheel_noise = wheel_rng(seed, &world.name, run_index);
     let odometry = Odometry::new(cfg);
     let mut map = KnownMap::new(&world.bounds, cfg);
     let heading = (world.goal[1] - world.start[1]).atan2(world.goal[0] - world.start[0]);
@@ -244,9 +245,15 @@ fn execute_as(
         let here = believed.position();
         let truth = robot.position();
         if stats.steps % steps_per_scan == 0 {
-            let mut scan = lidar.scan(truth, robot.theta, &mut world_noise);
+            let mount = |p: Point, theta: f64| {
+                [
+                    p[0] + cfg.lidar_offset * theta.cos(),
+                    p[1] + cfg.lidar_offset * theta.sin(),
+                ]
+            };
+            let mut scan = lidar.scan(mount(truth, robot.theta), robot.theta, &mut world_noise);
             if odometry.is_some() {
-                scan = scan.seen_from(here, believed.theta);
+                scan = scan.seen_from(mount(here, believed.theta), believed.theta);
             }
             stats.scans += 1;
             trajectory.push([t, robot.x, robot.y, robot.theta]);
@@ -336,7 +343,7 @@ fn execute_as(
             base.command(stats.steps, v, w, cfg);
         }
         let before = robot;
-        base.step(&mut robot, stats.steps, cfg);
+        base.step(&mut robot, stats.steps, cfg, &mut wheel_noise);
         match &odometry {
             Some(o) => o.update(&mut believed, &before, &robot, &mut odometry_noise),
             None => believed = robot,

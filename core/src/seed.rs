@@ -102,6 +102,19 @@ pub fn odometry_rng(seed: u64, world: &str, run_index: u32) -> RunRng {
     ]))
 }
 
+/// The run's wheel noise stream (`sim.wheel_noise`): like [`odometry_rng`],
+/// shared by every planner's run `run_index` in `world` and apart from the
+/// other streams.
+pub fn wheel_rng(seed: u64, world: &str, run_index: u32) -> RunRng {
+    // Tag length 3: unlike every other stream's.
+    ChaCha8Rng::from_seed(seed_bytes(&[
+        b"whl",
+        &seed.to_le_bytes(),
+        world.as_bytes(),
+        &run_index.to_le_bytes(),
+    ]))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

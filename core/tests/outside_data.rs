@@ -485,3 +485,42 @@ fn barn_reference_paths_read_as_numpy_reads_them() {
         assert!(t > 5.0 && t < 10.0, "{f:?}: t_opt {t}");
     }
 }
+
+/// BARN's baseline stack (`dwa`, SPEC §8) on a calibration world
+/// (`../shared/data/barn-calibration/`, world_36, whose reference path is
+/// nearly straight and where Gazebo's DWA succeeds in all ten published runs)
+/// by BARN's rules with the Jackal: it reaches the goal, never faster than
+/// DWA's 0.5 m/s between two scans, so in no less than the 9 m it must cover
+/// at that speed, and the Jackal's rectangle touched nothing.
+#[test]
+fn barns_dwa_stack_drives_a_calibration_world() {
+    use pathlab_core::barn::{read_npy_pairs, reference_path, rules};
+    let Some(dir) = shared_data("barn-calibration") else {
+        return;
+    };
+    let text = std::fs::read_to_string(dir.join("worlds/world_36.world")).unwrap();
+    let options = SdfOptions {
+        name: Some("world_36".into()),
+        preset: Some(pathlab_core::import::sdf::Preset::Barn),
+        ..Default::default()
+    };
+    let mut world = import_sdf(&text, &options).unwrap();
+    let cells =
+        read_npy_pairs(&std::fs::read(dir.join("path_files/path_36.npy")).unwrap()).unwrap();
+    world.reference_path = reference_path(&cells, world.start, world.goal);
+    let params = rules(pathlab_core::profile::RobotProfile::Jackal.params());
+    let run = pathlab_core::run::execute(&world, "dwa", 1, 0, &params, None).unwrap();
+    assert_eq!(
+        run.outcome,
+        pathlab_core::run::Outcome::Reached,
+        "{:?}",
+        run.stats
+    );
+    assert!(run.sim_time_s >= 9.0 / 0.5, "{} s", run.sim_time_s);
+    for pair in run.trajectory.windows(2) {
+        let (a, b) = (pair[0], pair[1]);
+        let speed = (b[1] - a[1]).hypot(b[2] - a[2]) / (b[0] - a[0]);
+        assert!(speed <= 0.5 + 1e-6, "{speed} m/s at t = {}", a[0]);
+    }
+    assert!(run.stats.planner.grid_searches > 100, "{:?}", run.stats);
+}

@@ -178,6 +178,20 @@ mod tests {
     /// `{"worlds":["medium"],"planners":["psod"],"runs":2,"seed":5}`.
     const OLD: &str = include_str!("../../tests/fixtures/stored-specs-v1.jsonl");
 
+    /// Simulation fields added after the fixture was stored (issue 22).
+    const ADDED_SINCE_FIXTURE: &[&str] = &[
+        "footprint_length",
+        "footprint_width",
+        "body_margin",
+        "command_latency",
+        "command_timeout",
+        "velocity_lag",
+        "scan_latency",
+        "lidar_offset",
+        "turn_slip",
+        "wheel_noise",
+    ];
+
     #[test]
     fn specs_stored_before_the_format_key_read_back_as_submitted() {
         let mut lines = OLD.lines();
@@ -187,10 +201,15 @@ mod tests {
         assert_eq!((jackal.runs, jackal.priority), (3, 7));
         assert_eq!(jackal.seeds.as_deref(), Some(&[4, 9][..]));
         assert_eq!(jackal.robot, RobotProfile::Jackal);
+        // Every stored value as stored (the Jackal's figures of the day), and
+        // the parameters added since (its rectangle, latencies...) today's.
         let mut expected = RobotProfile::Jackal.params();
         expected.sim.max_speed = 0.4;
         expected.sim.safety_margin = 0.07;
         expected.planner.population = 25;
+        expected.sim.max_turn_rate = 1.57;
+        expected.sim.max_accel = 2.0;
+        expected.sim.max_turn_accel = 4.0;
         assert_eq!(jackal.params, expected);
         let burger = decode(lines.next().unwrap()).unwrap();
         assert_eq!((burger.seed, burger.runs, burger.priority), (5, 2, 0));
@@ -206,6 +225,11 @@ mod tests {
             let mut new: Value = serde_json::from_str(&encode(&spec)).unwrap();
             assert_eq!(new["format"], FORMAT);
             new.as_object_mut().unwrap().remove("format");
+            // The fields added since the fixture was stored are written now too.
+            let sim = new["params"]["sim"].as_object_mut().unwrap();
+            for added in ADDED_SINCE_FIXTURE {
+                assert!(sim.remove(*added).is_some(), "{added} is not written");
+            }
             // Every parameter name stored then is one written now: a field renamed
             // without its line in SIM_NAMES / PLANNER_NAMES fails here.
             assert_eq!(new, old);

@@ -75,11 +75,12 @@ def _cheapen_body(body):
         _cheapen(params.get("planner"), PLANNER_CEILINGS, {})
     # Without a time limit a run may take the default 600 s of simulated time in a
     # large world the fuzzer made up; 20 s is plenty for every built-in world.
-    if "params" not in body:
+    # (An explicit null is the defaults too, and is treated as absent.)
+    if body.get("params") is None:
         body["params"] = {}
     params = body["params"]
     if isinstance(params, dict):
-        if "sim" not in params:
+        if params.get("sim") is None:
             params["sim"] = {}
         sim = params["sim"]
         if isinstance(sim, dict) and "time_limit" not in sim:

@@ -498,3 +498,83 @@ impl MoveBase {
         self.controller.rollouts
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A scan of posts all around the robot at `radius`.
+    fn ring(radius: f64) -> Scan {
+        let beams = 720;
+        let directions: Vec<Point> = (0..beams)
+            .map(|k| {
+                let a = f64::from(k) * std::f64::consts::TAU / f64::from(beams);
+                [a.cos(), a.sin()]
+            })
+            .collect();
+        Scan {
+            origin: [0.0, 0.0],
+            heading: 0.0,
+            full_circle: true,
+            ranges: vec![Some(radius); directions.len()],
+            directions,
+        }
+    }
+
+    /// In the open the stack plans, controls and drives toward the goal at
+    /// DWA's top speed.
+    #[test]
+    fn in_the_open_it_drives_to_the_goal() {
+        let mut stack = MoveBase::new(MoveBaseConfig::default(), [0.0, 0.0], [5.0, 0.0]);
+        let empty = Scan {
+            ranges: vec![None; 720],
+            ..ring(1.0)
+        };
+        let mut robot = Robot::at([0.0, 0.0], 0.0);
+        let sim = crate::sim::SimConfig::default();
+        let mut fastest: f64 = 0.0;
+        for k in 0..100 {
+            stack.observe(&empty);
+            if let Command::Velocity(v, w) = stack.step(&robot, f64::from(k) * 0.05) {
+                fastest = fastest.max(v);
+                let cfg = crate::sim::SimConfig {
+                    max_speed: 2.0,
+                    max_accel: 20.0,
+                    max_turn_rate: 4.0,
+                    max_turn_accel: 25.0,
+                    ..sim.clone()
+                };
+                robot.step(v, w, &cfg);
+            }
+        }
+        assert_eq!(stack.state(), State::Controlling);
+        assert!((fastest - 0.5).abs() < 1e-9, "{fastest}");
+        assert!(robot.x > 2.0 && robot.y.abs() < 0.2, "{robot:?}");
+    }
+
+    /// Walled in all around: no plan for the planner's patience, then the four
+    /// recovery behaviours in order (the rotations stop at once: the footprint
+    /// would touch the wall), then the goal is aborted.
+    #[test]
+    fn walled_in_it_recovers_then_aborts() {
+        let mut stack = MoveBase::new(MoveBaseConfig::default(), [0.0, 0.0], [5.0, 0.0]);
+        let robot = Robot::at([0.0, 0.0], 0.0);
+        let scan = ring(0.35);
+        let mut aborted_at = None;
+        for k in 0..1000 {
+            stack.observe(&scan);
+            let t = f64::from(k) * 0.05;
+            if stack.step(&robot, t) == Command::Aborted {
+                aborted_at = Some(t);
+                break;
+            }
+            if t < 5.0 {
+                assert_eq!(stack.state(), State::Planning, "at {t}");
+            }
+        }
+        let t = aborted_at.expect("the stack never gave up");
+        assert!(t > 5.0 && t < 6.0, "aborted at {t}");
+        assert_eq!(stack.stats.recoveries, 4);
+        assert!(stack.stats.plans == 0 && stack.stats.failed_plans > 90);
+    }
+}

@@ -16,11 +16,11 @@ use super::costmap::{Costmap, INSCRIBED, NO_INFORMATION};
 use crate::geometry::Point;
 
 /// The cost of a free cell.
-pub const NEUTRAL: f32 = 50.0;
+pub const NEUTRAL: u8 = 50;
 /// The share of a costmap cost a cell adds.
 pub const FACTOR: f32 = 0.8;
 /// A wall.
-pub const OBSTACLE: f32 = 254.0;
+pub const OBSTACLE: u8 = 254;
 /// The potential of a cell not reached.
 const POT_HIGH: f32 = 1.0e10;
 /// Cells along each edge that are walls.
@@ -35,7 +35,11 @@ type PlanKey = (usize, usize, u64);
 #[derive(Clone, Debug, Default)]
 pub struct NavFn {
     n: usize,
-    cost: Vec<f32>,
+    /// navfn's cell costs, whole numbers as navfn keeps them (a byte each).
+    cost: Vec<u8>,
+    current: Vec<usize>,
+    next: Vec<usize>,
+    over: Vec<usize>,
     pot: Vec<f32>,
     pending: Vec<bool>,
     touched: Vec<usize>,
@@ -66,6 +70,12 @@ impl NavFn {
         let n = map.cells;
         let (sx, sy) = map.cell_of(start)?;
         let (gx, gy) = map.cell_of(goal)?;
+        // On the map's edge rows navfn's walls are everywhere around: no plan
+        // (and no neighbour lookups past the edge).
+        let inner = |x: usize, y: usize| x >= 1 && y >= 1 && x + 1 < n && y + 1 < n;
+        if !inner(sx, sy) || !inner(gx, gy) {
+            return None;
+        }
         let key = (sy * n + sx, gy * n + gx, map.version());
         self.expanded = 0;
         if let Some((k, plan)) = &self.last {
@@ -163,9 +173,10 @@ impl NavFn {
                 } else {
                     let c = costs[i];
                     if c < INSCRIBED {
-                        (NEUTRAL + FACTOR * f32::from(c)).min(OBSTACLE - 1.0)
+                        // Truncated to a whole cost, as navfn stores it.
+                        ((f32::from(NEUTRAL) + FACTOR * f32::from(c)) as u8).min(OBSTACLE - 1)
                     } else if c == NO_INFORMATION && allow_unknown {
-                        OBSTACLE - 1.0
+                        OBSTACLE - 1
                     } else {
                         OBSTACLE
                     }
@@ -178,27 +189,33 @@ impl NavFn {
     /// left to spread).
     fn propagate(&mut self, from: usize, until: usize) {
         let n = self.n;
-        let mut current: Vec<usize> = Vec::new();
-        let mut next: Vec<usize> = Vec::new();
-        let mut over: Vec<usize> = Vec::new();
+        let mut current = std::mem::take(&mut self.current);
+        let mut next = std::mem::take(&mut self.next);
+        let mut over = std::mem::take(&mut self.over);
+        current.clear();
+        next.clear();
+        over.clear();
         self.pot[from] = 0.0;
         self.touched.push(from);
         for k in [from - 1, from + 1, from - n, from + n] {
             self.push(k, &mut current);
         }
-        let increment = 2.0 * NEUTRAL;
-        let mut threshold = OBSTACLE;
+        let increment = 2.0 * f32::from(NEUTRAL);
+        let mut threshold = f32::from(OBSTACLE);
         let mut expanded = 0;
         let max_cycles = (n * n / 20).max(2 * n);
         for _ in 0..max_cycles {
             if current.is_empty() && over.is_empty() {
                 break;
             }
-            for i in std::mem::take(&mut current) {
+            for &i in &current {
                 self.pending[i] = false;
+            }
+            for &i in &current {
                 expanded += 1;
                 self.update(i, threshold, &mut next, &mut over);
             }
+            current.clear();
             std::mem::swap(&mut current, &mut next);
             if current.is_empty() {
                 threshold += increment;
@@ -209,6 +226,9 @@ impl NavFn {
             }
         }
         self.expanded = expanded;
+        self.current = current;
+        self.next = next;
+        self.over = over;
     }
 
     #[inline]
@@ -224,10 +244,10 @@ impl NavFn {
     #[inline]
     fn update(&mut self, i: usize, threshold: f32, next: &mut Vec<usize>, over: &mut Vec<usize>) {
         let n = self.n;
-        let h = self.cost[i];
-        if h >= OBSTACLE {
+        if self.cost[i] >= OBSTACLE {
             return;
         }
+        let h = f32::from(self.cost[i]);
         let (l, r, u, d) = (
             self.pot[i - 1],
             self.pot[i + 1],
@@ -256,8 +276,8 @@ impl NavFn {
         self.pot[i] = pot;
         let into = if pot < threshold { next } else { over };
         let inv_sqrt2 = std::f32::consts::FRAC_1_SQRT_2;
-        for k in [i - 1, i + 1, i - n, i + n] {
-            if self.pot[k] > pot + inv_sqrt2 * self.cost[k] {
+        for (k, neighbour) in [(i - 1, l), (i + 1, r), (i - n, u), (i + n, d)] {
+            if neighbour > pot + inv_sqrt2 * f32::from(self.cost[k]) {
                 self.push(k, into);
             }
         }
@@ -317,7 +337,7 @@ impl NavFn {
         for _ in 0..max_steps {
             let (cx, cy) = (pos[0].round() as usize, pos[1].round() as usize);
             let nearest = cy * n + cx;
-            if nearest == to || self.pot[nearest] < NEUTRAL {
+            if nearest == to || self.pot[nearest] < f32::from(NEUTRAL) {
                 path.push(target);
                 return Some(path);
             }
@@ -418,6 +438,21 @@ mod tests {
                 crate::geometry::dist(*p, on) < 0.15,
                 "{p:?} strays from the line"
             );
+        }
+    }
+
+    /// A start or goal off the map, or on its edge, has no plan (and no panic).
+    #[test]
+    fn the_edge_has_no_plan() {
+        let mut nav = NavFn::new();
+        let m = map();
+        for (a, b) in [
+            ([-4.99, 0.0], [3.0, 0.0]),
+            ([0.0, 0.0], [4.99, 4.99]),
+            ([0.0, 0.0], [7.0, 0.0]),
+            ([-4.8, 0.0], [3.0, 0.0]),
+        ] {
+            assert_eq!(nav.plan(&m, a, b, true), None, "{a:?} -> {b:?}");
         }
     }
 

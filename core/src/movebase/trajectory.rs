@@ -17,7 +17,6 @@
 use super::costmap::{line_cells, oriented, Costmap, INSCRIBED, LETHAL, NO_INFORMATION};
 use crate::geometry::Point;
 use crate::sim::robot::wrap_angle;
-use std::collections::VecDeque;
 
 /// The local planner's parameters; the defaults are BARN's (SPEC §8).
 #[derive(Clone, Debug, PartialEq)]
@@ -110,7 +109,7 @@ pub struct TrajectoryPlanner {
     cfg: TrajectoryConfig,
     path_dist: Vec<u32>,
     goal_dist: Vec<u32>,
-    queue: VecDeque<usize>,
+    queue: Vec<usize>,
     marked: Vec<bool>,
     rotating_left: bool,
     rotating_right: bool,
@@ -130,7 +129,7 @@ impl TrajectoryPlanner {
             cfg,
             path_dist: Vec::new(),
             goal_dist: Vec::new(),
-            queue: VecDeque::new(),
+            queue: Vec::new(),
             marked: Vec::new(),
             rotating_left: false,
             rotating_right: false,
@@ -167,33 +166,51 @@ impl TrajectoryPlanner {
         if local.is_empty() {
             return None;
         }
-        self.distances(map, &local);
+        self.distances(map, &local, pose, vel[0]);
         let best = self.create_trajectories(map, pose, vel, footprint, goal);
         (best.cost >= 0.0).then_some([best.v, best.w])
     }
 
     /// Fills the path and goal distance grids (BFS, 4-connected, through cells
     /// below the inscribed cost).
-    fn distances(&mut self, map: &Costmap, local: &[(usize, usize)]) {
+    /// Fills the path and goal distance grids (BFS, 4-connected, through cells
+    /// below the inscribed cost) over the cells a trajectory of this step can
+    /// reach: each search stops once every cell of the square around the
+    /// robot that holds them all has its distance (exact there: a BFS settles
+    /// a cell when it first reaches it).
+    fn distances(&mut self, map: &Costmap, local: &[(usize, usize)], pose: [f64; 3], speed: f64) {
         let cells = map.cells * map.cells;
         let unreachable = cells as u32 + 1;
+        let c = &self.cfg;
+        let reach = speed.abs().max(c.max_vel_x.abs()).max(c.escape_vel.abs()) * c.sim_time
+            + c.heading_lookahead;
+        let r = (reach / map.resolution).ceil() as i64 + 2;
+        let (rx, ry) = map.cell_coords([pose[0], pose[1]]);
+        let last = map.cells as i64 - 1;
+        let square = [
+            (rx - r).clamp(0, last) as usize,
+            (ry - r).clamp(0, last) as usize,
+            (rx + r).clamp(0, last) as usize,
+            (ry + r).clamp(0, last) as usize,
+        ];
         self.path_dist.clear();
         self.path_dist.resize(cells, unreachable);
         self.goal_dist.clear();
         self.goal_dist.resize(cells, unreachable);
         let mut grid = std::mem::take(&mut self.path_dist);
-        self.bfs(map, local.iter().copied(), &mut grid);
+        self.bfs(map, local, square, &mut grid);
         self.path_dist = grid;
         let mut grid = std::mem::take(&mut self.goal_dist);
-        let last = *local.last().expect("non-empty");
-        self.bfs(map, std::iter::once(last), &mut grid);
+        let goal = [*local.last().expect("non-empty")];
+        self.bfs(map, &goal, square, &mut grid);
         self.goal_dist = grid;
     }
 
     fn bfs(
         &mut self,
         map: &Costmap,
-        seeds: impl Iterator<Item = (usize, usize)>,
+        seeds: &[(usize, usize)],
+        square: [usize; 4],
         grid: &mut [u32],
     ) {
         let n = map.cells;
@@ -201,48 +218,55 @@ impl TrajectoryPlanner {
         let mut marked = std::mem::take(&mut self.marked);
         marked.clear();
         marked.resize(n * n, false);
-        self.queue.clear();
-        for (x, y) in seeds {
+        let mut queue = std::mem::take(&mut self.queue);
+        queue.clear();
+        let [sx0, sy0, sx1, sy1] = square;
+        let in_square = |k: usize| {
+            let (x, y) = (k % n, k / n);
+            x >= sx0 && x <= sx1 && y >= sy0 && y <= sy1
+        };
+        let mut remaining = (sx1 - sx0 + 1) * (sy1 - sy0 + 1);
+        for &(x, y) in seeds {
             let i = y * n + x;
             grid[i] = 0;
             if !marked[i] {
                 marked[i] = true;
-                self.queue.push_back(i);
+                remaining -= usize::from(in_square(i));
+                queue.push(i);
             }
         }
         let costs = map.costs();
-        while let Some(i) = self.queue.pop_front() {
+        let mut head = 0;
+        while head < queue.len() && remaining > 0 {
+            let i = queue[head];
+            head += 1;
             let (x, y) = (i % n, i / n);
             let d = grid[i] + 1;
-            let mut visit = |k: usize| {
-                if marked[k] {
-                    return;
+            let neighbours = [
+                (x > 0, i.wrapping_sub(1)),
+                (x + 1 < n, i + 1),
+                (y > 0, i.wrapping_sub(n)),
+                (y + 1 < n, i + n),
+            ];
+            for (inside, k) in neighbours {
+                if !inside || marked[k] {
+                    continue;
                 }
                 marked[k] = true;
-                let c = costs[k];
-                if c == LETHAL || c == INSCRIBED || c == NO_INFORMATION {
+                remaining -= usize::from(in_square(k));
+                if costs[k] >= INSCRIBED {
+                    // Inscribed, lethal or unknown: a wall to the distances.
                     grid[k] = obstacle;
-                    return;
+                    continue;
                 }
                 if d < grid[k] {
                     grid[k] = d;
                 }
-                self.queue.push_back(k);
-            };
-            if x > 0 {
-                visit(i - 1);
-            }
-            if x + 1 < n {
-                visit(i + 1);
-            }
-            if y > 0 {
-                visit(i - n);
-            }
-            if y + 1 < n {
-                visit(i + n);
+                queue.push(k);
             }
         }
         self.marked = marked;
+        self.queue = queue;
     }
 
     fn create_trajectories(

@@ -2,11 +2,15 @@
 //! wheels: a command acts `command_latency` after it is given, the wheels stop
 //! when none has come for `command_timeout`, and they follow the command with a
 //! first-order lag `velocity_lag`, within the acceleration and speed limits
-//! ([`Robot::step`]). With every one of these 0 (the Burger's defaults) a
-//! command goes straight to [`Robot::step`], as it always did.
+//! ([`Robot::step`]); the turn the robot makes is `1 - turn_slip` of the one
+//! asked, and `wheel_noise` scatters both velocities a little each step. With
+//! every one of these 0 (the Burger's defaults) a command goes straight to
+//! [`Robot::step`], as it always did.
 
 use super::robot::Robot;
 use super::SimConfig;
+use crate::seed::RunRng;
+use rand_distr::{Distribution, Normal};
 use std::collections::VecDeque;
 
 /// The velocity controller's state.
@@ -32,7 +36,7 @@ impl Base {
 
     /// Moves `robot` through the step `step` (of `cfg.dt`) under the commands
     /// that have reached the controller.
-    pub fn step(&mut self, robot: &mut Robot, step: u64, cfg: &SimConfig) {
+    pub fn step(&mut self, robot: &mut Robot, step: u64, cfg: &SimConfig, noise: &mut RunRng) {
         while self.pending.front().is_some_and(|&(at, _, _)| at <= step) {
             let (at, v, w) = self.pending.pop_front().expect("checked");
             self.current = Some((v, w, at));
@@ -49,6 +53,14 @@ impl Base {
             }
             None => (0.0, 0.0),
         };
+        if cfg.turn_slip > 0.0 {
+            w *= 1.0 - cfg.turn_slip;
+        }
+        if cfg.wheel_noise > 0.0 {
+            let n = Normal::new(0.0, cfg.wheel_noise).expect("validated: finite, >= 0");
+            v *= 1.0 + n.sample(noise);
+            w *= 1.0 + n.sample(noise);
+        }
         if cfg.velocity_lag > 0.0 {
             let k = 1.0 - (-cfg.dt / cfg.velocity_lag).exp();
             v = robot.v + k * (v - robot.v);
@@ -68,11 +80,12 @@ mod tests {
     #[test]
     fn latency_delays_and_timeout_stops() {
         let mut cfg = SimConfig::default();
+        let mut noise = crate::seed::wheel_rng(1, "w", 0);
         let (mut a, mut b) = (Robot::at([0.0, 0.0], 0.0), Robot::at([0.0, 0.0], 0.0));
         let mut base = Base::new();
         for k in 0..20 {
             base.command(k, 0.2, 0.5, &cfg);
-            base.step(&mut a, k, &cfg);
+            base.step(&mut a, k, &cfg, &mut noise);
             b.step(0.2, 0.5, &cfg);
         }
         assert_eq!(a, b);
@@ -81,13 +94,13 @@ mod tests {
         let mut r = Robot::at([0.0, 0.0], 0.0);
         let mut base = Base::new();
         base.command(0, 0.2, 0.0, &cfg);
-        base.step(&mut r, 0, &cfg);
-        base.step(&mut r, 1, &cfg);
+        base.step(&mut r, 0, &cfg, &mut noise);
+        base.step(&mut r, 1, &cfg, &mut noise);
         assert_eq!(r.v, 0.0, "moved before the command arrived");
-        base.step(&mut r, 2, &cfg);
+        base.step(&mut r, 2, &cfg, &mut noise);
         assert!(r.v > 0.0);
         for k in 3..20 {
-            base.step(&mut r, k, &cfg);
+            base.step(&mut r, k, &cfg, &mut noise);
         }
         assert_eq!(r.v, 0.0, "still moving 0.85 s after the last command");
     }

@@ -28,12 +28,13 @@ pub enum Body {
 
 impl Body {
     /// The body `cfg` describes: a rectangle when `footprint_length` and
-    /// `footprint_width` are set, else the disc of radius `footprint`.
+    /// `footprint_width` are set (grown by `body_margin` on every side), else
+    /// the disc of radius `footprint`.
     pub fn of(cfg: &SimConfig) -> Body {
         if cfg.footprint_length > 0.0 && cfg.footprint_width > 0.0 {
             Body::Rect {
-                half_length: 0.5 * cfg.footprint_length,
-                half_width: 0.5 * cfg.footprint_width,
+                half_length: 0.5 * cfg.footprint_length + cfg.body_margin,
+                half_width: 0.5 * cfg.footprint_width + cfg.body_margin,
             }
         } else {
             Body::Disc(cfg.footprint)

@@ -147,6 +147,11 @@ pub struct SimConfig {
     /// Width of the robot's body across its heading (m); see `footprint_length`.
     #[cfg_attr(feature = "schema", schema(minimum = 0.0, maximum = 10.0))]
     pub footprint_width: f64,
+    /// How far the body that collides reaches beyond the rectangle on every
+    /// side (m): what a robot's bumpers and wheels add to its navigation
+    /// footprint. 0 (the default): the rectangle itself. Planners never see it.
+    #[cfg_attr(feature = "schema", schema(minimum = 0.0, maximum = 1.0))]
+    pub body_margin: f64,
     /// Time from a velocity command to the robot's controller acting on it (s);
     /// 0 (the default): at once. Rounded to whole steps of `dt`.
     #[cfg_attr(feature = "schema", schema(minimum = 0.0, maximum = 10.0))]
@@ -163,6 +168,20 @@ pub struct SimConfig {
     /// once. Rounded to whole steps of `dt`.
     #[cfg_attr(feature = "schema", schema(minimum = 0.0, maximum = 10.0))]
     pub scan_latency: f64,
+    /// How far ahead of the robot's centre the LiDAR sits (m), along its
+    /// heading; 0 (the default): at the centre.
+    #[cfg_attr(feature = "schema", schema(minimum = 0.0, maximum = 1.0))]
+    pub lidar_offset: f64,
+    /// The share of a commanded turn rate the wheels lose to skidding (a
+    /// skid-steer robot turns less than its wheels say): the robot turns at
+    /// `(1 - turn_slip)` times what its controller asks. 0 (the default): none.
+    #[cfg_attr(feature = "schema", schema(minimum = 0.0, maximum = 0.9))]
+    pub turn_slip: f64,
+    /// Relative noise on the velocities the wheels reach each step (σ as a
+    /// fraction of the command, drawn from the run's wheel stream); 0 (the
+    /// default): none.
+    #[cfg_attr(feature = "schema", schema(minimum = 0.0, maximum = 1.0))]
+    pub wheel_noise: f64,
 }
 
 impl Default for SimConfig {
@@ -199,10 +218,14 @@ impl Default for SimConfig {
             odometry_turn_noise: 0.0,
             footprint_length: 0.0,
             footprint_width: 0.0,
+            body_margin: 0.0,
             command_latency: 0.0,
             command_timeout: 0.0,
             velocity_lag: 0.0,
             scan_latency: 0.0,
+            lidar_offset: 0.0,
+            turn_slip: 0.0,
+            wheel_noise: 0.0,
         }
     }
 }
@@ -275,10 +298,14 @@ impl SimConfig {
         for (name, v, max) in [
             ("footprint_length", self.footprint_length, 10.0),
             ("footprint_width", self.footprint_width, 10.0),
+            ("body_margin", self.body_margin, 1.0),
             ("command_latency", self.command_latency, 10.0),
             ("command_timeout", self.command_timeout, MAX_QUANTITY),
             ("velocity_lag", self.velocity_lag, 10.0),
             ("scan_latency", self.scan_latency, 10.0),
+            ("lidar_offset", self.lidar_offset, 1.0),
+            ("turn_slip", self.turn_slip, 0.9),
+            ("wheel_noise", self.wheel_noise, 1.0),
         ] {
             if !(v.is_finite() && (0.0..=max).contains(&v)) {
                 return Err(ParamError::invalid(format!(
