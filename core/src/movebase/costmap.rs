@@ -252,7 +252,13 @@ impl Costmap {
             let (ex, ey) = self.cell_coords(clipped);
             let n = self.cells as i64 - 1;
             let (ex, ey) = (ex.clamp(0, n), ey.clamp(0, n));
-            self.raytrace(sx as i64, sy as i64, ex, ey, max_cells, &mut lo, &mut hi);
+            self.raytrace(
+                (sx as i64, sy as i64),
+                (ex, ey),
+                max_cells,
+                &mut lo,
+                &mut hi,
+            );
         }
         let range2 = self.cfg.obstacle_range * self.cfg.obstacle_range;
         for (end, r) in ends {
@@ -358,64 +364,36 @@ impl Costmap {
         [x, y]
     }
 
-    /// Clears the cells on the line from (x0, y0) toward (x1, y1), at most
+    /// Clears the cells on the line from `from` toward `to`, at most
     /// `max_cells` long, both ends included (the end cell of a return is marked
     /// again afterwards).
-    #[allow(clippy::too_many_arguments)]
     fn raytrace(
         &mut self,
-        x0: i64,
-        y0: i64,
-        x1: i64,
-        y1: i64,
+        from: (i64, i64),
+        to: (i64, i64),
         max_cells: f64,
         lo: &mut [i64; 2],
         hi: &mut [i64; 2],
     ) {
-        let (dx, dy) = (x1 - x0, y1 - y0);
+        let (dx, dy) = (to.0 - from.0, to.1 - from.1);
         let length = (dx as f64).hypot(dy as f64);
         let scale = if length == 0.0 {
             1.0
         } else {
             (max_cells / length).min(1.0)
         };
+        // costmap_2d cuts the line along its major axis.
+        let steps = (scale * dx.abs().max(dy.abs()) as f64) as usize;
         let n = self.cells as i64;
-        let (ax, ay) = (dx.abs(), dy.abs());
-        let (sx, sy) = (dx.signum(), dy.signum());
-        let (mut x, mut y) = (x0, y0);
-        let clear = |s: &mut Self, x: i64, y: i64| {
+        let mut last = from;
+        for (x, y) in line_cells(from, to).take(steps + 1) {
             if x >= 0 && y >= 0 && x < n && y < n {
-                s.obstacles[(y * n + x) as usize] = FREE;
+                self.obstacles[(y * n + x) as usize] = FREE;
             }
-        };
-        if ax >= ay {
-            let steps = (scale * ax as f64) as i64;
-            let mut err = ax / 2;
-            for _ in 0..steps {
-                clear(self, x, y);
-                x += sx;
-                err += ay;
-                if err >= ax {
-                    y += sy;
-                    err -= ax;
-                }
-            }
-        } else {
-            let steps = (scale * ay as f64) as i64;
-            let mut err = ay / 2;
-            for _ in 0..steps {
-                clear(self, x, y);
-                y += sy;
-                err += ax;
-                if err >= ay {
-                    x += sx;
-                    err -= ay;
-                }
-            }
+            last = (x, y);
         }
-        clear(self, x, y);
-        *lo = [lo[0].min(x), lo[1].min(y)];
-        *hi = [hi[0].max(x), hi[1].max(y)];
+        *lo = [lo[0].min(last.0), lo[1].min(last.1)];
+        *hi = [hi[0].max(last.0), hi[1].max(last.1)];
     }
 
     /// Clears the obstacle cells under the footprint at `pose`; returns the

@@ -103,6 +103,14 @@ struct Scored {
     end: [f64; 3],
 }
 
+impl Scored {
+    /// Whether this trajectory is legal and cheaper than `best` (or `best` is
+    /// not legal).
+    fn beats(&self, best: &Scored) -> bool {
+        self.cost >= 0.0 && (self.cost < best.cost || best.cost < 0.0)
+    }
+}
+
 /// The planner's state between control steps.
 #[derive(Clone, Debug)]
 pub struct TrajectoryPlanner {
@@ -301,13 +309,13 @@ impl TrajectoryPlanner {
             let mut vx = min_vel_x;
             for _ in 0..vx_samples {
                 let t = self.trajectory(map, pose, vel, [vx, 0.0], footprint);
-                if t.cost >= 0.0 && (t.cost < best.cost || best.cost < 0.0) {
+                if t.beats(&best) {
                     best = t;
                 }
                 let mut vtheta = min_vel_theta;
                 for _ in 0..vtheta_samples.saturating_sub(1) {
                     let t = self.trajectory(map, pose, vel, [vx, vtheta], footprint);
-                    if t.cost >= 0.0 && (t.cost < best.cost || best.cost < 0.0) {
+                    if t.beats(&best) {
                         best = t;
                     }
                     vtheta += dvtheta;
