@@ -23,7 +23,9 @@ fn worlds() -> Vec<World> {
 #[test]
 fn every_planner_reaches_every_goal_and_psofs_plus_is_near_the_oracle() {
     // Every planner but `dwa`, BARN's move_base stack: it is the Jackal's, held
-    // to Gazebo on BARN's worlds (core/tests/outside_data.rs, README "BARN").
+    // to Gazebo on BARN's worlds (core/tests/outside_data.rs, README "BARN"),
+    // and stops at move_base's 0.25 m goal tolerance, looser than the
+    // Burger's 0.1 m (core/src/run.rs's tests).
     let planners: Vec<String> = pathlab_core::planners::names()
         .filter(|p| *p != "dwa")
         .map(String::from)

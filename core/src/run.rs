@@ -63,8 +63,10 @@ pub enum Outcome {
     Stuck,
     /// The planner knew no way to the goal.
     NoPath,
-    /// The robot stopped where it believed the goal was, and it was not there
-    /// (only with odometry noise: its believed pose had drifted).
+    /// The robot stopped where it believed the goal was, and it was not
+    /// within the goal tolerance: its believed pose had drifted (odometry
+    /// noise), or a steering planner's own tolerance is looser than the
+    /// run's (`dwa`'s 0.25 m against the Burger's 0.1 m).
     Missed,
 }
 
@@ -306,6 +308,13 @@ fn execute_as(
                 Control::Velocity(v, w) => base.command(stats.steps, v, w, cfg),
                 Control::Hold => {}
                 Control::Abort => break Outcome::NoPath,
+                Control::Arrived => {
+                    break if dist(truth, world.goal) <= cfg.goal_tolerance {
+                        Outcome::Reached
+                    } else {
+                        Outcome::Missed
+                    };
+                }
             }
             // The path of a steering planner: where it was every half metre.
             if path.last().is_none_or(|&last| dist(last, truth) >= 0.5) {
@@ -451,5 +460,20 @@ mod tests {
             outcomes.push(r.outcome);
         }
         assert!(outcomes.contains(&Outcome::Missed), "{outcomes:?}");
+    }
+
+    /// A steering planner's own goal tolerance ends the run, judged by the
+    /// run's: `dwa` stops at move_base's 0.25 m, so with the Burger's 0.1 m
+    /// its runs in the built-in worlds end `missed`, 0.15-0.25 m short.
+    #[test]
+    fn a_steering_planner_ends_the_run_by_its_own_tolerance() {
+        for name in ["easy", "hard"] {
+            let world = builtin(name).unwrap();
+            let r = execute(&world, "dwa", 1, 0, &Params::default(), None).unwrap();
+            let end = r.path.last().unwrap();
+            let off = dist(*end, world.goal);
+            assert_eq!(r.outcome, Outcome::Missed, "{name}: {off} m off");
+            assert!(off > 0.15 && off <= 0.25, "{name}: {off} m off");
+        }
     }
 }

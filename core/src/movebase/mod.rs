@@ -79,8 +79,6 @@ pub struct MoveBaseConfig {
     pub rotate_min_vel: f64,
     /// Angular acceleration of the rotation recovery (rad/s²).
     pub rotate_acc_lim: f64,
-    /// How close to the start heading a rotation recovery ends (rad).
-    pub yaw_goal_tolerance: f64,
     /// Heading step of the rotation recovery's collision check (rad).
     pub rotate_sim_granularity: f64,
     /// The local planner.
@@ -117,7 +115,6 @@ impl Default for MoveBaseConfig {
             rotate_max_vel: 1.57,
             rotate_min_vel: 0.314,
             rotate_acc_lim: 20.0,
-            yaw_goal_tolerance: 0.157,
             rotate_sim_granularity: 0.017,
             trajectory: TrajectoryConfig::default(),
         }
@@ -231,6 +228,7 @@ pub struct MoveBase {
     next_control: f64,
     scan: Option<Scan>,
     goal: Point,
+    goal_yaw: Option<f64>,
     /// Counters.
     pub stats: StackStats,
 }
@@ -244,6 +242,8 @@ pub enum Command {
     Nothing,
     /// The goal is aborted: every recovery ran and nothing helped.
     Aborted,
+    /// The local planner reports the goal reached (within its tolerances).
+    Reached,
 }
 
 impl MoveBase {
@@ -273,9 +273,17 @@ impl MoveBase {
             next_control: 0.0,
             scan: None,
             goal,
+            goal_yaw: None,
             stats: StackStats::default(),
             cfg,
         }
+    }
+
+    /// The stack with a heading at the goal (by default any heading will do:
+    /// pathlab's goals are points).
+    pub fn with_goal_yaw(mut self, yaw: f64) -> MoveBase {
+        self.goal_yaw = Some(yaw);
+        self
     }
 
     /// The state now.
@@ -376,13 +384,17 @@ impl MoveBase {
                 Command::Nothing
             }
             State::Controlling => {
-                let velocity = self.controller.best_velocity(
+                if self.controller.goal_reached() {
+                    return Command::Reached;
+                }
+                let velocity = self.controller.compute_velocity(
                     &self.local,
                     &self.plan,
                     pose,
                     [robot.v, robot.w],
                     &self.footprint,
                     self.goal,
+                    self.goal_yaw,
                 );
                 match velocity {
                     Some([v, w]) => {
@@ -455,14 +467,14 @@ impl MoveBase {
         let angle = pose[2];
         let left = if !rotation.got_180 {
             let to_180 = wrap_angle(rotation.start + PI - angle).abs();
-            if to_180 < self.cfg.yaw_goal_tolerance {
+            if to_180 < self.cfg.trajectory.yaw_goal_tolerance {
                 rotation.got_180 = true;
             }
             PI + to_180
         } else {
             wrap_angle(angle - rotation.start).abs()
         };
-        if rotation.got_180 && left <= self.cfg.yaw_goal_tolerance {
+        if rotation.got_180 && left <= self.cfg.trajectory.yaw_goal_tolerance {
             return self.end_rotation();
         }
         let mut sim = 0.0;
@@ -502,6 +514,7 @@ impl MoveBase {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::f64::consts::FRAC_PI_2;
 
     /// A scan of posts all around the robot at `radius`.
     fn ring(radius: f64) -> Scan {
@@ -550,6 +563,75 @@ mod tests {
         assert_eq!(stack.state(), State::Controlling);
         assert!((fastest - 0.5).abs() < 1e-9, "{fastest}");
         assert!(robot.x > 2.0 && robot.y.abs() < 0.2, "{robot:?}");
+    }
+
+    /// Drives `stack` in the open (no returns) with the Jackal's limits until
+    /// it reports the goal reached; the robot at that moment and every
+    /// command sent.
+    fn drive_to_goal(mut stack: MoveBase) -> (Robot, Vec<[f64; 2]>) {
+        let empty = Scan {
+            ranges: vec![None; 720],
+            ..ring(1.0)
+        };
+        let cfg = crate::sim::SimConfig {
+            max_speed: 2.0,
+            max_accel: 20.0,
+            max_turn_rate: 4.0,
+            max_turn_accel: 25.0,
+            ..crate::sim::SimConfig::default()
+        };
+        let mut robot = Robot::at([0.0, 0.0], 0.0);
+        let mut commands = Vec::new();
+        for k in 0..1000 {
+            stack.observe(&empty);
+            match stack.step(&robot, f64::from(k) * 0.05) {
+                Command::Velocity(v, w) => {
+                    commands.push([v, w]);
+                    robot.step(v, w, &cfg);
+                }
+                Command::Reached => return (robot, commands),
+                other => panic!("at step {k}: {other:?}"),
+            }
+        }
+        panic!("never reached: {robot:?}");
+    }
+
+    /// TrajectoryPlannerROS's goal check: with any heading allowed the stack
+    /// stops as soon as it is within `xy_goal_tolerance` (0.25 m: it does
+    /// not drive onto the point), its last command zero.
+    #[test]
+    fn it_stops_within_the_goal_tolerance() {
+        let stack = MoveBase::new(MoveBaseConfig::default(), [0.0, 0.0], [3.0, 0.0]);
+        let (robot, commands) = drive_to_goal(stack);
+        let off = (robot.x - 3.0).hypot(robot.y);
+        assert!(off <= 0.25 && off > 0.15, "stopped {off} m from the goal");
+        assert_eq!(commands.last(), Some(&[0.0, 0.0]));
+    }
+
+    /// With a heading at the goal it brakes, then turns in place (never
+    /// slower than `min_in_place_vel_theta`) until the heading is within
+    /// `yaw_goal_tolerance`.
+    #[test]
+    fn at_the_goal_it_turns_to_the_goal_heading() {
+        let stack = MoveBase::new(MoveBaseConfig::default(), [0.0, 0.0], [3.0, 0.0])
+            .with_goal_yaw(FRAC_PI_2);
+        let (robot, commands) = drive_to_goal(stack);
+        let off = (robot.x - 3.0).hypot(robot.y);
+        assert!(off <= 0.3, "stopped {off} m from the goal");
+        assert!(
+            wrap_angle(robot.theta - FRAC_PI_2).abs() <= 0.157,
+            "{robot:?}"
+        );
+        let turns: Vec<f64> = commands
+            .iter()
+            .filter(|c| c[0] == 0.0 && c[1] != 0.0)
+            .map(|c| c[1])
+            .collect();
+        assert!(turns.len() >= 5, "{commands:?}");
+        assert!(
+            turns.iter().all(|&w| (0.314..=1.57).contains(&w)),
+            "{turns:?}"
+        );
     }
 
     /// Walled in all around: no plan for the planner's patience, then the four

@@ -13,6 +13,12 @@
 //! when nothing is legal it backs up at `escape_vel`, and then does not drive
 //! forward again until it has moved `escape_reset_dist` or turned
 //! `escape_reset_theta`.
+//!
+//! Within `xy_goal_tolerance` of the goal (TrajectoryPlannerROS's goal
+//! check) it stops sampling: if the goal's heading is met it commands zero
+//! and reports the goal reached; else it brakes at the acceleration limits
+//! until stopped and then turns in place to the heading, each command tested
+//! for legality like a trajectory.
 
 use super::costmap::{line_cells, oriented, Costmap, INSCRIBED, LETHAL, NO_INFORMATION};
 use crate::geometry::Point;
@@ -63,6 +69,17 @@ pub struct TrajectoryConfig {
     pub escape_reset_dist: f64,
     /// Turn that ends an escape (rad).
     pub escape_reset_theta: f64,
+    /// Distance to the goal at which it counts as reached (m).
+    pub xy_goal_tolerance: f64,
+    /// Heading error at which the goal's heading counts as reached (rad).
+    pub yaw_goal_tolerance: f64,
+    /// Whether, once within `xy_goal_tolerance`, the position stays reached
+    /// while the robot turns to the goal's heading.
+    pub latch_xy_goal_tolerance: bool,
+    /// Below this speed the robot counts as stopped (m/s).
+    pub trans_stopped_vel: f64,
+    /// Below this turn rate the robot counts as stopped (rad/s).
+    pub rot_stopped_vel: f64,
 }
 
 impl Default for TrajectoryConfig {
@@ -89,6 +106,11 @@ impl Default for TrajectoryConfig {
             oscillation_reset_dist: 0.05,
             escape_reset_dist: 0.1,
             escape_reset_theta: 0.1,
+            xy_goal_tolerance: 0.25,
+            yaw_goal_tolerance: 0.157,
+            latch_xy_goal_tolerance: false,
+            trans_stopped_vel: 0.1,
+            rot_stopped_vel: 0.1,
         }
     }
 }
@@ -126,6 +148,9 @@ pub struct TrajectoryPlanner {
     prev: Point,
     escaping: bool,
     escape: [f64; 3],
+    xy_latched: bool,
+    rotating_to_goal: bool,
+    reached: bool,
     /// Trajectories simulated, over the run.
     pub rollouts: u64,
 }
@@ -146,6 +171,9 @@ impl TrajectoryPlanner {
             prev: [0.0, 0.0],
             escaping: false,
             escape: [0.0; 3],
+            xy_latched: false,
+            rotating_to_goal: false,
+            reached: false,
             rollouts: 0,
         }
     }
@@ -153,6 +181,91 @@ impl TrajectoryPlanner {
     /// The parameters.
     pub fn config(&self) -> &TrajectoryConfig {
         &self.cfg
+    }
+
+    /// Whether the last command was the goal's: within both tolerances.
+    pub fn goal_reached(&self) -> bool {
+        self.reached
+    }
+
+    /// The command for this control step (TrajectoryPlannerROS's
+    /// `computeVelocityCommands`): the goal check, then [`Self::best_velocity`].
+    /// `goal_yaw` is the goal's heading, `None` when any heading will do.
+    /// `None` when nothing legal was found.
+    #[allow(clippy::too_many_arguments)]
+    pub fn compute_velocity(
+        &mut self,
+        map: &Costmap,
+        plan: &[Point],
+        pose: [f64; 3],
+        vel: [f64; 2],
+        footprint: &[Point],
+        goal: Point,
+        goal_yaw: Option<f64>,
+    ) -> Option<[f64; 2]> {
+        let c = &self.cfg;
+        let goal_dist = (goal[0] - pose[0]).hypot(goal[1] - pose[1]);
+        if !(self.xy_latched || goal_dist <= c.xy_goal_tolerance) {
+            return self.best_velocity(map, plan, pose, vel, footprint, goal);
+        }
+        if c.latch_xy_goal_tolerance {
+            self.xy_latched = true;
+        }
+        let yaw_error = goal_yaw.map_or(0.0, |yaw| wrap_angle(yaw - pose[2]));
+        if yaw_error.abs() <= c.yaw_goal_tolerance {
+            self.rotating_to_goal = false;
+            self.xy_latched = false;
+            self.reached = true;
+            return Some([0.0, 0.0]);
+        }
+        let period = 1.0 / c.controller_frequency;
+        let stopped = vel[0].abs() <= c.trans_stopped_vel && vel[1].abs() <= c.rot_stopped_vel;
+        let target = if !self.rotating_to_goal && !stopped {
+            // Brake as hard as the limits allow.
+            let slower = |v: f64, acc: f64| v.signum() * (v.abs() - acc * period).max(0.0);
+            [slower(vel[0], c.acc_lim_x), slower(vel[1], c.acc_lim_theta)]
+        } else {
+            self.rotating_to_goal = true;
+            [0.0, self.turn_to_goal(yaw_error, vel[1])]
+        };
+        self.legal(map, pose, vel, target, footprint)
+            .then_some(target)
+    }
+
+    /// TrajectoryPlannerROS's `rotateToGoal`: a turn rate toward the heading
+    /// `yaw_error` away, within the window, slow enough to stop on it, and
+    /// never below `min_in_place_vel_theta`.
+    fn turn_to_goal(&self, yaw_error: f64, w: f64) -> f64 {
+        let c = &self.cfg;
+        let period = 1.0 / c.controller_frequency;
+        let in_place = |rate: f64| {
+            if rate > 0.0 {
+                rate.max(c.min_in_place_vel_theta).min(c.max_vel_theta)
+            } else {
+                rate.min(-c.min_in_place_vel_theta).max(-c.max_vel_theta)
+            }
+        };
+        let sample = in_place(yaw_error);
+        let (low, high) = (
+            w.abs() - c.acc_lim_theta * period,
+            w.abs() + c.acc_lim_theta * period,
+        );
+        let windowed = sample.abs().max(low).min(high);
+        let to_stop = (2.0 * c.acc_lim_theta * yaw_error.abs()).sqrt();
+        in_place(sample.signum() * windowed.min(to_stop))
+    }
+
+    /// Whether the command `target` keeps the footprint off lethal cells and
+    /// on the map for `sim_time` (the goal branch's `checkTrajectory`).
+    fn legal(
+        &mut self,
+        map: &Costmap,
+        pose: [f64; 3],
+        vel: [f64; 2],
+        target: [f64; 2],
+        footprint: &[Point],
+    ) -> bool {
+        self.simulate(map, pose, vel, target, footprint, false).cost >= 0.0
     }
 
     /// The velocity for this control step, or `None` when no trajectory is
@@ -416,6 +529,20 @@ impl TrajectoryPlanner {
         target: [f64; 2],
         footprint: &[Point],
     ) -> Scored {
+        self.simulate(map, pose, vel, target, footprint, true)
+    }
+
+    /// [`Self::trajectory`]; without `score`, only the footprint's legality
+    /// is tested (the cost is 0 when legal).
+    fn simulate(
+        &mut self,
+        map: &Costmap,
+        pose: [f64; 3],
+        vel: [f64; 2],
+        target: [f64; 2],
+        footprint: &[Point],
+        score: bool,
+    ) -> Scored {
         self.rollouts += 1;
         let c = &self.cfg;
         let steps = ((target[0].abs() * c.sim_time / c.sim_granularity)
@@ -442,17 +569,22 @@ impl TrajectoryPlanner {
                 return invalid(-1.0, [x, y, th]);
             };
             occ = occ.max(fp).max(f64::from(map.cost(cx, cy)));
-            let i = cy * map.cells + cx;
-            path_dist = self.path_dist[i];
-            goal_dist = self.goal_dist[i];
-            if path_dist >= impossible || goal_dist >= impossible {
-                return invalid(-2.0, [x, y, th]);
+            if score {
+                let i = cy * map.cells + cx;
+                path_dist = self.path_dist[i];
+                goal_dist = self.goal_dist[i];
+                if path_dist >= impossible || goal_dist >= impossible {
+                    return invalid(-2.0, [x, y, th]);
+                }
             }
             v = next_velocity(target[0], v, c.acc_lim_x, dt);
             w = next_velocity(target[1], w, c.acc_lim_theta, dt);
             x += v * th.cos() * dt;
             y += v * th.sin() * dt;
             th += w * dt;
+        }
+        if !score {
+            occ = 0.0;
         }
         let cost = scale
             * (c.pdist_scale * f64::from(path_dist)

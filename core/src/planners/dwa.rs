@@ -3,7 +3,10 @@
 //! ([`crate::movebase`]). The footprint is the robot's rectangle
 //! (`sim.footprint_length` x `sim.footprint_width`) when it has one, else a
 //! 16-sided polygon around the disc of radius `sim.footprint`; every other
-//! setting is SPEC §8's.
+//! setting is SPEC §8's. The stack ends the run itself when it holds the goal
+//! reached (0.25 m, any heading: pathlab's goals are points), judged by the
+//! run's `goal_tolerance`: within BARN's 1 m the run ends before; with the
+//! Burger's 0.1 m, `dwa` ends `missed`, as move_base configured so would.
 //!
 //! Counters: `decisions` counts control steps, `grid_searches` global plans,
 //! `expansions` NavFn's cells, `fallbacks` control steps with no legal
@@ -96,6 +99,7 @@ impl Controller for Dwa {
             }
             Command::Nothing => Control::Hold,
             Command::Aborted => Control::Abort,
+            Command::Reached => Control::Arrived,
         }
     }
 }

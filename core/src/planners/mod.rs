@@ -116,6 +116,10 @@ pub enum Control {
     Hold,
     /// Give up: the stack aborted its goal (the robot stops where it is).
     Abort,
+    /// The planner holds the goal reached by its own tolerance; the run ends
+    /// there, judged by the run's (`reached` within `goal_tolerance` of the
+    /// true position, else `missed`).
+    Arrived,
 }
 
 /// A planner that steers at the control rate; see [`Planner::controller`].
