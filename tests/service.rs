@@ -1414,6 +1414,59 @@ async fn openapi_documents_every_route_of_the_router() {
     for f in ["name", "bounds", "start", "goal", "obstacles", "walls"] {
         assert!(world.get(f).is_some(), "World.{f}");
     }
+    // What client generators need: every reference resolves, no `oneOf` of
+    // one element, no default on an object-typed field (tests/python_clients.rs
+    // runs a generator on this document).
+    fn walk(node: &Value, at: &str, doc: &Value, refs: &mut usize) {
+        match node {
+            Value::Object(map) => {
+                if let Some(r) = map.get("$ref").and_then(Value::as_str) {
+                    let target = r.strip_prefix('#').and_then(|p| doc.pointer(p));
+                    assert!(target.is_some(), "{at}: {r} does not resolve");
+                    *refs += 1;
+                }
+                if let Some(one) = map.get("oneOf").and_then(Value::as_array) {
+                    assert!(one.len() > 1, "{at}: a oneOf of one element");
+                }
+                if map.contains_key("default") {
+                    let typed = map
+                        .get("$ref")
+                        .or_else(|| map.get("allOf").and_then(|a| a.get(0)?.get("$ref")))
+                        .and_then(Value::as_str)
+                        .and_then(|r| doc.pointer(r.strip_prefix('#')?));
+                    if let Some(target) = typed {
+                        assert_ne!(
+                            target["type"], "object",
+                            "{at}: a default on an object field"
+                        );
+                    }
+                }
+                for (k, v) in map {
+                    walk(v, &format!("{at}/{k}"), doc, refs);
+                }
+            }
+            Value::Array(items) => {
+                for (i, v) in items.iter().enumerate() {
+                    walk(v, &format!("{at}/{i}"), doc, refs);
+                }
+            }
+            _ => {}
+        }
+    }
+    let mut refs = 0;
+    walk(&doc, "", &doc, &mut refs);
+    assert!(refs > 100, "{refs} references");
+    let sim = &schemas["Params"]["properties"]["sim"];
+    assert_eq!(sim["allOf"][0]["$ref"], "#/components/schemas/SimConfig");
+    assert!(
+        sim["description"].as_str().unwrap().contains("default"),
+        "{sim}"
+    );
+    let planner = &schemas["PlanBody"]["properties"]["planner"];
+    assert_eq!(
+        (&planner["$ref"], &planner["default"]),
+        (&json!("#/components/schemas/PlannerName"), &json!("psofs"))
+    );
 }
 
 /// Circles over REST: a JSON world with circles as it was sent, and an SDF of

@@ -140,7 +140,72 @@ pub fn document(service: &Service) -> Value {
         });
     }
     add_links(&mut doc);
+    for_generators(&mut doc);
     doc
+}
+
+/// utoipa writes a defaulted field whose type is another schema as a
+/// one-element `oneOf` beside the `default`, which client generators refuse
+/// (openapi-python-client drops the schema and every operation that names it).
+/// Rewritten as OpenAPI 3.1 reads the same thing: a `$ref` with its siblings
+/// for an enum or scalar; for an object, `allOf` of the one reference with the
+/// default said in the description (every field of the object has its own
+/// default in its schema, so an omitted object means "all defaults").
+fn for_generators(doc: &mut Value) {
+    let schemas = doc["components"]["schemas"].clone();
+    let is_object = |reference: &str| {
+        let name = reference.rsplit('/').next().unwrap_or_default();
+        schemas[name]["type"] == "object"
+    };
+    fn walk(node: &mut Value, is_object: &dyn Fn(&str) -> bool) {
+        match node {
+            Value::Object(map) => {
+                let single = map
+                    .get("oneOf")
+                    .and_then(Value::as_array)
+                    .filter(|one| one.len() == 1)
+                    .and_then(|one| one[0].as_object())
+                    .cloned();
+                if let Some(inner) = single {
+                    map.remove("oneOf");
+                    let reference = inner.get("$ref").and_then(Value::as_str).unwrap_or("");
+                    if let Some(description) = inner.get("description") {
+                        map.insert("description".into(), description.clone());
+                    }
+                    if is_object(reference) {
+                        if map.remove("default").is_some() {
+                            let said = map
+                                .get("description")
+                                .and_then(Value::as_str)
+                                .unwrap_or("")
+                                .trim_end()
+                                .to_string();
+                            let sep = if said.is_empty() { "" } else { " " };
+                            map.insert(
+                                "description".into(),
+                                json!(format!("{said}{sep}Omitted: every field its own default.")),
+                            );
+                        }
+                        map.insert("allOf".into(), json!([{"$ref": reference}]));
+                    } else {
+                        for (k, v) in inner {
+                            map.entry(k).or_insert(v);
+                        }
+                    }
+                }
+                for value in map.values_mut() {
+                    walk(value, is_object);
+                }
+            }
+            Value::Array(items) => {
+                for item in items {
+                    walk(item, is_object);
+                }
+            }
+            _ => {}
+        }
+    }
+    walk(doc, &is_object);
 }
 
 /// Links from the operations that create a resource to those that take its id.
