@@ -40,10 +40,13 @@ pub struct OccupancyMap {
     #[cfg_attr(feature = "schema", schema(value_type = Vec<f64>, min_items = 3, max_items = 3))]
     pub origin: [f64; 3],
     /// Columns.
+    #[serde(deserialize_with = "crate::integral::unsigned")]
     pub width: usize,
     /// Rows.
+    #[serde(deserialize_with = "crate::integral::unsigned")]
     pub height: usize,
     /// Row-major from cell (0, 0): 0..100, or -1 for unknown.
+    #[serde(deserialize_with = "crate::integral::signed_list")]
     pub data: Vec<i8>,
 }
 

@@ -79,6 +79,10 @@ pub(super) async fn submit_experiment(
 pub(super) struct ListQuery {
     /// Page size, 1 to 1000 (default 100).
     #[param(minimum = 1, maximum = 1000)]
+    #[serde(
+        default,
+        deserialize_with = "pathlab_core::integral::text_unsigned_opt"
+    )]
     limit: Option<u32>,
     /// The previous page's `next`.
     #[param(

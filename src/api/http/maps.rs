@@ -215,6 +215,10 @@ async fn read_parts(multipart: &mut Multipart, limit: usize) -> ApiResult<Upload
 pub(super) struct MapListQuery {
     /// Page size, 1 to 1000 (default 100).
     #[param(minimum = 1, maximum = 1000)]
+    #[serde(
+        default,
+        deserialize_with = "pathlab_core::integral::text_unsigned_opt"
+    )]
     limit: Option<u32>,
     /// The previous page's `next`.
     #[param(pattern = "^[A-Za-z0-9][A-Za-z0-9._-]{0,63}$")]
@@ -321,7 +325,10 @@ pub struct PathBody {
     unknown: Unknown,
     /// Cells at or above this value are obstacles, 1 to 100 (default 65, map_server's
     /// occupied_thresh).
-    #[serde(default = "default_threshold")]
+    #[serde(
+        default = "default_threshold",
+        deserialize_with = "pathlab_core::integral::signed"
+    )]
     #[schema(minimum = 1, maximum = 100, default = 65)]
     occupied_threshold: i64,
 }

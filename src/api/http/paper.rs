@@ -19,11 +19,17 @@ pub(super) fn router() -> Router<Service> {
 #[into_params(parameter_in = Query)]
 pub(super) struct PaperQuery {
     /// Runs per (world, planner) of PSOFS, PSOA and PSOD for the t-tests.
-    #[serde(default = "default_runs")]
+    #[serde(
+        default = "default_runs",
+        deserialize_with = "pathlab_core::integral::text_unsigned"
+    )]
     #[param(minimum = 1, maximum = 100, default = 20)]
     pub(super) runs: u32,
     /// The experiment seed.
-    #[serde(default = "default_seed")]
+    #[serde(
+        default = "default_seed",
+        deserialize_with = "pathlab_core::integral::text_unsigned"
+    )]
     #[param(minimum = 0, maximum = 18446744073709551615_u64, default = 1)]
     pub(super) seed: u64,
 }

@@ -65,6 +65,10 @@ pub(super) struct RunsQuery {
     outcome: Option<pathlab_core::run::Outcome>,
     /// Page size, 1 to 1000 (default 100).
     #[param(minimum = 1, maximum = 1000)]
+    #[serde(
+        default,
+        deserialize_with = "pathlab_core::integral::text_unsigned_opt"
+    )]
     limit: Option<u32>,
     /// The previous page's `next`.
     #[param(pattern = "^[0-9]{1,18}$")]

@@ -26,6 +26,10 @@ pub(super) fn router() -> Router<Service> {
 pub(super) struct WorldListQuery {
     /// Page size, 1 to 1000 (default 100).
     #[param(minimum = 1, maximum = 1000)]
+    #[serde(
+        default,
+        deserialize_with = "pathlab_core::integral::text_unsigned_opt"
+    )]
     limit: Option<u32>,
     /// The previous page's `next`.
     #[param(pattern = "^[A-Za-z0-9][A-Za-z0-9._-]{0,63}$")]
