@@ -1425,6 +1425,16 @@ async fn openapi_documents_every_route_of_the_router() {
                     assert!(target.is_some(), "{at}: {r} does not resolve");
                     *refs += 1;
                 }
+                if let Some(values) = map.get("enum").and_then(Value::as_array) {
+                    if values.iter().all(Value::is_string) {
+                        let names = map["x-enum-varnames"].as_array();
+                        let names = names.unwrap_or_else(|| panic!("{at}: no x-enum-varnames"));
+                        let mut unique: Vec<_> = names.iter().filter_map(Value::as_str).collect();
+                        unique.sort_unstable();
+                        unique.dedup();
+                        assert_eq!(unique.len(), values.len(), "{at}: {names:?}");
+                    }
+                }
                 if let Some(one) = map.get("oneOf").and_then(Value::as_array) {
                     assert!(one.len() > 1, "{at}: a oneOf of one element");
                 }

@@ -193,6 +193,9 @@ fn for_generators(doc: &mut Value) {
                         }
                     }
                 }
+                if let Some(names) = enum_varnames(map) {
+                    map.insert("x-enum-varnames".into(), names);
+                }
                 for value in map.values_mut() {
                     walk(value, is_object);
                 }
@@ -206,6 +209,35 @@ fn for_generators(doc: &mut Value) {
         }
     }
     walk(doc, &is_object);
+}
+
+/// The member names of a string enum, for generators that would otherwise
+/// make them up and collide (`psofs` and `psofs+` both become `PSOFS` in
+/// openapi-python-client): upper case, `+` as `_PLUS`, any other sign `_`.
+fn enum_varnames(schema: &serde_json::Map<String, Value>) -> Option<Value> {
+    let values = schema.get("enum")?.as_array()?;
+    let names: Vec<String> = values
+        .iter()
+        .map(|v| {
+            let text = v.as_str()?;
+            let mut name = String::new();
+            for c in text.chars() {
+                match c {
+                    '+' => name.push_str("_PLUS"),
+                    c if c.is_ascii_alphanumeric() => name.push(c.to_ascii_uppercase()),
+                    _ => name.push('_'),
+                }
+            }
+            if name.starts_with(|c: char| c.is_ascii_digit()) || name.is_empty() {
+                name.insert_str(0, "VALUE_");
+            }
+            Some(name)
+        })
+        .collect::<Option<_>>()?;
+    let mut unique = names.clone();
+    unique.sort();
+    unique.dedup();
+    (unique.len() == names.len()).then(|| json!(names))
 }
 
 /// Links from the operations that create a resource to those that take its id.
