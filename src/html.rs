@@ -571,13 +571,14 @@ pub fn barn_report(
     let mut out = String::from(
         "<section class=\"barn\"><h2>Summary</h2>\n<table class=\"barn-summary\"><thead><tr>\
          <th>planner</th><th>runs</th><th>success</th><th>collision</th><th>timeout</th>\
-         <th>other</th><th>mean time (s)</th><th>mean score</th></tr></thead><tbody>\n",
+         <th>other</th><th>mean time (s)</th><th>mean score</th><th>step p50 (ms)</th>\
+         <th>step p99 (ms)</th><th>real-time (p99 within 50 ms)</th></tr></thead><tbody>\n",
     );
     for s in &report.summary {
         let _ = writeln!(
             out,
             "<tr><td>{}</td><td>{}</td><td>{:.3}</td><td>{:.3}</td><td>{:.3}</td><td>{:.3}</td>\
-             <td>{}</td><td>{:.4}</td></tr>",
+             <td>{}</td><td>{:.4}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
             esc(&s.planner),
             s.runs,
             s.success,
@@ -585,7 +586,14 @@ pub fn barn_report(
             s.timeout,
             s.other,
             num(s.mean_time_s, 2),
-            s.mean_score
+            s.mean_score,
+            num(s.step_p50_ms, 3),
+            num(s.step_p99_ms, 3),
+            match s.real_time {
+                Some(true) => "yes",
+                Some(false) => "<strong>no</strong>",
+                None => "-",
+            }
         );
     }
     out.push_str("</tbody></table>\n<div class=\"plots\"><figure>");

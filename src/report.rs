@@ -419,13 +419,24 @@ pub fn barn_text(report: &pathlab_core::barn::BarnReport, runs: u32, seed: u64) 
     );
     let _ = writeln!(
         out,
-        "{:<12} {:>5} {:>8} {:>9} {:>8} {:>6} {:>12} {:>10}",
-        "planner", "runs", "success", "collision", "timeout", "other", "mean time s", "mean score"
+        "{:<12} {:>5} {:>8} {:>9} {:>8} {:>6} {:>12} {:>10} {:>11} {:>11} {:>9}",
+        "planner",
+        "runs",
+        "success",
+        "collision",
+        "timeout",
+        "other",
+        "mean time s",
+        "mean score",
+        "step p50 ms",
+        "step p99 ms",
+        "real-time"
     );
+    let ms = |v: Option<f64>| v.map_or("-".into(), |t| format!("{t:.3}"));
     for s in &report.summary {
         let _ = writeln!(
             out,
-            "{:<12} {:>5} {:>8.3} {:>9.3} {:>8.3} {:>6.3} {:>12} {:>10.4}",
+            "{:<12} {:>5} {:>8.3} {:>9.3} {:>8.3} {:>6.3} {:>12} {:>10.4} {:>11} {:>11} {:>9}",
             s.planner,
             s.runs,
             s.success,
@@ -433,7 +444,23 @@ pub fn barn_text(report: &pathlab_core::barn::BarnReport, runs: u32, seed: u64) 
             s.timeout,
             s.other,
             s.mean_time_s.map_or("-".into(), |t| format!("{t:.2}")),
-            s.mean_score
+            s.mean_score,
+            ms(s.step_p50_ms),
+            ms(s.step_p99_ms),
+            match s.real_time {
+                Some(true) => "yes",
+                Some(false) => "NO",
+                None => "-",
+            }
+        );
+    }
+    if report.summary.iter().any(|s| s.real_time.is_some()) {
+        let _ = writeln!(
+            out,
+            "step: the robot's compute per control step (its scans read, its decision or \
+             velocity), over every step of every run; real-time = p99 within the 20 Hz budget \
+             of {} ms on one core",
+            pathlab_core::barn::STEP_BUDGET_MS
         );
     }
     if !report.failures.is_empty() {

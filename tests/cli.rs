@@ -405,7 +405,18 @@ fn benchmark_barn_scores_by_barns_rules() {
         "--json",
     ]);
     assert_eq!(code, 0, "{err}");
-    let served: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    let mut served: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    // Each planner's compute per control step, measured as the runs went (so
+    // not compared with the library's run below): p50 <= p99, and the flag
+    // says whether p99 is within the 20 Hz budget.
+    for s in served["summary"].as_array_mut().unwrap() {
+        let s = s.as_object_mut().unwrap();
+        let p50 = s.remove("step_p50_ms").unwrap().as_f64().unwrap();
+        let p99 = s.remove("step_p99_ms").unwrap().as_f64().unwrap();
+        let real_time = s.remove("real_time").unwrap().as_bool().unwrap();
+        assert!(0.0 <= p50 && p50 <= p99, "{p50} {p99}");
+        assert_eq!(real_time, p99 <= 50.0);
+    }
     // The library over the same worlds.
     use pathlab_core::import::sdf::{import_sdf, Preset, SdfOptions};
     let worlds: Vec<pathlab_core::barn::BarnWorld> = [3, 297]
@@ -431,7 +442,13 @@ fn benchmark_barn_scores_by_barns_rules() {
     let planners = vec!["astar".to_string(), "psofs".to_string()];
     let library =
         pathlab_core::barn::benchmark(&worlds, &planners, 2, 1, Default::default(), 1).unwrap();
-    assert_eq!(served, serde_json::to_value(&library).unwrap());
+    let mut library = serde_json::to_value(&library).unwrap();
+    for s in library["summary"].as_array_mut().unwrap() {
+        for timed in ["step_p50_ms", "step_p99_ms", "real_time"] {
+            s.as_object_mut().unwrap().remove(timed);
+        }
+    }
+    assert_eq!(served, library);
     assert_eq!(served["runs"].as_array().unwrap().len(), 8);
     for r in served["runs"].as_array().unwrap() {
         let w = &worlds[usize::from(r["world"] == "world_297")];

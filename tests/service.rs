@@ -1929,7 +1929,14 @@ async fn barn_worlds_upload_and_score_with_the_jackal_as_the_library_does() {
     let planners: Vec<String> = planners.iter().map(|p| p.to_string()).collect();
     let params = pathlab_core::profile::RobotProfile::Jackal.params();
     let library = pathlab_core::barn::benchmark(&worlds, &planners, 2, 1, params, 1).unwrap();
-    assert_eq!(served, serde_json::to_value(&library).unwrap());
+    // Stored runs carry no step times (measured only where runs run in-process).
+    let mut library_json = serde_json::to_value(&library).unwrap();
+    for s in library_json["summary"].as_array_mut().unwrap() {
+        for timed in ["step_p50_ms", "step_p99_ms", "real_time"] {
+            assert!(s.as_object_mut().unwrap().remove(timed).is_some());
+        }
+    }
+    assert_eq!(served, library_json);
     assert_eq!(served["runs"].as_array().unwrap().len(), 8);
     // The dashboard's page carries BARN's tables for such an experiment only.
     let page = c

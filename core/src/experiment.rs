@@ -758,6 +758,7 @@ mod tests {
             sim_time_s: 1.0,
             wall_ms: 1.0,
             stats: RunStats::default(),
+            step_times: Default::default(),
         }
     }
 

@@ -149,11 +149,43 @@ pub struct RunRecord {
     pub length_ratio: Option<f64>,
     /// Simulated time (s).
     pub sim_time_s: f64,
-    /// Wall-clock time of the run (ms); the only field that varies between
-    /// identical runs.
+    /// Wall-clock time of the run (ms); the only stored field that varies
+    /// between identical runs.
     pub wall_ms: f64,
     /// Counters.
     pub stats: RunStats,
+    /// The robot's compute of each control step, measured as the run went;
+    /// in memory only (never stored or sent, never compared).
+    #[serde(skip)]
+    pub step_times: StepTimes,
+}
+
+/// Wall-clock time (ms) of the robot's side of every control step: reading
+/// the scans that arrived (mapping, or the stack's costmaps), the planner's
+/// decision or velocity, the command. The simulator's own work (the LiDAR's
+/// rays, the physics) is not in it. A measurement, not part of a run's
+/// identity: two records that differ only here are equal.
+#[derive(Clone, Debug, Default)]
+pub struct StepTimes(pub Vec<f32>);
+
+impl PartialEq for StepTimes {
+    fn eq(&self, _: &StepTimes) -> bool {
+        true
+    }
+}
+
+impl StepTimes {
+    /// The `q` quantile (0 to 1, nearest rank) of the steps of every run in
+    /// `runs`, or `None` when they have none.
+    pub fn quantile<'a>(runs: impl IntoIterator<Item = &'a StepTimes>, q: f64) -> Option<f64> {
+        let mut all: Vec<f32> = runs.into_iter().flat_map(|s| s.0.iter().copied()).collect();
+        if all.is_empty() {
+            return None;
+        }
+        let rank = ((q.clamp(0.0, 1.0) * all.len() as f64).ceil() as usize).clamp(1, all.len());
+        let (_, kth, _) = all.select_nth_unstable_by(rank - 1, f32::total_cmp);
+        Some(f64::from(*kth))
+    }
 }
 
 /// Why a run could not start.
@@ -237,6 +269,9 @@ fn execute_as(
     let steps_per_scan = cfg.steps_per_scan();
     let scan_delay = cfg.steps_of(cfg.scan_latency) as u64;
     let mut scans_in_flight: VecDeque<(u64, Scan)> = VecDeque::new();
+    // The robot's compute of the step under way (see `StepTimes`).
+    let mut step_times: Vec<f32> = Vec::new();
+    let mut compute = std::time::Duration::ZERO;
     let max_steps = (cfg.time_limit / cfg.dt).ceil() as u64;
     let mut best_goal_dist = dist(world.start, world.goal);
     let mut last_progress_t = 0.0;
@@ -261,6 +296,7 @@ fn execute_as(
             trajectory.push([t, robot.x, robot.y, robot.theta]);
             scans_in_flight.push_back((stats.steps + scan_delay, scan));
         }
+        let reading = Instant::now();
         while scans_in_flight
             .front()
             .is_some_and(|(due, _)| *due <= stats.steps)
@@ -277,6 +313,7 @@ fn execute_as(
                 }
             }
         }
+        compute += reading.elapsed();
         if dist(here, world.goal) <= cfg.goal_tolerance {
             // The robot stops where it believes the goal is.
             break if dist(truth, world.goal) <= cfg.goal_tolerance {
@@ -295,6 +332,7 @@ fn execute_as(
         } else if t - last_progress_t > cfg.stuck_time {
             break Outcome::Stuck;
         }
+        let deciding = Instant::now();
         if steers {
             let controller = planner.controller().expect("a steering planner");
             let mut ctx = ControlContext {
@@ -346,11 +384,15 @@ fn execute_as(
             let wp = waypoint.expect("set above");
             if dist(here, wp) <= cfg.waypoint_tolerance {
                 waypoint = None;
+                compute += deciding.elapsed();
                 continue;
             }
             let (v, w) = believed.command_toward(wp, cfg);
             base.command(stats.steps, v, w, cfg);
         }
+        compute += deciding.elapsed();
+        step_times.push((compute.as_secs_f64() * 1e3) as f32);
+        compute = std::time::Duration::ZERO;
         let before = robot;
         base.step(&mut robot, stats.steps, cfg, &mut wheel_noise);
         match &odometry {
@@ -398,6 +440,7 @@ fn execute_as(
         length_ratio,
         sim_time_s: t_end,
         wall_ms: wall.elapsed().as_secs_f64() * 1e3,
+        step_times: StepTimes(step_times),
         stats,
     })
 }
@@ -474,6 +517,24 @@ mod tests {
             let off = dist(*end, world.goal);
             assert_eq!(r.outcome, Outcome::Missed, "{name}: {off} m off");
             assert!(off > 0.15 && off <= 0.25, "{name}: {off} m off");
+        }
+    }
+
+    /// Nearest-rank quantiles over the steps of several runs, and every run
+    /// measured: one time per control step simulated.
+    #[test]
+    fn step_times_pool_runs_by_nearest_rank() {
+        let a = StepTimes((1..=50).map(|k| k as f32).collect());
+        let b = StepTimes((51..=100).map(|k| k as f32).collect());
+        assert_eq!(StepTimes::quantile([&a, &b], 0.5), Some(50.0));
+        assert_eq!(StepTimes::quantile([&a, &b], 0.99), Some(99.0));
+        assert_eq!(StepTimes::quantile([&a, &b], 1.0), Some(100.0));
+        assert_eq!(StepTimes::quantile([&StepTimes::default()], 0.5), None);
+        let world = builtin("easy").unwrap();
+        for planner in ["astar", "dwa"] {
+            let r = execute(&world, planner, 1, 0, &Params::default(), None).unwrap();
+            assert_eq!(r.step_times.0.len() as u64, r.stats.steps, "{planner}");
+            assert!(r.step_times.0.iter().all(|&t| t >= 0.0 && t.is_finite()));
         }
     }
 }

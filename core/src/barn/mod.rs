@@ -13,7 +13,7 @@ pub mod compare;
 
 use crate::experiment::{Experiment, ExperimentError};
 use crate::geometry::{dist, polyline_length, Point};
-use crate::run::{Outcome, Params, RunRecord};
+use crate::run::{Outcome, Params, RunRecord, StepTimes};
 use crate::world::World;
 use serde::Serialize;
 
@@ -319,7 +319,23 @@ pub struct BarnSummary {
     pub mean_time_s: Option<f64>,
     /// Mean score over all runs.
     pub mean_score: f64,
+    /// Median of the robot's compute per control step over every run (ms);
+    /// only where the runs were measured as they ran (the CLI's benchmark,
+    /// not stored runs).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub step_p50_ms: Option<f64>,
+    /// Its 99th percentile (ms).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub step_p99_ms: Option<f64>,
+    /// Whether that 99th percentile is within one control period at 20 Hz
+    /// ([`STEP_BUDGET_MS`]): a planner over it is not real-time, whatever it
+    /// scores.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub real_time: Option<bool>,
 }
+
+/// One control period at 20 Hz (ms): the compute a step may take on one core.
+pub const STEP_BUDGET_MS: f64 = 50.0;
 
 /// One (world, planner) cell.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -413,6 +429,13 @@ pub fn score_runs(worlds: &[BarnWorld], planners: &[String], records: &[RunRecor
                 .map(|r| r.time_s)
                 .collect();
             let scores: Vec<f64> = of.iter().map(|r| r.score).collect();
+            let steps = || {
+                records
+                    .iter()
+                    .filter(|r| &r.planner == p)
+                    .map(|r| &r.step_times)
+            };
+            let step_p99_ms = StepTimes::quantile(steps(), 0.99);
             BarnSummary {
                 planner: p.clone(),
                 worlds: worlds.len(),
@@ -428,6 +451,9 @@ pub fn score_runs(worlds: &[BarnWorld], planners: &[String], records: &[RunRecor
                 }),
                 mean_time_s: mean(&times),
                 mean_score: mean(&scores).unwrap_or(0.0),
+                step_p50_ms: StepTimes::quantile(steps(), 0.5),
+                step_p99_ms,
+                real_time: step_p99_ms.map(|p99| p99 <= STEP_BUDGET_MS),
             }
         })
         .collect();

@@ -403,6 +403,7 @@ pub fn run_in(r: proto::Run) -> Result<RunRecord, Status> {
             steps: s.steps,
             pose_error_m: s.pose_error_m,
         },
+        step_times: Default::default(),
     })
 }
 
