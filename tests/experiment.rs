@@ -22,12 +22,12 @@ fn worlds() -> Vec<World> {
 /// it does not meet 5% on Easy (see the README).
 #[test]
 fn every_planner_reaches_every_goal_and_psofs_plus_is_near_the_oracle() {
-    // Every planner but `dwa`, BARN's move_base stack: it is the Jackal's, held
-    // to Gazebo on BARN's worlds (core/tests/outside_data.rs, README "BARN"),
-    // and stops at move_base's 0.25 m goal tolerance, looser than the
-    // Burger's 0.1 m (core/src/run.rs's tests).
+    // Every planner but the two stacks, `dwa` (BARN's move_base) and `mppi`
+    // (Nav2's MPPI in the DWA's place): they are the Jackal's, held to BARN's
+    // worlds (core/tests/outside_data.rs, README "BARN"), and stop at their
+    // 0.25 m goal tolerance, looser than the Burger's 0.1 m (core/src/run.rs).
     let planners: Vec<String> = pathlab_core::planners::names()
-        .filter(|p| *p != "dwa")
+        .filter(|p| !matches!(*p, "dwa" | "mppi"))
         .map(String::from)
         .collect();
     let exp = Experiment {

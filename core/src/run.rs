@@ -341,6 +341,7 @@ fn execute_as(
                 t,
                 sim: cfg,
                 stats: &mut stats.planner,
+                rng: &mut rng,
             };
             match controller.control(&mut ctx) {
                 Control::Velocity(v, w) => base.command(stats.steps, v, w, cfg),

@@ -20,6 +20,7 @@
 //! model (`sim.command_latency`, `sim.scan_latency`).
 
 pub mod costmap;
+pub mod mppi;
 pub mod navfn;
 pub mod trajectory;
 
@@ -212,7 +213,7 @@ pub struct MoveBase {
     global: Costmap,
     local: Costmap,
     navfn: NavFn,
-    controller: TrajectoryPlanner,
+    controller: Local,
     plan: Vec<Point>,
     new_plan: Option<Vec<Point>>,
     state: State,
@@ -233,6 +234,32 @@ pub struct MoveBase {
     pub stats: StackStats,
 }
 
+/// The local planner inside the stack.
+#[derive(Clone, Debug)]
+pub enum Local {
+    /// base_local_planner's TrajectoryPlanner with `dwa: true` (BARN's).
+    Dwa(Box<TrajectoryPlanner>),
+    /// Nav2's MPPI controller.
+    Mppi(Box<mppi::Mppi>),
+}
+
+impl Local {
+    fn goal_reached(&self) -> bool {
+        match self {
+            Local::Dwa(p) => p.goal_reached(),
+            Local::Mppi(p) => p.goal_reached(),
+        }
+    }
+
+    /// Trajectories simulated, over the run.
+    pub fn rollouts(&self) -> u64 {
+        match self {
+            Local::Dwa(p) => p.rollouts,
+            Local::Mppi(p) => p.rollouts,
+        }
+    }
+}
+
 /// move_base's answer for one control step.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Command {
@@ -250,6 +277,17 @@ impl MoveBase {
     /// The stack at the start of a run: empty costmaps (the global one centred
     /// on `start`, the odometry frame's origin), no plan, PLANNING.
     pub fn new(cfg: MoveBaseConfig, start: Point, goal: Point) -> MoveBase {
+        let local = Local::Dwa(Box::new(TrajectoryPlanner::new(cfg.trajectory.clone())));
+        MoveBase::with_local(cfg, start, goal, local)
+    }
+
+    /// [`MoveBase::new`] with another local planner in the DWA's place.
+    pub fn with_local(
+        cfg: MoveBaseConfig,
+        start: Point,
+        goal: Point,
+        controller: Local,
+    ) -> MoveBase {
         let global = Costmap::new(cfg.costmap(cfg.global_size, false), start);
         let local = Costmap::new(cfg.costmap(cfg.local_size, true), start);
         MoveBase {
@@ -257,7 +295,7 @@ impl MoveBase {
             global,
             local,
             navfn: NavFn::new(),
-            controller: TrajectoryPlanner::new(cfg.trajectory.clone()),
+            controller,
             plan: Vec::new(),
             new_plan: None,
             state: State::Planning,
@@ -387,15 +425,21 @@ impl MoveBase {
                 if self.controller.goal_reached() {
                     return Command::Reached;
                 }
-                let velocity = self.controller.compute_velocity(
-                    &self.local,
-                    &self.plan,
-                    pose,
-                    [robot.v, robot.w],
-                    &self.footprint,
-                    self.goal,
-                    self.goal_yaw,
-                );
+                let vel = [robot.v, robot.w];
+                let velocity = match &mut self.controller {
+                    Local::Dwa(p) => p.compute_velocity(
+                        &self.local,
+                        &self.plan,
+                        pose,
+                        vel,
+                        &self.footprint,
+                        self.goal,
+                        self.goal_yaw,
+                    ),
+                    Local::Mppi(p) => {
+                        p.compute_velocity(&self.local, &self.plan, pose, vel, self.goal)
+                    }
+                };
                 match velocity {
                     Some([v, w]) => {
                         self.last_valid_control = t;
@@ -507,7 +551,7 @@ impl MoveBase {
 
     /// Trajectories the local planner simulated.
     pub fn rollouts(&self) -> u64 {
-        self.controller.rollouts
+        self.controller.rollouts()
     }
 }
 
@@ -632,6 +676,28 @@ mod tests {
             turns.iter().all(|&w| (0.314..=1.57).contains(&w)),
             "{turns:?}"
         );
+    }
+
+    /// MPPI in the DWA's place: in the open it reaches the goal's tolerance
+    /// without ever exceeding its `vx_max`, and its runs repeat exactly.
+    #[test]
+    fn mppi_in_the_open_reaches_the_goal() {
+        let drive = || {
+            let rng = crate::seed::run_rng(3, "open", "mppi", 0);
+            let local = Local::Mppi(Box::new(mppi::Mppi::new(mppi::MppiConfig::default(), rng)));
+            let stack =
+                MoveBase::with_local(MoveBaseConfig::default(), [0.0, 0.0], [3.0, 0.0], local);
+            drive_to_goal(stack)
+        };
+        let (robot, commands) = drive();
+        let off = (robot.x - 3.0).hypot(robot.y);
+        assert!(off <= 0.3, "stopped {off} m from the goal");
+        assert!(commands.iter().all(|c| c[0] <= 0.5 + 1e-12), "{commands:?}");
+        assert!(
+            commands.iter().any(|c| c[0] > 0.3),
+            "never faster than 0.3 m/s"
+        );
+        assert_eq!(drive().1, commands);
     }
 
     /// Walled in all around: no plan for the planner's patience, then the four

@@ -24,19 +24,30 @@ use crate::world::World;
 
 /// The registry's factory.
 pub fn new(_world: &World, _cfg: &PlannerConfig) -> Result<Box<dyn Planner>, CreateError> {
-    Ok(Box::new(Dwa {
-        stack: None,
-        scan: None,
-        counted: Default::default(),
-    }))
+    Ok(Box::new(Stack::new(|ctx| {
+        MoveBase::new(config_for(ctx.sim), ctx.robot.position(), ctx.goal)
+    })))
 }
 
-/// The stack, built at the first control step (when the robot's body and the
-/// goal are known).
-struct Dwa {
+/// A move_base stack as a planner (this one's and `mppi`'s): built at the
+/// first control step (when the robot's body and the goal are known), then
+/// handed every scan and asked a velocity each step.
+pub(crate) struct Stack {
     stack: Option<MoveBase>,
     scan: Option<Scan>,
     counted: crate::movebase::StackStats,
+    build: fn(&mut ControlContext) -> MoveBase,
+}
+
+impl Stack {
+    pub(crate) fn new(build: fn(&mut ControlContext) -> MoveBase) -> Stack {
+        Stack {
+            stack: None,
+            scan: None,
+            counted: Default::default(),
+            build,
+        }
+    }
 }
 
 /// The stack's settings for a robot.
@@ -57,7 +68,7 @@ pub fn config_for(sim: &SimConfig) -> MoveBaseConfig {
     cfg
 }
 
-impl Planner for Dwa {
+impl Planner for Stack {
     fn decide(&mut self, _ctx: &mut PlanContext) -> Decision {
         // Never asked: the run loop steers through `controller`.
         Decision::NoPath
@@ -68,7 +79,7 @@ impl Planner for Dwa {
     }
 }
 
-impl Controller for Dwa {
+impl Controller for Stack {
     fn observe(&mut self, scan: &Scan, _robot: &Robot, _t: f64) {
         match &mut self.stack {
             Some(stack) => stack.observe(scan),
@@ -77,13 +88,14 @@ impl Controller for Dwa {
     }
 
     fn control(&mut self, ctx: &mut ControlContext) -> Control {
-        let stack = self.stack.get_or_insert_with(|| {
-            let mut stack = MoveBase::new(config_for(ctx.sim), ctx.robot.position(), ctx.goal);
+        if self.stack.is_none() {
+            let mut stack = (self.build)(ctx);
             if let Some(scan) = self.scan.take() {
                 stack.observe(&scan);
             }
-            stack
-        });
+            self.stack = Some(stack);
+        }
+        let stack = self.stack.as_mut().expect("built above");
         let command = stack.step(&ctx.robot, ctx.t);
         let now = stack.stats;
         let s = &mut ctx.stats;

@@ -12,6 +12,7 @@
 
 mod baseline;
 mod dwa;
+mod mppi;
 mod oracle;
 pub mod pso;
 mod psoa;
@@ -104,6 +105,8 @@ pub struct ControlContext<'a> {
     pub sim: &'a SimConfig,
     /// The run's counters.
     pub stats: &'a mut PlannerStats,
+    /// The planner's own random draws (the run's seeded stream).
+    pub rng: &'a mut RunRng,
 }
 
 /// A steering planner's answer for one control step.
@@ -305,6 +308,7 @@ pub const REGISTRY: &[(&str, Factory)] = &[
     }),
     ("oracle", oracle::new),
     ("dwa", dwa::new),
+    ("mppi", mppi::new),
 ];
 
 /// The registered planner names.
