@@ -566,3 +566,40 @@ fn mppi_drives_a_calibration_world_at_the_jackals_limits() {
     assert_eq!(again, run);
     assert!(again.step_times.0.len() as u64 == run.stats.steps);
 }
+
+/// `psofs-fast` at the Jackal's own limits in a calibration world: it
+/// reaches the goal without a collision, faster than the stacks' 0.5 m/s,
+/// never over 2.0 m/s. Reads `../shared/data/barn-calibration/`.
+#[test]
+fn psofs_fast_drives_a_calibration_world_at_the_jackals_limits() {
+    use pathlab_core::barn::{read_npy_pairs, reference_path, rules};
+    let Some(dir) = shared_data("barn-calibration") else {
+        return;
+    };
+    let text = std::fs::read_to_string(dir.join("worlds/world_36.world")).unwrap();
+    let options = SdfOptions {
+        name: Some("world_36".into()),
+        preset: Some(pathlab_core::import::sdf::Preset::Barn),
+        ..Default::default()
+    };
+    let mut world = import_sdf(&text, &options).unwrap();
+    let cells =
+        read_npy_pairs(&std::fs::read(dir.join("path_files/path_36.npy")).unwrap()).unwrap();
+    world.reference_path = reference_path(&cells, world.start, world.goal);
+    let params = rules(pathlab_core::profile::RobotProfile::Jackal.params());
+    let run = pathlab_core::run::execute(&world, "psofs-fast", 1, 0, &params, None).unwrap();
+    assert_eq!(
+        run.outcome,
+        pathlab_core::run::Outcome::Reached,
+        "{:?}",
+        run.stats
+    );
+    let mut fastest: f64 = 0.0;
+    for pair in run.trajectory.windows(2) {
+        let (a, b) = (pair[0], pair[1]);
+        let speed = (b[1] - a[1]).hypot(b[2] - a[2]) / (b[0] - a[0]);
+        assert!(speed <= 2.0 + 1e-6, "{speed} m/s at t = {}", a[0]);
+        fastest = fastest.max(speed);
+    }
+    assert!(fastest > 1.0, "never faster than {fastest} m/s");
+}

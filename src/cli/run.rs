@@ -10,7 +10,7 @@ pub(super) struct Args {
     /// A built-in world name, a world JSON file, an SDF .world or a .map file.
     #[arg(long)]
     world: String,
-    /// The planner (psofs, psofs+, psoa, psod, astar, fringe, dstar-lite, oracle, dwa, mppi).
+    /// The planner (psofs, psofs+, psoa, psod, astar, fringe, dstar-lite, oracle, dwa, mppi, psofs-fast).
     #[arg(long, default_value = "psofs")]
     planner: String,
     /// The experiment seed.

@@ -18,6 +18,7 @@ pub mod pso;
 mod psoa;
 mod psod;
 mod psofs;
+mod psofs_fast;
 
 use crate::geometry::{dist, Point};
 use crate::param::ParamError;
@@ -309,6 +310,7 @@ pub const REGISTRY: &[(&str, Factory)] = &[
     ("oracle", oracle::new),
     ("dwa", dwa::new),
     ("mppi", mppi::new),
+    ("psofs-fast", psofs_fast::new),
 ];
 
 /// The registered planner names.

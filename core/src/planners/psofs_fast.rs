@@ -1,0 +1,257 @@
+//! `psofs-fast`: the hybrid PSO global planner (`psofs+`, unchanged) joined to
+//! a local layer that drives at the robot's full limits, never faster than it
+//! can stop, given how late it reacts, before what it has not seen or cannot
+//! pass.
+//!
+//! It steers itself (a [`Controller`]): it keeps its own map from the scans it
+//! is handed, asks `psofs+` for the next turning point on that map (again when
+//! the map shows the way blocked, as the run loop does for waypoint planners),
+//! and drives toward it with the shared waypoint controller
+//! ([`crate::sim::robot::Robot::command_toward`]), its speed capped each step
+//! by the least of:
+//! - **what it has seen**: `sqrt(2 a (d - v τ))`, with `d` the free distance
+//!   along its heading that its map shows seen and clear of the inflated zone
+//!   (a cell never observed, an occupied one, or one within the footprint and
+//!   safety margin of one ends it; toward a turning point it is heading for,
+//!   the way to it counts if all of it is seen and clear), `a` the
+//!   acceleration limit, `τ` its reaction time: it can always stop before
+//!   what it has not seen or cannot pass;
+//! - **the turn ahead**: `CORNER_SPEED` at the turning point, braked to at the
+//!   acceleration limit, when the heading must change there by more than
+//!   `turn_in_place` (it will stop and turn); the way on from the turning
+//!   point is taken toward the goal, since the next one is not chosen yet.
+//!
+//! Never below `CRAWL`, so that it does not stall where the way ahead is
+//! nearly closed (the waypoint controller still turns it in place first).
+//!
+//! `τ` is the robot's own latency: `command_latency + scan_latency + 2 dt` (a
+//! command's age when it acts, a scan's when it arrives, and the step that
+//! reads it). No parameter of its own: everything comes from the robot's
+//! figures, so it is not tuned per world.
+
+use super::{
+    psofs, Control, ControlContext, Controller, CreateError, Decision, PlanContext, Planner,
+    PlannerConfig,
+};
+use crate::geometry::{dist, Point};
+use crate::sim::lidar::Scan;
+use crate::sim::map::KnownMap;
+use crate::sim::robot::{wrap_angle, Robot};
+use crate::world::{Bounds, World};
+
+/// Speed at a turning point where the robot will turn in place (m/s).
+pub const CORNER_SPEED: f64 = 0.3;
+/// Slowest capped speed, so that it never stalls in a tight spot (m/s).
+pub const CRAWL: f64 = 0.1;
+
+/// The registry's factory.
+pub fn new(world: &World, cfg: &PlannerConfig) -> Result<Box<dyn Planner>, CreateError> {
+    Ok(Box::new(Fast {
+        global: psofs::new_plus(world, cfg)?,
+        bounds: world.bounds,
+        map: None,
+        pending: Vec::new(),
+        waypoint: None,
+    }))
+}
+
+struct Fast {
+    global: Box<dyn Planner>,
+    bounds: Bounds,
+    map: Option<KnownMap>,
+    pending: Vec<Scan>,
+    waypoint: Option<Point>,
+}
+
+impl Planner for Fast {
+    fn decide(&mut self, _ctx: &mut PlanContext) -> Decision {
+        // Never asked: the run loop steers through `controller`.
+        Decision::NoPath
+    }
+
+    fn controller(&mut self) -> Option<&mut dyn Controller> {
+        Some(self)
+    }
+}
+
+impl Fast {
+    fn integrate(&mut self, scan: &Scan, here: Point) -> bool {
+        let Some(map) = &mut self.map else {
+            return false;
+        };
+        let changed = map.integrate(scan);
+        if changed {
+            if let Some(wp) = self.waypoint {
+                if !map.segment_clear(here, wp) || self.global.plan_invalidated(map, here) {
+                    self.waypoint = None;
+                    return true;
+                }
+            }
+        }
+        false
+    }
+}
+
+impl Controller for Fast {
+    fn observe(&mut self, scan: &Scan, robot: &Robot, _t: f64) {
+        if self.map.is_none() {
+            self.pending.push(scan.clone());
+        } else {
+            self.integrate(scan, robot.position());
+        }
+    }
+
+    fn control(&mut self, ctx: &mut ControlContext) -> Control {
+        let here = ctx.robot.position();
+        if self.map.is_none() {
+            self.map = Some(KnownMap::new(&self.bounds, ctx.sim));
+            for scan in std::mem::take(&mut self.pending) {
+                if self.integrate(&scan, here) {
+                    ctx.stats.replans += 1;
+                }
+            }
+        }
+        // The next turning point: asked again when reached (a few at most in
+        // one step, as the run loop would).
+        for _ in 0..8 {
+            if let Some(wp) = self.waypoint {
+                if dist(here, wp) > ctx.sim.waypoint_tolerance {
+                    break;
+                }
+                self.waypoint = None;
+            }
+            if ctx.stats.decisions >= ctx.sim.max_decisions {
+                return Control::Abort;
+            }
+            let map = self.map.as_ref().expect("made above");
+            let mut plan = PlanContext {
+                robot: ctx.robot,
+                goal: ctx.goal,
+                map,
+                sim: ctx.sim,
+                rng: &mut *ctx.rng,
+                stats: &mut *ctx.stats,
+            };
+            match self.global.decide(&mut plan) {
+                Decision::Waypoint(p) => self.waypoint = Some(p),
+                Decision::NoPath => return Control::Abort,
+            }
+        }
+        let Some(wp) = self.waypoint else {
+            return Control::Velocity(0.0, 0.0);
+        };
+        let (v, w) = ctx.robot.command_toward(wp, ctx.sim);
+        let cap = self.speed_cap(ctx, wp);
+        Control::Velocity(v.min(cap), w)
+    }
+}
+
+impl Fast {
+    /// The fastest the robot may go now (see the module's comment).
+    fn speed_cap(&self, ctx: &ControlContext, wp: Point) -> f64 {
+        let sim = ctx.sim;
+        let map = self.map.as_ref().expect("made before control");
+        let robot = ctx.robot;
+        let tau = sim.command_latency + sim.scan_latency + 2.0 * sim.dt;
+        let a = sim.max_accel.max(1e-6);
+        let v_now = robot.v.abs();
+        let reach = sim.range_max.max(1.0);
+        // What it has seen: known-free distance along the heading.
+        let heading = [robot.theta.cos(), robot.theta.sin()];
+        let here = robot.position();
+        let step = sim.map_resolution.max(0.01);
+        let seen = |p: Point| map.log_odds_at(p).is_some_and(|l| l != 0.0);
+        let mut free = 0.0;
+        while free < reach {
+            let p = [
+                here[0] + heading[0] * (free + step),
+                here[1] + heading[1] * (free + step),
+            ];
+            if !seen(p) || !map.segment_clear(here, p) {
+                break;
+            }
+            free += step;
+        }
+        // Toward a turning point the robot will turn at, the way to it counts,
+        // if all of it has been seen.
+        let to_wp = dist(here, wp);
+        let bearing = (wp[1] - robot.y).atan2(wp[0] - robot.x);
+        if to_wp > free
+            && wrap_angle(bearing - robot.theta).abs() < 0.1
+            && map.segment_clear(here, wp)
+        {
+            let n = (to_wp / step).ceil() as usize;
+            let all_seen = (1..=n).all(|k| {
+                let f = (k as f64 / n as f64).min(1.0);
+                seen([
+                    here[0] + (wp[0] - here[0]) * f,
+                    here[1] + (wp[1] - here[1]) * f,
+                ])
+            });
+            if all_seen {
+                free = to_wp;
+            }
+        }
+        let stoppable = (2.0 * a * (free - v_now * tau).max(0.0)).sqrt();
+        // The turn ahead, when the next turn is one in place.
+        let mut by_turn = f64::INFINITY;
+        let after = dist(wp, ctx.goal) > sim.waypoint_tolerance;
+        if after {
+            let into = (wp[1] - robot.y).atan2(wp[0] - robot.x);
+            let onward = (ctx.goal[1] - wp[1]).atan2(ctx.goal[0] - wp[0]);
+            if wrap_angle(onward - into).abs() > sim.turn_in_place {
+                by_turn =
+                    (CORNER_SPEED * CORNER_SPEED + 2.0 * a * (to_wp - v_now * tau).max(0.0)).sqrt();
+            }
+        }
+        stoppable
+            .min(by_turn)
+            .min(sim.max_speed)
+            .max(CRAWL.min(sim.max_speed))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::planners::PlannerStats;
+    use crate::profile::RobotProfile;
+    use crate::sim::lidar::Lidar;
+
+    /// Before it has seen anything it only crawls; once a scan shows the way
+    /// ahead clear it may go faster, and never past the robot's limit.
+    #[test]
+    fn it_crawls_into_the_unseen_and_speeds_up_in_what_it_has_seen() {
+        let world = crate::world::builtin("easy").unwrap();
+        let params = RobotProfile::Jackal.params();
+        let sim = &params.sim;
+        let mut fast = Fast {
+            global: psofs::new_plus(&world, &params.planner).unwrap(),
+            bounds: world.bounds,
+            map: Some(KnownMap::new(&world.bounds, sim)),
+            pending: Vec::new(),
+            waypoint: None,
+        };
+        let heading = (world.goal[1] - world.start[1]).atan2(world.goal[0] - world.start[0]);
+        let robot = Robot::at(world.start, heading);
+        let mut rng = crate::seed::run_rng(1, "easy", "psofs-fast", 0);
+        let mut stats = PlannerStats::default();
+        let wp = [world.start[0] + 1.5, world.start[1] + 1.5];
+        let cap = |fast: &Fast, rng: &mut crate::seed::RunRng, stats: &mut PlannerStats| {
+            let ctx = ControlContext {
+                robot,
+                goal: world.goal,
+                t: 0.0,
+                sim,
+                stats,
+                rng,
+            };
+            fast.speed_cap(&ctx, wp)
+        };
+        assert_eq!(cap(&fast, &mut rng, &mut stats), CRAWL);
+        let scan = Lidar::new(&world, sim).scan(world.start, heading, &mut rng);
+        fast.integrate(&scan, world.start);
+        let seen = cap(&fast, &mut rng, &mut stats);
+        assert!(seen > 1.0 && seen <= sim.max_speed, "{seen}");
+    }
+}
