@@ -562,6 +562,13 @@ pub fn paper_report(report: &pathlab_core::paper::PaperReport, runs: u32, seed: 
 /// The BARN benchmark as HTML: the summary, the difficulty plot, one row per
 /// world.
 ///
+/// A 95% interval as `[lo, hi]`, or `-`.
+fn interval(v: Option<[f64; 2]>, digits: usize) -> String {
+    v.map_or("-".into(), |[lo, hi]| {
+        format!("[{lo:.digits$}, {hi:.digits$}]")
+    })
+}
+
 /// `failing` holds, for the failures table's rows, a failing run and its world
 /// to plot (the CLI has the records; the service's report has none).
 pub fn barn_report(
@@ -572,13 +579,14 @@ pub fn barn_report(
         "<section class=\"barn\"><h2>Summary</h2>\n<table class=\"barn-summary\"><thead><tr>\
          <th>planner</th><th>runs</th><th>success</th><th>collision</th><th>timeout</th>\
          <th>other</th><th>mean time (s)</th><th>mean score</th><th>step p50 (ms)</th>\
-         <th>step p99 (ms)</th><th>real-time (p99 within 50 ms)</th></tr></thead><tbody>\n",
+         <th>step p99 (ms)</th><th>real-time (p99 within 50 ms)</th><th>success 95% (Wilson)</th>\
+         <th>score 95% (bootstrap)</th></tr></thead><tbody>\n",
     );
     for s in &report.summary {
         let _ = writeln!(
             out,
             "<tr><td>{}</td><td>{}</td><td>{:.3}</td><td>{:.3}</td><td>{:.3}</td><td>{:.3}</td>\
-             <td>{}</td><td>{:.4}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+             <td>{}</td><td>{:.4}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
             esc(&s.planner),
             s.runs,
             s.success,
@@ -593,7 +601,9 @@ pub fn barn_report(
                 Some(true) => "yes",
                 Some(false) => "<strong>no</strong>",
                 None => "-",
-            }
+            },
+            interval(s.success_ci95, 3),
+            interval(s.score_ci95, 4)
         );
     }
     out.push_str("</tbody></table>\n<div class=\"plots\"><figure>");

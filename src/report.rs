@@ -454,6 +454,27 @@ pub fn barn_text(report: &pathlab_core::barn::BarnReport, runs: u32, seed: u64) 
             }
         );
     }
+    let _ = writeln!(
+        out,
+        "95% intervals: success by Wilson, mean score by a percentile bootstrap (seed {})",
+        pathlab_core::barn::SCORE_CI_SEED
+    );
+    let pair = |v: Option<[f64; 2]>, digits: usize| {
+        v.map_or("-".into(), |[lo, hi]| {
+            format!("[{lo:.digits$}, {hi:.digits$}]")
+        })
+    };
+    for s in &report.summary {
+        let _ = writeln!(
+            out,
+            "  {:<12} success {:.3} {}  score {:.4} {}",
+            s.planner,
+            s.success,
+            pair(s.success_ci95, 3),
+            s.mean_score,
+            pair(s.score_ci95, 4)
+        );
+    }
     if report.summary.iter().any(|s| s.real_time.is_some()) {
         let _ = writeln!(
             out,

@@ -416,6 +416,13 @@ fn benchmark_barn_scores_by_barns_rules() {
         let real_time = s.remove("real_time").unwrap().as_bool().unwrap();
         assert!(0.0 <= p50 && p50 <= p99, "{p50} {p99}");
         assert_eq!(real_time, p99 <= 50.0);
+        // The 95% intervals hold their estimates (Wilson's is checked against
+        // scipy in core/tests/stats_scipy.rs).
+        for (value, interval) in [("success", "success_ci95"), ("mean_score", "score_ci95")] {
+            let v = s[value].as_f64().unwrap();
+            let i: Vec<f64> = serde_json::from_value(s[interval].clone()).unwrap();
+            assert!(i[0] <= v + 1e-12 && v <= i[1] + 1e-12, "{value} {v} {i:?}");
+        }
     }
     // The library over the same worlds.
     use pathlab_core::import::sdf::{import_sdf, Preset, SdfOptions};

@@ -95,6 +95,22 @@ pub fn median_ci95(x: &[f64], seed: u64) -> Result<(f64, f64), StatsError> {
     Ok(percentile_interval(stats))
 }
 
+/// A 95% percentile bootstrap interval for the mean of `x` ([`RESAMPLES`]
+/// resamples drawn from `seed`). One value gives that value twice.
+pub fn mean_ci95(x: &[f64], seed: u64) -> Result<(f64, f64), StatsError> {
+    check("x", x, 1)?;
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let stats = (0..RESAMPLES)
+        .map(|_| {
+            (0..x.len())
+                .map(|_| x[rng.random_range(0..x.len())])
+                .sum::<f64>()
+                / x.len() as f64
+        })
+        .collect();
+    Ok(percentile_interval(stats))
+}
+
 /// A 95% percentile bootstrap interval for mean(a) − mean(b), each sample
 /// resampled on its own ([`RESAMPLES`] times, from `seed`).
 pub fn mean_diff_ci95(a: &[f64], b: &[f64], seed: u64) -> Result<(f64, f64), StatsError> {

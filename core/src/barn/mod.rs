@@ -319,6 +319,13 @@ pub struct BarnSummary {
     pub mean_time_s: Option<f64>,
     /// Mean score over all runs.
     pub mean_score: f64,
+    /// Wilson's 95% interval for the success rate.
+    #[cfg_attr(feature = "schema", schema(value_type = Option<Vec<f64>>))]
+    pub success_ci95: Option<[f64; 2]>,
+    /// A 95% percentile bootstrap interval for the mean score (seeded: the
+    /// same runs give the same interval).
+    #[cfg_attr(feature = "schema", schema(value_type = Option<Vec<f64>>))]
+    pub score_ci95: Option<[f64; 2]>,
     /// Median of the robot's compute per control step over every run (ms);
     /// only where the runs were measured as they ran (the CLI's benchmark,
     /// not stored runs).
@@ -333,6 +340,9 @@ pub struct BarnSummary {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub real_time: Option<bool>,
 }
+
+/// The seed of the mean score's bootstrap interval.
+pub const SCORE_CI_SEED: u64 = 1;
 
 /// One control period at 20 Hz (ms): the compute a step may take on one core.
 pub const STEP_BUDGET_MS: f64 = 50.0;
@@ -451,6 +461,15 @@ pub fn score_runs(worlds: &[BarnWorld], planners: &[String], records: &[RunRecor
                 }),
                 mean_time_s: mean(&times),
                 mean_score: mean(&scores).unwrap_or(0.0),
+                success_ci95: crate::analysis::interval::wilson(
+                    of.iter().filter(|r| r.outcome == Outcome::Reached).count() as u64,
+                    of.len() as u64,
+                )
+                .ok()
+                .map(|(lo, hi)| [lo, hi]),
+                score_ci95: crate::analysis::interval::mean_ci95(&scores, SCORE_CI_SEED)
+                    .ok()
+                    .map(|(lo, hi)| [lo, hi]),
                 step_p50_ms: StepTimes::quantile(steps(), 0.5),
                 step_p99_ms,
                 real_time: step_p99_ms.map(|p99| p99 <= STEP_BUDGET_MS),

@@ -626,6 +626,8 @@ pub(super) fn barn_out(r: pathlab_core::barn::BarnReport) -> proto::BarnReport {
                 other: x.other,
                 mean_time_s: x.mean_time_s,
                 mean_score: x.mean_score,
+                success_ci95: interval_out(x.success_ci95),
+                score_ci95: interval_out(x.score_ci95),
             })
             .collect(),
         worlds: r
