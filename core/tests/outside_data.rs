@@ -492,12 +492,11 @@ fn barn_reference_paths_read_as_numpy_reads_them() {
 /// by BARN's rules with the Jackal: it reaches the goal, never faster than
 /// DWA's 0.5 m/s between two scans, so in no less than the 9 m it must cover
 /// at that speed, and the Jackal's rectangle touched nothing.
-#[test]
-fn barns_dwa_stack_drives_a_calibration_world() {
+/// BARN's calibration world_36 with its reference path, and the Jackal's
+/// parameters under BARN's rules; `None` (said) without `../shared/`.
+fn calibration_world_36() -> Option<(pathlab_core::world::World, pathlab_core::run::Params)> {
     use pathlab_core::barn::{read_npy_pairs, reference_path, rules};
-    let Some(dir) = shared_data("barn-calibration") else {
-        return;
-    };
+    let dir = shared_data("barn-calibration")?;
     let text = std::fs::read_to_string(dir.join("worlds/world_36.world")).unwrap();
     let options = SdfOptions {
         name: Some("world_36".into()),
@@ -508,7 +507,17 @@ fn barns_dwa_stack_drives_a_calibration_world() {
     let cells =
         read_npy_pairs(&std::fs::read(dir.join("path_files/path_36.npy")).unwrap()).unwrap();
     world.reference_path = reference_path(&cells, world.start, world.goal);
-    let params = rules(pathlab_core::profile::RobotProfile::Jackal.params());
+    Some((
+        world,
+        rules(pathlab_core::profile::RobotProfile::Jackal.params()),
+    ))
+}
+
+#[test]
+fn barns_dwa_stack_drives_a_calibration_world() {
+    let Some((world, params)) = calibration_world_36() else {
+        return;
+    };
     let run = pathlab_core::run::execute(&world, "dwa", 1, 0, &params, None).unwrap();
     assert_eq!(
         run.outcome,
@@ -531,21 +540,9 @@ fn barns_dwa_stack_drives_a_calibration_world() {
 /// Reads `../shared/data/barn-calibration/`.
 #[test]
 fn mppi_drives_a_calibration_world_at_the_jackals_limits() {
-    use pathlab_core::barn::{read_npy_pairs, reference_path, rules};
-    let Some(dir) = shared_data("barn-calibration") else {
+    let Some((world, params)) = calibration_world_36() else {
         return;
     };
-    let text = std::fs::read_to_string(dir.join("worlds/world_36.world")).unwrap();
-    let options = SdfOptions {
-        name: Some("world_36".into()),
-        preset: Some(pathlab_core::import::sdf::Preset::Barn),
-        ..Default::default()
-    };
-    let mut world = import_sdf(&text, &options).unwrap();
-    let cells =
-        read_npy_pairs(&std::fs::read(dir.join("path_files/path_36.npy")).unwrap()).unwrap();
-    world.reference_path = reference_path(&cells, world.start, world.goal);
-    let params = rules(pathlab_core::profile::RobotProfile::Jackal.params());
     let run = pathlab_core::run::execute(&world, "mppi", 1, 0, &params, None).unwrap();
     assert_eq!(
         run.outcome,
@@ -572,21 +569,9 @@ fn mppi_drives_a_calibration_world_at_the_jackals_limits() {
 /// never over 2.0 m/s. Reads `../shared/data/barn-calibration/`.
 #[test]
 fn psofs_fast_drives_a_calibration_world_at_the_jackals_limits() {
-    use pathlab_core::barn::{read_npy_pairs, reference_path, rules};
-    let Some(dir) = shared_data("barn-calibration") else {
+    let Some((world, params)) = calibration_world_36() else {
         return;
     };
-    let text = std::fs::read_to_string(dir.join("worlds/world_36.world")).unwrap();
-    let options = SdfOptions {
-        name: Some("world_36".into()),
-        preset: Some(pathlab_core::import::sdf::Preset::Barn),
-        ..Default::default()
-    };
-    let mut world = import_sdf(&text, &options).unwrap();
-    let cells =
-        read_npy_pairs(&std::fs::read(dir.join("path_files/path_36.npy")).unwrap()).unwrap();
-    world.reference_path = reference_path(&cells, world.start, world.goal);
-    let params = rules(pathlab_core::profile::RobotProfile::Jackal.params());
     let run = pathlab_core::run::execute(&world, "psofs-fast", 1, 0, &params, None).unwrap();
     assert_eq!(
         run.outcome,
