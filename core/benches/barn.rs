@@ -5,8 +5,9 @@
 //!   brute-force cast of every beam against every shape;
 //! - the exact clearance of a path (`metrics::clearance`);
 //! - the oracle's exact tangent graph (`visibility::shortest_path`);
-//! - one whole Jackal run of PSOFS, and one of `dwa` (BARN's move_base stack)
-//!   by BARN's rules, whose simulated time the bench prints.
+//! - one whole Jackal run of PSOFS, and one each of `dwa` (BARN's move_base
+//!   stack), `mppi` (Nav2's MPPI in that stack) and `psofs-fast` by BARN's
+//!   rules, whose simulated times the bench prints.
 //!
 //! Run with `cargo bench --bench barn`; the README records the medians. Without
 //! `../shared/data/barn/` it says so and measures nothing.
@@ -129,6 +130,18 @@ fn barn(c: &mut Criterion) {
     g.bench_function("jackal_dwa_run", |b| {
         b.iter(|| black_box(execute(&world, "dwa", 1, 0, &rules, None)))
     });
+    // Nav2's MPPI in the DWA's place, and psofs-fast, by the same rules.
+    for planner in ["mppi", "psofs-fast"] {
+        let run = execute(&world, planner, 1, 0, &rules, None).expect("it runs");
+        eprintln!(
+            "{planner} in world_297: {} after {:.2} s simulated",
+            run.outcome.name(),
+            run.sim_time_s
+        );
+        g.bench_function(format!("jackal_{}_run", planner.replace('-', "_")), |b| {
+            b.iter(|| black_box(execute(&world, planner, 1, 0, &rules, None)))
+        });
+    }
     g.finish();
 }
 

@@ -125,9 +125,10 @@ impl Costmap {
 
     /// The cell holding `p`, if the map does.
     pub fn cell_of(&self, p: Point) -> Option<(usize, usize)> {
-        let x = ((p[0] - self.origin[0]) / self.resolution).floor();
-        let y = ((p[1] - self.origin[1]) / self.resolution).floor();
+        let x = (p[0] - self.origin[0]) / self.resolution;
+        let y = (p[1] - self.origin[1]) / self.resolution;
         let n = self.cells as f64;
+        // Within [0, n) truncation is the floor (and NaN fails the test).
         (x >= 0.0 && y >= 0.0 && x < n && y < n).then_some((x as usize, y as usize))
     }
 

@@ -156,27 +156,31 @@ impl Default for MppiConfig {
     }
 }
 
-/// The optimizer's state between control steps.
+/// The optimizer's state between control steps. Like Nav2's (xtensor of
+/// `float`), it computes in single precision; the parameters stay `f64`.
 #[derive(Clone, Debug)]
 pub struct Mppi {
     cfg: MppiConfig,
     /// The optimal sequence (speed, turn rate per step).
-    vx: Vec<f64>,
-    wz: Vec<f64>,
-    /// The fixed noise, `batch_size x time_steps` each.
-    noise_vx: Vec<f64>,
-    noise_wz: Vec<f64>,
+    vx: Vec<f32>,
+    wz: Vec<f32>,
+    /// The fixed noise, step-major (`time_steps` rows of `stride`).
+    noise_vx: Vec<f32>,
+    noise_wz: Vec<f32>,
     /// The last four commands (oldest first), for the smoothing filter.
-    history: [[f64; 2]; 4],
-    // Work arrays, `batch_size x time_steps` each.
-    cvx: Vec<f64>,
-    cwz: Vec<f64>,
-    svx: Vec<f64>,
-    swz: Vec<f64>,
-    x: Vec<f64>,
-    y: Vec<f64>,
-    yaw: Vec<f64>,
-    costs: Vec<f64>,
+    history: [[f32; 2]; 4],
+    // The trajectories' poses, step-major like the noise; the noised
+    // controls are recomputed where needed rather than stored (the arrays
+    // then fit the cache).
+    x: Vec<f32>,
+    y: Vec<f32>,
+    yaw: Vec<f32>,
+    costs: Vec<f32>,
+    /// Per trajectory, the index of the path point nearest its end.
+    reach: Vec<usize>,
+    /// The batch padded to whole chunks of `LANES`: the row length of the
+    /// step-major arrays (the padding's noise stays zero, its costs unread).
+    stride: usize,
     reached: bool,
     /// The noise's own stream (from the run's).
     rng: RunRng,
@@ -184,24 +188,46 @@ pub struct Mppi {
     pub rollouts: u64,
 }
 
+/// The parameters the inner loops read, in the optimizer's precision.
+struct Limits {
+    dt: f32,
+    vx_min: f32,
+    vx_max: f32,
+    wz_max: f32,
+    dv: f32,
+    dw: f32,
+}
+
+impl Limits {
+    fn of(c: &MppiConfig) -> Limits {
+        Limits {
+            dt: c.model_dt as f32,
+            vx_min: c.vx_min as f32,
+            vx_max: c.vx_max as f32,
+            wz_max: c.wz_max as f32,
+            dv: (c.ax_max * c.model_dt) as f32,
+            dw: (c.az_max * c.model_dt) as f32,
+        }
+    }
+}
+
 impl Mppi {
     /// A controller at rest, its noise drawn from `rng`.
     pub fn new(cfg: MppiConfig, rng: RunRng) -> Mppi {
-        let n = cfg.batch_size * cfg.time_steps;
+        let stride = cfg.batch_size.div_ceil(LANES) * LANES;
+        let n = stride * cfg.time_steps;
         let mut m = Mppi {
             vx: vec![0.0; cfg.time_steps],
             wz: vec![0.0; cfg.time_steps],
             noise_vx: vec![0.0; n],
             noise_wz: vec![0.0; n],
             history: [[0.0; 2]; 4],
-            cvx: vec![0.0; n],
-            cwz: vec![0.0; n],
-            svx: vec![0.0; n],
-            swz: vec![0.0; n],
             x: vec![0.0; n],
             y: vec![0.0; n],
             yaw: vec![0.0; n],
             costs: vec![0.0; cfg.batch_size],
+            reach: vec![0; cfg.batch_size],
+            stride,
             reached: false,
             rng,
             rollouts: 0,
@@ -226,11 +252,13 @@ impl Mppi {
         self.vx.iter_mut().for_each(|v| *v = 0.0);
         self.wz.iter_mut().for_each(|v| *v = 0.0);
         self.history = [[0.0; 2]; 4];
-        let vx = Normal::new(0.0, self.cfg.vx_std.max(1e-9)).expect("a finite std");
-        let wz = Normal::new(0.0, self.cfg.wz_std.max(1e-9)).expect("a finite std");
-        for k in 0..self.noise_vx.len() {
-            self.noise_vx[k] = vx.sample(&mut self.rng);
-            self.noise_wz[k] = wz.sample(&mut self.rng);
+        let vx = Normal::new(0.0, (self.cfg.vx_std as f32).max(1e-9)).expect("a finite std");
+        let wz = Normal::new(0.0, (self.cfg.wz_std as f32).max(1e-9)).expect("a finite std");
+        for i in 0..self.cfg.time_steps {
+            for k in i * self.stride..i * self.stride + self.cfg.batch_size {
+                self.noise_vx[k] = vx.sample(&mut self.rng);
+                self.noise_wz[k] = wz.sample(&mut self.rng);
+            }
         }
     }
 
@@ -266,7 +294,7 @@ impl Mppi {
             }
         }
         self.smooth();
-        let command = [self.vx[1], self.wz[1]];
+        let command = [f64::from(self.vx[1]), f64::from(self.wz[1])];
         self.shift();
         Some(command)
     }
@@ -280,147 +308,179 @@ impl Mppi {
         vel: [f64; 2],
         goal: Point,
     ) -> bool {
-        self.rollout(pose, vel);
-        self.costs.iter_mut().for_each(|c| *c = 0.0);
-        let free = self.score(map, path, pose, goal);
+        let free = self.rollout_and_score(map, path, pose, vel, goal);
+        self.score_against_the_path(map, path, pose);
         let c = &self.cfg;
+        let lim = Limits::of(c);
         let (b, t) = (c.batch_size, c.time_steps);
-        // The control cost: gamma / std² · Σ u · (u + ε − u).
-        let (gx, gw) = (
-            c.gamma / (c.vx_std * c.vx_std),
-            c.gamma / (c.wz_std * c.wz_std),
-        );
-        for k in 0..b {
-            let mut sum = 0.0;
-            for i in 0..t {
-                let j = k * t + i;
-                sum += gx * self.vx[i] * (self.cvx[j] - self.vx[i])
-                    + gw * self.wz[i] * (self.cwz[j] - self.wz[i]);
-            }
-            self.costs[k] += sum;
-        }
-        let least = self.costs.iter().copied().fold(f64::INFINITY, f64::min);
-        let mut weights: Vec<f64> = self
+        let least = self.costs.iter().copied().fold(f32::INFINITY, f32::min);
+        let temperature = c.temperature as f32;
+        let mut weights: Vec<f32> = self
             .costs
             .iter()
-            .map(|&cost| (-(cost - least) / c.temperature).exp())
+            .map(|&cost| (-(cost - least) / temperature).exp())
             .collect();
-        let total: f64 = weights.iter().sum();
+        let total = lane_sum(&weights);
         weights.iter_mut().for_each(|w| *w /= total);
+        // The weighted mean of the noised sequences, step by step.
+        let mut noised = vec![0.0f32; b];
         for i in 0..t {
-            let (mut v, mut w) = (0.0, 0.0);
-            for (k, weight) in weights.iter().enumerate() {
-                v += weight * self.cvx[k * t + i];
-                w += weight * self.cwz[k * t + i];
+            let row = i * self.stride..i * self.stride + b;
+            let (u, nv) = (self.vx[i], &self.noise_vx[row.clone()]);
+            for (out, &n) in noised.iter_mut().zip(nv) {
+                *out = (u + n).max(lim.vx_min).min(lim.vx_max);
             }
-            self.vx[i] = v.clamp(c.vx_min, c.vx_max);
-            self.wz[i] = w.clamp(-c.wz_max, c.wz_max);
+            let v = lane_dot(&weights, &noised);
+            let (u, nw) = (self.wz[i], &self.noise_wz[row]);
+            for (out, &n) in noised.iter_mut().zip(nw) {
+                *out = (u + n).max(-lim.wz_max).min(lim.wz_max);
+            }
+            let w = lane_dot(&weights, &noised);
+            self.vx[i] = v.max(lim.vx_min).min(lim.vx_max);
+            self.wz[i] = w.max(-lim.wz_max).min(lim.wz_max);
         }
         free
     }
 
-    /// Noised sequences, their velocities by the diff-drive model (within the
-    /// acceleration limits, from the measured velocity) and their poses.
-    fn rollout(&mut self, pose: [f64; 3], vel: [f64; 2]) {
+    /// Each noised sequence through the diff-drive model (within the
+    /// acceleration limits, from the measured velocity) into poses, and the
+    /// critics that need only the trajectory itself (Constraint, Cost, Goal,
+    /// PreferForward) with the control cost, into `costs`. Also each
+    /// trajectory's nearest path point to its end. False when all collide.
+    ///
+    /// The arrays are step-major (element `i * stride + k` is step `i` of
+    /// trajectory `k`, the stride the batch padded to whole chunks) and
+    /// trajectories go through in chunks of `LANES`, their state in local
+    /// arrays, so that the arithmetic vectorizes; the heading's cosine and
+    /// sine are carried and turned by each step's small angle rather than
+    /// recomputed.
+    fn rollout_and_score(
+        &mut self,
+        map: &Costmap,
+        path: &[Point],
+        pose: [f64; 3],
+        vel: [f64; 2],
+        goal: Point,
+    ) -> bool {
         let c = &self.cfg;
-        let (b, t, dt) = (c.batch_size, c.time_steps, c.model_dt);
-        let (dv, dw) = (c.ax_max * dt, c.az_max * dt);
-        for k in 0..b {
-            let row = k * t;
-            let (mut v, mut w) = (vel[0], vel[1]);
-            let (mut x, mut y, mut yaw) = (pose[0], pose[1], pose[2]);
-            for i in 0..t {
-                let j = row + i;
-                self.cvx[j] = (self.vx[i] + self.noise_vx[j]).clamp(c.vx_min, c.vx_max);
-                self.cwz[j] = (self.wz[i] + self.noise_wz[j]).clamp(-c.wz_max, c.wz_max);
-                if i > 0 {
-                    v = self.cvx[j - 1].clamp(v - dv, v + dv);
-                    w = self.cwz[j - 1].clamp(w - dw, w + dw);
-                }
-                self.svx[j] = v;
-                self.swz[j] = w;
-                // The heading of the step before moves it (Nav2's integration).
-                x += v * yaw.cos() * dt;
-                y += v * yaw.sin() * dt;
-                yaw += w * dt;
-                self.x[j] = x;
-                self.y[j] = y;
-                self.yaw[j] = yaw;
-            }
-        }
-        self.rollouts += b as u64;
-    }
-
-    /// Every critic's cost added to `costs`; false when all trajectories collide.
-    fn score(&mut self, map: &Costmap, path: &[Point], pose: [f64; 3], goal: Point) -> bool {
-        let c = self.cfg.clone();
-        let (b, t) = (c.batch_size, c.time_steps);
-        let dt = c.model_dt;
+        let lim = Limits::of(c);
+        let (b, t, dt) = (c.batch_size, c.time_steps, lim.dt);
+        let stride = self.stride;
         let to_goal = (goal[0] - pose[0]).hypot(goal[1] - pose[1]);
         let last = *path.last().expect("non-empty");
         let to_path_end = (last[0] - pose[0]).hypot(last[1] - pose[1]);
-        // Constraint: speeds beyond the limits, integrated over the horizon.
-        for k in 0..b {
-            let over: f64 = self.svx[k * t..(k + 1) * t]
-                .iter()
-                .map(|&v| ((v - c.vx_max).max(0.0) + (c.vx_min - v).max(0.0)) * dt)
-                .sum();
-            self.costs[k] += c.constraint_weight * over;
-        }
-        // Cost: the costmap at the centre, every `cost_point_step`-th point.
         let near_goal = to_goal < c.near_goal_distance;
+        let goal_active = to_path_end < c.goal_threshold;
+        let forward_active = to_path_end >= c.prefer_forward_threshold;
+        let point_step = c.cost_point_step.max(1);
+        let evaluated = t.div_ceil(point_step) as f32;
+        let (lx, ly) = (last[0] as f32, last[1] as f32);
+        // The control cost: gamma / std² · Σ u · (u + ε − u).
+        let gx = (c.gamma / (c.vx_std * c.vx_std)) as f32;
+        let gw = (c.gamma / (c.wz_std * c.wz_std)) as f32;
+        let constraint_weight = c.constraint_weight as f32;
+        let cost_weight = (c.cost_weight / 254.0) as f32;
+        let collision_cost = c.collision_cost as f32;
+        let goal_weight = c.goal_weight as f32;
+        let forward_weight = c.prefer_forward_weight as f32;
+        let turn = SmallTurn::for_angles_up_to((c.wz_max * c.model_dt) as f32);
+        let (sin0, cos0) = (pose[2] as f32).sin_cos();
         let mut any_free = false;
-        let evaluated = t.div_ceil(c.cost_point_step.max(1));
-        for k in 0..b {
-            let mut repulsive = 0.0;
-            let mut collides = false;
-            for i in (0..t).step_by(c.cost_point_step.max(1)) {
-                let j = k * t + i;
-                let Some((cx, cy)) = map.cell_of([self.x[j], self.y[j]]) else {
-                    collides = true;
-                    break;
+        for k0 in (0..stride).step_by(LANES) {
+            let lane = |v: f64| [v as f32; LANES];
+            let (mut v, mut w) = (lane(vel[0]), lane(vel[1]));
+            let (mut cvx, mut cwz) = (v, w);
+            let (mut x, mut y, mut yaw) = (lane(pose[0]), lane(pose[1]), lane(pose[2]));
+            let (mut cos, mut sin) = ([cos0; LANES], [sin0; LANES]);
+            let zero = [0.0f32; LANES];
+            let (mut control, mut over, mut back) = (zero, zero, zero);
+            let (mut to_end, mut repulsive) = (zero, zero);
+            let mut collides = [false; LANES];
+            for i in 0..t {
+                let j = i * stride + k0;
+                let (u, uw) = (self.vx[i], self.wz[i]);
+                let nv: &[f32; LANES] = self.noise_vx[j..j + LANES].try_into().expect("a chunk");
+                let nw: &[f32; LANES] = self.noise_wz[j..j + LANES].try_into().expect("a chunk");
+                for l in 0..LANES {
+                    let ncvx = (u + nv[l]).max(lim.vx_min).min(lim.vx_max);
+                    let ncwz = (uw + nw[l]).max(-lim.wz_max).min(lim.wz_max);
+                    control[l] += gx * u * (ncvx - u) + gw * uw * (ncwz - uw);
+                    // The command of the step before, within the acceleration
+                    // limits (at step 0 that is the measured velocity itself).
+                    v[l] = cvx[l].max(v[l] - lim.dv).min(v[l] + lim.dv);
+                    w[l] = cwz[l].max(w[l] - lim.dw).min(w[l] + lim.dw);
+                    cvx[l] = ncvx;
+                    cwz[l] = ncwz;
+                    over[l] += ((v[l] - lim.vx_max).max(0.0) + (lim.vx_min - v[l]).max(0.0)) * dt;
+                    back[l] += (-v[l]).max(0.0) * dt;
+                    // The heading of the step before moves it (Nav2's integration).
+                    x[l] += v[l] * cos[l] * dt;
+                    y[l] += v[l] * sin[l] * dt;
+                    yaw[l] += w[l] * dt;
+                    let (dx, dy) = (x[l] - lx, y[l] - ly);
+                    to_end[l] += (dx * dx + dy * dy).sqrt();
+                }
+                let mut angle = w;
+                angle.iter_mut().for_each(|a| *a *= dt);
+                let (ts, tc) = turn.sin_cos(&angle);
+                for l in 0..LANES {
+                    (cos[l], sin[l]) = (
+                        cos[l] * tc[l] - sin[l] * ts[l],
+                        sin[l] * tc[l] + cos[l] * ts[l],
+                    );
+                }
+                self.x[j..j + LANES].copy_from_slice(&x);
+                self.y[j..j + LANES].copy_from_slice(&y);
+                self.yaw[j..j + LANES].copy_from_slice(&yaw);
+                // Cost: the costmap at the centre, every `cost_point_step`-th point.
+                if i % point_step == 0 {
+                    for l in 0..LANES {
+                        if collides[l] {
+                            continue;
+                        }
+                        match map.cell_of([f64::from(x[l]), f64::from(y[l])]) {
+                            None => collides[l] = true,
+                            Some((cx, cy)) => match map.cost(cx, cy) {
+                                LETHAL | INSCRIBED => collides[l] = true,
+                                cost if !near_goal => repulsive[l] += f32::from(cost),
+                                _ => {}
+                            },
+                        }
+                    }
+                }
+            }
+            for l in 0..LANES.min(b.saturating_sub(k0)) {
+                let obstacle = if collides[l] {
+                    collision_cost
+                } else {
+                    any_free = true;
+                    repulsive[l]
                 };
-                let cost = map.cost(cx, cy);
-                if cost == 0 {
-                    continue;
+                let mut cost =
+                    constraint_weight * over[l] + cost_weight * obstacle / evaluated + control[l];
+                if goal_active {
+                    cost += goal_weight * to_end[l] / t as f32;
                 }
-                if cost == LETHAL || cost == INSCRIBED {
-                    collides = true;
-                    break;
+                if forward_active {
+                    cost += forward_weight * back[l];
                 }
-                if !near_goal {
-                    repulsive += f64::from(cost);
-                }
-            }
-            let cost = if collides {
-                c.collision_cost
-            } else {
-                any_free = true;
-                repulsive
-            };
-            self.costs[k] += c.cost_weight / 254.0 * cost / evaluated as f64;
-        }
-        // Goal: the mean distance to the goal, once near it.
-        if to_path_end < c.goal_threshold {
-            for k in 0..b {
-                let mean: f64 = (0..t)
-                    .map(|i| {
-                        let j = k * t + i;
-                        (self.x[j] - last[0]).hypot(self.y[j] - last[1])
-                    })
-                    .sum::<f64>()
-                    / t as f64;
-                self.costs[k] += c.goal_weight * mean;
+                self.costs[k0 + l] = cost;
+                self.reach[k0 + l] = nearest(path, [f64::from(x[l]), f64::from(y[l])]);
             }
         }
-        // The path point nearest the end of the trajectory that gets furthest.
-        let furthest = (0..b)
-            .map(|k| {
-                let j = k * t + t - 1;
-                nearest(path, [self.x[j], self.y[j]])
-            })
-            .max()
-            .unwrap_or(0);
+        self.rollouts += b as u64;
+        any_free
+    }
+
+    /// The critics that follow the path from the furthest point any
+    /// trajectory reaches (PathAlign, PathFollow, PathAngle), into `costs`.
+    fn score_against_the_path(&mut self, map: &Costmap, path: &[Point], pose: [f64; 3]) {
+        let c = &self.cfg;
+        let (b, t) = (c.batch_size, c.time_steps);
+        let last = *path.last().expect("non-empty");
+        let to_path_end = (last[0] - pose[0]).hypot(last[1] - pose[1]);
+        let furthest = self.reach.iter().copied().max().unwrap_or(0);
+        let path32: Vec<[f32; 2]> = path.iter().map(|p| [p[0] as f32, p[1] as f32]).collect();
         let valid: Vec<bool> = path
             .iter()
             .map(|&p| {
@@ -428,6 +488,9 @@ impl Mppi {
                     .is_some_and(|(x, y)| map.cost(x, y) < INSCRIBED)
             })
             .collect();
+        let dist = |a: [f32; 2], (qx, qy): (f32, f32)| {
+            ((a[0] - qx) * (a[0] - qx) + (a[1] - qy) * (a[1] - qy)).sqrt()
+        };
         // PathAlign: the mean distance from the path, point by point along it.
         if to_path_end >= c.path_align_threshold && furthest >= c.path_align_offset {
             let segments = furthest;
@@ -443,19 +506,18 @@ impl Mppi {
                 }
             }
             if !skip {
-                let mut along = vec![0.0; segments];
+                let mut along = vec![0.0f32; segments];
                 for i in 1..segments {
-                    along[i] = along[i - 1]
-                        + (path[i][0] - path[i - 1][0]).hypot(path[i][1] - path[i - 1][1]);
+                    along[i] = along[i - 1] + dist(path32[i], (path32[i - 1][0], path32[i - 1][1]));
                 }
                 let step = c.path_align_point_step.max(1);
+                let weight = c.path_align_weight as f32;
                 for k in 0..b {
-                    let row = k * t;
-                    let (mut px, mut py) = (self.x[row], self.y[row]);
-                    let (mut travelled, mut at, mut sum, mut n) = (0.0, 0usize, 0.0, 0usize);
+                    let (mut px, mut py) = (self.x[k], self.y[k]);
+                    let (mut travelled, mut at, mut sum, mut n) = (0.0f32, 0usize, 0.0f32, 0usize);
                     for i in (step..t).step_by(step) {
-                        let (qx, qy) = (self.x[row + i], self.y[row + i]);
-                        travelled += (qx - px).hypot(qy - py);
+                        let (qx, qy) = (self.x[i * self.stride + k], self.y[i * self.stride + k]);
+                        travelled += ((qx - px) * (qx - px) + (qy - py) * (qy - py)).sqrt();
                         (px, py) = (qx, qy);
                         while at + 1 < segments
                             && (along[at + 1] - travelled).abs() <= (along[at] - travelled).abs()
@@ -463,12 +525,12 @@ impl Mppi {
                             at += 1;
                         }
                         if valid[at] {
-                            sum += (path[at][0] - qx).hypot(path[at][1] - qy);
+                            sum += dist(path32[at], (qx, qy));
                             n += 1;
                         }
                     }
                     if n > 0 {
-                        self.costs[k] += c.path_align_weight * sum / n as f64;
+                        self.costs[k] += weight * sum / n as f32;
                     }
                 }
             }
@@ -480,11 +542,10 @@ impl Mppi {
             while at + 1 < end && !valid[at] {
                 at += 1;
             }
-            let target = path[at];
+            let weight = c.path_follow_weight as f32;
+            let row = (t - 1) * self.stride;
             for k in 0..b {
-                let j = k * t + t - 1;
-                self.costs[k] +=
-                    c.path_follow_weight * (self.x[j] - target[0]).hypot(self.y[j] - target[1]);
+                self.costs[k] += weight * dist(path32[at], (self.x[row + k], self.y[row + k]));
             }
         }
         // PathAngle: headings away from the path point ahead, when the robot is.
@@ -492,43 +553,35 @@ impl Mppi {
             let target = path[(furthest + c.path_angle_offset).min(path.len() - 1)];
             let bearing = (target[1] - pose[1]).atan2(target[0] - pose[0]);
             if wrap_angle(bearing - pose[2]).abs() >= c.max_angle_to_furthest {
-                for k in 0..b {
-                    let mean: f64 = (0..t)
-                        .map(|i| {
-                            let j = k * t + i;
-                            let to = (target[1] - self.y[j]).atan2(target[0] - self.x[j]);
-                            wrap_angle(to - self.yaw[j]).abs()
-                        })
-                        .sum::<f64>()
-                        / t as f64;
-                    self.costs[k] += c.path_angle_weight * mean;
+                let (tx, ty) = (target[0] as f32, target[1] as f32);
+                let mut sum = vec![0.0f32; b];
+                for i in 0..t {
+                    let row = i * self.stride;
+                    for (k, total) in sum.iter_mut().enumerate() {
+                        let j = row + k;
+                        let to = (ty - self.y[j]).atan2(tx - self.x[j]);
+                        *total += wrap_angle32(to - self.yaw[j]).abs();
+                    }
+                }
+                let weight = c.path_angle_weight as f32;
+                for (cost, total) in self.costs.iter_mut().zip(&sum) {
+                    *cost += weight * total / t as f32;
                 }
             }
         }
-        // PreferForward: backing up, integrated over the horizon.
-        if to_path_end >= c.prefer_forward_threshold {
-            for k in 0..b {
-                let back: f64 = self.svx[k * t..(k + 1) * t]
-                    .iter()
-                    .map(|&v| (-v).max(0.0) * dt)
-                    .sum();
-                self.costs[k] += c.prefer_forward_weight * back;
-            }
-        }
-        any_free
     }
 
     /// The 9-point quadratic Savitzky-Golay filter over the sequence, the
     /// last four commands before it and its last value repeated after.
     fn smooth(&mut self) {
-        const TAPS: [f64; 9] = [-21.0, 14.0, 39.0, 54.0, 59.0, 54.0, 39.0, 14.0, -21.0];
+        const TAPS: [f32; 9] = [-21.0, 14.0, 39.0, 54.0, 59.0, 54.0, 39.0, 14.0, -21.0];
         let t = self.cfg.time_steps;
         if t < 21 {
             return;
         }
         for axis in 0..2 {
             let seq = if axis == 0 { &self.vx } else { &self.wz };
-            let value = |i: isize| -> f64 {
+            let value = |i: isize| -> f32 {
                 if i < 0 {
                     self.history[(4 + i) as usize][axis]
                 } else {
@@ -536,7 +589,7 @@ impl Mppi {
                 }
             };
             // Nav2 smooths the first t - 1 entries and leaves the last.
-            let smoothed: Vec<f64> = (0..t - 1)
+            let smoothed: Vec<f32> = (0..t - 1)
                 .map(|i| {
                     let i = i as isize;
                     TAPS.iter()
@@ -545,7 +598,7 @@ impl Mppi {
                             let at = (i + k as isize - 4).min(t as isize - 2);
                             tap * value(at)
                         })
-                        .sum::<f64>()
+                        .sum::<f32>()
                         / 231.0
                 })
                 .collect();
@@ -568,6 +621,95 @@ impl Mppi {
         self.vx[t - 1] = self.vx[t - 2];
         self.wz[t - 1] = self.wz[t - 2];
     }
+}
+
+/// An angle into (−π, π], in single precision.
+fn wrap_angle32(a: f32) -> f32 {
+    use std::f32::consts::{PI, TAU};
+    let a = a.rem_euclid(TAU);
+    if a > PI {
+        a - TAU
+    } else {
+        a
+    }
+}
+
+/// Trajectories rolled out together (two SSE registers of `f32`).
+const LANES: usize = 8;
+
+/// The sine and cosine of a step's turn, an angle no larger than a known
+/// bound: a Taylor polynomial on the angle halved until it is within 0.25 rad
+/// (error below 1e-9 there), then doubled back. Pure arithmetic, so the
+/// rollout's loop vectorizes; at the defaults (4 rad/s x 0.05 s) no halving.
+struct SmallTurn {
+    /// 2^-halvings.
+    scale: f32,
+    halvings: u32,
+}
+
+impl SmallTurn {
+    fn for_angles_up_to(bound: f32) -> SmallTurn {
+        let (mut halvings, mut scale) = (0, 1.0f32);
+        while bound.abs() * scale > 0.25 && halvings < 16 {
+            scale *= 0.5;
+            halvings += 1;
+        }
+        SmallTurn { scale, halvings }
+    }
+
+    /// Sines and cosines of `angles`, lane by lane.
+    #[inline]
+    fn sin_cos(&self, angles: &[f32; LANES]) -> ([f32; LANES], [f32; LANES]) {
+        let (mut s, mut c) = ([0.0f32; LANES], [0.0f32; LANES]);
+        for l in 0..LANES {
+            let a = angles[l] * self.scale;
+            let a2 = a * a;
+            s[l] = a
+                * (1.0 - a2 * (1.0 / 6.0) * (1.0 - a2 * (1.0 / 20.0) * (1.0 - a2 * (1.0 / 42.0))));
+            c[l] = 1.0
+                - a2 * 0.5
+                    * (1.0
+                        - a2 * (1.0 / 12.0)
+                            * (1.0 - a2 * (1.0 / 30.0) * (1.0 - a2 * (1.0 / 56.0))));
+        }
+        for _ in 0..self.halvings {
+            for l in 0..LANES {
+                (s[l], c[l]) = (2.0 * s[l] * c[l], c[l] * c[l] - s[l] * s[l]);
+            }
+        }
+        (s, c)
+    }
+}
+
+/// A sum in eight lanes (a fixed order, so the same bytes every time).
+fn lane_sum(a: &[f32]) -> f32 {
+    let mut acc = [0.0f32; 8];
+    let chunks = a.chunks_exact(8);
+    let rest: f32 = chunks.remainder().iter().sum();
+    for chunk in chunks {
+        for (s, v) in acc.iter_mut().zip(chunk) {
+            *s += v;
+        }
+    }
+    acc.iter().sum::<f32>() + rest
+}
+
+/// A dot product in eight lanes.
+fn lane_dot(a: &[f32], b: &[f32]) -> f32 {
+    let mut acc = [0.0f32; 8];
+    let (ca, cb) = (a.chunks_exact(8), b.chunks_exact(8));
+    let rest: f32 = ca
+        .remainder()
+        .iter()
+        .zip(cb.remainder())
+        .map(|(x, y)| x * y)
+        .sum();
+    for (x, y) in ca.zip(cb) {
+        for l in 0..8 {
+            acc[l] += x[l] * y[l];
+        }
+    }
+    acc.iter().sum::<f32>() + rest
 }
 
 /// Index of the point of `path` nearest `p`.
@@ -621,7 +763,42 @@ mod tests {
         m.vx.iter_mut().for_each(|v| *v = 0.4);
         m.history = [[0.4, 0.0]; 4];
         m.smooth();
-        assert!(m.vx.iter().all(|v| (v - 0.4).abs() < 1e-12), "{:?}", m.vx);
+        assert!(m.vx.iter().all(|v| (v - 0.4).abs() < 1e-6), "{:?}", m.vx);
+    }
+
+    #[test]
+    fn the_small_turn_matches_the_library_sine_and_cosine() {
+        for bound in [0.2f32, 0.25, 1.0, 3.0] {
+            let turn = SmallTurn::for_angles_up_to(bound);
+            let mut angles = [0.0f32; LANES];
+            for (l, a) in angles.iter_mut().enumerate() {
+                *a = bound * (l as f32 / (LANES - 1) as f32 * 2.0 - 1.0);
+            }
+            let (s, c) = turn.sin_cos(&angles);
+            for l in 0..LANES {
+                let (ws, wc) = f64::from(angles[l]).sin_cos();
+                assert!(
+                    (f64::from(s[l]) - ws).abs() < 1e-6,
+                    "sin {} at bound {bound}",
+                    angles[l]
+                );
+                assert!(
+                    (f64::from(c[l]) - wc).abs() < 1e-6,
+                    "cos {} at bound {bound}",
+                    angles[l]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn the_lane_sums_are_the_sums() {
+        let a: Vec<f32> = (0..1003).map(|i| (i % 7) as f32 * 0.5).collect();
+        let b: Vec<f32> = (0..1003).map(|i| (i % 3) as f32).collect();
+        let sum: f64 = a.iter().map(|&x| f64::from(x)).sum();
+        let dot: f64 = a.iter().zip(&b).map(|(&x, &y)| f64::from(x * y)).sum();
+        assert!((f64::from(lane_sum(&a)) - sum).abs() < 1e-3 * sum);
+        assert!((f64::from(lane_dot(&a, &b)) - dot).abs() < 1e-3 * dot);
     }
 
     #[test]
