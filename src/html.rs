@@ -5,6 +5,7 @@
 
 use crate::job::ExperimentView;
 use crate::plots;
+use crate::report::interval;
 use pathlab_core::experiment::{
     pareto_fronts, ttests, Experiment, Metric, MetricSet, TestResult, METRICS,
 };
@@ -563,16 +564,12 @@ pub fn paper_report(report: &pathlab_core::paper::PaperReport, runs: u32, seed: 
 /// world.
 ///
 /// A 95% interval as `[lo, hi]`, or `-`.
-fn interval(v: Option<[f64; 2]>, digits: usize) -> String {
-    v.map_or("-".into(), |[lo, hi]| {
-        format!("[{lo:.digits$}, {hi:.digits$}]")
-    })
-}
 
 /// `failing` holds, for the failures table's rows, a failing run and its world
 /// to plot (the CLI has the records; the service's report has none).
 pub fn barn_report(
     report: &pathlab_core::barn::BarnReport,
+    comparisons: &[pathlab_core::barn::compare::Comparison],
     failing: &[(&pathlab_core::world::World, &RunRecord)],
 ) -> String {
     let mut out = String::from(
@@ -607,6 +604,16 @@ pub fn barn_report(
         );
     }
     out.push_str("</tbody></table>\n<div class=\"plots\"><figure>");
+    match plots::barn_standing_svg(report, comparisons) {
+        Ok(svg) => out.push_str(&svg),
+        Err(e) => {
+            let _ = write!(out, "<p class=\"na\">{}</p>", esc(&e.to_string()));
+        }
+    }
+    out.push_str(
+        "<figcaption>every planner's success and mean score with their 95% intervals, \
+         published entries in black</figcaption></figure><figure>",
+    );
     match plots::barn_difficulty_svg(report) {
         Ok(svg) => out.push_str(&svg),
         Err(e) => {
@@ -869,7 +876,7 @@ pub fn barn_document(
         "<h1>BARN benchmark</h1><p>{worlds} worlds, {runs} runs per (world, planner), \
          seed {seed}, robot {}. Made by <code>pathlab benchmark barn</code>.</p>{}{}",
         robot.name(),
-        barn_report(report, failing),
+        barn_report(report, comparisons, failing),
         comparisons.iter().map(barn_comparison).collect::<String>()
     );
     page("pathlab: BARN", &body, true)
@@ -901,7 +908,8 @@ fn barn_comparison(c: &pathlab_core::barn::compare::Comparison) -> String {
         "<section class=\"barn-compare\"><h2>pathlab {} beside {}</h2>\
          <p>Scores on the 2 t<sub>opt</sub> scale, recomputed from each run's time; \
          pathlab's stuck and no-path endings count as timeouts. Spearman of per-world \
-         success: {}; of per-world mean time: {}. Disagree most: {}.</p>\
+         success: {}; of per-world mean time: {}. Disagree most: {}. {} over these worlds: \
+         success {:.3} {} (Wilson), mean score {:.4} {} (bootstrap).</p>\
          <table class=\"barn-compare\"><thead><tr><th>world</th><th>side</th><th>runs</th>\
          <th>success</th><th>collision</th><th>timeout</th><th>mean time (s)</th>\
          <th>mean score</th></tr></thead><tbody>\n",
@@ -909,7 +917,12 @@ fn barn_comparison(c: &pathlab_core::barn::compare::Comparison) -> String {
         esc(&c.published),
         rho(&c.success_rank),
         rho(&c.time_rank),
-        esc(&c.disagreements.join(", "))
+        esc(&c.disagreements.join(", ")),
+        esc(&c.published),
+        c.overall.published.success,
+        interval(c.published_success_ci95, 3),
+        c.overall.published.mean_score,
+        interval(c.published_score_ci95, 4)
     );
     for r in std::iter::once(&c.overall).chain(&c.worlds) {
         let _ = writeln!(
@@ -1121,7 +1134,7 @@ pub fn paper_page(report: &pathlab_core::paper::PaperReport, runs: u32, seed: u6
 
 /// BARN's report under its heading, as the dashboard's experiment page ends.
 pub fn barn_section(report: &pathlab_core::barn::BarnReport) -> String {
-    format!("<h1>BARN</h1>{}", barn_report(report, &[]))
+    format!("<h1>BARN</h1>{}", barn_report(report, &[], &[]))
 }
 
 #[cfg(test)]

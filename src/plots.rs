@@ -428,6 +428,130 @@ pub fn barn_comparison_svg(c: &pathlab_core::barn::compare::Comparison) -> Resul
     Ok(svg)
 }
 
+/// BARN's standing: every planner's success rate and mean score (on the
+/// 2 t_opt scale) with their 95% intervals (Wilson's, and the seeded
+/// bootstrap), the published entries of `comparisons` in black below them:
+/// one row an entry, success on the left, score on the right. Rows rather
+/// than a scatter, since the best entries crowd into one corner.
+pub fn barn_standing_svg(
+    report: &pathlab_core::barn::BarnReport,
+    comparisons: &[pathlab_core::barn::compare::Comparison],
+) -> Result<String> {
+    struct Row {
+        label: String,
+        colour: RGBColor,
+        published: bool,
+        values: [(f64, Option<[f64; 2]>); 2],
+    }
+    let mut rows: Vec<Row> = report
+        .summary
+        .iter()
+        .map(|s| Row {
+            label: s.planner.clone(),
+            colour: planner_colour(&s.planner),
+            published: false,
+            values: [(s.success, s.success_ci95), (s.mean_score, s.score_ci95)],
+        })
+        .collect();
+    for c in comparisons {
+        let label = format!("{} (published)", c.published);
+        if rows.iter().any(|r| r.label == label) {
+            continue;
+        }
+        let g = &c.overall.published;
+        rows.push(Row {
+            label,
+            colour: BLACK,
+            published: true,
+            values: [
+                (g.success, c.published_success_ci95),
+                (g.mean_score, c.published_score_ci95),
+            ],
+        });
+    }
+    if rows.is_empty() {
+        return Err(PlotError::NothingToPlot("no planner was run".into()));
+    }
+    let n = rows.len() as i32;
+    let mut svg = String::new();
+    {
+        let height = 90 + 26 * rows.len() as u32;
+        let root = SVGBackend::with_string(&mut svg, (1100, height)).into_drawing_area();
+        root.fill(&WHITE).map_err(draw_err)?;
+        let panels = root.split_evenly((1, 2));
+        let axes = [
+            ("success (95% Wilson)", 1.0),
+            ("mean score, 2 t_opt scale (95% bootstrap)", 0.5),
+        ];
+        for (p, (area, (what, top))) in panels.iter().zip(axes).enumerate() {
+            // From the lowest interval's tenth to the scale's top.
+            let low = rows
+                .iter()
+                .map(|r| r.values[p].1.map_or(r.values[p].0, |ci| ci[0]))
+                .fold(top, f64::min);
+            let low = ((low * 10.0).floor() / 10.0).max(0.0);
+            let high = top + (top - low) * 0.02;
+            drawable_range(low, high)?;
+            let labels: Vec<String> = rows.iter().map(|r| r.label.clone()).collect();
+            let label_of = move |y: &i32| {
+                usize::try_from(n - 1 - *y)
+                    .ok()
+                    .and_then(|i| labels.get(i).cloned())
+                    .unwrap_or_default()
+            };
+            let mut chart = ChartBuilder::on(area)
+                .caption(format!("BARN: {what}"), ("sans-serif", 14))
+                .margin(10)
+                .x_label_area_size(30)
+                .y_label_area_size(150)
+                .build_cartesian_2d(low..high, -1..n)
+                .map_err(draw_err)?;
+            chart
+                .configure_mesh()
+                .y_labels((n + 2) as usize)
+                .y_label_formatter(&label_of)
+                .disable_y_mesh()
+                .label_style(("sans-serif", 12))
+                .light_line_style(RGBColor(240, 240, 240))
+                .draw()
+                .map_err(draw_err)?;
+            for (i, r) in rows.iter().enumerate() {
+                let y = n - 1 - i as i32;
+                let (value, ci) = r.values[p];
+                if let Some([lo, hi]) = ci {
+                    chart
+                        .draw_series(std::iter::once(ErrorBar::new_horizontal(
+                            y,
+                            lo,
+                            value,
+                            hi,
+                            r.colour.stroke_width(2),
+                            8,
+                        )))
+                        .map_err(draw_err)?;
+                }
+                let style = if r.published {
+                    WHITE.filled()
+                } else {
+                    r.colour.filled()
+                };
+                chart
+                    .draw_series(std::iter::once(Circle::new((value, y), 5, style)))
+                    .map_err(draw_err)?;
+                chart
+                    .draw_series(std::iter::once(Circle::new(
+                        (value, y),
+                        5,
+                        r.colour.stroke_width(2),
+                    )))
+                    .map_err(draw_err)?;
+            }
+        }
+        root.present().map_err(draw_err)?;
+    }
+    Ok(svg)
+}
+
 /// BARN's difficulty plot: success and mean score per world against its
 /// difficulty (reference length over the straight line), one series per
 /// planner, side by side.
@@ -892,6 +1016,64 @@ mod tests {
         };
         assert!(map.validate().is_err(), "the service never stores it");
         assert!(occupancy_svg(&map).is_err());
+    }
+
+    #[test]
+    fn the_standing_plot_has_a_row_per_entry_in_order_of_value() {
+        let summary = |planner: &str, success: f64, score: f64| pathlab_core::barn::BarnSummary {
+            planner: planner.into(),
+            worlds: 1,
+            runs: 10,
+            success,
+            collision: 0.0,
+            timeout: 1.0 - success,
+            other: 0.0,
+            mean_time_s: Some(8.0),
+            mean_score: score,
+            success_ci95: Some([success - 0.2, success.min(0.95) + 0.05]),
+            score_ci95: Some([score - 0.05, score + 0.01]),
+            step_p50_ms: None,
+            step_p99_ms: None,
+            real_time: None,
+        };
+        let report = pathlab_core::barn::BarnReport {
+            runs: Vec::new(),
+            summary: vec![summary("astar", 1.0, 0.49), summary("dwa", 0.5, 0.2)],
+            worlds: Vec::new(),
+            failures: Vec::new(),
+        };
+        let svg = barn_standing_svg(&report, &[]).unwrap();
+        let doc = parse(&svg);
+        let texts: Vec<&str> = doc.descendants().filter_map(|n| n.text()).collect();
+        assert!(
+            texts.iter().any(|t| t.trim() == "astar") && texts.iter().any(|t| t.trim() == "dwa")
+        );
+        // Each entry is a disc (the interval's mark, the filled disc and its
+        // ring drawn on one point) in each panel, astar's first.
+        let mut circles: Vec<(f64, f64)> = doc
+            .descendants()
+            .filter(|n| n.has_tag_name("circle"))
+            .map(|n| {
+                let at = |a: &str| n.attribute(a).unwrap().parse::<f64>().unwrap();
+                (at("cx"), at("cy"))
+            })
+            .collect();
+        circles.dedup();
+        assert_eq!(circles.len(), 2 * 2, "{circles:?}");
+        let (astar, dwa) = (circles[0], circles[1]);
+        assert!(astar.1 < dwa.1, "astar's row is above dwa's");
+        assert!(astar.0 > dwa.0, "a success of 1.0 lies right of 0.5");
+        // The score panel is the right half: its discs lie there, in order too.
+        let (astar, dwa) = (circles[2], circles[3]);
+        assert!(astar.0 > 550.0 && dwa.0 > 550.0 && astar.0 > dwa.0);
+        assert!(barn_standing_svg(
+            &pathlab_core::barn::BarnReport {
+                summary: Vec::new(),
+                ..report
+            },
+            &[]
+        )
+        .is_err());
     }
 
     #[test]

@@ -459,20 +459,15 @@ pub fn barn_text(report: &pathlab_core::barn::BarnReport, runs: u32, seed: u64) 
         "95% intervals: success by Wilson, mean score by a percentile bootstrap (seed {})",
         pathlab_core::barn::SCORE_CI_SEED
     );
-    let pair = |v: Option<[f64; 2]>, digits: usize| {
-        v.map_or("-".into(), |[lo, hi]| {
-            format!("[{lo:.digits$}, {hi:.digits$}]")
-        })
-    };
     for s in &report.summary {
         let _ = writeln!(
             out,
             "  {:<12} success {:.3} {}  score {:.4} {}",
             s.planner,
             s.success,
-            pair(s.success_ci95, 3),
+            interval(s.success_ci95, 3),
             s.mean_score,
-            pair(s.score_ci95, 4)
+            interval(s.score_ci95, 4)
         );
     }
     if report.summary.iter().any(|s| s.real_time.is_some()) {
@@ -536,6 +531,13 @@ pub fn barn_text(report: &pathlab_core::barn::BarnReport, runs: u32, seed: u64) 
     out
 }
 
+/// A 95% interval as `[lo, hi]` to `digits` places, `-` when there is none.
+pub(crate) fn interval(v: Option<[f64; 2]>, digits: usize) -> String {
+    v.map_or("-".into(), |[lo, hi]| {
+        format!("[{lo:.digits$}, {hi:.digits$}]")
+    })
+}
+
 /// A `--compare`: pathlab's planner beside a published per-run file, overall
 /// and per world, with the rank correlations and the worlds that disagree most.
 pub fn barn_comparison_text(c: &pathlab_core::barn::compare::Comparison) -> String {
@@ -587,6 +589,16 @@ pub fn barn_comparison_text(c: &pathlab_core::barn::compare::Comparison) -> Stri
     };
     let _ = writeln!(out, "{}", corr("success", &c.success_rank));
     let _ = writeln!(out, "{}", corr("mean time of successes", &c.time_rank));
+    let _ = writeln!(
+        out,
+        "{} over these worlds: success {:.3} {} (Wilson)  score {:.4} {} (bootstrap, seed {})",
+        c.published,
+        c.overall.published.success,
+        interval(c.published_success_ci95, 3),
+        c.overall.published.mean_score,
+        interval(c.published_score_ci95, 4),
+        pathlab_core::barn::SCORE_CI_SEED
+    );
     let _ = writeln!(out, "disagree most: {}", c.disagreements.join(", "));
     if !c.unmatched_worlds.is_empty() {
         let _ = writeln!(

@@ -1,7 +1,7 @@
 //! `pathlab benchmark`: a benchmark suite by its own rules (BARN, SPEC §5).
 
 use super::args::ParamArgs;
-use super::files::{open_html, read_barn, write_html};
+use super::files::{open_html, open_output, read_barn, write_output};
 use super::CliError;
 use clap::ValueEnum;
 use pathlab_core::barn::compare::{self, Comparison};
@@ -50,6 +50,11 @@ pub(super) struct Args {
     /// one self-contained HTML file.
     #[arg(long)]
     html: Option<PathBuf>,
+    /// Also write the standing plot as an SVG file: every planner's success
+    /// and mean score with their 95% intervals, the --compare entries beside
+    /// them in black.
+    #[arg(long)]
+    svg: Option<PathBuf>,
     /// Compare with a published per-run file (`world success collision
     /// timeout time score` a line, as the BARN Challenge publishes them):
     /// `[PLANNER=]FILE`, repeatable. Without PLANNER, the planner the file is
@@ -104,6 +109,7 @@ pub(super) fn exec(a: Args) -> Result<(), CliError> {
         .map(|spec| read_compare(spec, &a.planners))
         .collect::<Result<Vec<_>, _>>()?;
     let html_file = open_html(a.html.as_deref())?;
+    let svg_file = open_output("--svg", a.svg.as_deref())?;
     let (report, records) = pathlab_core::barn::benchmark_with_records(
         &worlds,
         &a.planners,
@@ -116,6 +122,15 @@ pub(super) fn exec(a: Args) -> Result<(), CliError> {
         .iter()
         .map(|p| compare::compare(&p.planner, &p.name, &report.runs, &worlds, &p.runs, a.seed))
         .collect();
+    if let Some(file) = svg_file {
+        let svg = crate::plots::barn_standing_svg(&report, &comparisons).map_err(|source| {
+            CliError::Plot {
+                what: "--svg",
+                source,
+            }
+        })?;
+        write_output(file, &svg)?;
+    }
     if let Some(file) = html_file {
         // The first run of each (planner, ending) that failed, to plot.
         let failing: Vec<(&World, &RunRecord)> = report
@@ -140,7 +155,7 @@ pub(super) fn exec(a: Args) -> Result<(), CliError> {
             a.seed,
             robot,
         );
-        write_html(file, &doc)?;
+        write_output(file, &doc)?;
     }
     if a.json {
         #[derive(serde::Serialize)]

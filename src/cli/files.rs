@@ -8,32 +8,37 @@ use pathlab_core::import::{movingai, sdf, ImportError};
 use pathlab_core::world::{self, World};
 use std::path::Path;
 
-/// An `--html` file being written, opened before any work so that a bad path
-/// fails at once.
-pub(super) struct HtmlFile {
+/// An output file (`--html`, `--svg`) being written, opened before any work
+/// so that a bad path fails at once.
+pub(super) struct OutputFile {
     file: std::fs::File,
     path: String,
+    what: &'static str,
 }
 
-pub(super) fn open_html(path: Option<&std::path::Path>) -> Result<Option<HtmlFile>, CliError> {
+pub(super) fn open_html(path: Option<&std::path::Path>) -> Result<Option<OutputFile>, CliError> {
+    open_output("--html", path)
+}
+
+/// Opens the file of the option `what`, if it was given.
+pub(super) fn open_output(
+    what: &'static str,
+    path: Option<&std::path::Path>,
+) -> Result<Option<OutputFile>, CliError> {
     let Some(path) = path else { return Ok(None) };
     let path = path.display().to_string();
     match std::fs::File::create(&path) {
-        Ok(file) => Ok(Some(HtmlFile { file, path })),
-        Err(source) => Err(CliError::Write {
-            what: "--html",
-            path,
-            source,
-        }),
+        Ok(file) => Ok(Some(OutputFile { file, path, what })),
+        Err(source) => Err(CliError::Write { what, path, source }),
     }
 }
 
-pub(super) fn write_html(mut out: HtmlFile, doc: &str) -> Result<(), CliError> {
+pub(super) fn write_output(mut out: OutputFile, doc: &str) -> Result<(), CliError> {
     use std::io::Write;
     out.file
         .write_all(doc.as_bytes())
         .map_err(|source| CliError::Write {
-            what: "--html",
+            what: out.what,
             path: out.path,
             source,
         })

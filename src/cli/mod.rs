@@ -97,6 +97,11 @@ pub(crate) enum CliError {
     },
     #[error("{0}")]
     Usage(String),
+    #[error("{what}: {source}")]
+    Plot {
+        what: &'static str,
+        source: crate::plots::PlotError,
+    },
 }
 
 fn exec(command: Command) -> Result<(), CliError> {

@@ -1,6 +1,6 @@
 //! `pathlab paper`: the paper checked number by number.
 
-use super::files::{open_html, write_html};
+use super::files::{open_html, write_output};
 use super::CliError;
 
 /// Checks the paper number by number: its nine published best paths
@@ -31,7 +31,7 @@ pub(super) fn exec(a: Args) -> Result<(), CliError> {
     let html_file = open_html(a.html.as_deref())?;
     let report = pathlab_core::paper::report(a.runs, a.seed, a.threads)?;
     if let Some(file) = html_file {
-        write_html(file, &crate::html::paper_document(&report, a.runs, a.seed))?;
+        write_output(file, &crate::html::paper_document(&report, a.runs, a.seed))?;
     }
     if a.json {
         println!(

@@ -2,7 +2,7 @@
 //! its tables on stdout, optionally JSON and an HTML report.
 
 use super::args::{parse_seeds, ParamArgs, SeedList};
-use super::files::{open_html, resolve_world, write_html};
+use super::files::{open_html, resolve_world, write_output};
 use super::CliError;
 use std::path::PathBuf;
 
@@ -92,7 +92,7 @@ pub(super) fn exec(a: Args) -> Result<(), CliError> {
     let (runs, oracles) = crate::report::reproduce(&experiment, &options)?;
     if let Some(file) = html_file {
         let doc = crate::html::reproduce_document(&experiment, &runs, &oracles, &reference, alpha);
-        write_html(file, &doc)?;
+        write_output(file, &doc)?;
     }
     Ok(())
 }

@@ -195,6 +195,14 @@ pub struct Comparison {
     pub disagreements: Vec<String>,
     /// The file's worlds pathlab did not run.
     pub unmatched_worlds: Vec<u32>,
+    /// Wilson's 95% interval for the file's success rate over the matched
+    /// worlds (as [`super::BarnSummary::success_ci95`] is for pathlab's).
+    #[cfg_attr(feature = "schema", schema(value_type = Option<Vec<f64>>))]
+    pub published_success_ci95: Option<[f64; 2]>,
+    /// The same seeded bootstrap interval for the file's mean score as
+    /// pathlab's planners get ([`super::SCORE_CI_SEED`]).
+    #[cfg_attr(feature = "schema", schema(value_type = Option<Vec<f64>>))]
+    pub published_score_ci95: Option<[f64; 2]>,
 }
 
 /// Compares `planner`'s runs (of a BARN report) with `published`, over the
@@ -298,6 +306,15 @@ pub fn compare(
         gb.0.total_cmp(&ga.0).then(gb.1.total_cmp(&ga.1))
     });
     let disagreements = order.iter().take(5).map(|r| r.world.clone()).collect();
+    let successes = all_theirs.iter().filter(|r| r.0).count() as u64;
+    let published_success_ci95 =
+        crate::analysis::interval::wilson(successes, all_theirs.len() as u64)
+            .ok()
+            .map(|(lo, hi)| [lo, hi]);
+    let scores: Vec<f64> = all_theirs.iter().map(|r| r.3).collect();
+    let published_score_ci95 = crate::analysis::interval::mean_ci95(&scores, super::SCORE_CI_SEED)
+        .ok()
+        .map(|(lo, hi)| [lo, hi]);
     Comparison {
         planner: planner.to_string(),
         published: name.to_string(),
@@ -311,6 +328,8 @@ pub fn compare(
         time_rank,
         disagreements,
         unmatched_worlds: unmatched,
+        published_success_ci95,
+        published_score_ci95,
     }
 }
 
@@ -365,6 +384,14 @@ mod tests {
             g.mean_score
         );
         assert!((p.mean_score - 0.25 / 2.0).abs() < 1e-12);
+        // Wilson's interval for 1 of 3 (binom.wilson in R: 0.0615, 0.7923).
+        let [lo, hi] = c.published_success_ci95.unwrap();
+        assert!(
+            (lo - 0.0615).abs() < 1e-4 && (hi - 0.7923).abs() < 1e-4,
+            "{lo} {hi}"
+        );
+        let [lo, hi] = c.published_score_ci95.unwrap();
+        assert!(lo >= 0.0 && lo <= g.mean_score && g.mean_score <= hi && hi <= 5.0 / 12.0 + 1e-12);
         assert_eq!(
             c.success_rank.rho, None,
             "one world has no rank correlation"

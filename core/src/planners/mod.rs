@@ -189,6 +189,18 @@ pub struct PlannerConfig {
     /// 100, in a debug build), and past a few cells it buys nothing.
     #[cfg_attr(feature = "schema", schema(minimum = 0.0, maximum = 10.0))]
     pub fringe_slack: f64,
+    /// psofs-fast: the speed it brakes to at a turning point where it will
+    /// turn in place (m/s).
+    #[cfg_attr(feature = "schema", schema(minimum = 0.0, maximum = 1e6))]
+    pub fast_corner_speed: f64,
+    /// psofs-fast: its slowest speed cap, so that it never stalls where the
+    /// way ahead is nearly closed (m/s).
+    #[cfg_attr(feature = "schema", schema(exclusive_minimum = 0.0, maximum = 1e6))]
+    pub fast_crawl_speed: f64,
+    /// psofs-fast: heading within this of the next turning point, the way to it
+    /// counts as free distance when all of it is seen and clear (rad).
+    #[cfg_attr(feature = "schema", schema(minimum = 0.0, maximum = 3.141592653589793))]
+    pub fast_heading_tolerance: f64,
 }
 
 impl Default for PlannerConfig {
@@ -208,6 +220,9 @@ impl Default for PlannerConfig {
             spline_samples: 8,
             oracle_clearance: 0.3,
             fringe_slack: crate::search::FRINGE_DEFAULT_SLACK,
+            fast_corner_speed: 0.3,
+            fast_crawl_speed: 0.1,
+            fast_heading_tolerance: 0.1,
         }
     }
 }
@@ -237,6 +252,9 @@ impl PlannerConfig {
             ("via_spread", self.via_spread),
             ("oracle_clearance", self.oracle_clearance),
             ("fringe_slack", self.fringe_slack),
+            ("fast_corner_speed", self.fast_corner_speed),
+            ("fast_crawl_speed", self.fast_crawl_speed),
+            ("fast_heading_tolerance", self.fast_heading_tolerance),
         ] {
             if !(v.is_finite() && (0.0..=crate::sim::MAX_QUANTITY).contains(&v)) {
                 return Err(ParamError::invalid(format!(
@@ -255,6 +273,18 @@ impl PlannerConfig {
             return Err(ParamError::invalid(format!(
                 "planner.oracle_clearance must be > 0 (got {})",
                 self.oracle_clearance
+            )));
+        }
+        if self.fast_crawl_speed <= 0.0 {
+            return Err(ParamError::invalid(format!(
+                "planner.fast_crawl_speed must be > 0 (got {})",
+                self.fast_crawl_speed
+            )));
+        }
+        if self.fast_heading_tolerance > std::f64::consts::PI {
+            return Err(ParamError::invalid(format!(
+                "planner.fast_heading_tolerance must be at most pi (got {})",
+                self.fast_heading_tolerance
             )));
         }
         if let Some(r) = self.search_radius {

@@ -16,18 +16,23 @@
 //!   the way to it counts if all of it is seen and clear), `a` the
 //!   acceleration limit, `τ` its reaction time: it can always stop before
 //!   what it has not seen or cannot pass;
-//! - **the turn ahead**: `CORNER_SPEED` at the turning point, braked to at the
-//!   acceleration limit, when the heading must change there by more than
-//!   `turn_in_place` (it will stop and turn); the way on from the turning
-//!   point is taken toward the goal, since the next one is not chosen yet.
+//! - **the turn ahead**: `planner.fast_corner_speed` (0.3 m/s) at the turning
+//!   point, braked to at the acceleration limit, when the heading must change
+//!   there by more than `turn_in_place` (it will stop and turn); the way on
+//!   from the turning point is taken toward the goal, since the next one is
+//!   not chosen yet.
 //!
-//! Never below `CRAWL`, so that it does not stall where the way ahead is
-//! nearly closed (the waypoint controller still turns it in place first).
+//! Never below `planner.fast_crawl_speed` (0.1 m/s), so that it does not
+//! stall where the way ahead is nearly closed (the waypoint controller still
+//! turns it in place first). The way to the turning point counts as free
+//! distance when the heading is within `planner.fast_heading_tolerance`
+//! (0.1 rad) of it.
 //!
 //! `τ` is the robot's own latency: `command_latency + scan_latency + 2 dt` (a
 //! command's age when it acts, a scan's when it arrives, and the step that
-//! reads it). No parameter of its own: everything comes from the robot's
-//! figures, so it is not tuned per world.
+//! reads it). Everything else comes from the robot's figures; the three
+//! parameters' defaults were set once, before any BARN run, and are not tuned
+//! per world.
 
 use super::{
     psofs, Control, ControlContext, Controller, CreateError, Decision, PlanContext, Planner,
@@ -39,11 +44,6 @@ use crate::sim::map::KnownMap;
 use crate::sim::robot::{wrap_angle, Robot};
 use crate::world::{Bounds, World};
 
-/// Speed at a turning point where the robot will turn in place (m/s).
-pub const CORNER_SPEED: f64 = 0.3;
-/// Slowest capped speed, so that it never stalls in a tight spot (m/s).
-pub const CRAWL: f64 = 0.1;
-
 /// The registry's factory.
 pub fn new(world: &World, cfg: &PlannerConfig) -> Result<Box<dyn Planner>, CreateError> {
     Ok(Box::new(Fast {
@@ -52,10 +52,30 @@ pub fn new(world: &World, cfg: &PlannerConfig) -> Result<Box<dyn Planner>, Creat
         map: None,
         pending: Vec::new(),
         waypoint: None,
+        tuning: Tuning::of(cfg),
     }))
 }
 
+/// The local layer's parameters (`planner.fast_*`).
+#[derive(Clone, Copy, Debug)]
+struct Tuning {
+    corner_speed: f64,
+    crawl_speed: f64,
+    heading_tolerance: f64,
+}
+
+impl Tuning {
+    fn of(cfg: &PlannerConfig) -> Tuning {
+        Tuning {
+            corner_speed: cfg.fast_corner_speed,
+            crawl_speed: cfg.fast_crawl_speed,
+            heading_tolerance: cfg.fast_heading_tolerance,
+        }
+    }
+}
+
 struct Fast {
+    tuning: Tuning,
     global: Box<dyn Planner>,
     bounds: Bounds,
     map: Option<KnownMap>,
@@ -177,7 +197,7 @@ impl Fast {
         let to_wp = dist(here, wp);
         let bearing = (wp[1] - robot.y).atan2(wp[0] - robot.x);
         if to_wp > free
-            && wrap_angle(bearing - robot.theta).abs() < 0.1
+            && wrap_angle(bearing - robot.theta).abs() < self.tuning.heading_tolerance
             && map.segment_clear(here, wp)
         {
             let n = (to_wp / step).ceil() as usize;
@@ -200,14 +220,14 @@ impl Fast {
             let into = (wp[1] - robot.y).atan2(wp[0] - robot.x);
             let onward = (ctx.goal[1] - wp[1]).atan2(ctx.goal[0] - wp[0]);
             if wrap_angle(onward - into).abs() > sim.turn_in_place {
-                by_turn =
-                    (CORNER_SPEED * CORNER_SPEED + 2.0 * a * (to_wp - v_now * tau).max(0.0)).sqrt();
+                let corner = self.tuning.corner_speed;
+                by_turn = (corner * corner + 2.0 * a * (to_wp - v_now * tau).max(0.0)).sqrt();
             }
         }
         stoppable
             .min(by_turn)
             .min(sim.max_speed)
-            .max(CRAWL.min(sim.max_speed))
+            .max(self.tuning.crawl_speed.min(sim.max_speed))
     }
 }
 
@@ -231,6 +251,7 @@ mod tests {
             map: Some(KnownMap::new(&world.bounds, sim)),
             pending: Vec::new(),
             waypoint: None,
+            tuning: Tuning::of(&params.planner),
         };
         let heading = (world.goal[1] - world.start[1]).atan2(world.goal[0] - world.start[0]);
         let robot = Robot::at(world.start, heading);
@@ -248,7 +269,14 @@ mod tests {
             };
             fast.speed_cap(&ctx, wp)
         };
-        assert_eq!(cap(&fast, &mut rng, &mut stats), CRAWL);
+        assert_eq!(
+            cap(&fast, &mut rng, &mut stats),
+            params.planner.fast_crawl_speed
+        );
+        // The crawl is the parameter's, not a constant.
+        fast.tuning.crawl_speed = 0.25;
+        assert_eq!(cap(&fast, &mut rng, &mut stats), 0.25);
+        fast.tuning = Tuning::of(&params.planner);
         let scan = Lidar::new(&world, sim).scan(world.start, heading, &mut rng);
         fast.integrate(&scan, world.start);
         let seen = cap(&fast, &mut rng, &mut stats);
