@@ -33,7 +33,7 @@ type Result<T> = std::result::Result<T, PlotError>;
 
 /// Planner colours: fixed per registry position, so a planner has one colour in
 /// every plot.
-const PALETTE: [RGBColor; 10] = [
+const PALETTE: [RGBColor; 12] = [
     RGBColor(31, 119, 180),
     RGBColor(255, 127, 14),
     RGBColor(44, 160, 44),
@@ -44,6 +44,8 @@ const PALETTE: [RGBColor; 10] = [
     RGBColor(23, 190, 207),
     RGBColor(188, 189, 34),
     RGBColor(127, 127, 127),
+    RGBColor(57, 59, 121),
+    RGBColor(173, 73, 74),
 ];
 
 /// The colour of a planner.
@@ -1016,6 +1018,15 @@ mod tests {
         };
         assert!(map.validate().is_err(), "the service never stores it");
         assert!(occupancy_svg(&map).is_err());
+    }
+
+    #[test]
+    fn every_planner_has_its_own_colour() {
+        let colours: Vec<String> = planners::names().map(planner_colour_hex).collect();
+        let mut distinct = colours.clone();
+        distinct.sort();
+        distinct.dedup();
+        assert_eq!(distinct.len(), colours.len(), "{colours:?}");
     }
 
     #[test]
