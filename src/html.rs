@@ -560,12 +560,10 @@ pub fn paper_report(report: &pathlab_core::paper::PaperReport, runs: u32, seed: 
     out
 }
 
-/// The BARN benchmark as HTML: the summary, the difficulty plot, one row per
-/// world.
+/// The BARN benchmark as HTML: the summary, the standing and difficulty plots,
+/// one row per world.
 ///
-/// A 95% interval as `[lo, hi]`, or `-`.
-
-/// `failing` holds, for the failures table's rows, a failing run and its world
+/// `comparisons` (the CLI's `--compare`) join the standing plot. `failing` holds, for the failures table's rows, a failing run and its world
 /// to plot (the CLI has the records; the service's report has none).
 pub fn barn_report(
     report: &pathlab_core::barn::BarnReport,

@@ -198,8 +198,8 @@ pub struct PlannerConfig {
     #[cfg_attr(feature = "schema", schema(exclusive_minimum = 0.0, maximum = 1e6))]
     pub fast_crawl_speed: f64,
     /// psofs-fast: heading within this of the next turning point, the way to it
-    /// counts as free distance when all of it is seen and clear (rad).
-    #[cfg_attr(feature = "schema", schema(minimum = 0.0, maximum = 3.141592653589793))]
+    /// counts as free distance when all of it is seen and clear (rad, at most 3).
+    #[cfg_attr(feature = "schema", schema(minimum = 0.0, maximum = 3.0))]
     pub fast_heading_tolerance: f64,
 }
 
@@ -281,9 +281,9 @@ impl PlannerConfig {
                 self.fast_crawl_speed
             )));
         }
-        if self.fast_heading_tolerance > std::f64::consts::PI {
+        if self.fast_heading_tolerance > 3.0 {
             return Err(ParamError::invalid(format!(
-                "planner.fast_heading_tolerance must be at most pi (got {})",
+                "planner.fast_heading_tolerance must be at most 3 (got {})",
                 self.fast_heading_tolerance
             )));
         }
