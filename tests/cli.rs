@@ -522,8 +522,9 @@ fn benchmark_barn_scores_by_barns_rules() {
     ]);
     assert_eq!(code, 0, "{err}");
     let page = std::fs::read_to_string(&html).unwrap();
-    // The difficulty plot, and one plot per (planner, ending) that failed.
-    assert_eq!(page.matches("<svg").count(), 3);
+    // The standing and difficulty plots, and one plot per (planner, ending)
+    // that failed.
+    assert_eq!(page.matches("<svg").count(), 4);
     let failures = &page[page.find("<table class=\"barn-failures\">").unwrap()..];
     let failures = &failures[..failures.find("</table>").unwrap()];
     assert_eq!(
@@ -760,7 +761,7 @@ fn benchmark_barn_compares_with_a_published_per_run_file() {
         "--runs",
         "1",
         "--planners",
-        "astar",
+        "astar,mppi,psofs-fast",
     ];
     let (code, out, err) = pathlab(&[&args[..], &["--compare", &spec, "--json"]].concat());
     assert_eq!(code, 0, "{err}");
@@ -807,15 +808,51 @@ fn benchmark_barn_compares_with_a_published_per_run_file() {
     }
     let score = overall["mean_score"].as_f64().unwrap();
     assert!((score - total / lines.len() as f64).abs() < 1e-9, "{score}");
+    // The file's intervals: Wilson's from its counts (the formula, here), and
+    // a bootstrap interval around its mean score.
+    let (n, z) = (lines.len() as f64, 1.959_963_984_540_054);
+    let centre = (success + z * z / (2.0 * n)) / (1.0 + z * z / n);
+    let half =
+        z * (success * (1.0 - success) / n + z * z / (4.0 * n * n)).sqrt() / (1.0 + z * z / n);
+    let wilson: Vec<f64> = serde_json::from_value(c["published_success_ci95"].clone()).unwrap();
+    assert!(
+        (wilson[0] - (centre - half)).abs() < 1e-9 && (wilson[1] - (centre + half)).abs() < 1e-9
+    );
+    let boot: Vec<f64> = serde_json::from_value(c["published_score_ci95"].clone()).unwrap();
+    assert!(boot[0] <= score && score <= boot[1], "{boot:?}");
+    // The new planners ran beside it, by the same rules.
+    let summary = doc["summary"].as_array().unwrap();
+    assert_eq!(summary.len(), 3);
+    for s in summary {
+        assert_eq!(s["runs"], 2, "{s}");
+    }
     assert_eq!(c["unmatched_worlds"].as_array().unwrap().len(), 23);
     assert_eq!(c["worlds"].as_array().unwrap().len(), 2);
     assert!(c["success_rank"]["worlds"].as_u64() == Some(2));
     // The text and the page.
     let html = dir.join("compare.html");
     let html_arg = html.to_str().unwrap().to_string();
-    let (code, text, err) =
-        pathlab(&[&args[..], &["--compare", &spec, "--html", &html_arg]].concat());
+    let svg = dir.join("standing.svg");
+    let svg_arg = svg.to_str().unwrap().to_string();
+    let (code, text, err) = pathlab(
+        &[
+            &args[..],
+            &["--compare", &spec, "--html", &html_arg, "--svg", &svg_arg],
+        ]
+        .concat(),
+    );
     assert_eq!(code, 0, "{err}");
+    // The standing plot: a row for each planner and for the published file.
+    let standing = std::fs::read_to_string(&svg).unwrap();
+    let doc = roxmltree::Document::parse(&standing).unwrap();
+    let labels: Vec<&str> = doc
+        .descendants()
+        .filter_map(|n| n.text())
+        .map(str::trim)
+        .collect();
+    for label in ["astar", "mppi", "psofs-fast", "dwa (published)"] {
+        assert!(labels.contains(&label), "{label} in {labels:?}");
+    }
     assert!(
         text.contains("pathlab astar beside dwa") && text.contains("Spearman of per-world success"),
         "{text}"

@@ -1881,7 +1881,8 @@ async fn barn_worlds_upload_and_score_with_the_jackal_as_the_library_does() {
         let text = r.text().await.unwrap();
         assert!(text.contains(needle), "{text}");
     }
-    let planners = ["astar", "oracle"];
+    // Nav2's MPPI and psofs-fast run through the service like the others.
+    let planners = ["astar", "oracle", "mppi", "psofs-fast"];
     let submit = |body: Value| {
         let c = c.clone();
         let url = server.url("/v1/experiments");
@@ -1937,7 +1938,7 @@ async fn barn_worlds_upload_and_score_with_the_jackal_as_the_library_does() {
         }
     }
     assert_eq!(served, library_json);
-    assert_eq!(served["runs"].as_array().unwrap().len(), 8);
+    assert_eq!(served["runs"].as_array().unwrap().len(), 16);
     // The dashboard's page carries BARN's tables for such an experiment only.
     let page = c
         .get(server.url(&format!("/experiments/{id}")))
@@ -1960,6 +1961,8 @@ async fn barn_worlds_upload_and_score_with_the_jackal_as_the_library_does() {
             "{summary}"
         );
     }
+    // And its standing plot, a row per planner.
+    assert!(page.contains("every planner's success and mean score with their 95% intervals"));
     // Without a reference path, or not by BARN's rules: 422 naming which.
     let easy =
         submit(json!({"worlds": ["easy"], "planners": ["astar"], "runs": 1, "params": rules}))

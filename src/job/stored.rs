@@ -192,6 +192,13 @@ mod tests {
         "wheel_noise",
     ];
 
+    /// Planner fields added after the fixture was stored (issue 23).
+    const PLANNER_ADDED_SINCE_FIXTURE: &[&str] = &[
+        "fast_corner_speed",
+        "fast_crawl_speed",
+        "fast_heading_tolerance",
+    ];
+
     #[test]
     fn specs_stored_before_the_format_key_read_back_as_submitted() {
         let mut lines = OLD.lines();
@@ -229,6 +236,10 @@ mod tests {
             let sim = new["params"]["sim"].as_object_mut().unwrap();
             for added in ADDED_SINCE_FIXTURE {
                 assert!(sim.remove(*added).is_some(), "{added} is not written");
+            }
+            let planner = new["params"]["planner"].as_object_mut().unwrap();
+            for added in PLANNER_ADDED_SINCE_FIXTURE {
+                assert!(planner.remove(*added).is_some(), "{added} is not written");
             }
             // Every parameter name stored then is one written now: a field renamed
             // without its line in SIM_NAMES / PLANNER_NAMES fails here.
