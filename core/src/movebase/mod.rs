@@ -436,9 +436,14 @@ impl MoveBase {
                         self.goal,
                         self.goal_yaw,
                     ),
-                    Local::Mppi(p) => {
-                        p.compute_velocity(&self.local, &self.plan, pose, vel, self.goal)
-                    }
+                    Local::Mppi(p) => p.compute_velocity(
+                        &self.local,
+                        &self.plan,
+                        pose,
+                        vel,
+                        self.goal,
+                        self.goal_yaw,
+                    ),
                 };
                 match velocity {
                     Some([v, w]) => {
@@ -698,6 +703,28 @@ mod tests {
             "never faster than 0.3 m/s"
         );
         assert_eq!(drive().1, commands);
+    }
+
+    /// MPPI with a heading at the goal: the goal checker holds the position
+    /// once within 0.25 m, and the GoalAngle critic turns the robot until its
+    /// heading is within 0.25 rad of the goal's.
+    #[test]
+    fn mppi_turns_to_the_goal_heading() {
+        let rng = crate::seed::run_rng(3, "open", "mppi", 0);
+        let local = Local::Mppi(Box::new(mppi::Mppi::new(mppi::MppiConfig::default(), rng)));
+        let stack = MoveBase::with_local(MoveBaseConfig::default(), [0.0, 0.0], [3.0, 0.0], local)
+            .with_goal_yaw(FRAC_PI_2);
+        let (robot, commands) = drive_to_goal(stack);
+        let off = (robot.x - 3.0).hypot(robot.y);
+        assert!(off <= 0.5, "stopped {off} m from the goal");
+        assert!(
+            wrap_angle(robot.theta - FRAC_PI_2).abs() <= 0.25,
+            "{robot:?}"
+        );
+        assert!(
+            commands.iter().any(|c| c[1] > 0.3),
+            "it turned: {commands:?}"
+        );
     }
 
     /// Walled in all around: no plan for the planner's patience, then the four

@@ -19,11 +19,13 @@
 //!
 //! Critics (Nav2's default set, defaults from its parameter tables):
 //! Constraint, Cost (point cost at the centre, `consider_footprint: false`),
-//! Goal, PathAlign, PathFollow, PathAngle (forward preference), PreferForward.
-//! GoalAngle is left out: pathlab's goals are points, with no heading to hold.
-//! The goal check is Nav2's `SimpleGoalChecker` (0.25 m); the local path is
-//! the global plan from its point nearest the robot, pruned at
-//! `prune_distance` along it.
+//! Goal, GoalAngle, PathAlign, PathFollow, PathAngle (forward preference),
+//! PreferForward. GoalAngle acts only when the goal has a heading
+//! ([`super::MoveBase::with_goal_yaw`]); pathlab's goals are points, so by
+//! default it never does. The goal check is Nav2's stateful
+//! `SimpleGoalChecker` (within 0.25 m, latched; then, with a goal heading,
+//! within 0.25 rad of it); the local path is the global plan from its point
+//! nearest the robot, pruned at `prune_distance` along it.
 
 use super::costmap::{Costmap, INSCRIBED, LETHAL};
 use crate::geometry::Point;
@@ -82,6 +84,12 @@ pub struct MppiConfig {
     pub goal_weight: f64,
     /// GoalCritic acts within this of the goal (m).
     pub goal_threshold: f64,
+    /// GoalAngleCritic's weight.
+    pub goal_angle_weight: f64,
+    /// GoalAngleCritic acts within this of the goal (m), when it has a heading.
+    pub goal_angle_threshold: f64,
+    /// The goal checker's heading tolerance, when the goal has a heading (rad).
+    pub yaw_goal_tolerance: f64,
     /// PathAlignCritic's weight.
     pub path_align_weight: f64,
     /// PathAlignCritic's largest share of blocked path points.
@@ -138,6 +146,9 @@ impl Default for MppiConfig {
             cost_point_step: 2,
             goal_weight: 5.0,
             goal_threshold: 1.4,
+            goal_angle_weight: 3.0,
+            goal_angle_threshold: 0.5,
+            yaw_goal_tolerance: 0.25,
             path_align_weight: 10.0,
             max_path_occupancy_ratio: 0.07,
             path_align_offset: 20,
@@ -181,6 +192,8 @@ pub struct Mppi {
     /// The batch padded to whole chunks of `LANES`: the row length of the
     /// step-major arrays (the padding's noise stays zero, its costs unread).
     stride: usize,
+    /// The goal checker's position held (stateful: once within tolerance).
+    position_reached: bool,
     reached: bool,
     /// The noise's own stream (from the run's).
     rng: RunRng,
@@ -228,6 +241,7 @@ impl Mppi {
             costs: vec![0.0; cfg.batch_size],
             reach: vec![0; cfg.batch_size],
             stride,
+            position_reached: false,
             reached: false,
             rng,
             rollouts: 0,
@@ -264,7 +278,8 @@ impl Mppi {
 
     /// The command for this control step, or `None` when every trajectory
     /// collided after the retries (the controller failed). `plan` is the
-    /// global plan, `pose` the robot's (x, y, θ), `vel` its measured (v, ω).
+    /// global plan, `pose` the robot's (x, y, θ), `vel` its measured (v, ω),
+    /// `goal_yaw` the heading to end in, if any.
     pub fn compute_velocity(
         &mut self,
         map: &Costmap,
@@ -272,9 +287,15 @@ impl Mppi {
         pose: [f64; 3],
         vel: [f64; 2],
         goal: Point,
+        goal_yaw: Option<f64>,
     ) -> Option<[f64; 2]> {
         let to_goal = (goal[0] - pose[0]).hypot(goal[1] - pose[1]);
         if to_goal <= self.cfg.xy_goal_tolerance {
+            self.position_reached = true;
+        }
+        let aligned = goal_yaw
+            .is_none_or(|yaw| wrap_angle(pose[2] - yaw).abs() <= self.cfg.yaw_goal_tolerance);
+        if self.position_reached && aligned {
             self.reached = true;
             return Some([0.0, 0.0]);
         }
@@ -284,7 +305,7 @@ impl Mppi {
         }
         let mut attempts = 0;
         loop {
-            if self.optimize(map, &path, pose, vel, goal) {
+            if self.optimize(map, &path, pose, vel, goal, goal_yaw) {
                 break;
             }
             self.reset();
@@ -307,9 +328,13 @@ impl Mppi {
         pose: [f64; 3],
         vel: [f64; 2],
         goal: Point,
+        goal_yaw: Option<f64>,
     ) -> bool {
         let free = self.rollout_and_score(map, path, pose, vel, goal);
         self.score_against_the_path(map, path, pose);
+        if let Some(yaw) = goal_yaw {
+            self.score_the_goal_heading(pose, goal, yaw);
+        }
         let c = &self.cfg;
         let lim = Limits::of(c);
         let (b, t) = (c.batch_size, c.time_steps);
@@ -568,6 +593,27 @@ impl Mppi {
                     *cost += weight * total / t as f32;
                 }
             }
+        }
+    }
+
+    /// GoalAngle: near the goal, the mean heading error against the goal's.
+    fn score_the_goal_heading(&mut self, pose: [f64; 3], goal: Point, goal_yaw: f64) {
+        let c = &self.cfg;
+        if (goal[0] - pose[0]).hypot(goal[1] - pose[1]) >= c.goal_angle_threshold {
+            return;
+        }
+        let (b, t) = (c.batch_size, c.time_steps);
+        let yaw = goal_yaw as f32;
+        let mut sum = vec![0.0f32; b];
+        for i in 0..t {
+            let row = &self.yaw[i * self.stride..i * self.stride + b];
+            for (total, &y) in sum.iter_mut().zip(row) {
+                *total += wrap_angle32(y - yaw).abs();
+            }
+        }
+        let weight = c.goal_angle_weight as f32;
+        for (cost, total) in self.costs.iter_mut().zip(&sum) {
+            *cost += weight * total / t as f32;
         }
     }
 
