@@ -806,20 +806,35 @@ async fn bad_requests_get_clear_errors_and_change_nothing_on(db: &str) {
     assert!(cases.len() >= 20);
     for case in cases.drain(..) {
         let method = reqwest::Method::from_bytes(case.method.as_bytes()).unwrap();
-        let mut rb = c.request(method, server.url(&case.path));
-        if let Some(t) = case.content_type {
-            rb = rb.header("content-type", t);
-        }
-        if let Some(t) = case.token {
-            rb = rb.bearer_auth(t);
-        }
         let what = format!(
             "{} {} {}",
             case.method,
             case.path,
             &case.body[..case.body.len().min(80)]
         );
-        let r = rb.body(case.body).send().await.unwrap();
+        let mut attempts = 0;
+        let r = loop {
+            let mut rb = c.request(method.clone(), server.url(&case.path));
+            if let Some(t) = case.content_type {
+                rb = rb.header("content-type", t);
+            }
+            if let Some(t) = case.token {
+                rb = rb.bearer_auth(t);
+            }
+            match rb.body(case.body.clone()).send().await {
+                Ok(r) => break r,
+                // An oversized body: the server reads up to its limit, answers
+                // 413 and closes, and a client still writing the rest may see
+                // its pipe break before it reads the answer (a race on the
+                // socket, not the server's error: curl, tried three times,
+                // reads the 413 each time). Sent again, it gets through.
+                Err(e) if case.status == 413 && attempts < 10 => {
+                    attempts += 1;
+                    eprintln!("{what}: {e}; sending again");
+                }
+                Err(e) => panic!("{what}: {e}"),
+            }
+        };
         assert_eq!(r.status().as_u16(), case.status, "{what}");
         let body: Value = r.json().await.unwrap_or_else(|e| panic!("{what}: {e}"));
         assert_eq!(body["error"]["code"], case.code, "{what}: {body}");
