@@ -534,6 +534,35 @@ fn barns_dwa_stack_drives_a_calibration_world() {
     assert!(run.stats.planner.grid_searches > 100, "{:?}", run.stats);
 }
 
+/// `planner`'s run 0 (seed 1) in `world`, which must reach the goal.
+fn reached(
+    world: &pathlab_core::world::World,
+    planner: &str,
+    params: &pathlab_core::run::Params,
+) -> pathlab_core::run::RunRecord {
+    let run = pathlab_core::run::execute(world, planner, 1, 0, params, None).unwrap();
+    assert_eq!(
+        run.outcome,
+        pathlab_core::run::Outcome::Reached,
+        "{planner}: {:?}",
+        run.stats
+    );
+    run
+}
+
+/// The fastest speed between two trajectory points, each one held to the
+/// Jackal's 2.0 m/s.
+fn fastest_within_the_jackals_limit(run: &pathlab_core::run::RunRecord) -> f64 {
+    let mut fastest: f64 = 0.0;
+    for pair in run.trajectory.windows(2) {
+        let (a, b) = (pair[0], pair[1]);
+        let speed = (b[1] - a[1]).hypot(b[2] - a[2]) / (b[0] - a[0]);
+        assert!(speed <= 2.0 + 1e-6, "{speed} m/s at t = {}", a[0]);
+        fastest = fastest.max(speed);
+    }
+    fastest
+}
+
 /// Nav2's MPPI in the DWA's place drives the same calibration world at the
 /// Jackal's own limits: it reaches the goal, faster than the DWA's 0.5 m/s
 /// allows, never over 2.0 m/s, its runs the same to the byte each time.
@@ -543,20 +572,8 @@ fn mppi_drives_a_calibration_world_at_the_jackals_limits() {
     let Some((world, params)) = calibration_world_36() else {
         return;
     };
-    let run = pathlab_core::run::execute(&world, "mppi", 1, 0, &params, None).unwrap();
-    assert_eq!(
-        run.outcome,
-        pathlab_core::run::Outcome::Reached,
-        "{:?}",
-        run.stats
-    );
-    let mut fastest: f64 = 0.0;
-    for pair in run.trajectory.windows(2) {
-        let (a, b) = (pair[0], pair[1]);
-        let speed = (b[1] - a[1]).hypot(b[2] - a[2]) / (b[0] - a[0]);
-        assert!(speed <= 2.0 + 1e-6, "{speed} m/s at t = {}", a[0]);
-        fastest = fastest.max(speed);
-    }
+    let run = reached(&world, "mppi", &params);
+    let fastest = fastest_within_the_jackals_limit(&run);
     assert!(fastest > 0.6, "never faster than {fastest} m/s");
     let mut again = pathlab_core::run::execute(&world, "mppi", 1, 0, &params, None).unwrap();
     again.wall_ms = run.wall_ms;
@@ -572,19 +589,7 @@ fn psofs_fast_drives_a_calibration_world_at_the_jackals_limits() {
     let Some((world, params)) = calibration_world_36() else {
         return;
     };
-    let run = pathlab_core::run::execute(&world, "psofs-fast", 1, 0, &params, None).unwrap();
-    assert_eq!(
-        run.outcome,
-        pathlab_core::run::Outcome::Reached,
-        "{:?}",
-        run.stats
-    );
-    let mut fastest: f64 = 0.0;
-    for pair in run.trajectory.windows(2) {
-        let (a, b) = (pair[0], pair[1]);
-        let speed = (b[1] - a[1]).hypot(b[2] - a[2]) / (b[0] - a[0]);
-        assert!(speed <= 2.0 + 1e-6, "{speed} m/s at t = {}", a[0]);
-        fastest = fastest.max(speed);
-    }
+    let run = reached(&world, "psofs-fast", &params);
+    let fastest = fastest_within_the_jackals_limit(&run);
     assert!(fastest > 1.0, "never faster than {fastest} m/s");
 }

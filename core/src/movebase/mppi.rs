@@ -212,6 +212,18 @@ struct Limits {
 }
 
 impl Limits {
+    /// A speed within `vx_min..=vx_max`.
+    #[inline]
+    fn clip_vx(&self, v: f32) -> f32 {
+        v.max(self.vx_min).min(self.vx_max)
+    }
+
+    /// A turn rate within `±wz_max`.
+    #[inline]
+    fn clip_wz(&self, w: f32) -> f32 {
+        w.max(-self.wz_max).min(self.wz_max)
+    }
+
     fn of(c: &MppiConfig) -> Limits {
         Limits {
             dt: c.model_dt as f32,
@@ -353,16 +365,16 @@ impl Mppi {
             let row = i * self.stride..i * self.stride + b;
             let (u, nv) = (self.vx[i], &self.noise_vx[row.clone()]);
             for (out, &n) in noised.iter_mut().zip(nv) {
-                *out = (u + n).max(lim.vx_min).min(lim.vx_max);
+                *out = lim.clip_vx(u + n);
             }
             let v = lane_dot(&weights, &noised);
             let (u, nw) = (self.wz[i], &self.noise_wz[row]);
             for (out, &n) in noised.iter_mut().zip(nw) {
-                *out = (u + n).max(-lim.wz_max).min(lim.wz_max);
+                *out = lim.clip_wz(u + n);
             }
             let w = lane_dot(&weights, &noised);
-            self.vx[i] = v.max(lim.vx_min).min(lim.vx_max);
-            self.wz[i] = w.max(-lim.wz_max).min(lim.wz_max);
+            self.vx[i] = lim.clip_vx(v);
+            self.wz[i] = lim.clip_wz(w);
         }
         free
     }
@@ -427,8 +439,8 @@ impl Mppi {
                 let nv: &[f32; LANES] = self.noise_vx[j..j + LANES].try_into().expect("a chunk");
                 let nw: &[f32; LANES] = self.noise_wz[j..j + LANES].try_into().expect("a chunk");
                 for l in 0..LANES {
-                    let ncvx = (u + nv[l]).max(lim.vx_min).min(lim.vx_max);
-                    let ncwz = (uw + nw[l]).max(-lim.wz_max).min(lim.wz_max);
+                    let ncvx = lim.clip_vx(u + nv[l]);
+                    let ncwz = lim.clip_wz(uw + nw[l]);
                     control[l] += gx * u * (ncvx - u) + gw * uw * (ncwz - uw);
                     // The command of the step before, within the acceleration
                     // limits (at step 0 that is the measured velocity itself).
