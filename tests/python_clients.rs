@@ -343,3 +343,37 @@ fn the_readme_examples_run_as_written() {
     assert!(grpc.contains("reference: \"psofs\""), "{grpc}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The README's control-stream client ("Driving a robot"), run as written: a
+/// unicycle in Python driven by `astar` over `Drive/Session` arrives within
+/// the Burger's goal tolerance.
+#[test]
+fn the_readme_drive_client_arrives() {
+    if !have("grpc, grpc_tools", None) {
+        return;
+    }
+    let readme =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+    let start = readme
+        .find("### Driving a robot")
+        .expect("a Driving a robot section");
+    let block = &readme[start..];
+    let block = &block[block.find("```python\n").expect("a python block") + 10..];
+    let code = &block[..block.find("```").expect("a closed block")];
+    assert!(code.lines().count() <= 16, "{} lines", code.lines().count());
+    let server = Server::start("sqlite::memory:", &["--workers", "0"]);
+    let dir = common::scratch("readme-drive");
+    generate_grpc_stubs(&dir);
+    let out = Command::new("python3")
+        .args(["-c", code])
+        .env("PYTHONPATH", &dir)
+        .env("PATHLAB_GRPC", server.grpc.trim_start_matches("http://"))
+        .output()
+        .unwrap();
+    let printed = ok("the README's drive client", out);
+    let words: Vec<&str> = printed.split_whitespace().collect();
+    assert_eq!(words.first(), Some(&"DRIVE_STATE_ARRIVED"), "{printed}");
+    let (x, y): (f64, f64) = (words[1].parse().unwrap(), words[2].parse().unwrap());
+    assert!((x - 4.0).hypot(y - 3.0) <= 0.1 + 0.01, "{printed}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

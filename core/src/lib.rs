@@ -31,6 +31,9 @@
 //! * [`sim`]: the robot: kinematics, controller, LiDAR, occupancy mapping.
 //! * [`planners`]: the `Planner` trait, PSOFS / PSOA / PSOD, grid baselines, oracle.
 //! * [`run`]: one run, the loop that ties robot, map and planner together.
+//! * [`drive`]: the robot's side of a run on its own (a [`drive::Session`]:
+//!   observations in, commands out), which the run loop and the service's
+//!   control stream both call.
 //! * [`experiment`]: worlds x planners x runs, Pareto fronts and t-test tables.
 //! * [`comparison`]: rank tests, effect sizes, intervals and Holm per world (SPEC §6).
 //! * [`paper`]: the paper's nine published best paths and solutions, as data.
@@ -47,6 +50,7 @@ pub mod analysis;
 pub mod barn;
 pub mod burger;
 pub mod comparison;
+pub mod drive;
 pub mod experiment;
 pub mod geometry;
 pub mod grid;

@@ -13,14 +13,14 @@
 //! The run's path (the paper's "path") is the start, each position at which the
 //! planner chose a new turning point, and the goal when reached.
 
+use crate::drive::{Answer, Observation, Reply, Session};
 use crate::geometry::{dist, Point};
 use crate::metrics::{ExactMetrics, PaperMetrics, Scorer};
 use crate::param::ParamError;
-use crate::planners::{self, Control, ControlContext, PlanContext, PlannerConfig, PlannerStats};
-use crate::seed::{odometry_rng, run_rng, wheel_rng, world_rng};
+use crate::planners::{PlannerConfig, PlannerStats};
+use crate::seed::{odometry_rng, wheel_rng, world_rng};
 use crate::sim::base::Base;
 use crate::sim::lidar::{self, Scan};
-use crate::sim::map::KnownMap;
 use crate::sim::odometry::Odometry;
 use crate::sim::robot::Robot;
 use crate::sim::SimConfig;
@@ -197,6 +197,9 @@ pub enum RunError {
     /// The planner could not be built (unknown name, or the oracle finds no path).
     #[error(transparent)]
     Planner(#[from] crate::planners::CreateError),
+    /// The robot side refused an observation or could not be reached.
+    #[error("the robot side failed: {0}")]
+    Pilot(String),
 }
 
 /// The oracle's length for a world at the planner config's clearance, if a path exists.
@@ -226,6 +229,44 @@ pub fn execute(
     )
 }
 
+/// The robot side of a run, as the world side sees it: handed what the robot
+/// senses each control period, it answers a command. In process it is a
+/// [`Session`]; a test puts a control stream's client here, so that the same
+/// simulator drives a robot side it reaches over a socket.
+pub trait Pilot {
+    /// One control period. `taken_at[i]` is where the robot believed it was
+    /// when `obs.scans[i]` was taken; `truth` is the true position (for the
+    /// referee's progress).
+    fn step(
+        &mut self,
+        obs: &Observation,
+        taken_at: &[Robot],
+        truth: Point,
+    ) -> Result<Answer, RunError>;
+
+    /// Whether the planner steers itself (a stack's velocity every step),
+    /// rather than choosing turning points for the controller.
+    fn steers(&self) -> bool;
+
+    /// The planner's counters so far.
+    fn stats(&self) -> PlannerStats;
+}
+
+impl Pilot for Session {
+    fn step(&mut self, obs: &Observation, _: &[Robot], truth: Point) -> Result<Answer, RunError> {
+        self.step_judged(obs, truth)
+            .map_err(|e| RunError::Pilot(e.to_string()))
+    }
+
+    fn steers(&self) -> bool {
+        Session::steers(self)
+    }
+
+    fn stats(&self) -> PlannerStats {
+        Session::stats(self)
+    }
+}
+
 /// [`execute`], with the planner stream named `stream` instead of the planner (so a
 /// test can show that a planner's own draws are the only ones the name changes).
 fn execute_as(
@@ -237,23 +278,44 @@ fn execute_as(
     params: &Params,
     oracle: Option<f64>,
 ) -> Result<RunRecord, RunError> {
+    let mut session = Session::new(world, planner_name, stream, seed, run_index, params)?;
+    execute_with(
+        world,
+        planner_name,
+        seed,
+        run_index,
+        params,
+        oracle,
+        &mut session,
+    )
+}
+
+/// The world side of a run, driven by `pilot`: the true pose, the LiDAR's
+/// rays, the wheels and collisions, and the run's record. With a
+/// [`Session`] for `planner_name` as the pilot it is [`execute`].
+pub fn execute_with(
+    world: &World,
+    planner_name: &str,
+    seed: u64,
+    run_index: u32,
+    params: &Params,
+    oracle: Option<f64>,
+    pilot: &mut dyn Pilot,
+) -> Result<RunRecord, RunError> {
     params.validate()?;
     params.sim.check_map_size(&world.bounds)?;
     let wall = Instant::now();
     let cfg = &params.sim;
-    let mut planner = planners::create(planner_name, world, &params.planner)?;
-    // A planner that steers itself (move_base's stack) gets every scan and is
-    // asked for a velocity every step; the others pick waypoints the
-    // controller drives to.
-    let steers = planner.controller().is_some();
-    // The planner's own choices, and the world's noise shared by every planner's
-    // run `run_index` (common random numbers: see `seed`).
-    let mut rng = run_rng(seed, &world.name, stream, run_index);
+    // A planner that steers itself (move_base's stack) is asked for a
+    // velocity every step and its path is sampled; the others pick waypoints
+    // the controller drives to, and the path records where they chose them.
+    let steers = pilot.steers();
+    // The world's noise shared by every planner's run `run_index` (common
+    // random numbers: see `seed`); the planner's own draws are the pilot's.
     let mut world_noise = world_rng(seed, &world.name, run_index);
     let mut odometry_noise = odometry_rng(seed, &world.name, run_index);
     let mut wheel_noise = wheel_rng(seed, &world.name, run_index);
     let odometry = Odometry::new(cfg);
-    let mut map = KnownMap::new(&world.bounds, cfg);
     let heading = (world.goal[1] - world.start[1]).atan2(world.goal[0] - world.start[0]);
     // `robot` is the truth; `believed` is the pose the robot knows (the same
     // without odometry noise). The robot maps, plans and steers from its belief;
@@ -265,18 +327,22 @@ fn execute_as(
     let mut stats = RunStats::default();
     let mut path = vec![world.start];
     let mut trajectory = Vec::new();
-    let mut waypoint: Option<Point> = None;
     let steps_per_scan = cfg.steps_per_scan();
     let scan_delay = cfg.steps_of(cfg.scan_latency) as u64;
-    let mut scans_in_flight: VecDeque<(u64, Scan)> = VecDeque::new();
+    // Scans on their way: (step they arrive, the scan, the belief when taken).
+    let mut scans_in_flight: VecDeque<(u64, Scan, Robot)> = VecDeque::new();
     // The robot's compute of the step under way (see `StepTimes`).
     let mut step_times: Vec<f32> = Vec::new();
     let mut compute = std::time::Duration::ZERO;
-    let max_steps = (cfg.time_limit / cfg.dt).ceil() as u64;
-    let mut best_goal_dist = dist(world.start, world.goal);
-    let mut last_progress_t = 0.0;
     let shapes: Vec<_> = world.shapes().copied().collect();
     let lidar = lidar::Lidar::new(world, cfg);
+    let judged = |truth: Point| {
+        if dist(truth, world.goal) <= cfg.goal_tolerance {
+            Outcome::Reached
+        } else {
+            Outcome::Missed
+        }
+    };
     let outcome = loop {
         let t = stats.steps as f64 * cfg.dt;
         let here = believed.position();
@@ -294,104 +360,44 @@ fn execute_as(
             }
             stats.scans += 1;
             trajectory.push([t, robot.x, robot.y, robot.theta]);
-            scans_in_flight.push_back((stats.steps + scan_delay, scan));
+            scans_in_flight.push_back((stats.steps + scan_delay, scan, believed));
         }
-        let reading = Instant::now();
+        let mut arrived = Vec::new();
+        let mut taken_at = Vec::new();
         while scans_in_flight
             .front()
-            .is_some_and(|(due, _)| *due <= stats.steps)
+            .is_some_and(|(due, _, _)| *due <= stats.steps)
         {
-            let (_, scan) = scans_in_flight.pop_front().expect("checked");
-            if let Some(controller) = planner.controller() {
-                controller.observe(&scan, &believed, t);
-            } else if map.integrate(&scan) {
-                if let Some(wp) = waypoint {
-                    if !map.segment_clear(here, wp) || planner.plan_invalidated(&map, here) {
-                        waypoint = None;
-                        stats.planner.replans += 1;
-                    }
-                }
-            }
+            let (_, scan, at) = scans_in_flight.pop_front().expect("checked");
+            arrived.push(scan);
+            taken_at.push(at);
         }
-        compute += reading.elapsed();
-        if dist(here, world.goal) <= cfg.goal_tolerance {
-            // The robot stops where it believes the goal is.
-            break if dist(truth, world.goal) <= cfg.goal_tolerance {
-                Outcome::Reached
-            } else {
-                Outcome::Missed
-            };
-        }
-        if stats.steps >= max_steps {
-            break Outcome::Timeout;
-        }
-        let d_goal = dist(truth, world.goal);
-        if d_goal < best_goal_dist - 0.05 {
-            best_goal_dist = d_goal;
-            last_progress_t = t;
-        } else if t - last_progress_t > cfg.stuck_time {
-            break Outcome::Stuck;
-        }
+        let obs = Observation {
+            t,
+            robot: believed,
+            scans: arrived,
+        };
         let deciding = Instant::now();
-        if steers {
-            let controller = planner.controller().expect("a steering planner");
-            let mut ctx = ControlContext {
-                robot: believed,
-                goal: world.goal,
-                t,
-                sim: cfg,
-                stats: &mut stats.planner,
-                rng: &mut rng,
-            };
-            match controller.control(&mut ctx) {
-                Control::Velocity(v, w) => base.command(stats.steps, v, w, cfg),
-                Control::Hold => {}
-                Control::Abort => break Outcome::NoPath,
-                Control::Arrived => {
-                    break if dist(truth, world.goal) <= cfg.goal_tolerance {
-                        Outcome::Reached
-                    } else {
-                        Outcome::Missed
-                    };
-                }
-            }
-            // The path of a steering planner: where it was every half metre.
-            if path.last().is_none_or(|&last| dist(last, truth) >= 0.5) {
-                path.push(truth);
-            }
-        } else {
-            if waypoint.is_none() {
-                if stats.planner.decisions >= cfg.max_decisions {
-                    break Outcome::Stuck;
-                }
-                let mut ctx = PlanContext {
-                    robot: believed,
-                    goal: world.goal,
-                    map: &map,
-                    sim: cfg,
-                    rng: &mut rng,
-                    stats: &mut stats.planner,
-                };
-                match planner.decide(&mut ctx) {
-                    planners::Decision::Waypoint(p) => {
-                        if path.last() != Some(&truth) {
-                            path.push(truth);
-                        }
-                        waypoint = Some(p);
-                    }
-                    planners::Decision::NoPath => break Outcome::NoPath,
-                }
-            }
-            let wp = waypoint.expect("set above");
-            if dist(here, wp) <= cfg.waypoint_tolerance {
-                waypoint = None;
-                compute += deciding.elapsed();
-                continue;
-            }
-            let (v, w) = believed.command_toward(wp, cfg);
-            base.command(stats.steps, v, w, cfg);
-        }
+        let answer = pilot.step(&obs, &taken_at, truth)?;
         compute += deciding.elapsed();
+        if answer.new_waypoint && path.last() != Some(&truth) {
+            path.push(truth);
+        }
+        match answer.reply {
+            // The robot stops where it believes the goal is (or where the
+            // stack holds it reached), judged where it truly is.
+            Reply::Arrived => break judged(truth),
+            Reply::Failed(failure) => break failure.outcome(),
+            // A turning point reached: the planner decides again at once,
+            // no time passing.
+            Reply::Again => continue,
+            Reply::Drive(v, w) => base.command(stats.steps, v, w, cfg),
+            Reply::Hold => {}
+        }
+        // The path of a steering planner: where it was every half metre.
+        if steers && path.last().is_none_or(|&last| dist(last, truth) >= 0.5) {
+            path.push(truth);
+        }
         step_times.push((compute.as_secs_f64() * 1e3) as f32);
         compute = std::time::Duration::ZERO;
         let before = robot;
@@ -405,6 +411,7 @@ fn execute_as(
             break Outcome::Collision;
         }
     };
+    stats.planner = pilot.stats();
     stats.pose_error_m = dist(believed.position(), robot.position());
     let end = robot.position();
     if path.last() != Some(&end) {

@@ -15,6 +15,8 @@ use tokio::sync::{OwnedSemaphorePermit, Semaphore};
 #[derive(Clone, Debug)]
 pub(crate) struct Gate {
     what: &'static str,
+    /// What the holders are doing, for the refusal ("computing", "open").
+    doing: &'static str,
     limit: usize,
     permits: Arc<Semaphore>,
 }
@@ -24,8 +26,18 @@ impl Gate {
     pub(crate) fn new(what: &'static str, limit: usize) -> Gate {
         Gate {
             what,
+            doing: "are computing",
             limit,
             permits: Arc::new(Semaphore::new(limit)),
+        }
+    }
+
+    /// A gate for `what` that are held open (as in "{limit} {what} are
+    /// open").
+    pub(crate) fn open_ones(what: &'static str, limit: usize) -> Gate {
+        Gate {
+            doing: "are open",
+            ..Gate::new(what, limit)
         }
     }
 
@@ -35,8 +47,8 @@ impl Gate {
             ApiError::new(
                 ErrorKind::QueueFull,
                 format!(
-                    "{} {} are computing, the limit; try again shortly",
-                    self.limit, self.what
+                    "{} {} {}, the limit; try again shortly",
+                    self.limit, self.what, self.doing
                 ),
             )
         })

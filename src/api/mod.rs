@@ -10,7 +10,8 @@
 //! * [`error`]: [`ApiError`] and its [`ErrorKind`].
 //! * [`types`]: what the operations take and return ([`ExperimentView`], the paging queries, [`Limits`]).
 //! * `worlds`, `experiments`, `results`, `planning`, `plots`, `maps` (maps and
-//!   path queries): the [`Service`] methods of each resource.
+//!   path queries), `drive` (control-stream sessions): the [`Service`] methods
+//!   of each resource.
 
 pub mod error;
 pub mod grpc;
@@ -19,6 +20,7 @@ pub mod types;
 
 mod costly;
 mod dashboard;
+mod drive;
 mod experiments;
 mod maps;
 mod paper;
@@ -27,6 +29,7 @@ mod plots;
 pub(crate) mod results;
 mod worlds;
 
+pub use drive::{DriveObservation, DriveOpen, DriveSession, DriveStart};
 pub use error::{ApiError, ErrorKind};
 pub use maps::{
     MapPage, MapSummary, PathQuery, PathReply, PlanningGrid, Session, SessionAnswer, SessionStep,
@@ -51,6 +54,8 @@ pub struct Service {
     imports: costly::Gate,
     /// Open progress streams (SSE and gRPC Watch).
     streams: costly::Gate,
+    /// Open drive sessions (gRPC Drive/Session).
+    drives: costly::Gate,
     /// The dashboard's rendered reports.
     pub(crate) reports: dashboard::ReportCache,
     /// Pareto fronts, t-tests, comparison tables and BARN reports.
@@ -77,6 +82,7 @@ impl Service {
             plans: costly::Gate::new("plans and path queries", limits.concurrent_plans),
             imports: costly::Gate::new("map uploads", limits.concurrent_reports),
             streams: costly::Gate::new("progress streams", limits.streams),
+            drives: costly::Gate::open_ones("drive sessions", limits.drive_sessions),
             reports: dashboard::cache(&reports),
             summaries: results::Summaries::new(&reports),
             paper_reports: paper::cache(),

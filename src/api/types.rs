@@ -35,6 +35,12 @@ pub struct Limits {
     pub session_cells: usize,
     /// The most progress streams (SSE, gRPC Watch) open at once.
     pub streams: usize,
+    /// The most drive sessions (gRPC Drive/Session) open at once: each keeps
+    /// a planner and its map of the robot's region.
+    pub drive_sessions: usize,
+    /// How long a drive session waits for its robot's next observation, and
+    /// for its client to take an answer.
+    pub drive_idle: std::time::Duration,
 }
 
 impl Default for Limits {
@@ -50,6 +56,8 @@ impl Default for Limits {
             // About 2 GB at most.
             session_cells: 64 * 1024 * 1024,
             streams: 256,
+            drive_sessions: 32,
+            drive_idle: std::time::Duration::from_secs(10),
         }
     }
 }

@@ -62,6 +62,14 @@ pub(super) struct Args {
     /// get 429 (RESOURCE_EXHAUSTED) with Retry-After.
     #[arg(long, default_value_t = 256)]
     max_streams: usize,
+    /// The most drive sessions (gRPC Drive/Session, the control stream) open
+    /// at once; more get RESOURCE_EXHAUSTED with Retry-After.
+    #[arg(long, default_value_t = 32)]
+    max_drive_sessions: usize,
+    /// Seconds a drive session may wait for its robot's next observation, or
+    /// for its client to take an answer, before the server ends it.
+    #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..))]
+    drive_idle_seconds: u64,
     /// Seconds the whole shutdown may take: requests in flight drain and runs
     /// finish within it; then both are cut off (the runs are left for the next
     /// start, which counts them as an attempt).
@@ -93,6 +101,8 @@ pub(super) fn exec(a: Args) -> Result<(), CliError> {
             session_idle: std::time::Duration::from_secs(a.session_idle_seconds),
             session_cells: a.max_session_cells,
             streams: a.max_streams,
+            drive_sessions: a.max_drive_sessions,
+            drive_idle: std::time::Duration::from_secs(a.drive_idle_seconds),
         },
         shutdown_grace,
     };

@@ -114,4 +114,10 @@ impl Controller for Stack {
             Command::Reached => Control::Arrived,
         }
     }
+
+    fn recovering(&self) -> bool {
+        self.stack
+            .as_ref()
+            .is_some_and(|s| s.state() == crate::movebase::State::Clearing)
+    }
 }

@@ -133,6 +133,12 @@ pub trait Controller: Send {
 
     /// The command for this control step.
     fn control(&mut self, ctx: &mut ControlContext) -> Control;
+
+    /// Whether it is running a recovery behaviour (a stack clearing its
+    /// costmaps and turning in place) rather than following a plan.
+    fn recovering(&self) -> bool {
+        false
+    }
 }
 
 /// Planner parameters; the defaults are the paper's (Table 1) where it gives them.

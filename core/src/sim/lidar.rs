@@ -46,6 +46,80 @@ impl Scan {
     }
 }
 
+/// Where a configuration's beams point, relative to the sensor's heading.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Layout {
+    /// The first beam's angle (rad).
+    pub first_angle: f64,
+    /// The angle from one beam to the next (rad).
+    pub step: f64,
+    /// Whether the beams go all around.
+    pub full_circle: bool,
+}
+
+impl Layout {
+    /// `cfg.beams` beams over `cfg.lidar_fov_deg`: all around from the heading
+    /// on at 360°, else a fan centred on the heading, both ends included.
+    pub fn of(cfg: &SimConfig) -> Layout {
+        let n = cfg.beams;
+        let fov = cfg.lidar_fov_deg.to_radians();
+        let full_circle = cfg.lidar_fov_deg >= 360.0;
+        let (first_angle, step) = if full_circle {
+            (0.0, TAU / n as f64)
+        } else if n > 1 {
+            (-0.5 * fov, fov / (n - 1) as f64)
+        } else {
+            (0.0, fov)
+        };
+        Layout {
+            first_angle,
+            step,
+            full_circle,
+        }
+    }
+}
+
+/// (cos, sin) of beam `i`'s angle `first + step * i`, for `n` beams.
+fn relative_beams(first: f64, step: f64, n: usize) -> Vec<(f64, f64)> {
+    (0..n)
+        .map(|i| (first + step * i as f64).sin_cos())
+        .map(|(s, c)| (c, s))
+        .collect()
+}
+
+/// The unit vectors of beams at (cos, sin) `beams` from a sensor at `heading`:
+/// the one rotation both the LiDAR and a scan received over the wire use, so
+/// that the same angles give the same directions to the bit.
+fn rotate_beams(beams: &[(f64, f64)], heading: f64) -> Vec<Point> {
+    let (hs, hc) = heading.sin_cos();
+    beams
+        .iter()
+        .map(|&(c, s)| [hc * c - hs * s, hs * c + hc * s])
+        .collect()
+}
+
+/// The beams of scans that come as angles (a ROS LaserScan's `angle_min` and
+/// `angle_increment`), kept for the next scan of the same shape: a robot's
+/// scans all have one.
+#[derive(Clone, Debug, Default)]
+pub struct BeamTable {
+    shape: Option<(u64, u64, usize)>,
+    beams: Vec<(f64, f64)>,
+}
+
+impl BeamTable {
+    /// The unit vectors of `n` beams from `first` (rad, from the sensor's
+    /// heading) in steps of `step`, for a sensor at `heading`.
+    pub fn directions(&mut self, first: f64, step: f64, n: usize, heading: f64) -> Vec<Point> {
+        let shape = (first.to_bits(), step.to_bits(), n);
+        if self.shape != Some(shape) {
+            self.beams = relative_beams(first, step, n);
+            self.shape = Some(shape);
+        }
+        rotate_beams(&self.beams, heading)
+    }
+}
+
 /// A shape with a box's rotation precomputed.
 #[derive(Clone, Copy, Debug)]
 struct Frame {
@@ -126,23 +200,15 @@ fn bounds_distance(b: &Bounds, origin: Point, dir: Point) -> f64 {
 impl Lidar {
     /// A LiDAR with `cfg`'s beams, range and noise, sensing `world`.
     pub fn new(world: &World, cfg: &SimConfig) -> Lidar {
-        let n = cfg.beams;
-        let fov = cfg.lidar_fov_deg.to_radians();
-        let full_circle = cfg.lidar_fov_deg >= 360.0;
-        let (first_angle, step) = if full_circle {
-            (0.0, TAU / n as f64)
-        } else if n > 1 {
-            (-0.5 * fov, fov / (n - 1) as f64)
-        } else {
-            (0.0, fov)
-        };
+        let Layout {
+            first_angle,
+            step,
+            full_circle,
+        } = Layout::of(cfg);
         Lidar {
             frames: world.shapes().map(|b| Frame::new(*b)).collect(),
             bounds: world.bounds,
-            beams: (0..n)
-                .map(|i| (first_angle + step * i as f64).sin_cos())
-                .map(|(s, c)| (c, s))
-                .collect(),
+            beams: relative_beams(first_angle, step, cfg.beams),
             first_angle,
             step,
             full_circle,
@@ -156,12 +222,7 @@ impl Lidar {
     /// draw per beam in beam order whatever the beams hit.
     pub fn scan(&self, origin: Point, heading: f64, rng: &mut RunRng) -> Scan {
         let n = self.beams.len();
-        let (hs, hc) = heading.sin_cos();
-        let directions: Vec<Point> = self
-            .beams
-            .iter()
-            .map(|&(c, s)| [hc * c - hs * s, hs * c + hc * s])
-            .collect();
+        let directions = rotate_beams(&self.beams, heading);
         let mut t: Vec<f64> = directions
             .iter()
             .map(|d| bounds_distance(&self.bounds, origin, *d))

@@ -1,15 +1,16 @@
-//! The gRPC edge (tonic): `pathlab.v1.Worlds`, `Experiments`, `Planning`, `Maps`
-//! and `Paths`, the
+//! The gRPC edge (tonic): `pathlab.v1.Worlds`, `Experiments`, `Planning`, `Maps`,
+//! `Paths` and `Drive`, the
 //! same operations as REST through the same [`Service`]. [`ApiError`] kinds map
 //! to gRPC codes here; an internal error's detail is logged under a request id and
 //! the client gets a generic message with that id (also in the `x-request-id`
 //! metadata).
 //!
 //! * `convert`: protobuf messages to and from the core's types.
-//! * `worlds`, `experiments`, `planning`: one service each; `maps` holds `Maps`
-//!   and `Paths`.
+//! * `worlds`, `experiments`, `planning`, `drive`: one service each; `maps`
+//!   holds `Maps` and `Paths`.
 
 mod convert;
+mod drive;
 mod experiments;
 mod maps;
 mod planning;
@@ -31,6 +32,7 @@ pub mod proto {
 pub const FILE_DESCRIPTOR_SET: &[u8] =
     include_bytes!(concat!(env!("OUT_DIR"), "/pathlab_descriptor.bin"));
 
+use proto::drive_server::DriveServer;
 use proto::experiments_server::ExperimentsServer;
 use proto::maps_server::MapsServer;
 use proto::paths_server::PathsServer;
@@ -88,7 +90,8 @@ pub fn routes(service: Service) -> tonic::service::Routes {
             .max_decoding_message_size(map_limit)
             .max_encoding_message_size(map_limit),
     )
-    .add_service(PathsServer::new(api).max_decoding_message_size(limit));
+    .add_service(PathsServer::new(api.clone()).max_decoding_message_size(limit))
+    .add_service(DriveServer::new(api).max_decoding_message_size(limit));
     let guarded = routes
         .into_axum_router()
         .layer(axum::middleware::from_fn_with_state(service, authorize));
@@ -96,7 +99,7 @@ pub fn routes(service: Service) -> tonic::service::Routes {
 }
 
 /// The names of every pathlab service, for health reporting.
-pub fn service_names() -> [&'static str; 5] {
+pub fn service_names() -> [&'static str; 6] {
     use tonic::server::NamedService;
     [
         <WorldsServer<GrpcApi> as NamedService>::NAME,
@@ -104,6 +107,7 @@ pub fn service_names() -> [&'static str; 5] {
         <PlanningServer<GrpcApi> as NamedService>::NAME,
         <MapsServer<GrpcApi> as NamedService>::NAME,
         <PathsServer<GrpcApi> as NamedService>::NAME,
+        <DriveServer<GrpcApi> as NamedService>::NAME,
     ]
 }
 

@@ -1,0 +1,227 @@
+//! The control stream's round trip (`pathlab.v1.Drive/Session`, issue 32):
+//! the observations of whole runs, recorded from pathlab's simulator, replayed
+//! one at a time through a session in process (the robot side's own compute)
+//! and through the gRPC stream on loopback (the same compute, plus protobuf,
+//! HTTP/2 and the blocking pool), each observation timed; medians and p99s
+//! side by side, and the transport's share as their difference.
+//!
+//! Run with `cargo bench --bench drive`; the README records the figures.
+
+use pathlab::api::grpc::proto;
+use pathlab::api::{grpc, Limits, Service};
+use pathlab::signals::{Shutdown, Signals};
+use pathlab::store::Store;
+use pathlab_core::drive::{Answer, LaserScan, Observation, Session};
+use pathlab_core::planners::PlannerStats;
+use pathlab_core::run::{execute_with, Params, Pilot, RunError};
+use pathlab_core::sim::robot::Robot;
+use pathlab_core::world::{builtin, World};
+use std::time::{Duration, Instant};
+
+// The binary's allocator (see src/main.rs).
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
+/// A session that keeps every observation it is handed, as LaserScans.
+struct Recorder {
+    session: Session,
+    seen: Vec<(Observation, Vec<LaserScan>)>,
+}
+
+impl Pilot for Recorder {
+    fn step(
+        &mut self,
+        obs: &Observation,
+        taken_at: &[Robot],
+        truth: [f64; 2],
+    ) -> Result<Answer, RunError> {
+        let sim = self.session.sim().clone();
+        let lasers = obs
+            .scans
+            .iter()
+            .zip(taken_at)
+            .map(|(s, at)| LaserScan::of(s, &sim, at))
+            .collect();
+        self.seen.push((obs.clone(), lasers));
+        Pilot::step(&mut self.session, obs, taken_at, truth)
+    }
+
+    fn steers(&self) -> bool {
+        self.session.steers()
+    }
+
+    fn stats(&self) -> PlannerStats {
+        self.session.stats()
+    }
+}
+
+fn record(world: &World, planner: &str, params: &Params) -> Vec<(Observation, Vec<LaserScan>)> {
+    let session = Session::new(world, planner, planner, 1, 0, params).unwrap();
+    let mut r = Recorder {
+        session,
+        seen: Vec::new(),
+    };
+    execute_with(world, planner, 1, 0, params, None, &mut r).unwrap();
+    r.seen
+}
+
+fn pose(r: &Robot) -> proto::Pose2D {
+    proto::Pose2D {
+        x: r.x,
+        y: r.y,
+        theta: r.theta,
+    }
+}
+
+fn message(obs: &Observation, lasers: &[LaserScan]) -> proto::DriveRequest {
+    let o = proto::Observation {
+        t: obs.t,
+        pose: Some(pose(&obs.robot)),
+        velocity: Some(proto::Twist2D {
+            linear: obs.robot.v,
+            angular: obs.robot.w,
+        }),
+        scans: lasers
+            .iter()
+            .map(|l| {
+                let at = l.taken_at.unwrap();
+                proto::LaserScan {
+                    angle_min: l.angle_min,
+                    angle_increment: l.angle_increment,
+                    range_min: l.range_min,
+                    range_max: l.range_max,
+                    ranges: l.ranges.clone(),
+                    sensor: Some(proto::Pose2D {
+                        x: l.sensor[0],
+                        y: l.sensor[1],
+                        theta: l.sensor[2],
+                    }),
+                    taken_at: Some(proto::Pose2D {
+                        x: at[0],
+                        y: at[1],
+                        theta: at[2],
+                    }),
+                }
+            })
+            .collect(),
+    };
+    proto::DriveRequest {
+        message: Some(proto::drive_request::Message::Observation(o)),
+    }
+}
+
+fn quantile(times: &mut [Duration], q: f64) -> Duration {
+    times.sort();
+    times[((q * times.len() as f64).ceil() as usize).clamp(1, times.len()) - 1]
+}
+
+fn main() {
+    // `cargo bench` passes --bench; a filter argument is not supported.
+    let rt = tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(2)
+        .enable_all()
+        .build()
+        .unwrap();
+    let store = rt.block_on(Store::open("sqlite::memory:")).unwrap();
+    let signals = Signals::new(Shutdown::channel().1);
+    let service = Service::new(store, signals, Limits::default(), None);
+    let addr = rt.block_on(async {
+        let g = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
+        let addr = g.local_addr().unwrap();
+        tokio::spawn(
+            tonic::transport::Server::builder()
+                .add_routes(grpc::routes(service.clone()))
+                .serve_with_incoming(
+                    tonic::transport::server::TcpIncoming::from(g).with_nodelay(Some(true)),
+                ),
+        );
+        addr
+    });
+    let mut client = rt.block_on(async {
+        proto::drive_client::DriveClient::connect(format!("http://{addr}"))
+            .await
+            .unwrap()
+    });
+    let jackal = {
+        let mut p = pathlab_core::profile::RobotProfile::Jackal.params();
+        p.sim.goal_tolerance = 0.3;
+        p
+    };
+    let cases = [
+        ("easy", "astar", "burger", Params::default()),
+        ("easy", "dwa", "burger", Params::default()),
+        ("medium", "psofs-fast", "jackal", jackal),
+    ];
+    println!("| run | observations | library p50 | library p99 | gRPC p50 | gRPC p99 | transport p50 | transport p99 |");
+    println!("|---|---|---|---|---|---|---|---|");
+    for (world_name, planner, robot, params) in cases {
+        let world = builtin(world_name).unwrap();
+        let seen = record(&world, planner, &params);
+        let (mut library, mut remote, mut transport) = (Vec::new(), Vec::new(), Vec::new());
+        for _ in 0..3 {
+            let mut session = Session::new(&world, planner, planner, 1, 0, &params).unwrap();
+            let (tx, rx) = tokio::sync::mpsc::channel(1);
+            let point = |p: [f64; 2]| proto::Point { x: p[0], y: p[1] };
+            let open = proto::DriveOpen {
+                robot: if robot == "jackal" {
+                    proto::Robot::Jackal as i32
+                } else {
+                    proto::Robot::Burger as i32
+                },
+                planner: planner.into(),
+                goal: Some(point(world.goal)),
+                goal_tolerance: Some(params.sim.goal_tolerance),
+                bounds: Some(proto::Bounds {
+                    min: Some(point(world.bounds.min)),
+                    max: Some(point(world.bounds.max)),
+                }),
+                seed: 1,
+                run_world: world.name.clone(),
+                ..Default::default()
+            };
+            rt.block_on(tx.send(proto::DriveRequest {
+                message: Some(proto::drive_request::Message::Open(open)),
+            }))
+            .unwrap();
+            let mut answers = rt
+                .block_on(client.session(tokio_stream::wrappers::ReceiverStream::new(rx)))
+                .unwrap()
+                .into_inner();
+            rt.block_on(answers.message()).unwrap().unwrap();
+            for (obs, lasers) in &seen {
+                let m = message(obs, lasers);
+                let started = Instant::now();
+                let scans = lasers
+                    .iter()
+                    .map(|l| session.scan_of(l, &obs.robot, "s").unwrap())
+                    .collect();
+                let local = Observation {
+                    scans,
+                    ..obs.clone()
+                };
+                std::hint::black_box(session.step(&local).unwrap());
+                let lib = started.elapsed();
+                let started = Instant::now();
+                rt.block_on(async {
+                    tx.send(m).await.unwrap();
+                    answers.message().await.unwrap().unwrap()
+                });
+                let net = started.elapsed();
+                library.push(lib);
+                remote.push(net);
+                transport.push(net.saturating_sub(lib));
+            }
+        }
+        let ms = |d: Duration| format!("{:.3} ms", d.as_secs_f64() * 1e3);
+        println!(
+            "| {world_name} {planner} ({robot}) | {} | {} | {} | {} | {} | {} | {} |",
+            seen.len(),
+            ms(quantile(&mut library, 0.5)),
+            ms(quantile(&mut library, 0.99)),
+            ms(quantile(&mut remote, 0.5)),
+            ms(quantile(&mut remote, 0.99)),
+            ms(quantile(&mut transport, 0.5)),
+            ms(quantile(&mut transport, 0.99)),
+        );
+    }
+}

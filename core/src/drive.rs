@@ -1,0 +1,879 @@
+//! The robot's side of a run, on its own: what a planner does with what the
+//! robot senses, one control period at a time, whoever simulates (or is) the
+//! robot.
+//!
+//! [`crate::run`] splits a run in two at the control period: the world side
+//! (the true pose, the LiDAR's rays, the wheels, collisions) and this side, a
+//! [`Session`], which is handed an [`Observation`] (the clock, the pose and
+//! velocity odometry gives, the scans that arrived) and answers an [`Answer`]
+//! (a velocity, or hold, or arrived, or failed with the reason). The run loop
+//! calls it in process; the service's control stream (`pathlab.v1.Drive`)
+//! calls the same code for a robot it does not simulate, so a run replayed
+//! through the stream from pathlab's own simulator is the same run.
+//!
+//! The session judges what the robot side can know: the goal by the pose it is
+//! given (as the run loop always did), progress toward the goal (`stuck`), the
+//! time limit counted in control periods of `sim.dt` from its first
+//! observation, and a planner's own ends (no path, out of decisions, a stack's
+//! goal tolerance). Where a simulator knows better (the true pose), the run
+//! loop judges progress there ([`Session::step_judged`]); with exact odometry
+//! the two are the same point.
+
+use crate::geometry::{dist, Point};
+use crate::param::ParamError;
+use crate::planners::{self, Control, ControlContext, PlanContext, PlannerStats};
+use crate::run::{Params, RunError};
+use crate::seed::{run_rng, RunRng};
+use crate::sim::lidar::{BeamTable, Layout, Scan};
+use crate::sim::map::KnownMap;
+use crate::sim::robot::Robot;
+use crate::sim::SimConfig;
+use crate::world::World;
+
+/// What the robot side is handed each control period.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Observation {
+    /// The robot's clock (s); never earlier than the last observation's.
+    pub t: f64,
+    /// The pose and velocity odometry gives (the robot's belief).
+    pub robot: Robot,
+    /// The scans that arrived since the last observation, oldest first, each
+    /// placed in the odometry frame where the robot believed it was when the
+    /// scan was taken.
+    pub scans: Vec<Scan>,
+}
+
+/// The most beams a scan may have (as `sim.beams`).
+pub const MAX_BEAMS: usize = 4096;
+
+/// A scan as a robot reports it: the fields of ROS's `sensor_msgs/LaserScan`
+/// that a planner reads, and where the sensor sits on the robot.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LaserScan {
+    /// The first beam's angle from the sensor's heading (rad).
+    pub angle_min: f64,
+    /// The angle from one beam to the next (rad, > 0: counter-clockwise).
+    pub angle_increment: f64,
+    /// Shorter returns are invalid (m).
+    pub range_min: f64,
+    /// Longer returns, and `+inf`, are no return (m).
+    pub range_max: f64,
+    /// One range a beam (m): `+inf` or above `range_max` for no return;
+    /// below `range_min`, `-inf` or NaN for an invalid beam (the map learns
+    /// nothing from it).
+    pub ranges: Vec<f64>,
+    /// The sensor on the robot: x forward, y left (m), yaw (rad).
+    pub sensor: [f64; 3],
+    /// The robot's odometry pose `[x, y, θ]` when the scan was taken (`None`:
+    /// the observation's pose).
+    pub taken_at: Option<[f64; 3]>,
+}
+
+impl LaserScan {
+    /// A simulated scan as a robot with `cfg`'s LiDAR reports it, taken with
+    /// the robot believed at `taken_at` (what a simulator sends over the
+    /// control stream). [`LaserScan::to_scan`] gives `scan` back to the bit
+    /// when it was taken where the robot believed it was (no odometry noise).
+    pub fn of(scan: &Scan, cfg: &SimConfig, taken_at: &Robot) -> LaserScan {
+        let layout = Layout::of(cfg);
+        LaserScan {
+            angle_min: layout.first_angle,
+            angle_increment: layout.step,
+            range_min: cfg.range_min,
+            range_max: cfg.range_max,
+            ranges: scan
+                .ranges
+                .iter()
+                .map(|r| r.unwrap_or(f64::INFINITY))
+                .collect(),
+            sensor: [cfg.lidar_offset, 0.0, 0.0],
+            taken_at: Some([taken_at.x, taken_at.y, taken_at.theta]),
+        }
+    }
+
+    /// The scan in the odometry frame, for a robot now at `now`; `field`
+    /// names the scan in errors (`scans[2]`). The beams go all around when
+    /// `n` of them at `angle_increment` make a full turn.
+    pub fn to_scan(
+        &self,
+        beams: &mut BeamTable,
+        now: &Robot,
+        field: &str,
+    ) -> Result<Scan, ObservationError> {
+        let bad =
+            |name: &str, reason: String| ObservationError::new(format!("{field}.{name}"), reason);
+        let n = self.ranges.len();
+        if n == 0 || n > MAX_BEAMS {
+            return Err(bad(
+                "ranges",
+                format!("needs 1 to {MAX_BEAMS} beams (got {n})"),
+            ));
+        }
+        if !(self.angle_min.is_finite() && self.angle_min.abs() <= 2.0 * std::f64::consts::TAU) {
+            return Err(bad(
+                "angle_min",
+                format!("must be finite and within ±4π (got {})", self.angle_min),
+            ));
+        }
+        let turn = std::f64::consts::TAU;
+        if !(self.angle_increment > 0.0 && self.angle_increment.is_finite()) {
+            return Err(bad(
+                "angle_increment",
+                format!("must be above 0 and finite (got {})", self.angle_increment),
+            ));
+        }
+        if (n - 1) as f64 * self.angle_increment > turn * (1.0 + 1e-9) {
+            return Err(bad(
+                "angle_increment",
+                format!(
+                    "{n} beams {} rad apart span more than a full turn",
+                    self.angle_increment
+                ),
+            ));
+        }
+        if !(self.range_min >= 0.0 && self.range_min.is_finite()) {
+            return Err(bad(
+                "range_min",
+                format!("must be at least 0 and finite (got {})", self.range_min),
+            ));
+        }
+        if !(self.range_max > self.range_min && self.range_max.is_finite()) {
+            return Err(bad(
+                "range_max",
+                format!(
+                    "must be finite and above range_min {} (got {})",
+                    self.range_min, self.range_max
+                ),
+            ));
+        }
+        for (name, v) in [
+            ("sensor.x", self.sensor[0]),
+            ("sensor.y", self.sensor[1]),
+            ("sensor.yaw", self.sensor[2]),
+        ] {
+            if !(v.is_finite() && v.abs() <= 100.0) {
+                return Err(bad(
+                    name,
+                    format!("must be finite and within 100 (got {v})"),
+                ));
+            }
+        }
+        let [x, y, theta] = match self.taken_at {
+            Some(at) => {
+                for (name, v) in [
+                    ("taken_at.x", at[0]),
+                    ("taken_at.y", at[1]),
+                    ("taken_at.theta", at[2]),
+                ] {
+                    if !(v.is_finite() && v.abs() <= crate::sim::MAX_QUANTITY) {
+                        return Err(bad(
+                            name,
+                            format!(
+                                "must be finite and within {} (got {v})",
+                                crate::sim::MAX_QUANTITY
+                            ),
+                        ));
+                    }
+                }
+                at
+            }
+            None => [now.x, now.y, now.theta],
+        };
+        let [sx, sy, yaw] = self.sensor;
+        let (s, c) = theta.sin_cos();
+        let origin = [x + (sx * c - sy * s), y + (sx * s + sy * c)];
+        let heading = theta + yaw;
+        let ranges = self
+            .ranges
+            .iter()
+            .map(|&r| {
+                if r > self.range_max {
+                    None
+                } else if r >= self.range_min {
+                    Some(r)
+                } else {
+                    // Below range_min, -inf or NaN: invalid, as the LDS-01's 0.
+                    Some(0.0)
+                }
+            })
+            .collect();
+        Ok(Scan {
+            origin,
+            heading,
+            full_circle: n as f64 * self.angle_increment >= turn * (1.0 - 1e-6),
+            directions: beams.directions(self.angle_min, self.angle_increment, n, heading),
+            ranges,
+        })
+    }
+}
+
+/// Why a session ended without arriving.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Failure {
+    /// The planner knows no way to the goal (or the stack aborted).
+    NoPath,
+    /// No progress toward the goal for `sim.stuck_time`, or the planner's
+    /// decisions ran out (`sim.max_decisions`).
+    Stuck,
+    /// `sim.time_limit` passed since the first observation.
+    Timeout,
+}
+
+impl Failure {
+    /// The failure as the run's outcome.
+    pub fn outcome(self) -> crate::run::Outcome {
+        match self {
+            Failure::NoPath => crate::run::Outcome::NoPath,
+            Failure::Stuck => crate::run::Outcome::Stuck,
+            Failure::Timeout => crate::run::Outcome::Timeout,
+        }
+    }
+}
+
+/// The robot side's answer to one observation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Reply {
+    /// Command these velocities (m/s, rad/s).
+    Drive(f64, f64),
+    /// No new command: the last one holds (a stack between its cycles).
+    Hold,
+    /// The robot reached its turning point and no time passed for the
+    /// planner: it decides again from the next observation (a simulator
+    /// observes again at the same time, as the run loop does).
+    Again,
+    /// At the goal, by the session's pose (or by the stack's own tolerance).
+    Arrived,
+    /// The session is over.
+    Failed(Failure),
+}
+
+/// A [`Reply`] and what came with it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Answer {
+    /// The command or the end.
+    pub reply: Reply,
+    /// The planner chose a new turning point at this observation (the run's
+    /// path records the robot's position there).
+    pub new_waypoint: bool,
+    /// The turning point it is driving to, for a waypoint planner.
+    pub waypoint: Option<Point>,
+    /// A navigation stack is running a recovery behaviour.
+    pub recovering: bool,
+}
+
+impl Answer {
+    fn of(reply: Reply) -> Answer {
+        Answer {
+            reply,
+            new_waypoint: false,
+            waypoint: None,
+            recovering: false,
+        }
+    }
+
+    /// Whether the session is over.
+    pub fn ends(&self) -> bool {
+        matches!(self.reply, Reply::Arrived | Reply::Failed(_))
+    }
+}
+
+/// An observation the session cannot use; the message names the field.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{field}: {reason}")]
+pub struct ObservationError {
+    /// The field's path (`t`, `pose.x`, `scans[0].ranges`...).
+    pub field: String,
+    /// What is wrong with it.
+    pub reason: String,
+}
+
+impl ObservationError {
+    fn new(field: impl Into<String>, reason: impl Into<String>) -> ObservationError {
+        ObservationError {
+            field: field.into(),
+            reason: reason.into(),
+        }
+    }
+}
+
+/// The planner and what it keeps: its map, its waypoint, its random stream
+/// and its counters. [`Session`] adds the referee.
+struct Driver {
+    planner: Box<dyn planners::Planner>,
+    steers: bool,
+    rng: RunRng,
+    map: KnownMap,
+    sim: SimConfig,
+    goal: Point,
+    stats: PlannerStats,
+    waypoint: Option<Point>,
+}
+
+impl Driver {
+    /// A scan arrived; `robot` is the belief now.
+    fn sense(&mut self, scan: &Scan, robot: &Robot, t: f64) {
+        let here = robot.position();
+        if let Some(controller) = self.planner.controller() {
+            controller.observe(scan, robot, t);
+        } else if self.map.integrate(scan) {
+            if let Some(wp) = self.waypoint {
+                if !self.map.segment_clear(here, wp)
+                    || self.planner.plan_invalidated(&self.map, here)
+                {
+                    self.waypoint = None;
+                    self.stats.replans += 1;
+                }
+            }
+        }
+    }
+
+    fn at_goal(&self, robot: &Robot) -> bool {
+        dist(robot.position(), self.goal) <= self.sim.goal_tolerance
+    }
+
+    fn decide(&mut self, robot: &Robot, t: f64) -> Answer {
+        if self.steers {
+            let controller = self.planner.controller().expect("a steering planner");
+            let mut ctx = ControlContext {
+                robot: *robot,
+                goal: self.goal,
+                t,
+                sim: &self.sim,
+                stats: &mut self.stats,
+                rng: &mut self.rng,
+            };
+            let reply = match controller.control(&mut ctx) {
+                Control::Velocity(v, w) => Reply::Drive(v, w),
+                Control::Hold => Reply::Hold,
+                Control::Abort => Reply::Failed(Failure::NoPath),
+                Control::Arrived => Reply::Arrived,
+            };
+            return Answer {
+                recovering: controller.recovering(),
+                ..Answer::of(reply)
+            };
+        }
+        let here = robot.position();
+        let mut new_waypoint = false;
+        if self.waypoint.is_none() {
+            if self.stats.decisions >= self.sim.max_decisions {
+                return Answer::of(Reply::Failed(Failure::Stuck));
+            }
+            let mut ctx = PlanContext {
+                robot: *robot,
+                goal: self.goal,
+                map: &self.map,
+                sim: &self.sim,
+                rng: &mut self.rng,
+                stats: &mut self.stats,
+            };
+            match self.planner.decide(&mut ctx) {
+                planners::Decision::Waypoint(p) => {
+                    self.waypoint = Some(p);
+                    new_waypoint = true;
+                }
+                planners::Decision::NoPath => return Answer::of(Reply::Failed(Failure::NoPath)),
+            }
+        }
+        let wp = self.waypoint.expect("set above");
+        let reply = if dist(here, wp) <= self.sim.waypoint_tolerance {
+            self.waypoint = None;
+            Reply::Again
+        } else {
+            let (v, w) = robot.command_toward(wp, &self.sim);
+            Reply::Drive(v, w)
+        };
+        Answer {
+            reply,
+            new_waypoint,
+            waypoint: Some(wp),
+            recovering: false,
+        }
+    }
+}
+
+/// Progress toward the goal: the run is stuck after `stuck_time` without
+/// getting 0.05 m closer than ever before.
+#[derive(Clone, Copy, Debug)]
+struct Progress {
+    best: f64,
+    since: f64,
+}
+
+impl Progress {
+    fn stuck(&mut self, at: Point, goal: Point, t: f64, stuck_time: f64) -> bool {
+        let d = dist(at, goal);
+        if d < self.best - 0.05 {
+            self.best = d;
+            self.since = t;
+            false
+        } else {
+            t - self.since > stuck_time
+        }
+    }
+}
+
+/// One robot's drive toward one goal: the planner, its map and the referee.
+pub struct Session {
+    driver: Driver,
+    /// The first observation's clock, and progress (both from the first
+    /// observation on).
+    start: Option<(f64, Progress)>,
+    last_t: Option<f64>,
+    max_steps: u64,
+    beams: BeamTable,
+    ended: bool,
+}
+
+impl Session {
+    /// A session for `planner` in `world` (its bounds are the map's extent;
+    /// only the oracle reads its obstacles) toward `world.goal`, drawing the
+    /// planner's random numbers from the run identity (`seed`, `world.name`,
+    /// `stream`, `run_index`).
+    pub fn new(
+        world: &World,
+        planner: &str,
+        stream: &str,
+        seed: u64,
+        run_index: u32,
+        params: &Params,
+    ) -> Result<Session, RunError> {
+        params.validate()?;
+        params.sim.check_map_size(&world.bounds)?;
+        let sim = params.sim.clone();
+        let mut planner = planners::create(planner, world, &params.planner)?;
+        let steers = planner.controller().is_some();
+        Ok(Session {
+            driver: Driver {
+                planner,
+                steers,
+                rng: run_rng(seed, &world.name, stream, run_index),
+                map: KnownMap::new(&world.bounds, &sim),
+                goal: world.goal,
+                stats: PlannerStats::default(),
+                waypoint: None,
+                sim: sim.clone(),
+            },
+            start: None,
+            last_t: None,
+            max_steps: (sim.time_limit / sim.dt).ceil() as u64,
+            beams: BeamTable::default(),
+            ended: false,
+        })
+    }
+
+    /// Whether the planner steers itself (a stack: a velocity every period)
+    /// rather than choosing turning points for the controller.
+    pub fn steers(&self) -> bool {
+        self.driver.steers
+    }
+
+    /// The planner's counters so far.
+    pub fn stats(&self) -> PlannerStats {
+        self.driver.stats
+    }
+
+    /// The session's simulation settings (the robot's figures).
+    pub fn sim(&self) -> &SimConfig {
+        &self.driver.sim
+    }
+
+    /// Whether an answer has ended the session.
+    pub fn ended(&self) -> bool {
+        self.ended
+    }
+
+    /// A reported scan in the odometry frame, for a robot now at `now`
+    /// (see [`LaserScan::to_scan`]; the session keeps the beams of the last
+    /// scan shape).
+    pub fn scan_of(
+        &mut self,
+        laser: &LaserScan,
+        now: &Robot,
+        field: &str,
+    ) -> Result<Scan, ObservationError> {
+        laser.to_scan(&mut self.beams, now, field)
+    }
+
+    /// One observation, progress judged at the pose it gives.
+    pub fn step(&mut self, obs: &Observation) -> Result<Answer, ObservationError> {
+        self.step_judged(obs, obs.robot.position())
+    }
+
+    /// One observation, progress judged at `truth` (a simulator's true
+    /// position: what [`crate::run`] passes).
+    pub fn step_judged(
+        &mut self,
+        obs: &Observation,
+        truth: Point,
+    ) -> Result<Answer, ObservationError> {
+        self.check(obs)?;
+        self.last_t = Some(obs.t);
+        let goal = self.driver.goal;
+        let (t0, progress) = self.start.get_or_insert_with(|| {
+            (
+                obs.t,
+                Progress {
+                    best: dist(truth, goal),
+                    since: 0.0,
+                },
+            )
+        });
+        let t0 = *t0;
+        for scan in &obs.scans {
+            self.driver.sense(scan, &obs.robot, obs.t);
+        }
+        let sim = &self.driver.sim;
+        let answer = if self.driver.at_goal(&obs.robot) {
+            Answer::of(Reply::Arrived)
+        } else if ((obs.t - t0) / sim.dt).round() >= self.max_steps as f64 {
+            Answer::of(Reply::Failed(Failure::Timeout))
+        } else if progress.stuck(truth, self.driver.goal, obs.t - t0, sim.stuck_time) {
+            Answer::of(Reply::Failed(Failure::Stuck))
+        } else {
+            self.driver.decide(&obs.robot, obs.t)
+        };
+        self.ended = answer.ends();
+        Ok(answer)
+    }
+
+    fn check(&self, obs: &Observation) -> Result<(), ObservationError> {
+        if self.ended {
+            return Err(ObservationError::new(
+                "observation",
+                "the session has ended; open a new one",
+            ));
+        }
+        if !obs.t.is_finite() {
+            return Err(ObservationError::new(
+                "t",
+                format!("must be finite (got {})", obs.t),
+            ));
+        }
+        if let Some(last) = self.last_t {
+            if obs.t < last {
+                return Err(ObservationError::new(
+                    "t",
+                    format!("went back: {} after {last}", obs.t),
+                ));
+            }
+        }
+        let r = &obs.robot;
+        for (field, v) in [
+            ("pose.x", r.x),
+            ("pose.y", r.y),
+            ("pose.theta", r.theta),
+            ("velocity.linear", r.v),
+            ("velocity.angular", r.w),
+        ] {
+            if !(v.is_finite() && v.abs() <= crate::sim::MAX_QUANTITY) {
+                return Err(ObservationError::new(
+                    field,
+                    format!(
+                        "must be finite and within {} (got {v})",
+                        crate::sim::MAX_QUANTITY
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Builds a session's world from what a client gives: the region its map
+/// covers and the goal (no obstacles; only the oracle would read them).
+pub fn open_world(
+    name: &str,
+    bounds: crate::world::Bounds,
+    goal: Point,
+) -> Result<World, ParamError> {
+    let ok = |p: Point| p.iter().all(|v| v.is_finite() && v.abs() <= 1e6);
+    if !(ok(bounds.min) && ok(bounds.max)) {
+        return Err(ParamError::invalid(
+            "bounds: every coordinate must be finite and within 1e6 m",
+        ));
+    }
+    if !(bounds.min[0] < bounds.max[0] && bounds.min[1] < bounds.max[1]) {
+        return Err(ParamError::invalid(format!(
+            "bounds: min {:?} must be below max {:?} on both axes",
+            bounds.min, bounds.max
+        )));
+    }
+    if !ok(goal) {
+        return Err(ParamError::invalid("goal: must be finite and within 1e6 m"));
+    }
+    if !bounds.contains(goal, 0.0) {
+        return Err(ParamError::invalid(format!(
+            "goal {goal:?} is outside the bounds {:?}..{:?}",
+            bounds.min, bounds.max
+        )));
+    }
+    Ok(World {
+        name: name.to_string(),
+        bounds,
+        start: goal,
+        goal,
+        obstacles: vec![],
+        walls: vec![],
+        reference_path: vec![],
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::profile::RobotProfile;
+    use crate::run::{execute, execute_with, Pilot};
+    use crate::seed::world_rng;
+    use crate::sim::lidar::Lidar;
+    use crate::world::builtin;
+
+    /// A robot side reached the way the control stream reaches one: every
+    /// scan goes out as a [`LaserScan`] and comes back through
+    /// [`Session::scan_of`], and the session judges progress at the pose it
+    /// is given ([`Session::step`]), as it must for a robot it does not
+    /// simulate.
+    struct Wire(Session);
+
+    impl Pilot for Wire {
+        fn step(
+            &mut self,
+            obs: &Observation,
+            taken_at: &[Robot],
+            _truth: Point,
+        ) -> Result<Answer, RunError> {
+            let sim = self.0.sim().clone();
+            let scans = obs
+                .scans
+                .iter()
+                .zip(taken_at)
+                .enumerate()
+                .map(|(i, (scan, at))| {
+                    let laser = LaserScan::of(scan, &sim, at);
+                    self.0.scan_of(&laser, &obs.robot, &format!("scans[{i}]"))
+                })
+                .collect::<Result<Vec<_>, _>>()
+                .map_err(|e| RunError::Pilot(e.to_string()))?;
+            let obs = Observation {
+                scans,
+                ..obs.clone()
+            };
+            self.0
+                .step(&obs)
+                .map_err(|e| RunError::Pilot(e.to_string()))
+        }
+
+        fn steers(&self) -> bool {
+            self.0.steers()
+        }
+
+        fn stats(&self) -> PlannerStats {
+            self.0.stats()
+        }
+    }
+
+    /// A run driven through the wire's scans and the session's own referee
+    /// is the run itself, to the byte, for waypoint planners and stacks, on
+    /// the Burger's full circle and the Jackal's 270° fan set forward of the
+    /// centre.
+    #[test]
+    fn a_run_through_the_wire_is_the_run() {
+        let mut jackal = RobotProfile::Jackal.params();
+        jackal.sim.lidar_offset = 0.12;
+        jackal.sim.goal_tolerance = 0.3;
+        let cases = [
+            ("easy", "psofs", Params::default()),
+            ("medium", "astar", Params::default()),
+            ("hard", "dwa", Params::default()),
+            ("easy", "dwa", jackal.clone()),
+            ("medium", "psofs-fast", jackal),
+        ];
+        for (world, planner, params) in cases {
+            let world = builtin(world).unwrap();
+            let direct = execute(&world, planner, 7, 1, &params, None).unwrap();
+            let session = Session::new(&world, planner, planner, 7, 1, &params).unwrap();
+            let wired =
+                execute_with(&world, planner, 7, 1, &params, None, &mut Wire(session)).unwrap();
+            let json = |r: &crate::run::RunRecord| {
+                let mut v = serde_json::to_value(r).unwrap();
+                v["wall_ms"] = 0.into();
+                v.to_string()
+            };
+            assert!(direct.stats.steps > 20, "{planner}: {:?}", direct.outcome);
+            assert_eq!(json(&direct), json(&wired), "{} {planner}", world.name);
+        }
+    }
+
+    /// A scan sent as a LaserScan comes back the same to the bit, with its
+    /// no-returns and its too-close beams; ROS's other ways of saying them
+    /// (a range past range_max, NaN, -inf) read the same.
+    #[test]
+    fn a_laser_scan_gives_the_scan_back() {
+        let world = builtin("hard").unwrap();
+        let mut rng = world_rng(1, "hard", 0);
+        for (profile, offset) in [(RobotProfile::Burger, 0.0), (RobotProfile::Jackal, 0.2)] {
+            let mut sim = profile.sim();
+            sim.lidar_offset = offset;
+            // Short, so that some beams have no return.
+            sim.range_max = 1.5;
+            let robot = Robot::at([1.2, 0.7], 0.4);
+            let origin = [
+                robot.x + offset * robot.theta.cos(),
+                robot.y + offset * robot.theta.sin(),
+            ];
+            let scan = Lidar::new(&world, &sim).scan(origin, robot.theta, &mut rng);
+            assert!(scan.ranges.iter().any(Option::is_none), "{profile:?}");
+            assert!(scan.ranges.iter().any(Option::is_some), "{profile:?}");
+            let laser = LaserScan::of(&scan, &sim, &robot);
+            let mut beams = BeamTable::default();
+            let back = laser.to_scan(&mut beams, &robot, "scans[0]").unwrap();
+            assert_eq!(back, scan, "{profile:?}");
+            // Twice through the table's cache: the same.
+            assert_eq!(laser.to_scan(&mut beams, &robot, "s").unwrap(), scan);
+        }
+        let laser = LaserScan {
+            angle_min: 0.0,
+            angle_increment: std::f64::consts::TAU / 4.0,
+            range_min: 0.1,
+            range_max: 3.0,
+            ranges: vec![11.0, f64::NAN, f64::NEG_INFINITY, 0.05],
+            sensor: [0.0; 3],
+            taken_at: None,
+        };
+        let scan = laser
+            .to_scan(&mut BeamTable::default(), &Robot::at([0.0, 0.0], 0.0), "s")
+            .unwrap();
+        assert_eq!(scan.ranges, vec![None, Some(0.0), Some(0.0), Some(0.0)]);
+        assert!(scan.full_circle);
+    }
+
+    /// What a robot side cannot use is refused by name, and the session
+    /// goes on as before the refused observation.
+    #[test]
+    fn malformed_observations_are_refused_by_field() {
+        let world = open_world(
+            "open",
+            crate::world::Bounds {
+                min: [0.0, 0.0],
+                max: [10.0, 10.0],
+            },
+            [8.0, 8.0],
+        )
+        .unwrap();
+        let mut session = Session::new(&world, "astar", "astar", 1, 0, &Params::default()).unwrap();
+        let at = Robot::at([1.0, 1.0], 0.0);
+        let obs = |t: f64, robot: Robot| Observation {
+            t,
+            robot,
+            scans: vec![],
+        };
+        let first = session.step(&obs(0.0, at)).unwrap();
+        assert!(matches!(first.reply, Reply::Drive(..)), "{first:?}");
+        let field = |r: Result<Answer, ObservationError>| r.unwrap_err().field;
+        let mut nan = at;
+        nan.y = f64::NAN;
+        assert_eq!(field(session.step(&obs(0.05, nan))), "pose.y");
+        assert_eq!(field(session.step(&obs(-1.0, at))), "t");
+        assert_eq!(field(session.step(&obs(f64::INFINITY, at))), "t");
+        let good = LaserScan {
+            angle_min: -1.0,
+            angle_increment: 0.01,
+            range_min: 0.1,
+            range_max: 3.0,
+            ranges: vec![1.0; 201],
+            sensor: [0.1, 0.0, 0.0],
+            taken_at: None,
+        };
+        let refused = |session: &mut Session, f: &dyn Fn(&mut LaserScan)| {
+            let mut l = good.clone();
+            f(&mut l);
+            session.scan_of(&l, &at, "scans[3]").unwrap_err().field
+        };
+        assert!(session.scan_of(&good, &at, "scans[0]").is_ok());
+        assert_eq!(
+            refused(&mut session, &|l| l.ranges.clear()),
+            "scans[3].ranges"
+        );
+        assert_eq!(
+            refused(&mut session, &|l| l.angle_increment = 0.0),
+            "scans[3].angle_increment"
+        );
+        assert_eq!(
+            refused(&mut session, &|l| l.angle_increment = 0.1),
+            "scans[3].angle_increment"
+        );
+        assert_eq!(
+            refused(&mut session, &|l| l.angle_min = f64::NAN),
+            "scans[3].angle_min"
+        );
+        assert_eq!(
+            refused(&mut session, &|l| l.range_max = 0.05),
+            "scans[3].range_max"
+        );
+        assert_eq!(
+            refused(&mut session, &|l| l.range_min = -1.0),
+            "scans[3].range_min"
+        );
+        assert_eq!(
+            refused(&mut session, &|l| l.sensor[2] = f64::INFINITY),
+            "scans[3].sensor.yaw"
+        );
+        assert_eq!(
+            refused(&mut session, &|l| l.taken_at = Some([0.0, f64::NAN, 0.0])),
+            "scans[3].taken_at.y"
+        );
+        // The refused ones changed nothing: the next good observation drives on.
+        let next = session.step(&obs(0.05, at)).unwrap();
+        assert!(matches!(next.reply, Reply::Drive(..)), "{next:?}");
+    }
+
+    /// The session's own ends: arrived by the pose it is given, the time
+    /// limit counted from its first observation, and no more observations
+    /// after an end.
+    #[test]
+    fn a_session_ends_by_its_own_referee() {
+        let bounds = crate::world::Bounds {
+            min: [0.0, 0.0],
+            max: [10.0, 10.0],
+        };
+        let world = open_world("open", bounds, [8.0, 8.0]).unwrap();
+        let mut params = Params::default();
+        params.sim.time_limit = 1.0;
+        let mut session = Session::new(&world, "astar", "astar", 1, 0, &params).unwrap();
+        let obs = |t: f64, p: Point| Observation {
+            t,
+            robot: Robot::at(p, 0.0),
+            scans: vec![],
+        };
+        // The clock starts at the first observation, whatever its value.
+        let mut t = 100.0;
+        let mut x = 1.0;
+        let mut last = None;
+        for _ in 0..40 {
+            let a = session.step(&obs(t, [x, 1.0])).unwrap();
+            t += params.sim.dt;
+            x += 0.05;
+            if a.ends() {
+                last = Some(a.reply);
+                break;
+            }
+        }
+        assert_eq!(last, Some(Reply::Failed(Failure::Timeout)));
+        assert!((t - 100.0 - params.sim.dt - 1.0).abs() < 1e-9, "{t}");
+        assert_eq!(
+            session.step(&obs(t, [x, 1.0])).unwrap_err().field,
+            "observation"
+        );
+        let mut session = Session::new(&world, "astar", "astar", 1, 0, &params).unwrap();
+        assert_eq!(
+            session.step(&obs(0.0, [7.95, 8.0])).unwrap().reply,
+            Reply::Arrived
+        );
+        assert!(open_world("bad", bounds, [11.0, 1.0]).is_err());
+        let flat = crate::world::Bounds {
+            min: [0.0, 0.0],
+            max: [10.0, 0.0],
+        };
+        assert!(open_world("bad", flat, [1.0, 0.0]).is_err());
+    }
+}

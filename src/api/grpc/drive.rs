@@ -1,0 +1,250 @@
+//! `pathlab.v1.Drive`: the control stream. Each session runs in a task of its
+//! own that hands every command over with the idle deadline, as `Paths`'s
+//! sessions do: a client that stops reading loses its own session after the
+//! deadline, and the connection it shares with other sessions stays open.
+
+use super::convert::{params_in, params_out, point_in, point_out, robot_in};
+use super::proto::drive_server::Drive;
+use super::{invalid, proto, GrpcApi};
+use crate::api::{DriveObservation, DriveOpen, DriveSession};
+use pathlab_core::drive::{Answer, Failure, LaserScan, Reply};
+use pathlab_core::sim::robot::Robot;
+use pathlab_core::world::Bounds;
+use tonic::{Request, Response, Status};
+
+fn open_in(open: proto::DriveOpen) -> Result<DriveOpen, Status> {
+    let robot = robot_in(open.robot)?;
+    let bounds = match open.bounds {
+        Some(b) => Some(Bounds {
+            min: point_in(b.min, "open.bounds.min")?,
+            max: point_in(b.max, "open.bounds.max")?,
+        }),
+        None => None,
+    };
+    Ok(DriveOpen {
+        params: params_in(open.params, robot)?,
+        planner: if open.planner.is_empty() {
+            "psofs".into()
+        } else {
+            open.planner
+        },
+        goal: open.goal.map(|p| [p.x, p.y]),
+        goal_tolerance: open.goal_tolerance,
+        bounds,
+        world_id: (!open.world_id.is_empty()).then_some(open.world_id),
+        seed: open.seed,
+        run_world: (!open.run_world.is_empty()).then_some(open.run_world),
+        run_index: open.run_index,
+    })
+}
+
+fn observation_in(o: proto::Observation) -> Result<DriveObservation, Status> {
+    let pose = o
+        .pose
+        .ok_or_else(|| invalid("observation.pose is required"))?;
+    let velocity = o.velocity.unwrap_or_default();
+    Ok(DriveObservation {
+        t: o.t,
+        robot: Robot {
+            x: pose.x,
+            y: pose.y,
+            theta: pose.theta,
+            v: velocity.linear,
+            w: velocity.angular,
+        },
+        scans: o
+            .scans
+            .into_iter()
+            .map(|s| {
+                let sensor = s.sensor.unwrap_or_default();
+                LaserScan {
+                    angle_min: s.angle_min,
+                    angle_increment: s.angle_increment,
+                    range_min: s.range_min,
+                    range_max: s.range_max,
+                    ranges: s.ranges,
+                    sensor: [sensor.x, sensor.y, sensor.theta],
+                    taken_at: s.taken_at.map(|p| [p.x, p.y, p.theta]),
+                }
+            })
+            .collect(),
+    })
+}
+
+/// The command for `answer`; `last` is the velocity last commanded, which
+/// holds on `hold` and `again`.
+fn command_out(
+    answer: &Answer,
+    last: &mut (f64, f64),
+    drive: &DriveSession,
+) -> proto::DriveCommand {
+    use proto::{DriveFailure as F, DriveState as S};
+    let (mut state, mut failure, mut reason) = (S::Driving, F::Unspecified, "");
+    let (mut hold, mut again) = (false, false);
+    let velocity = match answer.reply {
+        Reply::Drive(v, w) => {
+            *last = (v, w);
+            (v, w)
+        }
+        Reply::Hold => {
+            hold = true;
+            *last
+        }
+        Reply::Again => {
+            again = true;
+            *last
+        }
+        Reply::Arrived => {
+            state = S::Arrived;
+            (0.0, 0.0)
+        }
+        Reply::Failed(f) => {
+            state = S::Failed;
+            (failure, reason) = match f {
+                Failure::NoPath => (F::NoPath, "the planner knows no way to the goal"),
+                Failure::Stuck => (
+                    F::Stuck,
+                    "no progress toward the goal for sim.stuck_time, or the planner's decisions ran out",
+                ),
+                Failure::Timeout => (F::Timeout, "sim.time_limit passed since the first observation"),
+            };
+            (0.0, 0.0)
+        }
+    };
+    if state == S::Driving && answer.recovering {
+        state = S::Recovering;
+    }
+    let p = drive.stats();
+    proto::DriveCommand {
+        velocity: Some(proto::Twist2D {
+            linear: velocity.0,
+            angular: velocity.1,
+        }),
+        state: state as i32,
+        hold,
+        again,
+        failure: failure as i32,
+        reason: reason.to_string(),
+        waypoint: answer.waypoint.map(point_out),
+        new_waypoint: answer.new_waypoint,
+        stats: Some(proto::RunStats {
+            decisions: p.decisions,
+            pso_iterations: p.pso_iterations,
+            grid_searches: p.grid_searches,
+            expansions: p.expansions,
+            fallbacks: p.fallbacks,
+            replans: p.replans,
+            scans: drive.scans,
+            steps: drive.steps,
+            pose_error_m: 0.0,
+        }),
+    }
+}
+
+#[tonic::async_trait]
+impl Drive for GrpcApi {
+    type SessionStream = std::pin::Pin<
+        Box<dyn tokio_stream::Stream<Item = Result<proto::DriveResponse, Status>> + Send>,
+    >;
+
+    async fn session(
+        &self,
+        request: Request<tonic::Streaming<proto::DriveRequest>>,
+    ) -> Result<Response<Self::SessionStream>, Status> {
+        let mut inbound = request.into_inner();
+        let service = self.service.clone();
+        let idle = service.limits.drive_idle;
+        let stopping = service.clone();
+        let steps = async_stream::try_stream! {
+            let first = inbound
+                .message()
+                .await?
+                .ok_or_else(|| invalid("the stream ended before its open message"))?;
+            let open = match first.message {
+                Some(proto::drive_request::Message::Open(open)) => open,
+                _ => Err::<proto::DriveOpen, Status>(invalid(
+                    "the first message of a drive session must be open",
+                ))?,
+            };
+            let (mut drive, start) = service.open_drive(open_in(open)?).await?;
+            yield proto::DriveResponse {
+                sequence: 1,
+                answer: Some(proto::drive_response::Answer::Opened(proto::DriveOpened {
+                    params: Some(params_out(&start.params)),
+                    steers: start.steers,
+                    goal: Some(point_out(start.goal)),
+                })),
+            };
+            let mut sequence = 1;
+            let mut last = (0.0, 0.0);
+            loop {
+                let next = tokio::select! {
+                    next = tokio::time::timeout(idle, inbound.message()) => Some(next),
+                    _ = service.shutdown_started() => None,
+                };
+                let Some(next) = next else {
+                    Err(Status::unavailable(
+                        "the server is shutting down; stop the robot and open a new session later or elsewhere",
+                    ))?;
+                    break;
+                };
+                let Ok(next) = next else {
+                    Err(Status::deadline_exceeded(format!(
+                        "the drive session had no observation for {} s and was closed; open a new one",
+                        idle.as_secs()
+                    )))?;
+                    break;
+                };
+                let Some(message) = next? else { break };
+                sequence += 1;
+                let observation = match message.message {
+                    Some(proto::drive_request::Message::Observation(o)) => observation_in(o)?,
+                    Some(proto::drive_request::Message::Open(_)) => Err::<DriveObservation, Status>(
+                        invalid("the drive session is open already: send observations"),
+                    )?,
+                    None => Err::<DriveObservation, Status>(invalid(
+                        "a drive message needs an observation",
+                    ))?,
+                };
+                let (back, answer) = service.drive_step(drive, observation).await?;
+                drive = back;
+                let command = command_out(&answer, &mut last, &drive);
+                yield proto::DriveResponse {
+                    sequence,
+                    answer: Some(proto::drive_response::Answer::Command(command)),
+                };
+                if answer.ends() {
+                    break;
+                }
+            }
+        };
+        let (tx, rx) = tokio::sync::mpsc::channel(1);
+        tokio::spawn(async move {
+            let mut steps = std::pin::pin!(steps);
+            while let Some(item) = tokio_stream::StreamExt::next(&mut steps).await {
+                let last = item.is_err();
+                let handed = tokio::select! {
+                    biased;
+                    sent = tokio::time::timeout(idle, tx.send(item)) => match sent {
+                        Ok(Ok(())) => true,
+                        Ok(Err(_)) => false,
+                        Err(_) => {
+                            tracing::info!(
+                                idle_s = idle.as_secs(),
+                                "drive session closed: its client took no command"
+                            );
+                            false
+                        }
+                    },
+                    _ = stopping.shutdown_started() => false,
+                };
+                if last || !handed {
+                    break;
+                }
+            }
+        });
+        Ok(Response::new(Box::pin(
+            tokio_stream::wrappers::ReceiverStream::new(rx),
+        )))
+    }
+}

@@ -1,0 +1,723 @@
+//! The control stream (`pathlab.v1.Drive`, issue 32) on a real socket: the
+//! run loop's world side (pathlab's own simulator) drives a planner it reaches
+//! only through the stream, and the run is the one `pathlab run` makes, to the
+//! byte; sessions share one connection, a stalled one ends alone on its
+//! deadline, the cap refuses with RESOURCE_EXHAUSTED, malformed observations
+//! are refused naming the field, and the token is required.
+
+mod common;
+
+use common::Server;
+use pathlab::api::grpc::proto;
+use pathlab::api::grpc::proto::drive_client::DriveClient;
+use pathlab_core::drive::{Answer, Failure, LaserScan, Observation, Reply};
+use pathlab_core::planners::PlannerStats;
+use pathlab_core::profile::RobotProfile;
+use pathlab_core::run::{execute, execute_with, Params, Pilot, RunError, RunRecord};
+use pathlab_core::sim::robot::Robot;
+use pathlab_core::world::{builtin, World};
+use std::time::{Duration, Instant};
+use tonic::transport::Channel;
+use tonic::Code;
+
+async fn channel(server: &Server, window: Option<u32>) -> Channel {
+    Channel::from_shared(server.grpc.clone())
+        .unwrap()
+        .initial_stream_window_size(window)
+        .connect()
+        .await
+        .unwrap()
+}
+
+/// A drive session's two ends: the sender of observations and the commands.
+struct Ends {
+    tx: tokio::sync::mpsc::Sender<proto::DriveRequest>,
+    rx: tonic::Streaming<proto::DriveResponse>,
+}
+
+/// Opens `Drive/Session`; the first answer (opened, or the refusal) is the
+/// caller's to read.
+async fn open(client: &mut DriveClient<Channel>, open: proto::DriveOpen) -> Ends {
+    let (tx, rx) = tokio::sync::mpsc::channel(8);
+    tx.send(proto::DriveRequest {
+        message: Some(proto::drive_request::Message::Open(open)),
+    })
+    .await
+    .unwrap();
+    let rx = client
+        .session(tokio_stream::wrappers::ReceiverStream::new(rx))
+        .await
+        .unwrap()
+        .into_inner();
+    Ends { tx, rx }
+}
+
+/// The open message for a run of `planner` in a world the client describes
+/// by its bounds and goal (as a robot pathlab does not simulate would), with
+/// the run's identity.
+fn open_in(world: &World, planner: &str, robot: proto::Robot, params: &Params) -> proto::DriveOpen {
+    let point = |p: [f64; 2]| proto::Point { x: p[0], y: p[1] };
+    proto::DriveOpen {
+        robot: robot as i32,
+        params: Some(proto::Params {
+            sim: Some(proto::SimParams {
+                time_limit: Some(params.sim.time_limit),
+                ..Default::default()
+            }),
+            planner: None,
+        }),
+        planner: planner.into(),
+        goal: Some(point(world.goal)),
+        goal_tolerance: Some(params.sim.goal_tolerance),
+        bounds: Some(proto::Bounds {
+            min: Some(point(world.bounds.min)),
+            max: Some(point(world.bounds.max)),
+        }),
+        world_id: String::new(),
+        seed: 7,
+        run_world: world.name.clone(),
+        run_index: 1,
+    }
+}
+
+fn pose(x: f64, y: f64, theta: f64) -> proto::Pose2D {
+    proto::Pose2D { x, y, theta }
+}
+
+/// The observation message of what the simulator's robot senses.
+fn observation_out(
+    obs: &Observation,
+    taken_at: &[Robot],
+    sim: &pathlab_core::sim::SimConfig,
+) -> proto::Observation {
+    let r = &obs.robot;
+    proto::Observation {
+        t: obs.t,
+        pose: Some(pose(r.x, r.y, r.theta)),
+        velocity: Some(proto::Twist2D {
+            linear: r.v,
+            angular: r.w,
+        }),
+        scans: obs
+            .scans
+            .iter()
+            .zip(taken_at)
+            .map(|(scan, at)| {
+                let l = LaserScan::of(scan, sim, at);
+                let at = l.taken_at.unwrap();
+                proto::LaserScan {
+                    angle_min: l.angle_min,
+                    angle_increment: l.angle_increment,
+                    range_min: l.range_min,
+                    range_max: l.range_max,
+                    ranges: l.ranges,
+                    sensor: Some(pose(l.sensor[0], l.sensor[1], l.sensor[2])),
+                    taken_at: Some(pose(at[0], at[1], at[2])),
+                }
+            })
+            .collect(),
+    }
+}
+
+/// The answer a command message stands for.
+fn answer_in(c: &proto::DriveCommand) -> Answer {
+    use proto::{DriveFailure as F, DriveState as S};
+    let v = c.velocity.unwrap();
+    let reply = match c.state() {
+        S::Arrived => Reply::Arrived,
+        S::Failed => Reply::Failed(match c.failure() {
+            F::NoPath => Failure::NoPath,
+            F::Stuck => Failure::Stuck,
+            F::Timeout => Failure::Timeout,
+            F::Unspecified => panic!("failed without a failure: {c:?}"),
+        }),
+        _ if c.hold => Reply::Hold,
+        _ if c.again => Reply::Again,
+        _ => Reply::Drive(v.linear, v.angular),
+    };
+    Answer {
+        reply,
+        new_waypoint: c.new_waypoint,
+        waypoint: c.waypoint.map(|p| [p.x, p.y]),
+        recovering: c.state() == S::Recovering,
+    }
+}
+
+/// The robot side of a run, reached over the stream: each observation goes
+/// out as a message and the command that comes back is the answer, `pace`
+/// apart at least (a robot's control period, where a test needs one).
+struct StreamPilot {
+    ends: Ends,
+    handle: tokio::runtime::Handle,
+    sim: pathlab_core::sim::SimConfig,
+    steers: bool,
+    stats: PlannerStats,
+    round_trips: Vec<Duration>,
+    pace: Duration,
+}
+
+impl StreamPilot {
+    /// Reads the session's opened answer.
+    async fn start(mut ends: Ends, sim: pathlab_core::sim::SimConfig) -> StreamPilot {
+        let first = ends.rx.message().await.unwrap().unwrap();
+        assert_eq!(first.sequence, 1);
+        let Some(proto::drive_response::Answer::Opened(opened)) = first.answer else {
+            panic!("not opened: {first:?}");
+        };
+        StreamPilot {
+            ends,
+            handle: tokio::runtime::Handle::current(),
+            sim,
+            steers: opened.steers,
+            stats: PlannerStats::default(),
+            round_trips: Vec::new(),
+            pace: Duration::ZERO,
+        }
+    }
+}
+
+impl Pilot for StreamPilot {
+    fn step(
+        &mut self,
+        obs: &Observation,
+        taken_at: &[Robot],
+        _truth: [f64; 2],
+    ) -> Result<Answer, RunError> {
+        std::thread::sleep(self.pace);
+        let message = proto::DriveRequest {
+            message: Some(proto::drive_request::Message::Observation(observation_out(
+                obs, taken_at, &self.sim,
+            ))),
+        };
+        let started = Instant::now();
+        let ends = &mut self.ends;
+        let response = self.handle.block_on(async {
+            ends.tx
+                .send(message)
+                .await
+                .map_err(|e| RunError::Pilot(e.to_string()))?;
+            ends.rx
+                .message()
+                .await
+                .map_err(|e| RunError::Pilot(e.to_string()))?
+                .ok_or_else(|| RunError::Pilot("the stream ended".into()))
+        })?;
+        self.round_trips.push(started.elapsed());
+        assert_eq!(response.sequence, self.round_trips.len() as u64 + 1);
+        let Some(proto::drive_response::Answer::Command(command)) = response.answer else {
+            panic!("not a command: {response:?}");
+        };
+        let s = command.stats.unwrap();
+        self.stats = PlannerStats {
+            decisions: s.decisions,
+            pso_iterations: s.pso_iterations,
+            grid_searches: s.grid_searches,
+            expansions: s.expansions,
+            fallbacks: s.fallbacks,
+            replans: s.replans,
+        };
+        Ok(answer_in(&command))
+    }
+
+    fn steers(&self) -> bool {
+        self.steers
+    }
+
+    fn stats(&self) -> PlannerStats {
+        self.stats
+    }
+}
+
+/// A record's bytes, its wall-clock time left out.
+fn bytes(r: &RunRecord) -> String {
+    let mut v = serde_json::to_value(r).unwrap();
+    v["wall_ms"] = 0.into();
+    v.to_string()
+}
+
+/// Asserts two records are one to the byte, saying where they part.
+fn same(a: &RunRecord, b: &RunRecord, what: &str) {
+    let (a, b) = (bytes(a), bytes(b));
+    if a != b {
+        let at = a.bytes().zip(b.bytes()).take_while(|(x, y)| x == y).count();
+        let from = at.saturating_sub(80);
+        panic!(
+            "{what}: the records part at byte {at}:\n{}\n{}",
+            &a[from..(at + 80).min(a.len())],
+            &b[from..(at + 80).min(b.len())]
+        );
+    }
+}
+
+/// `planner`'s run in `world` with the robot side reached over the stream,
+/// and its round trips.
+async fn through_the_stream(
+    channel: Channel,
+    world: &World,
+    planner: &str,
+    robot: proto::Robot,
+    params: &Params,
+    oracle: Option<f64>,
+    pace: Duration,
+) -> (RunRecord, Vec<Duration>) {
+    let mut client = DriveClient::new(channel);
+    let ends = open(&mut client, open_in(world, planner, robot, params)).await;
+    let mut pilot = StreamPilot::start(ends, params.sim.clone()).await;
+    pilot.pace = pace;
+    let (world, planner, params) = (world.clone(), planner.to_string(), params.clone());
+    tokio::task::spawn_blocking(move || {
+        let record = execute_with(&world, &planner, 7, 1, &params, oracle, &mut pilot).unwrap();
+        (record, pilot.round_trips)
+    })
+    .await
+    .unwrap()
+}
+
+/// BARN's calibration world_36 (the Jackal's world) under BARN's rules, or
+/// `None` (said) without `../shared/`.
+fn barn_world_36() -> Option<(World, Params)> {
+    use pathlab_core::barn::{read_npy_pairs, reference_path, rules};
+    use pathlab_core::import::sdf::{import_sdf, Preset, SdfOptions};
+    let dir = common::shared_data("barn-calibration")?;
+    let text = std::fs::read_to_string(dir.join("worlds/world_36.world")).unwrap();
+    let options = SdfOptions {
+        name: Some("world_36".into()),
+        preset: Some(Preset::Barn),
+        ..Default::default()
+    };
+    let mut world = import_sdf(&text, &options).unwrap();
+    let cells =
+        read_npy_pairs(&std::fs::read(dir.join("path_files/path_36.npy")).unwrap()).unwrap();
+    world.reference_path = reference_path(&cells, world.start, world.goal);
+    Some((world, rules(RobotProfile::Jackal.params())))
+}
+
+/// The round trips' nearest-rank quantile.
+fn quantile(times: &[Duration], q: f64) -> Duration {
+    let mut t = times.to_vec();
+    t.sort();
+    t[((q * t.len() as f64).ceil() as usize).clamp(1, t.len()) - 1]
+}
+
+/// `pathlab run`'s record, and the same run with its robot side over the
+/// stream, are one record to the byte: the Burger's waypoint planners in the
+/// paper's worlds (their world given to the session only by bounds and goal),
+/// and the Jackal's DWA stack and `psofs-fast` in a BARN world by BARN's rules
+/// (1081 beams over 270°, the scans and commands 0.1 s late) when
+/// `../shared/` is there. The round trip is printed (the bench measures it).
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_run_driven_through_the_stream_is_the_run() {
+    let server = Server::start("sqlite::memory:", &["--workers", "0"]);
+    let ch = channel(&server, None).await;
+    let mut cases: Vec<(World, &str, proto::Robot, Params)> = vec![
+        (
+            builtin("easy").unwrap(),
+            "psofs",
+            proto::Robot::Burger,
+            Params::default(),
+        ),
+        (
+            builtin("hard").unwrap(),
+            "astar",
+            proto::Robot::Burger,
+            Params::default(),
+        ),
+        (
+            builtin("medium").unwrap(),
+            "dwa",
+            proto::Robot::Burger,
+            Params::default(),
+        ),
+    ];
+    if let Some((world, params)) = barn_world_36() {
+        cases.push((world.clone(), "dwa", proto::Robot::Jackal, params.clone()));
+        cases.push((world, "psofs-fast", proto::Robot::Jackal, params));
+    }
+    let mut all = Vec::new();
+    for (world, planner, robot, params) in cases {
+        // The oracle's length, as `pathlab run` computes it.
+        let oracle = pathlab_core::run::oracle_length(&world, &params.planner);
+        let direct = execute(&world, planner, 7, 1, &params, oracle).unwrap();
+        // What `pathlab run` prints is that record.
+        if robot == proto::Robot::Burger {
+            let out = std::process::Command::new(env!("CARGO_BIN_EXE_pathlab"))
+                .args(["run", "--world", &world.name, "--planner", planner])
+                .args(["--seed", "7", "--run-index", "1"])
+                .output()
+                .unwrap();
+            assert!(
+                out.status.success(),
+                "{}",
+                String::from_utf8_lossy(&out.stderr)
+            );
+            let printed: RunRecord = serde_json::from_slice(&out.stdout).unwrap();
+            same(&printed, &direct, &format!("{planner}: pathlab run"));
+        }
+        let (streamed, round_trips) = through_the_stream(
+            ch.clone(),
+            &world,
+            planner,
+            robot,
+            &params,
+            oracle,
+            Duration::ZERO,
+        )
+        .await;
+        assert!(direct.stats.steps > 50, "{planner}: {:?}", direct.outcome);
+        same(&streamed, &direct, &format!("{} {planner}", world.name));
+        eprintln!(
+            "{} {planner}: {:?} in {} steps; round trip median {:?}, p99 {:?}",
+            world.name,
+            direct.outcome,
+            direct.stats.steps,
+            quantile(&round_trips, 0.5),
+            quantile(&round_trips, 0.99)
+        );
+        all.extend(round_trips);
+    }
+    eprintln!(
+        "all: {} round trips, median {:?}, p99 {:?}",
+        all.len(),
+        quantile(&all, 0.5),
+        quantile(&all, 0.99)
+    );
+}
+
+/// Two sessions on one connection; the client of one stops reading (its
+/// commands fill its stream's small HTTP/2 window) while the other drives.
+/// The stalled one ends alone after --drive-idle-seconds and frees its place
+/// under --max-drive-sessions (a third session, refused with
+/// RESOURCE_EXHAUSTED while both were open, is admitted then); the other,
+/// driving on over the same connection after that, arrives, its run the
+/// same to the byte.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_stalled_session_ends_alone_and_the_other_arrives() {
+    use tokio_stream::StreamExt as _;
+    let server = std::sync::Arc::new(Server::start(
+        "sqlite::memory:",
+        &[
+            "--workers",
+            "0",
+            "--max-drive-sessions",
+            "2",
+            "--drive-idle-seconds",
+            "1",
+        ],
+    ));
+    let shared = channel(&server, Some(16 * 1024)).await;
+    let world = builtin("easy").unwrap();
+    let params = Params::default();
+    // The stalled session: observations whose answers it never reads, sent
+    // at one instant (so that no time passes for the referee), then nothing.
+    let mut quiet_client = DriveClient::new(shared.clone());
+    let mut quiet = open(
+        &mut quiet_client,
+        open_in(&world, "astar", proto::Robot::Burger, &params),
+    )
+    .await;
+    assert!(quiet.rx.next().await.unwrap().is_ok());
+    let tx = quiet.tx.clone();
+    let start = world.start;
+    let burst = tokio::spawn(async move {
+        for _ in 0..20_000 {
+            let o = proto::Observation {
+                t: 0.0,
+                pose: Some(pose(start[0], start[1], 0.0)),
+                ..Default::default()
+            };
+            let m = proto::DriveRequest {
+                message: Some(proto::drive_request::Message::Observation(o)),
+            };
+            if tx.send(m).await.is_err() {
+                break;
+            }
+        }
+    });
+    // The cap: with the quiet session and the driving one open, a third is
+    // refused at once, and admitted once the quiet one is gone.
+    let third = {
+        let server = server.clone();
+        let world = world.clone();
+        let params = params.clone();
+        move || {
+            let handle = tokio::runtime::Handle::current();
+            let ch = handle.block_on(channel(&server, None));
+            let mut client = DriveClient::new(ch);
+            let mut refused = 0;
+            let started = Instant::now();
+            loop {
+                let mut ends = handle.block_on(open(
+                    &mut client,
+                    open_in(&world, "astar", proto::Robot::Burger, &params),
+                ));
+                match handle.block_on(ends.rx.next()).unwrap() {
+                    Ok(_) => break,
+                    Err(e) => {
+                        assert_eq!(e.code(), Code::ResourceExhausted, "{e:?}");
+                        assert!(
+                            e.message().contains("2 drive sessions are open"),
+                            "{}",
+                            e.message()
+                        );
+                        refused += 1;
+                    }
+                }
+                assert!(
+                    started.elapsed() < Duration::from_secs(30),
+                    "the stalled session still holds its place after {refused} tries"
+                );
+                std::thread::sleep(Duration::from_millis(100));
+            }
+            assert!(
+                refused > 0,
+                "the third session was admitted beside two open ones"
+            );
+            assert!(
+                server.logged("drive session closed: its client took no command"),
+                "admitted before the stalled session was closed"
+            );
+        }
+    };
+    let third = tokio::task::spawn_blocking(move || {
+        // Until the driving session is open.
+        std::thread::sleep(Duration::from_millis(300));
+        third();
+        Instant::now()
+    });
+    // The driving session, at 5 ms a period: longer than the idle deadline.
+    let (record, _) = through_the_stream(
+        shared.clone(),
+        &world,
+        "psofs",
+        proto::Robot::Burger,
+        &params,
+        None,
+        Duration::from_millis(5),
+    )
+    .await;
+    let arrived = Instant::now();
+    let admitted = third.await.unwrap();
+    assert!(
+        admitted < arrived,
+        "the driving session arrived before the stalled one was closed"
+    );
+    let direct = execute(&world, "psofs", 7, 1, &params, None).unwrap();
+    same(&record, &direct, "the driving session");
+    assert_eq!(record.outcome, pathlab_core::run::Outcome::Reached);
+    // The quiet client, reading at last: the commands sent before its session
+    // was closed, then the end.
+    let mut answered = 0;
+    while let Some(Ok(_)) = quiet.rx.next().await {
+        answered += 1;
+    }
+    assert!(
+        answered < 20_000,
+        "{answered} answers: the session was not closed"
+    );
+    burst.abort();
+}
+
+/// Malformed observations end the stream with INVALID_ARGUMENT naming the
+/// field, and opens that cannot start name what is wrong; without the token
+/// a session is refused.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn malformed_messages_are_refused_by_name() {
+    let server = Server::start("sqlite::memory:", &["--workers", "0", "--token", "t0k"]);
+    let ch = channel(&server, None).await;
+    let world = builtin("easy").unwrap();
+    let params = Params::default();
+    let good = open_in(&world, "astar", proto::Robot::Burger, &params);
+    let mut anonymous = DriveClient::new(ch.clone());
+    let (tx, rx) = tokio::sync::mpsc::channel(1);
+    tx.send(proto::DriveRequest {
+        message: Some(proto::drive_request::Message::Open(good.clone())),
+    })
+    .await
+    .unwrap();
+    let refused = anonymous
+        .session(tokio_stream::wrappers::ReceiverStream::new(rx))
+        .await
+        .unwrap_err();
+    assert_eq!(refused.code(), Code::Unauthenticated);
+    let token = |mut r: tonic::Request<()>| {
+        r.metadata_mut()
+            .insert("authorization", "Bearer t0k".parse().unwrap());
+        Ok(r)
+    };
+    let mut client = DriveClient::with_interceptor(ch, token);
+    // Opens that cannot start.
+    let cases: Vec<(proto::DriveOpen, &str)> = vec![
+        (
+            proto::DriveOpen {
+                planner: "warp".into(),
+                ..good.clone()
+            },
+            "open.planner \"warp\" is not a planner",
+        ),
+        (
+            proto::DriveOpen {
+                planner: "oracle".into(),
+                ..good.clone()
+            },
+            "oracle reads the true world",
+        ),
+        (
+            proto::DriveOpen {
+                bounds: None,
+                ..good.clone()
+            },
+            "open.bounds is required",
+        ),
+        (
+            proto::DriveOpen {
+                goal: Some(proto::Point { x: 99.0, y: 0.0 }),
+                ..good.clone()
+            },
+            "open.goal [99.0, 0.0] is outside the bounds",
+        ),
+        (
+            proto::DriveOpen {
+                goal_tolerance: Some(-1.0),
+                ..good.clone()
+            },
+            "open.goal_tolerance must be above 0",
+        ),
+        (
+            proto::DriveOpen {
+                world_id: "atlantis".into(),
+                ..good.clone()
+            },
+            "atlantis",
+        ),
+    ];
+    for (open_message, expected) in cases {
+        let (tx, rx) = tokio::sync::mpsc::channel(1);
+        tx.send(proto::DriveRequest {
+            message: Some(proto::drive_request::Message::Open(open_message)),
+        })
+        .await
+        .unwrap();
+        let mut answers = client
+            .session(tokio_stream::wrappers::ReceiverStream::new(rx))
+            .await
+            .unwrap()
+            .into_inner();
+        let e = answers.message().await.unwrap_err();
+        assert!(
+            matches!(e.code(), Code::InvalidArgument | Code::NotFound),
+            "{expected}: {e:?}"
+        );
+        assert!(
+            e.message().contains(expected),
+            "{expected}: {}",
+            e.message()
+        );
+    }
+    // Observations that cannot be used, each after a good one.
+    let at = |x: f64| Some(pose(x, world.start[1], 0.0));
+    let scan = |f: &dyn Fn(&mut proto::LaserScan)| {
+        let mut s = proto::LaserScan {
+            angle_min: 0.0,
+            angle_increment: std::f64::consts::TAU / 360.0,
+            range_min: 0.12,
+            range_max: 3.5,
+            ranges: vec![f64::INFINITY; 360],
+            sensor: None,
+            taken_at: None,
+        };
+        f(&mut s);
+        s
+    };
+    let bad: Vec<(proto::Observation, &str)> = vec![
+        (
+            proto::Observation {
+                t: 0.05,
+                pose: None,
+                ..Default::default()
+            },
+            "observation.pose is required",
+        ),
+        (
+            proto::Observation {
+                t: 0.05,
+                pose: at(f64::NAN),
+                ..Default::default()
+            },
+            "observation.pose.x",
+        ),
+        (
+            proto::Observation {
+                t: -1.0,
+                pose: at(world.start[0]),
+                ..Default::default()
+            },
+            "observation.t: went back",
+        ),
+        (
+            proto::Observation {
+                t: 0.05,
+                pose: at(world.start[0]),
+                scans: vec![scan(&|_| {}), scan(&|s| s.ranges.clear())],
+                ..Default::default()
+            },
+            "observation.scans[1].ranges",
+        ),
+        (
+            proto::Observation {
+                t: 0.05,
+                pose: at(world.start[0]),
+                scans: vec![scan(&|s| s.range_max = 0.0)],
+                ..Default::default()
+            },
+            "observation.scans[0].range_max",
+        ),
+        (
+            proto::Observation {
+                t: 0.05,
+                pose: at(world.start[0]),
+                scans: vec![scan(&|s| s.angle_increment = f64::NAN)],
+                ..Default::default()
+            },
+            "observation.scans[0].angle_increment",
+        ),
+    ];
+    for (observation, expected) in bad {
+        let (tx, rx) = tokio::sync::mpsc::channel(4);
+        let mut answers = client
+            .session(tokio_stream::wrappers::ReceiverStream::new(rx))
+            .await
+            .unwrap()
+            .into_inner();
+        let send = |m: proto::drive_request::Message| proto::DriveRequest { message: Some(m) };
+        tx.send(send(proto::drive_request::Message::Open(good.clone())))
+            .await
+            .unwrap();
+        assert!(answers.message().await.unwrap().is_some());
+        let first = proto::Observation {
+            t: 0.0,
+            pose: at(world.start[0]),
+            scans: vec![scan(&|_| {})],
+            ..Default::default()
+        };
+        tx.send(send(proto::drive_request::Message::Observation(first)))
+            .await
+            .unwrap();
+        let c = answers.message().await.unwrap().unwrap();
+        let Some(proto::drive_response::Answer::Command(c)) = c.answer else {
+            panic!("{c:?}");
+        };
+        assert_eq!(c.state(), proto::DriveState::Driving, "{c:?}");
+        tx.send(send(proto::drive_request::Message::Observation(
+            observation,
+        )))
+        .await
+        .unwrap();
+        let e = answers.message().await.unwrap_err();
+        assert_eq!(e.code(), Code::InvalidArgument, "{expected}: {e:?}");
+        assert!(
+            e.message().contains(expected),
+            "{expected}: {}",
+            e.message()
+        );
+    }
+}
