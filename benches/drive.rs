@@ -123,7 +123,9 @@ fn main() {
         .build()
         .unwrap();
     let store = rt.block_on(Store::open("sqlite::memory:")).unwrap();
-    let signals = Signals::new(Shutdown::channel().1);
+    // Kept: with its sender gone, shutdown counts as started.
+    let (_shutdown, signal) = Shutdown::channel();
+    let signals = Signals::new(signal);
     let service = Service::new(store, signals, Limits::default(), None);
     let addr = rt.block_on(async {
         let g = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
@@ -188,7 +190,7 @@ fn main() {
                 .unwrap()
                 .into_inner();
             rt.block_on(answers.message()).unwrap().unwrap();
-            for (obs, lasers) in &seen {
+            for (i, (obs, lasers)) in seen.iter().enumerate() {
                 let m = message(obs, lasers);
                 let started = Instant::now();
                 let scans = lasers
@@ -202,10 +204,13 @@ fn main() {
                 std::hint::black_box(session.step(&local).unwrap());
                 let lib = started.elapsed();
                 let started = Instant::now();
-                rt.block_on(async {
-                    tx.send(m).await.unwrap();
-                    answers.message().await.unwrap().unwrap()
+                let answer = rt.block_on(async {
+                    let sent = tx.send(m).await;
+                    (sent.is_ok(), answers.message().await)
                 });
+                if !matches!(answer, (true, Ok(Some(_)))) {
+                    panic!("observation {i} of {}: {answer:?}", seen.len());
+                }
                 let net = started.elapsed();
                 library.push(lib);
                 remote.push(net);

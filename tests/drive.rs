@@ -473,7 +473,7 @@ async fn a_stalled_session_ends_alone_and_the_other_arrives() {
                 "the third session was admitted beside two open ones"
             );
             assert!(
-                server.logged("drive session closed: its client took no command"),
+                server.logged("drive session closed: its client took no answer"),
                 "admitted before the stalled session was closed"
             );
         }
@@ -720,4 +720,27 @@ async fn malformed_messages_are_refused_by_name() {
             e.message()
         );
     }
+}
+
+/// SIGTERM ends an open drive session with UNAVAILABLE (the robot should
+/// stop) rather than waiting for its next observation, and the server exits
+/// cleanly.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn shutdown_ends_open_drive_sessions() {
+    let server = Server::start("sqlite::memory:", &["--workers", "0"]);
+    let mut client = DriveClient::new(channel(&server, None).await);
+    let world = builtin("easy").unwrap();
+    let mut ends = open(
+        &mut client,
+        open_in(&world, "dwa", proto::Robot::Burger, &Params::default()),
+    )
+    .await;
+    assert!(ends.rx.message().await.unwrap().is_some());
+    let code = tokio::task::spawn_blocking(move || server.terminate())
+        .await
+        .unwrap();
+    assert_eq!(code, Some(0));
+    let e = ends.rx.message().await.unwrap_err();
+    assert_eq!(e.code(), Code::Unavailable, "{e:?}");
+    assert!(e.message().contains("shutting down"), "{}", e.message());
 }

@@ -218,33 +218,11 @@ impl Drive for GrpcApi {
                 }
             }
         };
-        let (tx, rx) = tokio::sync::mpsc::channel(1);
-        tokio::spawn(async move {
-            let mut steps = std::pin::pin!(steps);
-            while let Some(item) = tokio_stream::StreamExt::next(&mut steps).await {
-                let last = item.is_err();
-                let handed = tokio::select! {
-                    biased;
-                    sent = tokio::time::timeout(idle, tx.send(item)) => match sent {
-                        Ok(Ok(())) => true,
-                        Ok(Err(_)) => false,
-                        Err(_) => {
-                            tracing::info!(
-                                idle_s = idle.as_secs(),
-                                "drive session closed: its client took no command"
-                            );
-                            false
-                        }
-                    },
-                    _ = stopping.shutdown_started() => false,
-                };
-                if last || !handed {
-                    break;
-                }
-            }
-        });
-        Ok(Response::new(Box::pin(
-            tokio_stream::wrappers::ReceiverStream::new(rx),
-        )))
+        Ok(Response::new(Box::pin(super::hand_over(
+            steps,
+            idle,
+            stopping,
+            "drive session",
+        ))))
     }
 }

@@ -248,41 +248,12 @@ impl Paths for GrpcApi {
                 };
             }
         };
-        // The session runs in a task of its own that hands each answer over
-        // with a deadline: a client that stops reading (its HTTP/2 window full,
-        // so the answer cannot be sent) loses its session after the idle time,
-        // and shutdown ends it, instead of both waiting on the client forever
-        // with its map cells held.
-        let (tx, rx) = tokio::sync::mpsc::channel(1);
-        tokio::spawn(async move {
-            let mut steps = std::pin::pin!(steps);
-            while let Some(item) = tokio_stream::StreamExt::next(&mut steps).await {
-                let last = item.is_err();
-                let handed = tokio::select! {
-                    // An answer the client can take now goes first (the
-                    // UNAVAILABLE that shutdown makes, too).
-                    biased;
-                    sent = tokio::time::timeout(idle, tx.send(item)) => match sent {
-                        Ok(Ok(())) => true,
-                        Ok(Err(_)) => false,
-                        Err(_) => {
-                            tracing::info!(
-                                idle_s = idle.as_secs(),
-                                "path session closed: its client took no answer"
-                            );
-                            false
-                        }
-                    },
-                    _ = stopping.shutdown_started() => false,
-                };
-                if last || !handed {
-                    break;
-                }
-            }
-        });
-        Ok(Response::new(Box::pin(
-            tokio_stream::wrappers::ReceiverStream::new(rx),
-        )))
+        Ok(Response::new(Box::pin(super::hand_over(
+            steps,
+            idle,
+            stopping,
+            "path session",
+        ))))
     }
 
     async fn plan(

@@ -162,6 +162,53 @@ async fn authorize(
     next.run(request).await
 }
 
+/// The answers of a bidirectional session (`Paths/Session`, `Drive/Session`),
+/// run in a task of their own that hands each one over with the idle
+/// deadline: a client that stops reading (its HTTP/2 window full, so the
+/// answer cannot be sent) loses its session after `idle`, alone, and shutdown
+/// ends it, instead of both waiting on the client forever with what the
+/// session holds. The error that ends a session is handed over too, if the
+/// client takes it within a second of shutdown.
+fn hand_over<T: Send + 'static>(
+    answers: impl tokio_stream::Stream<Item = Result<T, Status>> + Send + 'static,
+    idle: std::time::Duration,
+    service: Service,
+    what: &'static str,
+) -> tokio_stream::wrappers::ReceiverStream<Result<T, Status>> {
+    let (tx, rx) = tokio::sync::mpsc::channel(1);
+    tokio::spawn(async move {
+        let mut answers = std::pin::pin!(answers);
+        while let Some(item) = tokio_stream::StreamExt::next(&mut answers).await {
+            if item.is_err() {
+                let wait = if service.shutting_down() {
+                    idle.min(std::time::Duration::from_secs(1))
+                } else {
+                    idle
+                };
+                let _ = tokio::time::timeout(wait, tx.send(item)).await;
+                break;
+            }
+            let handed = tokio::select! {
+                // An answer the client can take now goes first.
+                biased;
+                sent = tokio::time::timeout(idle, tx.send(item)) => match sent {
+                    Ok(Ok(())) => true,
+                    Ok(Err(_)) => false,
+                    Err(_) => {
+                        tracing::info!(idle_s = idle.as_secs(), "{what} closed: its client took no answer");
+                        false
+                    }
+                },
+                _ = service.shutdown_started() => false,
+            };
+            if !handed {
+                break;
+            }
+        }
+    });
+    tokio_stream::wrappers::ReceiverStream::new(rx)
+}
+
 fn invalid(message: impl Into<String>) -> Status {
     Status::invalid_argument(message)
 }
