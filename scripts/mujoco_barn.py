@@ -22,7 +22,25 @@ score` (score on the 2 t_opt scale), which `pathlab benchmark barn DIR
 --compare P=FILE` reads as it reads Gazebo's files.
 
 Without --server it starts its own `pathlab serve` (in-memory store, no
-workers) and stops it at the end.
+workers) and stops it at the end. Dependencies: scripts/requirements-mujoco.txt.
+
+STATUS (2026-12-20): a draft, not yet a source of figures. The stream, the
+world, the LiDAR, the controller and BARN's file format work (world_0, 12, 24,
+one run each: `dwa` reaches the goal in 40.8, 35.4 and 29.6 s, where Gazebo's ten
+runs take 19-53 s (one timeout), 28-37 s and 35-74 s; 8-9x faster than real time
+with pathlab's DWA on the same two cores), but the
+robot's turning does not converge with the physics step: the mean yaw rate
+over the second second of an in-place turn commanded at 4 rad/s (through the
+controller's 1.5 wheel separation multiplier; Coulomb friction at mu 0.5 on this
+geometry gives 4.0 rad/s in steady state) is about 0.9 / 1.38 / 1.88 / 2.41 /
+2.80 / 2.94 rad/s at steps of 4 / 2 / 1 / 0.5 / 0.2 / 0.1 ms (implicitfast,
+sphere tyres; explicit Euler and RK4 give 3.1-3.2 at 0.1-0.2 ms and diverge at
+0.5 ms), and the robot spends most of a
+turn with fewer than its four wheel contacts: it hops. Cylinder wheels (two
+edge contacts each) and sphere tyres (one) show the same; so do solref 0.005-0.02
+with damping ratio 1-2, impratio 10, pyramidal cones and the noslip solver. Until
+the contact model is settled, `astar` and `psofs-fast` colliding or timing out
+here at the Jackal's 2 m/s says nothing about Gazebo.
 """
 
 import argparse
@@ -388,6 +406,8 @@ def run(pb, rpc_stub, world, planner, seed, index, timestep, token):
 
 
 def main():
+    print("mujoco_barn.py is a draft: its turning does not yet converge with the physics step "
+          "(see its docstring); do not report its figures", file=sys.stderr)
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("dir")
     ap.add_argument("--planners", required=True)
