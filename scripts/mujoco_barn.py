@@ -3,7 +3,7 @@
 
     scripts/mujoco_barn.py DIR --planners P[,Q] --runs N --seed S --out FILE
                            [--worlds 0,12] [--server HOST:PORT] [--token T]
-                           [--pathlab BIN] [--timestep 0.002]
+                           [--pathlab BIN] [--timestep 0.001]
 
 DIR holds BARN's worlds/world_N.world and path_files/path_N.npy. Each world is
 read by pathlab itself (`pathlab import --preset barn`: the same cylinders and
@@ -24,23 +24,13 @@ score` (score on the 2 t_opt scale), which `pathlab benchmark barn DIR
 Without --server it starts its own `pathlab serve` (in-memory store, no
 workers) and stops it at the end. Dependencies: scripts/requirements-mujoco.txt.
 
-STATUS (2026-12-20): a draft, not yet a source of figures. The stream, the
-world, the LiDAR, the controller and BARN's file format work (world_0, 12, 24,
-one run each: `dwa` reaches the goal in 40.8, 35.4 and 29.6 s, where Gazebo's ten
-runs take 19-53 s (one timeout), 28-37 s and 35-74 s; 8-9x faster than real time
-with pathlab's DWA on the same two cores), but the
-robot's turning does not converge with the physics step: the mean yaw rate
-over the second second of an in-place turn commanded at 4 rad/s (through the
-controller's 1.5 wheel separation multiplier; Coulomb friction at mu 0.5 on this
-geometry gives 4.0 rad/s in steady state) is about 0.9 / 1.38 / 1.88 / 2.41 /
-2.80 / 2.94 rad/s at steps of 4 / 2 / 1 / 0.5 / 0.2 / 0.1 ms (implicitfast,
-sphere tyres; explicit Euler and RK4 give 3.1-3.2 at 0.1-0.2 ms and diverge at
-0.5 ms), and the robot spends most of a
-turn with fewer than its four wheel contacts: it hops. Cylinder wheels (two
-edge contacts each) and sphere tyres (one) show the same; so do solref 0.005-0.02
-with damping ratio 1-2, impratio 10, pyramidal cones and the noslip solver. Until
-the contact model is settled, `astar` and `psofs-fast` colliding or timing out
-here at the Jackal's 2 m/s says nothing about Gazebo.
+The physics step (--timestep, 1 ms by default): open-loop command sequences
+(tests below are in the README) move the robot within 3 cm and 3° of the 1 ms
+motion after 5 s at 0.5 ms (16° of a 4 rad/s turn's 14 rad), and up to 50 cm
+and 33° off at 2 ms: 1 ms is converged where 2 ms is not. Without the tyres'
+compliance (TYRE_*) the rigid robot hopped on three wheels while turning and
+its turn rate never converged (0.9 to 2.9 rad/s for 4 asked, from 4 to 0.1 ms).
+`dwa` runs 8-9x faster than real time with pathlab's DWA on the same two cores.
 """
 
 import argparse
@@ -95,6 +85,12 @@ BASE_HEIGHT = JACKAL["wheel_radius"] - JACKAL["wheel_vertical_offset"]
 # / kv = (0.0024 + 16.5 * 0.098^2 / 4) / 20 ~ 2 ms.
 WHEEL_KV = 20.0
 OBSTACLE_HEIGHT = 1.0
+# The tyres' radial compliance, as a spring and damper between the chassis and
+# each wheel: a rigid body on four rigid wheels rests on three, and hops when
+# its wheels scrub. 9 kN/m sinks a quarter of the robot's weight 5 mm; the
+# damper makes that corner critically damped (2 sqrt(k m), m ~ 4.3 kg).
+TYRE_STIFFNESS = 9000.0
+TYRE_DAMPING = 2.0 * math.sqrt(9000.0 * 4.3)
 
 
 def jackal_mjcf(world, timestep):
@@ -131,6 +127,8 @@ def jackal_mjcf(world, timestep):
         wheels.append(
             f"""
       <body name="{name}_wheel" pos="{x} {y} {j['wheel_vertical_offset']}">
+        <joint name="{name}_tyre" type="slide" axis="0 0 1" stiffness="{TYRE_STIFFNESS}"
+               damping="{TYRE_DAMPING}" range="-0.02 0.02" limited="true"/>
         <joint name="{name}_wheel_joint" type="hinge" axis="0 1 0" damping="0"/>
         <inertial pos="0 0 0" mass="{j['wheel_mass']}" diaginertia="{' '.join(map(str, j['wheel_inertia']))}"/>
         <geom name="{name}_wheel" type="cylinder" size="{j['wheel_radius']} {j['wheel_width'] / 2}"
@@ -190,6 +188,8 @@ class Jackal:
             g for g in range(m.ngeom) if m.geom_contype[g] == 16
         }
         self.obstacle_geoms = {g for g in range(m.ngeom) if m.geom_contype[g] == 4}
+        self.is_robot = np.array([g in self.robot_geoms for g in range(m.ngeom)])
+        self.is_obstacle = np.array([g in self.obstacle_geoms for g in range(m.ngeom)])
         self.lidar = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, "lidar")
         self.chassis = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "chassis")
         self.scan = scan
@@ -235,14 +235,13 @@ class Jackal:
         return r
 
     def collided(self):
-        d = self.data
-        for c in d.contact[: d.ncon]:
-            a, b = int(c.geom1), int(c.geom2)
-            if (a in self.robot_geoms and b in self.obstacle_geoms) or (
-                b in self.robot_geoms and a in self.obstacle_geoms
-            ):
-                return True
-        return False
+        """Whether any robot geom touches an obstacle now."""
+        n = self.data.ncon
+        if n == 0:
+            return False
+        a = self.data.contact.geom1[:n]
+        b = self.data.contact.geom2[:n]
+        return bool(np.any((self.is_robot[a] & self.is_obstacle[b]) | (self.is_robot[b] & self.is_obstacle[a])))
 
     def drive(self, v_cmd, w_cmd, period):
         """jackal_diff_drive_controller over one control period: speed and
@@ -406,8 +405,6 @@ def run(pb, rpc_stub, world, planner, seed, index, timestep, token):
 
 
 def main():
-    print("mujoco_barn.py is a draft: its turning does not yet converge with the physics step "
-          "(see its docstring); do not report its figures", file=sys.stderr)
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("dir")
     ap.add_argument("--planners", required=True)
@@ -418,7 +415,7 @@ def main():
     ap.add_argument("--server", help="host:port of a running pathlab gRPC server")
     ap.add_argument("--token", default=os.environ.get("PATHLAB_TOKEN"))
     ap.add_argument("--pathlab", help="the pathlab binary (default: target/release/pathlab, then PATH)")
-    ap.add_argument("--timestep", type=float, default=0.002, help="MuJoCo's step (s)")
+    ap.add_argument("--timestep", type=float, default=0.001, help="MuJoCo's step (s)")
     a = ap.parse_args()
     import grpc
 

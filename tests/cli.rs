@@ -361,24 +361,6 @@ fn reproduce_over_several_seeds_reports_verdict_stability() {
     );
 }
 
-/// A temp dir holding BARN's layout (`worlds/`, `path_files/`) with the
-/// worlds `indices` of `shared` copied in.
-fn barn_subset(shared: &std::path::Path, indices: &[i64], tag: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("pathlab-{tag}-{}", std::process::id()));
-    for sub in ["worlds", "path_files"] {
-        std::fs::create_dir_all(dir.join(sub)).unwrap();
-    }
-    for n in indices {
-        for (sub, file) in [
-            ("worlds", format!("world_{n}.world")),
-            ("path_files", format!("path_{n}.npy")),
-        ] {
-            std::fs::copy(shared.join(sub).join(&file), dir.join(sub).join(&file)).unwrap();
-        }
-    }
-    dir
-}
-
 /// `pathlab benchmark barn DIR` on two BARN worlds from `../shared/data/barn/`
 /// (copied into a temp dir): the JSON is the library's `barn::benchmark` of the
 /// same worlds, scores follow BARN's formula, and a bad directory is named.
@@ -392,7 +374,7 @@ fn benchmark_barn_scores_by_barns_rules() {
         );
         return;
     }
-    let dir = barn_subset(&shared, &[3, 297], "barn");
+    let dir = common::barn_subset(&shared, &[3, 297], "barn");
     let d = dir.to_str().unwrap();
     let (code, out, err) = pathlab(&[
         "benchmark",
@@ -748,7 +730,7 @@ fn benchmark_barn_compares_with_a_published_per_run_file() {
         return;
     }
     let indices = [36, 204];
-    let dir = barn_subset(&shared, &indices, "barn-compare");
+    let dir = common::barn_subset(&shared, &indices, "barn-compare");
     let published = shared.join("results/dwa.txt");
     let spec = format!("astar={}", published.display());
     let d = dir.to_str().unwrap();

@@ -260,3 +260,22 @@ pub fn scratch(name: &str) -> PathBuf {
 pub async fn get_json(c: &reqwest::Client, url: &str) -> serde_json::Value {
     c.get(url).send().await.unwrap().json().await.unwrap()
 }
+
+/// A temp dir holding BARN's layout (`worlds/`, `path_files/`) with the
+/// worlds `indices` of `shared` copied in.
+#[allow(dead_code)]
+pub fn barn_subset(shared: &std::path::Path, indices: &[i64], tag: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("pathlab-{tag}-{}", std::process::id()));
+    for sub in ["worlds", "path_files"] {
+        std::fs::create_dir_all(dir.join(sub)).unwrap();
+    }
+    for n in indices {
+        for (sub, file) in [
+            ("worlds", format!("world_{n}.world")),
+            ("path_files", format!("path_{n}.npy")),
+        ] {
+            std::fs::copy(shared.join(sub).join(&file), dir.join(sub).join(&file)).unwrap();
+        }
+    }
+    dir
+}
