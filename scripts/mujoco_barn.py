@@ -332,8 +332,10 @@ def score(success, t, t_opt):
     return (t_opt / min(max(t, 2 * t_opt), 8 * t_opt)) if success else 0.0
 
 
-def run(pb, rpc_stub, world, planner, seed, index, timestep, token):
-    """One run; (success, collision, timeout, time, wall seconds)."""
+def run(pb, rpc_stub, world, planner, seed, index, timestep, token, applied=None):
+    """One run; (success, collision, timeout, time, wall seconds). `applied`,
+    if a dict, gets the control period ("dt") and the command the wheels'
+    controller was given each period ("commands")."""
     point = lambda p: pb.Point(x=p[0], y=p[1])
     requests = queue.Queue()
     requests.put(pb.DriveRequest(open=pb.DriveOpen(
@@ -347,6 +349,8 @@ def run(pb, rpc_stub, world, planner, seed, index, timestep, token):
     opened = next(answers).opened
     sim = opened.params.sim
     period = sim.dt
+    if applied is not None:
+        applied["dt"] = period
     fov = math.radians(sim.lidar_fov_deg)
     n = int(sim.beams)
     step = fov / (n - 1)
@@ -391,6 +395,8 @@ def run(pb, rpc_stub, world, planner, seed, index, timestep, token):
                 current, last_given = (cv, cw), k
             if last_given is not None and (k - last_given) * period > JACKAL["cmd_vel_timeout"] + 1e-9:
                 current = (0.0, 0.0)
+            if applied is not None:
+                applied.setdefault("commands", []).append(list(current))
             if jackal.drive(current[0], current[1], period):
                 outcome = (False, True, False, t + period)
                 break
@@ -416,6 +422,8 @@ def main():
     ap.add_argument("--token", default=os.environ.get("PATHLAB_TOKEN"))
     ap.add_argument("--pathlab", help="the pathlab binary (default: target/release/pathlab, then PATH)")
     ap.add_argument("--timestep", type=float, default=0.001, help="MuJoCo's step (s)")
+    ap.add_argument("--record", help="write the first run's commands (as the wheels' controller got "
+                    "them, one a control period) to this JSON file, for scripts/open_loop.py")
     a = ap.parse_args()
     import grpc
 
@@ -432,14 +440,20 @@ def main():
                          if f.startswith("world_") and f.endswith(".world"))
     planners = a.planners.split(",")
     outputs = {p: [] for p in planners}
+    recorded = False
     try:
         stub = rpc.DriveStub(grpc.insecure_channel(address))
         for n in numbers:
             world, t_opt = barn_world(binary, a.dir, n)
             for planner in planners:
                 for i in range(a.runs):
+                    applied = {} if a.record and not recorded else None
                     success, collision, timeout, t, wall = run(pb, stub, world, planner, a.seed, i,
-                                                                a.timestep, a.token)
+                                                                a.timestep, a.token, applied)
+                    if applied is not None:
+                        with open(a.record, "w") as f:
+                            json.dump({"world": world["name"], "planner": planner, **applied}, f)
+                        recorded = True
                     line = (f"{n} {int(success)} {int(collision)} {int(timeout)} {t:.4f} "
                             f"{score(success, t, t_opt):.4f}")
                     outputs[planner].append(line)
