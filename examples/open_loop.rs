@@ -53,6 +53,9 @@ fn main() -> Result<(), String> {
         base.step(&mut robot, step, cfg, &mut noise);
         poses.push([(k + 1) as f64 * cfg.dt, robot.x, robot.y, robot.theta]);
     }
-    println!("{}", serde_json::to_string(&poses).expect("numbers serialise"));
+    println!(
+        "{}",
+        serde_json::to_string(&poses).expect("numbers serialise")
+    );
     Ok(())
 }

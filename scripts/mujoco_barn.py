@@ -63,7 +63,10 @@ JACKAL = {
     "chassis_mass": 16.523,
     "chassis_com": (0.012, 0.002, 0.067),
     "chassis_inertia": (0.3136, 0.3922, 0.4485),
-    # The wheels' Gazebo tags: mu1 = mu2 = 0.5.
+    # The wheels' Gazebo tags: mu1 = mu2 = 0.5. Gazebo (ODE) takes the
+    # smaller of two surfaces' coefficients and its ground plane's are 100 and
+    # 50, so the tyres grip at 0.5; MuJoCo takes the larger, so the floor gets
+    # the tyres' own.
     "friction": 0.5,
     # The diff-drive controller's kinematics and limits.
     "wheel_separation_multiplier": 1.5,
@@ -158,7 +161,7 @@ def jackal_mjcf(world, timestep):
   </default>
   <worldbody>
     <geom name="floor" type="plane" size="50 50 0.1" contype="2" conaffinity="2"
-          friction="1 0.005 0.0001" group="0"/>
+          friction="{j['friction']} 0.005 0.0001" group="0"/>
     {''.join(obstacles)}
     <body name="chassis" pos="{sx} {sy} {BASE_HEIGHT}" quat="{math.cos(half)} 0 0 {math.sin(half)}">
       <freejoint name="base"/>

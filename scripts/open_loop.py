@@ -10,8 +10,10 @@ through `examples/open_loop.rs` (pathlab's `sim::base` and `sim::robot`, the
 Jackal profile without its command latency) and once through
 `mujoco_barn.Jackal.drive` (the diff-drive controller and MuJoCo's physics),
 both from rest at the origin, one command a control period of pathlab's
-Jackal (0.05 s). The table gives, after 1, 2 and 5 s, how far apart the two
-robots are and how far apart their headings.
+Jackal (0.05 s), pathlab's robot once with its kinematics and once with its
+skid-steer dynamics (sim.traction 0.5, core/src/sim/dynamics.rs). The table
+gives, after 1, 2 and 5 s and at the sequence's end, how far each pathlab robot
+is from MuJoCo's and how far apart their headings (turns counted in full).
 """
 
 import argparse
@@ -57,8 +59,11 @@ def sequences(dwa_file):
     return seqs
 
 
-def pathlab_poses(binary, commands):
-    seq = {"robot": "jackal", "dt": DT, "sim": {"command_latency": 0.0}, "commands": commands}
+def pathlab_poses(binary, commands, traction=0.0, creep=None):
+    sim = {"command_latency": 0.0, "traction": traction}
+    if creep is not None:
+        sim["creep_speed"] = creep
+    seq = {"robot": "jackal", "dt": DT, "sim": sim, "commands": commands}
     out = subprocess.run([binary], input=json.dumps(seq), capture_output=True, text=True, check=True)
     return [p[1:] for p in json.loads(out.stdout)]
 
@@ -86,26 +91,26 @@ def main():
     ap.add_argument("--pathlab-example", default=os.path.join(REPO, "target/release/examples/open_loop"),
                     help="the open_loop example (cargo build --release --example open_loop)")
     ap.add_argument("--timestep", type=float, default=0.001)
+    ap.add_argument("--creep", type=float, help="sim.creep_speed for the dynamics (default: the profile's)")
     a = ap.parse_args()
     if not os.path.exists(a.pathlab_example):
         sys.exit(f"{a.pathlab_example} is absent: cargo build --release --example open_loop")
-    cols = " | ".join(f"{h:g} s" for h in HORIZONS)
-    print(f"| sequence | {cols} | at its end | pathlab at its end (x, y, θ) | MuJoCo at its end |")
-    print("|---|" + "---|" * len(HORIZONS) + "---|---|---|")
+    cols = " | ".join(f"{h:g} s" for h in HORIZONS) + " | end"
+    print(f"| sequence | model | {cols} | at its end (x, y, θ); MuJoCo's |")
+    print("|---|---|" + "---|" * (len(HORIZONS) + 1) + "---|")
+    fmt = lambda q: f"{q[0]:.2f}, {q[1]:.2f}, {q[2]:.2f}"
     for name, commands in sequences(a.dwa).items():
-        p = unwrapped(pathlab_poses(a.pathlab_example, commands))
         m = unwrapped(mujoco_poses(commands, a.timestep))
-        cells = []
         ends = [round(h / DT) - 1 for h in HORIZONS] + [len(commands) - 1]
-        for k in ends:
-            if k >= len(commands):
-                cells.append("")
-                continue
-            d = math.dist(p[k][:2], m[k][:2])
-            cells.append(f"{d:.2f} m, {math.degrees(abs(p[k][2] - m[k][2])):.0f}°")
-        k = len(commands) - 1
-        fmt = lambda q: f"{q[0]:.2f}, {q[1]:.2f}, {q[2]:.2f}"
-        print(f"| {name} ({len(commands) * DT:g} s) | {' | '.join(cells)} | {fmt(p[k])} | {fmt(m[k])} |")
+        for model, traction in (("kinematics", 0.0), ("dynamics", 0.5)):
+            p = unwrapped(pathlab_poses(a.pathlab_example, commands, traction, a.creep))
+            cells = []
+            for k in ends:
+                d = math.dist(p[k][:2], m[k][:2])
+                cells.append(f"{d:.2f} m, {math.degrees(abs(p[k][2] - m[k][2])):.0f}°")
+            end = fmt(p[-1]) + ("; " + fmt(m[-1]) if traction else "")
+            label = f"{name} ({len(commands) * DT:g} s)" if not traction else ""
+            print(f"| {label} | {model} | {' | '.join(cells)} | {end} |")
 
 
 if __name__ == "__main__":

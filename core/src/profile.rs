@@ -75,6 +75,16 @@ impl RobotProfile {
                 range_max: 10.0,
                 scan_rate_hz: 40.0,
                 range_noise_sd: 0.02,
+                // The dynamics' figures (jackal_description, jackal_control),
+                // used when sim.traction turns them on (0.5, the wheels' mu).
+                mass: 16.523 + 4.0 * 0.477,
+                // The chassis's 0.4485 and each wheel's 0.0013 plus
+                // 0.477 kg at (0.131, 0.1878) m from the centre.
+                yaw_inertia: 0.4485
+                    + 4.0 * (0.0013 + 0.477 * (0.131 * 0.131 + 0.187795 * 0.187795)),
+                wheelbase: 0.262,
+                track: 0.37559,
+                wheel_separation_multiplier: 1.5,
                 ..SimConfig::default()
             },
         }

@@ -190,6 +190,13 @@ mod tests {
         "lidar_offset",
         "turn_slip",
         "wheel_noise",
+        "traction",
+        "mass",
+        "yaw_inertia",
+        "wheelbase",
+        "track",
+        "wheel_separation_multiplier",
+        "creep_speed",
     ];
 
     /// Planner fields added after the fixture was stored (issue 23).

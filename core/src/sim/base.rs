@@ -5,7 +5,8 @@
 //! ([`Robot::step`]); the turn the robot makes is `1 - turn_slip` of the one
 //! asked, and `wheel_noise` scatters both velocities a little each step. With
 //! every one of these 0 (the Burger's defaults) a command goes straight to
-//! [`Robot::step`], as it always did.
+//! [`Robot::step`], as it always did. With `sim.traction` the velocity it
+//! reaches drives the wheels of [`super::dynamics::SkidSteer`] instead.
 
 use super::robot::Robot;
 use super::SimConfig;
@@ -20,6 +21,8 @@ pub struct Base {
     pending: VecDeque<(u64, f64, f64)>,
     /// The command acting now and the step it arrived at.
     current: Option<(f64, f64, u64)>,
+    /// The wheels and the body's sideways speed, with `sim.traction`.
+    body: super::dynamics::SkidSteer,
 }
 
 impl Base {
@@ -66,7 +69,11 @@ impl Base {
             v = robot.v + k * (v - robot.v);
             w = robot.w + k * (w - robot.w);
         }
-        robot.step(v, w, cfg);
+        if cfg.traction > 0.0 {
+            self.body.step(robot, v, w, cfg);
+        } else {
+            robot.step(v, w, cfg);
+        }
     }
 }
 

@@ -14,6 +14,7 @@
 //! The run loop that ties them to a planner lives in [`crate::run`].
 
 pub mod base;
+pub mod dynamics;
 pub mod footprint;
 pub mod lidar;
 pub mod map;
@@ -182,6 +183,33 @@ pub struct SimConfig {
     /// default): none.
     #[cfg_attr(feature = "schema", schema(minimum = 0.0, maximum = 1.0))]
     pub wheel_noise: f64,
+    /// The tyres' friction coefficient, which turns on the skid-steer dynamics
+    /// ([`dynamics`]): the body is pushed by four wheel contacts, each with
+    /// Coulomb friction, instead of going where its commands say. 0 (the
+    /// default): no dynamics, the kinematics of [`robot::Robot::step`].
+    #[cfg_attr(feature = "schema", schema(minimum = 0.0, maximum = 2.0))]
+    pub traction: f64,
+    /// The robot's mass with its wheels (kg), for the dynamics.
+    #[cfg_attr(feature = "schema", schema(minimum = 0.0, maximum = 1e4))]
+    pub mass: f64,
+    /// Its moment of inertia about the vertical axis (kg m²), wheels included.
+    #[cfg_attr(feature = "schema", schema(minimum = 0.0, maximum = 1e4))]
+    pub yaw_inertia: f64,
+    /// Distance between the front and rear axles (m), for the dynamics.
+    #[cfg_attr(feature = "schema", schema(minimum = 0.0, maximum = 10.0))]
+    pub wheelbase: f64,
+    /// Distance between the left and right wheels' centres (m).
+    #[cfg_attr(feature = "schema", schema(minimum = 0.0, maximum = 10.0))]
+    pub track: f64,
+    /// The velocity controller's wheel separation as a multiple of `track`
+    /// (ROS diff_drive_controller's `wheel_separation_multiplier`): it spins
+    /// the wheels that much faster apart to make up for the scrub.
+    #[cfg_attr(feature = "schema", schema(minimum = 0.0, maximum = 10.0))]
+    pub wheel_separation_multiplier: f64,
+    /// The slip speed (m/s) below which a contact's friction grows with the
+    /// slip instead of being the full Coulomb force: regularises the stick.
+    #[cfg_attr(feature = "schema", schema(minimum = 0.0, maximum = 1.0))]
+    pub creep_speed: f64,
 }
 
 impl Default for SimConfig {
@@ -226,6 +254,13 @@ impl Default for SimConfig {
             lidar_offset: 0.0,
             turn_slip: 0.0,
             wheel_noise: 0.0,
+            traction: 0.0,
+            mass: 0.0,
+            yaw_inertia: 0.0,
+            wheelbase: 0.0,
+            track: 0.0,
+            wheel_separation_multiplier: 1.0,
+            creep_speed: 0.02,
         }
     }
 }
@@ -306,11 +341,43 @@ impl SimConfig {
             ("lidar_offset", self.lidar_offset, 1.0),
             ("turn_slip", self.turn_slip, 0.9),
             ("wheel_noise", self.wheel_noise, 1.0),
+            ("traction", self.traction, 2.0),
+            ("mass", self.mass, 1e4),
+            ("yaw_inertia", self.yaw_inertia, 1e4),
+            ("wheelbase", self.wheelbase, 10.0),
+            ("track", self.track, 10.0),
+            (
+                "wheel_separation_multiplier",
+                self.wheel_separation_multiplier,
+                10.0,
+            ),
+            ("creep_speed", self.creep_speed, 1.0),
         ] {
             if !(v.is_finite() && (0.0..=max).contains(&v)) {
                 return Err(ParamError::invalid(format!(
                     "sim.{name} must be a number from 0 to {max} (got {v})"
                 )));
+            }
+        }
+        if self.traction > 0.0 {
+            for (name, v) in [
+                ("mass", self.mass),
+                ("yaw_inertia", self.yaw_inertia),
+                ("wheelbase", self.wheelbase),
+                ("track", self.track),
+                (
+                    "wheel_separation_multiplier",
+                    self.wheel_separation_multiplier,
+                ),
+                ("creep_speed", self.creep_speed),
+            ] {
+                if v <= 0.0 {
+                    return Err(ParamError::invalid(format!(
+                        "sim.traction {} turns on the dynamics, which need sim.{name} > 0 \
+                         (the Jackal profile has the robot's figures)",
+                        self.traction
+                    )));
+                }
             }
         }
         if (self.footprint_length > 0.0) != (self.footprint_width > 0.0) {
