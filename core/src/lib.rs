@@ -28,7 +28,8 @@
 //! * [`param`]: [`param::ParamError`], a parameter that is wrong, by its path.
 //! * [`seed`]: per-run random generators derived from the run's identity.
 //! * [`integral`]: JSON integers as JSON Schema counts them (`5.0` is 5).
-//! * [`sim`]: the robot: kinematics, controller, LiDAR, occupancy mapping.
+//! * [`sim`]: the robot: kinematics, controller, skid-steer dynamics, LiDAR,
+//!   occupancy mapping.
 //! * [`planners`]: the `Planner` trait, PSOFS / PSOA / PSOD, grid baselines, oracle.
 //! * [`run`]: one run, the loop that ties robot, map and planner together.
 //! * [`drive`]: the robot's side of a run on its own (a [`drive::Session`]:
