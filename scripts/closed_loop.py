@@ -11,8 +11,8 @@ time score`: Gazebo's published files, scripts/mujoco_barn.py's). Scores are
 recomputed on the 2 t_opt scale from each run's time. Prints, for each source,
 success, collision and timeout rates, the mean time of successes and the mean
 score over the worlds all sources share, and the Spearman correlation of its
-per-world success rate with the reference's (the first source unless
---reference); with --per-world, the per-world success rates too.
+per-world success rate with each --reference's (default: the first source);
+with --per-world, the per-world success rates too.
 """
 
 import argparse
@@ -86,7 +86,7 @@ def main():
     ap.add_argument("dir")
     ap.add_argument("--run", action="append", default=[], help="NAME=PATHLAB_JSON:PLANNER")
     ap.add_argument("--file", action="append", default=[], help="NAME=FILE")
-    ap.add_argument("--reference")
+    ap.add_argument("--reference", action="append", help="a source to correlate against (repeatable)")
     ap.add_argument("--per-world", action="store_true")
     a = ap.parse_args()
     sources = {}
@@ -97,13 +97,17 @@ def main():
     for spec in a.file:
         name, path = spec.split("=", 1)
         sources[name] = from_file(path)
-    reference = a.reference or next(iter(sources))
+    references = a.reference or [next(iter(sources))]
     worlds = sorted(set.intersection(*(set(r) for r in sources.values())))
     topt = {n: t_opt(a.dir, n) for n in worlds}
-    print(f"{len(worlds)} worlds; Spearman of per-world success against {reference}")
-    print("| source | runs | success | collision | timeout | mean time (s) | mean score | Spearman |")
-    print("|---|---|---|---|---|---|---|---|")
-    per_world = {}
+    per_world = {
+        name: [sum(r[0] for r in runs[n]) / len(runs[n]) for n in worlds]
+        for name, runs in sources.items()
+    }
+    against = " | ".join(f"Spearman vs {r}" for r in references)
+    print(f"{len(worlds)} worlds; Spearman: of per-world success rates")
+    print(f"| source | runs | success | collision | timeout | mean time (s) | mean score | {against} |")
+    print("|---|---|---|---|---|---|---|" + "---|" * len(references))
     for name, runs in sources.items():
         all_runs = [(n, r) for n in worlds for r in runs[n]]
         k = len(all_runs)
@@ -111,10 +115,11 @@ def main():
         rate = lambda i: sum(1 for _, r in all_runs if r[i]) / k
         mean_time = sum(r[3] for r in succ) / len(succ) if succ else float("nan")
         mean_score = sum(score(r[0], r[3], topt[n]) for n, r in all_runs) / k
-        per_world[name] = [sum(r[0] for r in runs[n]) / len(runs[n]) for n in worlds]
-        rho = spearman(per_world[name], per_world[reference]) if name != reference else float("nan")
+        rhos = " | ".join(
+            "" if name == ref else f"{spearman(per_world[name], per_world[ref]):.2f}" for ref in references
+        )
         print(f"| {name} | {k} | {rate(0):.3f} | {rate(1):.3f} | {rate(2):.3f} | {mean_time:.1f} | "
-              f"{mean_score:.3f} | {'' if name == reference else f'{rho:.2f}'} |")
+              f"{mean_score:.3f} | {rhos} |")
     if a.per_world:
         print()
         print("| world | " + " | ".join(sources) + " |")

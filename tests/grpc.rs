@@ -597,6 +597,7 @@ async fn health_and_both_reflection_versions_describe_every_service() {
         "pathlab.v1.Planning",
         "pathlab.v1.Maps",
         "pathlab.v1.Paths",
+        "pathlab.v1.Drive",
     ] {
         let r = health
             .check(HealthCheckRequest {
@@ -612,6 +613,7 @@ async fn health_and_both_reflection_versions_describe_every_service() {
         "grpc.health.v1.Health",
         "grpc.reflection.v1.ServerReflection",
         "grpc.reflection.v1alpha.ServerReflection",
+        "pathlab.v1.Drive",
         "pathlab.v1.Experiments",
         "pathlab.v1.Maps",
         "pathlab.v1.Paths",
@@ -814,6 +816,7 @@ fn python_grpcio_works_from_reflection_alone() {
             "grpc.health.v1.Health",
             "grpc.reflection.v1.ServerReflection",
             "grpc.reflection.v1alpha.ServerReflection",
+            "pathlab.v1.Drive",
             "pathlab.v1.Experiments",
             "pathlab.v1.Maps",
             "pathlab.v1.Paths",
