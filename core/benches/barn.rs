@@ -7,7 +7,9 @@
 //! - the oracle's exact tangent graph (`visibility::shortest_path`);
 //! - one whole Jackal run of PSOFS, and one each of `dwa` (BARN's move_base
 //!   stack), `mppi` (Nav2's MPPI in that stack) and `psofs-fast` by BARN's
-//!   rules, whose simulated times the bench prints.
+//!   rules, whose simulated times the bench prints;
+//! - one control step of the Jackal's base, its kinematics against its
+//!   skid-steer dynamics (`base_step`, needs no outside data).
 //!
 //! Run with `cargo bench --bench barn`; the README records the medians. Without
 //! `../shared/data/barn/` it says so and measures nothing.
@@ -145,5 +147,33 @@ fn barn(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, barn);
+/// One control step of the Jackal's base: the kinematics against the
+/// skid-steer dynamics (`sim.traction` 0.5: 50 substeps of four contacts), on
+/// an arc at 1 m/s and 1 rad/s. The LiDAR scan above is what a step costs
+/// besides.
+fn base_step(c: &mut Criterion) {
+    use pathlab_core::sim::base::Base;
+    use pathlab_core::sim::robot::Robot;
+    let mut g = c.benchmark_group("base_step");
+    for (name, traction) in [("kinematics", 0.0), ("dynamics", 0.5)] {
+        let mut cfg = pathlab_core::profile::RobotProfile::Jackal.sim();
+        cfg.command_latency = 0.0;
+        cfg.traction = traction;
+        let mut base = Base::new();
+        let mut robot = Robot::at([0.0, 0.0], 0.0);
+        let mut noise = pathlab_core::seed::wheel_rng(1, "bench", 0);
+        let mut step = 0u64;
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                base.command(step, 1.0, 1.0, &cfg);
+                base.step(&mut robot, step, &cfg, &mut noise);
+                step += 1;
+                black_box(robot.x)
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, barn, base_step);
 criterion_main!(benches);
