@@ -335,7 +335,7 @@ def score(success, t, t_opt):
     return (t_opt / min(max(t, 2 * t_opt), 8 * t_opt)) if success else 0.0
 
 
-def run(pb, rpc_stub, world, planner, seed, index, timestep, token, applied=None):
+def run(pb, rpc_stub, world, planner, seed, index, timestep, token, applied=None, traction=0.0):
     """One run; (success, collision, timeout, time, wall seconds). `applied`,
     if a dict, gets the control period ("dt") and the command the wheels'
     controller was given each period ("commands")."""
@@ -344,7 +344,7 @@ def run(pb, rpc_stub, world, planner, seed, index, timestep, token, applied=None
     requests.put(pb.DriveRequest(open=pb.DriveOpen(
         robot=pb.ROBOT_JACKAL, planner=planner, goal=point(world["goal"]), goal_tolerance=1.0,
         bounds=pb.Bounds(min=point(world["bounds"]["min"]), max=point(world["bounds"]["max"])),
-        params=pb.Params(sim=pb.SimParams(time_limit=100.0)),
+        params=pb.Params(sim=pb.SimParams(time_limit=100.0, traction=traction)),
         seed=seed, run_world=world["name"], run_index=index,
     )))
     metadata = [("authorization", f"Bearer {token}")] if token else None
@@ -425,6 +425,8 @@ def main():
     ap.add_argument("--token", default=os.environ.get("PATHLAB_TOKEN"))
     ap.add_argument("--pathlab", help="the pathlab binary (default: target/release/pathlab, then PATH)")
     ap.add_argument("--timestep", type=float, default=0.001, help="MuJoCo's step (s)")
+    ap.add_argument("--traction", type=float, default=0.0,
+                    help="tell the planner the tyres' grip (sim.traction; psofs-fast brakes by it)")
     ap.add_argument("--record", help="write the first run's commands (as the wheels' controller got "
                     "them, one a control period) to this JSON file, for scripts/open_loop.py")
     a = ap.parse_args()
@@ -452,7 +454,7 @@ def main():
                 for i in range(a.runs):
                     applied = {} if a.record and not recorded else None
                     success, collision, timeout, t, wall = run(pb, stub, world, planner, a.seed, i,
-                                                                a.timestep, a.token, applied)
+                                                                a.timestep, a.token, applied, a.traction)
                     if applied is not None:
                         with open(a.record, "w") as f:
                             json.dump({"world": world["name"], "planner": planner, **applied}, f)

@@ -14,8 +14,10 @@
 //!   (a cell never observed, an occupied one, or one within the footprint and
 //!   safety margin of one ends it; toward a turning point it is heading for,
 //!   the way to it counts if all of it is seen and clear), `a` the
-//!   acceleration limit, `τ` its reaction time: it can always stop before
-//!   what it has not seen or cannot pass;
+//!   deceleration it can count on ([`crate::sim::SimConfig::braking`]: the
+//!   acceleration limit, or the tyres' grip when the robot's dynamics are
+//!   on), `τ` its reaction time: it can always stop before what it has not
+//!   seen or cannot pass;
 //! - **the turn ahead**: `planner.fast_corner_speed` (0.3 m/s) at the turning
 //!   point, braked to at the acceleration limit, when the heading must change
 //!   there by more than `turn_in_place` (it will stop and turn); the way on
@@ -173,7 +175,8 @@ impl Fast {
         let map = self.map.as_ref().expect("made before control");
         let robot = ctx.robot;
         let tau = sim.command_latency + sim.scan_latency + 2.0 * sim.dt;
-        let a = sim.max_accel.max(1e-6);
+        // What the robot can brake at: with the dynamics on, the tyres' grip.
+        let a = sim.braking().max(1e-6);
         let v_now = robot.v.abs();
         let reach = sim.range_max.max(1.0);
         // What it has seen: known-free distance along the heading.

@@ -22,7 +22,7 @@ use super::robot::{wrap_angle, Robot};
 use super::SimConfig;
 
 /// Standard gravity (m/s²).
-const G: f64 = 9.81;
+pub const G: f64 = 9.81;
 /// The longest substep (s): the stiffest contact's rate (4 traction m g /
 /// (creep_speed m), about 250/s for the Jackal) times it stays well below 2.
 const MAX_SUBSTEP: f64 = 0.001;
@@ -145,6 +145,17 @@ mod tests {
         }
         let arc = drive(&cfg, &[(3.0, 2.0, 1.0)]);
         assert!(arc.w > 1.05, "{} rad/s on a 2 m/s arc", arc.w);
+    }
+
+    /// What a planner may brake at: the tyres' grip with the dynamics on,
+    /// the controller's limit without (the Burger's, the kinematic Jackal's).
+    #[test]
+    fn braking_is_the_grip_with_the_dynamics_on() {
+        assert!((jackal().braking() - 0.5 * G).abs() < 1e-12);
+        let kinematic = RobotProfile::Jackal.sim();
+        assert_eq!(kinematic.braking(), kinematic.max_accel);
+        let burger = RobotProfile::Burger.sim();
+        assert_eq!(burger.braking(), burger.max_accel);
     }
 
     /// Off (traction 0) is the kinematics, to the bit: the Burger's runs are

@@ -449,6 +449,17 @@ impl SimConfig {
         self.footprint + self.safety_margin
     }
 
+    /// The deceleration a planner can count on (m/s²): the controller's
+    /// `max_accel`, or with the dynamics on (`traction` > 0) the tyres' grip,
+    /// `traction * g`, when that is less (the Jackal's 4.9 against 20).
+    pub fn braking(&self) -> f64 {
+        if self.traction > 0.0 {
+            self.max_accel.min(self.traction * dynamics::G)
+        } else {
+            self.max_accel
+        }
+    }
+
     /// The robot's body, as it collides with the world.
     pub fn body(&self) -> footprint::Body {
         footprint::Body::of(self)
