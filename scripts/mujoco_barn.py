@@ -25,12 +25,14 @@ Without --server it starts its own `pathlab serve` (in-memory store, no
 workers) and stops it at the end. Dependencies: scripts/requirements-mujoco.txt.
 
 The physics step (--timestep, 1 ms by default): open-loop command sequences
-(tests below are in the README) move the robot within 3 cm and 3° of the 1 ms
-motion after 5 s at 0.5 ms (16° of a 4 rad/s turn's 14 rad), and up to 50 cm
-and 33° off at 2 ms: 1 ms is converged where 2 ms is not. Without the tyres'
-compliance (TYRE_*) the rigid robot hopped on three wheels while turning and
-its turn rate never converged (0.9 to 2.9 rad/s for 4 asked, from 4 to 0.1 ms).
-`dwa` runs 8-9x faster than real time with pathlab's DWA on the same two cores.
+(the table is in the README) move the robot within 2 cm and 5° of the 1 ms
+motion after 5 s at 0.5 ms, and up to 40 cm and 42° off at 2 ms: 1 ms is
+converged where 2 ms is not. Without the tyres' compliance (TYRE_*) the rigid
+robot hopped on three wheels while turning and its turn rate never converged
+(0.9 to 2.9 rad/s for 4 asked, from 4 to 0.1 ms, with the floor's friction
+then at 1).
+`dwa` runs 9.1x faster than real time (median of 250 runs) with pathlab's DWA
+on the same two cores.
 """
 
 import argparse
