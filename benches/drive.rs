@@ -65,46 +65,8 @@ fn record(world: &World, planner: &str, params: &Params) -> Vec<(Observation, Ve
     r.seen
 }
 
-fn pose(r: &Robot) -> proto::Pose2D {
-    proto::Pose2D {
-        x: r.x,
-        y: r.y,
-        theta: r.theta,
-    }
-}
-
 fn message(obs: &Observation, lasers: &[LaserScan]) -> proto::DriveRequest {
-    let o = proto::Observation {
-        t: obs.t,
-        pose: Some(pose(&obs.robot)),
-        velocity: Some(proto::Twist2D {
-            linear: obs.robot.v,
-            angular: obs.robot.w,
-        }),
-        scans: lasers
-            .iter()
-            .map(|l| {
-                let at = l.taken_at.unwrap();
-                proto::LaserScan {
-                    angle_min: l.angle_min,
-                    angle_increment: l.angle_increment,
-                    range_min: l.range_min,
-                    range_max: l.range_max,
-                    ranges: l.ranges.clone(),
-                    sensor: Some(proto::Pose2D {
-                        x: l.sensor[0],
-                        y: l.sensor[1],
-                        theta: l.sensor[2],
-                    }),
-                    taken_at: Some(proto::Pose2D {
-                        x: at[0],
-                        y: at[1],
-                        theta: at[2],
-                    }),
-                }
-            })
-            .collect(),
-    };
+    let o = grpc::observation_out(obs.t, &obs.robot, lasers);
     proto::DriveRequest {
         message: Some(proto::drive_request::Message::Observation(o)),
     }

@@ -84,39 +84,20 @@ fn pose(x: f64, y: f64, theta: f64) -> proto::Pose2D {
     proto::Pose2D { x, y, theta }
 }
 
-/// The observation message of what the simulator's robot senses.
+/// The observation message of what the simulator's robot senses, each scan
+/// placed where the robot believed it was when it was taken.
 fn observation_out(
     obs: &Observation,
     taken_at: &[Robot],
     sim: &pathlab_core::sim::SimConfig,
 ) -> proto::Observation {
-    let r = &obs.robot;
-    proto::Observation {
-        t: obs.t,
-        pose: Some(pose(r.x, r.y, r.theta)),
-        velocity: Some(proto::Twist2D {
-            linear: r.v,
-            angular: r.w,
-        }),
-        scans: obs
-            .scans
-            .iter()
-            .zip(taken_at)
-            .map(|(scan, at)| {
-                let l = LaserScan::of(scan, sim, at);
-                let at = l.taken_at.unwrap();
-                proto::LaserScan {
-                    angle_min: l.angle_min,
-                    angle_increment: l.angle_increment,
-                    range_min: l.range_min,
-                    range_max: l.range_max,
-                    ranges: l.ranges,
-                    sensor: Some(pose(l.sensor[0], l.sensor[1], l.sensor[2])),
-                    taken_at: Some(pose(at[0], at[1], at[2])),
-                }
-            })
-            .collect(),
-    }
+    let lasers: Vec<LaserScan> = obs
+        .scans
+        .iter()
+        .zip(taken_at)
+        .map(|(scan, at)| LaserScan::of(scan, sim, at))
+        .collect();
+    pathlab::api::grpc::observation_out(obs.t, &obs.robot, &lasers)
 }
 
 /// The answer a command message stands for.
@@ -207,15 +188,7 @@ impl Pilot for StreamPilot {
         let Some(proto::drive_response::Answer::Command(command)) = response.answer else {
             panic!("not a command: {response:?}");
         };
-        let s = command.stats.unwrap();
-        self.stats = PlannerStats {
-            decisions: s.decisions,
-            pso_iterations: s.pso_iterations,
-            grid_searches: s.grid_searches,
-            expansions: s.expansions,
-            fallbacks: s.fallbacks,
-            replans: s.replans,
-        };
+        self.stats = pathlab::api::grpc::planner_stats_in(&command.stats.unwrap());
         Ok(answer_in(&command))
     }
 
@@ -276,20 +249,11 @@ async fn through_the_stream(
 /// BARN's calibration world_36 (the Jackal's world) under BARN's rules, or
 /// `None` (said) without `../shared/`.
 fn barn_world_36() -> Option<(World, Params)> {
-    use pathlab_core::barn::{read_npy_pairs, reference_path, rules};
-    use pathlab_core::import::sdf::{import_sdf, Preset, SdfOptions};
-    let dir = common::shared_data("barn-calibration")?;
-    let text = std::fs::read_to_string(dir.join("worlds/world_36.world")).unwrap();
-    let options = SdfOptions {
-        name: Some("world_36".into()),
-        preset: Some(Preset::Barn),
-        ..Default::default()
-    };
-    let mut world = import_sdf(&text, &options).unwrap();
-    let cells =
-        read_npy_pairs(&std::fs::read(dir.join("path_files/path_36.npy")).unwrap()).unwrap();
-    world.reference_path = reference_path(&cells, world.start, world.goal);
-    Some((world, rules(RobotProfile::Jackal.params())))
+    let world = common::barn_world("barn-calibration", 36)?;
+    Some((
+        world,
+        pathlab_core::barn::rules(RobotProfile::Jackal.params()),
+    ))
 }
 
 /// The round trips' nearest-rank quantile.

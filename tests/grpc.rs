@@ -912,22 +912,9 @@ fn python_grpcio_works_from_reflection_alone() {
 /// INVALID_ARGUMENT. Reads `../shared/data/barn/`.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn barn_report_over_grpc_equals_the_library() {
-    let Some(dir) = common::shared_data("barn") else {
+    let Some(world) = common::barn_world("barn", 3) else {
         return;
     };
-    use pathlab_core::import::sdf::{import_sdf, Preset, SdfOptions};
-    let text = std::fs::read_to_string(dir.join("worlds/world_3.world")).unwrap();
-    let opts = SdfOptions {
-        name: Some("world_3".into()),
-        preset: Some(Preset::Barn),
-        ..SdfOptions::default()
-    };
-    let mut world = import_sdf(&text, &opts).unwrap();
-    let cells = pathlab_core::barn::read_npy_pairs(
-        &std::fs::read(dir.join("path_files/path_3.npy")).unwrap(),
-    )
-    .unwrap();
-    world.reference_path = pathlab_core::barn::reference_path(&cells, world.start, world.goal);
     let server = Server::start("sqlite::memory:", &["--workers", "2"]);
     let ch = channel(&server).await;
     let created = WorldsClient::new(ch.clone())

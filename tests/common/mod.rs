@@ -279,3 +279,23 @@ pub fn barn_subset(shared: &std::path::Path, indices: &[i64], tag: &str) -> std:
     }
     dir
 }
+
+/// BARN world `n` of `../shared/data/<set>/` (`barn` or `barn-calibration`)
+/// as the benchmark imports it, with its reference path; `None` (said)
+/// without it.
+#[allow(dead_code)]
+pub fn barn_world(set: &str, n: u32) -> Option<pathlab_core::world::World> {
+    use pathlab_core::import::sdf::{import_sdf, Preset, SdfOptions};
+    let dir = shared_data(set)?;
+    let text = std::fs::read_to_string(dir.join(format!("worlds/world_{n}.world"))).unwrap();
+    let options = SdfOptions {
+        name: Some(format!("world_{n}")),
+        preset: Some(Preset::Barn),
+        ..Default::default()
+    };
+    let mut world = import_sdf(&text, &options).unwrap();
+    let npy = std::fs::read(dir.join(format!("path_files/path_{n}.npy"))).unwrap();
+    let cells = pathlab_core::barn::read_npy_pairs(&npy).unwrap();
+    world.reference_path = pathlab_core::barn::reference_path(&cells, world.start, world.goal);
+    Some(world)
+}

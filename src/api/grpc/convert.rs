@@ -353,6 +353,18 @@ pub fn run_out(r: &RunRecord) -> proto::Run {
     }
 }
 
+/// The planner's counters of a run's (or a drive command's) counters.
+pub fn planner_stats_in(s: &proto::RunStats) -> pathlab_core::planners::PlannerStats {
+    pathlab_core::planners::PlannerStats {
+        decisions: s.decisions,
+        pso_iterations: s.pso_iterations,
+        grid_searches: s.grid_searches,
+        expansions: s.expansions,
+        fallbacks: s.fallbacks,
+        replans: s.replans,
+    }
+}
+
 /// A run record from its message (what a Rust client of the gRPC API reads
 /// back); `run_in(run_out(r)) == r`. Fails on an outcome this build does not
 /// know.
@@ -391,14 +403,7 @@ pub fn run_in(r: proto::Run) -> Result<RunRecord, Status> {
         sim_time_s: r.sim_time_s,
         wall_ms: r.wall_ms,
         stats: pathlab_core::run::RunStats {
-            planner: pathlab_core::planners::PlannerStats {
-                decisions: s.decisions,
-                pso_iterations: s.pso_iterations,
-                grid_searches: s.grid_searches,
-                expansions: s.expansions,
-                fallbacks: s.fallbacks,
-                replans: s.replans,
-            },
+            planner: planner_stats_in(&s),
             scans: s.scans,
             steps: s.steps,
             pose_error_m: s.pose_error_m,

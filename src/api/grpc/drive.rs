@@ -71,6 +71,40 @@ fn observation_in(o: proto::Observation) -> Result<DriveObservation, Status> {
     })
 }
 
+fn pose_out(p: [f64; 3]) -> proto::Pose2D {
+    proto::Pose2D {
+        x: p[0],
+        y: p[1],
+        theta: p[2],
+    }
+}
+
+/// The observation message of a robot at `robot` (odometry's pose and
+/// velocity) at time `t` with the scans `lasers`: what a Rust client of the
+/// control stream sends, the inverse of what the service reads.
+pub fn observation_out(t: f64, robot: &Robot, lasers: &[LaserScan]) -> proto::Observation {
+    proto::Observation {
+        t,
+        pose: Some(pose_out([robot.x, robot.y, robot.theta])),
+        velocity: Some(proto::Twist2D {
+            linear: robot.v,
+            angular: robot.w,
+        }),
+        scans: lasers
+            .iter()
+            .map(|l| proto::LaserScan {
+                angle_min: l.angle_min,
+                angle_increment: l.angle_increment,
+                range_min: l.range_min,
+                range_max: l.range_max,
+                ranges: l.ranges.clone(),
+                sensor: Some(pose_out(l.sensor)),
+                taken_at: l.taken_at.map(pose_out),
+            })
+            .collect(),
+    }
+}
+
 /// The command for `answer`; `last` is the velocity last commanded, which
 /// holds on `hold` and `again`.
 fn command_out(
@@ -178,24 +212,15 @@ impl Drive for GrpcApi {
             let mut sequence = 1;
             let mut last = (0.0, 0.0);
             loop {
-                let next = tokio::select! {
-                    next = tokio::time::timeout(idle, inbound.message()) => Some(next),
-                    _ = service.shutdown_started() => None,
-                };
-                let Some(next) = next else {
-                    Err(Status::unavailable(
-                        "the server is shutting down; stop the robot and open a new session later or elsewhere",
-                    ))?;
-                    break;
-                };
-                let Ok(next) = next else {
-                    Err(Status::deadline_exceeded(format!(
-                        "the drive session had no observation for {} s and was closed; open a new one",
-                        idle.as_secs()
-                    )))?;
-                    break;
-                };
-                let Some(message) = next? else { break };
+                let next = super::next_message(
+                    &mut inbound,
+                    idle,
+                    &service,
+                    "the server is shutting down; stop the robot and open a new session later or elsewhere",
+                    "the drive session had no observation",
+                )
+                .await?;
+                let Some(message) = next else { break };
                 sequence += 1;
                 let observation = match message.message {
                     Some(proto::drive_request::Message::Observation(o)) => observation_in(o)?,

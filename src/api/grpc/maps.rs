@@ -216,24 +216,15 @@ impl Paths for GrpcApi {
             let mut sequence = 1;
             loop {
                 // Shutdown ends open sessions, as it ends event streams.
-                let next = tokio::select! {
-                    next = tokio::time::timeout(idle, inbound.message()) => Some(next),
-                    _ = service.shutdown_started() => None,
-                };
-                let Some(next) = next else {
-                    Err(Status::unavailable(
-                        "the server is shutting down; open a new session later or elsewhere",
-                    ))?;
-                    break;
-                };
-                let Ok(next) = next else {
-                    Err(Status::deadline_exceeded(format!(
-                        "the session had no message for {} s and was closed; open a new one",
-                        idle.as_secs()
-                    )))?;
-                    break;
-                };
-                let Some(message) = next? else { break };
+                let next = super::next_message(
+                    &mut inbound,
+                    idle,
+                    &service,
+                    "the server is shutting down; open a new session later or elsewhere",
+                    "the session had no message",
+                )
+                .await?;
+                let Some(message) = next else { break };
                 sequence += 1;
                 let step = step_in(message)?;
                 let (back, answer) = service.session_step(session, step).await?;

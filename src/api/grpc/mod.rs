@@ -16,7 +16,8 @@ mod maps;
 mod planning;
 mod worlds;
 
-pub use convert::{run_in, run_out, world_out};
+pub use convert::{planner_stats_in, run_in, run_out, world_out};
+pub use drive::observation_out;
 
 use crate::api::error::new_request_id;
 use crate::api::{ApiError, ErrorKind, Service};
@@ -160,6 +161,29 @@ async fn authorize(
         }
     }
     next.run(request).await
+}
+
+/// A bidirectional session's next message from its client: `None` once the
+/// client has closed its side; UNAVAILABLE when shutdown starts first;
+/// DEADLINE_EXCEEDED after `idle` without one (`silent` says what was
+/// missing: "the session had no message").
+async fn next_message<T>(
+    inbound: &mut tonic::Streaming<T>,
+    idle: std::time::Duration,
+    service: &Service,
+    shutting_down: &str,
+    silent: &str,
+) -> Result<Option<T>, Status> {
+    tokio::select! {
+        next = tokio::time::timeout(idle, inbound.message()) => match next {
+            Ok(next) => next,
+            Err(_) => Err(Status::deadline_exceeded(format!(
+                "{silent} for {} s and was closed; open a new one",
+                idle.as_secs()
+            ))),
+        },
+        _ = service.shutdown_started() => Err(Status::unavailable(shutting_down)),
+    }
 }
 
 /// The answers of a bidirectional session (`Paths/Session`, `Drive/Session`),
