@@ -248,6 +248,31 @@ class Jackal:
         b = self.data.contact.geom2[:n]
         return bool(np.any((self.is_robot[a] & self.is_obstacle[b]) | (self.is_robot[b] & self.is_obstacle[a])))
 
+    def contact(self):
+        """The first robot-obstacle contact now: (robot geom's name, obstacle
+        geom's name), or None."""
+        m, d = self.model, self.data
+        for i in range(d.ncon):
+            g = (d.contact.geom1[i], d.contact.geom2[i])
+            for r, o in (g, g[::-1]):
+                if self.is_robot[r] and self.is_obstacle[o]:
+                    name = lambda k: mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, k)
+                    return name(r), name(o)
+        return None
+
+    def explain(self, asked):
+        """One line on the robot at a collision: what touched what, where, its
+        motion (forward, sideways, yaw rate) and the command it had."""
+        x, y, yaw = self.pose()
+        lin = self.data.qvel[0:3]
+        forward = lin[0] * math.cos(yaw) + lin[1] * math.sin(yaw)
+        sideways = -lin[0] * math.sin(yaw) + lin[1] * math.cos(yaw)
+        robot, obstacle = self.contact() or ("?", "?")
+        return (f"{robot} touched {obstacle} at ({x:.2f}, {y:.2f}, {yaw:.2f}); "
+                f"moving {forward:.2f} m/s ahead, {sideways:.2f} m/s sideways, "
+                f"{self.data.qvel[5]:.2f} rad/s; controller at ({self.v:.2f}, {self.w:.2f}), "
+                f"asked ({asked[0]:.2f}, {asked[1]:.2f})")
+
     def drive(self, v_cmd, w_cmd, period):
         """jackal_diff_drive_controller over one control period: speed and
         acceleration limits, then the wheels' velocity targets (the wheel
@@ -337,16 +362,19 @@ def score(success, t, t_opt):
     return (t_opt / min(max(t, 2 * t_opt), 8 * t_opt)) if success else 0.0
 
 
-def run(pb, rpc_stub, world, planner, seed, index, timestep, token, applied=None, traction=0.0):
+def run(pb, rpc_stub, world, planner, seed, index, timestep, token, applied=None, traction=0.0,
+        explain=False, body_margin=0.0):
     """One run; (success, collision, timeout, time, wall seconds). `applied`,
     if a dict, gets the control period ("dt") and the command the wheels'
-    controller was given each period ("commands")."""
+    controller was given each period ("commands"). With `explain`, a
+    collision is described on stderr."""
     point = lambda p: pb.Point(x=p[0], y=p[1])
     requests = queue.Queue()
     requests.put(pb.DriveRequest(open=pb.DriveOpen(
         robot=pb.ROBOT_JACKAL, planner=planner, goal=point(world["goal"]), goal_tolerance=1.0,
         bounds=pb.Bounds(min=point(world["bounds"]["min"]), max=point(world["bounds"]["max"])),
-        params=pb.Params(sim=pb.SimParams(time_limit=100.0, traction=traction)),
+        params=pb.Params(sim=pb.SimParams(time_limit=100.0, traction=traction,
+                                          body_margin=body_margin)),
         seed=seed, run_world=world["name"], run_index=index,
     )))
     metadata = [("authorization", f"Bearer {token}")] if token else None
@@ -404,6 +432,9 @@ def run(pb, rpc_stub, world, planner, seed, index, timestep, token, applied=None
                 applied.setdefault("commands", []).append(list(current))
             if jackal.drive(current[0], current[1], period):
                 outcome = (False, True, False, t + period)
+                if explain:
+                    print(f"{planner} {world['name']} run {index} at {t + period:.2f} s: "
+                          f"{jackal.explain(current)}", file=sys.stderr)
                 break
             k += 1
             if k * period > 100.0 + 1e-9:
@@ -429,6 +460,11 @@ def main():
     ap.add_argument("--timestep", type=float, default=0.001, help="MuJoCo's step (s)")
     ap.add_argument("--traction", type=float, default=0.0,
                     help="tell the planner the tyres' grip (sim.traction; psofs-fast brakes by it)")
+    ap.add_argument("--body-margin", type=float, default=0.0,
+                    help="tell the planner its body reaches this much past the 0.42 x 0.33 m "
+                    "chassis on every side (sim.body_margin; the wheels reach 0.043 sideways)")
+    ap.add_argument("--explain", action="store_true",
+                    help="describe each collision on stderr: the geoms, the pose, the motion")
     ap.add_argument("--record", help="write the first run's commands (as the wheels' controller got "
                     "them, one a control period) to this JSON file, for scripts/open_loop.py")
     a = ap.parse_args()
@@ -456,7 +492,8 @@ def main():
                 for i in range(a.runs):
                     applied = {} if a.record and not recorded else None
                     success, collision, timeout, t, wall = run(pb, stub, world, planner, a.seed, i,
-                                                                a.timestep, a.token, applied, a.traction)
+                                                                a.timestep, a.token, applied, a.traction,
+                                                                a.explain, a.body_margin)
                     if applied is not None:
                         with open(a.record, "w") as f:
                             json.dump({"world": world["name"], "planner": planner, **applied}, f)

@@ -14,6 +14,7 @@ mod baseline;
 mod dwa;
 mod mppi;
 mod oracle;
+mod oriented;
 pub mod pso;
 mod psoa;
 mod psod;

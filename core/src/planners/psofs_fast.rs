@@ -36,6 +36,7 @@
 //! parameters' defaults were set once, before any BARN run, and are not tuned
 //! per world.
 
+use super::oriented::{self, Rect};
 use super::{
     psofs, Control, ControlContext, Controller, CreateError, Decision, PlanContext, Planner,
     PlannerConfig,
@@ -54,6 +55,8 @@ pub fn new(world: &World, cfg: &PlannerConfig) -> Result<Box<dyn Planner>, Creat
         map: None,
         pending: Vec::new(),
         waypoint: None,
+        route: Vec::new(),
+        rect: None,
         tuning: Tuning::of(cfg),
     }))
 }
@@ -83,6 +86,13 @@ struct Fast {
     map: Option<KnownMap>,
     pending: Vec<Scan>,
     waypoint: Option<Point>,
+    /// The rectangle's route (see [`oriented`]) while it drives one: the
+    /// turning points still ahead, the goal last. Empty while it drives
+    /// `psofs+`'s turning points.
+    route: Vec<Point>,
+    /// The rectangle it plans with where the disc finds no way: the body and
+    /// the safety margin (`None` for a disc robot: no such fallback).
+    rect: Option<Rect>,
 }
 
 impl Planner for Fast {
@@ -102,6 +112,17 @@ impl Fast {
             return false;
         };
         let changed = map.integrate(scan);
+        if changed && !self.route.is_empty() {
+            let legs = std::iter::once(here).zip(self.route.iter().copied());
+            let clear = self.rect.is_some_and(|body| {
+                legs.chain(self.route.windows(2).map(|w| (w[0], w[1])))
+                    .all(|(a, b)| oriented::drive_clear(map, a, b, body))
+            });
+            if !clear {
+                self.route.clear();
+                return true;
+            }
+        }
         if changed {
             if let Some(wp) = self.waypoint {
                 if !map.segment_clear(here, wp) || self.global.plan_invalidated(map, here) {
@@ -126,12 +147,41 @@ impl Controller for Fast {
     fn control(&mut self, ctx: &mut ControlContext) -> Control {
         let here = ctx.robot.position();
         if self.map.is_none() {
-            self.map = Some(KnownMap::new(&self.bounds, ctx.sim));
+            // Its map's disc covers the body it collides with: the profile's
+            // footprint, or the body's circumradius when `body_margin` makes
+            // that larger (a Jackal told its wheels' reach).
+            let sim = ctx.sim;
+            let covering = sim.body().circumradius();
+            self.map = Some(if covering > sim.footprint {
+                let planning = crate::sim::SimConfig {
+                    footprint: covering,
+                    ..sim.clone()
+                };
+                KnownMap::new(&self.bounds, &planning)
+            } else {
+                KnownMap::new(&self.bounds, sim)
+            });
+            self.rect = (sim.footprint_length > 0.0 && sim.footprint_width > 0.0).then(|| Rect {
+                half_length: 0.5 * sim.footprint_length + sim.body_margin + sim.safety_margin,
+                half_width: 0.5 * sim.footprint_width + sim.body_margin + sim.safety_margin,
+            });
             for scan in std::mem::take(&mut self.pending) {
                 if self.integrate(&scan, here) {
                     ctx.stats.replans += 1;
                 }
             }
+        }
+        // On the rectangle's route: its next turning point, the reached ones
+        // dropped; at its end, back to `psofs+`.
+        while self
+            .route
+            .first()
+            .is_some_and(|&p| dist(here, p) <= ctx.sim.waypoint_tolerance)
+        {
+            self.route.remove(0);
+        }
+        if let Some(&wp) = self.route.first() {
+            return self.follow_route(ctx, wp);
         }
         // The next turning point: asked again when reached (a few at most in
         // one step, as the run loop would).
@@ -156,7 +206,30 @@ impl Controller for Fast {
             };
             match self.global.decide(&mut plan) {
                 Decision::Waypoint(p) => self.waypoint = Some(p),
-                Decision::NoPath => return Control::Abort,
+                Decision::NoPath => {
+                    // The disc finds no way: the rectangle, turned as it
+                    // drives, may.
+                    let Some(body) = self.rect else {
+                        return Control::Abort;
+                    };
+                    let sim = ctx.sim;
+                    let route = oriented::plan(
+                        map,
+                        here,
+                        ctx.robot.theta,
+                        ctx.goal,
+                        body,
+                        sim.max_speed / sim.max_turn_rate.max(1e-6),
+                    );
+                    ctx.stats.grid_searches += 1;
+                    let Some(route) = route else {
+                        return Control::Abort;
+                    };
+                    ctx.stats.expansions += route.expanded as u64;
+                    self.route = route.points;
+                    let wp = self.route[0];
+                    return self.follow_route(ctx, wp);
+                }
             }
         }
         let Some(wp) = self.waypoint else {
@@ -164,11 +237,61 @@ impl Controller for Fast {
         };
         let (v, w) = ctx.robot.command_toward(wp, ctx.sim);
         let cap = self.speed_cap(ctx, wp);
-        Control::Velocity(v.min(cap), w)
+        Control::Velocity(v.min(cap).min(turning_cap(ctx.sim, w)), w)
+    }
+}
+
+/// The fastest the robot may go turning at `w` with the grip it can count
+/// on: `v |w|` is the sideways acceleration the tyres must give
+/// ([`crate::sim::SimConfig::braking`]; never binding for the kinematic
+/// Jackal, whose 2 m/s at 4 rad/s needs 8 m/s² of its 20).
+fn turning_cap(sim: &crate::sim::SimConfig, w: f64) -> f64 {
+    if w == 0.0 {
+        f64::INFINITY
+    } else {
+        sim.braking() / w.abs()
     }
 }
 
 impl Fast {
+    /// Toward the rectangle's next turning point `wp`: turned to face it
+    /// first (its route was checked for straight legs only), then no faster
+    /// than it can stop in the distance its rectangle has seen clear ahead,
+    /// and stopped at `wp`, where the next leg turns.
+    fn follow_route(&self, ctx: &ControlContext, wp: Point) -> Control {
+        let sim = ctx.sim;
+        let robot = ctx.robot;
+        let (mut v, w) = robot.command_toward(wp, sim);
+        let bearing = (wp[1] - robot.y).atan2(wp[0] - robot.x);
+        if wrap_angle(bearing - robot.theta).abs() > self.tuning.heading_tolerance {
+            v = 0.0;
+        }
+        let (Some(map), Some(body)) = (self.map.as_ref(), self.rect) else {
+            return Control::Velocity(0.0, 0.0);
+        };
+        let here = robot.position();
+        let to_wp = dist(here, wp);
+        let step = sim.map_resolution.max(0.01);
+        let heading = [robot.theta.cos(), robot.theta.sin()];
+        let mut free = 0.0;
+        while free < to_wp {
+            let d = (free + step).min(to_wp);
+            let p = [here[0] + heading[0] * d, here[1] + heading[1] * d];
+            let seen = map.log_odds_at(p).is_some_and(|l| l != 0.0);
+            if !seen || !oriented::pose_clear(map, p, robot.theta, body) {
+                break;
+            }
+            free = d;
+        }
+        let tau = sim.command_latency + sim.scan_latency + 2.0 * sim.dt;
+        let a = sim.braking().max(1e-6);
+        let cap = (2.0 * a * (free - robot.v.abs() * tau).max(0.0))
+            .sqrt()
+            .min(sim.max_speed)
+            .max(self.tuning.crawl_speed.min(sim.max_speed));
+        Control::Velocity(v.min(cap).min(turning_cap(sim, w)), w)
+    }
+
     /// The fastest the robot may go now (see the module's comment).
     fn speed_cap(&self, ctx: &ControlContext, wp: Point) -> f64 {
         let sim = ctx.sim;
@@ -254,6 +377,8 @@ mod tests {
             map: Some(KnownMap::new(&world.bounds, sim)),
             pending: Vec::new(),
             waypoint: None,
+            route: Vec::new(),
+            rect: None,
             tuning: Tuning::of(&params.planner),
         };
         let heading = (world.goal[1] - world.start[1]).atan2(world.goal[0] - world.start[0]);
@@ -284,5 +409,27 @@ mod tests {
         fast.integrate(&scan, world.start);
         let seen = cap(&fast, &mut rng, &mut stats);
         assert!(seen > 1.0 && seen <= sim.max_speed, "{seen}");
+    }
+
+    /// Where the Jackal's planning disc finds no way but its rectangle does
+    /// (a gap 0.56 m wide: the disc needs 0.64, the rectangle with its margin
+    /// 0.43), a disc planner ends `no_path` and `psofs-fast` drives through,
+    /// never touching a post; through a gap the rectangle cannot pass either,
+    /// it too ends `no_path`.
+    #[test]
+    fn it_drives_the_rectangle_through_a_gap_the_disc_cannot_pass() {
+        use crate::run::{execute, Outcome};
+        let params = RobotProfile::Jackal.params();
+        let world = super::super::oriented::posts_with_gap(0.56);
+        let disc = execute(&world, "astar", 1, 0, &params, None).unwrap();
+        assert_eq!(disc.outcome, Outcome::NoPath);
+        for run in 0..3 {
+            let fast = execute(&world, "psofs-fast", 1, run, &params, None).unwrap();
+            assert_eq!(fast.outcome, Outcome::Reached, "run {run}");
+            assert!(fast.stats.planner.grid_searches > 0);
+        }
+        let narrow = super::super::oriented::posts_with_gap(0.38);
+        let fast = execute(&narrow, "psofs-fast", 1, 0, &params, None).unwrap();
+        assert_eq!(fast.outcome, Outcome::NoPath);
     }
 }

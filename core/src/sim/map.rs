@@ -123,6 +123,11 @@ impl KnownMap {
         g.cell_at(p).map(|c| self.log_odds[g.index(c)])
     }
 
+    /// Per cell, row-major as the planning grid: whether it is believed occupied.
+    pub fn occupied_mask(&self) -> &[bool] {
+        &self.occupied
+    }
+
     /// Number of cells currently believed occupied.
     pub fn occupied_count(&self) -> usize {
         self.occupied_count
