@@ -81,6 +81,12 @@ JACKAL = {
     # chassis top) carries the LiDAR; its beam plane 0.05 m above it.
     "lidar_mount": (0.12, 0.0, 0.184 + 0.05),
 }
+# What collides, wheels included: from the front tyre's front to the rear's
+# back, and from one wheel's outer face to the other's.
+WHEELS_OUTLINE = (
+    JACKAL["wheelbase"] + 2 * JACKAL["wheel_radius"],
+    JACKAL["track"] + JACKAL["wheel_width"],
+)
 # The wheel axle height above the ground: base_link sits at the wheel radius
 # minus the wheels' vertical offset.
 BASE_HEIGHT = JACKAL["wheel_radius"] - JACKAL["wheel_vertical_offset"]
@@ -363,18 +369,19 @@ def score(success, t, t_opt):
 
 
 def run(pb, rpc_stub, world, planner, seed, index, timestep, token, applied=None, traction=0.0,
-        explain=False, body_margin=0.0):
+        explain=False, footprint=None):
     """One run; (success, collision, timeout, time, wall seconds). `applied`,
     if a dict, gets the control period ("dt") and the command the wheels'
     controller was given each period ("commands"). With `explain`, a
     collision is described on stderr."""
     point = lambda p: pb.Point(x=p[0], y=p[1])
+    outline = {} if footprint is None else {"footprint_length": footprint[0],
+                                           "footprint_width": footprint[1]}
     requests = queue.Queue()
     requests.put(pb.DriveRequest(open=pb.DriveOpen(
         robot=pb.ROBOT_JACKAL, planner=planner, goal=point(world["goal"]), goal_tolerance=1.0,
         bounds=pb.Bounds(min=point(world["bounds"]["min"]), max=point(world["bounds"]["max"])),
-        params=pb.Params(sim=pb.SimParams(time_limit=100.0, traction=traction,
-                                          body_margin=body_margin)),
+        params=pb.Params(sim=pb.SimParams(time_limit=100.0, traction=traction, **outline)),
         seed=seed, run_world=world["name"], run_index=index,
     )))
     metadata = [("authorization", f"Bearer {token}")] if token else None
@@ -460,9 +467,10 @@ def main():
     ap.add_argument("--timestep", type=float, default=0.001, help="MuJoCo's step (s)")
     ap.add_argument("--traction", type=float, default=0.0,
                     help="tell the planner the tyres' grip (sim.traction; psofs-fast brakes by it)")
-    ap.add_argument("--body-margin", type=float, default=0.0,
-                    help="tell the planner its body reaches this much past the 0.42 x 0.33 m "
-                    "chassis on every side (sim.body_margin; the wheels reach 0.043 sideways)")
+    ap.add_argument("--footprint", type=lambda t: tuple(float(v) for v in t.split(",")),
+                    help="L,W: tell the planner the rectangle it collides with (sim.footprint_length, "
+                    "footprint_width); the chassis with its wheels spans %.3f,%.3f (the profile's is "
+                    "the chassis's 0.42,0.33)" % WHEELS_OUTLINE)
     ap.add_argument("--explain", action="store_true",
                     help="describe each collision on stderr: the geoms, the pose, the motion")
     ap.add_argument("--record", help="write the first run's commands (as the wheels' controller got "
@@ -493,7 +501,7 @@ def main():
                     applied = {} if a.record and not recorded else None
                     success, collision, timeout, t, wall = run(pb, stub, world, planner, a.seed, i,
                                                                 a.timestep, a.token, applied, a.traction,
-                                                                a.explain, a.body_margin)
+                                                                a.explain, a.footprint)
                     if applied is not None:
                         with open(a.record, "w") as f:
                             json.dump({"world": world["name"], "planner": planner, **applied}, f)

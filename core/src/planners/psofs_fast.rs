@@ -30,6 +30,22 @@
 //! distance when the heading is within `planner.fast_heading_tolerance`
 //! (0.1 rad) of it.
 //!
+//! Never faster than its grip allows in a turn either: `v |w|` at most the
+//! deceleration it counts on (the sideways acceleration the tyres must give;
+//! it binds only with the dynamics on).
+//!
+//! Where `psofs+` finds no way (its disc, covering the body, does not fit),
+//! it plans with the rectangle it drives ([`super::oriented`]: the body and
+//! the safety margin, turned as it goes) and drives that route leg by leg:
+//! turned in place to face the next turning point (within
+//! `fast_heading_tolerance`), then straight, no faster than it can stop in
+//! what its rectangle has seen clear ahead, stopping at each turning point. A
+//! scan that puts an obstacle in the way of a leg still ahead ends the route
+//! and it plans again, disc first. A disc robot has no such fallback. Its map
+//! inflates by the disc that covers the body it collides with: the profile's
+//! footprint, or the body's circumradius when that is larger (a rectangle
+//! given as the wheels' outline, or grown by `body_margin`).
+//!
 //! `τ` is the robot's own latency: `command_latency + scan_latency + 2 dt` (a
 //! command's age when it acts, a scan's when it arrives, and the step that
 //! reads it). Everything else comes from the robot's figures; the three
