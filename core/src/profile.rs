@@ -85,6 +85,9 @@ impl RobotProfile {
                 wheelbase: 0.262,
                 track: 0.37559,
                 wheel_separation_multiplier: 1.5,
+                // The chassis's centre of mass, 0.012 m ahead of base_link,
+                // over the whole mass (the wheels sit symmetrically).
+                com_offset: 16.523 * 0.012 / (16.523 + 4.0 * 0.477),
                 ..SimConfig::default()
             },
         }

@@ -197,6 +197,7 @@ mod tests {
         "track",
         "wheel_separation_multiplier",
         "creep_speed",
+        "com_offset",
     ];
 
     /// Planner fields added after the fixture was stored (issue 23).

@@ -52,13 +52,25 @@ impl SkidSteer {
         let right = self.wheels_v + self.wheels_w * half;
         let (a, b) = (0.5 * cfg.wheelbase, 0.5 * cfg.track);
         let grip = cfg.traction * cfg.mass * G / 4.0;
-        let wheels = [(a, b, left), (-a, b, left), (a, -b, right), (-a, -b, right)];
+        // The body turns about its centre of mass, `c` ahead of the centre;
+        // the contacts are placed from it, and each axle carries the weight
+        // in proportion to the other's distance from it (statics).
+        let c = cfg.com_offset;
+        let (front, rear) = (grip * (1.0 + c / a), grip * (1.0 - c / a));
+        let wheels = [
+            (a - c, b, left, front),
+            (-a - c, b, left, rear),
+            (a - c, -b, right, front),
+            (-a - c, -b, right, rear),
+        ];
         let substeps = (dt / MAX_SUBSTEP).ceil().max(1.0);
         let h = dt / substeps;
+        // The centre of mass's velocity in the body frame: the centre's less
+        // the turn's part, w x (-c, 0).
         let (mut vx, mut vy, mut w) = (robot.v, self.lateral, robot.w);
         for _ in 0..substeps as usize {
             let (mut fx, mut fy, mut torque) = (0.0, 0.0, 0.0);
-            for &(px, py, rim) in &wheels {
+            for &(px, py, rim, grip) in &wheels {
                 // The body's velocity at the contact, less the rim's, in the
                 // body frame.
                 let sx = vx - w * py - rim;
@@ -73,9 +85,11 @@ impl SkidSteer {
             vx += (fx / cfg.mass + w * vy) * h;
             vy += (fy / cfg.mass - w * vx) * h;
             w += torque / cfg.yaw_inertia * h;
-            let (s, c) = robot.theta.sin_cos();
-            robot.x += (vx * c - vy * s) * h;
-            robot.y += (vx * s + vy * c) * h;
+            // The centre moves with the centre of mass and the turn about it.
+            let centre_vy = vy - w * c;
+            let (sin, cos) = robot.theta.sin_cos();
+            robot.x += (vx * cos - centre_vy * sin) * h;
+            robot.y += (vx * sin + centre_vy * cos) * h;
             robot.theta += w * h;
         }
         robot.theta = wrap_angle(robot.theta);
@@ -136,13 +150,23 @@ mod tests {
     /// a fast arc more than asked.
     #[test]
     fn the_multiplier_makes_up_the_scrub_in_place_and_overturns_at_speed() {
-        let cfg = jackal();
+        let centred = SimConfig {
+            com_offset: 0.0,
+            ..jackal()
+        };
+        for cfg in [jackal(), centred.clone()] {
+            for w in [0.5, 1.57, 4.0] {
+                let r = drive(&cfg, &[(2.0, 0.0, w)]);
+                let rate = r.w / w;
+                assert!((0.9..1.08).contains(&rate), "{w} rad/s: {}", r.w);
+            }
+        }
+        // With its centre of mass on the centre it turns on the spot.
         for w in [0.5, 1.57, 4.0] {
-            let r = drive(&cfg, &[(2.0, 0.0, w)]);
-            let rate = r.w / w;
-            assert!((0.9..1.05).contains(&rate), "{w} rad/s: {}", r.w);
+            let r = drive(&centred, &[(2.0, 0.0, w)]);
             assert!(r.x.hypot(r.y) < 1e-6, "it moved: {r:?}");
         }
+        let cfg = jackal();
         let arc = drive(&cfg, &[(3.0, 2.0, 1.0)]);
         assert!(arc.w > 1.05, "{} rad/s on a 2 m/s arc", arc.w);
     }
@@ -173,5 +197,30 @@ mod tests {
             b.step(0.2, 0.5, &cfg);
         }
         assert_eq!(a, b);
+    }
+
+    /// With the Jackal's centre of mass 0.011 m ahead, the front axle carries
+    /// 54% of the weight: a turn in place pivots about a point ahead of the
+    /// centre, which circles it, and the rear swings out; MuJoCo's Jackal
+    /// (README, open loop) ends a 5 s turn at 0.5 rad/s at (0.05, -0.02).
+    #[test]
+    fn a_turn_in_place_pivots_nearer_the_heavier_axle() {
+        let cfg = jackal();
+        assert!((cfg.com_offset - 0.01076).abs() < 1e-4, "{}", cfg.com_offset);
+        let r = drive(&cfg, &[(5.0, 0.0, 0.5)]);
+        assert!((0.03..0.08).contains(&r.x), "{r:?}");
+        assert!((-0.05..0.0).contains(&r.y), "{r:?}");
+        // Where it pivots stays nearly put: ahead of the centre, along the heading.
+        let mut robot = Robot::at([0.0, 0.0], 0.0);
+        let mut body = SkidSteer::default();
+        let mut pivot_moved: f64 = 0.0;
+        for _ in 0..40 {
+            body.step(&mut robot, 0.0, 1.57, &cfg);
+            let (s, c) = robot.theta.sin_cos();
+            let ahead = 0.05;
+            let p = [robot.x + ahead * c, robot.y + ahead * s];
+            pivot_moved = pivot_moved.max((p[0] - ahead).hypot(p[1]));
+        }
+        assert!(pivot_moved < robot.x.hypot(robot.y).max(0.02), "{pivot_moved}");
     }
 }

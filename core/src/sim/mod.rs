@@ -210,6 +210,12 @@ pub struct SimConfig {
     /// slip instead of being the full Coulomb force: regularises the stick.
     #[cfg_attr(feature = "schema", schema(minimum = 0.0, maximum = 1.0))]
     pub creep_speed: f64,
+    /// How far ahead of the robot's centre (midway between the axles) its
+    /// centre of mass sits (m; behind when negative), for the dynamics: the
+    /// front wheels carry that much more of the weight, so a turn in place
+    /// pivots nearer them and the rear swings out.
+    #[cfg_attr(feature = "schema", schema(minimum = -1.0, maximum = 1.0))]
+    pub com_offset: f64,
 }
 
 impl Default for SimConfig {
@@ -261,6 +267,7 @@ impl Default for SimConfig {
             track: 0.0,
             wheel_separation_multiplier: 1.0,
             creep_speed: 0.02,
+            com_offset: 0.0,
         }
     }
 }
@@ -358,6 +365,19 @@ impl SimConfig {
                     "sim.{name} must be a number from 0 to {max} (got {v})"
                 )));
             }
+        }
+        if !(self.com_offset.is_finite() && self.com_offset.abs() <= 1.0) {
+            return Err(ParamError::invalid(format!(
+                "sim.com_offset must be a number from -1 to 1 (got {})",
+                self.com_offset
+            )));
+        }
+        if self.traction > 0.0 && self.com_offset.abs() >= 0.5 * self.wheelbase {
+            return Err(ParamError::invalid(format!(
+                "sim.com_offset {} puts the centre of mass outside the axles \
+                 (sim.wheelbase {})",
+                self.com_offset, self.wheelbase
+            )));
         }
         if self.traction > 0.0 {
             for (name, v) in [
