@@ -206,21 +206,23 @@ mod tests {
     #[test]
     fn a_turn_in_place_pivots_nearer_the_heavier_axle() {
         let cfg = jackal();
-        assert!((cfg.com_offset - 0.01076).abs() < 1e-4, "{}", cfg.com_offset);
+        assert!(
+            (cfg.com_offset - 0.01076).abs() < 1e-4,
+            "{}",
+            cfg.com_offset
+        );
         let r = drive(&cfg, &[(5.0, 0.0, 0.5)]);
         assert!((0.03..0.08).contains(&r.x), "{r:?}");
         assert!((-0.05..0.0).contains(&r.y), "{r:?}");
-        // Where it pivots stays nearly put: ahead of the centre, along the heading.
+        // The centre circles the pivot over a full turn: at most a few
+        // centimetres from where it started.
         let mut robot = Robot::at([0.0, 0.0], 0.0);
         let mut body = SkidSteer::default();
-        let mut pivot_moved: f64 = 0.0;
-        for _ in 0..40 {
+        let mut farthest: f64 = 0.0;
+        for _ in 0..80 {
             body.step(&mut robot, 0.0, 1.57, &cfg);
-            let (s, c) = robot.theta.sin_cos();
-            let ahead = 0.05;
-            let p = [robot.x + ahead * c, robot.y + ahead * s];
-            pivot_moved = pivot_moved.max((p[0] - ahead).hypot(p[1]));
+            farthest = farthest.max(robot.x.hypot(robot.y));
         }
-        assert!(pivot_moved < robot.x.hypot(robot.y).max(0.02), "{pivot_moved}");
+        assert!((0.02..0.1).contains(&farthest), "{farthest}");
     }
 }
