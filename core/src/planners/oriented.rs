@@ -74,7 +74,7 @@ fn heading_angle(h: usize) -> f64 {
 fn mask_angle(k: usize) -> f64 {
     let h = k / 2;
     let a = heading_angle(h);
-    if k % 2 == 0 {
+    if k.is_multiple_of(2) {
         a
     } else {
         a + 0.5 * wrap_angle(heading_angle(h + 1) - a)

@@ -177,7 +177,7 @@ impl Controller for Fast {
             } else {
                 KnownMap::new(&self.bounds, sim)
             });
-            self.rect = (sim.footprint_length > 0.0 && sim.footprint_width > 0.0).then(|| Rect {
+            self.rect = (sim.footprint_length > 0.0 && sim.footprint_width > 0.0).then_some(Rect {
                 half_length: 0.5 * sim.footprint_length + sim.body_margin + sim.safety_margin,
                 half_width: 0.5 * sim.footprint_width + sim.body_margin + sim.safety_margin,
             });
