@@ -3,7 +3,8 @@
 
     scripts/mujoco_barn.py DIR --planners P[,Q] --runs N --seed S --out FILE
                            [--worlds 0,12] [--server HOST:PORT] [--token T]
-                           [--pathlab BIN] [--timestep 0.001]
+                           [--pathlab BIN] [--timestep 0.001] [--traction MU]
+                           [--footprint L,W] [--explain] [--record FILE]
 
 DIR holds BARN's worlds/world_N.world and path_files/path_N.npy. Each world is
 read by pathlab itself (`pathlab import --preset barn`: the same cylinders and
