@@ -58,6 +58,7 @@ use super::{
     PlannerConfig,
 };
 use crate::geometry::{dist, Point};
+use crate::sim::footprint::Body;
 use crate::sim::lidar::Scan;
 use crate::sim::map::KnownMap;
 use crate::sim::robot::{wrap_angle, Robot};
@@ -164,23 +165,25 @@ impl Controller for Fast {
         let here = ctx.robot.position();
         if self.map.is_none() {
             // Its map's disc covers the body it collides with: the profile's
-            // footprint, or the body's circumradius when `body_margin` makes
-            // that larger (a Jackal told its wheels' reach).
+            // footprint, or the body's circumradius when that is larger (a
+            // Jackal told its wheels' outline).
             let sim = ctx.sim;
-            let covering = sim.body().circumradius();
-            self.map = Some(if covering > sim.footprint {
-                let planning = crate::sim::SimConfig {
-                    footprint: covering,
-                    ..sim.clone()
-                };
-                KnownMap::new(&self.bounds, &planning)
-            } else {
-                KnownMap::new(&self.bounds, sim)
-            });
-            self.rect = (sim.footprint_length > 0.0 && sim.footprint_width > 0.0).then_some(Rect {
-                half_length: 0.5 * sim.footprint_length + sim.body_margin + sim.safety_margin,
-                half_width: 0.5 * sim.footprint_width + sim.body_margin + sim.safety_margin,
-            });
+            let body = sim.body();
+            let planning = crate::sim::SimConfig {
+                footprint: sim.footprint.max(body.circumradius()),
+                ..sim.clone()
+            };
+            self.map = Some(KnownMap::new(&self.bounds, &planning));
+            self.rect = match body {
+                Body::Rect {
+                    half_length,
+                    half_width,
+                } => Some(Rect {
+                    half_length: half_length + sim.safety_margin,
+                    half_width: half_width + sim.safety_margin,
+                }),
+                Body::Disc(_) => None,
+            };
             for scan in std::mem::take(&mut self.pending) {
                 if self.integrate(&scan, here) {
                     ctx.stats.replans += 1;
