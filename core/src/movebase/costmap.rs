@@ -13,7 +13,7 @@
 //! radius of the padded footprint, `252 e^(-k (d - r))` beyond, with d the
 //! distance between cell centres.
 
-use crate::geometry::Point;
+use crate::geometry::{floor_i64, Point};
 use crate::sim::lidar::Scan;
 
 /// A cell nothing is known to occupy.
@@ -61,8 +61,9 @@ pub struct Costmap {
     obstacles: Vec<u8>,
     /// The master grid: the inflated costs.
     costs: Vec<u8>,
-    /// Offsets within the inflation radius and the cost each casts.
-    kernel: Vec<(i32, i32, u8)>,
+    /// The cost a lethal cell casts on each offset within the inflation
+    /// radius r, as rows: row dy + r, column dx + r (0 where it casts none).
+    kernel_rows: Vec<u8>,
     kernel_radius: i32,
     /// Whether the rolling window has been placed yet.
     placed: bool,
@@ -86,7 +87,8 @@ impl Costmap {
         let cells = (cfg.size / cfg.resolution).round().max(1.0) as usize;
         let half = 0.5 * cells as f64 * cfg.resolution;
         let kernel_radius = (cfg.inflation_radius / cfg.resolution).ceil() as i32;
-        let mut kernel = Vec::new();
+        let side = (2 * kernel_radius + 1) as usize;
+        let mut kernel_rows = vec![FREE; side * side];
         for dy in -kernel_radius..=kernel_radius {
             for dx in -kernel_radius..=kernel_radius {
                 let cells_away = f64::from(dx).hypot(f64::from(dy));
@@ -102,9 +104,8 @@ impl Costmap {
                     let factor = (-cfg.cost_scaling_factor * (d - cfg.inscribed_radius)).exp();
                     (f64::from(INSCRIBED - 1) * factor) as u8
                 };
-                if cost > FREE {
-                    kernel.push((dx, dy, cost));
-                }
+                kernel_rows[(dy + kernel_radius) as usize * side + (dx + kernel_radius) as usize] =
+                    cost;
             }
         }
         Costmap {
@@ -113,7 +114,7 @@ impl Costmap {
             resolution: cfg.resolution,
             obstacles: vec![FREE; cells * cells],
             costs: vec![FREE; cells * cells],
-            kernel,
+            kernel_rows,
             kernel_radius,
             placed: !cfg.rolling,
             version: 0,
@@ -135,8 +136,8 @@ impl Costmap {
     /// Signed cell coordinates of `p` (outside the map too).
     pub fn cell_coords(&self, p: Point) -> (i64, i64) {
         (
-            ((p[0] - self.origin[0]) / self.resolution).floor() as i64,
-            ((p[1] - self.origin[1]) / self.resolution).floor() as i64,
+            floor_i64((p[0] - self.origin[0]) / self.resolution),
+            floor_i64((p[1] - self.origin[1]) / self.resolution),
         )
     }
 
@@ -456,19 +457,28 @@ impl Costmap {
             let row = (y * n) as usize;
             self.costs[row + x0 as usize..=row + x1 as usize].fill(FREE);
         }
+        // Each lethal cell raises the costs of the window's cells under its
+        // kernel to the kernel's; a row of the kernel at a time, a span of
+        // bytes the compiler's vector maximum takes whole (the maximum does
+        // not depend on the order the cells are visited in).
         for y in (y0 - r).max(0)..=(y1 + r).min(n - 1) {
-            for x in (x0 - r).max(0)..=(x1 + r).min(n - 1) {
-                if self.obstacles[(y * n + x) as usize] != LETHAL {
-                    continue;
-                }
-                for &(dx, dy, cost) in &self.kernel {
-                    let (cx, cy) = (x + i64::from(dx), y + i64::from(dy));
-                    if cx < x0 || cx > x1 || cy < y0 || cy > y1 {
+            let (lx0, lx1) = ((x0 - r).max(0), (x1 + r).min(n - 1));
+            let row = &self.obstacles[(y * n + lx0) as usize..=(y * n + lx1) as usize];
+            for (offset, _) in row.iter().enumerate().filter(|(_, &o)| o == LETHAL) {
+                let x = lx0 + offset as i64;
+                let (cx0, cx1) = ((x - r).max(x0), (x + r).min(x1));
+                for (dy, profile) in
+                    (-r..=r).zip(self.kernel_rows.chunks_exact((2 * r + 1) as usize))
+                {
+                    let cy = y + dy;
+                    if cy < y0 || cy > y1 {
                         continue;
                     }
-                    let cell = &mut self.costs[(cy * n + cx) as usize];
-                    if *cell < cost {
-                        *cell = cost;
+                    let at = (cy * n) as usize;
+                    let cells = &mut self.costs[at + cx0 as usize..=at + cx1 as usize];
+                    let profile = &profile[(cx0 - (x - r)) as usize..=(cx1 - (x - r)) as usize];
+                    for (cell, &cost) in cells.iter_mut().zip(profile) {
+                        *cell = (*cell).max(cost);
                     }
                 }
             }
@@ -477,12 +487,18 @@ impl Costmap {
 }
 
 /// The footprint's corners at `pose` (x, y, θ), in the world.
-pub fn oriented(footprint: &[Point], pose: [f64; 3]) -> Vec<Point> {
-    let (s, c) = pose[2].sin_cos();
+pub fn oriented(footprint: &[Point], pose: [f64; 3]) -> smallvec::SmallVec<[Point; 8]> {
     footprint
         .iter()
-        .map(|p| [pose[0] + c * p[0] - s * p[1], pose[1] + s * p[0] + c * p[1]])
+        .map(|&p| corner(p, [pose[0], pose[1]], pose[2].sin_cos()))
         .collect()
+}
+
+/// A footprint corner `p` (robot frame) in the world, the robot at `at`
+/// with heading sine and cosine `(s, c)`.
+#[inline]
+pub fn corner(p: Point, at: Point, (s, c): (f64, f64)) -> Point {
+    [at[0] + c * p[0] - s * p[1], at[1] + s * p[0] + c * p[1]]
 }
 
 /// Whether `p` lies inside the convex polygon `poly` (either winding).

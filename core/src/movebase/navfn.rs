@@ -11,6 +11,14 @@
 //! the two differ by at least the cell's cost h, else `ta + h (-0.2301 q² +
 //! 0.5307 q + 0.704)` with `q = (tc - ta) / h`. Cells are taken in bands of
 //! potential 100 wide (twice the neutral cost), the order navfn uses.
+//!
+//! The wave is order-dependent (a cell's update reads its neighbours as the
+//! pass has left them so far), so its speed comes from memory, not from
+//! skipping work: each cell's potential, cost and queued flag sit together in
+//! eight bytes, so the wave touches three cache lines per update where three
+//! arrays made it touch nine, and the queues hold 32-bit indices.
+//! `reference.rs` keeps the implementation before that change, and the tests
+//! hold every plan of this one to it, bit for bit.
 
 use super::costmap::{Costmap, INSCRIBED, NO_INFORMATION};
 use crate::geometry::Point;
@@ -28,21 +36,70 @@ const BORDER: usize = 7;
 /// A step of the gradient descent (cells).
 const PATH_STEP: f64 = 0.5;
 
+#[cfg(test)]
+mod reference;
+
 /// What a plan is made from: robot cell, goal cell, costmap version.
 type PlanKey = (usize, usize, u64);
+
+/// One cell of the navigation function.
+#[derive(Clone, Copy, Debug)]
+struct Cell {
+    /// The potential (`POT_HIGH` until reached).
+    pot: f32,
+    /// navfn's cost, a whole number as navfn keeps it.
+    cost: u8,
+    /// Whether the cell waits in a queue.
+    pending: bool,
+}
+
+/// Cell indices, with a slot for every cell of the map from the start: the
+/// wave pushes without growing a vector, and keeps the length in a register
+/// through a pass (see [`wave_pass`]).
+#[derive(Clone, Debug, Default)]
+struct Queue {
+    slots: Vec<u32>,
+    len: usize,
+}
+
+impl Queue {
+    fn with_room(cells: usize) -> Queue {
+        Queue {
+            slots: vec![0; cells],
+            len: 0,
+        }
+    }
+
+    fn push(&mut self, i: usize) {
+        self.slots[self.len] = i as u32;
+        self.len += 1;
+    }
+
+    fn as_slice(&self) -> &[u32] {
+        &self.slots[..self.len]
+    }
+
+    fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    fn clear(&mut self) {
+        self.len = 0;
+    }
+}
 
 /// A planner's buffers, kept between plans (same map size each time).
 #[derive(Clone, Debug, Default)]
 pub struct NavFn {
     n: usize,
-    /// navfn's cell costs, whole numbers as navfn keeps them (a byte each).
-    cost: Vec<u8>,
-    current: Vec<usize>,
-    next: Vec<usize>,
-    over: Vec<usize>,
-    pot: Vec<f32>,
-    pending: Vec<bool>,
-    touched: Vec<usize>,
+    cells: Vec<Cell>,
+    /// The cells of this pass; a cell is queued in one place at a time, so
+    /// none of the queues outgrows the map.
+    current: Queue,
+    /// The cells for the next pass: below the band's threshold, and above.
+    bands: [Queue; 2],
+    /// Cells the wave gave a potential (to reset before the next).
+    touched: Queue,
     /// The costmap version `cost` was translated from.
     version: Option<u64>,
     /// The last plan and what it was made from (robot cell, goal cell,
@@ -50,7 +107,15 @@ pub struct NavFn {
     last: Option<(PlanKey, Option<Vec<Point>>)>,
     /// Cells whose potential was expanded by the last plan.
     pub expanded: usize,
+    /// The implementation before issue 33, run beside this one on every
+    /// plan in the tests.
+    #[cfg(test)]
+    reference: Box<reference::NavFn>,
 }
+
+/// Plans held to the reference so far, by every test of the crate.
+#[cfg(test)]
+static CHECKED: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
 
 impl NavFn {
     /// A planner with no buffers yet.
@@ -61,6 +126,32 @@ impl NavFn {
     /// The plan from `start` to `goal` over `map` (world points, the goal
     /// last), or `None` when navfn finds none.
     pub fn plan(
+        &mut self,
+        map: &Costmap,
+        start: Point,
+        goal: Point,
+        allow_unknown: bool,
+    ) -> Option<Vec<Point>> {
+        let plan = self.plan_fast(map, start, goal, allow_unknown);
+        #[cfg(test)]
+        {
+            let want = self.reference.plan(map, start, goal, allow_unknown);
+            let bits = |p: &Option<Vec<Point>>| {
+                p.as_ref()
+                    .map(|p| p.iter().map(|q| q.map(f64::to_bits)).collect::<Vec<_>>())
+            };
+            assert_eq!(
+                bits(&plan),
+                bits(&want),
+                "NavFn's plan left the reference's"
+            );
+            assert_eq!(self.expanded, self.reference.expanded, "expansions differ");
+            CHECKED.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        }
+        plan
+    }
+
+    fn plan_fast(
         &mut self,
         map: &Costmap,
         start: Point,
@@ -105,20 +196,20 @@ impl NavFn {
         // The robot's own cell is cleared first, as NavfnROS does (for this
         // plan only: the translated copy is kept for the next).
         let robot = sy * n + sx;
-        let robot_cost = self.cost[robot];
-        self.cost[robot] = NEUTRAL;
+        let robot_cost = self.cells[robot].cost;
+        self.cells[robot].cost = NEUTRAL;
         let target = gy * n + gx;
-        if self.cost[target] >= OBSTACLE {
-            self.cost[robot] = robot_cost;
+        if self.cells[target].cost >= OBSTACLE {
+            self.cells[robot].cost = robot_cost;
             return None;
         }
         self.propagate(robot, target);
-        let path = if self.pot[target] >= POT_HIGH {
+        let path = if self.cells[target].pot >= POT_HIGH {
             None
         } else {
             self.descend(target, robot)
         };
-        self.cost[robot] = robot_cost;
+        self.cells[robot].cost = robot_cost;
         let mut path = path?;
         path.reverse();
         let mut out: Vec<Point> = path
@@ -140,16 +231,24 @@ impl NavFn {
         let n = map.cells;
         let window = if self.n != n {
             self.n = n;
-            self.cost = vec![OBSTACLE; n * n];
-            self.pot = vec![POT_HIGH; n * n];
-            self.pending = vec![false; n * n];
-            self.touched.clear();
+            let wall = Cell {
+                pot: POT_HIGH,
+                cost: OBSTACLE,
+                pending: false,
+            };
+            self.cells = vec![wall; n * n];
+            self.current = Queue::with_room(n * n);
+            self.bands = [Queue::with_room(n * n), Queue::with_room(n * n)];
+            self.touched = Queue::with_room(n * n);
             self.version = None;
             None
         } else {
-            for &i in &self.touched {
-                self.pot[i] = POT_HIGH;
-                self.pending[i] = false;
+            // Only what the last wave reached (a cell it queued but never
+            // reached stays queued: navfn as pathlab has always run it).
+            for &i in self.touched.as_slice() {
+                let cell = &mut self.cells[i as usize];
+                cell.pot = POT_HIGH;
+                cell.pending = false;
             }
             self.touched.clear();
             match self.version.and_then(|v| map.changed_since(v)) {
@@ -163,23 +262,33 @@ impl NavFn {
         let ([x0, y0], [x1, y1]) = window.unwrap_or(([0, 0], [last, last]));
         let (x0, y0) = (x0.clamp(0, last) as usize, y0.clamp(0, last) as usize);
         let (x1, y1) = (x1.clamp(0, last) as usize, y1.clamp(0, last) as usize);
+        // navfn's cost of each costmap cost, once per plan instead of once
+        // per cell.
+        let translated: [u8; 256] = std::array::from_fn(|c| {
+            let c = c as u8;
+            if c < INSCRIBED {
+                // Truncated to a whole cost, as navfn stores it.
+                ((f32::from(NEUTRAL) + FACTOR * f32::from(c)) as u8).min(OBSTACLE - 1)
+            } else if c == NO_INFORMATION && allow_unknown {
+                OBSTACLE - 1
+            } else {
+                OBSTACLE
+            }
+        });
         let costs = map.costs();
         for y in y0..=y1 {
             let row = y * n;
-            for x in x0..=x1 {
-                let i = row + x;
-                self.cost[i] = if y < BORDER || y + BORDER >= n || x < BORDER || x + BORDER >= n {
+            let cells = &mut self.cells[row + x0..=row + x1];
+            let costs = &costs[row + x0..=row + x1];
+            if y < BORDER || y + BORDER >= n {
+                cells.iter_mut().for_each(|cell| cell.cost = OBSTACLE);
+                continue;
+            }
+            for (x, (cell, &c)) in (x0..).zip(cells.iter_mut().zip(costs)) {
+                cell.cost = if x < BORDER || x + BORDER >= n {
                     OBSTACLE
                 } else {
-                    let c = costs[i];
-                    if c < INSCRIBED {
-                        // Truncated to a whole cost, as navfn stores it.
-                        ((f32::from(NEUTRAL) + FACTOR * f32::from(c)) as u8).min(OBSTACLE - 1)
-                    } else if c == NO_INFORMATION && allow_unknown {
-                        OBSTACLE - 1
-                    } else {
-                        OBSTACLE
-                    }
+                    translated[usize::from(c)]
                 };
             }
         }
@@ -190,106 +299,62 @@ impl NavFn {
     fn propagate(&mut self, from: usize, until: usize) {
         let n = self.n;
         let mut current = std::mem::take(&mut self.current);
-        let mut next = std::mem::take(&mut self.next);
-        let mut over = std::mem::take(&mut self.over);
+        let mut bands = std::mem::take(&mut self.bands);
         current.clear();
-        next.clear();
-        over.clear();
-        self.pot[from] = 0.0;
+        bands[0].clear();
+        bands[1].clear();
+        self.cells[from].pot = 0.0;
         self.touched.push(from);
         for k in [from - 1, from + 1, from - n, from + n] {
-            self.push(k, &mut current);
+            let cell = &mut self.cells[k];
+            if !cell.pending && cell.cost < OBSTACLE {
+                cell.pending = true;
+                current.push(k);
+            }
         }
         let increment = 2.0 * f32::from(NEUTRAL);
         let mut threshold = f32::from(OBSTACLE);
         let mut expanded = 0;
         let max_cycles = (n * n / 20).max(2 * n);
         for _ in 0..max_cycles {
-            if current.is_empty() && over.is_empty() {
+            if current.is_empty() && bands[1].is_empty() {
                 break;
             }
-            for &i in &current {
-                self.pending[i] = false;
+            for &i in current.as_slice() {
+                self.cells[i as usize].pending = false;
             }
-            for &i in &current {
-                expanded += 1;
-                self.update(i, threshold, &mut next, &mut over);
-            }
+            expanded += current.len;
+            let [below, above] = &mut bands;
+            wave_pass(
+                &mut self.cells,
+                n,
+                current.as_slice(),
+                threshold,
+                [below, above],
+                &mut self.touched,
+            );
             current.clear();
-            std::mem::swap(&mut current, &mut next);
+            std::mem::swap(&mut current, &mut bands[0]);
             if current.is_empty() {
                 threshold += increment;
-                std::mem::swap(&mut current, &mut over);
+                std::mem::swap(&mut current, &mut bands[1]);
             }
-            if self.pot[until] < POT_HIGH {
+            if self.cells[until].pot < POT_HIGH {
                 break;
             }
         }
         self.expanded = expanded;
         self.current = current;
-        self.next = next;
-        self.over = over;
-    }
-
-    #[inline]
-    fn push(&mut self, i: usize, into: &mut Vec<usize>) {
-        if !self.pending[i] && self.cost[i] < OBSTACLE {
-            self.pending[i] = true;
-            into.push(i);
-        }
-    }
-
-    /// The planar-wave update of cell `i`; neighbours it lowers enough are
-    /// queued in the band below `threshold` or above it.
-    #[inline]
-    fn update(&mut self, i: usize, threshold: f32, next: &mut Vec<usize>, over: &mut Vec<usize>) {
-        let n = self.n;
-        if self.cost[i] >= OBSTACLE {
-            return;
-        }
-        let h = f32::from(self.cost[i]);
-        let (l, r, u, d) = (
-            self.pot[i - 1],
-            self.pot[i + 1],
-            self.pot[i - n],
-            self.pot[i + n],
-        );
-        let tc = l.min(r);
-        let ta = u.min(d);
-        let (low, gap) = if tc < ta {
-            (tc, ta - tc)
-        } else {
-            (ta, tc - ta)
-        };
-        let pot = if gap >= h {
-            low + h
-        } else {
-            let q = gap / h;
-            low + h * (-0.2301 * q * q + 0.5307 * q + 0.7040)
-        };
-        if pot >= self.pot[i] {
-            return;
-        }
-        if self.pot[i] >= POT_HIGH {
-            self.touched.push(i);
-        }
-        self.pot[i] = pot;
-        let into = if pot < threshold { next } else { over };
-        let inv_sqrt2 = std::f32::consts::FRAC_1_SQRT_2;
-        for (k, neighbour) in [(i - 1, l), (i + 1, r), (i - n, u), (i + n, d)] {
-            if neighbour > pot + inv_sqrt2 * f32::from(self.cost[k]) {
-                self.push(k, into);
-            }
-        }
+        self.bands = bands;
     }
 
     /// The normalised downhill gradient at cell `i` (zero where flat or unreached).
     fn gradient(&self, i: usize) -> [f64; 2] {
         let n = self.n;
-        let p = &self.pot;
-        let here = p[i];
+        let p = |k: usize| self.cells[k].pot;
+        let here = p(i);
         let (mut dx, mut dy) = (0.0f64, 0.0f64);
-        let reached = |k: usize| p[k] < POT_HIGH;
+        let reached = |k: usize| p(k) < POT_HIGH;
         if here >= POT_HIGH {
             // Off the reached region: point toward any reached neighbour.
             if reached(i - 1) {
@@ -304,16 +369,16 @@ impl NavFn {
             }
         } else {
             if reached(i - 1) {
-                dx += f64::from(p[i - 1] - here);
+                dx += f64::from(p(i - 1) - here);
             }
             if reached(i + 1) {
-                dx += f64::from(here - p[i + 1]);
+                dx += f64::from(here - p(i + 1));
             }
             if reached(i - n) {
-                dy += f64::from(p[i - n] - here);
+                dy += f64::from(p(i - n) - here);
             }
             if reached(i + n) {
-                dy += f64::from(here - p[i + n]);
+                dy += f64::from(here - p(i + n));
             }
         }
         let norm = dx.hypot(dy);
@@ -337,7 +402,7 @@ impl NavFn {
         for _ in 0..max_steps {
             let (cx, cy) = (pos[0].round() as usize, pos[1].round() as usize);
             let nearest = cy * n + cx;
-            if nearest == to || self.pot[nearest] < f32::from(NEUTRAL) {
+            if nearest == to || self.cells[nearest].pot < f32::from(NEUTRAL) {
                 path.push(target);
                 return Some(path);
             }
@@ -366,7 +431,7 @@ impl NavFn {
             let unreached = corners
                 .iter()
                 .chain(&ring)
-                .any(|&k| self.pot[k] >= POT_HIGH);
+                .any(|&k| self.cells[k].pot >= POT_HIGH);
             let (fx, fy) = (pos[0] - bx as f64, pos[1] - by as f64);
             let g = corners.map(|k| self.gradient(k));
             let gx = (1.0 - fy) * ((1.0 - fx) * g[0][0] + fx * g[1][0])
@@ -380,9 +445,9 @@ impl NavFn {
                 let best = ring
                     .iter()
                     .copied()
-                    .min_by(|&a, &b| self.pot[a].total_cmp(&self.pot[b]))
+                    .min_by(|&a, &b| self.cells[a].pot.total_cmp(&self.cells[b].pot))
                     .expect("eight neighbours");
-                if self.pot[best] >= POT_HIGH {
+                if self.cells[best].pot >= POT_HIGH {
                     return None;
                 }
                 pos = [(best % n) as f64, (best / n) as f64];
@@ -395,6 +460,82 @@ impl NavFn {
         }
         None
     }
+}
+
+/// One pass of the wave over `current`: the planar-wave update of each cell
+/// in turn (each reading its neighbours as the pass has left them), the
+/// neighbours it lowers enough queued in the band below `threshold` or
+/// above it, the cells reached for the first time in `touched`. The
+/// queues' lengths stay in registers. (Each update reads what the one
+/// before it wrote, so the pass runs at the latency of one update's
+/// arithmetic; written without branches it was slower, not faster: the
+/// predicted branches let the processor run ahead of that chain.)
+fn wave_pass(
+    cells: &mut [Cell],
+    n: usize,
+    current: &[u32],
+    threshold: f32,
+    [below, above]: [&mut Queue; 2],
+    touched: &mut Queue,
+) {
+    let (mut below_len, mut above_len, mut touched_len) = (below.len, above.len, touched.len);
+    let (below_slots, above_slots, touched_slots) =
+        (&mut below.slots, &mut above.slots, &mut touched.slots);
+    let inv_sqrt2 = std::f32::consts::FRAC_1_SQRT_2;
+    for &i in current {
+        let i = i as usize;
+        let here = cells[i];
+        if here.cost >= OBSTACLE {
+            continue;
+        }
+        let h = f32::from(here.cost);
+        let (l, r, u, d) = (
+            cells[i - 1].pot,
+            cells[i + 1].pot,
+            cells[i - n].pot,
+            cells[i + n].pot,
+        );
+        let tc = l.min(r);
+        let ta = u.min(d);
+        let (low, gap) = if tc < ta {
+            (tc, ta - tc)
+        } else {
+            (ta, tc - ta)
+        };
+        let pot = if gap >= h {
+            low + h
+        } else {
+            let q = gap / h;
+            low + h * (-0.2301 * q * q + 0.5307 * q + 0.7040)
+        };
+        if pot >= here.pot {
+            continue;
+        }
+        if here.pot >= POT_HIGH {
+            touched_slots[touched_len] = i as u32;
+            touched_len += 1;
+        }
+        cells[i].pot = pot;
+        let (slots, len) = if pot < threshold {
+            (&mut *below_slots, &mut below_len)
+        } else {
+            (&mut *above_slots, &mut above_len)
+        };
+        for (k, neighbour) in [(i - 1, l), (i + 1, r), (i - n, u), (i + n, d)] {
+            let cell = &mut cells[k];
+            if neighbour > pot + inv_sqrt2 * f32::from(cell.cost)
+                && !cell.pending
+                && cell.cost < OBSTACLE
+            {
+                cell.pending = true;
+                slots[*len] = k as u32;
+                *len += 1;
+            }
+        }
+    }
+    below.len = below_len;
+    above.len = above_len;
+    touched.len = touched_len;
 }
 
 #[cfg(test)]
@@ -438,6 +579,76 @@ mod tests {
                 crate::geometry::dist(*p, on) < 0.15,
                 "{p:?} strays from the line"
             );
+        }
+    }
+
+    /// Random maps, built as the stack builds them (scans from random places,
+    /// with returns and misses, some walls beyond the obstacle range), and
+    /// random plans on them from one planner, its buffers kept from plan to
+    /// plan as in a run: every plan and expansion count is the reference's
+    /// (`plan` compares them in the tests), and plans are made at all.
+    #[test]
+    fn random_maps_plan_as_the_reference_does() {
+        use proptest::prelude::*;
+        use proptest::test_runner::{Config, TestRunner};
+        let mut runner = TestRunner::new(Config {
+            cases: 24,
+            ..Config::default()
+        });
+        let point = || (-4.9f64..4.9, -4.9f64..4.9).prop_map(|(x, y)| [x, y]);
+        let scan = (
+            point(),
+            prop::collection::vec((0.0f64..6.3, prop::option::of(0.05f64..3.5)), 1..200),
+        );
+        let plans = prop::collection::vec((point(), point(), any::<bool>()), 1..6);
+        let script = prop::collection::vec((scan, plans), 1..8);
+        let made = std::sync::atomic::AtomicUsize::new(0);
+        runner
+            .run(&script, |script| {
+                let mut m = map();
+                let mut nav = NavFn::new();
+                let fp = [[-0.1, -0.1], [0.1, -0.1], [0.1, 0.1], [-0.1, 0.1]];
+                for ((origin, beams), plans) in script {
+                    let s = Scan {
+                        origin,
+                        heading: 0.0,
+                        full_circle: true,
+                        directions: beams.iter().map(|b| [b.0.cos(), b.0.sin()]).collect(),
+                        ranges: beams.iter().map(|b| b.1).collect(),
+                    };
+                    m.update(&s, [origin[0], origin[1], 0.0], &fp);
+                    for (a, b, unknown) in plans {
+                        if nav.plan(&m, a, b, unknown).is_some() {
+                            made.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                        }
+                    }
+                }
+                Ok(())
+            })
+            .unwrap();
+        assert!(
+            made.into_inner() > 20,
+            "too few of the random plans succeed"
+        );
+    }
+
+    /// Both stacks' runs in a paper world, every global plan held to the
+    /// reference's (the recorded costmaps of real runs).
+    #[test]
+    fn the_stacks_plan_as_the_reference_does() {
+        use std::sync::atomic::Ordering;
+        let world = crate::world::builtin("medium").unwrap();
+        let params = crate::run::Params::default();
+        for planner in ["dwa", "mppi"] {
+            let before = CHECKED.load(Ordering::Relaxed);
+            let run = crate::run::execute(&world, planner, 1, 0, &params, None).unwrap();
+            let checked = CHECKED.load(Ordering::Relaxed) - before;
+            assert!(
+                run.stats.planner.expansions > 0,
+                "{planner}: {:?}",
+                run.stats
+            );
+            assert!(checked >= 20, "{planner}: {checked} plans checked");
         }
     }
 

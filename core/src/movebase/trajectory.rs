@@ -20,7 +20,7 @@
 //! until stopped and then turns in place to the heading, each command tested
 //! for legality like a trajectory.
 
-use super::costmap::{line_cells, oriented, Costmap, INSCRIBED, LETHAL, NO_INFORMATION};
+use super::costmap::{corner, line_cells, Costmap, INSCRIBED, LETHAL, NO_INFORMATION};
 use crate::geometry::Point;
 use crate::sim::robot::wrap_angle;
 
@@ -139,8 +139,7 @@ pub struct TrajectoryPlanner {
     cfg: TrajectoryConfig,
     path_dist: Vec<u32>,
     goal_dist: Vec<u32>,
-    queue: Vec<usize>,
-    marked: Vec<bool>,
+    queue: Vec<(u32, u32)>,
     rotating_left: bool,
     rotating_right: bool,
     stuck_left: bool,
@@ -163,7 +162,6 @@ impl TrajectoryPlanner {
             path_dist: Vec::new(),
             goal_dist: Vec::new(),
             queue: Vec::new(),
-            marked: Vec::new(),
             rotating_left: false,
             rotating_right: false,
             stuck_left: false,
@@ -327,6 +325,10 @@ impl TrajectoryPlanner {
         self.goal_dist = grid;
     }
 
+    /// A breadth-first search from `seeds` until every cell of `square` has
+    /// its distance. A cell is settled when first reached, so `grid` (all
+    /// `unreachable` on entry) says which cells are: the queue holds cell
+    /// coordinates, sparing a division per cell.
     fn bfs(
         &mut self,
         map: &Costmap,
@@ -336,57 +338,50 @@ impl TrajectoryPlanner {
     ) {
         let n = map.cells;
         let obstacle = (n * n) as u32;
-        let mut marked = std::mem::take(&mut self.marked);
-        marked.clear();
-        marked.resize(n * n, false);
+        let unreachable = obstacle + 1;
         let mut queue = std::mem::take(&mut self.queue);
         queue.clear();
         let [sx0, sy0, sx1, sy1] = square;
-        let in_square = |k: usize| {
-            let (x, y) = (k % n, k / n);
-            x >= sx0 && x <= sx1 && y >= sy0 && y <= sy1
-        };
+        let in_square = |x: usize, y: usize| x >= sx0 && x <= sx1 && y >= sy0 && y <= sy1;
         let mut remaining = (sx1 - sx0 + 1) * (sy1 - sy0 + 1);
         for &(x, y) in seeds {
             let i = y * n + x;
-            grid[i] = 0;
-            if !marked[i] {
-                marked[i] = true;
-                remaining -= usize::from(in_square(i));
-                queue.push(i);
+            if grid[i] == unreachable {
+                remaining -= usize::from(in_square(x, y));
+                queue.push((x as u32, y as u32));
             }
+            grid[i] = 0;
         }
         let costs = map.costs();
         let mut head = 0;
         while head < queue.len() && remaining > 0 {
-            let i = queue[head];
+            let (x, y) = (queue[head].0 as usize, queue[head].1 as usize);
             head += 1;
-            let (x, y) = (i % n, i / n);
-            let d = grid[i] + 1;
+            let d = grid[y * n + x] + 1;
             let neighbours = [
-                (x > 0, i.wrapping_sub(1)),
-                (x + 1 < n, i + 1),
-                (y > 0, i.wrapping_sub(n)),
-                (y + 1 < n, i + n),
+                (x > 0, x.wrapping_sub(1), y),
+                (x + 1 < n, x + 1, y),
+                (y > 0, x, y.wrapping_sub(1)),
+                (y + 1 < n, x, y + 1),
             ];
-            for (inside, k) in neighbours {
-                if !inside || marked[k] {
+            for (inside, kx, ky) in neighbours {
+                if !inside {
                     continue;
                 }
-                marked[k] = true;
-                remaining -= usize::from(in_square(k));
+                let k = ky * n + kx;
+                if grid[k] != unreachable {
+                    continue;
+                }
+                remaining -= usize::from(in_square(kx, ky));
                 if costs[k] >= INSCRIBED {
                     // Inscribed, lethal or unknown: a wall to the distances.
                     grid[k] = obstacle;
                     continue;
                 }
-                if d < grid[k] {
-                    grid[k] = d;
-                }
-                queue.push(k);
+                grid[k] = d;
+                queue.push((kx as u32, ky as u32));
             }
         }
-        self.marked = marked;
         self.queue = queue;
     }
 
@@ -565,7 +560,8 @@ impl TrajectoryPlanner {
             let Some((cx, cy)) = map.cell_of([x, y]) else {
                 return invalid(-1.0, [x, y, th]);
             };
-            let Some(fp) = footprint_cost(map, [x, y, th], footprint) else {
+            let heading = th.sin_cos();
+            let Some(fp) = footprint_cost_at(map, [x, y], heading, footprint) else {
                 return invalid(-1.0, [x, y, th]);
             };
             occ = occ.max(fp).max(f64::from(map.cost(cx, cy)));
@@ -579,8 +575,8 @@ impl TrajectoryPlanner {
             }
             v = next_velocity(target[0], v, c.acc_lim_x, dt);
             w = next_velocity(target[1], w, c.acc_lim_theta, dt);
-            x += v * th.cos() * dt;
-            y += v * th.sin() * dt;
+            x += v * heading.1 * dt;
+            y += v * heading.0 * dt;
             th += w * dt;
         }
         if !score {
@@ -613,8 +609,23 @@ fn next_velocity(goal: f64, v: f64, acc: f64, dt: f64) -> f64 {
 /// it touches a lethal or unknown cell or leaves the map (CostmapModel's
 /// polygon test: the outline only, each edge a line of cells).
 pub fn footprint_cost(map: &Costmap, pose: [f64; 3], footprint: &[Point]) -> Option<f64> {
-    let corners = oriented(footprint, pose);
-    let cells: Vec<(i64, i64)> = corners.iter().map(|&c| map.cell_coords(c)).collect();
+    footprint_cost_at(map, [pose[0], pose[1]], pose[2].sin_cos(), footprint)
+}
+
+/// [`footprint_cost`] with the heading given as its sine and cosine (the
+/// trajectory's step has them already).
+fn footprint_cost_at(
+    map: &Costmap,
+    at: Point,
+    heading: (f64, f64),
+    footprint: &[Point],
+) -> Option<f64> {
+    // Called for every step of every sampled trajectory: the corners' cells
+    // stay on the stack.
+    let cells: smallvec::SmallVec<[(i64, i64); 8]> = footprint
+        .iter()
+        .map(|&p| map.cell_coords(corner(p, at, heading)))
+        .collect();
     let (mut lo, mut hi) = ((i64::MAX, i64::MAX), (i64::MIN, i64::MIN));
     for &(x, y) in &cells {
         lo = (lo.0.min(x), lo.1.min(y));
