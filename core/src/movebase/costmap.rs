@@ -386,14 +386,30 @@ impl Costmap {
         };
         // costmap_2d cuts the line along its major axis.
         let steps = (scale * dx.abs().max(dy.abs()) as f64) as usize;
+        // The first `steps + 1` cells of `line_cells(from, to)`, walked by
+        // index: both ends are on the map, so is every cell between.
         let n = self.cells as i64;
-        let mut last = from;
-        for (x, y) in line_cells(from, to).take(steps + 1) {
-            if x >= 0 && y >= 0 && x < n && y < n {
-                self.obstacles[(y * n + x) as usize] = FREE;
+        let (ax, ay) = (dx.abs(), dy.abs());
+        let (along, across, major, minor) = if ax >= ay {
+            (dx.signum(), dy.signum() * n, ax, ay)
+        } else {
+            (dy.signum() * n, dx.signum(), ay, ax)
+        };
+        let cells = (steps as i64).min(major) + 1;
+        let mut at = from.1 * n + from.0;
+        let mut err = major / 2;
+        for k in 0..cells {
+            self.obstacles[at as usize] = FREE;
+            if k + 1 < cells {
+                at += along;
+                err += minor;
+                if err >= major {
+                    at += across;
+                    err -= major;
+                }
             }
-            last = (x, y);
         }
+        let last = (at % n, at / n);
         *lo = [lo[0].min(last.0), lo[1].min(last.1)];
         *hi = [hi[0].max(last.0), hi[1].max(last.1)];
     }
