@@ -122,6 +122,71 @@ pub enum ExperimentError {
     Run(#[from] RunError),
 }
 
+/// The order an experiment's runs start in: the next run of the (world,
+/// planner) group whose runs have taken longest so far, groups not yet timed
+/// first (in plan order). Long runs then start early, and the pool does not
+/// end waiting on one of them while the other threads idle. A record does
+/// not depend on when its run started, so this changes no byte of any; the
+/// records are handed back in plan order. After a run fails, no more start.
+struct Schedule {
+    /// Per group (world x planners + planner): its slots not yet started,
+    /// last first, and the seconds its finished runs took.
+    groups: Vec<(Vec<usize>, f64, u32)>,
+    /// The group of each slot.
+    group_of: Vec<usize>,
+    failed: bool,
+}
+
+impl Schedule {
+    fn new(slots: &[RunSlot], planners: usize) -> Schedule {
+        let group_of: Vec<usize> = slots
+            .iter()
+            .map(|s| s.world * planners + s.planner)
+            .collect();
+        let count = group_of.iter().max().map_or(0, |g| g + 1);
+        let mut groups = vec![(Vec::new(), 0.0, 0); count];
+        for (k, &g) in group_of.iter().enumerate().rev() {
+            groups[g].0.push(k);
+        }
+        Schedule {
+            groups,
+            group_of,
+            failed: false,
+        }
+    }
+
+    /// The slot to run next, if any.
+    fn next(&mut self) -> Option<usize> {
+        if self.failed {
+            return None;
+        }
+        let mean = |&(_, seconds, timed): &(Vec<usize>, f64, u32)| {
+            if timed == 0 {
+                f64::INFINITY
+            } else {
+                seconds / f64::from(timed)
+            }
+        };
+        let mut best: Option<usize> = None;
+        for (g, group) in self.groups.iter().enumerate() {
+            if group.0.is_empty() {
+                continue;
+            }
+            if best.is_none_or(|b| mean(group) > mean(&self.groups[b])) {
+                best = Some(g);
+            }
+        }
+        self.groups[best?].0.pop()
+    }
+
+    fn finished(&mut self, slot: usize, seconds: f64, failed: bool) {
+        let group = &mut self.groups[self.group_of[slot]];
+        group.1 += seconds;
+        group.2 += 1;
+        self.failed |= failed;
+    }
+}
+
 /// The planner the t-tests compare the others against when no one chose: psofs
 /// if it ran, else the first planner.
 pub fn default_reference(planners: &[String]) -> String {
@@ -326,13 +391,42 @@ impl Experiment {
                     &computed
                 }
             };
-            self.slots()
-                .par_iter()
-                .map(|slot| {
-                    let r = self.run_slot(*slot, oracles[slot.world])?;
-                    on_done(&r);
-                    Ok(r)
-                })
+            let slots = self.slots();
+            let schedule = std::sync::Mutex::new(Schedule::new(&slots, self.planners.len()));
+            let done: std::sync::Mutex<Vec<(usize, Result<RunRecord, RunError>)>> =
+                std::sync::Mutex::new(Vec::with_capacity(slots.len()));
+            let lock = |m| -> std::sync::MutexGuard<'_, Schedule> {
+                // A run that panicked poisoned nothing the schedule keeps.
+                std::sync::Mutex::lock(m).unwrap_or_else(std::sync::PoisonError::into_inner)
+            };
+            rayon::scope(|scope| {
+                for _ in 0..rayon::current_num_threads() {
+                    scope.spawn(|_| {
+                        loop {
+                            // (The guard must not live through the run.)
+                            let next = lock(&schedule).next();
+                            let Some(k) = next else { break };
+                            let slot = slots[k];
+                            let started = std::time::Instant::now();
+                            let r = self.run_slot(slot, oracles[slot.world]);
+                            let failed = r.is_err();
+                            lock(&schedule).finished(k, started.elapsed().as_secs_f64(), failed);
+                            if let Ok(r) = &r {
+                                on_done(r);
+                            }
+                            done.lock()
+                                .unwrap_or_else(std::sync::PoisonError::into_inner)
+                                .push((k, r));
+                        }
+                    });
+                }
+            });
+            let mut done = done
+                .into_inner()
+                .unwrap_or_else(std::sync::PoisonError::into_inner);
+            done.sort_by_key(|(k, _)| *k);
+            done.into_iter()
+                .map(|(_, r)| r.map_err(ExperimentError::from))
                 .collect()
         })
     }
