@@ -642,6 +642,18 @@ fn footprint_cost_at(
     let mut worst = 0u8;
     for i in 0..cells.len() {
         let (a, b) = (cells[i], cells[(i + 1) % cells.len()]);
+        // An edge lies in its ends' box: nothing there, nothing on it (and
+        // a free edge adds nothing to the worst cost).
+        let (x0, x1) = (a.0.min(b.0), a.0.max(b.0));
+        let (y0, y1) = (a.1.min(b.1), a.1.max(b.1));
+        if x0 >= 0
+            && y0 >= 0
+            && x1 < n
+            && y1 < n
+            && map.all_free(x0 as usize, y0 as usize, x1 as usize, y1 as usize) == Some(true)
+        {
+            continue;
+        }
         for (x, y) in line_cells(a, b) {
             let c = map.cost_at(x, y)?;
             if c == LETHAL || c == NO_INFORMATION {
