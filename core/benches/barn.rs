@@ -14,32 +14,19 @@
 //! Run with `cargo bench --bench barn`; the README records the medians. Without
 //! `../shared/data/barn/` it says so and measures nothing.
 
+mod common;
+
+use common::barn_world;
 use criterion::{criterion_group, criterion_main, Criterion};
 
 #[global_allocator]
 static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
 use pathlab_core::geometry::Point;
-use pathlab_core::import::sdf::{import_sdf, Preset, SdfOptions};
 use pathlab_core::profile::RobotProfile;
 use pathlab_core::run::execute;
 use pathlab_core::sim::lidar::Lidar;
 use pathlab_core::world::World;
 use std::hint::black_box;
-
-fn barn_world() -> Option<World> {
-    let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../shared/data/barn/worlds/world_297.world");
-    let Ok(text) = std::fs::read_to_string(&file) else {
-        eprintln!("{} is absent: nothing to measure", file.display());
-        return None;
-    };
-    let opts = SdfOptions {
-        name: Some("world_297".into()),
-        preset: Some(Preset::Barn),
-        ..SdfOptions::default()
-    };
-    Some(import_sdf(&text, &opts).expect("world_297 imports"))
-}
 
 /// Every beam against every shape and the bounds: what the sector test avoids.
 fn brute_force_scan(

@@ -17,11 +17,12 @@
 //! one (the README's before and after). `cargo bench -p pathlab-core --bench
 //! movebase`; without `../shared/data/barn/` it says so and measures nothing.
 
+mod common;
+
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 
 #[global_allocator]
 static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
-use pathlab_core::import::sdf::{import_sdf, Preset, SdfOptions};
 use pathlab_core::movebase::navfn::NavFn;
 use pathlab_core::movebase::trajectory::TrajectoryPlanner;
 use pathlab_core::movebase::{MoveBase, MoveBaseConfig};
@@ -41,18 +42,7 @@ struct Snapshot {
 }
 
 fn snapshots() -> Option<(Vec<Snapshot>, MoveBaseConfig)> {
-    let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../shared/data/barn/worlds/world_297.world");
-    let Ok(text) = std::fs::read_to_string(&file) else {
-        eprintln!("{} is absent: nothing to measure", file.display());
-        return None;
-    };
-    let opts = SdfOptions {
-        name: Some("world_297".into()),
-        preset: Some(Preset::Barn),
-        ..SdfOptions::default()
-    };
-    let world = import_sdf(&text, &opts).expect("world_297 imports");
+    let world = common::barn_world()?;
     let params = pathlab_core::barn::rules(RobotProfile::Jackal.params());
     let run = execute(&world, "dwa", 1, 0, &params, None).expect("dwa runs");
     let lidar = Lidar::new(&world, &params.sim);
@@ -101,40 +91,30 @@ fn movebase(c: &mut Criterion) {
     };
     let footprint = cfg.padded_footprint();
     let mut g = c.benchmark_group("movebase");
-    g.bench_function("global_update", |b| {
-        b.iter_batched_ref(
-            || {
-                points
-                    .iter()
-                    .map(|p| p.stack.global_costmap().clone())
-                    .collect::<Vec<_>>()
-            },
-            |maps| {
-                for (map, p) in maps.iter_mut().zip(&points) {
-                    let r = p.robot;
-                    map.update(&p.scan, [r.x, r.y, r.theta], &footprint);
-                }
-            },
-            BatchSize::SmallInput,
-        )
-    });
-    g.bench_function("local_update", |b| {
-        b.iter_batched_ref(
-            || {
-                points
-                    .iter()
-                    .map(|p| p.stack.local_costmap().clone())
-                    .collect::<Vec<_>>()
-            },
-            |maps| {
-                for (map, p) in maps.iter_mut().zip(&points) {
-                    let r = p.robot;
-                    map.update(&p.scan, [r.x, r.y, r.theta], &footprint);
-                }
-            },
-            BatchSize::SmallInput,
-        )
-    });
+    type Map = fn(&MoveBase) -> &pathlab_core::movebase::costmap::Costmap;
+    let maps: [(&str, Map); 2] = [
+        ("global_update", MoveBase::global_costmap),
+        ("local_update", MoveBase::local_costmap),
+    ];
+    for (name, map_of) in maps {
+        g.bench_function(name, |b| {
+            b.iter_batched_ref(
+                || {
+                    points
+                        .iter()
+                        .map(|p| map_of(&p.stack).clone())
+                        .collect::<Vec<_>>()
+                },
+                |maps| {
+                    for (map, p) in maps.iter_mut().zip(&points) {
+                        let r = p.robot;
+                        map.update(&p.scan, [r.x, r.y, r.theta], &footprint);
+                    }
+                },
+                BatchSize::SmallInput,
+            )
+        });
+    }
     g.bench_function("navfn", |b| {
         // One planner per point, warmed on the map; each call plans from a
         // start a cell away from the last, so every call computes.
