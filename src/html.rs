@@ -124,7 +124,25 @@ pub fn draw_plot(
     }
 }
 
-/// The per-world sections: tables, plots.
+/// A row of figures (those drawn; a plot that could not be drawn is left out)
+/// in a `div` of class `class`.
+fn figures(class: &str, plots: impl Iterator<Item = (Option<String>, String)>) -> String {
+    let mut out = format!("<div class=\"plots {class}\">\n");
+    for (svg, caption) in plots {
+        if let Some(svg) = svg {
+            let _ = writeln!(
+                out,
+                "<figure>{svg}<figcaption>{}</figcaption></figure>",
+                esc(&caption)
+            );
+        }
+    }
+    out.push_str("</div>\n");
+    out
+}
+
+/// The per-world sections: the paths and Pareto plots first, then the tables,
+/// then the box plots of each metric.
 pub fn report(r: &Report<'_>) -> String {
     let mut out = String::new();
     let fronts: Vec<(MetricSet, Vec<pathlab_core::experiment::Front>)> = MetricSet::ALL
@@ -151,6 +169,21 @@ pub fn report(r: &Report<'_>) -> String {
             num(oracle, 3),
             r.clearance
         );
+        // What a reader looks at first: the paths over the world and each
+        // planner's Pareto front, above the tables.
+        out.push_str(&figures(
+            "overview",
+            std::iter::once((
+                (r.plot)(PlotKind::Paths(world)),
+                "paths: every run faint, each planner's best bold".to_string(),
+            ))
+            .chain(r.planners.iter().map(|p| {
+                (
+                    (r.plot)(PlotKind::Pareto(world, p)),
+                    format!("{p}: Pareto front (paper metrics)"),
+                )
+            })),
+        ));
         // Success rates and mean length ratio.
         out.push_str(
             "<table class=\"success\"><caption>Success</caption><thead><tr><th>planner</th>\
@@ -339,34 +372,17 @@ pub fn report(r: &Report<'_>) -> String {
             }
             out.push_str("</tbody></table>\n");
         }
-        // Plots.
-        out.push_str("<div class=\"plots\">\n");
-        let mut figure = |svg: Option<String>, caption: &str| {
-            if let Some(svg) = svg {
-                let _ = writeln!(
-                    out,
-                    "<figure>{svg}<figcaption>{}</figcaption></figure>",
-                    esc(caption)
-                );
-            }
-        };
-        figure(
-            (r.plot)(PlotKind::Paths(world)),
-            "paths: every run faint, each planner's best bold",
-        );
-        for m in METRICS {
-            figure(
-                (r.plot)(PlotKind::Metric(world, m)),
-                &format!("{m} per planner"),
-            );
-        }
-        for p in r.planners {
-            figure(
-                (r.plot)(PlotKind::Pareto(world, p)),
-                &format!("{p}: Pareto front (paper metrics)"),
-            );
-        }
-        out.push_str("</div>\n</section>\n");
+        // The box plots, below the tables they summarise.
+        out.push_str(&figures(
+            "metric-plots",
+            METRICS.iter().map(|m| {
+                (
+                    (r.plot)(PlotKind::Metric(world, *m)),
+                    format!("{m} per planner"),
+                )
+            }),
+        ));
+        out.push_str("</section>\n");
     }
     for t in &tests {
         let _ = writeln!(

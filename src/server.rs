@@ -8,7 +8,7 @@
 
 use crate::api::{grpc, http, Limits, Service};
 use crate::signals::{Shutdown, Signals};
-use crate::store::{LeasePolicy, Store, StoreError};
+use crate::store::{LeasePolicy, MinFree, Store, StoreError};
 use crate::worker::{process_owner, WorkerConfig, WorkerPool};
 use std::net::SocketAddr;
 use std::time::Duration;
@@ -30,6 +30,9 @@ pub struct ServeConfig {
     pub policy: LeasePolicy,
     /// Bearer token for mutating requests.
     pub token: Option<String>,
+    /// The free space a SQLite store's filesystem must keep: under it, new
+    /// data is refused (507) and the process is not ready.
+    pub min_free: MinFree,
     /// Request limits.
     pub limits: Limits,
     /// How long shutdown waits for runs in flight.
@@ -94,8 +97,12 @@ async fn bind(addr: &str) -> Result<(TcpListener, SocketAddr), ServeError> {
 }
 
 /// Opens the store and returns what a dead process left claimed (SQLite).
-async fn open_store(db: &str, policy: &LeasePolicy) -> Result<Store, ServeError> {
-    let store = Store::open(db).await?;
+async fn open_store(
+    db: &str,
+    policy: &LeasePolicy,
+    min_free: MinFree,
+) -> Result<Store, ServeError> {
+    let store = Store::open(db).await?.with_min_free(min_free);
     let released = store.release_running(policy.max_attempts).await?;
     if released.requeued > 0 {
         tracing::warn!(
@@ -141,46 +148,25 @@ async fn close_store(store: &Store, deadline: tokio::time::Instant) {
     }
 }
 
-/// Sets every gRPC service's health (and the server's, the empty name).
-async fn set_grpc_health(health: &tonic_health::server::HealthReporter, serving: bool) {
-    use tonic_health::ServingStatus;
-    let status = if serving {
-        ServingStatus::Serving
-    } else {
-        ServingStatus::NotServing
-    };
-    for name in std::iter::once("").chain(grpc::service_names()) {
-        health.set_service_status(name, status).await;
-    }
-}
-
-/// Every second: after a failed write, a probe write; the gRPC health follows
-/// whether the store takes writes (`/readyz` probes by itself).
-fn watch_store(
-    store: Store,
-    health: Option<tonic_health::server::HealthReporter>,
-    shutdown: Shutdown,
-) -> tokio::task::JoinHandle<()> {
+/// Every second: the store's readiness (after a failed write, a probe write),
+/// logged when it changes, so that the store recovers and says so with no one
+/// asking. `/readyz` and gRPC health ask by themselves.
+fn watch_store(store: Store, shutdown: Shutdown) -> tokio::task::JoinHandle<()> {
     tokio::spawn(async move {
-        let mut serving = true;
+        let mut ready = true;
         loop {
             tokio::select! {
                 _ = tokio::time::sleep(Duration::from_secs(1)) => {}
                 _ = shutdown.wait() => return,
             }
-            if !store.writable() {
-                let _ = store.probe_write().await;
-            }
-            let now = store.writable();
-            if now != serving {
-                serving = now;
-                if now {
-                    tracing::info!("the store takes writes again");
-                } else {
-                    tracing::error!("the store refuses writes; reporting not ready");
-                }
-                if let Some(h) = &health {
-                    set_grpc_health(h, now).await;
+            let now = store.readiness().await;
+            if now.is_ok() != ready {
+                ready = now.is_ok();
+                match now {
+                    Ok(()) => tracing::info!("the store takes writes again"),
+                    Err(e) => {
+                        tracing::error!(reason = %e, "the store cannot take the writes it must; reporting not ready")
+                    }
                 }
             }
         }
@@ -189,7 +175,7 @@ fn watch_store(
 
 /// Runs the service until SIGTERM or Ctrl-C.
 pub async fn serve(config: ServeConfig) -> Result<(), ServeError> {
-    let store = open_store(&config.db, &config.policy).await?;
+    let store = open_store(&config.db, &config.policy, config.min_free).await?;
     let (shutdown_tx, shutdown) = Shutdown::channel();
     let signals = Signals::new(shutdown);
     let workers = config.workers;
@@ -209,9 +195,8 @@ pub async fn serve(config: ServeConfig) -> Result<(), ServeError> {
     let (http_listener, http_addr) = bind(&config.http).await?;
     let (grpc_listener, grpc_addr) = bind(&config.grpc).await?;
 
-    let (health, health_service) = tonic_health::server::health_reporter();
+    let health_service = grpc::health_service(service.clone());
     let routes = grpc::routes(service.clone());
-    set_grpc_health(&health, true).await;
     // Both reflection versions describe every service, themselves included, so a
     // client of either version sees the whole server.
     fn reflection() -> tonic_reflection::server::Builder<'static> {
@@ -243,11 +228,7 @@ pub async fn serve(config: ServeConfig) -> Result<(), ServeError> {
         )
     });
     let listener = crate::listen::follow(&store, &signals);
-    let watcher = watch_store(
-        store.clone(),
-        Some(health.clone()),
-        signals.shutdown.clone(),
-    );
+    let watcher = watch_store(store.clone(), signals.shutdown.clone());
     let terminated = termination();
     tracing::info!(
         http = %http_addr, grpc = %grpc_addr, db = %config.db, workers,
@@ -290,7 +271,6 @@ pub async fn serve(config: ServeConfig) -> Result<(), ServeError> {
     // closing the store.
     let deadline = tokio::time::Instant::now() + config.shutdown_grace;
     tracing::info!("shutting down: no new work; finishing runs in flight");
-    set_grpc_health(&health, false).await;
     let _ = shutdown_tx.send(true);
     signals.wake.notify_waiters();
 
@@ -342,7 +322,7 @@ pub struct WorkerProcessConfig {
 
 /// `pathlab worker`: workers only, until SIGTERM or Ctrl-C.
 pub async fn work(config: WorkerProcessConfig) -> Result<(), ServeError> {
-    let store = open_store(&config.db, &config.policy).await?;
+    let store = open_store(&config.db, &config.policy, MinFree::Auto).await?;
     let (shutdown_tx, shutdown) = Shutdown::channel();
     let signals = Signals::new(shutdown);
     let owner = process_owner();
@@ -371,7 +351,7 @@ pub async fn work(config: WorkerProcessConfig) -> Result<(), ServeError> {
         signals.clone(),
     );
     let listener = crate::listen::follow(&store, &signals);
-    let watcher = watch_store(store.clone(), None, signals.shutdown.clone());
+    let watcher = watch_store(store.clone(), signals.shutdown.clone());
     let terminated = termination();
     tracing::info!(
         db = %config.db, workers, owner = %owner,

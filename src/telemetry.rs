@@ -40,7 +40,7 @@ pub struct Snapshot {
     pub workers: usize,
     /// This process's failed writes to the store.
     pub store_write_failures: u64,
-    /// Whether this process's last write succeeded.
+    /// Whether no write failed since the last write that added data succeeded.
     pub store_writable: bool,
 }
 
@@ -106,7 +106,7 @@ impl Default for Telemetry {
         let store_writable = Gauge::default();
         registry.register(
             "store_writable",
-            "1 if the last write to the store succeeded, 0 while writes fail",
+            "Whether the store takes writes: 0 from a failed write until a write that adds data (or the probe) succeeds, else 1",
             store_writable.clone(),
         );
         let requests = Family::<RequestLabels, Counter>::default();

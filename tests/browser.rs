@@ -229,6 +229,37 @@ async fn a_user_submits_watches_filters_and_cancels_in_chromium() {
     );
     let seen: Value = serde_json::from_str(stdout.trim()).unwrap();
     eprintln!("seen: {seen}\nscreenshots: {}", shots.display());
+    // The report opens with its pictures: on a 900-pixel screen the paths plot
+    // starts on the first screen, loaded, and every Pareto front sits above the
+    // world's first table; the box plots follow the tables.
+    let first = &seen["first_screen"];
+    let screen = first["screen"].as_f64().unwrap();
+    let table = first["first_table"].as_f64().unwrap();
+    let figures: Vec<(&str, f64)> = first["figures"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| (f[0].as_str().unwrap(), f[1].as_f64().unwrap()))
+        .collect();
+    let at = |caption: &str| {
+        figures
+            .iter()
+            .find(|(c, _)| c.starts_with(caption))
+            .unwrap_or_else(|| panic!("no figure {caption:?} in {figures:?}"))
+            .1
+    };
+    assert!(
+        at("paths") < screen,
+        "paths plot below the first screen: {first}"
+    );
+    for planner in ["astar", "fringe"] {
+        let pareto = at(&format!("{planner}: Pareto front"));
+        assert!(
+            pareto < table,
+            "{planner}'s Pareto front below the tables: {first}"
+        );
+    }
+    assert!(at("length per planner") > table, "{first}");
     // The form's experiment: 1 world x 2 planners x 2 runs, all done, and the bar full.
     assert_eq!(seen["progress"], json!(["4", "4"]));
     assert_eq!(seen["count"], "4/4");
@@ -299,5 +330,5 @@ async fn a_user_submits_watches_filters_and_cancels_in_chromium() {
                 .is_some_and(|x| x == "png")
         })
         .count();
-    assert_eq!(pngs, 7, "screenshots in {}", shots.display());
+    assert_eq!(pngs, 8, "screenshots in {}", shots.display());
 }

@@ -252,16 +252,31 @@ async fn a_full_disk_pauses_the_queue_and_freeing_space_resumes_it() {
         );
         tokio::time::sleep(Duration::from_millis(100)).await;
     }
+    // Not ready from the free-space minimum first; the workers go on storing
+    // the runs they hold until the disk itself refuses one.
+    let metrics = loop {
+        let metrics = c
+            .get(server.url("/metrics"))
+            .send()
+            .await
+            .unwrap()
+            .text()
+            .await
+            .unwrap();
+        if metrics.contains("pathlab_store_writable 0") {
+            break metrics;
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(120),
+            "writes never failed: {metrics}"
+        );
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    };
+    assert!(
+        !metrics.contains("pathlab_store_write_failures_total 0\n"),
+        "{metrics}"
+    );
     let stalled = progress(&c, &server, &id).await;
-    let metrics = c
-        .get(server.url("/metrics"))
-        .send()
-        .await
-        .unwrap()
-        .text()
-        .await
-        .unwrap();
-    assert!(metrics.contains("pathlab_store_writable 0"), "{metrics}");
     tokio::time::sleep(Duration::from_secs(2)).await;
     // Free space: grow the filesystem (tmpfs resizes in place).
     let grown = std::process::Command::new("mount")
@@ -353,7 +368,7 @@ async fn readiness_follows_writes_that_wrote_not_empty_commits() {
             .unwrap();
         assert_eq!(
             r.status(),
-            500,
+            507,
             "submission {i}: {}",
             r.text().await.unwrap()
         );
@@ -379,6 +394,149 @@ async fn readiness_follows_writes_that_wrote_not_empty_commits() {
         .await
         .unwrap();
     assert_eq!(r.status(), 202);
+    drop(server);
+}
+
+/// Readiness over HTTP and gRPC health, asked together: (HTTP status, gRPC
+/// serving status).
+async fn readiness(c: &reqwest::Client, s: &Server) -> (u16, i32) {
+    use tonic_health::pb::health_client::HealthClient;
+    use tonic_health::pb::HealthCheckRequest;
+    let http = c
+        .get(s.url("/readyz"))
+        .send()
+        .await
+        .unwrap()
+        .status()
+        .as_u16();
+    let channel = tonic::transport::Channel::from_shared(s.grpc.clone())
+        .unwrap()
+        .connect()
+        .await
+        .unwrap();
+    let grpc = HealthClient::new(channel)
+        .check(HealthCheckRequest {
+            service: "pathlab.v1.Experiments".into(),
+        })
+        .await
+        .unwrap()
+        .into_inner()
+        .status;
+    (http, grpc)
+}
+
+/// The operator's case from the issue: SQLite on a 3 MB filesystem, six of
+/// the paper's 180-run experiments submitted at once. While the disk is full
+/// (under its free-space minimum, then writes failing), every sample of
+/// `/readyz` is 503 and gRPC health NOT_SERVING, and a new experiment is
+/// refused 507 with the free space named; once the filesystem grows, the same
+/// process is ready again and every accepted run is stored, none failed.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_full_disk_is_not_ready_until_space_returns() {
+    use tonic_health::pb::health_check_response::ServingStatus;
+    let Some(mount) = Mount::tmpfs("full-disk-ready") else {
+        return;
+    };
+    let mnt = mount.0.clone();
+    let db = mnt.join("pathlab.db").display().to_string();
+    let c = reqwest::Client::new();
+    let server = Server::start(&db, &["--workers", "2"]);
+    let pid = server.pid();
+    assert_eq!(
+        readiness(&c, &server).await,
+        (200, ServingStatus::Serving as i32)
+    );
+    let paper = |seed: u64| {
+        json!({"worlds": ["easy", "medium", "hard"], "planners": ["psofs", "psoa", "psod"],
+               "runs": 20, "seed": seed})
+    };
+    let mut accepted = Vec::new();
+    for seed in 1..=6 {
+        let r = c
+            .post(server.url("/v1/experiments"))
+            .json(&paper(seed))
+            .send()
+            .await
+            .unwrap();
+        match r.status().as_u16() {
+            202 => accepted.push(
+                r.json::<Value>().await.unwrap()["id"]
+                    .as_str()
+                    .unwrap()
+                    .to_string(),
+            ),
+            507 => break,
+            s => panic!("submission {seed}: {s} {}", r.text().await.unwrap()),
+        }
+    }
+    assert!(!accepted.is_empty());
+    // The runs fill the 3 MB.
+    let start = std::time::Instant::now();
+    while readiness(&c, &server).await.0 != 503 {
+        assert!(start.elapsed() < Duration::from_secs(300), "never full");
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    }
+    // Full: every sample not ready, by both transports, for 5 s.
+    let mut samples = 0;
+    let sampling = std::time::Instant::now();
+    while sampling.elapsed() < Duration::from_secs(5) {
+        assert_eq!(
+            readiness(&c, &server).await,
+            (503, ServingStatus::NotServing as i32),
+            "sample {samples} while full"
+        );
+        samples += 1;
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    }
+    let r = c
+        .post(server.url("/v1/experiments"))
+        .json(&paper(7))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), 507);
+    let refused: Value = r.json().await.unwrap();
+    assert_eq!(refused["error"]["code"], "insufficient_storage");
+    let message = refused["error"]["message"].as_str().unwrap();
+    assert!(
+        message.contains("bytes free") && message.contains("--min-free-disk"),
+        "{message}"
+    );
+    let why = c.get(server.url("/readyz")).send().await.unwrap();
+    let why: Value = why.json().await.unwrap();
+    eprintln!(
+        "full after {:.1} s: {samples} samples all not ready; /readyz says {}",
+        start.elapsed().as_secs_f64(),
+        why["error"]["message"]
+    );
+    // Space again: ready with no restart, and every accepted run stored.
+    let grown = std::process::Command::new("mount")
+        .args(["-o", "remount,size=256m"])
+        .arg(&mnt)
+        .status()
+        .unwrap();
+    assert!(grown.success());
+    let again = std::time::Instant::now();
+    while readiness(&c, &server).await != (200, ServingStatus::Serving as i32) {
+        assert!(
+            again.elapsed() < Duration::from_secs(30),
+            "never ready again"
+        );
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    }
+    for id in &accepted {
+        let v = wait_done(&c, &server, id, 180).await;
+        assert_eq!(v["status"], "done", "{v}");
+        assert_eq!(
+            v["progress"],
+            json!({"planned": 180, "done": 180, "failed": 0})
+        );
+    }
+    assert_eq!(server.pid(), pid);
+    eprintln!(
+        "{} experiments of 180 runs, all stored once space returned",
+        accepted.len()
+    );
     drop(server);
 }
 

@@ -608,6 +608,28 @@ async fn health_and_both_reflection_versions_describe_every_service() {
             .into_inner();
         assert_eq!(r.status, ServingStatus::Serving as i32, "{service:?}");
     }
+    let unknown = health
+        .check(HealthCheckRequest {
+            service: "pathlab.v1.Teleport".into(),
+        })
+        .await
+        .unwrap_err();
+    assert_eq!(unknown.code(), Code::NotFound);
+    assert!(
+        unknown.message().contains("pathlab.v1.Teleport"),
+        "{unknown:?}"
+    );
+    // Watch: the status now, at once.
+    let mut watch = health
+        .watch(HealthCheckRequest {
+            service: "pathlab.v1.Planning".into(),
+        })
+        .await
+        .unwrap()
+        .into_inner();
+    let first = watch.next().await.unwrap().unwrap();
+    assert_eq!(first.status, ServingStatus::Serving as i32);
+    drop(watch);
 
     let expected = [
         "grpc.health.v1.Health",

@@ -521,25 +521,6 @@ async fn bad_requests_get_clear_errors_and_change_nothing_on(db: &str) {
             .unwrap(),
     )
     .await;
-    let snapshot = |c: reqwest::Client, s: String| async move {
-        let w: Value = c
-            .get(format!("{s}/v1/worlds"))
-            .send()
-            .await
-            .unwrap()
-            .json()
-            .await
-            .unwrap();
-        let e: Value = c
-            .get(format!("{s}/v1/experiments"))
-            .send()
-            .await
-            .unwrap()
-            .json()
-            .await
-            .unwrap();
-        (w, e)
-    };
     let before = snapshot(c.clone(), server.http.clone()).await;
 
     let exp = |body: &str| bad("POST", "/v1/experiments", body, 422, "");
@@ -823,11 +804,13 @@ async fn bad_requests_get_clear_errors_and_change_nothing_on(db: &str) {
             }
             match rb.body(case.body.clone()).send().await {
                 Ok(r) => break r,
-                // An oversized body: the server reads up to its limit, answers
-                // 413 and closes, and a client still writing the rest may see
-                // its pipe break before it reads the answer (a race on the
-                // socket, not the server's error: curl, tried three times,
-                // reads the 413 each time). Sent again, it gets through.
+                // An oversized body sent without `Expect: 100-continue`: the
+                // server answers 413 from its length at once and closes, and a
+                // client still writing may see its pipe break before it reads
+                // the answer (a race on the socket, not the server's error; a
+                // client that asks first never writes, see
+                // bodies_declared_over_the_limit_are_refused_before_they_are_read).
+                // Sent again, it gets through.
                 Err(e) if case.status == 413 && attempts < 10 => {
                     attempts += 1;
                     eprintln!("{what}: {e}; sending again");
@@ -858,6 +841,123 @@ async fn bad_requests_get_clear_errors_and_change_nothing_on(db: &str) {
         .await
         .unwrap();
     assert_eq!(r.status(), StatusCode::OK);
+}
+
+/// What is stored: the worlds and experiments lists.
+async fn snapshot(c: reqwest::Client, s: String) -> (Value, Value) {
+    let w: Value = c
+        .get(format!("{s}/v1/worlds"))
+        .send()
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap();
+    let e: Value = c
+        .get(format!("{s}/v1/experiments"))
+        .send()
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap();
+    (w, e)
+}
+
+/// Writes `head` on a fresh connection to `server`, then `body` (from another
+/// thread, its errors ignored: the server may close while it writes), and
+/// reads until the server closes or `until` is in what it sent.
+fn raw_exchange(server: &Server, head: &str, body: Vec<u8>, until: &str) -> String {
+    use std::io::{Read, Write};
+    let addr = server.http.trim_start_matches("http://").to_string();
+    let mut stream = std::net::TcpStream::connect(&addr).unwrap();
+    stream
+        .set_read_timeout(Some(std::time::Duration::from_secs(20)))
+        .unwrap();
+    stream.write_all(head.as_bytes()).unwrap();
+    let mut writer = stream.try_clone().unwrap();
+    let sender = std::thread::spawn(move || {
+        for chunk in body.chunks(64 * 1024) {
+            if writer.write_all(chunk).is_err() {
+                return;
+            }
+        }
+    });
+    let mut seen = Vec::new();
+    let mut buf = [0u8; 8192];
+    loop {
+        match stream.read(&mut buf) {
+            Ok(0) | Err(_) => break,
+            Ok(n) => seen.extend_from_slice(&buf[..n]),
+        }
+        if String::from_utf8_lossy(&seen).contains(until) {
+            break;
+        }
+    }
+    let _ = stream.shutdown(std::net::Shutdown::Both);
+    let _ = sender.join();
+    String::from_utf8_lossy(&seen).into_owned()
+}
+
+/// A body declared over the limit is answered 413 before it is read: a client
+/// that asks `Expect: 100-continue` gets the 413 and no `100 Continue`, so it
+/// never sends the body; a map upload's larger limit still lets one through
+/// to `100 Continue`; a chunked body (no length) over the limit is cut off as
+/// it streams, with the same 413. Nothing is stored.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn bodies_declared_over_the_limit_are_refused_before_they_are_read() {
+    let server = Server::start("sqlite::memory:", &[]);
+    let c = reqwest::Client::new();
+    let before = snapshot(c.clone(), server.http.clone()).await;
+    let three_mib = 3 * 1024 * 1024;
+    let expect = |path: &str| {
+        format!(
+            "POST {path} HTTP/1.1\r\nHost: pathlab\r\nContent-Type: application/json\r\n\
+             Content-Length: {three_mib}\r\nExpect: 100-continue\r\n\r\n"
+        )
+    };
+    for path in ["/v1/experiments", "/v1/worlds", "/v1/plan"] {
+        // No body sent: the client waits for 100 Continue as curl does.
+        let answer = raw_exchange(&server, &expect(path), Vec::new(), "\"}}");
+        assert!(
+            answer.starts_with("HTTP/1.1 413"),
+            "{path}: {}",
+            &answer[..answer.len().min(300)]
+        );
+        assert!(!answer.contains("100 Continue"), "{path}: {answer}");
+        assert!(
+            answer.contains("Content-Length 3145728")
+                && answer.contains("limit of 2097152 bytes")
+                && answer.contains("\"too_large\""),
+            "{path}: {answer}"
+        );
+        assert!(
+            answer.to_ascii_lowercase().contains("connection: close"),
+            "{answer}"
+        );
+    }
+    // Under the map limit (80 MiB): the server asks for the body.
+    let answer = raw_exchange(&server, &expect("/v1/maps"), Vec::new(), "100 Continue\r\n");
+    assert!(answer.starts_with("HTTP/1.1 100 Continue"), "{answer}");
+    // No length: read up to the limit, then the same 413.
+    let mut chunked = Vec::new();
+    let chunk = vec![b' '; 64 * 1024];
+    for _ in 0..48 {
+        chunked.extend_from_slice(format!("{:x}\r\n", chunk.len()).as_bytes());
+        chunked.extend_from_slice(&chunk);
+        chunked.extend_from_slice(b"\r\n");
+    }
+    chunked.extend_from_slice(b"0\r\n\r\n");
+    let answer = raw_exchange(
+        &server,
+        "POST /v1/experiments HTTP/1.1\r\nHost: pathlab\r\nContent-Type: application/json\r\n\
+         Transfer-Encoding: chunked\r\n\r\n",
+        chunked,
+        "\"}}",
+    );
+    assert!(answer.starts_with("HTTP/1.1 413"), "{answer}");
+    assert!(answer.contains("limit of 2097152 bytes"), "{answer}");
+    assert_eq!(snapshot(c.clone(), server.http.clone()).await, before);
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]

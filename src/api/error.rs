@@ -23,7 +23,10 @@ pub enum ErrorKind {
     Invalid,
     /// The queue (or the synchronous planner) cannot take more work now.
     QueueFull,
-    /// The server is shutting down.
+    /// The store has no room for new data (its filesystem is under the
+    /// free-space minimum, or the database's disk is full).
+    InsufficientStorage,
+    /// The server is shutting down, or the store is busy.
     Unavailable,
     /// Something failed on the server's side; the message is internal.
     Internal,
@@ -41,13 +44,14 @@ impl ErrorKind {
             ErrorKind::UnsupportedMediaType => "unsupported_media_type",
             ErrorKind::Invalid => "invalid",
             ErrorKind::QueueFull => "queue_full",
+            ErrorKind::InsufficientStorage => "insufficient_storage",
             ErrorKind::Unavailable => "unavailable",
             ErrorKind::Internal => "internal",
         }
     }
 
     /// Every kind, for documentation and tests.
-    pub const ALL: [ErrorKind; 10] = [
+    pub const ALL: [ErrorKind; 11] = [
         ErrorKind::BadRequest,
         ErrorKind::Unauthorized,
         ErrorKind::NotFound,
@@ -56,6 +60,7 @@ impl ErrorKind {
         ErrorKind::UnsupportedMediaType,
         ErrorKind::Invalid,
         ErrorKind::QueueFull,
+        ErrorKind::InsufficientStorage,
         ErrorKind::Unavailable,
         ErrorKind::Internal,
     ];
@@ -130,6 +135,18 @@ impl From<StoreError> for ApiError {
                 "the store is busy (a lock conflict or every connection in use); try again",
             )
             .retry_after(1);
+        }
+        if e.is_full() {
+            tracing::warn!(error = %e, "a request met a store without room");
+            return match e {
+                StoreError::Full { .. } => {
+                    ApiError::new(ErrorKind::InsufficientStorage, e.to_string())
+                }
+                _ => ApiError::new(
+                    ErrorKind::InsufficientStorage,
+                    "the store's disk is full; nothing was stored: free some space and try again",
+                ),
+            };
         }
         ApiError::internal(format!("the store failed: {e}"))
     }

@@ -155,26 +155,14 @@ impl Service {
         &self.signals.telemetry
     }
 
-    /// Whether the store answers and takes writes. After a failed write, a
-    /// probe write decides (it succeeds again once the disk has room or the
-    /// database is back).
+    /// Whether this process can do its work: not shutting down, and the store
+    /// answers, has room and takes writes ([`crate::store::Store::readiness`]).
     pub async fn ready(&self) -> Result<(), ApiError> {
         self.accepting()?;
-        if let Err(e) = self.store.ping().await {
-            return Err(ApiError::new(
-                ErrorKind::Unavailable,
-                format!("the store does not answer ({e}); retrying"),
-            ));
-        }
-        if !self.store.writable() {
-            if let Err(e) = self.store.probe_write().await {
-                return Err(ApiError::new(
-                    ErrorKind::Unavailable,
-                    format!("the store refuses writes ({e}); retrying"),
-                ));
-            }
-        }
-        Ok(())
+        self.store
+            .readiness()
+            .await
+            .map_err(|e| ApiError::new(ErrorKind::Unavailable, format!("not ready: {e}; retrying")))
     }
 }
 

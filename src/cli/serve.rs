@@ -23,6 +23,13 @@ pub(super) struct Args {
     workers: Option<usize>,
     #[command(flatten)]
     queue: QueueArgs,
+    /// SQLite: the free space its filesystem must keep. Under it, new
+    /// experiments, worlds and maps are refused (507) and /readyz and gRPC
+    /// health say not ready, while accepted runs go on being stored. auto:
+    /// the smaller of 64 MiB and 5% of the filesystem. Or a size (64MiB, 1GB,
+    /// 0 to turn it off) or a percentage (10%).
+    #[arg(long, default_value = "auto", value_parser = parse_min_free)]
+    min_free_disk: crate::store::MinFree,
     /// Bearer token required on every mutating request (POST; gRPC
     /// CreateWorld, Submit, Cancel, Plan, Evaluate).
     #[arg(long, env = "PATHLAB_TOKEN", hide_env_values = true)]
@@ -91,6 +98,7 @@ pub(super) fn exec(a: Args) -> Result<(), CliError> {
         workers: a.workers.unwrap_or_else(cores),
         policy,
         token: a.token.filter(|t| !t.is_empty()),
+        min_free: a.min_free_disk,
         limits: crate::api::Limits {
             body_bytes: a.max_body_bytes,
             map_body_bytes: a.max_map_bytes,
@@ -107,4 +115,8 @@ pub(super) fn exec(a: Args) -> Result<(), CliError> {
         shutdown_grace,
     };
     super::run_server(crate::server::serve(config))
+}
+
+fn parse_min_free(s: &str) -> Result<crate::store::MinFree, String> {
+    s.parse()
 }

@@ -1,7 +1,7 @@
 //! Experiments: the stored spec and worlds, the run counters and times, their
 //! pages newest first, and cancellation.
 
-use super::tx::retry_conflicts;
+use super::tx::{retry_conflicts, WriteKind};
 use super::{parse_json, Backend, Result, Store, StoreError, PROGRESS_CHANNEL, QUEUE_CHANNEL};
 use crate::job::{stored, ExperimentSpec, Status};
 use pathlab_core::world::World;
@@ -98,6 +98,7 @@ impl Store {
         new: &NewExperiment,
         max_queued: u64,
     ) -> Result<std::result::Result<(), u64>> {
+        self.room_for_new_data()?;
         let id = new.id.as_str();
         let spec_json = stored::encode(&new.spec);
         let worlds_json = serde_json::to_string(&new.worlds).expect("worlds serialise");
@@ -115,7 +116,7 @@ impl Store {
             .collect();
         let priority = i64::from(new.spec.priority);
         retry_conflicts(|| {
-            self.write(async |conn| {
+            self.write(WriteKind::Adds, async |conn| {
                 if self.backend == Backend::Postgres {
                     // Submissions one at a time, so that the queue check and the
                     // insert see the same queue (claims only shorten it).
@@ -231,7 +232,7 @@ impl Store {
         // A final experiment has no unfinished runs, so the runs update above
         // changed nothing then, and committing it is harmless.
         retry_conflicts(|| {
-            self.write(async |conn| {
+            self.write(WriteKind::InPlace, async |conn| {
                 // Runs before their experiment, the order every writer locks them in.
                 sqlx::query(
                     "UPDATE runs SET state = 'cancelled', lease_owner = NULL, lease_expires = NULL

@@ -1,7 +1,7 @@
 //! Occupancy maps: metadata as JSON and cells as a blob, under the map's name,
 //! immutable once stored.
 
-use super::tx::retry_conflicts;
+use super::tx::{retry_conflicts, WriteKind};
 use super::{parse_json, Insert, Result, Store, StoreError};
 use pathlab_core::occupancy::{MapInfo, OccupancyMap};
 use sqlx::Row;
@@ -18,9 +18,10 @@ pub struct MapEntry {
 impl Store {
     /// Stores a map under its name unless that name is taken by a different map.
     pub async fn insert_map(&self, map: &OccupancyMap) -> Result<Insert> {
+        self.room_for_new_data()?;
         let meta = serde_json::to_string(&map.info()).expect("map info serialises");
         let cells: Vec<u8> = map.data.iter().map(|&v| v as u8).collect();
-        retry_conflicts(|| self.write(async |conn| {
+        retry_conflicts(|| self.write(WriteKind::Adds, async |conn| {
             let existing = sqlx::query("SELECT meta_json, cells FROM maps WHERE id = $1")
                 .bind(&map.name)
                 .fetch_optional(&mut *conn)

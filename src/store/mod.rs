@@ -42,6 +42,7 @@
 //! With SQLite, one process owns the file: the store holds an exclusive `flock`
 //! on it and a second process is refused at start.
 
+mod disk;
 mod experiments;
 mod health;
 mod maps;
@@ -50,7 +51,9 @@ mod runs;
 mod tx;
 mod worlds;
 
+pub use disk::{FreeSpace, MinFree};
 pub use experiments::{CancelOutcome, ExperimentFilter, ExperimentRow, NewExperiment};
+pub use health::NotReady;
 pub use maps::MapEntry;
 pub use queue::{Claim, LeasePolicy, Released, Retry};
 pub use runs::{FailedRun, RunFilter, RunState, StoredRun};
@@ -88,6 +91,20 @@ pub enum StoreError {
         /// Why.
         source: std::io::Error,
     },
+    /// The SQLite store's filesystem has less free space than it must keep:
+    /// new data is refused before SQLite's own writes fail.
+    #[error(
+        "the store's filesystem ({dir}) has {free} bytes free, under the {min_free} it must \
+         keep (--min-free-disk); nothing was stored: free some space and try again"
+    )]
+    Full {
+        /// The database file's directory.
+        dir: String,
+        /// Bytes free.
+        free: u64,
+        /// Bytes to keep free.
+        min_free: u64,
+    },
     /// Another process has the database file open.
     #[error(
         "{path} is in use by another pathlab process; one process serves a SQLite file \
@@ -111,6 +128,22 @@ impl StoreError {
         match self {
             StoreError::Db(sqlx::Error::PoolTimedOut) => true,
             StoreError::Db(e) => health::is_conflict(e),
+            _ => false,
+        }
+    }
+}
+
+impl StoreError {
+    /// Whether the store is out of space: under its free-space minimum, or the
+    /// database said its disk is full (SQLite's `SQLITE_FULL`, PostgreSQL's
+    /// `disk_full`, 53100).
+    pub fn is_full(&self) -> bool {
+        match self {
+            StoreError::Full { .. } => true,
+            StoreError::Db(e) => e
+                .as_database_error()
+                .and_then(|d| d.code())
+                .is_some_and(|code| code == "13" || code == "53100"),
             _ => false,
         }
     }
@@ -153,6 +186,8 @@ pub struct Store {
     /// The PostgreSQL URL, for listeners (None on SQLite).
     url: Option<String>,
     health: Arc<WriteHealth>,
+    /// A SQLite file store's filesystem and the space it must keep free.
+    room: Option<Arc<disk::Room>>,
     /// The SQLite file, held with an exclusive advisory lock (`flock`) for the
     /// store's life: one process per SQLite file, because this process's workers
     /// are the only ones that return its dead runs to the queue.
@@ -193,6 +228,7 @@ impl Store {
                 backend: Backend::Postgres,
                 url: Some(db.to_string()),
                 health,
+                room: None,
                 _owner: None,
             });
         }
@@ -200,8 +236,8 @@ impl Store {
             return Err(StoreError::BadUrl(db.to_string()));
         }
         let memory = db == "sqlite::memory:" || db == ":memory:";
-        let (url, owner) = if memory {
-            ("sqlite::memory:".to_string(), None)
+        let (url, owner, room) = if memory {
+            ("sqlite::memory:".to_string(), None, None)
         } else {
             let path = if db.starts_with("sqlite:") {
                 sqlx::sqlite::SqliteConnectOptions::from_str(db)?
@@ -214,9 +250,17 @@ impl Store {
                 return Err(StoreError::BadUrl(db.to_string()));
             }
             let file = lock_file(&path)?;
+            let dir = match path.parent() {
+                Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+                _ => std::path::PathBuf::from("."),
+            };
             (
                 format!("sqlite://{}?mode=rwc", sqlite_url_path(&path)),
                 Some(Arc::new(file)),
+                Some(Arc::new(disk::Room {
+                    dir,
+                    min_free: MinFree::Auto,
+                })),
             )
         };
         let options = AnyPoolOptions::new().after_connect(|conn, _| {
@@ -254,6 +298,7 @@ impl Store {
             backend: Backend::Sqlite,
             url: None,
             health,
+            room,
             _owner: owner,
         })
     }

@@ -2,7 +2,7 @@
 //! the rules): claim, renew, finish, retry, release, and the start-up release of
 //! a dead process's runs.
 
-use super::tx::retry_conflicts;
+use super::tx::{retry_conflicts, WriteKind};
 use super::{Backend, Result, Store, PROGRESS_CHANNEL};
 use pathlab_core::run::RunRecord;
 use sqlx::any::AnyRow;
@@ -90,7 +90,7 @@ impl Store {
             return Ok(Released::default());
         }
         retry_conflicts(|| {
-            self.write(async |conn| {
+            self.write(WriteKind::InPlace, async |conn| {
                 let last = sqlx::query(
                     "SELECT id, experiment_id, spent, error FROM runs
                  WHERE state = 'running' AND started = 1 AND spent >= $1",
@@ -140,7 +140,7 @@ impl Store {
     /// longer holds the run (cancelled, or claimed again).
     pub async fn start(&self, claim: &Claim) -> Result<bool> {
         retry_conflicts(|| {
-            self.write(async |conn| {
+            self.write(WriteKind::InPlace, async |conn| {
                 Ok(sqlx::query(
                     "UPDATE runs SET started = 1, spent = spent + 1
                  WHERE id = $1 AND state = 'running' AND attempts = $2 AND started = 0",
@@ -163,7 +163,7 @@ impl Store {
         let batch = i64::from(policy.batch.max(1));
         let ttl_ms = policy.ttl.as_millis().min(i64::MAX as u128) as i64;
         retry_conflicts(|| {
-            self.write(async |conn| {
+            self.write(WriteKind::Adds, async |conn| {
                 // Lost leases first: their runs have waited longest.
                 let mut runs = self.take_expired(conn, batch, policy.max_attempts).await?;
                 if runs.is_empty() {
@@ -349,7 +349,7 @@ impl Store {
     /// Extends the lease of every run `owner` holds; returns how many it holds.
     pub async fn renew(&self, owner: &str, ttl: Duration) -> Result<u64> {
         let ttl_ms = ttl.as_millis().min(i64::MAX as u128) as i64;
-        retry_conflicts(|| self.write(async |conn| {
+        retry_conflicts(|| self.write(WriteKind::InPlace, async |conn| {
             Ok(sqlx::query(&format!(
                 "UPDATE runs SET lease_expires = {} + $1 WHERE lease_owner = $2 AND state = 'running'",
                 self.now_ms()
@@ -386,7 +386,7 @@ impl Store {
             Err(e) => ("failed", None, None, None, Some(e.as_str())),
         };
         retry_conflicts(|| {
-            self.write(async |conn| {
+            self.write(WriteKind::Adds, async |conn| {
                 let updated = sqlx::query(&format!(
                     "UPDATE runs SET state = $1, outcome = $2, record_json = $3,
                      trajectory_json = $4, error = $5, finished_at = {},
@@ -419,7 +419,7 @@ impl Store {
     /// `max_attempts`.
     pub async fn retry(&self, claim: &Claim, error: &str, max_attempts: u32) -> Result<Retry> {
         retry_conflicts(|| {
-            self.write(async |conn| {
+            self.write(WriteKind::InPlace, async |conn| {
                 let spent: Option<i64> = sqlx::query_scalar(
                     "SELECT spent FROM runs WHERE id = $1 AND state = 'running' AND attempts = $2",
                 )
@@ -458,7 +458,7 @@ impl Store {
             return Ok(());
         }
         retry_conflicts(|| {
-            self.write(async |conn| {
+            self.write(WriteKind::InPlace, async |conn| {
                 for c in claims {
                     sqlx::query(
                         "UPDATE runs SET state = 'pending', attempts = attempts - 1,

@@ -1,8 +1,10 @@
 //! Transactions: every write runs in one, through [`Store::write`], which begins
 //! it (`BEGIN IMMEDIATE` on SQLite), commits if the body succeeded and rolls back
 //! otherwise, and closes a connection whose transaction cannot be ended. Only a
-//! commit that wrote something counts as proof that the store takes writes: an
-//! empty one (an idle claim, a renewal of no lease) commits even on a full disk.
+//! commit of a write that adds data ([`WriteKind::Adds`]) and wrote something
+//! counts as proof that the store takes writes: an empty one (an idle claim, a
+//! renewal of no lease) and an update in place (a renewal, a cancel) commit
+//! even on a full disk.
 //!
 //! A transaction PostgreSQL aborts for a deadlock or a serialization failure
 //! left nothing behind, so the store's public writes run it again
@@ -39,17 +41,31 @@ where
     }
 }
 
+/// What a write does to the store's size.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum WriteKind {
+    /// Adds data (an experiment, a world, a map, a claim, a run's result, the
+    /// probe's row): needs new space, so its success says the store can take
+    /// the writes the service needs.
+    Adds,
+    /// Changes rows in place (a renewal, a start, a cancel, a release): fits
+    /// in pages the store has, so it proves nothing about room.
+    InPlace,
+}
+
 impl Store {
     /// Runs `body` in one write transaction: committed if it returns Ok, rolled
     /// back if it returns an error; either way the connection goes back to the
-    /// pool with no transaction open, and a failure counts against write health.
+    /// pool with no transaction open, and a failure counts against write health
+    /// (which only a committed write of `kind` [`WriteKind::Adds`] restores).
     pub(super) async fn write<T>(
         &self,
+        kind: WriteKind,
         body: impl AsyncFnOnce(&mut AnyConnection) -> Result<T>,
     ) -> Result<T> {
         let (mut conn, before) = self.begin().await?;
         let r = body(&mut conn).await;
-        self.end(conn, before, r).await
+        self.end(conn, before, r, kind).await
     }
 
     /// A mark of what the connection has written so far: SQLite's
@@ -107,12 +123,13 @@ impl Store {
 
     /// Commits if `result` is Ok, rolls back otherwise; a transaction that
     /// cannot be ended is closed with its connection. A commit restores write
-    /// health only if the transaction wrote.
+    /// health only if the transaction added data and wrote.
     async fn end<T>(
         &self,
         mut conn: PoolConnection<Any>,
         before: i64,
         result: Result<T>,
+        kind: WriteKind,
     ) -> Result<T> {
         let result = match result {
             Ok(value) => match self.wrote(&mut conn, before).await {
@@ -124,7 +141,7 @@ impl Store {
         match result {
             Ok((value, wrote)) => match sqlx::query("COMMIT").execute(&mut *conn).await {
                 Ok(_) => {
-                    if wrote {
+                    if wrote && kind == WriteKind::Adds {
                         self.write_succeeded();
                     }
                     Ok(value)

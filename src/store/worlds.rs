@@ -1,6 +1,6 @@
 //! Worlds: stored as JSON under their id (= name), immutable once stored.
 
-use super::tx::retry_conflicts;
+use super::tx::{retry_conflicts, WriteKind};
 use super::{parse_json, Insert, Result, Store};
 use pathlab_core::world::World;
 use sqlx::Row;
@@ -8,10 +8,11 @@ use sqlx::Row;
 impl Store {
     /// Stores a world under its name (its id) unless that id is taken.
     pub async fn insert_world(&self, world: &World) -> Result<Insert> {
+        self.room_for_new_data()?;
         let id = world.name.as_str();
         let json = serde_json::to_string(world).expect("worlds serialise");
         retry_conflicts(|| {
-            self.write(async |conn| {
+            self.write(WriteKind::Adds, async |conn| {
                 let existing: Option<String> =
                     sqlx::query_scalar("SELECT world_json FROM worlds WHERE id = $1")
                         .bind(id)

@@ -107,6 +107,26 @@ try:
     seen["count"] = driver.find_element(By.CSS_SELECTOR, "[data-watch] .count").text
     shot("done")
 
+    # 2b. What the first screen of a laptop (1400 x 900) shows of the report:
+    # where the first world's figures and its first table sit on the page, and
+    # whether the paths plot (lazy) was loaded without scrolling.
+    driver.set_window_size(1400, 900)
+    driver.execute_script("window.scrollTo(0, 0)")
+    wait.until(lambda d: d.execute_script(
+        "const i = document.querySelector('section.world figure img');"
+        "return i !== null && i.complete && i.naturalWidth > 0;"))
+    seen["first_screen"] = driver.execute_script("""
+        const top = e => e.getBoundingClientRect().top + window.scrollY;
+        const world = document.querySelector('section.world');
+        return {
+            screen: window.innerHeight,
+            figures: [...world.querySelectorAll('figure')].map(f => [
+                f.querySelector('figcaption').textContent, top(f)]),
+            first_table: top(world.querySelector('table')),
+        };""")
+    shot("first-screen")
+    driver.set_window_size(1400, 2400)
+
     # 3. The run table and its filter.
     count = driver.find_element(By.ID, "run-count")
     wait.until(lambda d: count.text != "")

@@ -12,12 +12,14 @@
 mod convert;
 mod drive;
 mod experiments;
+mod health;
 mod maps;
 mod planning;
 mod worlds;
 
 pub use convert::{planner_stats_in, run_in, run_out, world_out};
 pub use drive::observation_out;
+pub use health::{health_service, Readiness};
 
 use crate::api::error::new_request_id;
 use crate::api::{ApiError, ErrorKind, Service};
@@ -49,7 +51,9 @@ impl From<ApiError> for Status {
             ErrorKind::Unauthorized => tonic::Code::Unauthenticated,
             ErrorKind::NotFound => tonic::Code::NotFound,
             ErrorKind::Conflict => tonic::Code::FailedPrecondition,
-            ErrorKind::TooLarge | ErrorKind::QueueFull => tonic::Code::ResourceExhausted,
+            ErrorKind::TooLarge | ErrorKind::QueueFull | ErrorKind::InsufficientStorage => {
+                tonic::Code::ResourceExhausted
+            }
             ErrorKind::Unavailable => tonic::Code::Unavailable,
             ErrorKind::Internal => tonic::Code::Internal,
         };

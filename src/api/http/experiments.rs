@@ -49,6 +49,7 @@ pub struct Submitted {
 #[utoipa::path(post, path = "/v1/experiments", tag = "experiments",
     request_body(content = ExperimentSpec, content_type = "application/json"),
     responses((status = 202, description = "Stored with all its runs queued; Location names it", body = Submitted),
+        (status = 507, description = "No room in the store: its filesystem is under --min-free-disk, or its disk is full; nothing stored", body = ErrorBody),
         (status = 400, description = "Malformed JSON", body = ErrorBody), (status = 413, description = "Body over the limit", body = ErrorBody),
         (status = 415, description = "Not JSON", body = ErrorBody),
         (status = 422, description = "Invalid job: unknown world, too many runs in all, parameters that conflict (e.g. sim.range_min >= sim.range_max)", body = ErrorBody), (status = 429, description = "Queue full", body = ErrorBody)),

@@ -19,6 +19,11 @@ use pathlab_core::schema::PointSchema;
 use pathlab_core::search::Algorithm;
 use serde::Deserialize;
 
+/// The route of map uploads below, whose body limit is the map limit (the
+/// routes stay literals, which the OpenAPI test reads; a map under the map
+/// limit getting `100 Continue` is tested).
+pub(super) const UPLOAD_ROUTE: &str = "/v1/maps";
+
 pub(super) fn router(map_body_bytes: usize) -> Router<Service> {
     Router::new()
         .route(
@@ -65,6 +70,7 @@ pub(super) struct MapUpload {
         content((OccupancyMap = "application/json"), (MapUpload = "multipart/form-data"))),
     params(MapUploadQuery),
     responses((status = 201, description = "Stored; Location names it", body = MapSummary),
+        (status = 507, description = "No room in the store: its filesystem is under --min-free-disk, or its disk is full; nothing stored", body = ErrorBody),
         (status = 200, description = "The same map was already stored", body = MapSummary),
         (status = 400, description = "Malformed JSON, multipart body or query", body = ErrorBody), (status = 409, description = "A different map has that name", body = ErrorBody),
         (status = 413, description = "Body over the map limit", body = ErrorBody), (status = 415, description = "Neither JSON nor multipart", body = ErrorBody),

@@ -52,6 +52,10 @@ pub fn router(service: Service) -> Router {
         .fallback(no_route)
         .method_not_allowed_fallback(no_method)
         .layer(middleware::from_fn_with_state(service.clone(), guard))
+        .layer(middleware::from_fn_with_state(
+            service.clone(),
+            refuse_declared_oversize,
+        ))
         .layer(middleware::from_fn_with_state(service.clone(), count))
         .layer(DefaultBodyLimit::max(limit))
         .layer(middleware::from_fn(error::request_id))
@@ -90,6 +94,47 @@ async fn guard(State(service): State<Service>, request: Request, next: Next) -> 
         }
     }
     next.run(request).await
+}
+
+/// A body whose `Content-Length` is over its route's limit is refused at once,
+/// before a byte of it is read: hyper sends `100 Continue` only when a handler
+/// first reads the body, so a client that asked (`Expect: 100-continue`) gets
+/// the 413 instead and never sends it. The connection is closed after the
+/// answer (a client that sent without asking may still be writing). A body
+/// without a length is held to the same limit as it streams in
+/// (`DefaultBodyLimit`).
+async fn refuse_declared_oversize(
+    State(service): State<Service>,
+    request: Request,
+    next: Next,
+) -> Response {
+    let limit = match request.extensions().get::<axum::extract::MatchedPath>() {
+        Some(route) if route.as_str() == maps::UPLOAD_ROUTE => service.limits.map_body_bytes,
+        _ => service.limits.body_bytes,
+    };
+    let declared = request
+        .headers()
+        .get(header::CONTENT_LENGTH)
+        .and_then(|v| v.to_str().ok())
+        .and_then(|v| v.trim().parse::<u64>().ok());
+    match declared {
+        Some(length) if length > limit as u64 => {
+            let mut response = ApiError::new(
+                ErrorKind::TooLarge,
+                format!(
+                    "the request body (Content-Length {length}) is larger than the limit of \
+                     {limit} bytes"
+                ),
+            )
+            .into_response();
+            response.headers_mut().insert(
+                header::CONNECTION,
+                header::HeaderValue::from_static("close"),
+            );
+            response
+        }
+        _ => next.run(request).await,
+    }
 }
 
 /// A request's method as a metrics label: the standard methods by name, any

@@ -31,10 +31,10 @@ pub(super) async fn healthz(_: Query<NoParams>) -> Json<StatusBody> {
 }
 
 #[utoipa::path(get, path = "/readyz", tag = "operations",
-    responses((status = 200, description = "The store answers and the server takes work", body = StatusBody),
+    responses((status = 200, description = "Not shutting down, and the store answers, has room (SQLite: its filesystem keeps --min-free-disk free) and takes writes (no write failed since the last one that added data succeeded, or the probe that adds a row does)", body = StatusBody),
         (status = 400, description = "Unknown query parameter", body = ErrorBody),
         (status = 500, description = "The server failed", body = ErrorBody),
-        (status = 503, description = "Shutting down, or the store does not answer or refuses writes", body = ErrorBody)))]
+        (status = 503, description = "Shutting down, or the store does not answer, has no room or refuses writes (the message says which)", body = ErrorBody)))]
 pub(super) async fn readyz(
     State(service): State<Service>,
     _: Query<NoParams>,

@@ -114,6 +114,7 @@ fn parse_point(text: &str, what: &str) -> ApiResult<Point> {
         content((World = "application/json"), (String = "application/xml"))),
     params(SdfQuery),
     responses((status = 201, description = "Stored; Location names it", body = WorldEntry),
+        (status = 507, description = "No room in the store: its filesystem is under --min-free-disk, or its disk is full; nothing stored", body = ErrorBody),
         (status = 200, description = "The same world was already stored", body = WorldEntry),
         (status = 400, description = "Malformed JSON or query", body = ErrorBody), (status = 409, description = "A different world has that name, or it is a built-in world's", body = ErrorBody),
         (status = 413, description = "Body over the limit", body = ErrorBody), (status = 415, description = "Neither JSON nor XML", body = ErrorBody), (status = 422, description = "Invalid world (start or goal blocked, too many boxes, too large) or SDF, or SDF options with a JSON body", body = ErrorBody)),
