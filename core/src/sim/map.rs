@@ -36,8 +36,14 @@ pub struct KnownMap {
     /// 1 where a cell is at the free clamp (so a miss cannot change it), else 0:
     /// lets the scan fill skip settled free space eight cells at a time.
     settled: Vec<u8>,
-    /// Scratch for the scan polygon's row crossings, reused across scans.
+    /// Scratch reused across scans: the scan polygon's row crossings, its
+    /// vertices and their first rows, the cells beams end in and their
+    /// `settled` flags.
     crossings: Vec<Vec<f64>>,
+    poly: Vec<Point>,
+    first_rows: Vec<i64>,
+    hits: Vec<usize>,
+    saved: Vec<u8>,
     occupied_count: usize,
     hit: f32,
     miss: f32,
@@ -103,6 +109,10 @@ impl KnownMap {
             changes: vec![],
             settled: vec![0; n],
             crossings: vec![],
+            poly: vec![],
+            first_rows: vec![],
+            hits: vec![],
+            saved: vec![],
             occupied_count: 0,
             hit: cfg.log_odds_hit,
             miss: cfg.log_odds_miss,
@@ -218,9 +228,12 @@ impl KnownMap {
         let res = g.resolution();
         let o = g.origin();
         let (w, h) = (g.width() as i64, g.height() as i64);
-        let mut hits: Vec<usize> = Vec::with_capacity(scan.ranges.len());
+        let mut hits = std::mem::take(&mut self.hits);
+        let mut poly = std::mem::take(&mut self.poly);
+        let mut saved = std::mem::take(&mut self.saved);
+        hits.clear();
+        poly.clear();
         // End points in cell units.
-        let mut poly: Vec<Point> = Vec::with_capacity(scan.ranges.len());
         for (i, r) in scan.ranges.iter().enumerate() {
             let d = scan.directions[i];
             let len = match r {
@@ -244,45 +257,58 @@ impl KnownMap {
         hits.dedup();
         // Row crossings of every edge, at cell-centre heights (half-open in y, so a
         // vertex on a row is counted once).
+        // Each vertex's first row at or above it, once (every edge meets two).
+        let mut first_rows = std::mem::take(&mut self.first_rows);
+        first_rows.clear();
+        first_rows.extend(poly.iter().map(|p| ceil_i64(p[1] - 0.5)));
         let (mut row_lo, mut row_hi) = (i64::MAX, i64::MIN);
-        for p in &poly {
-            row_lo = row_lo.min(ceil_i64(p[1] - 0.5));
+        for (p, &first) in poly.iter().zip(&first_rows) {
+            row_lo = row_lo.min(first);
             row_hi = row_hi.max(floor_i64(p[1] - 0.5));
         }
         let row_lo = row_lo.max(0);
         let row_hi = row_hi.min(h - 1);
-        let mut misses: Vec<usize> = Vec::with_capacity(8192);
         if row_lo <= row_hi {
             let rows = (row_hi - row_lo + 1) as usize;
-            if self.crossings.len() < rows {
-                self.crossings.resize(rows, Vec::new());
+            let mut crossings = std::mem::take(&mut self.crossings);
+            if crossings.len() < rows {
+                crossings.resize(rows, Vec::new());
             }
-            self.crossings.iter_mut().take(rows).for_each(Vec::clear);
+            crossings.iter_mut().take(rows).for_each(Vec::clear);
             for k in 0..poly.len() {
-                let (a, b) = (poly[k], poly[(k + 1) % poly.len()]);
+                let next = (k + 1) % poly.len();
+                let (a, b) = (poly[k], poly[next]);
                 if a[1] == b[1] {
                     continue;
                 }
-                let (lo, hi) = if a[1] < b[1] { (a, b) } else { (b, a) };
-                let first = (ceil_i64(lo[1] - 0.5)).max(row_lo);
-                let last = (ceil_i64(hi[1] - 0.5) - 1).min(row_hi);
+                let ((lo, lo_row), (hi, hi_row)) = if a[1] < b[1] {
+                    ((a, first_rows[k]), (b, first_rows[next]))
+                } else {
+                    ((b, first_rows[next]), (a, first_rows[k]))
+                };
+                let first = lo_row.max(row_lo);
+                let last = (hi_row - 1).min(row_hi);
                 let slope = (hi[0] - lo[0]) / (hi[1] - lo[1]);
                 for row in first..=last {
                     let yc = row as f64 + 0.5;
-                    self.crossings[(row - row_lo) as usize].push(lo[0] + (yc - lo[1]) * slope);
+                    crossings[(row - row_lo) as usize].push(lo[0] + (yc - lo[1]) * slope);
                 }
             }
             // The spans of a simple polygon do not overlap, so each cell is met
-            // once. Hit cells get no miss: they are marked settled for the fill and
-            // restored after it. Settled cells (at the free clamp; occupied cells are
-            // never settled) cannot change and are skipped, eight at a time.
-            let saved: Vec<u8> = hits.iter().map(|&j| self.settled[j]).collect();
+            // once, and its miss is applied as it is met: in the order the fill
+            // meets cells, as when misses were collected first (an update writes
+            // only its own cell's flag, so the flags ahead read the same). Hit
+            // cells get no miss: they are marked settled for the fill and
+            // restored after it. Settled cells (at the free clamp; occupied cells
+            // are never settled) cannot change and are skipped, eight at a time.
+            saved.clear();
+            saved.extend(hits.iter().map(|&j| self.settled[j]));
             for &j in &hits {
                 self.settled[j] = 1;
             }
-            let settled = &self.settled[..];
             const ALL: u64 = 0x0101_0101_0101_0101;
-            for (ri, xs) in self.crossings.iter_mut().take(rows).enumerate() {
+            let miss = self.miss;
+            for (ri, xs) in crossings.iter_mut().take(rows).enumerate() {
                 xs.sort_unstable_by(f64::total_cmp);
                 let row = row_lo + ri as i64;
                 for pair in xs.chunks_exact(2) {
@@ -291,37 +317,39 @@ impl KnownMap {
                     if c0 > c1 {
                         continue;
                     }
-                    let start = (row * w + c0) as usize;
-                    let span = &settled[start..=(row * w + c1) as usize];
-                    let mut k = 0;
-                    for chunk in span.chunks_exact(8) {
-                        let word = u64::from_ne_bytes(chunk.try_into().expect("8 bytes"));
+                    let (start, end) = ((row * w + c0) as usize, (row * w + c1) as usize + 1);
+                    let mut j = start;
+                    while j + 8 <= end {
+                        let word =
+                            u64::from_ne_bytes(self.settled[j..j + 8].try_into().expect("8 bytes"));
                         if word != ALL {
-                            for (b, &flag) in chunk.iter().enumerate() {
-                                if flag == 0 {
-                                    misses.push(start + k + b);
+                            for b in j..j + 8 {
+                                if self.settled[b] == 0 {
+                                    self.update_cell(b, miss);
                                 }
                             }
                         }
-                        k += 8;
+                        j += 8;
                     }
-                    for (b, &flag) in span[k..].iter().enumerate() {
-                        if flag == 0 {
-                            misses.push(start + k + b);
+                    for b in j..end {
+                        if self.settled[b] == 0 {
+                            self.update_cell(b, miss);
                         }
                     }
                 }
             }
+            self.crossings = crossings;
             for (&j, &was) in hits.iter().zip(&saved) {
                 self.settled[j] = was;
             }
         }
-        for j in misses {
-            self.update_cell(j, self.miss);
-        }
-        for j in hits {
+        for &j in &hits {
             self.update_cell(j, self.hit);
         }
+        self.hits = hits;
+        self.poly = poly;
+        self.saved = saved;
+        self.first_rows = first_rows;
         self.changes.len() != before
     }
 
