@@ -511,26 +511,26 @@ fn wave_pass(
         if pot >= here.pot {
             continue;
         }
-        if here.pot >= POT_HIGH {
-            touched_slots[touched_len] = i as u32;
-            touched_len += 1;
-        }
+        touched_slots[touched_len] = i as u32;
+        touched_len += usize::from(here.pot >= POT_HIGH);
         cells[i].pot = pot;
         let (slots, len) = if pot < threshold {
             (&mut *below_slots, &mut below_len)
         } else {
             (&mut *above_slots, &mut above_len)
         };
+        // Whether each neighbour is queued is a coin toss to a branch
+        // predictor, so it is computed, not branched on: the index is written
+        // at the queue's end every time and the length grows only if queued.
+        // (A queue never fills: the border cells are never queued.)
         for (k, neighbour) in [(i - 1, l), (i + 1, r), (i - n, u), (i + n, d)] {
             let cell = &mut cells[k];
-            if neighbour > pot + inv_sqrt2 * f32::from(cell.cost)
-                && !cell.pending
-                && cell.cost < OBSTACLE
-            {
-                cell.pending = true;
-                slots[*len] = k as u32;
-                *len += 1;
-            }
+            let queue = (neighbour > pot + inv_sqrt2 * f32::from(cell.cost))
+                & !cell.pending
+                & (cell.cost < OBSTACLE);
+            cell.pending |= queue;
+            slots[*len] = k as u32;
+            *len += usize::from(queue);
         }
     }
     below.len = below_len;
