@@ -468,8 +468,10 @@ impl NavFn {
 /// above it, the cells reached for the first time in `touched`. The
 /// queues' lengths stay in registers. (Each update reads what the one
 /// before it wrote, so the pass runs at the latency of one update's
-/// arithmetic; written without branches it was slower, not faster: the
-/// predicted branches let the processor run ahead of that chain.)
+/// arithmetic. The queue pushes are branch-free (1.09x on the stacks); a
+/// wholly branch-free pass was slower, and so were a branch-free choice of
+/// the update's form and of the band: those branches are predicted well
+/// enough to let the processor run ahead of the chain.)
 fn wave_pass(
     cells: &mut [Cell],
     n: usize,
