@@ -845,23 +845,10 @@ async fn bad_requests_get_clear_errors_and_change_nothing_on(db: &str) {
 
 /// What is stored: the worlds and experiments lists.
 async fn snapshot(c: reqwest::Client, s: String) -> (Value, Value) {
-    let w: Value = c
-        .get(format!("{s}/v1/worlds"))
-        .send()
-        .await
-        .unwrap()
-        .json()
-        .await
-        .unwrap();
-    let e: Value = c
-        .get(format!("{s}/v1/experiments"))
-        .send()
-        .await
-        .unwrap()
-        .json()
-        .await
-        .unwrap();
-    (w, e)
+    (
+        common::get_json(&c, &format!("{s}/v1/worlds")).await,
+        common::get_json(&c, &format!("{s}/v1/experiments")).await,
+    )
 }
 
 /// Writes `head` on a fresh connection to `server`, then `body` (from another
