@@ -9,6 +9,10 @@ use crate::geometry::{floor_i64, Point};
 use crate::world::World;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::SQRT_2;
+use std::sync::OnceLock;
+
+mod lines;
+pub(crate) use lines::{BlockedLines, Run};
 
 /// A grid cell: column `x`, row `y`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
@@ -113,6 +117,28 @@ pub struct Grid {
     blocked: Vec<bool>,
     origin: Point,
     resolution: f64,
+    lines: LinesCache,
+}
+
+/// The mask as bit lines, built on first use and dropped when a cell changes; no
+/// part of a grid's value (two grids with the same cells are equal either way).
+#[derive(Clone, Default)]
+struct LinesCache(OnceLock<Option<BlockedLines>>);
+
+impl PartialEq for LinesCache {
+    fn eq(&self, _: &LinesCache) -> bool {
+        true
+    }
+}
+
+impl std::fmt::Debug for LinesCache {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(if self.0.get().is_some() {
+            "built"
+        } else {
+            "not built"
+        })
+    }
 }
 
 impl Grid {
@@ -137,6 +163,7 @@ impl Grid {
             blocked,
             origin,
             resolution,
+            lines: LinesCache::default(),
         }
     }
 
@@ -262,7 +289,16 @@ impl Grid {
         let i = self.index(c);
         let changed = self.blocked[i] != blocked;
         self.blocked[i] = blocked;
+        if changed {
+            self.lines.0.take();
+        }
         changed
+    }
+
+    /// The mask as bit lines by rows and columns (built once per state of the
+    /// cells), or `None` for a grid so thin they would outweigh the mask.
+    pub(crate) fn blocked_lines(&self) -> Option<&BlockedLines> {
+        self.lines.0.get_or_init(|| BlockedLines::of(self)).as_ref()
     }
 
     /// The blocked mask, row-major from cell (0, 0): for searches that scan rows.

@@ -291,7 +291,10 @@ fn is_obstacle(v: i8, occupied_threshold: i64, unknown: Unknown) -> bool {
 /// Whether the straight segment between two points crosses only free cells of
 /// `grid`.
 pub(crate) fn visible(grid: &Grid, a: Point, b: Point) -> bool {
-    let free = |i: usize| !grid.is_blocked(grid.cell(i));
+    // The walk passes on-grid indices only: read the mask by index (the cell's
+    // coordinates would cost a division each).
+    let mask = grid.blocked_mask();
+    let free = |i: usize| !mask[i];
     grid.cell_at(a).is_some() && grid.cell_at(b).is_some() && grid.walk(a, b, free)
 }
 

@@ -21,9 +21,10 @@
 //! paths hold every cell. `expanded` counts jump points expanded.
 
 use super::{check_endpoint, key, GridPath, Search, SearchError, NONE};
-use crate::grid::{octile, Cell, Grid};
+use crate::grid::{octile, BlockedLines, Cell, Grid, Run};
+use rustc_hash::FxHashMap as HashMap;
 use std::cmp::Reverse;
-use std::collections::{BinaryHeap, HashMap};
+use std::collections::BinaryHeap;
 
 /// Finds an optimal path with Jump Point Search.
 ///
@@ -43,11 +44,22 @@ use std::collections::{BinaryHeap, HashMap};
 /// assert!(j.expanded < a.expanded / 10); // a few jump points, not hundreds of cells
 /// ```
 pub fn jps(grid: &Grid, start: Cell, goal: Cell) -> Result<Search, SearchError> {
+    search(grid, start, goal, grid.blocked_lines())
+}
+
+/// JPS whose straight runs read `lines` (or the mask cell by cell without).
+fn search(
+    grid: &Grid,
+    start: Cell,
+    goal: Cell,
+    lines: Option<&BlockedLines>,
+) -> Result<Search, SearchError> {
     let s = check_endpoint(grid, "start", start)?;
     let t = check_endpoint(grid, "goal", goal)?;
     // Only jump points get a record, so a map of them (not arrays over the whole
     // grid, which on a 2000 x 2000 map cost more to clear than the search).
-    let mut nodes: HashMap<u32, Record> = HashMap::new();
+    // (Keys are cell indices, so a plain multiplicative hash does.)
+    let mut nodes: HashMap<u32, Record> = HashMap::default();
     nodes.insert(
         s as u32,
         Record {
@@ -60,6 +72,7 @@ pub fn jps(grid: &Grid, start: Cell, goal: Cell) -> Result<Search, SearchError> 
     open.push(Reverse((key(octile(start, goal)), u64::MAX, s as u32)));
     let jumper = Jumper {
         grid,
+        lines,
         w: grid.width() as i64,
         h: grid.height() as i64,
         goal: (goal.x as i64, goal.y as i64),
@@ -128,6 +141,8 @@ struct Record {
 
 struct Jumper<'a> {
     grid: &'a Grid,
+    /// The mask 64 cells a word, for the straight runs (`None`: cell by cell).
+    lines: Option<&'a BlockedLines>,
     w: i64,
     h: i64,
     goal: (i64, i64),
@@ -207,9 +222,29 @@ impl Jumper<'_> {
     }
 
     /// The straight jump from (x, y) in (dx, 0) or (0, dy): the first jump point, or
-    /// `None` at a blocked cell or the edge. The scan walks the mask by index (the
-    /// hot loop of JPS): the side rows or columns are fixed for the whole run.
+    /// `None` at a blocked cell or the edge. The hot loop of JPS (nearly 80% of a
+    /// query cell by cell), so it reads the grid's bit lines, 64 cells a word.
     fn straight(&self, x: i64, y: i64, dx: i64, dy: i64) -> Option<(i64, i64)> {
+        let Some(lines) = self.lines else {
+            return self.straight_by_cell(x, y, dx, dy);
+        };
+        let run = if dx != 0 {
+            let goal = (self.goal.1 == y).then_some(self.goal.0);
+            lines.run(true, y, x, dx, goal)
+        } else {
+            let goal = (self.goal.0 == x).then_some(self.goal.1);
+            lines.run(false, x, y, dy, goal)
+        };
+        match run {
+            Run::Blocked => None,
+            Run::Stop(p) => Some(if dx != 0 { (p, y) } else { (x, p) }),
+        }
+    }
+
+    /// [`Jumper::straight`] one cell at a time: for grids without bit lines, and
+    /// the reference the lines are tested against. The side rows or columns are
+    /// fixed for the whole run, so it walks the mask by index.
+    fn straight_by_cell(&self, x: i64, y: i64, dx: i64, dy: i64) -> Option<(i64, i64)> {
         let mask = self.grid.blocked_mask();
         let (w, h) = (self.w, self.h);
         // Along the run: position p (x or y), its limit, the stride in the mask,
@@ -342,6 +377,93 @@ mod tests {
             j.expanded,
             a.expanded
         );
+    }
+
+    /// A `w` x `h` grid blocked where a seeded draw falls under `density` (%).
+    fn scattered(w: usize, h: usize, density: u64, seed: u64) -> Grid {
+        let mut g = Grid::empty(w, h);
+        let mut s = seed;
+        for y in 0..h as u32 {
+            for x in 0..w as u32 {
+                s = s
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                g.set_blocked(Cell::new(x, y), (s >> 33) % 100 < density);
+            }
+        }
+        g
+    }
+
+    proptest::proptest! {
+        /// Every straight run, from every cell in all four directions and with the
+        /// goal on its line or not, stops where the cell-by-cell scan stops: on
+        /// grids across the 64-cell word edges, sparse to dense.
+        #[test]
+        fn bit_line_runs_equal_the_cell_scan(
+            w in 1usize..140,
+            h in 1usize..140,
+            density in 0u64..60,
+            seed in proptest::prelude::any::<u64>(),
+            gx in 0i64..140,
+            gy in 0i64..140,
+        ) {
+            let g = scattered(w, h, density, seed);
+            let lines = BlockedLines::of(&g).expect("square-ish grids have lines");
+            let (wi, hi) = (w as i64, h as i64);
+            let jumper = Jumper { grid: &g, lines: Some(&lines), w: wi, h: hi, goal: (gx % wi, gy % hi) };
+            for y in 0..hi {
+                for x in 0..wi {
+                    // A run starts one step from a cell on the grid.
+                    for (dx, dy) in [(1, 0), (-1, 0), (0, 1), (0, -1)] {
+                        if !jumper.free(x, y) {
+                            continue;
+                        }
+                        let (px, py) = (x + dx, y + dy);
+                        proptest::prop_assert_eq!(
+                            jumper.straight(px, py, dx, dy),
+                            jumper.straight_by_cell(px, py, dx, dy),
+                            "from ({}, {}) by ({}, {}) on {}x{}", px, py, dx, dy, w, h
+                        );
+                    }
+                }
+            }
+        }
+
+        /// Whole searches with and without the lines: the same path and the same
+        /// jump points expanded.
+        #[test]
+        fn searches_with_lines_equal_searches_without(
+            w in 2usize..200,
+            h in 2usize..200,
+            density in 0u64..45,
+            seed in proptest::prelude::any::<u64>(),
+        ) {
+            let mut g = scattered(w, h, density, seed);
+            let (s, t) = (Cell::new(0, 0), Cell::new(w as u32 - 1, h as u32 - 1));
+            g.set_blocked(s, false);
+            g.set_blocked(t, false);
+            let lines = BlockedLines::of(&g).expect("square-ish grids have lines");
+            proptest::prop_assert_eq!(search(&g, s, t, Some(&lines)), search(&g, s, t, None));
+            proptest::prop_assert_eq!(jps(&g, s, t), search(&g, s, t, None));
+        }
+    }
+
+    /// A grid changed after a search gets new lines: the next search sees the wall.
+    #[test]
+    fn lines_follow_the_cells() {
+        let mut g = Grid::empty(100, 3);
+        let (s, t) = (Cell::new(0, 1), Cell::new(99, 1));
+        assert_eq!(jps(&g, s, t).unwrap().path.unwrap().cells.len(), 100);
+        for y in 0..3 {
+            g.set_blocked(Cell::new(70, y), true);
+        }
+        assert!(jps(&g, s, t).unwrap().path.is_none());
+        // A grid one row high has no lines (they would outweigh its mask) and
+        // searches cell by cell.
+        let line = Grid::empty(100_000, 1);
+        assert!(line.blocked_lines().is_none());
+        let r = jps(&line, Cell::new(0, 0), Cell::new(99_999, 0)).unwrap();
+        assert_eq!(r.path.unwrap().cost, 99_999.0);
     }
 
     #[test]
