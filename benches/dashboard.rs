@@ -10,7 +10,7 @@
 //!   browser asks for it (after the first request, from the server's cache of
 //!   finished experiments' reports).
 //!
-//! Run with `cargo bench --bench dashboard`; the README records the medians.
+//! Run with `cargo bench --bench dashboard`; docs/service-benchmarks.md records the medians.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use pathlab::api::{http, Limits, Service};

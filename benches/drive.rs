@@ -5,7 +5,7 @@
 //! HTTP/2 and the blocking pool), each observation timed; medians and p99s
 //! side by side, and the transport's share as their difference.
 //!
-//! Run with `cargo bench --bench drive`; the README records the figures.
+//! Run with `cargo bench --bench drive`; docs/service-benchmarks.md records the figures.
 
 use pathlab::api::grpc::proto;
 use pathlab::api::{grpc, Limits, Service};

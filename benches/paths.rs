@@ -16,7 +16,7 @@
 //!   JPS query on a cached grid (`fresh_jps_pair`), and inflating the changed map
 //!   first (`inflate_and_jps_pair`).
 //!
-//! Run with `cargo bench --bench paths`; the README records the medians.
+//! Run with `cargo bench --bench paths`; docs/maps.md records the medians.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 

@@ -8,7 +8,7 @@
 //! * `experiment`: the paper's 180 runs through the worker pool and store, against
 //!   `Experiment::run` on the same two cores.
 //!
-//! Run with `cargo bench --bench service`; the README records the medians.
+//! Run with `cargo bench --bench service`; docs/service-benchmarks.md records the medians.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use pathlab::api::grpc::proto;

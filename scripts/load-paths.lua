@@ -1,5 +1,5 @@
--- wrk script for the path-query load run in README ("Path queries over the
--- service"): every request is the same JPS query across the 400 x 400 indoor map
+-- wrk script for the path-query load runs in docs/maps.md and docs/speed.md:
+-- every request is the same JPS query across the 400 x 400 indoor map
 -- (cargo run --release --example indoor_map 400), stored as "indoor400".
 -- done() prints wrk's own error counts (status: answers other than 2xx/3xx) and
 -- the latency percentiles.

@@ -26,7 +26,7 @@ Without --server it starts its own `pathlab serve` (in-memory store, no
 workers) and stops it at the end. Dependencies: scripts/requirements-mujoco.txt.
 
 The physics step (--timestep, 1 ms by default): open-loop command sequences
-(the table is in the README) move the robot within 2 cm and 5° of the 1 ms
+(the table is in docs/mujoco.md) move the robot within 2 cm and 5° of the 1 ms
 motion after 5 s at 0.5 ms, and up to 40 cm and 42° off at 2 ms: 1 ms is
 converged where 2 ms is not. Without the tyres' compliance (TYRE_*) the rigid
 robot hopped on three wheels while turning and its turn rate never converged

@@ -294,7 +294,7 @@ pub fn report(r: &Report<'_>) -> String {
                 esc(pathlab_core::experiment::PAIRING)
             );
         }
-        // Beyond the t-tests: effect sizes, Holm, verdicts (SPEC §6).
+        // Beyond the t-tests: effect sizes, Holm, verdicts (docs/statistics.md).
         for c in &comparisons {
             let _ = writeln!(
                 out,
@@ -439,7 +439,7 @@ pub fn paper_report(report: &pathlab_core::paper::PaperReport, runs: u32, seed: 
     let mut out = String::from(
         "<section class=\"paper\"><h2>The nine published best paths (Tables 2-4)</h2>\n<p>Each \
          printed path recomputed with the paper's code's metrics on the worlds as its code read \
-         them (the models' own poses; its safety divides where it should multiply, SPEC §3), \
+         them (the models' own poses; its safety divides where it should multiply, docs/metrics.md), \
          and its exact margin (clearance − footprint) on the built-in worlds as given and \
          mirrored across the diagonal (x and y swapped). A match is equality at the printed 2 \
          decimals.</p>\n<table class=\"paper-paths\"><thead><tr><th>table</th><th>world</th>\

@@ -6,7 +6,7 @@
 //! so that no load on the main runtime can make them lapse (a lapsed lease lets
 //! another worker claim the run again and spend an attempt).
 //!
-//! Runs are deterministic (SPEC §4), so a run claimed twice, after its worker
+//! Runs are deterministic (docs/experiment.md), so a run claimed twice, after its worker
 //! died, gives the same record; the store keeps only the one of the current
 //! attempt. A store error never loses a result: the worker keeps it and retries
 //! with backoff (100 ms doubling to 5 s) until the store takes it, or says the

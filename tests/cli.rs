@@ -557,7 +557,7 @@ fn benchmark_barn_scores_by_barns_rules() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
-/// `--robot jackal` starts from SPEC §5's figures, and --params overrides them
+/// `--robot jackal` starts from docs/barn.md's figures, and --params overrides them
 /// field by field.
 #[test]
 fn the_jackal_profile_and_overrides() {
@@ -613,7 +613,7 @@ fn the_jackal_profile_and_overrides() {
     );
 }
 
-/// SPEC §7: a map_server map written by a small generator here (a 40 x 30 room
+/// docs/maps.md: a map_server map written by a small generator here (a 40 x 30 room
 /// as map_saver writes it: walls 0, free 254, unknown 205 beyond what a robot in the
 /// middle saw, top image row first, with its header comment) imports as the
 /// generator's grid, rows flipped so that row 0 is the image's bottom; the same

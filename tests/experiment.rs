@@ -15,16 +15,16 @@ fn worlds() -> Vec<World> {
         .collect()
 }
 
-/// 20 runs of every planner on every built-in world (SPEC §1's experiment, all
+/// 20 runs of every planner on every built-in world (docs/experiment.md's experiment, all
 /// planners): every run reaches the goal with a positive exact margin, and the
 /// improved PSOFS keeps its mean length within 5% of the oracle at 0.3 m. The
 /// faithful PSOFS's ratios are printed, not asserted: as the paper describes it,
-/// it does not meet 5% on Easy (see the README).
+/// it does not meet 5% on Easy (see docs/experiment.md).
 #[test]
 fn every_planner_reaches_every_goal_and_psofs_plus_is_near_the_oracle() {
     // Every planner but the two stacks, `dwa` (BARN's move_base) and `mppi`
     // (Nav2's MPPI in the DWA's place): they are the Jackal's, held to BARN's
-    // worlds (core/tests/outside_data.rs, README "BARN"), and stop at their
+    // worlds (core/tests/outside_data.rs, docs/barn.md), and stop at their
     // 0.25 m goal tolerance, looser than the Burger's 0.1 m (core/src/run.rs).
     let planners: Vec<String> = pathlab_core::planners::names()
         .filter(|p| !matches!(*p, "dwa" | "mppi"))

@@ -286,31 +286,25 @@ fn the_generated_grpc_stubs_run_the_whole_flow() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// The `python` blocks of the README's "From Python", in order.
-fn readme_examples() -> Vec<String> {
-    let readme =
-        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
-    let start = readme
-        .find("### From Python")
-        .expect("a From Python section");
-    let section = &readme[start..];
-    let section = &section[..section[4..].find("\n### ").map_or(section.len(), |e| e + 4)];
-    section
-        .split("```python\n")
+/// The `python` blocks of the book's "From Python" page (docs/python.md), in order.
+fn python_page_examples() -> Vec<String> {
+    let page = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/python.md"))
+        .expect("docs/python.md, the book's From Python page");
+    page.split("```python\n")
         .skip(1)
         .map(|block| block[..block.find("```").expect("a closed block")].to_string())
         .collect()
 }
 
 #[test]
-fn the_readme_examples_run_as_written() {
+fn the_python_page_examples_run_as_written() {
     if !have(
         "httpx, attrs, dateutil, grpc, grpc_tools",
         Some("openapi-python-client"),
     ) {
         return;
     }
-    let examples = readme_examples();
+    let examples = python_page_examples();
     assert_eq!(examples.len(), 2, "REST and gRPC");
     let server = Server::start("sqlite::memory:", &["--workers", "2"]);
     let dir = common::scratch("readme-python");
@@ -331,7 +325,7 @@ fn the_readme_examples_run_as_written() {
             .env("PATHLAB_GRPC", server.grpc.trim_start_matches("http://"))
             .output()
             .unwrap();
-        ok("a README example", out)
+        ok("a From Python example", out)
     };
     let rest = run(&examples[0]);
     assert!(
@@ -344,21 +338,20 @@ fn the_readme_examples_run_as_written() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// The README's control-stream client ("Driving a robot"), run as written: a
+/// The book's control-stream client (docs/control-stream.md), run as written: a
 /// unicycle in Python driven by `astar` over `Drive/Session` arrives within
 /// the Burger's goal tolerance.
 #[test]
-fn the_readme_drive_client_arrives() {
+fn the_drive_client_on_its_page_arrives() {
     if !have("grpc, grpc_tools", None) {
         return;
     }
-    let readme =
-        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
-    let start = readme
-        .find("### Driving a robot")
-        .expect("a Driving a robot section");
-    let block = &readme[start..];
-    let block = &block[block.find("```python\n").expect("a python block") + 10..];
+    let page = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/docs/control-stream.md"
+    ))
+    .expect("docs/control-stream.md, the book's control-stream page");
+    let block = &page[page.find("```python\n").expect("a python block") + 10..];
     let code = &block[..block.find("```").expect("a closed block")];
     assert!(code.lines().count() <= 16, "{} lines", code.lines().count());
     let server = Server::start("sqlite::memory:", &["--workers", "0"]);
@@ -370,7 +363,7 @@ fn the_readme_drive_client_arrives() {
         .env("PATHLAB_GRPC", server.grpc.trim_start_matches("http://"))
         .output()
         .unwrap();
-    let printed = ok("the README's drive client", out);
+    let printed = ok("the book's drive client", out);
     let words: Vec<&str> = printed.split_whitespace().collect();
     assert_eq!(words.first(), Some(&"DRIVE_STATE_ARRIVED"), "{printed}");
     let (x, y): (f64, f64) = (words[1].parse().unwrap(), words[2].parse().unwrap());

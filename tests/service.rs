@@ -1923,8 +1923,8 @@ async fn the_comparison_table_is_the_librarys_over_the_stored_runs() {
     assert_eq!(r.status(), StatusCode::UNPROCESSABLE_ENTITY);
 }
 
-/// SPEC §5 through the service: BARN worlds imported by the CLI with their
-/// reference paths and uploaded as JSON (the README's loop), one experiment with
+/// docs/barn.md through the service: BARN worlds imported by the CLI with their
+/// reference paths and uploaded as JSON (docs/barn.md's loop), one experiment with
 /// the Jackal profile under BARN's rules, and `/barn` equal to the library's
 /// `barn::benchmark` over the same worlds. Reads `../shared/data/barn/`.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]

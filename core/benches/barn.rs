@@ -1,4 +1,4 @@
-//! BARN benchmarks: what many small round obstacles cost (SPEC §5). On the densest
+//! BARN benchmarks: what many small round obstacles cost (docs/barn.md). On the densest
 //! of the 50 BARN worlds in `../shared/data/barn/` (world_297, 200 cylinders plus
 //! the corridor's), with the Jackal profile:
 //! - one 1081-beam, 270° LiDAR scan by the sector test the simulation uses, beside a
@@ -11,7 +11,7 @@
 //! - one control step of the Jackal's base, its kinematics against its
 //!   skid-steer dynamics (`base_step`, needs no outside data).
 //!
-//! Run with `cargo bench --bench barn`; the README records the medians. Without
+//! Run with `cargo bench --bench barn`; docs/barn.md records the medians. Without
 //! `../shared/data/barn/` it says so and measures nothing.
 
 mod common;

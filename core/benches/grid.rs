@@ -6,7 +6,7 @@
 //!   files are absent).
 //! * `random1000`: a seeded 1000x1000 grid with 25% blocked cells, corner to corner.
 //!
-//! Run with `cargo bench --bench grid`; the README records the medians.
+//! Run with `cargo bench --bench grid`; docs/search-benchmarks.md records the medians.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use pathfinding::prelude::{astar as pf_astar, fringe as pf_fringe};

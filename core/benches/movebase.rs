@@ -14,7 +14,7 @@
 //!
 //! Each figure is the median time for all 8 points. Only the crate's public
 //! API is used, so the same file measures an older commit built beside this
-//! one (the README's before and after). `cargo bench -p pathlab-core --bench
+//! one (docs/speed.md's before and after). `cargo bench -p pathlab-core --bench
 //! movebase`; without `../shared/data/barn/` it says so and measures nothing.
 
 mod common;

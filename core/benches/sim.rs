@@ -1,7 +1,7 @@
 //! Simulation benchmarks: one PSOFS run on Hard, and the paper's whole experiment
 //! (3 worlds x 3 planners x 20 runs = 180 runs) on all cores, LiDAR and mapping on.
 //!
-//! Run with `cargo bench --bench sim`; the README records the medians. The
+//! Run with `cargo bench --bench sim`; docs/benchmarks.md records the medians. The
 //! sim-time / wall-time ratio is printed at the start (simulated seconds per wall
 //! second of one run).
 

@@ -1,4 +1,4 @@
-//! The TurtleBot3 Burger's physical figures (SPEC §2), in SI units.
+//! The TurtleBot3 Burger's physical figures (docs/robots.md), in SI units.
 //!
 //! These are facts about the robot, not tuning knobs: later modules take them as
 //! defaults and let a caller override what an experiment varies.

@@ -1,5 +1,5 @@
 //! An experiment compared the way the field compares randomised algorithms
-//! (SPEC §6): for each world, metric and opponent of a reference planner, the
+//! (docs/statistics.md): for each world, metric and opponent of a reference planner, the
 //! t-tests beside the rank tests, effect sizes, bootstrap intervals and Holm's
 //! adjustment over the world's table; and per world and planner the success rate
 //! with Wilson's interval and Fisher's test against the reference.

@@ -1,7 +1,7 @@
 //! Experiments: worlds x planners x runs with one seed and one parameter set, run
 //! in parallel, then summarised as the paper does: per (world, planner) the Pareto
 //! front of the solutions and the best one, per world t-tests of a reference
-//! planner against each other planner on each metric (SPEC §1).
+//! planner against each other planner on each metric (docs/experiment.md).
 //!
 //! Runs are independent and seeded from their own identity, so the records do not
 //! depend on the number of threads or the order in which runs finish; results are
@@ -856,7 +856,7 @@ mod tests {
         }
     }
 
-    /// R's `sleep` data (SPEC §5) as the two planners' lengths: the table's Student,
+    /// R's `sleep` data (docs/statistics.md) as the two planners' lengths: the table's Student,
     /// Welch and paired p-values are R's.
     #[test]
     fn ttest_rows_carry_r_values() {

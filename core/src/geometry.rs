@@ -218,7 +218,7 @@ impl OrientedBox {
     }
 }
 
-/// A disc: the shape of BARN's cylinders (SPEC §5), and of any `<cylinder>` or
+/// A disc: the shape of BARN's cylinders (docs/barn.md), and of any `<cylinder>` or
 /// `<sphere>` an SDF world holds.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]

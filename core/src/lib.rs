@@ -8,12 +8,12 @@
 //!
 //! # Layout
 //!
-//! * [`burger`]: the robot's physical figures (SPEC §2).
+//! * [`burger`]: the robot's physical figures (docs/robots.md).
 //! * [`geometry`]: points, oriented boxes, circles, exact distances (via `parry2d`).
 //! * [`world`]: the world model, its validation, and the built-in worlds.
 //! * [`import`]: Gazebo SDF and Moving AI importers, text in, world out; ROS
 //!   map_server maps (YAML + PGM/PNG bytes) into occupancy maps.
-//! * [`metrics`]: the paper's metrics and the exact ones (SPEC §3).
+//! * [`metrics`]: the paper's metrics and the exact ones (docs/metrics.md).
 //! * [`names`]: unit variants' JSON names, from their serde attributes.
 //! * [`occupancy`]: occupancy maps shaped like ROS's `nav_msgs/OccupancyGrid`.
 //! * [`paths`]: path queries on them: exact distance-transform inflation, a grid
@@ -36,16 +36,22 @@
 //!   observations in, commands out), which the run loop and the service's
 //!   control stream both call.
 //! * [`experiment`]: worlds x planners x runs, Pareto fronts and t-test tables.
-//! * [`comparison`]: rank tests, effect sizes, intervals and Holm per world (SPEC §6).
+//! * [`comparison`]: rank tests, effect sizes, intervals and Holm per world (docs/statistics.md).
 //! * [`paper`]: the paper's nine published best paths and solutions, as data.
-//! * [`movebase`]: BARN's baseline stack (move_base, NavFn, DWA, costmap_2d; SPEC §8).
-//! * [`barn`]: the BARN benchmark's reference paths (`.npy`) and score (SPEC §5).
+//! * [`movebase`]: BARN's baseline stack (move_base, NavFn, DWA, costmap_2d; docs/movebase.md).
+//! * [`barn`]: the BARN benchmark's reference paths (`.npy`) and score (docs/barn.md).
 //! * [`profile`]: robot profiles (Burger, Jackal): each robot's simulation defaults.
 //!
 //! Each module has its own `thiserror` error type; only the service turns them
 //! into messages, exit codes, HTTP statuses and gRPC codes.
 
 #![warn(missing_docs)]
+
+/// The book's page on the library (docs/library.md): its Rust snippets run as
+/// this crate's doctests.
+#[cfg(doctest)]
+#[doc = include_str!("../../docs/library.md")]
+pub struct BookLibraryPage;
 
 pub mod analysis;
 pub mod barn;

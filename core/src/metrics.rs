@@ -1,4 +1,4 @@
-//! Path metrics, two ways (SPEC §3).
+//! Path metrics, two ways (docs/metrics.md).
 //!
 //! * [`PaperMetrics`]: bit-for-bit what the paper's code computes, quirks included
 //!   (slopes with m = 0 for vertical segments, a circular mean folded into [0, 2π),
@@ -18,7 +18,7 @@ use serde::{Deserialize, Serialize};
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
 /// The distance from `c` to the segment a→b as the paper's code computes it,
-/// bug included (SPEC §3): the projection parameter t is the usual one, clamped
+/// bug included (docs/metrics.md): the projection parameter t is the usual one, clamped
 /// to [0, 1], but the "nearest point" is a + (b − a) / t (its `scale(v, t)`
 /// divides where it should multiply), which is a for t = 0 and b for t = 1 and
 /// lies beyond b in between. A zero-length segment gives |a − c|. The paper's

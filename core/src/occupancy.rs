@@ -1,4 +1,4 @@
-//! Occupancy maps in the shape of ROS's `nav_msgs/OccupancyGrid` (SPEC §7): what
+//! Occupancy maps in the shape of ROS's `nav_msgs/OccupancyGrid` (docs/maps.md): what
 //! fleet software already has (from SLAM, saved by map_server) and asks paths on.
 //!
 //! A map is `width` x `height` square cells of `resolution` metres, cell (0, 0) at

@@ -8,7 +8,7 @@
 //! them (the models' own poses: [`code_world`], from `worlds/*-model.json`, the
 //! SDF importer's `--poses model` output); margins are exact, on the built-in
 //! worlds (the `<state>` poses, where the boxes really are), as printed and
-//! mirrored across the diagonal (SPEC §3).
+//! mirrored across the diagonal (docs/metrics.md).
 
 use crate::experiment::{ttests, Experiment, ExperimentError, Metric, MetricSet};
 use crate::geometry::Point;

@@ -1,31 +1,31 @@
-//! Robot profiles: each robot's simulation defaults (SPEC §2 for the Burger,
+//! Robot profiles: each robot's simulation defaults (docs/robots.md for the Burger,
 //! §5 for the Jackal), which `params` then override field by field.
 //!
 //! The Jackal's body is its 0.42 x 0.33 m rectangle, which is what collides;
 //! its limits are its velocity controller's (2.0 m/s, 20 m/s², 4.0 rad/s,
-//! 25 rad/s², commands dropped after 0.25 s; SPEC §5), which every planner may
-//! use (the `dwa` stack keeps its own 0.5 m/s and 1.57 rad/s, SPEC §8).
-//! Where SPEC is silent for the Jackal, the choices are named here:
+//! 25 rad/s², commands dropped after 0.25 s; docs/barn.md), which every planner may
+//! use (the `dwa` stack keeps its own 0.5 m/s and 1.57 rad/s, docs/movebase.md).
+//! Where the Jackal's sources are silent, the choices are named here:
 //! - latencies: a command acts 0.1 s after it is given and a scan reaches the
 //!   planner 0.1 s after it is taken (`command_latency`, `scan_latency`). In
 //!   ROS a scan waits for the next costmap update (20 Hz) and the controller
 //!   for the next cycle (20 Hz), and a command for the velocity controller's
 //!   next update: two or three periods of 50 ms each way. Calibrated on BARN's
-//!   25 calibration worlds against Gazebo's DWA runs (README "BARN"), this pair
+//!   25 calibration worlds against Gazebo's DWA runs (docs/barn.md), this pair
 //!   came closest among 0, 0.1 and 0.2 s each, though within the run-to-run
 //!   noise of the others; the wheels' lag, slip and noise and the body margin
 //!   stay 0 (no setting tried moved the figures beyond that noise either);
 //! - the LiDAR's noise σ = 0.02 m: the UST-10LX's ±40 mm accuracy read as 2σ;
 //! - the disc planners (every planner but `dwa`) plan with a disc: safety
-//!   margin 0.05 m, not SPEC's 0.1 m padding as such. BARN pads the Jackal's
+//!   margin 0.05 m, not BARN's 0.1 m padding as such. BARN pads the Jackal's
 //!   0.42 x 0.33 m rectangle by 0.1 m, to 0.62 x 0.53 m. Those planners' robot is a disc
 //!   (they cannot turn a rectangle to pass a gap), the 0.27 m one that covers the
 //!   rectangle, so padding that disc by 0.1 m (0.37 m) would be stricter than BARN
 //!   in every direction: gaps under 0.74 m closed, where BARN's padded Jackal
 //!   passes 0.53 m head-on. The profile plans with 0.27 + 0.05 = 0.32 m, the padded
 //!   rectangle's half-length (0.31 m) rounded up: as cautious as BARN ahead, more
-//!   so sideways (0.265 m). `{"sim": {"safety_margin": 0.1}}` gives SPEC's figure
-//!   literally (README: both). The 0.30 m inflation radius is a cost gradient in
+//!   so sideways (0.265 m). `{"sim": {"safety_margin": 0.1}}` gives BARN's figure
+//!   literally (docs/barn.md: both). The 0.30 m inflation radius is a cost gradient in
 //!   move_base's costmap, which pathlab's binary planning grid does not have, so it
 //!   is not added;
 //! - the 40 Hz LiDAR scans once per 20 Hz control step (the simulation's rate).
@@ -40,10 +40,10 @@ use serde::{Deserialize, Serialize};
 #[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum RobotProfile {
-    /// The TurtleBot3 Burger of the paper (SPEC §2): the default.
+    /// The TurtleBot3 Burger of the paper (docs/robots.md): the default.
     #[default]
     Burger,
-    /// The Clearpath Jackal of BARN (SPEC §5).
+    /// The Clearpath Jackal of BARN (docs/barn.md).
     Jackal,
 }
 

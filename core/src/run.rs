@@ -1,5 +1,5 @@
 //! One run: a planner drives the simulated Burger from start to goal through a world
-//! it discovers with its LiDAR (SPEC §4).
+//! it discovers with its LiDAR (docs/experiment.md).
 //!
 //! The loop, at the control rate: every `steps_per_scan` steps the LiDAR scans and
 //! the map is updated; if the segment to the current waypoint is now blocked in the

@@ -1,4 +1,4 @@
-//! Per-run random generators derived from the run's identity (SPEC §4).
+//! Per-run random generators derived from the run's identity (docs/experiment.md).
 //!
 //! A run draws from two streams, each seeded through a fixed hash of the run's
 //! identity alone, so a run draws the same numbers on any worker, in any order, on

@@ -1,4 +1,4 @@
-//! Exact shortest paths for a disc robot among boxes and circles: the oracle (SPEC §4).
+//! Exact shortest paths for a disc robot among boxes and circles: the oracle (docs/planners.md).
 //!
 //! Grown by the clearance r, a circle of radius R becomes a disc of radius R + r, and
 //! a box becomes a rounded rectangle: the convex hull of four discs of radius r at its

@@ -78,7 +78,7 @@ pub struct World {
     pub walls: Vec<Shape>,
     /// A benchmark's reference path from start to goal, if the world comes with
     /// one (m; at most 10,000 points): BARN's, whose length at 2 m/s is the t_opt
-    /// of its score (SPEC §5). Planning never reads it.
+    /// of its score (docs/barn.md). Planning never reads it.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     #[cfg_attr(feature = "schema", schema(value_type = Vec<crate::schema::PointSchema>, max_items = 10000))]
     pub reference_path: Vec<Point>,
@@ -142,7 +142,7 @@ impl World {
     }
 
     /// The world mirrored across the diagonal y = x (x and y swapped), the frame in
-    /// which the paper's printed paths fit its worlds (SPEC §3). A box keeps its
+    /// which the paper's printed paths fit its worlds (docs/metrics.md). A box keeps its
     /// size and turns from yaw θ to π/2 − θ, which is its exact mirror image.
     ///
     /// ```

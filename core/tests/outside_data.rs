@@ -209,7 +209,7 @@ fn arena_optimal_lengths_all_algorithms() {
     }
 }
 
-/// SPEC §4 gives oracle lengths measured outside this project (visibility graph over
+/// docs/planners.md gives oracle lengths measured outside this project (visibility graph over
 /// the inflated boxes): Easy 12.90 m at 0.105 m clearance, Medium 12.90, Hard 13.17.
 /// An optimal 8-connected grid path on the rasterised, inflated world can only be
 /// longer (octile moves), by at most the octile/Euclidean ratio of about 8%.
@@ -237,7 +237,7 @@ fn grid_paths_on_builtin_worlds_bracket_the_oracle() {
     }
 }
 
-/// SPEC §4's oracle lengths, measured outside this project with a visibility graph
+/// docs/planners.md's oracle lengths, measured outside this project with a visibility graph
 /// over the inflated boxes (arcs as 64-gons): Easy 12.90 / 13.04 m, Medium 12.90 /
 /// 13.04, Hard 13.17 / 13.29 at 0.105 / 0.3 m clearance. The built-in worlds are
 /// this project's import of the paper's SDF files, so this also checks the import.
@@ -265,7 +265,7 @@ fn oracle_lengths_match_spec() {
     }
 }
 
-/// SPEC §3: with the paper's code's distance and the models' own poses (what
+/// docs/metrics.md: with the paper's code's distance and the models' own poses (what
 /// that code read), the nine published best paths give all nine published
 /// safety values, and eight of nine lengths and smoothnesses (Table 4's PSOD
 /// path, as printed, gives 14.41 / 6.17 against the printed 14.44 / 0.27: a
@@ -360,7 +360,7 @@ fn the_compiled_in_model_pose_worlds_are_the_importers_output() {
     }
 }
 
-/// BARN (SPEC §5): `import --preset barn` reads every cylinder of
+/// BARN (docs/barn.md): `import --preset barn` reads every cylinder of
 /// `../shared/data/barn/worlds/world_3.world` as a circle at its `<state>` pose,
 /// with BARN's start, goal and bounds; all 50 worlds import.
 #[test]
@@ -400,7 +400,7 @@ fn barn_worlds_import_with_their_cylinders() {
         });
         assert!(hit, "{name} at ({x}, {y})");
     }
-    // The corridor walls SPEC §5 describes: x = -4.425 and x = -0.075, y = 0.075.
+    // The corridor walls docs/barn.md describes: x = -4.425 and x = -0.075, y = 0.075.
     for (axis, at) in [(0, -4.425), (0, -0.075), (1, 0.075)] {
         let n = w
             .obstacles
@@ -486,7 +486,7 @@ fn barn_reference_paths_read_as_numpy_reads_them() {
     }
 }
 
-/// BARN's baseline stack (`dwa`, SPEC §8) on a calibration world
+/// BARN's baseline stack (`dwa`, docs/movebase.md) on a calibration world
 /// (`../shared/data/barn-calibration/`, world_36, whose reference path is
 /// nearly straight and where Gazebo's DWA succeeds in all ten published runs)
 /// by BARN's rules with the Jackal: it reaches the goal, never faster than

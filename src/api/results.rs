@@ -209,7 +209,7 @@ impl Service {
 }
 
 impl Service {
-    /// BARN's report (SPEC §5) over the finished runs: each run's score, per
+    /// BARN's report (docs/barn.md) over the finished runs: each run's score, per
     /// planner the rates and mean score, per world and planner the same. Every
     /// world needs its reference path, and the experiment must have run by
     /// BARN's rules (goal tolerance 1 m, time limit 100 s); otherwise 422 says

@@ -67,9 +67,9 @@ pub(super) enum Poses {
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
 pub(super) enum RobotArg {
-    /// The TurtleBot3 Burger (SPEC §2).
+    /// The TurtleBot3 Burger (docs/robots.md).
     Burger,
-    /// The Clearpath Jackal (SPEC §5): 0.27 m, 0.5 m/s, a 270° LiDAR to 10 m.
+    /// The Clearpath Jackal (docs/barn.md): 0.27 m, 0.5 m/s, a 270° LiDAR to 10 m.
     Jackal,
 }
 
@@ -163,7 +163,7 @@ pub(super) struct ParamArgs {
     /// {"population": 30}}' (names as in src/sim/mod.rs and src/planners/mod.rs).
     #[arg(long)]
     pub(super) params: Option<String>,
-    /// The robot whose figures the parameters start from (SPEC §2, §5); --params
+    /// The robot whose figures the parameters start from (docs/robots.md, docs/barn.md); --params
     /// then overrides them field by field.
     #[arg(long, value_enum, default_value = "burger")]
     pub(super) robot: RobotArg,

@@ -1,4 +1,4 @@
-//! `pathlab benchmark`: a benchmark suite by its own rules (BARN, SPEC §5).
+//! `pathlab benchmark`: a benchmark suite by its own rules (BARN, docs/barn.md).
 
 use super::args::ParamArgs;
 use super::files::{open_html, open_output, read_barn, write_output};
@@ -11,7 +11,7 @@ use std::path::PathBuf;
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
 pub(super) enum Suite {
-    /// The BARN benchmark (SPEC §5).
+    /// The BARN benchmark (docs/barn.md).
     Barn,
 }
 

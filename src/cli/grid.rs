@@ -9,7 +9,7 @@ use pathlab_core::search::Algorithm;
 use serde_json::json;
 use std::path::PathBuf;
 
-/// Lengths within this of a benchmark's optimum count as optimal (SPEC §5).
+/// Lengths within this of a benchmark's optimum count as optimal (docs/tests.md).
 pub const OPTIMAL_TOLERANCE: f64 = 1e-3;
 
 /// Solves every problem of a Moving AI scenario and checks the optimal lengths.

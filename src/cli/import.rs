@@ -9,7 +9,7 @@ use std::path::PathBuf;
 
 /// Imports a Gazebo SDF world (.world, .sdf), a Moving AI map (.map) or a world
 /// JSON file, validates it and prints the world JSON; or a ROS map_server map
-/// (.yaml with its PGM or PNG image) and prints the map JSON (SPEC §7).
+/// (.yaml with its PGM or PNG image) and prints the map JSON (docs/maps.md).
 #[derive(clap::Args, Debug)]
 pub(super) struct Args {
     /// The file to import.
@@ -30,7 +30,7 @@ pub(super) struct Args {
     #[arg(long, default_value_t = 1.0)]
     cell_size: f64,
     /// SDF: a benchmark's start, goal and bounds, every model an obstacle
-    /// (barn: SPEC §5); the name defaults to the file stem.
+    /// (barn: docs/barn.md); the name defaults to the file stem.
     #[arg(long, value_enum)]
     preset: Option<PresetArg>,
     /// A BARN reference path (`path_N.npy`) to store in the world as its

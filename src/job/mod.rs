@@ -109,7 +109,7 @@ pub struct ExperimentSpec {
     )]
     #[schema(min_items = 1, max_items = 100, nullable = false)]
     pub seeds: Option<Vec<u64>>,
-    /// The robot whose figures `params` starts from (SPEC §2, §5): its footprint,
+    /// The robot whose figures `params` starts from (docs/robots.md, docs/barn.md): its footprint,
     /// limits, LiDAR and margin; `params` then overrides any of them. Stored with
     /// the parameters it resolved to.
     #[serde(default)]

@@ -1,4 +1,4 @@
-//! Helpers for tests that read the outside data in `../shared/` (SPEC §5). Those
+//! Helpers for tests that read the outside data in `../shared/` (docs/tests.md). Those
 //! files sit beside the repository, not in it; a test that needs one says so on
 //! stderr and returns early when it is absent.
 

@@ -1,6 +1,6 @@
 //! Statistics over run results: Pareto fronts and the paper's "best" rule
 //! ([`pareto`]), two-sided t-tests ([`ttest`]), and what comparisons of
-//! randomised algorithms use beyond them (SPEC §6): the rank tests
+//! randomised algorithms use beyond them (docs/statistics.md): the rank tests
 //! ([`mann_whitney`], [`wilcoxon`]), Fisher's exact test on success counts
 //! ([`fisher`]), Holm's adjustment over a family ([`holm`]), effect sizes
 //! ([`effect`]) and confidence intervals ([`interval`]). Each follows

@@ -147,7 +147,7 @@ pub fn paired(a: &[f64], b: &[f64]) -> Result<TTest, StatsError> {
 mod tests {
     use super::*;
 
-    /// R's `sleep` data (SPEC §5); the expected values are R's and scipy's.
+    /// R's `sleep` data (docs/statistics.md); the expected values are R's and scipy's.
     const A: [f64; 10] = [0.7, -1.6, -0.2, -1.2, -0.1, 3.4, 3.7, 0.8, 0.0, 2.0];
     const B: [f64; 10] = [1.9, 0.8, 1.1, 0.1, -0.1, 4.4, 5.5, 1.6, 4.6, 3.4];
 

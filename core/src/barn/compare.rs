@@ -1,4 +1,4 @@
-//! pathlab's BARN runs beside a published per-run file (SPEC §5): the
+//! pathlab's BARN runs beside a published per-run file (docs/barn.md): the
 //! challenge's DWA baseline, DRL-VO, LiCS-KI, or any file of the same form.
 //!
 //! A line of such a file is `world success collision timeout time score`

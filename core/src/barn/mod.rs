@@ -1,4 +1,4 @@
-//! The BARN benchmark's rules (SPEC §5): its reference paths, stored as NumPy
+//! The BARN benchmark's rules (docs/barn.md): its reference paths, stored as NumPy
 //! `.npy` arrays of lattice cells, and the score of a run.
 //!
 //! A reference path file holds an int64 array of shape (N, 2), little-endian, C
@@ -144,7 +144,7 @@ pub fn read_npy_pairs(bytes: &[u8]) -> Result<Vec<[i64; 2]>, NpyError> {
 /// BARN's lattice spacing (m).
 pub const CELL: f64 = 0.15;
 
-/// A lattice cell's centre in metres (SPEC §5).
+/// A lattice cell's centre in metres (docs/barn.md).
 pub fn cell_to_metres(cell: [i64; 2]) -> Point {
     [
         cell[0] as f64 * CELL - 0.075 - 30.0 * CELL,

@@ -1,4 +1,4 @@
-//! ROS map_server maps (SPEC §7): a YAML file and its image (PGM P5 or P2, or PNG)
+//! ROS map_server maps (docs/maps.md): a YAML file and its image (PGM P5 or P2, or PNG)
 //! into an [`OccupancyMap`].
 //!
 //! The rules are map_server's (as Nav2's `map_io` applies them): pixel p in 0..255
@@ -514,7 +514,7 @@ mod tests {
         let m2 = import(YAML, p2, "lab").unwrap();
         assert_eq!(m2.data, m.data);
         // map_saver's unknown 205 is occ 0.196: unknown at free_thresh 0.196, free
-        // at 0.25 (SPEC §7 gives both thresholds; the rule decides).
+        // at 0.25 (docs/maps.md gives both thresholds; the rule decides).
         let loose = import(&YAML.replace("0.196", "0.25"), &p5(), "lab").unwrap();
         assert_eq!(loose.data, vec![0, 0, 100, 100, 0, 0]);
         // negate: white is occupied, and map_saver's grey 205 (occ 0.80) with it.

@@ -88,13 +88,13 @@ impl SdfOptions {
 /// A benchmark's own import settings.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Preset {
-    /// BARN (SPEC §5): start (-2.25, 3), goal (-2.25, 13), bounds x from -4.5 to
+    /// BARN (docs/barn.md): start (-2.25, 3), goal (-2.25, 13), bounds x from -4.5 to
     /// 0 and y from 0 to 14, and every model an obstacle (its cylinders carry no
     /// obstacle material).
     Barn,
 }
 
-/// BARN's start (SPEC §5).
+/// BARN's start (docs/barn.md).
 pub const BARN_START: Point = [-2.25, 3.0];
 /// BARN's goal: the start plus (0, 10).
 pub const BARN_GOAL: Point = [-2.25, 13.0];

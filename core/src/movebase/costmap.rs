@@ -1,4 +1,4 @@
-//! costmap_2d as BARN configures it (SPEC §8): an obstacle layer built from the
+//! costmap_2d as BARN configures it (docs/movebase.md): an obstacle layer built from the
 //! scan and an inflation layer, on 0.05 m cells, either fixed (the global map)
 //! or a window that rolls with the robot (the local map).
 //!

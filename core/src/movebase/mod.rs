@@ -1,4 +1,4 @@
-//! BARN's baseline navigation stack (SPEC §8): ROS 1 move_base with NavFn as
+//! BARN's baseline navigation stack (docs/movebase.md): ROS 1 move_base with NavFn as
 //! the global planner, base_local_planner's TrajectoryPlanner in DWA mode as
 //! the local one, and costmap_2d's obstacle and inflation layers under both,
 //! written from the packages' documented behaviour.
@@ -7,7 +7,7 @@
 //!   costmaps, built from the scan.
 //! * [`navfn`]: the global planner.
 //! * [`trajectory`]: the local planner.
-//! * this file: [`MoveBaseConfig`] (every setting, SPEC §8's figures as
+//! * this file: [`MoveBaseConfig`] (every setting, docs/movebase.md's figures as
 //!   defaults) and [`MoveBase`], move_base's state machine run at the control
 //!   rate: costmap updates at their rates, the planner at `planner_frequency`,
 //!   the controller in CONTROLLING, and in CLEARING the recovery behaviours
@@ -32,7 +32,7 @@ use navfn::NavFn;
 use std::f64::consts::PI;
 use trajectory::{footprint_cost, TrajectoryConfig, TrajectoryPlanner};
 
-/// Every setting of the stack; the defaults are BARN's (SPEC §8).
+/// Every setting of the stack; the defaults are BARN's (docs/movebase.md).
 #[derive(Clone, Debug, PartialEq)]
 pub struct MoveBaseConfig {
     /// The robot's footprint (corners in its frame, m), before padding.

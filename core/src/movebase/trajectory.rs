@@ -1,5 +1,5 @@
 //! base_local_planner's TrajectoryPlanner with `dwa: true`, as BARN configures
-//! it (SPEC §8): velocities sampled in the window the acceleration limits
+//! it (docs/movebase.md): velocities sampled in the window the acceleration limits
 //! reach in one control period, each simulated for `sim_time` from the robot's
 //! measured velocity, the padded footprint's outline tested against the local
 //! costmap along it, and the legal ones scored by (meter scoring) the distance
@@ -24,7 +24,7 @@ use super::costmap::{corner, line_cells, Costmap, INSCRIBED, LETHAL, NO_INFORMAT
 use crate::geometry::Point;
 use crate::sim::robot::wrap_angle;
 
-/// The local planner's parameters; the defaults are BARN's (SPEC §8).
+/// The local planner's parameters; the defaults are BARN's (docs/movebase.md).
 #[derive(Clone, Debug, PartialEq)]
 pub struct TrajectoryConfig {
     /// Fastest forward speed (m/s).

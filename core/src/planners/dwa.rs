@@ -1,9 +1,9 @@
 //! `dwa`: BARN's baseline, move_base with NavFn and base_local_planner's DWA
-//! (SPEC §8), steering the robot itself at the control rate
+//! (docs/movebase.md), steering the robot itself at the control rate
 //! ([`crate::movebase`]). The footprint is the robot's rectangle
 //! (`sim.footprint_length` x `sim.footprint_width`) when it has one, else a
 //! 16-sided polygon around the disc of radius `sim.footprint`; every other
-//! setting is SPEC §8's. The stack ends the run itself when it holds the goal
+//! setting is docs/movebase.md's. The stack ends the run itself when it holds the goal
 //! reached (0.25 m, any heading: pathlab's goals are points), judged by the
 //! run's `goal_tolerance`: within BARN's 1 m the run ends before; with the
 //! Burger's 0.1 m, `dwa` ends `missed`, as move_base configured so would.

@@ -1,4 +1,4 @@
-//! The PSO step shared by the hybrids (SPEC §4).
+//! The PSO step shared by the hybrids (docs/planners.md).
 //!
 //! Particles are candidate turning points in the disc of sensor range around the
 //! robot. Fitness is the distance from the point to the goal; a point whose straight

@@ -27,7 +27,7 @@ pub(super) fn new(_: &World, cfg: &PlannerConfig) -> Result<Box<dyn Planner>, su
 /// instead of its distance to the goal alone; everything else, the 1 m rule and the
 /// Fringe Search fallback included, is PSOFS. The paper's score is greedy: the disc
 /// point nearest the goal wins even when reaching it costs a detour, which is where
-/// PSOFS's extra length comes from (see the README's results).
+/// PSOFS's extra length comes from (see docs/experiment.md's results).
 pub(super) fn new_plus(
     _: &World,
     cfg: &PlannerConfig,

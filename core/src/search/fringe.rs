@@ -77,7 +77,7 @@ impl FringeList {
 }
 
 /// The default slack of [`fringe_search`], in cost units (a quarter of a straight
-/// move): on the benchmarks in the README it removes almost every pass while adding
+/// move): on the benchmarks in docs/search-benchmarks.md it removes almost every pass while adding
 /// well under 1% expansions.
 pub const DEFAULT_SLACK: f64 = 0.25;
 

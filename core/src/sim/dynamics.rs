@@ -16,7 +16,7 @@
 //! multiplier's purpose) and more than asked at speed, where the scrub that
 //! the multiplier makes up for goes; it drifts sideways on a fast arc. Every
 //! figure is the robot's own (jackal_description, jackal_control) but
-//! `creep_speed`; README "The Jackal in MuJoCo" sets it beside MuJoCo.
+//! `creep_speed`; docs/mujoco.md sets it beside MuJoCo.
 
 use super::robot::{wrap_angle, Robot};
 use super::SimConfig;
@@ -202,7 +202,7 @@ mod tests {
     /// With the Jackal's centre of mass 0.011 m ahead, the front axle carries
     /// 54% of the weight: a turn in place pivots about a point ahead of the
     /// centre, which circles it, and the rear swings out; MuJoCo's Jackal
-    /// (README, open loop) ends a 5 s turn at 0.5 rad/s at (0.05, -0.02).
+    /// (docs/mujoco.md, open loop) ends a 5 s turn at 0.5 rad/s at (0.05, -0.02).
     #[test]
     fn a_turn_in_place_pivots_nearer_the_heavier_axle() {
         let cfg = jackal();

@@ -1,6 +1,6 @@
 //! The robot's body as it collides with the true world: the disc of radius
 //! `footprint` (the Burger), or an oriented rectangle centred on the robot
-//! (the Jackal's 0.42 x 0.33 m, SPEC §5), turning with it.
+//! (the Jackal's 0.42 x 0.33 m, docs/barn.md), turning with it.
 //!
 //! Circles against the rectangle are closed form (the circle's centre in the
 //! robot's frame, clamped to the rectangle); boxes go through parry2d.

@@ -1,4 +1,4 @@
-//! The Burger simulation: kinematics, LiDAR and mapping (SPEC §2).
+//! The Burger simulation: kinematics, LiDAR and mapping (docs/robots.md).
 //!
 //! * [`robot`]: differential-drive kinematics with speed and acceleration limits,
 //!   and the waypoint controller.

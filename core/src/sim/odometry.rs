@@ -1,4 +1,4 @@
-//! Wheel odometry with noise (SPEC §2: optional, off by default): the pose the
+//! Wheel odometry with noise (docs/robots.md: optional, off by default): the pose the
 //! robot believes it has, integrated from noisy measurements of each step's true
 //! motion.
 //!

@@ -1,4 +1,4 @@
-//! Helpers for tests that read the outside data in `../shared/` (SPEC §5), which
+//! Helpers for tests that read the outside data in `../shared/` (docs/tests.md), which
 //! sits beside the repository, not in it: a test that needs a file says so on
 //! stderr and returns early when it is absent.
 

@@ -217,7 +217,7 @@ pub(super) async fn stats(
 
 #[utoipa::path(get, path = "/v1/experiments/{id}/barn", tag = "results",
     params(("id" = String, Path, description = "Experiment id")),
-    responses((status = 200, description = "BARN's report over the finished runs (SPEC §5): \
+    responses((status = 200, description = "BARN's report over the finished runs (docs/barn.md): \
         per run the outcome, time and score = success x t_opt / clip(t, 2 t_opt, 8 t_opt); \
         per planner the success, collision and timeout rates, mean time of successes and \
         mean score; per world and planner the same", body = pathlab_core::barn::BarnReport),

@@ -63,7 +63,7 @@ pub(super) struct SdfQuery {
     /// SDF only: `state` (default) or `model`.
     poses: Option<Poses>,
     /// SDF only: `barn` sets BARN's start (-2.25, 3), goal (-2.25, 13) and bounds,
-    /// and makes every model an obstacle (SPEC §5); `name` is then required.
+    /// and makes every model an obstacle (docs/barn.md); `name` is then required.
     preset: Option<PresetName>,
 }
 
