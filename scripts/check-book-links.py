@@ -28,7 +28,9 @@ class Page(html.parser.HTMLParser):
                 self.links.append(a[key])
 
 
-def main(root, markdown, docs="docs"):
+def main(root, markdown):
+    # The book's sources: docs/ beside this script's directory.
+    docs = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "docs")
     pages = {}
     for d, _, files in os.walk(root):
         for f in files:
@@ -66,13 +68,13 @@ def main(root, markdown, docs="docs"):
             if url.scheme or link.startswith("//"):
                 continue
             checked += 1
-            target = os.path.normpath(os.path.join(os.path.dirname(md), url.path))
+            target = os.path.abspath(os.path.join(os.path.dirname(md), url.path))
             if url.path and not os.path.exists(target):
                 bad.append(f"{md}: {link}: no such file")
                 continue
             if url.fragment and target.endswith(".md"):
                 page = os.path.normpath(os.path.join(
-                    root, os.path.relpath(target, docs)[:-3] + ".html"))
+                    root, os.path.relpath(target, os.path.abspath(docs))[:-3] + ".html"))
                 if page not in pages or url.fragment not in pages[page].ids:
                     bad.append(f"{md}: {link}: no such anchor in the built book")
     for b in bad:
