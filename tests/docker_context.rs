@@ -7,7 +7,7 @@
 //!
 //! The check runs in the dev profile against this checkout's own `target/`
 //! directory, so that it reuses the dependencies `cargo clippy --all-targets`
-//! already checked (a release check would build every dependency again in CI);
+//! already checked, and for the image's one target (a release check would build every dependency again in CI);
 //! which files are present does not depend on the profile.
 
 use std::path::{Path, PathBuf};
@@ -225,7 +225,9 @@ fn the_image_build_stage_compiles_from_its_own_context() {
     }
     eprintln!("{} files in the build context", image.len());
     let out = Command::new(env!("CARGO"))
-        .args(["check", "--locked", "--all-targets", "--quiet"])
+        // What the image builds (`--bin pathlab`; cargo still reads every target
+        // the manifests declare, so a missing bench or test file fails too).
+        .args(["check", "--locked", "--bin", "pathlab", "--quiet"])
         .current_dir(&dir)
         .env("CARGO_TARGET_DIR", repo.join("target"))
         .output()
