@@ -301,6 +301,13 @@ impl Grid {
         self.lines.0.get_or_init(|| BlockedLines::of(self)).as_ref()
     }
 
+    /// The bytes the grid's cells take: the mask, and the bit lines a Jump Point
+    /// Search builds on it (counted whether built yet or not, so that a cache can
+    /// weigh a grid before its first search).
+    pub fn cell_bytes(&self) -> usize {
+        self.blocked.len() + BlockedLines::bytes_for(self.width, self.height).unwrap_or(0)
+    }
+
     /// The blocked mask, row-major from cell (0, 0): for searches that scan rows.
     pub fn blocked_mask(&self) -> &[bool] {
         &self.blocked

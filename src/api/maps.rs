@@ -25,8 +25,9 @@ use pathlab_core::search::Algorithm;
 use serde::Serialize;
 use std::sync::Arc;
 
-/// The most cells each cache holds (decoded maps; planning grids), about 1 and
-/// 2 bytes a cell: a few of the largest maps, or many fleet-sized ones.
+/// The most each cache holds, in cells (decoded maps, a byte a cell) or bytes
+/// (planning grids: the mask and the bit lines JPS reads, about 1.3 bytes a cell;
+/// distance transforms, 8): a few of the largest maps, or many fleet-sized ones.
 const CACHED_CELLS: u64 = 64 * 1024 * 1024;
 
 /// Weighs a cached value by its cells.
@@ -41,7 +42,8 @@ impl quick_cache::Weighter<String, Arc<OccupancyMap>> for Cells {
 
 impl quick_cache::Weighter<InflateKey, Arc<Inflated>> for Cells {
     fn weight(&self, _: &InflateKey, grid: &Arc<Inflated>) -> u64 {
-        (grid.grid.width() * grid.grid.height()) as u64
+        // A byte a cell, and the bit lines JPS adds (a quarter byte a cell).
+        grid.grid.cell_bytes() as u64
     }
 }
 

@@ -64,16 +64,21 @@ impl BlockedLines {
     /// mask's bytes (a grid a few cells thin, whose column words are mostly
     /// padding).
     pub(crate) fn of(grid: &Grid) -> Option<BlockedLines> {
+        Self::bytes_for(grid.width, grid.height)?;
         let (w, h) = (grid.width, grid.height);
-        let words = (h + 2) * (w + 2).div_ceil(64) + (w + 2) * (h + 2).div_ceil(64);
-        if words.saturating_mul(8) > 2 * w * h + 65_536 {
-            return None;
-        }
         let mask = &grid.blocked;
         Some(BlockedLines {
             rows: Plane::new(h, w, |y, x| mask[y * w + x]),
             columns: Plane::new(w, h, |x, y| mask[y * w + x]),
         })
+    }
+
+    /// The bytes the lines of a `w` x `h` grid take, or `None` when the grid gets
+    /// none (more than twice the mask's bytes, plus 64 KiB).
+    pub(crate) fn bytes_for(w: usize, h: usize) -> Option<usize> {
+        let words = (h + 2) * (w + 2).div_ceil(64) + (w + 2) * (h + 2).div_ceil(64);
+        let bytes = words.saturating_mul(8);
+        (bytes <= 2 * w * h + 65_536).then_some(bytes)
     }
 
     /// The run along row `y` (`horizontal`) or column `x` from position `p` (the
@@ -154,5 +159,26 @@ impl BlockedLines {
                 keep = u64::MAX;
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// What `bytes_for` says a grid's lines take is what they take, and a grid
+    /// weighs its mask plus them.
+    #[test]
+    fn the_lines_weigh_what_bytes_for_says() {
+        for (w, h) in [(1, 1), (63, 64), (64, 63), (130, 7), (400, 400)] {
+            let g = Grid::empty(w, h);
+            let lines = BlockedLines::of(&g).unwrap();
+            let bytes = 8 * (lines.rows.bits.len() + lines.columns.bits.len());
+            assert_eq!(BlockedLines::bytes_for(w, h), Some(bytes), "{w}x{h}");
+            assert_eq!(g.cell_bytes(), w * h + bytes);
+        }
+        // 400 x 400: a quarter byte a cell, near enough.
+        assert_eq!(BlockedLines::bytes_for(400, 400), Some(2 * 402 * 7 * 8));
+        assert_eq!(Grid::empty(100_000, 1).cell_bytes(), 100_000);
     }
 }
