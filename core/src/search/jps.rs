@@ -343,6 +343,7 @@ fn fill_in(
 mod tests {
     use super::*;
     use crate::search::astar;
+    use crate::search::tests::scattered_at as scattered;
 
     /// Rooms and doors, where pruning matters: JPS expands far fewer nodes than A*
     /// and finds the same cost, and its path steps only between neighbours.
@@ -377,21 +378,6 @@ mod tests {
             j.expanded,
             a.expanded
         );
-    }
-
-    /// A `w` x `h` grid blocked where a seeded draw falls under `density` (%).
-    fn scattered(w: usize, h: usize, density: u64, seed: u64) -> Grid {
-        let mut g = Grid::empty(w, h);
-        let mut s = seed;
-        for y in 0..h as u32 {
-            for x in 0..w as u32 {
-                s = s
-                    .wrapping_mul(6364136223846793005)
-                    .wrapping_add(1442695040888963407);
-                g.set_blocked(Cell::new(x, y), (s >> 33) % 100 < density);
-            }
-        }
-        g
     }
 
     proptest::proptest! {

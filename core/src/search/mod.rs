@@ -191,8 +191,9 @@ impl FromStr for Algorithm {
 mod tests {
     use super::*;
 
-    /// A grid with a deterministic scatter of blocked cells.
-    fn scattered(w: usize, h: usize, seed: u64) -> Grid {
+    /// A `w` x `h` grid blocked where a seeded draw falls under `density` (%):
+    /// the searches' tests share it.
+    pub(super) fn scattered_at(w: usize, h: usize, density: u64, seed: u64) -> Grid {
         let mut g = Grid::empty(w, h);
         let mut s = seed;
         for y in 0..h as u32 {
@@ -200,11 +201,15 @@ mod tests {
                 s = s
                     .wrapping_mul(6364136223846793005)
                     .wrapping_add(1442695040888963407);
-                if (s >> 33) % 100 < 30 {
-                    g.set_blocked(Cell::new(x, y), true);
-                }
+                g.set_blocked(Cell::new(x, y), (s >> 33) % 100 < density);
             }
         }
+        g
+    }
+
+    /// A grid with a deterministic scatter of blocked cells (30%), its corners free.
+    fn scattered(w: usize, h: usize, seed: u64) -> Grid {
+        let mut g = scattered_at(w, h, 30, seed);
         g.set_blocked(Cell::new(0, 0), false);
         g.set_blocked(Cell::new(w as u32 - 1, h as u32 - 1), false);
         g
