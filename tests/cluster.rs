@@ -135,7 +135,18 @@ async fn killed_workers_lose_nothing_and_repeat_nothing() {
     let db = pg.url();
     let c = reqwest::Client::new();
     let api = Server::start(&db, &["--workers", "0"]);
-    let worker_args = ["--workers", "1", "--lease-seconds", "1"];
+    // One worker is killed a second, so a run longer than a second or two
+    // (psofs in medium, in a debug build) is often killed three times in a
+    // row: the attempt limit is raised out of the way, since this test is
+    // about losing and repeating nothing (the limit has its own tests).
+    let worker_args = [
+        "--workers",
+        "1",
+        "--lease-seconds",
+        "1",
+        "--max-attempts",
+        "1000",
+    ];
     let mut workers: Vec<Worker> = (0..3).map(|_| Worker::start(&db, &worker_args)).collect();
     let id = submit(
         &c,
