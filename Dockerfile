@@ -1,5 +1,5 @@
 # Multi-stage build of the release binary. Docker cannot run on the build
-# machines, so tests/docker_context.rs rebuilds this first stage's context by
+# machines, so tests/it/docker_context.rs rebuilds this first stage's context by
 # hand (the COPY sources, less .dockerignore) and checks that the crate compiles
 # from exactly that; keep the two in step.
 #

@@ -1,7 +1,7 @@
 # pathlab on PostgreSQL: one API process, N worker processes, one database.
 #   docker compose up --scale worker=4
 # Every pathlab process is the image of ./Dockerfile; only the command differs.
-# (Docker cannot run on the build machines; tests/docker_context.rs checks that
+# (Docker cannot run on the build machines; tests/it/docker_context.rs checks that
 # this file and the Dockerfile agree on the image's commands and ports.)
 services:
   db:

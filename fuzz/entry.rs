@@ -1,6 +1,6 @@
 // The fuzz targets' bodies, one function per parser of outside input. Shared by
 // the cargo-fuzz targets (`fuzz_targets/*.rs`, nightly) and by the corpus
-// replay test (`core/tests/fuzz_corpus.rs`, stable), which includes this file:
+// replay test (`core/tests/it/fuzz_corpus.rs`, stable), which includes this file:
 // every input either parses or is refused with an error; none may panic, hang
 // or allocate without bound.
 

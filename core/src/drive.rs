@@ -22,26 +22,16 @@
 use crate::geometry::{dist, Point};
 use crate::param::ParamError;
 use crate::planners::{self, Control, ControlContext, PlanContext, PlannerStats};
-use crate::run::{Params, RunError};
+// The messages of a control period live below the session and the run loop
+// (`exchange`); here under their old paths.
+pub use crate::exchange::{Answer, Failure, Observation, Reply};
+use crate::exchange::{Params, RunError};
 use crate::seed::{run_rng, RunRng};
 use crate::sim::lidar::{BeamTable, Layout, Scan};
 use crate::sim::map::KnownMap;
 use crate::sim::robot::Robot;
 use crate::sim::SimConfig;
 use crate::world::World;
-
-/// What the robot side is handed each control period.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Observation {
-    /// The robot's clock (s); never earlier than the last observation's.
-    pub t: f64,
-    /// The pose and velocity odometry gives (the robot's belief).
-    pub robot: Robot,
-    /// The scans that arrived since the last observation, oldest first, each
-    /// placed in the odometry frame where the robot believed it was when the
-    /// scan was taken.
-    pub scans: Vec<Scan>,
-}
 
 /// The most beams a scan may have (as `sim.beams`).
 pub const MAX_BEAMS: usize = 4096;
@@ -204,76 +194,6 @@ impl LaserScan {
             directions: beams.directions(self.angle_min, self.angle_increment, n, heading),
             ranges,
         })
-    }
-}
-
-/// Why a session ended without arriving.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Failure {
-    /// The planner knows no way to the goal (or the stack aborted).
-    NoPath,
-    /// No progress toward the goal for `sim.stuck_time`, or the planner's
-    /// decisions ran out (`sim.max_decisions`).
-    Stuck,
-    /// `sim.time_limit` passed since the first observation.
-    Timeout,
-}
-
-impl Failure {
-    /// The failure as the run's outcome.
-    pub fn outcome(self) -> crate::run::Outcome {
-        match self {
-            Failure::NoPath => crate::run::Outcome::NoPath,
-            Failure::Stuck => crate::run::Outcome::Stuck,
-            Failure::Timeout => crate::run::Outcome::Timeout,
-        }
-    }
-}
-
-/// The robot side's answer to one observation.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Reply {
-    /// Command these velocities (m/s, rad/s).
-    Drive(f64, f64),
-    /// No new command: the last one holds (a stack between its cycles).
-    Hold,
-    /// The robot reached its turning point and no time passed for the
-    /// planner: it decides again from the next observation (a simulator
-    /// observes again at the same time, as the run loop does).
-    Again,
-    /// At the goal, by the session's pose (or by the stack's own tolerance).
-    Arrived,
-    /// The session is over.
-    Failed(Failure),
-}
-
-/// A [`Reply`] and what came with it.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Answer {
-    /// The command or the end.
-    pub reply: Reply,
-    /// The planner chose a new turning point at this observation (the run's
-    /// path records the robot's position there).
-    pub new_waypoint: bool,
-    /// The turning point it is driving to, for a waypoint planner.
-    pub waypoint: Option<Point>,
-    /// A navigation stack is running a recovery behaviour.
-    pub recovering: bool,
-}
-
-impl Answer {
-    fn of(reply: Reply) -> Answer {
-        Answer {
-            reply,
-            new_waypoint: false,
-            waypoint: None,
-            recovering: false,
-        }
-    }
-
-    /// Whether the session is over.
-    pub fn ends(&self) -> bool {
-        matches!(self.reply, Reply::Arrived | Reply::Failed(_))
     }
 }
 
@@ -623,86 +543,9 @@ pub fn open_world(
 mod tests {
     use super::*;
     use crate::profile::RobotProfile;
-    use crate::run::{execute, execute_with, Pilot};
     use crate::seed::world_rng;
     use crate::sim::lidar::Lidar;
     use crate::world::builtin;
-
-    /// A robot side reached the way the control stream reaches one: every
-    /// scan goes out as a [`LaserScan`] and comes back through
-    /// [`Session::scan_of`], and the session judges progress at the pose it
-    /// is given ([`Session::step`]), as it must for a robot it does not
-    /// simulate.
-    struct Wire(Session);
-
-    impl Pilot for Wire {
-        fn step(
-            &mut self,
-            obs: &Observation,
-            taken_at: &[Robot],
-            _truth: Point,
-        ) -> Result<Answer, RunError> {
-            let sim = self.0.sim().clone();
-            let scans = obs
-                .scans
-                .iter()
-                .zip(taken_at)
-                .enumerate()
-                .map(|(i, (scan, at))| {
-                    let laser = LaserScan::of(scan, &sim, at);
-                    self.0.scan_of(&laser, &obs.robot, &format!("scans[{i}]"))
-                })
-                .collect::<Result<Vec<_>, _>>()
-                .map_err(|e| RunError::Pilot(e.to_string()))?;
-            let obs = Observation {
-                scans,
-                ..obs.clone()
-            };
-            self.0
-                .step(&obs)
-                .map_err(|e| RunError::Pilot(e.to_string()))
-        }
-
-        fn steers(&self) -> bool {
-            self.0.steers()
-        }
-
-        fn stats(&self) -> PlannerStats {
-            self.0.stats()
-        }
-    }
-
-    /// A run driven through the wire's scans and the session's own referee
-    /// is the run itself, to the byte, for waypoint planners and stacks, on
-    /// the Burger's full circle and the Jackal's 270° fan set forward of the
-    /// centre.
-    #[test]
-    fn a_run_through_the_wire_is_the_run() {
-        let mut jackal = RobotProfile::Jackal.params();
-        jackal.sim.lidar_offset = 0.12;
-        jackal.sim.goal_tolerance = 0.3;
-        let cases = [
-            ("easy", "psofs", Params::default()),
-            ("medium", "astar", Params::default()),
-            ("hard", "dwa", Params::default()),
-            ("easy", "dwa", jackal.clone()),
-            ("medium", "psofs-fast", jackal),
-        ];
-        for (world, planner, params) in cases {
-            let world = builtin(world).unwrap();
-            let direct = execute(&world, planner, 7, 1, &params, None).unwrap();
-            let session = Session::new(&world, planner, planner, 7, 1, &params).unwrap();
-            let wired =
-                execute_with(&world, planner, 7, 1, &params, None, &mut Wire(session)).unwrap();
-            let json = |r: &crate::run::RunRecord| {
-                let mut v = serde_json::to_value(r).unwrap();
-                v["wall_ms"] = 0.into();
-                v.to_string()
-            };
-            assert!(direct.stats.steps > 20, "{planner}: {:?}", direct.outcome);
-            assert_eq!(json(&direct), json(&wired), "{} {planner}", world.name);
-        }
-    }
 
     /// A scan sent as a LaserScan comes back the same to the bit, with its
     /// no-returns and its too-close beams; ROS's other ways of saying them

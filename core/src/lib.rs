@@ -31,10 +31,13 @@
 //! * [`sim`]: the robot: kinematics, controller, skid-steer dynamics, LiDAR,
 //!   occupancy mapping.
 //! * [`planners`]: the `Planner` trait, PSOFS / PSOA / PSOD, grid baselines, oracle.
-//! * [`run`]: one run, the loop that ties robot, map and planner together.
+//! * [`exchange`]: what both sides of a run share, below both: its settings,
+//!   the observation and the answer of a control period, its endings.
 //! * [`drive`]: the robot's side of a run on its own (a [`drive::Session`]:
 //!   observations in, commands out), which the run loop and the service's
 //!   control stream both call.
+//! * [`run`]: one run, the loop that ties robot, map and planner together
+//!   (the world side, calling a [`drive::Session`]).
 //! * [`experiment`]: worlds x planners x runs, Pareto fronts and t-test tables.
 //! * [`comparison`]: rank tests, effect sizes, intervals and Holm per world (docs/statistics.md).
 //! * [`paper`]: the paper's nine published best paths and solutions, as data.
@@ -58,6 +61,7 @@ pub mod barn;
 pub mod burger;
 pub mod comparison;
 pub mod drive;
+pub mod exchange;
 pub mod experiment;
 pub mod geometry;
 pub mod grid;

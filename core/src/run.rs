@@ -13,88 +13,23 @@
 //! The run's path (the paper's "path") is the start, each position at which the
 //! planner chose a new turning point, and the goal when reached.
 
-use crate::drive::{Answer, Observation, Reply, Session};
+use crate::drive::Session;
+use crate::exchange::{Answer, Observation, Reply};
+// The run's settings and endings live below the run loop and the session
+// (`exchange`); here under their old paths.
+pub use crate::exchange::{Outcome, Params, RunError};
 use crate::geometry::{dist, Point};
 use crate::metrics::{ExactMetrics, PaperMetrics, Scorer};
-use crate::param::ParamError;
 use crate::planners::{PlannerConfig, PlannerStats};
 use crate::seed::{odometry_rng, wheel_rng, world_rng};
 use crate::sim::base::Base;
 use crate::sim::lidar::{self, Scan};
 use crate::sim::odometry::Odometry;
 use crate::sim::robot::Robot;
-use crate::sim::SimConfig;
 use crate::world::World;
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
 use std::time::Instant;
-
-/// Settings of a run: simulation and planner parameters.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
-#[serde(default, deny_unknown_fields)]
-pub struct Params {
-    /// Simulation settings.
-    pub sim: SimConfig,
-    /// Planner parameters.
-    pub planner: PlannerConfig,
-}
-
-impl Params {
-    /// Checks every setting; the error names the field.
-    pub fn validate(&self) -> Result<(), ParamError> {
-        self.sim.validate()?;
-        self.planner.validate()
-    }
-}
-
-/// How a run ended.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
-#[serde(rename_all = "snake_case")]
-pub enum Outcome {
-    /// Within the goal tolerance.
-    Reached,
-    /// The footprint touched a box or the bounds.
-    Collision,
-    /// The simulated time limit passed.
-    Timeout,
-    /// No progress toward the goal for too long.
-    Stuck,
-    /// The planner knew no way to the goal.
-    NoPath,
-    /// The robot stopped where it believed the goal was, and it was not
-    /// within the goal tolerance: its believed pose had drifted (odometry
-    /// noise), or a steering planner's own tolerance is looser than the
-    /// run's (`dwa`'s 0.25 m against the Burger's 0.1 m).
-    Missed,
-}
-
-impl Outcome {
-    /// The outcome's name, as in JSON.
-    pub fn name(self) -> &'static str {
-        crate::names::serde_name(&self)
-    }
-
-    /// Every outcome, success first, then the failures in [`Outcome::FAILURES`]'s order.
-    pub const ALL: [Outcome; 6] = [
-        Outcome::Reached,
-        Outcome::Collision,
-        Outcome::Timeout,
-        Outcome::Stuck,
-        Outcome::NoPath,
-        Outcome::Missed,
-    ];
-
-    /// Every way a run can fail, in the order reports list them.
-    pub const FAILURES: [Outcome; 5] = [
-        Outcome::Collision,
-        Outcome::Timeout,
-        Outcome::Stuck,
-        Outcome::NoPath,
-        Outcome::Missed,
-    ];
-}
 
 /// Counters of a run.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -186,20 +121,6 @@ impl StepTimes {
         let (_, kth, _) = all.select_nth_unstable_by(rank - 1, f32::total_cmp);
         Some(f64::from(*kth))
     }
-}
-
-/// Why a run could not start.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum RunError {
-    /// A parameter is unusable.
-    #[error("invalid parameter: {0}")]
-    Params(#[from] ParamError),
-    /// The planner could not be built (unknown name, or the oracle finds no path).
-    #[error(transparent)]
-    Planner(#[from] crate::planners::CreateError),
-    /// The robot side refused an observation or could not be reached.
-    #[error("the robot side failed: {0}")]
-    Pilot(String),
 }
 
 /// The oracle's length for a world at the planner config's clearance, if a path exists.
@@ -456,6 +377,8 @@ pub fn execute_with(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::drive::LaserScan;
+    use crate::profile::RobotProfile;
     use crate::world::builtin;
 
     /// Common random numbers: the sensor noise of run i is the world's, not the
@@ -543,6 +466,82 @@ mod tests {
             let r = execute(&world, planner, 1, 0, &Params::default(), None).unwrap();
             assert_eq!(r.step_times.0.len() as u64, r.stats.steps, "{planner}");
             assert!(r.step_times.0.iter().all(|&t| t >= 0.0 && t.is_finite()));
+        }
+    }
+
+    /// A robot side reached the way the control stream reaches one: every
+    /// scan goes out as a [`LaserScan`] and comes back through
+    /// [`Session::scan_of`], and the session judges progress at the pose it
+    /// is given ([`Session::step`]), as it must for a robot it does not
+    /// simulate.
+    struct Wire(Session);
+
+    impl Pilot for Wire {
+        fn step(
+            &mut self,
+            obs: &Observation,
+            taken_at: &[Robot],
+            _truth: Point,
+        ) -> Result<Answer, RunError> {
+            let sim = self.0.sim().clone();
+            let scans = obs
+                .scans
+                .iter()
+                .zip(taken_at)
+                .enumerate()
+                .map(|(i, (scan, at))| {
+                    let laser = LaserScan::of(scan, &sim, at);
+                    self.0.scan_of(&laser, &obs.robot, &format!("scans[{i}]"))
+                })
+                .collect::<Result<Vec<_>, _>>()
+                .map_err(|e| RunError::Pilot(e.to_string()))?;
+            let obs = Observation {
+                scans,
+                ..obs.clone()
+            };
+            self.0
+                .step(&obs)
+                .map_err(|e| RunError::Pilot(e.to_string()))
+        }
+
+        fn steers(&self) -> bool {
+            self.0.steers()
+        }
+
+        fn stats(&self) -> PlannerStats {
+            self.0.stats()
+        }
+    }
+
+    /// A run driven through the wire's scans and the session's own referee
+    /// is the run itself, to the byte, for waypoint planners and stacks, on
+    /// the Burger's full circle and the Jackal's 270° fan set forward of the
+    /// centre.
+    #[test]
+    fn a_run_through_the_wire_is_the_run() {
+        let mut jackal = RobotProfile::Jackal.params();
+        jackal.sim.lidar_offset = 0.12;
+        jackal.sim.goal_tolerance = 0.3;
+        let cases = [
+            ("easy", "psofs", Params::default()),
+            ("medium", "astar", Params::default()),
+            ("hard", "dwa", Params::default()),
+            ("easy", "dwa", jackal.clone()),
+            ("medium", "psofs-fast", jackal),
+        ];
+        for (world, planner, params) in cases {
+            let world = builtin(world).unwrap();
+            let direct = execute(&world, planner, 7, 1, &params, None).unwrap();
+            let session = Session::new(&world, planner, planner, 7, 1, &params).unwrap();
+            let wired =
+                execute_with(&world, planner, 7, 1, &params, None, &mut Wire(session)).unwrap();
+            let json = |r: &RunRecord| {
+                let mut v = serde_json::to_value(r).unwrap();
+                v["wall_ms"] = 0.into();
+                v.to_string()
+            };
+            assert!(direct.stats.steps > 20, "{planner}: {:?}", direct.outcome);
+            assert_eq!(json(&direct), json(&wired), "{} {planner}", world.name);
         }
     }
 }

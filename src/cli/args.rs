@@ -160,7 +160,7 @@ pub(super) fn parse_point(s: &str) -> Result<Point, String> {
 #[derive(clap::Args, Debug)]
 pub(super) struct ParamArgs {
     /// Parameter overrides as JSON, e.g. '{"sim": {"safety_margin": 0.2}, "planner":
-    /// {"population": 30}}' (names as in src/sim/mod.rs and src/planners/mod.rs).
+    /// {"population": 30}}' (names as in core/src/sim/mod.rs and core/src/planners/mod.rs).
     #[arg(long)]
     pub(super) params: Option<String>,
     /// The robot whose figures the parameters start from (docs/robots.md, docs/barn.md); --params

@@ -248,10 +248,29 @@ pub(super) fn import_file(path: &Path, o: &ImportOptions) -> Result<World, CliEr
 
 /// A built-in world's name, or a file to import.
 pub(super) fn resolve_world(spec: &str) -> Result<World, CliError> {
-    if let Some(w) = world::builtin(spec) {
-        return Ok(w);
-    }
+    resolve_world_as(spec, None)
+}
+
+/// A built-in world's name, or a file to import; an SDF file with `preset`'s
+/// start, goal and bounds when one is given (`run --preset barn`, as
+/// `benchmark barn` imports BARN's worlds).
+pub(super) fn resolve_world_as(spec: &str, preset: Option<sdf::Preset>) -> Result<World, CliError> {
     let path = Path::new(spec);
+    let sdf_file = path.extension().is_some_and(|e| {
+        matches!(
+            e.to_string_lossy().to_lowercase().as_str(),
+            "world" | "sdf" | "xml"
+        )
+    });
+    if preset.is_none() {
+        if let Some(w) = world::builtin(spec) {
+            return Ok(w);
+        }
+    } else if !sdf_file {
+        return Err(CliError::Usage(format!(
+            "--preset applies to a Gazebo SDF file (.world, .sdf, .xml), and {spec:?} is not one"
+        )));
+    }
     if !path.exists() {
         let names: Vec<_> = world::builtin_names().collect();
         return Err(CliError::Usage(format!(
@@ -259,7 +278,14 @@ pub(super) fn resolve_world(spec: &str) -> Result<World, CliError> {
             names.join(", ")
         )));
     }
-    import_file(path, &ImportOptions::default())
+    let options = ImportOptions {
+        sdf: sdf::SdfOptions {
+            preset,
+            ..sdf::SdfOptions::default()
+        },
+        ..ImportOptions::default()
+    };
+    import_file(path, &options)
 }
 
 #[cfg(test)]

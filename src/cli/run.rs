@@ -1,8 +1,10 @@
 //! `pathlab run`: one simulated run, printed as JSON.
 
-use super::args::ParamArgs;
-use super::files::resolve_world;
+use super::args::{ParamArgs, PresetArg};
+use super::files::resolve_world_as;
 use super::CliError;
+use pathlab_core::import::ImportError;
+use pathlab_core::world::WorldError;
 
 /// Runs one simulated run and prints it as JSON.
 #[derive(clap::Args, Debug)]
@@ -10,6 +12,11 @@ pub(super) struct Args {
     /// A built-in world name, a world JSON file, an SDF .world or a .map file.
     #[arg(long)]
     world: String,
+    /// SDF: a benchmark's start, goal and bounds, every model an obstacle
+    /// (barn: docs/barn.md), as `benchmark barn` imports its worlds; the name
+    /// defaults to the file stem.
+    #[arg(long, value_enum)]
+    preset: Option<PresetArg>,
     /// The planner (psofs, psofs+, psoa, psod, astar, fringe, dstar-lite, oracle, dwa, mppi, psofs-fast).
     #[arg(long, default_value = "psofs")]
     planner: String,
@@ -27,7 +34,19 @@ pub(super) struct Args {
 }
 
 pub(super) fn exec(a: Args) -> Result<(), CliError> {
-    let world = resolve_world(&a.world)?;
+    let world = resolve_world_as(&a.world, a.preset.map(Into::into)).map_err(|e| {
+        // An SDF world read with the paper's start and goal that lie outside
+        // it (BARN's do): say which option reads it as its benchmark does.
+        match &e {
+            CliError::Import {
+                source: ImportError::World(WorldError::Invalid { field, .. }),
+                ..
+            } if a.preset.is_none() && (field == "start" || field == "goal") => CliError::Usage(
+                format!("{e} (SDF worlds get the paper's start and goal; --preset barn reads a BARN world as `benchmark barn` does)"),
+            ),
+            _ => e,
+        }
+    })?;
     let params = a.params.resolve()?;
     let oracle = pathlab_core::run::oracle_length(&world, &params.planner);
     let mut record =

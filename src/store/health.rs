@@ -3,7 +3,7 @@
 //! tries again; and readiness (what `/readyz` and gRPC health report): the
 //! store answers, has room, and is writable.
 
-use super::tx::{retry_conflicts, WriteKind};
+use super::tx::{is_conflict, retry_conflicts, WriteKind};
 use super::{Result, Store, StoreError};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
@@ -132,11 +132,4 @@ pub(crate) fn is_storage_fault(e: &StoreError, saturated: bool) -> bool {
         StoreError::Db(db) => !is_conflict(db),
         _ => true,
     }
-}
-
-/// PostgreSQL's `deadlock_detected` (40P01) or `serialization_failure` (40001).
-pub(crate) fn is_conflict(e: &sqlx::Error) -> bool {
-    e.as_database_error()
-        .and_then(|d| d.code())
-        .is_some_and(|code| code == "40P01" || code == "40001")
 }

@@ -46,6 +46,7 @@ mod disk;
 mod experiments;
 mod health;
 mod maps;
+mod migrations;
 mod queue;
 mod runs;
 mod tx;
@@ -127,7 +128,7 @@ impl StoreError {
     pub fn is_transient(&self) -> bool {
         match self {
             StoreError::Db(sqlx::Error::PoolTimedOut) => true,
-            StoreError::Db(e) => health::is_conflict(e),
+            StoreError::Db(e) => tx::is_conflict(e),
             _ => false,
         }
     }
@@ -222,7 +223,7 @@ impl Store {
                 .acquire_timeout(PG_ACQUIRE_TIMEOUT)
                 .connect(db)
                 .await?;
-            sqlx::migrate!("./migrations/postgres").run(&pool).await?;
+            migrations::postgres().run(&pool).await?;
             return Ok(Store {
                 pool,
                 backend: Backend::Postgres,
@@ -292,7 +293,7 @@ impl Store {
                 .await?;
             pool
         };
-        sqlx::migrate!("./migrations/sqlite").run(&pool).await?;
+        migrations::sqlite().run(&pool).await?;
         Ok(Store {
             pool,
             backend: Backend::Sqlite,

@@ -30,7 +30,7 @@ where
     let mut tries = 1;
     loop {
         match transaction().await {
-            Err(StoreError::Db(e)) if super::health::is_conflict(&e) && tries < CONFLICT_TRIES => {
+            Err(StoreError::Db(e)) if is_conflict(&e) && tries < CONFLICT_TRIES => {
                 tracing::debug!(error = %e, tries, "write aborted by a conflict; trying again");
                 tokio::time::sleep(wait).await;
                 wait *= 2;
@@ -183,4 +183,11 @@ impl Store {
         }
         Ok(())
     }
+}
+
+/// PostgreSQL's `deadlock_detected` (40P01) or `serialization_failure` (40001).
+pub(crate) fn is_conflict(e: &sqlx::Error) -> bool {
+    e.as_database_error()
+        .and_then(|d| d.code())
+        .is_some_and(|code| code == "40P01" || code == "40001")
 }

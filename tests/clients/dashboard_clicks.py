@@ -7,7 +7,7 @@ table's end scrolls into view). Saves a screenshot after each step.
 
 Usage: dashboard_clicks.py BASE_URL TOKEN SCREENSHOT_DIR
 Prints one JSON line of what it saw; exits non-zero (with the reason) on failure.
-tests/browser.rs runs it against a server it started.
+tests/it/browser.rs runs it against a server it started.
 """
 
 import json

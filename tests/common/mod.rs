@@ -4,11 +4,9 @@
 
 use std::path::PathBuf;
 
-#[allow(dead_code)]
 pub mod postgres;
 
 /// `../shared/data/<rel>`, if present; otherwise prints why the test is skipped.
-#[allow(dead_code)]
 pub fn shared_data(rel: &str) -> Option<PathBuf> {
     let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("../shared/data")
@@ -26,7 +24,6 @@ pub fn shared_data(rel: &str) -> Option<PathBuf> {
 
 /// A `pathlab serve` child process on loopback ports the OS picked, with its log.
 /// Dropping it kills the process.
-#[allow(dead_code)]
 pub struct Server {
     child: std::process::Child,
     /// `http://127.0.0.1:PORT`.
@@ -37,7 +34,6 @@ pub struct Server {
     pub log: std::sync::Arc<std::sync::Mutex<Vec<String>>>,
 }
 
-#[allow(dead_code)]
 impl Server {
     /// Starts `pathlab serve --db <db> <extra...>` and waits for its "listening" line.
     pub fn start(db: &str, extra: &[&str]) -> Server {
@@ -162,7 +158,6 @@ fn logged_address(line: &str, name: &str) -> String {
 }
 
 /// A `pathlab worker` child process; dropping it kills the process.
-#[allow(dead_code)]
 pub struct Worker {
     child: std::process::Child,
     /// `http://ADDR` of its metrics listener.
@@ -171,7 +166,6 @@ pub struct Worker {
     pub log: std::sync::Arc<std::sync::Mutex<Vec<String>>>,
 }
 
-#[allow(dead_code)]
 impl Worker {
     /// Starts `pathlab worker --db <db> --metrics 127.0.0.1:0 <extra...>`.
     pub fn start(db: &str, extra: &[&str]) -> Worker {
@@ -185,11 +179,6 @@ impl Worker {
         }
     }
 
-    /// The process id.
-    pub fn pid(&self) -> u32 {
-        self.child.id()
-    }
-
     /// Sends `signal` (SIGSTOP, SIGCONT, SIGTERM...).
     pub fn signal(&self, signal: i32) {
         unsafe {
@@ -201,12 +190,6 @@ impl Worker {
     pub fn kill(mut self) {
         let _ = self.child.kill();
         let _ = self.child.wait();
-    }
-
-    /// SIGTERM, then waits for the process to exit; returns its exit code.
-    pub fn terminate(mut self) -> Option<i32> {
-        self.signal(libc::SIGTERM);
-        self.child.wait().unwrap().code()
     }
 
     /// Whether any log line contains `text`.
@@ -224,7 +207,6 @@ impl Drop for Worker {
 
 /// Asserts that `stored` holds exactly the records of the library's run of
 /// `experiment` (wall time aside; trajectories too, unless `with_trajectories`).
-#[allow(dead_code)]
 pub fn assert_same_as_library(
     mut stored: Vec<pathlab_core::run::RunRecord>,
     experiment: &pathlab_core::experiment::Experiment,
@@ -247,7 +229,6 @@ pub fn assert_same_as_library(
 }
 
 /// A fresh scratch directory for one test.
-#[allow(dead_code)]
 pub fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("pathlab-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
@@ -256,14 +237,117 @@ pub fn scratch(name: &str) -> PathBuf {
 }
 
 /// `GET url` as JSON.
-#[allow(dead_code)]
 pub async fn get_json(c: &reqwest::Client, url: &str) -> serde_json::Value {
     c.get(url).send().await.unwrap().json().await.unwrap()
 }
 
+/// `POST /v1/experiments` with `spec`: the new experiment's id (202, or the
+/// test fails showing the answer).
+pub async fn submit(c: &reqwest::Client, server: &Server, spec: serde_json::Value) -> String {
+    let r = c
+        .post(server.url("/v1/experiments"))
+        .json(&spec)
+        .send()
+        .await
+        .unwrap();
+    let status = r.status();
+    let body: serde_json::Value = r.json().await.unwrap();
+    assert_eq!(status, 202, "{body}");
+    body["id"].as_str().unwrap().to_string()
+}
+
+/// `GET url` as text.
+pub async fn get_text(c: &reqwest::Client, url: &str) -> String {
+    c.get(url).send().await.unwrap().text().await.unwrap()
+}
+
+/// The Prometheus page of the process listening at `base` (`http://ADDR`:
+/// a server's HTTP address or a worker's metrics listener).
+pub async fn metrics(c: &reqwest::Client, base: &str) -> String {
+    get_text(c, &format!("{base}/metrics")).await
+}
+
+/// Reads `name value` off a Prometheus text page.
+pub fn metric(text: &str, name: &str) -> Option<f64> {
+    text.lines()
+        .find(|l| l.starts_with(name) && l[name.len()..].starts_with(' '))
+        .and_then(|l| l.split_whitespace().nth(1))
+        .and_then(|v| v.parse().ok())
+}
+
+/// Runs `command` to its end and returns what it printed on stdout; a
+/// failure shows its stderr.
+pub fn output_of(command: &mut std::process::Command) -> Vec<u8> {
+    let out = command
+        .output()
+        .unwrap_or_else(|e| panic!("{command:?} does not start: {e}"));
+    assert!(
+        out.status.success(),
+        "{command:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out.stdout
+}
+
+/// `pathlab <args>` run to its end: what it printed on stdout (a failure
+/// shows its stderr).
+pub fn pathlab_output(args: &[&str]) -> Vec<u8> {
+    output_of(std::process::Command::new(env!("CARGO_BIN_EXE_pathlab")).args(args))
+}
+
+/// A 3 MB tmpfs mounted for one test (root only), unmounted on drop.
+pub struct Tmpfs(pub PathBuf);
+
+impl Tmpfs {
+    /// A 3 MB tmpfs in a scratch directory, or None (said) without the right
+    /// to mount one.
+    pub fn mount(name: &str) -> Option<Tmpfs> {
+        let mnt = scratch(name).join("mnt");
+        std::fs::create_dir_all(&mnt).unwrap();
+        let mounted = unsafe { libc::geteuid() } == 0
+            && std::process::Command::new("mount")
+                .args(["-t", "tmpfs", "-o", "size=3m", "tmpfs"])
+                .arg(&mnt)
+                .status()
+                .is_ok_and(|s| s.success());
+        if !mounted {
+            // Not a missing tool but a missing privilege (root, or CAP_SYS_ADMIN
+            // in a container), so not a failure even under PATHLAB_REQUIRE_TOOLS.
+            eprintln!("SKIPPED: cannot mount a 3 MB tmpfs (needs root and mount rights)");
+            return None;
+        }
+        Some(Tmpfs(mnt))
+    }
+
+    /// A server whose SQLite database lives on this filesystem, started with
+    /// `--workers N`.
+    pub fn server(&self, workers: &str) -> Server {
+        let db = self.0.join("pathlab.db").display().to_string();
+        Server::start(&db, &["--workers", workers])
+    }
+
+    /// Grows the filesystem to `size` (`64m`) in place, as an operator frees space.
+    pub fn grow(&self, size: &str) {
+        let grown = std::process::Command::new("mount")
+            .args(["-o", &format!("remount,size={size}")])
+            .arg(&self.0)
+            .status()
+            .unwrap();
+        assert!(grown.success(), "remount {} to {size}", self.0.display());
+    }
+}
+
+impl Drop for Tmpfs {
+    fn drop(&mut self) {
+        let _ = std::process::Command::new("umount")
+            .arg("-l")
+            .arg(&self.0)
+            .status();
+    }
+}
+
 /// A temp dir holding BARN's layout (`worlds/`, `path_files/`) with the
 /// worlds `indices` of `shared` copied in.
-#[allow(dead_code)]
 pub fn barn_subset(shared: &std::path::Path, indices: &[i64], tag: &str) -> std::path::PathBuf {
     let dir = std::env::temp_dir().join(format!("pathlab-{tag}-{}", std::process::id()));
     for sub in ["worlds", "path_files"] {
@@ -283,7 +367,6 @@ pub fn barn_subset(shared: &std::path::Path, indices: &[i64], tag: &str) -> std:
 /// BARN world `n` of `../shared/data/<set>/` (`barn` or `barn-calibration`)
 /// as the benchmark imports it, with its reference path; `None` (said)
 /// without it.
-#[allow(dead_code)]
 pub fn barn_world(set: &str, n: u32) -> Option<pathlab_core::world::World> {
     use pathlab_core::import::sdf::{import_sdf, Preset, SdfOptions};
     let dir = shared_data(set)?;
@@ -298,4 +381,21 @@ pub fn barn_world(set: &str, n: u32) -> Option<pathlab_core::world::World> {
     let cells = pathlab_core::barn::read_npy_pairs(&npy).unwrap();
     world.reference_path = pathlab_core::barn::reference_path(&cells, world.start, world.goal);
     Some(world)
+}
+
+/// The map the Python clients upload (`tests/clients/*.py`, "py-room"): 2 x 1 m
+/// at 0.1 m, a wall across the middle column from the bottom, 7 cells high.
+pub fn py_room() -> pathlab_core::occupancy::OccupancyMap {
+    let mut data = vec![0i8; 200];
+    for y in 0..7 {
+        data[y * 20 + 10] = 100;
+    }
+    pathlab_core::occupancy::OccupancyMap {
+        name: "py-room".into(),
+        resolution: 0.1,
+        origin: [-1.0, -0.5, 0.0],
+        width: 20,
+        height: 10,
+        data,
+    }
 }

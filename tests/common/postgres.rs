@@ -3,7 +3,7 @@
 //! refuses root), `pg_ctl start` on a free loopback port, removed on drop. The
 //! binaries come from Debian's `postgresql` package (`.ci/run` installs it).
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::Command;
 
 /// A running cluster.
@@ -160,11 +160,6 @@ impl Postgres {
     /// The server's log so far.
     pub fn log(&self) -> String {
         std::fs::read_to_string(self.dir.join("log")).unwrap_or_default()
-    }
-
-    /// The data directory's parent.
-    pub fn dir(&self) -> &Path {
-        &self.dir
     }
 }
 

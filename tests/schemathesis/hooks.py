@@ -1,4 +1,4 @@
-"""Schemathesis hooks for tests/contract.rs.
+"""Schemathesis hooks for tests/it/contract.rs.
 
 Every request the fuzzer sends is schema-valid or deliberately invalid; either way
 its validity is kept. Two things are changed.
@@ -9,7 +9,7 @@ submissions, plans and evaluations also get past that and the stateful walk
 (submit -> get -> runs -> pareto -> ttests -> plots -> cancel) has experiments to
 walk, a schema-valid body that names worlds by id names built-in ones.
 
-Which map: likewise a path query names the one map tests/contract.rs stores.
+Which map: likewise a path query names the one map tests/it/contract.rs stores.
 
 Cost: a valid experiment or plan
 may ask for a 10^6 s simulated run with 4096 LiDAR beams, which is legal and would
@@ -104,7 +104,7 @@ def _body_is_positive(case):
     return mode.is_positive
 
 
-# The server's --max-runs, set by tests/contract.rs.
+# The server's --max-runs, set by tests/it/contract.rs.
 MAX_RUNS = int(os.environ.get("PATHLAB_MAX_RUNS", "12"))
 
 
@@ -145,7 +145,7 @@ def _few_paper_runs(case):
 
 
 def _known_map(case):
-    """A path query names the map tests/contract.rs stored (5 x 5 m from the
+    """A path query names the map tests/it/contract.rs stored (5 x 5 m from the
     origin), so that valid queries get past 404 to the search."""
     body = case.body
     if isinstance(body, dict) and _body_is_positive(case) and isinstance(body.get("map"), str):

@@ -4,7 +4,7 @@
 //! ([`mann_whitney`], [`wilcoxon`]), Fisher's exact test on success counts
 //! ([`fisher`]), Holm's adjustment over a family ([`holm`]), effect sizes
 //! ([`effect`]) and confidence intervals ([`interval`]). Each follows
-//! scipy.stats's definition, and `core/tests/stats_scipy.rs` holds it to scipy.
+//! scipy.stats's definition, and `core/tests/it/stats_scipy.rs` holds it to scipy.
 
 pub mod effect;
 pub mod fisher;

@@ -1,4 +1,4 @@
-"""Reference values from scipy.stats for core/tests/stats_scipy.rs.
+"""Reference values from scipy.stats for core/tests/it/stats_scipy.rs.
 
 Reads the cases (JSON) from the file named by argv[1] and prints, for each, what
 scipy computes with the method pathlab says it used (scipy's own choice where

@@ -4,7 +4,7 @@
 //! same target body as under cargo-fuzz (`fuzz/entry.rs`), which must return
 //! without a panic.
 
-#[path = "../../fuzz/entry.rs"]
+#[path = "../../../fuzz/entry.rs"]
 mod entry;
 
 use std::path::Path;

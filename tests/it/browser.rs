@@ -9,9 +9,9 @@
 //! `.ci/run` installs Debian's chromium and chromium-driver and Python's selenium,
 //! and sets `PATHLAB_REQUIRE_TOOLS=1` so that a missing one fails the test there.
 
-mod common;
+use crate::common;
 
-use common::Server;
+use crate::common::Server;
 use serde_json::{json, Value};
 use std::path::PathBuf;
 use std::process::Command;

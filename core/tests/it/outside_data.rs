@@ -2,9 +2,7 @@
 //! example, and the Moving AI arena benchmark. Reads `../shared/data/`; each test
 //! says so and skips when the files are absent.
 
-mod common;
-
-use common::shared_data;
+use crate::common::shared_data;
 use pathlab_core::import::movingai::{parse_map, parse_scen};
 use pathlab_core::import::sdf::{import_sdf, PoseSource, SdfOptions};
 use pathlab_core::metrics::evaluate;

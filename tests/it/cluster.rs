@@ -4,33 +4,15 @@
 //! with SIGSTOP whose leases expire, fair scheduling, and the database itself
 //! stopped and started mid-experiment.
 
-mod common;
+use crate::common;
 
-use common::postgres::Postgres;
-use common::{Server, Worker};
+use crate::common::postgres::Postgres;
+use crate::common::{Server, Worker};
 use pathlab_core::experiment::Experiment;
 use pathlab_core::run::{Params, RunRecord};
 use serde_json::{json, Value};
 use std::collections::HashSet;
 use std::time::{Duration, Instant};
-
-async fn get(c: &reqwest::Client, url: &str) -> Value {
-    c.get(url).send().await.unwrap().json().await.unwrap()
-}
-
-async fn submit(c: &reqwest::Client, s: &Server, body: Value) -> String {
-    let r = c
-        .post(s.url("/v1/experiments"))
-        .json(&body)
-        .send()
-        .await
-        .unwrap();
-    assert_eq!(r.status(), 202, "{:?}", r.text().await);
-    r.json::<Value>().await.unwrap()["id"]
-        .as_str()
-        .unwrap()
-        .to_string()
-}
 
 /// Polls until `pred` holds for the experiment (at most `limit`).
 async fn wait_for(
@@ -42,7 +24,7 @@ async fn wait_for(
 ) -> Value {
     let start = Instant::now();
     loop {
-        let v = get(c, &s.url(&format!("/v1/experiments/{id}"))).await;
+        let v = common::get_json(c, &s.url(&format!("/v1/experiments/{id}"))).await;
         if pred(&v) {
             return v;
         }
@@ -56,7 +38,7 @@ async fn stored_runs(c: &reqwest::Client, s: &Server, id: &str) -> Vec<RunRecord
     let mut out = Vec::new();
     let mut cursor = String::new();
     loop {
-        let page = get(
+        let page = common::get_json(
             c,
             &s.url(&format!(
                 "/v1/experiments/{id}/runs?include=trajectory&limit=500{cursor}"
@@ -119,14 +101,6 @@ async fn grpc_serving(server: &Server) -> bool {
     r.status == ServingStatus::Serving as i32
 }
 
-/// Reads `name value` off a Prometheus text page.
-fn metric(text: &str, name: &str) -> Option<f64> {
-    text.lines()
-        .find(|l| l.starts_with(name) && l[name.len()..].starts_with(' '))
-        .and_then(|l| l.split_whitespace().nth(1))
-        .and_then(|v| v.parse().ok())
-}
-
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn killed_workers_lose_nothing_and_repeat_nothing() {
     let Some(pg) = Postgres::start("chaos") else {
@@ -148,7 +122,7 @@ async fn killed_workers_lose_nothing_and_repeat_nothing() {
         "1000",
     ];
     let mut workers: Vec<Worker> = (0..3).map(|_| Worker::start(&db, &worker_args)).collect();
-    let id = submit(
+    let id = common::submit(
         &c,
         &api,
         json!({"worlds": ["easy", "medium"], "planners": ["astar", "psofs"], "runs": 75, "seed": 11}),
@@ -171,7 +145,7 @@ async fn killed_workers_lose_nothing_and_repeat_nothing() {
     let mut kills = 0;
     loop {
         tokio::time::sleep(Duration::from_secs(1)).await;
-        let v = get(&c, &api.url(&format!("/v1/experiments/{id}"))).await;
+        let v = common::get_json(&c, &api.url(&format!("/v1/experiments/{id}"))).await;
         if v["status"] != "running" && v["status"] != "queued" {
             break;
         }
@@ -184,7 +158,7 @@ async fn killed_workers_lose_nothing_and_repeat_nothing() {
         kills += 1;
         workers.push(Worker::start(&db, &worker_args));
     }
-    let v = get(&c, &api.url(&format!("/v1/experiments/{id}"))).await;
+    let v = common::get_json(&c, &api.url(&format!("/v1/experiments/{id}"))).await;
     eprintln!("{kills} workers killed; {v}");
     assert_eq!(v["status"], "done", "{v}");
     assert_eq!(
@@ -225,7 +199,7 @@ async fn a_frozen_workers_runs_go_to_the_others_and_its_late_results_are_dropped
         "2",
     ];
     let frozen = Worker::start(&db, &args);
-    let id = submit(
+    let id = common::submit(
         &c,
         &api,
         json!({"worlds": ["hard"], "planners": ["psofs"], "runs": 12, "seed": 5}),
@@ -234,15 +208,8 @@ async fn a_frozen_workers_runs_go_to_the_others_and_its_late_results_are_dropped
     // Freeze it while it executes a run.
     let start = Instant::now();
     loop {
-        let text = c
-            .get(format!("{}/metrics", frozen.metrics))
-            .send()
-            .await
-            .unwrap()
-            .text()
-            .await
-            .unwrap();
-        if metric(&text, "pathlab_workers_busy") == Some(1.0) {
+        let text = common::metrics(&c, &frozen.metrics).await;
+        if common::metric(&text, "pathlab_workers_busy") == Some(1.0) {
             break;
         }
         assert!(start.elapsed() < Duration::from_secs(60), "{text}");
@@ -269,7 +236,7 @@ async fn a_frozen_workers_runs_go_to_the_others_and_its_late_results_are_dropped
         tokio::time::sleep(Duration::from_millis(50)).await;
     }
     assert!(other.logged("run finished"));
-    let v = get(&c, &api.url(&format!("/v1/experiments/{id}"))).await;
+    let v = common::get_json(&c, &api.url(&format!("/v1/experiments/{id}"))).await;
     assert_eq!(
         v["progress"],
         json!({"planned": 12, "done": 12, "failed": 0})
@@ -291,7 +258,7 @@ async fn a_small_experiment_after_a_large_one_finishes_first() {
     let _workers: Vec<Worker> = (0..2)
         .map(|_| Worker::start(&db, &["--workers", "1"]))
         .collect();
-    let large = submit(
+    let large = common::submit(
         &c,
         &api,
         json!({"worlds": ["easy"], "planners": ["astar", "psofs"], "runs": 1000, "seed": 1}),
@@ -301,7 +268,7 @@ async fn a_small_experiment_after_a_large_one_finishes_first() {
         v["progress"]["done"].as_u64().unwrap() >= 10
     })
     .await;
-    let small = submit(
+    let small = common::submit(
         &c,
         &api,
         json!({"worlds": ["easy"], "planners": ["astar", "psofs"], "runs": 6, "seed": 2}),
@@ -311,7 +278,7 @@ async fn a_small_experiment_after_a_large_one_finishes_first() {
         v["status"] == "done"
     })
     .await;
-    let v = get(&c, &api.url(&format!("/v1/experiments/{large}"))).await;
+    let v = common::get_json(&c, &api.url(&format!("/v1/experiments/{large}"))).await;
     let done = v["progress"]["done"].as_u64().unwrap();
     eprintln!("the 12-run experiment finished with the 2000-run one at {done}");
     assert!(done < 1000, "the large one was already {done}/2000 done");
@@ -331,7 +298,7 @@ async fn the_database_going_away_and_coming_back_loses_nothing() {
     let db = pg.url();
     let c = reqwest::Client::new();
     let server = Server::start(&db, &["--workers", "2"]);
-    let id = submit(
+    let id = common::submit(
         &c,
         &server,
         json!({"worlds": ["easy", "medium"], "planners": ["astar", "psofs"], "runs": 10, "seed": 4}),
@@ -381,19 +348,12 @@ async fn the_database_going_away_and_coming_back_loses_nothing() {
         );
         tokio::time::sleep(Duration::from_millis(100)).await;
     }
-    let text = c
-        .get(server.url("/metrics"))
-        .send()
-        .await
-        .unwrap()
-        .text()
-        .await
-        .unwrap();
+    let text = common::metrics(&c, &server.http).await;
     assert!(
-        metric(&text, "pathlab_store_write_failures_total").unwrap_or(0.0) >= 1.0,
+        common::metric(&text, "pathlab_store_write_failures_total").unwrap_or(0.0) >= 1.0,
         "{text}"
     );
-    assert_eq!(metric(&text, "pathlab_store_writable"), Some(1.0));
+    assert_eq!(common::metric(&text, "pathlab_store_writable"), Some(1.0));
     same_as_library(
         stored_runs(&c, &server, &id).await,
         &experiment(&["easy", "medium"], &["astar", "psofs"], 10, 4),

@@ -2,9 +2,9 @@
 //! clients generated from the same proto, the standard health client, and the
 //! reflection clients of both protocol versions.
 
-mod common;
+use crate::common;
 
-use common::Server;
+use crate::common::Server;
 use pathlab::api::grpc::proto;
 use pathlab::api::grpc::proto::experiments_client::ExperimentsClient;
 use pathlab::api::grpc::proto::planning_client::PlanningClient;
@@ -821,17 +821,12 @@ fn python_grpcio_works_from_reflection_alone() {
         return;
     }
     let server = Server::start("sqlite::memory:", &[]);
-    let out = Command::new("python3")
-        .arg(script)
-        .arg(server.grpc.trim_start_matches("http://"))
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let out = common::output_of(
+        Command::new("python3")
+            .arg(script)
+            .arg(server.grpc.trim_start_matches("http://")),
     );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let v: serde_json::Value = serde_json::from_slice(&out).unwrap();
     assert_eq!(
         v["services"],
         serde_json::json!([
@@ -861,18 +856,7 @@ fn python_grpcio_works_from_reflection_alone() {
     assert_eq!(path, expected.path);
     // The map it stored and the path it asked for, as the library plans them.
     assert_eq!(v["create_map"]["created"], true);
-    let mut data = vec![0i8; 200];
-    for y in 0..7 {
-        data[y * 20 + 10] = 100;
-    }
-    let room = pathlab_core::occupancy::OccupancyMap {
-        name: "py-room".into(),
-        resolution: 0.1,
-        origin: [-1.0, -0.5, 0.0],
-        width: 20,
-        height: 10,
-        data,
-    };
+    let room = common::py_room();
     let inflated =
         pathlab_core::paths::Inflated::new(&room, 0.1, 65, pathlab_core::paths::Unknown::Free)
             .unwrap();

@@ -3,9 +3,9 @@
 //! library imports it, draws, and answers path queries exactly as the library's
 //! `paths::plan` does, with errors that name what was wrong and change nothing.
 
-mod common;
+use crate::common;
 
-use common::Server;
+use crate::common::Server;
 use pathlab::api::grpc::proto;
 use pathlab::api::grpc::proto::maps_client::MapsClient;
 use pathlab::api::grpc::proto::paths_client::PathsClient;
@@ -148,14 +148,8 @@ async fn maps_upload_draw_and_answer_paths_as_the_library_on(db: &str) {
         );
     }
     // The stored map is the library's import of the same files.
-    let stored: OccupancyMap = c
-        .get(server.url("/v1/maps/office"))
-        .send()
-        .await
-        .unwrap()
-        .json()
-        .await
-        .unwrap();
+    let stored: OccupancyMap =
+        serde_json::from_value(common::get_json(&c, &server.url("/v1/maps/office")).await).unwrap();
     assert_eq!(stored, expected);
     // A JSON map under another name; the list pages by id.
     let mut small = expected.clone();
@@ -187,14 +181,7 @@ async fn maps_upload_draw_and_answer_paths_as_the_library_on(db: &str) {
     assert_eq!(rosmap::import(YAML, &png, "office").unwrap(), expected);
     // The SVG is well formed, to scale (8 x 6 m), with black (occupied) and grey
     // (unknown) runs.
-    let svg = c
-        .get(server.url("/v1/maps/office/map.svg"))
-        .send()
-        .await
-        .unwrap()
-        .text()
-        .await
-        .unwrap();
+    let svg = common::get_text(&c, &server.url("/v1/maps/office/map.svg")).await;
     let doc = roxmltree::Document::parse(&svg).unwrap();
     let rects: Vec<_> = doc
         .descendants()
@@ -397,14 +384,8 @@ async fn maps_upload_draw_and_answer_paths_as_the_library_on(db: &str) {
         .map(|m| m["id"].as_str().unwrap())
         .collect();
     assert_eq!(ids, ["lobby", "office"]);
-    let still: OccupancyMap = c
-        .get(server.url("/v1/maps/office"))
-        .send()
-        .await
-        .unwrap()
-        .json()
-        .await
-        .unwrap();
+    let still: OccupancyMap =
+        serde_json::from_value(common::get_json(&c, &server.url("/v1/maps/office")).await).unwrap();
     assert_eq!(still, expected);
 
     // gRPC: the same maps and the same answers.

@@ -4,9 +4,9 @@
 //! claimers that never take one run twice. Each scenario runs on SQLite and on a
 //! throwaway PostgreSQL cluster.
 
-mod common;
+use crate::common;
 
-use common::postgres::Postgres;
+use crate::common::postgres::Postgres;
 use pathlab::job::ExperimentSpec;
 use pathlab::store::{Claim, LeasePolicy, NewExperiment, Retry, Store};
 use std::collections::HashMap;

@@ -3,9 +3,9 @@
 //! restarted again, finishes with exactly the planned runs, none twice, each equal
 //! to the library's run of the same identity.
 
-mod common;
+use crate::common;
 
-use common::Server;
+use crate::common::Server;
 use pathlab_core::experiment::Experiment;
 use pathlab_core::run::{Params, RunRecord};
 use serde_json::{json, Value};
@@ -13,28 +13,7 @@ use std::collections::HashSet;
 use std::time::Duration;
 
 async fn progress(c: &reqwest::Client, s: &Server, id: &str) -> Value {
-    c.get(s.url(&format!("/v1/experiments/{id}")))
-        .send()
-        .await
-        .unwrap()
-        .json()
-        .await
-        .unwrap()
-}
-
-/// Submits `spec`; checks it is accepted and returns the experiment's id.
-async fn submit(c: &reqwest::Client, s: &Server, spec: Value) -> String {
-    let r = c
-        .post(s.url("/v1/experiments"))
-        .json(&spec)
-        .send()
-        .await
-        .unwrap();
-    assert_eq!(r.status(), 202);
-    r.json::<Value>().await.unwrap()["id"]
-        .as_str()
-        .unwrap()
-        .to_string()
+    common::get_json(c, &s.url(&format!("/v1/experiments/{id}"))).await
 }
 
 /// Polls until at least `n` runs are done; returns the experiment then.
@@ -71,7 +50,7 @@ async fn kill_and_restart(db: &str, args: &[&str]) {
     let planned = 2 * 2 * 6;
 
     let first = Server::start(db, args);
-    let id = submit(
+    let id = common::submit(
         &c,
         &first,
         json!({"worlds": ["easy", "medium"], "planners": ["astar", "psofs"], "runs": 6, "seed": 3}),
@@ -117,16 +96,13 @@ async fn kill_and_restart(db: &str, args: &[&str]) {
         } else {
             format!("&cursor={cursor}")
         };
-        let page: Value = c
-            .get(third.url(&format!(
+        let page: Value = common::get_json(
+            &c,
+            &third.url(&format!(
                 "/v1/experiments/{id}/runs?include=trajectory&limit=7{after}"
-            )))
-            .send()
-            .await
-            .unwrap()
-            .json()
-            .await
-            .unwrap();
+            )),
+        )
+        .await;
         for r in page["runs"].as_array().unwrap() {
             stored.push(serde_json::from_value(r.clone()).unwrap());
         }
@@ -189,54 +165,18 @@ fn a_second_process_on_the_same_sqlite_file_is_refused() {
     let _ = std::fs::remove_dir_all(dir);
 }
 
-/// A tmpfs mounted for one test, unmounted on drop.
-struct Mount(std::path::PathBuf);
-
-impl Mount {
-    /// A 3 MB tmpfs in a scratch directory, or None (said) without the right
-    /// to mount one.
-    fn tmpfs(name: &str) -> Option<Mount> {
-        let mnt = common::scratch(name).join("mnt");
-        std::fs::create_dir_all(&mnt).unwrap();
-        let mounted = unsafe { libc::geteuid() } == 0
-            && std::process::Command::new("mount")
-                .args(["-t", "tmpfs", "-o", "size=3m", "tmpfs"])
-                .arg(&mnt)
-                .status()
-                .is_ok_and(|s| s.success());
-        if !mounted {
-            // Not a missing tool but a missing privilege (root, or CAP_SYS_ADMIN
-            // in a container), so not a failure even under PATHLAB_REQUIRE_TOOLS.
-            eprintln!("SKIPPED: cannot mount a 3 MB tmpfs (needs root and mount rights)");
-            return None;
-        }
-        Some(Mount(mnt))
-    }
-}
-
-impl Drop for Mount {
-    fn drop(&mut self) {
-        let _ = std::process::Command::new("umount")
-            .arg("-l")
-            .arg(&self.0)
-            .status();
-    }
-}
-
 /// The operator's experiment: SQLite on a 3 MB filesystem that the runs fill.
 /// Writes fail (rolled back, counted, readiness off), the workers keep their
 /// results and retry, and once there is space again the queue resumes by itself
 /// and every run is stored once.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_full_disk_pauses_the_queue_and_freeing_space_resumes_it() {
-    let Some(mount) = Mount::tmpfs("full-disk") else {
+    let Some(mount) = common::Tmpfs::mount("full-disk") else {
         return;
     };
-    let mnt = mount.0.clone();
-    let db = mnt.join("pathlab.db").display().to_string();
     let c = reqwest::Client::new();
-    let server = Server::start(&db, &["--workers", "2"]);
-    let id = submit(&c, &server, json!({"worlds": ["easy", "medium"], "planners": ["astar", "psofs"], "runs": 15, "seed": 8})).await;
+    let server = mount.server("2");
+    let id = common::submit(&c, &server, json!({"worlds": ["easy", "medium"], "planners": ["astar", "psofs"], "runs": 15, "seed": 8})).await;
     // The runs' trajectories fill the 3 MB by themselves.
     let start = std::time::Instant::now();
     loop {
@@ -255,14 +195,7 @@ async fn a_full_disk_pauses_the_queue_and_freeing_space_resumes_it() {
     // Not ready from the free-space minimum first; the workers go on storing
     // the runs they hold until the disk itself refuses one.
     let metrics = loop {
-        let metrics = c
-            .get(server.url("/metrics"))
-            .send()
-            .await
-            .unwrap()
-            .text()
-            .await
-            .unwrap();
+        let metrics = common::metrics(&c, &server.http).await;
         if metrics.contains("pathlab_store_writable 0") {
             break metrics;
         }
@@ -279,12 +212,7 @@ async fn a_full_disk_pauses_the_queue_and_freeing_space_resumes_it() {
     let stalled = progress(&c, &server, &id).await;
     tokio::time::sleep(Duration::from_secs(2)).await;
     // Free space: grow the filesystem (tmpfs resizes in place).
-    let grown = std::process::Command::new("mount")
-        .args(["-o", "remount,size=64m"])
-        .arg(&mnt)
-        .status()
-        .unwrap();
-    assert!(grown.success());
+    mount.grow("64m");
     let v = wait_done(&c, &server, &id, 60).await;
     eprintln!(
         "writes failed at {}/60 runs; resumed by itself after space was freed",
@@ -304,14 +232,11 @@ async fn a_full_disk_pauses_the_queue_and_freeing_space_resumes_it() {
         tokio::time::sleep(Duration::from_millis(100)).await;
     }
     assert!(server.logged("the store took it again") || server.logged("takes writes again"));
-    let runs: Value = c
-        .get(server.url(&format!("/v1/experiments/{id}/runs?limit=1000")))
-        .send()
-        .await
-        .unwrap()
-        .json()
-        .await
-        .unwrap();
+    let runs: Value = common::get_json(
+        &c,
+        &server.url(&format!("/v1/experiments/{id}/runs?limit=1000")),
+    )
+    .await;
     let stored: Vec<RunRecord> = runs["runs"]
         .as_array()
         .unwrap()
@@ -338,12 +263,11 @@ async fn a_full_disk_pauses_the_queue_and_freeing_space_resumes_it() {
 /// once made the store look writable again every 500 ms).
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn readiness_follows_writes_that_wrote_not_empty_commits() {
-    let Some(mount) = Mount::tmpfs("full-disk-idle") else {
+    let Some(mount) = common::Tmpfs::mount("full-disk-idle") else {
         return;
     };
-    let db = mount.0.join("pathlab.db").display().to_string();
     let c = reqwest::Client::new();
-    let server = Server::start(&db, &["--workers", "1"]);
+    let server = mount.server("1");
     assert_eq!(
         c.get(server.url("/readyz")).send().await.unwrap().status(),
         200
@@ -434,13 +358,11 @@ async fn readiness(c: &reqwest::Client, s: &Server) -> (u16, i32) {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_full_disk_is_not_ready_until_space_returns() {
     use tonic_health::pb::health_check_response::ServingStatus;
-    let Some(mount) = Mount::tmpfs("full-disk-ready") else {
+    let Some(mount) = common::Tmpfs::mount("full-disk-ready") else {
         return;
     };
-    let mnt = mount.0.clone();
-    let db = mnt.join("pathlab.db").display().to_string();
     let c = reqwest::Client::new();
-    let server = Server::start(&db, &["--workers", "2"]);
+    let server = mount.server("2");
     let pid = server.pid();
     assert_eq!(
         readiness(&c, &server).await,
@@ -510,12 +432,7 @@ async fn a_full_disk_is_not_ready_until_space_returns() {
         why["error"]["message"]
     );
     // Space again: ready with no restart, and every accepted run stored.
-    let grown = std::process::Command::new("mount")
-        .args(["-o", "remount,size=256m"])
-        .arg(&mnt)
-        .status()
-        .unwrap();
-    assert!(grown.success());
+    mount.grow("256m");
     let again = std::time::Instant::now();
     while readiness(&c, &server).await != (200, ServingStatus::Serving as i32) {
         assert!(
@@ -551,7 +468,7 @@ async fn shutdown_is_bounded_by_the_grace_with_a_request_stuck_in_flight() {
     let db = dir.join("pathlab.db").display().to_string();
     let c = reqwest::Client::new();
     let server = Server::start(&db, &["--workers", "2", "--shutdown-grace", "1"]);
-    let id = submit(
+    let id = common::submit(
         &c,
         &server,
         json!({"worlds": ["easy", "medium"], "planners": ["psofs"], "runs": 20, "seed": 5}),
@@ -606,7 +523,7 @@ async fn a_run_that_kills_its_process_every_time_ends_failed_after_its_attempts(
     // One run slow enough to be caught executing (the largest swarm allowed).
     let spec = json!({"worlds": ["hard"], "planners": ["psofs"], "runs": 1, "seed": 1,
                       "params": {"planner": {"population": 1000, "iterations": 1000}}});
-    let id = submit(&c, &server, spec).await;
+    let id = common::submit(&c, &server, spec).await;
     // Read beside the server (WAL lets a reader in; the server's flock is advisory).
     let read = sqlx::sqlite::SqliteConnectOptions::new()
         .filename(&file)

@@ -4,9 +4,9 @@
 //! request id; a server-side failure answers a generic message with that id and
 //! logs the detail under it. gRPC pages the same way.
 
-mod common;
+use crate::common;
 
-use common::Server;
+use crate::common::Server;
 use pathlab::api::grpc::proto;
 use pathlab::api::grpc::proto::experiments_client::ExperimentsClient;
 use reqwest::StatusCode;
@@ -14,17 +14,8 @@ use serde_json::{json, Value};
 use tonic::Code;
 
 async fn submit(c: &reqwest::Client, s: &Server, seed: u64) -> String {
-    let r = c
-        .post(s.url("/v1/experiments"))
-        .json(&json!({"worlds": ["easy"], "planners": ["astar"], "runs": 1, "seed": seed}))
-        .send()
-        .await
-        .unwrap();
-    assert_eq!(r.status(), StatusCode::ACCEPTED);
-    r.json::<Value>().await.unwrap()["id"]
-        .as_str()
-        .unwrap()
-        .to_string()
+    let spec = json!({"worlds": ["easy"], "planners": ["astar"], "runs": 1, "seed": seed});
+    common::submit(c, s, spec).await
 }
 
 async fn get(c: &reqwest::Client, s: &Server, path: &str) -> (StatusCode, Value) {

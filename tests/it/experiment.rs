@@ -1,12 +1,12 @@
 //! The paper's experiment end to end: every planner on the three built-in worlds,
 //! the quality bar, determinism across thread counts, and each way a run can end.
 
+use crate::common;
 use pathlab_core::experiment::Experiment;
 use pathlab_core::geometry::OrientedBox;
 use pathlab_core::run::{execute, Outcome, Params};
 use pathlab_core::world::{builtin, Bounds, World};
 use std::collections::BTreeMap;
-use std::process::Command;
 
 fn worlds() -> Vec<World> {
     ["easy", "medium", "hard"]
@@ -24,7 +24,7 @@ fn worlds() -> Vec<World> {
 fn every_planner_reaches_every_goal_and_psofs_plus_is_near_the_oracle() {
     // Every planner but the two stacks, `dwa` (BARN's move_base) and `mppi`
     // (Nav2's MPPI in the DWA's place): they are the Jackal's, held to BARN's
-    // worlds (core/tests/outside_data.rs, docs/barn.md), and stop at their
+    // worlds (core/tests/it/outside_data.rs, docs/barn.md), and stop at their
     // 0.25 m goal tolerance, looser than the Burger's 0.1 m (core/src/run.rs).
     let planners: Vec<String> = pathlab_core::planners::names()
         .filter(|p| !matches!(*p, "dwa" | "mppi"))
@@ -86,24 +86,16 @@ fn every_planner_reaches_every_goal_and_psofs_plus_is_near_the_oracle() {
 }
 
 fn reproduce(threads: &str) -> String {
-    let out = Command::new(env!("CARGO_BIN_EXE_pathlab"))
-        .args([
-            "reproduce",
-            "--runs",
-            "5",
-            "--json",
-            "--no-timing",
-            "--threads",
-            threads,
-        ])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout).unwrap()
+    let out = common::pathlab_output(&[
+        "reproduce",
+        "--runs",
+        "5",
+        "--json",
+        "--no-timing",
+        "--threads",
+        threads,
+    ]);
+    String::from_utf8(out).unwrap()
 }
 
 #[test]

@@ -5,9 +5,9 @@
 //! deadline, the cap refuses with RESOURCE_EXHAUSTED, malformed observations
 //! are refused naming the field, and the token is required.
 
-mod common;
+use crate::common;
 
-use common::Server;
+use crate::common::Server;
 use pathlab::api::grpc::proto;
 use pathlab::api::grpc::proto::drive_client::DriveClient;
 use pathlab_core::drive::{Answer, Failure, LaserScan, Observation, Reply};
@@ -304,17 +304,18 @@ async fn a_run_driven_through_the_stream_is_the_run() {
         let direct = execute(&world, planner, 7, 1, &params, oracle).unwrap();
         // What `pathlab run` prints is that record.
         if robot == proto::Robot::Burger {
-            let out = std::process::Command::new(env!("CARGO_BIN_EXE_pathlab"))
-                .args(["run", "--world", &world.name, "--planner", planner])
-                .args(["--seed", "7", "--run-index", "1"])
-                .output()
-                .unwrap();
-            assert!(
-                out.status.success(),
-                "{}",
-                String::from_utf8_lossy(&out.stderr)
-            );
-            let printed: RunRecord = serde_json::from_slice(&out.stdout).unwrap();
+            let out = common::pathlab_output(&[
+                "run",
+                "--world",
+                &world.name,
+                "--planner",
+                planner,
+                "--seed",
+                "7",
+                "--run-index",
+                "1",
+            ]);
+            let printed: RunRecord = serde_json::from_slice(&out).unwrap();
             same(&printed, &direct, &format!("{planner}: pathlab run"));
         }
         let (streamed, round_trips) = through_the_stream(

@@ -10,7 +10,7 @@
 //! rewrites that file from the code as it is (only ever from a commit whose
 //! records are the reference).
 
-mod common;
+use crate::common;
 
 use pathlab_core::experiment::Experiment;
 use pathlab_core::run::RunRecord;

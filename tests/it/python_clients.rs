@@ -8,9 +8,9 @@
 //! Without the tools the tests say so and pass, unless `PATHLAB_REQUIRE_TOOLS`
 //! is set (as `.ci/run` does), when they fail.
 
-mod common;
+use crate::common;
 
-use common::Server;
+use crate::common::Server;
 use pathlab_core::experiment::Experiment;
 use pathlab_core::run::{Params, RunRecord};
 use serde_json::Value;
@@ -94,18 +94,7 @@ fn check_against_library(runs: &Value, plan_path: &Value, path: &Value) {
     let got: Vec<[f64; 2]> = serde_json::from_value(plan_path.clone()).unwrap();
     assert_eq!(got, expected.path);
 
-    let mut data = vec![0i8; 200];
-    for y in 0..7 {
-        data[y * 20 + 10] = 100;
-    }
-    let room = pathlab_core::occupancy::OccupancyMap {
-        name: "py-room".into(),
-        resolution: 0.1,
-        origin: [-1.0, -0.5, 0.0],
-        width: 20,
-        height: 10,
-        data,
-    };
+    let room = common::py_room();
     let inflated =
         pathlab_core::paths::Inflated::new(&room, 0.0, 30, pathlab_core::paths::Unknown::Free)
             .unwrap();

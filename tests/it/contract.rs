@@ -10,9 +10,7 @@
 //! `.ci/run` installs schemathesis and sets `PATHLAB_REQUIRE_TOOLS=1`, so that in CI
 //! a missing fuzzer is a failure, not a skip.
 
-mod common;
-
-use common::Server;
+use crate::common::Server;
 use std::path::PathBuf;
 use std::process::Command;
 

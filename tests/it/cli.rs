@@ -1,6 +1,6 @@
 //! The binary, run as a user would run it.
 
-mod common;
+use crate::common;
 
 use std::process::Command;
 
@@ -399,7 +399,7 @@ fn benchmark_barn_scores_by_barns_rules() {
         assert!(0.0 <= p50 && p50 <= p99, "{p50} {p99}");
         assert_eq!(real_time, p99 <= 50.0);
         // The 95% intervals hold their estimates (Wilson's is checked against
-        // scipy in core/tests/stats_scipy.rs).
+        // scipy in core/tests/it/stats_scipy.rs).
         for (value, interval) in [("success", "success_ci95"), ("mean_score", "score_ci95")] {
             let v = s[value].as_f64().unwrap();
             let i: Vec<f64> = serde_json::from_value(s[interval].clone()).unwrap();
@@ -611,6 +611,77 @@ fn the_jackal_profile_and_overrides() {
         err.contains("sim.lidar_fov_deg must be a number > 0 and at most 360"),
         "{err}"
     );
+}
+
+/// `pathlab run` on a BARN world: with `--preset barn` it is the run of the
+/// world as `benchmark barn` imports it (the library's record, to the byte);
+/// without it the paper's start and goal lie outside the world and the error
+/// names the option; `--preset` on a world that is not SDF is refused.
+#[test]
+fn run_reads_a_barn_world_with_its_preset() {
+    let Some(mut world) = common::barn_world("barn", 3) else {
+        return;
+    };
+    // A run does not read the reference path (only BARN's score does).
+    world.reference_path.clear();
+    let file = common::shared_data("barn/worlds/world_3.world").unwrap();
+    let file = file.to_str().unwrap();
+    let run = [
+        "run",
+        "--world",
+        file,
+        "--robot",
+        "jackal",
+        "--planner",
+        "astar",
+    ];
+    let (code, out, err) = pathlab(&[&run[..], &["--preset", "barn", "--seed", "4"]].concat());
+    assert_eq!(code, 0, "{err}");
+    let mut printed: pathlab_core::run::RunRecord = serde_json::from_str(out.trim()).unwrap();
+    let params = pathlab_core::profile::RobotProfile::Jackal.params();
+    let oracle = pathlab_core::run::oracle_length(&world, &params.planner);
+    let mut direct = pathlab_core::run::execute(&world, "astar", 4, 0, &params, oracle).unwrap();
+    assert_eq!(printed.world, "world_3");
+    printed.wall_ms = 0.0;
+    direct.wall_ms = 0.0;
+    assert!(
+        printed == direct,
+        "pathlab run differs from the library's run"
+    );
+
+    let (code, _, err) = pathlab(&run);
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        err.contains("start (-4.5, -4.5) must lie inside the bounds")
+            && err.contains("--preset barn"),
+        "{err}"
+    );
+    let (code, _, err) = pathlab(&["run", "--world", "easy", "--preset", "barn"]);
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        err.contains("--preset applies to a Gazebo SDF file"),
+        "{err}"
+    );
+}
+
+/// Every file `pathlab run --help` names is in the repository (the help once
+/// named `src/sim/mod.rs` after it had moved under `core/`).
+#[test]
+fn run_help_names_files_that_exist() {
+    let (code, out, _) = pathlab(&["run", "--help"]);
+    assert_eq!(code, 0);
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let named: Vec<&str> = out
+        .split(|c: char| c.is_whitespace() || "(),;'\"".contains(c))
+        .filter(|w| w.ends_with(".rs") || w.ends_with(".md"))
+        .collect();
+    assert!(named.len() >= 3, "{out}");
+    for file in named {
+        assert!(
+            root.join(file).is_file(),
+            "`run --help` names {file}, which is not there"
+        );
+    }
 }
 
 /// docs/maps.md: a map_server map written by a small generator here (a 40 x 30 room

@@ -5,9 +5,9 @@
 //! `../shared/` and python3 with scripts/requirements-mujoco.txt (`.ci/run`
 //! installs it).
 
-mod common;
+use crate::common;
 
-use common::Server;
+use crate::common::Server;
 use std::process::Command;
 
 /// Whether python3 has MuJoCo and gRPC; without them the test is skipped,
@@ -81,22 +81,25 @@ fn mujoco_drives_a_barn_world_through_the_stream() {
     // The file read as Gazebo's are, beside pathlab's own run of the world.
     let subset = common::barn_subset(&shared, &[36], "mujoco-compare");
     let spec = format!("dwa={}", out.display());
-    let compared = Command::new(env!("CARGO_BIN_EXE_pathlab"))
-        .args(["benchmark", "barn"])
-        .arg(&subset)
-        .args(["--robot", "jackal", "--runs", "1", "--planners", "dwa"])
-        .args(["--compare", &spec, "--json"])
-        .output()
-        .unwrap();
-    assert!(
-        compared.status.success(),
-        "{}",
-        String::from_utf8_lossy(&compared.stderr)
-    );
-    let doc: serde_json::Value = serde_json::from_slice(&compared.stdout).unwrap();
+    let subset = subset.to_str().unwrap();
+    let compared = common::pathlab_output(&[
+        "benchmark",
+        "barn",
+        subset,
+        "--robot",
+        "jackal",
+        "--runs",
+        "1",
+        "--planners",
+        "dwa",
+        "--compare",
+        &spec,
+        "--json",
+    ]);
+    let doc: serde_json::Value = serde_json::from_slice(&compared).unwrap();
     let published = &doc["comparisons"][0]["overall"]["published"];
     assert_eq!(published["runs"].as_u64(), Some(1), "{published}");
     assert_eq!(published["success"].as_f64(), Some(1.0), "{published}");
     let _ = std::fs::remove_dir_all(&dir);
-    let _ = std::fs::remove_dir_all(&subset);
+    let _ = std::fs::remove_dir_all(subset);
 }

@@ -1,9 +1,9 @@
 //! The REST API on a real socket: the `pathlab serve` binary driven with reqwest.
 //! Results read back over HTTP are checked against the library's own computation.
 
-mod common;
+use crate::common;
 
-use common::Server;
+use crate::common::Server;
 use pathlab_core::experiment::{pareto_fronts, ttests, Experiment, MetricSet};
 use pathlab_core::import::sdf::{import_sdf, SdfOptions};
 use pathlab_core::run::{Params, RunRecord};
@@ -45,23 +45,9 @@ pub const LAB_SDF: &str = r#"<?xml version="1.0"?>
 </sdf>
 "#;
 
-/// Submits `spec` and returns the experiment's id.
-async fn submit(c: &reqwest::Client, server: &Server, spec: Value) -> String {
-    let r = c
-        .post(server.url("/v1/experiments"))
-        .json(&spec)
-        .send()
-        .await
-        .unwrap();
-    r.json::<Value>().await.unwrap()["id"]
-        .as_str()
-        .unwrap()
-        .to_string()
-}
-
 /// Submits `spec` and follows its event stream to the end; returns its id.
 async fn submit_and_finish(c: &reqwest::Client, server: &Server, spec: Value) -> String {
-    let id = submit(c, server, spec).await;
+    let id = common::submit(c, server, spec).await;
     read_events(
         c.get(server.url(&format!("/v1/experiments/{id}/events")))
             .send()
@@ -112,7 +98,7 @@ async fn all_runs(c: &reqwest::Client, s: &Server, id: &str, extra: &str) -> Vec
         if let Some(c) = &cursor {
             url.push_str(&format!("&cursor={c}"));
         }
-        let page: Value = c.get(url).send().await.unwrap().json().await.unwrap();
+        let page: Value = common::get_json(c, &url).await;
         for r in page["runs"].as_array().unwrap() {
             out.push(serde_json::from_value(r.clone()).unwrap());
         }
@@ -180,14 +166,7 @@ async fn sdf_world_experiment_and_summaries_match_the_library_on(db: &str) {
         .await
         .unwrap();
     assert_eq!(again.status(), StatusCode::OK);
-    let listed: Value = c
-        .get(server.url("/v1/worlds"))
-        .send()
-        .await
-        .unwrap()
-        .json()
-        .await
-        .unwrap();
+    let listed: Value = common::get_json(&c, &server.url("/v1/worlds")).await;
     let ids: Vec<&str> = listed["worlds"]
         .as_array()
         .unwrap()
@@ -203,7 +182,7 @@ async fn sdf_world_experiment_and_summaries_match_the_library_on(db: &str) {
         if let Some(c) = &cursor {
             url.push_str(&format!("&cursor={c}"));
         }
-        let page: Value = c.get(url).send().await.unwrap().json().await.unwrap();
+        let page: Value = common::get_json(&c, &url).await;
         let ids: Vec<String> = page["worlds"]
             .as_array()
             .unwrap()
@@ -272,14 +251,7 @@ async fn sdf_world_experiment_and_summaries_match_the_library_on(db: &str) {
             e.to_string().len()
         );
     }
-    let status: Value = c
-        .get(server.url(&location))
-        .send()
-        .await
-        .unwrap()
-        .json()
-        .await
-        .unwrap();
+    let status: Value = common::get_json(&c, &server.url(&location)).await;
     assert_eq!(status["spec"]["worlds"], json!(["lab", "easy"]));
     assert_eq!(status["spec"]["runs"], 3);
     assert!(status["created_at"].as_str().unwrap().ends_with('Z'));
@@ -308,56 +280,36 @@ async fn sdf_world_experiment_and_summaries_match_the_library_on(db: &str) {
 
     // Pareto fronts and t-tests equal the library's on the stored runs.
     for (set, name) in [(MetricSet::Paper, "paper"), (MetricSet::Exact, "exact")] {
-        let p: Value = c
-            .get(server.url(&format!("/v1/experiments/{id}/pareto?metrics={name}")))
-            .send()
-            .await
-            .unwrap()
-            .json()
-            .await
-            .unwrap();
+        let p: Value = common::get_json(
+            &c,
+            &server.url(&format!("/v1/experiments/{id}/pareto?metrics={name}")),
+        )
+        .await;
         assert_eq!(p["metrics"], name);
         assert_eq!(
             p["fronts"],
             serde_json::to_value(pareto_fronts(&stored, set)).unwrap()
         );
         assert_eq!(p["fronts"].as_array().unwrap().len(), 4);
-        let t: Value = c
-            .get(server.url(&format!(
+        let t: Value = common::get_json(
+            &c,
+            &server.url(&format!(
                 "/v1/experiments/{id}/ttests?metrics={name}&reference=astar"
-            )))
-            .send()
-            .await
-            .unwrap()
-            .json()
-            .await
-            .unwrap();
+            )),
+        )
+        .await;
         assert_eq!(
             t,
             serde_json::to_value(ttests(&stored, set, "astar", 0.05)).unwrap()
         );
         assert_eq!(t["rows"].as_array().unwrap().len(), 2 * 3);
     }
-    let t: Value = c
-        .get(server.url(&format!("/v1/experiments/{id}/ttests")))
-        .send()
-        .await
-        .unwrap()
-        .json()
-        .await
-        .unwrap();
+    let t: Value = common::get_json(&c, &server.url(&format!("/v1/experiments/{id}/ttests"))).await;
     assert_eq!(t["reference"], "psofs");
     assert_eq!(t["metrics"], "paper");
 
     // CSV: a header and one line per run.
-    let csv = c
-        .get(server.url(&format!("/v1/experiments/{id}/runs.csv")))
-        .send()
-        .await
-        .unwrap()
-        .text()
-        .await
-        .unwrap();
+    let csv = common::get_text(&c, &server.url(&format!("/v1/experiments/{id}/runs.csv"))).await;
     let lines: Vec<&str> = csv.lines().collect();
     assert_eq!(lines.len(), 13);
     assert!(lines[0].starts_with("world,planner,run_index,seed,outcome,"));
@@ -992,14 +944,7 @@ async fn cancelling_stops_an_experiment_on(db: &str) {
     assert_eq!(events.len(), 1);
     assert_eq!(events[0].1["status"], "cancelled");
     tokio::time::sleep(std::time::Duration::from_millis(1500)).await;
-    let v: Value = c
-        .get(server.url(&format!("/v1/experiments/{id}")))
-        .send()
-        .await
-        .unwrap()
-        .json()
-        .await
-        .unwrap();
+    let v: Value = common::get_json(&c, &server.url(&format!("/v1/experiments/{id}"))).await;
     assert_eq!(v["status"], "cancelled");
     let done = v["progress"]["done"].as_u64().unwrap();
     assert!(done < 40, "{v}");
@@ -1163,7 +1108,7 @@ async fn progress_streams_past_the_cap_get_429() {
     let server = Server::start("sqlite::memory:", &["--workers", "0", "--max-streams", "1"]);
     let c = reqwest::Client::new();
     // No workers: the experiment stays queued, so its stream stays open.
-    let id = submit(
+    let id = common::submit(
         &c,
         &server,
         json!({"worlds": ["easy"], "planners": ["astar"], "runs": 2}),
@@ -1517,7 +1462,7 @@ async fn openapi_documents_every_route_of_the_router() {
         assert!(world.get(f).is_some(), "World.{f}");
     }
     // What client generators need: every reference resolves, no `oneOf` of
-    // one element, no default on an object-typed field (tests/python_clients.rs
+    // one element, no default on an object-typed field (tests/it/python_clients.rs
     // runs a generator on this document).
     fn walk(node: &Value, at: &str, doc: &Value, refs: &mut usize) {
         match node {
@@ -1700,14 +1645,7 @@ async fn the_paper_report_is_the_clis_over_http() {
     assert_eq!(served, printed);
     assert_eq!(served["paths"].as_array().unwrap().len(), 9);
     // Kept: the second answer is the same.
-    let again: Value = c
-        .get(server.url("/v1/paper?seed=3&runs=2"))
-        .send()
-        .await
-        .unwrap()
-        .json()
-        .await
-        .unwrap();
+    let again: Value = common::get_json(&c, &server.url("/v1/paper?seed=3&runs=2")).await;
     assert_eq!(again, served);
     // The dashboard's page: the CLI's --html report, section for section.
     let page = c
@@ -1780,14 +1718,7 @@ async fn an_experiment_over_several_seeds_stores_each_seeds_runs_and_their_stabi
         let body = r.text().await.unwrap();
         assert!(body.contains(needle), "{seeds}: {body}");
     }
-    let listed: Value = c
-        .get(server.url("/v1/experiments"))
-        .send()
-        .await
-        .unwrap()
-        .json()
-        .await
-        .unwrap();
+    let listed: Value = common::get_json(&c, &server.url("/v1/experiments")).await;
     assert_eq!(listed["experiments"].as_array().unwrap().len(), 0);
     let r = c
         .post(server.url("/v1/experiments"))
@@ -1799,14 +1730,7 @@ async fn an_experiment_over_several_seeds_stores_each_seeds_runs_and_their_stabi
     let submitted: Value = r.json().await.unwrap();
     assert_eq!(submitted["progress"]["planned"], 12);
     let id = submitted["id"].as_str().unwrap().to_string();
-    let view: Value = c
-        .get(server.url(&format!("/v1/experiments/{id}")))
-        .send()
-        .await
-        .unwrap()
-        .json()
-        .await
-        .unwrap();
+    let view: Value = common::get_json(&c, &server.url(&format!("/v1/experiments/{id}"))).await;
     assert_eq!(view["spec"]["seeds"], json!([4, 11, 6]));
     let events = read_events(
         c.get(server.url(&format!("/v1/experiments/{id}/events")))
@@ -1826,14 +1750,8 @@ async fn an_experiment_over_several_seeds_stores_each_seeds_runs_and_their_stabi
     };
     common::assert_same_as_library(all_runs(&c, &server, &id, "").await, &experiment, false);
     let library = experiment.run(2, |_| {}).unwrap();
-    let served: Value = c
-        .get(server.url(&format!("/v1/experiments/{id}/stats")))
-        .send()
-        .await
-        .unwrap()
-        .json()
-        .await
-        .unwrap();
+    let served: Value =
+        common::get_json(&c, &server.url(&format!("/v1/experiments/{id}/stats"))).await;
     let expected = serde_json::to_value(pathlab_core::comparison::stats(
         &library,
         MetricSet::Paper,
@@ -1843,14 +1761,7 @@ async fn an_experiment_over_several_seeds_stores_each_seeds_runs_and_their_stabi
     assert_eq!(served, expected);
     assert_eq!(served["stability"].as_array().unwrap().len(), 3);
     // The experiment page shows the stability table.
-    let page = c
-        .get(server.url(&format!("/experiments/{id}")))
-        .send()
-        .await
-        .unwrap()
-        .text()
-        .await
-        .unwrap();
+    let page = common::get_text(&c, &server.url(&format!("/experiments/{id}"))).await;
     assert!(
         page.contains("seeds 4, 11, 6 (runs per seed)"),
         "seeds in the header"
@@ -1899,14 +1810,11 @@ async fn the_comparison_table_is_the_librarys_over_the_stored_runs() {
         ("", MetricSet::Paper, "psofs"),
         ("?metrics=exact&reference=astar", MetricSet::Exact, "astar"),
     ] {
-        let served: Value = c
-            .get(server.url(&format!("/v1/experiments/{id}/stats{query}")))
-            .send()
-            .await
-            .unwrap()
-            .json()
-            .await
-            .unwrap();
+        let served: Value = common::get_json(
+            &c,
+            &server.url(&format!("/v1/experiments/{id}/stats{query}")),
+        )
+        .await;
         let expected =
             serde_json::to_value(pathlab_core::comparison::stats(&library, set, reference))
                 .unwrap();
@@ -1936,27 +1844,22 @@ async fn barn_worlds_upload_and_score_with_the_jackal_as_the_library_does() {
     let c = reqwest::Client::new();
     let mut worlds = Vec::new();
     for n in [3, 9] {
-        let out = std::process::Command::new(env!("CARGO_BIN_EXE_pathlab"))
-            .arg("import")
-            .arg(dir.join(format!("worlds/world_{n}.world")))
-            .args(["--preset", "barn", "--reference"])
-            .arg(dir.join(format!("path_files/path_{n}.npy")))
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
+        let out = common::output_of(
+            std::process::Command::new(env!("CARGO_BIN_EXE_pathlab"))
+                .arg("import")
+                .arg(dir.join(format!("worlds/world_{n}.world")))
+                .args(["--preset", "barn", "--reference"])
+                .arg(dir.join(format!("path_files/path_{n}.npy"))),
         );
         let r = c
             .post(server.url("/v1/worlds"))
             .header("content-type", "application/json")
-            .body(out.stdout.clone())
+            .body(out.clone())
             .send()
             .await
             .unwrap();
         assert_eq!(r.status(), StatusCode::CREATED);
-        let world = World::from_json(std::str::from_utf8(&out.stdout).unwrap()).unwrap();
+        let world = World::from_json(std::str::from_utf8(&out).unwrap()).unwrap();
         assert!(world.reference_path.len() > 2);
         worlds.push(pathlab_core::barn::BarnWorld::new(world).unwrap());
     }
@@ -1985,18 +1888,7 @@ async fn barn_worlds_upload_and_score_with_the_jackal_as_the_library_does() {
     }
     // Nav2's MPPI and psofs-fast run through the service like the others.
     let planners = ["astar", "oracle", "mppi", "psofs-fast"];
-    let submit = |body: Value| {
-        let c = c.clone();
-        let url = server.url("/v1/experiments");
-        async move {
-            let r = c.post(url).json(&body).send().await.unwrap();
-            assert_eq!(r.status(), StatusCode::ACCEPTED);
-            r.json::<Value>().await.unwrap()["id"]
-                .as_str()
-                .unwrap()
-                .to_string()
-        }
-    };
+    let submit = |body: Value| common::submit(&c, &server, body);
     let id = submit(
         json!({"worlds": ["world_3", "world_9"], "planners": planners,
         "runs": 2, "robot": "jackal", "params": rules}),
@@ -2009,26 +1901,13 @@ async fn barn_worlds_upload_and_score_with_the_jackal_as_the_library_does() {
             .unwrap(),
     )
     .await;
-    let view: Value = c
-        .get(server.url(&format!("/v1/experiments/{id}")))
-        .send()
-        .await
-        .unwrap()
-        .json()
-        .await
-        .unwrap();
+    let view: Value = common::get_json(&c, &server.url(&format!("/v1/experiments/{id}"))).await;
     // Stored with the parameters the robot and the overrides resolved to.
     assert_eq!(view["spec"]["robot"], "jackal");
     assert_eq!(view["spec"]["params"]["sim"]["beams"], 1081);
     assert_eq!(view["spec"]["params"]["sim"]["goal_tolerance"], 1.0);
-    let served: Value = c
-        .get(server.url(&format!("/v1/experiments/{id}/barn")))
-        .send()
-        .await
-        .unwrap()
-        .json()
-        .await
-        .unwrap();
+    let served: Value =
+        common::get_json(&c, &server.url(&format!("/v1/experiments/{id}/barn"))).await;
     let planners: Vec<String> = planners.iter().map(|p| p.to_string()).collect();
     let params = pathlab_core::profile::RobotProfile::Jackal.params();
     let library = pathlab_core::barn::benchmark(&worlds, &planners, 2, 1, params, 1).unwrap();
@@ -2042,14 +1921,7 @@ async fn barn_worlds_upload_and_score_with_the_jackal_as_the_library_does() {
     assert_eq!(served, library_json);
     assert_eq!(served["runs"].as_array().unwrap().len(), 16);
     // The dashboard's page carries BARN's tables for such an experiment only.
-    let page = c
-        .get(server.url(&format!("/experiments/{id}")))
-        .send()
-        .await
-        .unwrap()
-        .text()
-        .await
-        .unwrap();
+    let page = common::get_text(&c, &server.url(&format!("/experiments/{id}"))).await;
     let summary = &page[page
         .find("<table class=\"barn-summary\">")
         .expect("BARN summary")..];
@@ -2092,13 +1964,6 @@ async fn barn_worlds_upload_and_score_with_the_jackal_as_the_library_does() {
             .unwrap(),
     )
     .await;
-    let page = c
-        .get(server.url(&format!("/experiments/{easy}")))
-        .send()
-        .await
-        .unwrap()
-        .text()
-        .await
-        .unwrap();
+    let page = common::get_text(&c, &server.url(&format!("/experiments/{easy}"))).await;
     assert!(page.contains("<table class=\"success\"") && !page.contains("barn-summary"));
 }
