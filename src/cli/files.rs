@@ -200,16 +200,24 @@ impl Default for ImportOptions {
     }
 }
 
+/// The extensions (lower case) of the Gazebo SDF files `import_file` reads.
+const SDF_EXTENSIONS: [&str; 3] = ["world", "sdf", "xml"];
+
+/// A file's extension, lower case.
+fn extension(path: &Path) -> Option<String> {
+    path.extension().map(|e| e.to_string_lossy().to_lowercase())
+}
+
 /// Reads a world from a file, choosing the importer by extension.
 pub(super) fn import_file(path: &Path, o: &ImportOptions) -> Result<World, CliError> {
     let text = read(path)?;
-    let ext = path.extension().map(|e| e.to_string_lossy().to_lowercase());
+    let ext = extension(path);
     let wrap = |source| CliError::Import {
         path: path.display().to_string(),
         source,
     };
     let mut world = match ext.as_deref() {
-        Some("world") | Some("sdf") | Some("xml") => {
+        Some(e) if SDF_EXTENSIONS.contains(&e) => {
             // Every BARN world is named "default": name it after its file.
             let name = o
                 .sdf
@@ -230,7 +238,9 @@ pub(super) fn import_file(path: &Path, o: &ImportOptions) -> Result<World, CliEr
         _ => World::from_json(&text).map_err(|e| wrap(ImportError::World(e)))?,
     };
     if ext.as_deref() == Some("json")
-        || !matches!(ext.as_deref(), Some("world" | "sdf" | "xml" | "map"))
+        || !ext
+            .as_deref()
+            .is_some_and(|e| e == "map" || SDF_EXTENSIONS.contains(&e))
     {
         if let Some(n) = &o.sdf.name {
             world.name = n.clone();
@@ -256,12 +266,7 @@ pub(super) fn resolve_world(spec: &str) -> Result<World, CliError> {
 /// `benchmark barn` imports BARN's worlds).
 pub(super) fn resolve_world_as(spec: &str, preset: Option<sdf::Preset>) -> Result<World, CliError> {
     let path = Path::new(spec);
-    let sdf_file = path.extension().is_some_and(|e| {
-        matches!(
-            e.to_string_lossy().to_lowercase().as_str(),
-            "world" | "sdf" | "xml"
-        )
-    });
+    let sdf_file = extension(path).is_some_and(|e| SDF_EXTENSIONS.contains(&e.as_str()));
     if preset.is_none() {
         if let Some(w) = world::builtin(spec) {
             return Ok(w);
