@@ -65,10 +65,12 @@ fn record(world: &World, planner: &str, params: &Params) -> Vec<(Observation, Ve
     r.seen
 }
 
-fn message(obs: &Observation, lasers: &[LaserScan]) -> proto::DriveRequest {
+/// The observation after `answered` answers were read.
+fn message(obs: &Observation, lasers: &[LaserScan], answered: u64) -> proto::DriveRequest {
     let o = grpc::observation_out(obs.t, &obs.robot, lasers);
     proto::DriveRequest {
         message: Some(proto::drive_request::Message::Observation(o)),
+        answered,
     }
 }
 
@@ -145,6 +147,7 @@ fn main() {
             };
             rt.block_on(tx.send(proto::DriveRequest {
                 message: Some(proto::drive_request::Message::Open(open)),
+                answered: 0,
             }))
             .unwrap();
             let mut answers = rt
@@ -153,7 +156,7 @@ fn main() {
                 .into_inner();
             rt.block_on(answers.message()).unwrap().unwrap();
             for (i, (obs, lasers)) in seen.iter().enumerate() {
-                let m = message(obs, lasers);
+                let m = message(obs, lasers, i as u64 + 1);
                 let started = Instant::now();
                 let scans = lasers
                     .iter()

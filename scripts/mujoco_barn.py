@@ -388,6 +388,7 @@ def run(pb, rpc_stub, world, planner, seed, index, timestep, token, applied=None
     metadata = [("authorization", f"Bearer {token}")] if token else None
     answers = rpc_stub.Session(iter(requests.get, None), metadata=metadata)
     opened = next(answers).opened
+    read = 1  # answers read, which every observation says (answered)
     sim = opened.params.sim
     period = sim.dt
     if applied is not None:
@@ -421,8 +422,9 @@ def run(pb, rpc_stub, world, planner, seed, index, timestep, token, applied=None
                 taken_at=pb.Pose2D(x=at[0], y=at[1], theta=at[2])) for _, r, at in arrived]
             requests.put(pb.DriveRequest(observation=pb.Observation(
                 t=t, pose=pb.Pose2D(x=x, y=y, theta=yaw),
-                velocity=pb.Twist2D(linear=v, angular=w), scans=scans)))
+                velocity=pb.Twist2D(linear=v, angular=w), scans=scans), answered=read))
             c = next(answers).command
+            read += 1
             if c.state in (pb.DRIVE_STATE_ARRIVED, pb.DRIVE_STATE_FAILED):
                 reached = c.state == pb.DRIVE_STATE_ARRIVED and math.dist((x, y), world["goal"]) <= 1.0
                 outcome = (reached, False, not reached, t)

@@ -1146,6 +1146,21 @@ pub fn paper_page(report: &pathlab_core::paper::PaperReport, runs: u32, seed: u6
     page("pathlab: the paper checked", &body, false)
 }
 
+/// The dashboard's `/paper` page while its report computes: it reloads
+/// itself after `retry_after` seconds.
+pub fn paper_computing_page(runs: u32, seed: u64, retry_after: u64) -> String {
+    let body = format!(
+        "{}<h1>The paper, checked number by number</h1><p>Computing {runs} runs per world and \
+         planner with seed {seed}; this page reloads in {retry_after} s.</p>",
+        top()
+    );
+    page("pathlab: the paper checked", &body, false).replacen(
+        "<head>",
+        &format!("<head><meta http-equiv=\"refresh\" content=\"{retry_after}\">"),
+        1,
+    )
+}
+
 /// BARN's report under its heading, as the dashboard's experiment page ends.
 pub fn barn_section(report: &pathlab_core::barn::BarnReport) -> String {
     format!("<h1>BARN</h1>{}", barn_report(report, &[], &[]))

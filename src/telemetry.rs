@@ -1,7 +1,8 @@
 //! Service telemetry in the Prometheus text format (`GET /metrics`), with the
 //! official `prometheus-client`: runs finished by planner and outcome, run wall
-//! time, queue depth, busy workers, and HTTP requests by route and status with
-//! their latency.
+//! time, queue depth, busy workers, HTTP requests by route and status with
+//! their latency, gRPC calls by method and code, and path and drive sessions
+//! (open, ended by reason).
 
 use prometheus_client::encoding::EncodeLabelSet;
 use prometheus_client::metrics::counter::Counter;
@@ -24,6 +25,18 @@ struct RequestLabels {
 }
 
 #[derive(Clone, Debug, Hash, PartialEq, Eq, EncodeLabelSet)]
+struct GrpcLabels {
+    method: String,
+    code: String,
+}
+
+#[derive(Clone, Debug, Hash, PartialEq, Eq, EncodeLabelSet)]
+struct SessionLabels {
+    kind: String,
+    reason: String,
+}
+
+#[derive(Clone, Debug, Hash, PartialEq, Eq, EncodeLabelSet)]
 struct RouteLabels {
     route: String,
     method: String,
@@ -42,6 +55,8 @@ pub struct Snapshot {
     pub store_write_failures: u64,
     /// Whether no write failed since the last write that added data succeeded.
     pub store_writable: bool,
+    /// Drive sessions open now (from their stream's start).
+    pub drive_sessions: usize,
 }
 
 /// The registry and its metrics.
@@ -56,6 +71,9 @@ pub struct Telemetry {
     store_writable: Gauge,
     requests: Family<RequestLabels, Counter>,
     request_seconds: Family<RouteLabels, Histogram>,
+    grpc_requests: Family<GrpcLabels, Counter>,
+    sessions_ended: Family<SessionLabels, Counter>,
+    drive_sessions: Gauge,
 }
 
 impl std::fmt::Debug for Telemetry {
@@ -123,8 +141,29 @@ impl Default for Telemetry {
             "HTTP request latency, by route and method",
             request_seconds.clone(),
         );
+        let grpc_requests = Family::<GrpcLabels, Counter>::default();
+        registry.register(
+            "grpc_requests",
+            "gRPC calls of pathlab's services, by method (other: a path naming none) and status code, counted when the status is sent",
+            grpc_requests.clone(),
+        );
+        let sessions_ended = Family::<SessionLabels, Counter>::default();
+        registry.register(
+            "sessions_ended",
+            "Path and drive sessions ended, by kind (path, drive) and reason (completed, refused, no_open, idle, unread, flooded, too_large, invalid, shutdown, gone)",
+            sessions_ended.clone(),
+        );
+        let drive_sessions = Gauge::default();
+        registry.register(
+            "drive_sessions_open",
+            "Drive sessions open now, counted from their stream's start (the cap is --max-drive-sessions)",
+            drive_sessions.clone(),
+        );
         Telemetry {
             registry,
+            grpc_requests,
+            sessions_ended,
+            drive_sessions,
             runs,
             run_seconds,
             queue_depth,
@@ -170,11 +209,33 @@ impl Telemetry {
             .observe(seconds);
     }
 
+    /// Counts one gRPC call that ended with `code`; `method` is a method of
+    /// the proto or `other`.
+    pub fn grpc_request(&self, method: &str, code: tonic::Code) {
+        self.grpc_requests
+            .get_or_create(&GrpcLabels {
+                method: method.to_string(),
+                code: format!("{code:?}"),
+            })
+            .inc();
+    }
+
+    /// Counts a path or drive session's end (`reason` from a fixed set).
+    pub fn session_ended(&self, kind: &str, reason: &str) {
+        self.sessions_ended
+            .get_or_create(&SessionLabels {
+                kind: kind.to_string(),
+                reason: reason.to_string(),
+            })
+            .inc();
+    }
+
     /// The text exposition, with the gauges read now.
     pub fn render(&self, now: &Snapshot) -> String {
         self.queue_depth.set(now.queue_depth as i64);
         self.workers_busy.set(now.workers_busy as i64);
         self.workers.set(now.workers as i64);
+        self.drive_sessions.set(now.drive_sessions as i64);
         // The counter only goes up; the store's count is the truth.
         let seen = self.store_write_failures.get();
         self.store_write_failures

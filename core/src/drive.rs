@@ -48,9 +48,14 @@ pub struct LaserScan {
     pub range_min: f64,
     /// Longer returns, and `+inf`, are no return (m).
     pub range_max: f64,
-    /// One range a beam (m): `+inf` or above `range_max` for no return;
-    /// below `range_min`, `-inf` or NaN for an invalid beam (the map learns
-    /// nothing from it).
+    /// One range a beam (m), as REP 117 has them: `+inf` (or above
+    /// `range_max`) no return, the beam clearing the map to `range_max`;
+    /// `-inf` an object too close to measure and NaN an erroneous beam, from
+    /// which the map learns nothing (as costmap_2d's obstacle layer: an
+    /// object within `range_min` of the sensor is inside or at the robot's
+    /// outline, where marking it would wall the robot in); a finite range
+    /// below `range_min` (the LDS-01's 0) invalid too. A negative finite
+    /// range is refused.
     pub ranges: Vec<f64>,
     /// The sensor on the robot: x forward, y left (m), yaw (rad).
     pub sensor: [f64; 3],
@@ -169,6 +174,20 @@ impl LaserScan {
             }
             None => [now.x, now.y, now.theta],
         };
+        if let Some((i, r)) = self
+            .ranges
+            .iter()
+            .enumerate()
+            .find(|(_, r)| r.is_finite() && **r < 0.0)
+        {
+            return Err(bad(
+                &format!("ranges[{i}]"),
+                format!(
+                    "is {r}: a range is at least 0 (REP 117: -inf for an object too close \
+                     to measure, NaN for an erroneous beam, +inf for no return)"
+                ),
+            ));
+        }
         let [sx, sy, yaw] = self.sensor;
         let (s, c) = theta.sin_cos();
         let origin = [x + (sx * c - sy * s), y + (sx * s + sy * c)];
@@ -182,7 +201,8 @@ impl LaserScan {
                 } else if r >= self.range_min {
                     Some(r)
                 } else {
-                    // Below range_min, -inf or NaN: invalid, as the LDS-01's 0.
+                    // Below range_min, -inf (too close) or NaN (erroneous):
+                    // invalid, as the LDS-01's 0.
                     Some(0.0)
                 }
             })
@@ -451,7 +471,8 @@ impl Session {
         } else if progress.stuck(truth, self.driver.goal, obs.t - t0, sim.stuck_time) {
             Answer::of(Reply::Failed(Failure::Stuck))
         } else {
-            self.driver.decide(&obs.robot, obs.t)
+            let answer = self.driver.decide(&obs.robot, obs.t);
+            within_limits(answer, &self.driver.sim)
         };
         self.ended = answer.ends();
         Ok(answer)
@@ -498,6 +519,25 @@ impl Session {
         }
         Ok(())
     }
+}
+
+/// `answer` with its velocity within the robot's speed and turn rate, for a
+/// robot that would otherwise have to clamp what it is told. A velocity
+/// within them is left as it is, to the bit (so that runs of planners that
+/// keep to them are unchanged). The stacks take the robot's accelerations
+/// into their own windows ([`crate::planners::dwa::config_for`]).
+fn within_limits(mut answer: Answer, sim: &SimConfig) -> Answer {
+    if let Reply::Drive(v, w) = answer.reply {
+        let clamp = |x: f64, limit: f64| {
+            if x.abs() > limit {
+                limit.copysign(x)
+            } else {
+                x
+            }
+        };
+        answer.reply = Reply::Drive(clamp(v, sim.max_speed), clamp(w, sim.max_turn_rate));
+    }
+    answer
 }
 
 /// Builds a session's world from what a client gives: the region its map
@@ -579,7 +619,7 @@ mod tests {
             angle_increment: std::f64::consts::TAU / 4.0,
             range_min: 0.1,
             range_max: 3.0,
-            ranges: vec![11.0, f64::NAN, f64::NEG_INFINITY, 0.05],
+            ranges: vec![f64::INFINITY, f64::NAN, f64::NEG_INFINITY, 0.05],
             sensor: [0.0; 3],
             taken_at: None,
         };
@@ -656,6 +696,10 @@ mod tests {
         assert_eq!(
             refused(&mut session, &|l| l.range_min = -1.0),
             "scans[3].range_min"
+        );
+        assert_eq!(
+            refused(&mut session, &|l| l.ranges[7] = -0.5),
+            "scans[3].ranges[7]"
         );
         assert_eq!(
             refused(&mut session, &|l| l.sensor[2] = f64::INFINITY),

@@ -41,6 +41,11 @@ impl Gate {
         }
     }
 
+    /// Permits held now.
+    pub(crate) fn held(&self) -> usize {
+        self.limit.saturating_sub(self.permits.available_permits())
+    }
+
     /// A permit, held while computing; `QueueFull` if all are taken.
     pub(crate) fn enter(&self) -> Result<OwnedSemaphorePermit, ApiError> {
         self.permits.clone().try_acquire_owned().map_err(|_| {

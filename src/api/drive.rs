@@ -46,6 +46,12 @@ pub struct DriveObservation {
     pub scans: Vec<LaserScan>,
 }
 
+/// A drive session's place under `--max-drive-sessions`, taken when its
+/// stream starts (before its open arrives) and held until it ends.
+pub struct DrivePermit {
+    _held: tokio::sync::OwnedSemaphorePermit,
+}
+
 /// An open drive session: the robot side and its admission permit.
 pub struct DriveSession {
     session: Box<Session>,
@@ -53,7 +59,7 @@ pub struct DriveSession {
     pub scans: u32,
     /// Observations answered.
     pub steps: u64,
-    _permit: tokio::sync::OwnedSemaphorePermit,
+    _permit: DrivePermit,
 }
 
 impl DriveSession {
@@ -75,12 +81,25 @@ pub struct DriveStart {
 }
 
 impl Service {
-    /// Opens a drive session; `QueueFull` past the session cap.
+    /// A place for a drive session; `QueueFull` past the session cap.
+    pub fn admit_drive(&self) -> Result<DrivePermit, ApiError> {
+        self.accepting()?;
+        Ok(DrivePermit {
+            _held: self.drives.enter()?,
+        })
+    }
+
+    /// Drive sessions open now (admitted, opened or not).
+    pub(crate) fn drive_sessions_open(&self) -> usize {
+        self.drives.held()
+    }
+
+    /// Opens a drive session in the place `permit` holds.
     pub async fn open_drive(
         &self,
+        permit: DrivePermit,
         open: DriveOpen,
     ) -> Result<(DriveSession, DriveStart), ApiError> {
-        self.accepting()?;
         let mut params = open.params;
         if let Some(tolerance) = open.goal_tolerance {
             if !(tolerance > 0.0 && tolerance.is_finite()) {
@@ -144,7 +163,6 @@ impl Service {
             }
             world.name = name;
         }
-        let permit = self.drives.enter()?;
         let (planner, seed, run_index) = (open.planner, open.seed, open.run_index);
         let start = DriveStart {
             params: params.clone(),

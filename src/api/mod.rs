@@ -29,11 +29,12 @@ mod plots;
 pub(crate) mod results;
 mod worlds;
 
-pub use drive::{DriveObservation, DriveOpen, DriveSession, DriveStart};
+pub use drive::{DriveObservation, DriveOpen, DrivePermit, DriveSession, DriveStart};
 pub use error::{ApiError, ErrorKind};
 pub use maps::{
     MapPage, MapSummary, PathQuery, PathReply, PlanningGrid, Session, SessionAnswer, SessionStep,
 };
+pub use paper::PaperAnswer;
 pub use types::{
     ExperimentPage, ExperimentQuery, Limits, PlanRequest, PlotRequest, RunPage, RunQuery,
     WorldEntry, WorldPage, WorldRef, PAGE,
@@ -147,6 +148,7 @@ impl Service {
             workers: self.signals.load.workers(),
             store_write_failures: self.store.write_failures(),
             store_writable: self.store.writable(),
+            drive_sessions: self.drive_sessions_open(),
         }))
     }
 

@@ -41,6 +41,10 @@ pub struct Limits {
     /// How long a drive session waits for its robot's next observation, and
     /// for its client to take an answer.
     pub drive_idle: std::time::Duration,
+    /// How long a path or drive session's stream may take to send its open
+    /// message (a drive session holds its place under `drive_sessions`
+    /// meanwhile).
+    pub session_open: std::time::Duration,
 }
 
 impl Default for Limits {
@@ -58,6 +62,7 @@ impl Default for Limits {
             streams: 256,
             drive_sessions: 32,
             drive_idle: std::time::Duration::from_secs(10),
+            session_open: std::time::Duration::from_secs(5),
         }
     }
 }

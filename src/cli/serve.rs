@@ -77,6 +77,11 @@ pub(super) struct Args {
     /// for its client to take an answer, before the server ends it.
     #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..))]
     drive_idle_seconds: u64,
+    /// Seconds a path or drive session's stream may take to send its open
+    /// message before the server ends it (DEADLINE_EXCEEDED); a drive session
+    /// counts against --max-drive-sessions from the moment its stream starts.
+    #[arg(long, default_value_t = 5.0, value_parser = parse_open_seconds)]
+    session_open_seconds: f64,
     /// Seconds the whole shutdown may take: requests in flight drain and runs
     /// finish within it; then both are cut off (the runs are left for the next
     /// start, which counts them as an attempt).
@@ -111,10 +116,19 @@ pub(super) fn exec(a: Args) -> Result<(), CliError> {
             streams: a.max_streams,
             drive_sessions: a.max_drive_sessions,
             drive_idle: std::time::Duration::from_secs(a.drive_idle_seconds),
+            session_open: std::time::Duration::from_secs_f64(a.session_open_seconds),
         },
         shutdown_grace,
     };
     super::run_server(crate::server::serve(config))
+}
+
+fn parse_open_seconds(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v > 0.0 && v <= 3600.0 => Ok(v),
+        Ok(v) => Err(format!("must be above 0 and at most 3600 (got {v})")),
+        Err(e) => Err(format!("not a number of seconds: {e}")),
+    }
 }
 
 fn parse_min_free(s: &str) -> Result<crate::store::MinFree, String> {

@@ -41,6 +41,7 @@ async fn open(client: &mut DriveClient<Channel>, open: proto::DriveOpen) -> Ends
     let (tx, rx) = tokio::sync::mpsc::channel(8);
     tx.send(proto::DriveRequest {
         message: Some(proto::drive_request::Message::Open(open)),
+        answered: 0,
     })
     .await
     .unwrap();
@@ -165,10 +166,12 @@ impl Pilot for StreamPilot {
         _truth: [f64; 2],
     ) -> Result<Answer, RunError> {
         std::thread::sleep(self.pace);
+        // Every answer so far is read: the open's and one a round trip.
         let message = proto::DriveRequest {
             message: Some(proto::drive_request::Message::Observation(observation_out(
                 obs, taken_at, &self.sim,
             ))),
+            answered: self.round_trips.len() as u64 + 1,
         };
         let started = Instant::now();
         let ends = &mut self.ends;
@@ -189,6 +192,15 @@ impl Pilot for StreamPilot {
             panic!("not a command: {response:?}");
         };
         self.stats = pathlab::api::grpc::planner_stats_in(&command.stats.unwrap());
+        // Every command within the robot's limits, whatever the planner.
+        let velocity = command.velocity.unwrap_or_default();
+        assert!(
+            velocity.linear.abs() <= self.sim.max_speed
+                && velocity.angular.abs() <= self.sim.max_turn_rate,
+            "{velocity:?} is outside the robot's {} m/s and {} rad/s",
+            self.sim.max_speed,
+            self.sim.max_turn_rate
+        );
         Ok(answer_in(&command))
     }
 
@@ -292,6 +304,13 @@ async fn a_run_driven_through_the_stream_is_the_run() {
             proto::Robot::Burger,
             Params::default(),
         ),
+        // Nav2's MPPI at the Burger's limits (its stack's recoveries too).
+        (
+            builtin("easy").unwrap(),
+            "mppi",
+            proto::Robot::Burger,
+            Params::default(),
+        ),
     ];
     if let Some((world, params)) = barn_world_36() {
         cases.push((world.clone(), "dwa", proto::Robot::Jackal, params.clone()));
@@ -348,9 +367,10 @@ async fn a_run_driven_through_the_stream_is_the_run() {
     );
 }
 
-/// Two sessions on one connection; the client of one stops reading (its
-/// commands fill its stream's small HTTP/2 window) while the other drives.
-/// The stalled one ends alone after --drive-idle-seconds and frees its place
+/// Two sessions on one connection; the client of one sends ten observations
+/// at once, then neither reads nor sends, while the other drives. The
+/// stalled one ends alone with DEADLINE_EXCEEDED once its answers have gone
+/// unread for --drive-idle-seconds, and frees its place
 /// under --max-drive-sessions (a third session, refused with
 /// RESOURCE_EXHAUSTED while both were open, is admitted then); the other,
 /// driving on over the same connection after that, arrives, its run the
@@ -384,7 +404,8 @@ async fn a_stalled_session_ends_alone_and_the_other_arrives() {
     let tx = quiet.tx.clone();
     let start = world.start;
     let burst = tokio::spawn(async move {
-        for _ in 0..20_000 {
+        // Fewer than the 16 a client may send ahead: stalled, not flooding.
+        for _ in 0..10 {
             let o = proto::Observation {
                 t: 0.0,
                 pose: Some(pose(start[0], start[1], 0.0)),
@@ -392,6 +413,7 @@ async fn a_stalled_session_ends_alone_and_the_other_arrives() {
             };
             let m = proto::DriveRequest {
                 message: Some(proto::drive_request::Message::Observation(o)),
+                answered: 1,
             };
             if tx.send(m).await.is_err() {
                 break;
@@ -438,7 +460,7 @@ async fn a_stalled_session_ends_alone_and_the_other_arrives() {
                 "the third session was admitted beside two open ones"
             );
             assert!(
-                server.logged("drive session closed: its client took no answer"),
+                server.logged("read no answer from sequence 2 on"),
                 "admitted before the stalled session was closed"
             );
         }
@@ -472,13 +494,15 @@ async fn a_stalled_session_ends_alone_and_the_other_arrives() {
     // The quiet client, reading at last: the commands sent before its session
     // was closed, then the end.
     let mut answered = 0;
-    while let Some(Ok(_)) = quiet.rx.next().await {
-        answered += 1;
-    }
-    assert!(
-        answered < 20_000,
-        "{answered} answers: the session was not closed"
-    );
+    let end = loop {
+        match quiet.rx.next().await {
+            Some(Ok(_)) => answered += 1,
+            Some(Err(e)) => break e,
+            None => panic!("the stalled session ended in OK"),
+        }
+    };
+    assert_eq!(answered, 10, "one answer an observation, then the end");
+    assert_eq!(end.code(), Code::DeadlineExceeded, "{end:?}");
     burst.abort();
 }
 
@@ -496,6 +520,7 @@ async fn malformed_messages_are_refused_by_name() {
     let (tx, rx) = tokio::sync::mpsc::channel(1);
     tx.send(proto::DriveRequest {
         message: Some(proto::drive_request::Message::Open(good.clone())),
+        answered: 0,
     })
     .await
     .unwrap();
@@ -512,6 +537,13 @@ async fn malformed_messages_are_refused_by_name() {
     let mut client = DriveClient::with_interceptor(ch, token);
     // Opens that cannot start.
     let cases: Vec<(proto::DriveOpen, &str)> = vec![
+        (
+            proto::DriveOpen {
+                planner: String::new(),
+                ..good.clone()
+            },
+            "open.planner is required: one of",
+        ),
         (
             proto::DriveOpen {
                 planner: "warp".into(),
@@ -559,6 +591,7 @@ async fn malformed_messages_are_refused_by_name() {
         let (tx, rx) = tokio::sync::mpsc::channel(1);
         tx.send(proto::DriveRequest {
             message: Some(proto::drive_request::Message::Open(open_message)),
+            answered: 0,
         })
         .await
         .unwrap();
@@ -627,6 +660,20 @@ async fn malformed_messages_are_refused_by_name() {
             },
             "observation.scans[1].ranges",
         ),
+        // REP 117: -inf and NaN are beams, a negative finite range is not.
+        (
+            proto::Observation {
+                t: 0.05,
+                pose: at(world.start[0]),
+                scans: vec![scan(&|s| {
+                    s.ranges[0] = f64::NEG_INFINITY;
+                    s.ranges[1] = f64::NAN;
+                    s.ranges[3] = -0.25;
+                })],
+                ..Default::default()
+            },
+            "observation.scans[0].ranges[3]: is -0.25: a range is at least 0",
+        ),
         (
             proto::Observation {
                 t: 0.05,
@@ -653,8 +700,11 @@ async fn malformed_messages_are_refused_by_name() {
             .await
             .unwrap()
             .into_inner();
-        let send = |m: proto::drive_request::Message| proto::DriveRequest { message: Some(m) };
-        tx.send(send(proto::drive_request::Message::Open(good.clone())))
+        let send = |m: proto::drive_request::Message, answered: u64| proto::DriveRequest {
+            message: Some(m),
+            answered,
+        };
+        tx.send(send(proto::drive_request::Message::Open(good.clone()), 0))
             .await
             .unwrap();
         assert!(answers.message().await.unwrap().is_some());
@@ -664,7 +714,7 @@ async fn malformed_messages_are_refused_by_name() {
             scans: vec![scan(&|_| {})],
             ..Default::default()
         };
-        tx.send(send(proto::drive_request::Message::Observation(first)))
+        tx.send(send(proto::drive_request::Message::Observation(first), 1))
             .await
             .unwrap();
         let c = answers.message().await.unwrap().unwrap();
@@ -672,9 +722,10 @@ async fn malformed_messages_are_refused_by_name() {
             panic!("{c:?}");
         };
         assert_eq!(c.state(), proto::DriveState::Driving, "{c:?}");
-        tx.send(send(proto::drive_request::Message::Observation(
-            observation,
-        )))
+        tx.send(send(
+            proto::drive_request::Message::Observation(observation),
+            2,
+        ))
         .await
         .unwrap();
         let e = answers.message().await.unwrap_err();
@@ -708,4 +759,342 @@ async fn shutdown_ends_open_drive_sessions() {
     let e = ends.rx.message().await.unwrap_err();
     assert_eq!(e.code(), Code::Unavailable, "{e:?}");
     assert!(e.message().contains("shutting down"), "{}", e.message());
+}
+
+/// A client that keeps to the protocol: open, then one observation at a
+/// time (the robot standing at `at`, the clock advancing), each sent after
+/// reading the last answer, until `stop`; the answers it read, or the status
+/// its session ended with.
+async fn steady(
+    channel: Channel,
+    open_message: proto::DriveOpen,
+    at: [f64; 2],
+    stop: std::sync::Arc<std::sync::atomic::AtomicBool>,
+) -> Result<u64, tonic::Status> {
+    let mut client = DriveClient::new(channel);
+    let mut ends = open(&mut client, open_message).await;
+    ends.rx.message().await?.expect("opened");
+    let mut read = 1;
+    let mut t = 0.0;
+    while !stop.load(std::sync::atomic::Ordering::SeqCst) {
+        // (Slowly, so that the referee's stuck time never comes.)
+        t += 0.001;
+        let o = proto::Observation {
+            t,
+            pose: Some(pose(at[0], at[1], 0.0)),
+            ..Default::default()
+        };
+        ends.tx
+            .send(proto::DriveRequest {
+                message: Some(proto::drive_request::Message::Observation(o)),
+                answered: read,
+            })
+            .await
+            .map_err(|_| tonic::Status::unknown("the request stream closed"))?;
+        let answer = ends.rx.message().await?.expect("a command");
+        read = answer.sequence;
+        tokio::time::sleep(Duration::from_millis(5)).await;
+    }
+    Ok(read)
+}
+
+/// An observation at `at` and time `t` as a flooding client sends it:
+/// small, and saying it read only the open's answer.
+fn flood_message(at: [f64; 2], t: f64) -> proto::DriveRequest {
+    proto::DriveRequest {
+        message: Some(proto::drive_request::Message::Observation(
+            proto::Observation {
+                t,
+                pose: Some(pose(at[0], at[1], 0.0)),
+                ..Default::default()
+            },
+        )),
+        answered: 1,
+    }
+}
+
+/// Issue 43's hostile clients on one connection: a session whose client
+/// stops reading and floods small observations ends alone with
+/// RESOURCE_EXHAUSTED saying so, while three sessions keeping to the
+/// protocol on the same connection carry on and a whole run driven over it
+/// afterwards is `pathlab run`'s; a client with a window large enough to
+/// absorb every answer, sending at 20 Hz without reading, ends with
+/// DEADLINE_EXCEEDED once an answer is unread for the idle deadline (not
+/// OK); `/metrics` counts both ends and the calls.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_client_that_floods_or_stops_reading_ends_alone_and_says_why() {
+    use std::sync::atomic::{AtomicBool, Ordering};
+    use std::sync::Arc;
+    let server = Server::start(
+        "sqlite::memory:",
+        &["--workers", "0", "--drive-idle-seconds", "1"],
+    );
+    // A small window, as the issue's client had: once h2 buffered its
+    // unread frames, the whole connection went within a second.
+    let shared = channel(&server, Some(16 * 1024)).await;
+    let world = builtin("easy").unwrap();
+    let params = Params::default();
+    let open_message = open_in(&world, "astar", proto::Robot::Burger, &params);
+    let stop = Arc::new(AtomicBool::new(false));
+    let steadies: Vec<_> = (0..3)
+        .map(|_| {
+            tokio::spawn(steady(
+                shared.clone(),
+                open_message.clone(),
+                world.start,
+                stop.clone(),
+            ))
+        })
+        .collect();
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    // The flooder, on the same connection: reads the open's answer, then
+    // sends 50,000 observations as fast as it can and reads nothing.
+    let mut flooder = DriveClient::new(shared.clone());
+    let mut flood = open(&mut flooder, open_message.clone()).await;
+    flood.rx.message().await.unwrap().unwrap();
+    let mut sent = 0u32;
+    for k in 0..50_000u32 {
+        let m = flood_message(world.start, f64::from(k) * 1e-3);
+        match tokio::time::timeout(Duration::from_secs(2), flood.tx.send(m)).await {
+            Ok(Ok(())) => sent += 1,
+            _ => break,
+        }
+    }
+    // Read at last: the answers made before the end, then why it ended.
+    let mut answered = 0;
+    let end = loop {
+        match flood.rx.message().await {
+            Ok(Some(_)) => answered += 1,
+            Ok(None) => panic!("the flooded session ended in OK after {answered} answers"),
+            Err(e) => break e,
+        }
+    };
+    assert_eq!(end.code(), Code::ResourceExhausted, "{end:?}");
+    assert!(
+        end.message()
+            .contains("more than 16 messages ahead of their answers"),
+        "{}",
+        end.message()
+    );
+    assert!(answered < 50_000, "{answered} answers to {sent} messages");
+    // The others on the connection never noticed.
+    stop.store(true, Ordering::SeqCst);
+    for s in steadies {
+        let read = s.await.unwrap().expect("a steady session ended");
+        assert!(read > 5, "a steady session read {read} answers");
+    }
+    let (record, _) = through_the_stream(
+        shared.clone(),
+        &world,
+        "psofs",
+        proto::Robot::Burger,
+        &params,
+        None,
+        Duration::ZERO,
+    )
+    .await;
+    same(
+        &record,
+        &execute(&world, "psofs", 7, 1, &params, None).unwrap(),
+        "a run after the flood, on its connection",
+    );
+    // A large window (64 MB: every answer fits) and a client sending at
+    // 20 Hz without reading: DEADLINE_EXCEEDED after the idle deadline.
+    let roomy = Channel::from_shared(server.grpc.clone())
+        .unwrap()
+        .initial_stream_window_size(Some(64 * 1024 * 1024))
+        .initial_connection_window_size(Some(64 * 1024 * 1024))
+        .connect()
+        .await
+        .unwrap();
+    let mut unread = DriveClient::new(roomy);
+    let mut ends = open(&mut unread, open_message.clone()).await;
+    ends.rx.message().await.unwrap().unwrap();
+    let started = Instant::now();
+    let mut k = 0;
+    while matches!(
+        tokio::time::timeout(
+            Duration::from_secs(2),
+            ends.tx
+                .send(flood_message(world.start, f64::from(k) * 0.05))
+        )
+        .await,
+        Ok(Ok(()))
+    ) && started.elapsed() < Duration::from_secs(20)
+    {
+        k += 1;
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    }
+    let end = loop {
+        match ends.rx.message().await {
+            Ok(Some(_)) => {}
+            Ok(None) => panic!("the unread session ended in OK"),
+            Err(e) => break e,
+        }
+    };
+    assert_eq!(end.code(), Code::DeadlineExceeded, "{end:?}");
+    assert!(
+        end.message().contains("read no answer from sequence 2 on"),
+        "{}",
+        end.message()
+    );
+    assert!(k < 200, "the unread session took {k} observations");
+    let c = reqwest::Client::new();
+    let text = common::metrics(&c, &server.url("")).await;
+    for (name, at_least) in [
+        ("pathlab_sessions_ended_total{kind=\"drive\",reason=\"flooded\"}", 1.0),
+        ("pathlab_sessions_ended_total{kind=\"drive\",reason=\"unread\"}", 1.0),
+        ("pathlab_sessions_ended_total{kind=\"drive\",reason=\"completed\"}", 4.0),
+        (
+            "pathlab_grpc_requests_total{method=\"/pathlab.v1.Drive/Session\",code=\"ResourceExhausted\"}",
+            1.0,
+        ),
+        (
+            "pathlab_grpc_requests_total{method=\"/pathlab.v1.Drive/Session\",code=\"DeadlineExceeded\"}",
+            1.0,
+        ),
+    ] {
+        let v = common::metric(&text, name).unwrap_or_else(|| panic!("{name} in\n{text}"));
+        assert!(v >= at_least, "{name} = {v}");
+    }
+    assert_eq!(
+        common::metric(&text, "pathlab_drive_sessions_open"),
+        Some(0.0),
+        "{text}"
+    );
+}
+
+/// A stream that never sends its open holds a place under the cap from its
+/// start (another is refused with RESOURCE_EXHAUSTED) and ends on its own
+/// deadline with DEADLINE_EXCEEDED saying so; then the place is free. A path
+/// session that never opens ends the same way.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_stream_that_never_opens_counts_and_ends_on_its_deadline() {
+    let server = Server::start(
+        "sqlite::memory:",
+        &[
+            "--workers",
+            "0",
+            "--max-drive-sessions",
+            "1",
+            "--session-open-seconds",
+            "1",
+        ],
+    );
+    let ch = channel(&server, None).await;
+    let world = builtin("easy").unwrap();
+    let open_message = open_in(&world, "astar", proto::Robot::Burger, &Params::default());
+    let (_silent_tx, rx) = tokio::sync::mpsc::channel::<proto::DriveRequest>(1);
+    let mut silent = DriveClient::new(ch.clone())
+        .session(tokio_stream::wrappers::ReceiverStream::new(rx))
+        .await
+        .unwrap()
+        .into_inner();
+    let mut client = DriveClient::new(ch.clone());
+    let mut second = open(&mut client, open_message.clone()).await;
+    let refused = second.rx.message().await.unwrap_err();
+    assert_eq!(refused.code(), Code::ResourceExhausted, "{refused:?}");
+    assert!(
+        refused.message().contains("1 drive sessions are open"),
+        "{}",
+        refused.message()
+    );
+    let end = silent.message().await.unwrap_err();
+    assert_eq!(end.code(), Code::DeadlineExceeded, "{end:?}");
+    assert!(
+        end.message().contains("sent no open message within 1 s"),
+        "{}",
+        end.message()
+    );
+    let mut third = open(&mut client, open_message).await;
+    assert!(third.rx.message().await.unwrap().is_some());
+    drop(third);
+    // The path session's stream: the same deadline.
+    let (_tx, rx) = tokio::sync::mpsc::channel::<proto::SessionRequest>(1);
+    let mut paths = proto::paths_client::PathsClient::new(ch);
+    let mut silent = paths
+        .session(tokio_stream::wrappers::ReceiverStream::new(rx))
+        .await
+        .unwrap()
+        .into_inner();
+    let end = silent.message().await.unwrap_err();
+    assert_eq!(end.code(), Code::DeadlineExceeded, "{end:?}");
+    assert!(
+        end.message().contains("path session sent no open message"),
+        "{}",
+        end.message()
+    );
+    let c = reqwest::Client::new();
+    let text = common::metrics(&c, &server.url("")).await;
+    for name in [
+        "pathlab_sessions_ended_total{kind=\"drive\",reason=\"no_open\"}",
+        "pathlab_sessions_ended_total{kind=\"drive\",reason=\"refused\"}",
+        "pathlab_sessions_ended_total{kind=\"path\",reason=\"no_open\"}",
+    ] {
+        assert_eq!(common::metric(&text, name), Some(1.0), "{name} in\n{text}");
+    }
+}
+
+/// A message over the size limit is RESOURCE_EXHAUSTED naming the limit,
+/// on the stream (the session ends) as on a unary call (tonic's decoder
+/// alone would say OUT_OF_RANGE, naming nothing).
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_message_over_the_limit_is_resource_exhausted_naming_it() {
+    let server = Server::start(
+        "sqlite::memory:",
+        &["--workers", "0", "--max-body-bytes", "20000"],
+    );
+    let ch = channel(&server, None).await;
+    let world = builtin("easy").unwrap();
+    let mut client = DriveClient::new(ch.clone());
+    let mut ends = open(
+        &mut client,
+        open_in(&world, "astar", proto::Robot::Burger, &Params::default()),
+    )
+    .await;
+    ends.rx.message().await.unwrap().unwrap();
+    // 4,096 beams: about 33 kB.
+    let o = proto::Observation {
+        t: 0.0,
+        pose: Some(pose(world.start[0], world.start[1], 0.0)),
+        scans: vec![proto::LaserScan {
+            angle_min: -3.0,
+            angle_increment: 6.0 / 4095.0,
+            range_min: 0.1,
+            range_max: 3.5,
+            ranges: vec![1.0; 4096],
+            ..Default::default()
+        }],
+        ..Default::default()
+    };
+    ends.tx
+        .send(proto::DriveRequest {
+            message: Some(proto::drive_request::Message::Observation(o)),
+            answered: 1,
+        })
+        .await
+        .unwrap();
+    let e = ends.rx.message().await.unwrap_err();
+    assert_eq!(e.code(), Code::ResourceExhausted, "{e:?}");
+    assert!(
+        e.message()
+            .contains("bytes is over the drive session's limit of 20000 bytes (--max-body-bytes)"),
+        "{}",
+        e.message()
+    );
+    let mut worlds = proto::worlds_client::WorldsClient::new(ch);
+    let e = worlds
+        .create_world(proto::CreateWorldRequest {
+            source: Some(proto::create_world_request::Source::Sdf("x".repeat(30_000))),
+            ..Default::default()
+        })
+        .await
+        .unwrap_err();
+    assert_eq!(e.code(), Code::ResourceExhausted, "{e:?}");
+    assert!(
+        e.message()
+            .contains("is over this method's limit of 20000 bytes"),
+        "{}",
+        e.message()
+    );
 }

@@ -539,6 +539,7 @@ async fn session_with(
     let (tx, rx) = tokio::sync::mpsc::channel(4);
     tx.send(proto::SessionRequest {
         message: Some(first),
+        answered: 0,
     })
     .await
     .unwrap();
@@ -651,8 +652,10 @@ async fn a_session_repairs_its_path_as_the_map_changes_equal_to_fresh_plans() {
         let (tx, answers) = match session.take() {
             None => session_with(&mut paths, message).await,
             Some((tx, answers)) => {
+                // Each answer before this message is read.
                 tx.send(proto::SessionRequest {
                     message: Some(message),
+                    answered: k as u64,
                 })
                 .await
                 .unwrap();
@@ -693,6 +696,7 @@ async fn a_session_repairs_its_path_as_the_map_changes_equal_to_fresh_plans() {
     let (tx, mut answers) = session.expect("the script opened a session");
     tx.send(proto::SessionRequest {
         message: Some(Message::Open(proto::SessionOpen::default())),
+        ..Default::default()
     })
     .await
     .unwrap();
@@ -777,6 +781,7 @@ async fn a_session_whose_client_stops_reading_is_closed_and_frees_its_cells() {
         let pose = proto::session_request::Message::Pose(proto::Point { x, y: -1.0 });
         tx.send(proto::SessionRequest {
             message: Some(pose),
+            answered: 1,
         })
         .await
         .unwrap();

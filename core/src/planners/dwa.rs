@@ -50,9 +50,24 @@ impl Stack {
     }
 }
 
-/// The stack's settings for a robot.
+/// The stack's settings for a robot: docs/movebase.md's, but for the
+/// robot's own limits where they are lower (the Burger's 0.22 m/s, 2.84
+/// rad/s, 2.5 m/s², 3.2 rad/s²; the Jackal's are all above BARN's
+/// configuration, which it keeps as it is), so that the stack plans what
+/// the robot can do and never commands more.
 pub fn config_for(sim: &SimConfig) -> MoveBaseConfig {
     let mut cfg = MoveBaseConfig::default();
+    let t = &mut cfg.trajectory;
+    t.max_vel_x = t.max_vel_x.min(sim.max_speed);
+    t.min_vel_x = t.min_vel_x.min(t.max_vel_x);
+    t.escape_vel = t.escape_vel.max(-sim.max_speed);
+    t.max_vel_theta = t.max_vel_theta.min(sim.max_turn_rate);
+    t.min_in_place_vel_theta = t.min_in_place_vel_theta.min(t.max_vel_theta);
+    t.acc_lim_x = t.acc_lim_x.min(sim.max_accel);
+    t.acc_lim_theta = t.acc_lim_theta.min(sim.max_turn_accel);
+    cfg.rotate_max_vel = cfg.rotate_max_vel.min(sim.max_turn_rate);
+    cfg.rotate_min_vel = cfg.rotate_min_vel.min(cfg.rotate_max_vel);
+    cfg.rotate_acc_lim = cfg.rotate_acc_lim.min(sim.max_turn_accel);
     if sim.footprint_length > 0.0 && sim.footprint_width > 0.0 {
         let (hl, hw) = (0.5 * sim.footprint_length, 0.5 * sim.footprint_width);
         cfg.footprint = vec![[-hl, -hw], [-hl, hw], [hl, hw], [hl, -hw]];

@@ -5,7 +5,7 @@
 
 use super::convert::{params_in, params_out, point_in, point_out, robot_in};
 use super::proto::drive_server::Drive;
-use super::{invalid, proto, GrpcApi};
+use super::{invalid, proto, session, GrpcApi};
 use crate::api::{DriveObservation, DriveOpen, DriveSession};
 use pathlab_core::drive::{Answer, Failure, LaserScan, Reply};
 use pathlab_core::sim::robot::Robot;
@@ -24,7 +24,13 @@ fn open_in(open: proto::DriveOpen) -> Result<DriveOpen, Status> {
     Ok(DriveOpen {
         params: params_in(open.params, robot)?,
         planner: if open.planner.is_empty() {
-            "psofs".into()
+            // No default: what drives a robot is the client's to say.
+            return Err(invalid(format!(
+                "open.planner is required: one of {}",
+                pathlab_core::planners::names()
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )));
         } else {
             open.planner
         },
@@ -185,69 +191,78 @@ impl Drive for GrpcApi {
         &self,
         request: Request<tonic::Streaming<proto::DriveRequest>>,
     ) -> Result<Response<Self::SessionStream>, Status> {
-        let mut inbound = request.into_inner();
         let service = self.service.clone();
-        let idle = service.limits.drive_idle;
-        let stopping = service.clone();
-        let steps = async_stream::try_stream! {
-            let first = inbound
-                .message()
-                .await?
-                .ok_or_else(|| invalid("the stream ended before its open message"))?;
-            let open = match first.message {
-                Some(proto::drive_request::Message::Open(open)) => open,
-                _ => Err::<proto::DriveOpen, Status>(invalid(
-                    "the first message of a drive session must be open",
-                ))?,
-            };
-            let (mut drive, start) = service.open_drive(open_in(open)?).await?;
-            yield proto::DriveResponse {
-                sequence: 1,
-                answer: Some(proto::drive_response::Answer::Opened(proto::DriveOpened {
-                    params: Some(params_out(&start.params)),
-                    steers: start.steers,
-                    goal: Some(point_out(start.goal)),
-                })),
-            };
-            let mut sequence = 1;
-            let mut last = (0.0, 0.0);
-            loop {
-                let next = super::next_message(
-                    &mut inbound,
-                    idle,
-                    &service,
-                    "the server is shutting down; stop the robot and open a new session later or elsewhere",
-                    "the drive session had no observation",
-                )
-                .await?;
-                let Some(message) = next else { break };
-                sequence += 1;
-                let observation = match message.message {
-                    Some(proto::drive_request::Message::Observation(o)) => observation_in(o)?,
-                    Some(proto::drive_request::Message::Open(_)) => Err::<DriveObservation, Status>(
-                        invalid("the drive session is open already: send observations"),
-                    )?,
-                    None => Err::<DriveObservation, Status>(invalid(
-                        "a drive message needs an observation",
+        let rules = session::Rules {
+            what: "drive session",
+            kind: "drive",
+            idle: service.limits.drive_idle,
+            open: service.limits.session_open,
+            shutting_down: "the server is shutting down; stop the robot and open a new session later or elsewhere",
+            max_message: service.limits.body_bytes,
+        };
+        let ending = std::sync::Arc::new(session::Ending::default());
+        let mut inbound = session::Inbound::start(
+            request.into_inner(),
+            service.clone(),
+            rules.clone(),
+            ending.clone(),
+        );
+        let steps = {
+            let service = service.clone();
+            async_stream::try_stream! {
+                // The place is taken as the stream starts (its task polls
+                // this at once): a stream that never opens counts against
+                // the cap until its open deadline. A refusal is the
+                // stream's end, as every other.
+                let permit = service.admit_drive()?;
+                let first = inbound.open().await?;
+                let open = match first.message {
+                    Some(proto::drive_request::Message::Open(open)) => open,
+                    _ => Err::<proto::DriveOpen, Status>(invalid(
+                        "the first message of a drive session must be open",
                     ))?,
                 };
-                let (back, answer) = service.drive_step(drive, observation).await?;
-                drive = back;
-                let command = command_out(&answer, &mut last, &drive);
+                let (mut drive, start) = service.open_drive(permit, open_in(open)?).await?;
+                inbound.sent(1);
                 yield proto::DriveResponse {
-                    sequence,
-                    answer: Some(proto::drive_response::Answer::Command(command)),
+                    sequence: 1,
+                    answer: Some(proto::drive_response::Answer::Opened(proto::DriveOpened {
+                        params: Some(params_out(&start.params)),
+                        steers: start.steers,
+                        goal: Some(point_out(start.goal)),
+                    })),
                 };
-                if answer.ends() {
-                    break;
+                let mut sequence = 1;
+                let mut last = (0.0, 0.0);
+                loop {
+                    let Some(message) = inbound.next().await? else { break };
+                    sequence += 1;
+                    inbound.answered(message.answered, "answered")?;
+                    let observation = match message.message {
+                        Some(proto::drive_request::Message::Observation(o)) => observation_in(o)?,
+                        Some(proto::drive_request::Message::Open(_)) => Err::<DriveObservation, Status>(
+                            invalid("the drive session is open already: send observations"),
+                        )?,
+                        None => Err::<DriveObservation, Status>(invalid(
+                            "a drive message needs an observation",
+                        ))?,
+                    };
+                    let (back, answer) = service.drive_step(drive, observation).await?;
+                    drive = back;
+                    let command = command_out(&answer, &mut last, &drive);
+                    inbound.sent(sequence);
+                    yield proto::DriveResponse {
+                        sequence,
+                        answer: Some(proto::drive_response::Answer::Command(command)),
+                    };
+                    if answer.ends() {
+                        break;
+                    }
                 }
             }
         };
-        Ok(Response::new(Box::pin(super::hand_over(
-            steps,
-            idle,
-            stopping,
-            "drive session",
+        Ok(Response::new(Box::pin(session::respond(
+            steps, service, rules, ending,
         ))))
     }
 }

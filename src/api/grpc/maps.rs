@@ -4,7 +4,7 @@
 use super::convert::{point_in, point_out};
 use super::proto::maps_server::Maps;
 use super::proto::paths_server::Paths;
-use super::{invalid, proto, GrpcApi};
+use super::{invalid, proto, session, GrpcApi};
 use crate::api::{MapSummary, PathQuery, PathReply, PlanningGrid, SessionStep};
 use pathlab_core::occupancy::{MapInfo, OccupancyMap};
 use pathlab_core::paths::CellChange;
@@ -189,61 +189,64 @@ impl Paths for GrpcApi {
         &self,
         request: Request<tonic::Streaming<proto::SessionRequest>>,
     ) -> Result<Response<Self::SessionStream>, Status> {
-        let mut inbound = request.into_inner();
         let service = self.service.clone();
-        let idle = service.limits.session_idle;
-        let stopping = service.clone();
-        let steps = async_stream::try_stream! {
-            let first = inbound
-                .message()
-                .await?
-                .ok_or_else(|| invalid("the stream ended before its open message"))?;
-            let open = match first.message {
-                Some(proto::session_request::Message::Open(open)) => open,
-                _ => Err::<proto::SessionOpen, Status>(invalid(
-                    "the first message of a session must be open",
-                ))?,
-            };
-            let grid = grid_in(open.map, open.robot_radius, open.unknown, open.occupied_threshold)?;
-            let start = point_in(open.start, "open.start")?;
-            let goal = point_in(open.goal, "open.goal")?;
-            let (mut session, first) = service.open_session(&grid, start, goal).await?;
-            yield proto::SessionResponse {
-                sequence: 1,
-                result: Some(proto::session_response::Result::Path(path_out(first))),
-                changed_cells: 0,
-            };
-            let mut sequence = 1;
-            loop {
-                // Shutdown ends open sessions, as it ends event streams.
-                let next = super::next_message(
-                    &mut inbound,
-                    idle,
-                    &service,
-                    "the server is shutting down; open a new session later or elsewhere",
-                    "the session had no message",
-                )
-                .await?;
-                let Some(message) = next else { break };
-                sequence += 1;
-                let step = step_in(message)?;
-                let (back, answer) = service.session_step(session, step).await?;
-                session = back;
-                yield proto::SessionResponse {
-                    sequence,
-                    result: Some(match answer.result {
-                        Ok(reply) => proto::session_response::Result::Path(path_out(reply)),
-                        Err(message) => proto::session_response::Result::Error(message),
-                    }),
-                    changed_cells: answer.changed_cells as u64,
+        let rules = session::Rules {
+            what: "path session",
+            kind: "path",
+            idle: service.limits.session_idle,
+            open: service.limits.session_open,
+            shutting_down: "the server is shutting down; open a new session later or elsewhere",
+            max_message: service.limits.body_bytes,
+        };
+        let ending = std::sync::Arc::new(session::Ending::default());
+        let mut inbound = session::Inbound::start(
+            request.into_inner(),
+            service.clone(),
+            rules.clone(),
+            ending.clone(),
+        );
+        let steps = {
+            let service = service.clone();
+            async_stream::try_stream! {
+                let first = inbound.open().await?;
+                let open = match first.message {
+                    Some(proto::session_request::Message::Open(open)) => open,
+                    _ => Err::<proto::SessionOpen, Status>(invalid(
+                        "the first message of a session must be open",
+                    ))?,
                 };
+                let grid = grid_in(open.map, open.robot_radius, open.unknown, open.occupied_threshold)?;
+                let start = point_in(open.start, "open.start")?;
+                let goal = point_in(open.goal, "open.goal")?;
+                let (mut session, first) = service.open_session(&grid, start, goal).await?;
+                inbound.sent(1);
+                yield proto::SessionResponse {
+                    sequence: 1,
+                    result: Some(proto::session_response::Result::Path(path_out(first))),
+                    changed_cells: 0,
+                };
+                let mut sequence = 1;
+                loop {
+                    let Some(message) = inbound.next().await? else { break };
+                    sequence += 1;
+                    inbound.answered(message.answered, "answered")?;
+                    let step = step_in(message)?;
+                    let (back, answer) = service.session_step(session, step).await?;
+                    session = back;
+                    inbound.sent(sequence);
+                    yield proto::SessionResponse {
+                        sequence,
+                        result: Some(match answer.result {
+                            Ok(reply) => proto::session_response::Result::Path(path_out(reply)),
+                            Err(message) => proto::session_response::Result::Error(message),
+                        }),
+                        changed_cells: answer.changed_cells as u64,
+                    };
+                }
             }
         };
-        Ok(Response::new(Box::pin(super::hand_over(
-            steps,
-            idle,
-            stopping,
-            "path session",
+        Ok(Response::new(Box::pin(session::respond(
+            steps, service, rules, ending,
         ))))
     }
 

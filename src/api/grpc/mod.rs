@@ -8,6 +8,12 @@
 //! * `convert`: protobuf messages to and from the core's types.
 //! * `worlds`, `experiments`, `planning`, `drive`: one service each; `maps`
 //!   holds `Maps` and `Paths`.
+//! * `session`: what the two bidirectional sessions share against a broken
+//!   or hostile client (their inbound reader, deadlines, hand-over, ends).
+//!
+//! Every call through [`routes`] is counted in `/metrics` by method and code
+//! (`observe`), and a request over the size limit is RESOURCE_EXHAUSTED
+//! naming the limit (tonic's decoder says OUT_OF_RANGE).
 
 mod convert;
 mod drive;
@@ -15,6 +21,7 @@ mod experiments;
 mod health;
 mod maps;
 mod planning;
+mod session;
 mod worlds;
 
 pub use convert::{planner_stats_in, run_in, run_out, world_out};
@@ -99,7 +106,11 @@ pub fn routes(service: Service) -> tonic::service::Routes {
     .add_service(DriveServer::new(api).max_decoding_message_size(limit));
     let guarded = routes
         .into_axum_router()
-        .layer(axum::middleware::from_fn_with_state(service, authorize));
+        .layer(axum::middleware::from_fn_with_state(
+            service.clone(),
+            authorize,
+        ))
+        .layer(axum::middleware::from_fn_with_state(service, observe));
     tonic::service::Routes::from(guarded)
 }
 
@@ -167,74 +178,174 @@ async fn authorize(
     next.run(request).await
 }
 
-/// A bidirectional session's next message from its client: `None` once the
-/// client has closed its side; UNAVAILABLE when shutdown starts first;
-/// DEADLINE_EXCEEDED after `idle` without one (`silent` says what was
-/// missing: "the session had no message").
-async fn next_message<T>(
-    inbound: &mut tonic::Streaming<T>,
-    idle: std::time::Duration,
-    service: &Service,
-    shutting_down: &str,
-    silent: &str,
-) -> Result<Option<T>, Status> {
-    tokio::select! {
-        next = tokio::time::timeout(idle, inbound.message()) => match next {
-            Ok(next) => next,
-            Err(_) => Err(Status::deadline_exceeded(format!(
-                "{silent} for {} s and was closed; open a new one",
-                idle.as_secs()
-            ))),
-        },
-        _ = service.shutdown_started() => Err(Status::unavailable(shutting_down)),
+/// Every pathlab method, `/package.Service/Method`, from the proto's
+/// descriptor: the bounded set of `/metrics`' method label.
+fn methods() -> &'static std::collections::BTreeSet<String> {
+    static METHODS: std::sync::OnceLock<std::collections::BTreeSet<String>> =
+        std::sync::OnceLock::new();
+    METHODS.get_or_init(|| {
+        use prost::Message as _;
+        let set = prost_types::FileDescriptorSet::decode(FILE_DESCRIPTOR_SET)
+            .expect("the build wrote a valid descriptor set");
+        set.file
+            .iter()
+            .flat_map(|f| {
+                let package = f.package().to_string();
+                f.service.iter().flat_map(move |s| {
+                    let service = format!("{package}.{}", s.name());
+                    s.method
+                        .iter()
+                        .map(move |m| format!("/{service}/{}", m.name()))
+                })
+            })
+            .collect()
+    })
+}
+
+/// The method label of a request path: the method, or `other` for a path
+/// that names none (so a client cannot multiply the series).
+fn method_label(path: &str) -> &str {
+    if methods().contains(path) {
+        path
+    } else {
+        "other"
     }
 }
 
-/// The answers of a bidirectional session (`Paths/Session`, `Drive/Session`),
-/// run in a task of their own that hands each one over with the idle
-/// deadline: a client that stops reading (its HTTP/2 window full, so the
-/// answer cannot be sent) loses its session after `idle`, alone, and shutdown
-/// ends it, instead of both waiting on the client forever with what the
-/// session holds. The error that ends a session is handed over too, if the
-/// client takes it within a second of shutdown.
-fn hand_over<T: Send + 'static>(
-    answers: impl tokio_stream::Stream<Item = Result<T, Status>> + Send + 'static,
-    idle: std::time::Duration,
-    service: Service,
-    what: &'static str,
-) -> tokio_stream::wrappers::ReceiverStream<Result<T, Status>> {
-    let (tx, rx) = tokio::sync::mpsc::channel(1);
-    tokio::spawn(async move {
-        let mut answers = std::pin::pin!(answers);
-        while let Some(item) = tokio_stream::StreamExt::next(&mut answers).await {
-            if item.is_err() {
-                let wait = if service.shutting_down() {
-                    idle.min(std::time::Duration::from_secs(1))
-                } else {
-                    idle
-                };
-                let _ = tokio::time::timeout(wait, tx.send(item)).await;
-                break;
+/// Counts every call by method and code once its status is known (in the
+/// response's headers for an answer without a body, else in its trailers;
+/// `CANCELLED` when the client went away first), and rewrites tonic's
+/// OUT_OF_RANGE for a request over the size limit into RESOURCE_EXHAUSTED
+/// naming the limit.
+async fn observe(
+    axum::extract::State(service): axum::extract::State<Service>,
+    request: axum::extract::Request,
+    next: axum::middleware::Next,
+) -> axum::response::Response {
+    let method = method_label(request.uri().path()).to_string();
+    let limit = if method.starts_with("/pathlab.v1.Maps/") {
+        service.limits.map_body_bytes
+    } else {
+        service.limits.body_bytes
+    };
+    let mut response = next.run(request).await;
+    let headers = response.headers_mut();
+    if let Some(found) = headers
+        .get("grpc-status")
+        .filter(|v| v.as_bytes() == b"11")
+        .and_then(|_| headers.get("grpc-message"))
+        .and_then(|m| percent_decoded(m.as_bytes()))
+        .and_then(|m| session::oversize(&Status::out_of_range(m)))
+    {
+        let status = Status::resource_exhausted(format!(
+            "a message of {found} bytes is over this method's limit of {limit} bytes \
+             (--max-body-bytes, --max-map-bytes for Maps)"
+        ));
+        headers.remove("grpc-message");
+        headers.insert("grpc-status", "8".parse().expect("digits"));
+        if let Ok(v) = percent_encoded(status.message()).parse() {
+            headers.insert("grpc-message", v);
+        }
+    }
+    let telemetry = service.clone();
+    if let Some(code) = response.headers().get("grpc-status").and_then(code_of) {
+        telemetry.telemetry().grpc_request(&method, code);
+        return response;
+    }
+    response.map(|body| {
+        axum::body::Body::new(Counted {
+            body,
+            method,
+            service: telemetry,
+            counted: false,
+        })
+    })
+}
+
+fn code_of(v: &axum::http::HeaderValue) -> Option<tonic::Code> {
+    let n: i32 = v.to_str().ok()?.parse().ok()?;
+    Some(tonic::Code::from_i32(n))
+}
+
+fn percent_decoded(bytes: &[u8]) -> Option<String> {
+    let mut out = Vec::with_capacity(bytes.len());
+    let mut i = 0;
+    while i < bytes.len() {
+        if bytes[i] == b'%' && i + 2 < bytes.len() {
+            let hex = std::str::from_utf8(&bytes[i + 1..i + 3]).ok()?;
+            out.push(u8::from_str_radix(hex, 16).ok()?);
+            i += 3;
+        } else {
+            out.push(bytes[i]);
+            i += 1;
+        }
+    }
+    String::from_utf8(out).ok()
+}
+
+/// grpc-message's encoding: printable ASCII but '%' as is, the rest as %XX.
+fn percent_encoded(s: &str) -> String {
+    s.bytes()
+        .map(|b| {
+            if (0x20..0x7f).contains(&b) && b != b'%' {
+                (b as char).to_string()
+            } else {
+                format!("%{b:02X}")
             }
-            let handed = tokio::select! {
-                // An answer the client can take now goes first.
-                biased;
-                sent = tokio::time::timeout(idle, tx.send(item)) => match sent {
-                    Ok(Ok(())) => true,
-                    Ok(Err(_)) => false,
-                    Err(_) => {
-                        tracing::info!(idle_s = idle.as_secs(), "{what} closed: its client took no answer");
-                        false
-                    }
-                },
-                _ = service.shutdown_started() => false,
-            };
-            if !handed {
-                break;
+        })
+        .collect()
+}
+
+/// A response body that counts its call when its trailers pass (or when it
+/// is dropped before: the client went away).
+struct Counted {
+    body: axum::body::Body,
+    method: String,
+    service: Service,
+    counted: bool,
+}
+
+impl http_body::Body for Counted {
+    type Data = axum::body::Bytes;
+    type Error = axum::Error;
+
+    fn poll_frame(
+        mut self: std::pin::Pin<&mut Self>,
+        cx: &mut std::task::Context<'_>,
+    ) -> std::task::Poll<Option<Result<http_body::Frame<Self::Data>, Self::Error>>> {
+        let polled = std::pin::Pin::new(&mut self.body).poll_frame(cx);
+        if let std::task::Poll::Ready(Some(Ok(frame))) = &polled {
+            if let Some(code) = frame
+                .trailers_ref()
+                .and_then(|t| t.get("grpc-status"))
+                .and_then(code_of)
+            {
+                if !self.counted {
+                    self.counted = true;
+                    self.service.telemetry().grpc_request(&self.method, code);
+                }
             }
         }
-    });
-    tokio_stream::wrappers::ReceiverStream::new(rx)
+        polled
+    }
+
+    fn is_end_stream(&self) -> bool {
+        self.body.is_end_stream()
+    }
+
+    fn size_hint(&self) -> http_body::SizeHint {
+        self.body.size_hint()
+    }
+}
+
+impl Drop for Counted {
+    fn drop(&mut self) {
+        if !self.counted {
+            self.service
+                .telemetry()
+                .grpc_request(&self.method, tonic::Code::Cancelled);
+        }
+    }
 }
 
 fn invalid(message: impl Into<String>) -> Status {

@@ -67,12 +67,24 @@ async fn index(
 async fn paper_page(
     State(service): State<Service>,
     Query(q): Query<super::paper::PaperQuery>,
-) -> Result<Html<String>, ApiError> {
-    let report = service.paper(q.runs, q.seed).await?;
+) -> Result<axum::response::Response, ApiError> {
+    use axum::response::IntoResponse as _;
     let (runs, seed) = (q.runs, q.seed);
+    let report = match service.paper(runs, seed).await? {
+        crate::api::PaperAnswer::Ready(report) => report,
+        crate::api::PaperAnswer::Computing { retry_after } => {
+            let page = html::paper_computing_page(runs, seed, retry_after);
+            return Ok((
+                axum::http::StatusCode::ACCEPTED,
+                [(axum::http::header::RETRY_AFTER, retry_after.to_string())],
+                Html(page),
+            )
+                .into_response());
+        }
+    };
     let page =
         crate::api::blocking("rendering", move || html::paper_page(&report, runs, seed)).await?;
-    Ok(Html(page))
+    Ok(Html(page).into_response())
 }
 
 async fn world_page(
