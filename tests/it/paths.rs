@@ -744,10 +744,11 @@ async fn shutdown_ends_open_sessions() {
     assert!(e.message().contains("shutting down"), "{}", e.message());
 }
 
-/// A session whose client stops reading its answers (but keeps sending) is
-/// closed after the idle time and its map cells go back to the budget: another
-/// client gets a session then. (The answer it could not send once held the
-/// session, and its cells, forever.)
+/// A session whose client stops reading its answers is closed with
+/// DEADLINE_EXCEEDED once one has gone unread for the idle time, and its map
+/// cells go back to the budget: another client gets a session then. (The
+/// answer it could not send once held the session, and its cells, forever;
+/// a client flooding it is drive.rs's test, the same code.)
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_session_whose_client_stops_reading_is_closed_and_frees_its_cells() {
     use tokio_stream::StreamExt as _;
@@ -772,11 +773,9 @@ async fn a_session_whose_client_stops_reading_is_closed_and_frees_its_cells() {
     let mut quiet = PathsClient::new(small_window);
     let (tx, mut unread) = session_with(&mut quiet, open_on("office", pose, goal)).await;
     assert!(unread.next().await.unwrap().is_ok());
-    // A burst of poses whose answers overflow the client's window, then
-    // nothing: the client neither sends nor reads, and keeps the stream open.
-    // (A client that keeps sending into a full stream is reset by HTTP/2 by
-    // itself; this one is not.)
-    for i in 0..3000u32 {
+    // Ten poses (fewer than the 16 a client may send ahead), then nothing:
+    // the client neither reads nor sends, and keeps the stream open.
+    for i in 0..10u32 {
         let x = if i % 2 == 0 { -1.4 } else { -1.5 };
         let pose = proto::session_request::Message::Pose(proto::Point { x, y: -1.0 });
         tx.send(proto::SessionRequest {
@@ -807,12 +806,19 @@ async fn a_session_whose_client_stops_reading_is_closed_and_frees_its_cells() {
     // What the quiet client gets when it reads at last: the answers that were
     // sent before the session was closed, then the end.
     let mut answered = 0;
-    while let Some(Ok(_)) = unread.next().await {
-        answered += 1;
-    }
+    let end = loop {
+        match unread.next().await {
+            Some(Ok(_)) => answered += 1,
+            Some(Err(e)) => break e,
+            None => panic!("the unread session ended in OK"),
+        }
+    };
+    assert_eq!(answered, 10, "one answer a pose, then the end");
+    assert_eq!(end.code(), Code::DeadlineExceeded, "{end:?}");
     assert!(
-        answered < 3000,
-        "{answered} answers: the session was closed early"
+        end.message().contains("read no answer from sequence 2 on"),
+        "{}",
+        end.message()
     );
     drop(tx);
 }

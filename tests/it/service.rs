@@ -1674,6 +1674,46 @@ async fn the_paper_report_is_the_clis_over_http() {
     assert!(page.contains("/assets/style.css") && page.contains("href=\"/paper\""));
     let r = c.get(server.url("/paper?runs=0")).send().await.unwrap();
     assert_eq!(r.status().as_u16(), 422);
+    // A report that takes longer than a GET may wait (360 runs: about 4 s
+    // of this 2-core machine) is "computing" (202, Retry-After) while it
+    // computes in the background, the dashboard's page too (reloading
+    // itself); then the same request gets it.
+    let big = server.url("/v1/paper?runs=40&seed=4");
+    let started = std::time::Instant::now();
+    let mut computing = 0;
+    let report: Value = loop {
+        let r = c.get(&big).send().await.unwrap();
+        if r.status() == StatusCode::OK {
+            break r.json().await.unwrap();
+        }
+        assert_eq!(r.status(), StatusCode::ACCEPTED);
+        let wait: u64 = r.headers()["retry-after"]
+            .to_str()
+            .unwrap()
+            .parse()
+            .unwrap();
+        assert!(wait >= 1);
+        let body: Value = r.json().await.unwrap();
+        assert_eq!(
+            body,
+            json!({"status": "computing", "runs": 40, "seed": 4, "retry_after_s": wait})
+        );
+        if computing == 0 {
+            let page = c
+                .get(server.url("/paper?runs=40&seed=4"))
+                .send()
+                .await
+                .unwrap();
+            assert_eq!(page.status(), StatusCode::ACCEPTED);
+            let page = page.text().await.unwrap();
+            assert!(page.contains("http-equiv=\"refresh\""), "{page}");
+        }
+        computing += 1;
+        assert!(started.elapsed() < std::time::Duration::from_secs(120));
+        tokio::time::sleep(std::time::Duration::from_millis(500)).await;
+    };
+    assert!(computing > 0, "360 runs computed within one GET's wait");
+    assert_eq!(report["paths"].as_array().unwrap().len(), 9);
     for (query, status, needle) in [
         ("runs=0", 422, "runs: 0 is not from 1 to 100"),
         ("runs=101", 422, "runs"),

@@ -131,19 +131,6 @@ def _known_worlds(case):
         body["world"] = BUILT_IN[len(body["world"]) % len(BUILT_IN)]
 
 
-def _few_paper_runs(case):
-    """GET /v1/paper runs PSOFS, PSOA and PSOD `runs` times per world: keep a
-    valid count valid but small (an invalid one stays as it is)."""
-    query = case.query
-    if isinstance(query, dict):
-        runs = query.get("runs")
-        # The coverage phase sends query values as text.
-        if isinstance(runs, str) and runs.isdigit() and 2 < int(runs) <= 100:
-            query["runs"] = "2"
-        elif isinstance(runs, int) and not isinstance(runs, bool) and 2 < runs <= 100:
-            query["runs"] = 2
-
-
 def _known_map(case):
     """A path query names the map tests/it/contract.rs stored (5 x 5 m from the
     origin), so that valid queries get past 404 to the search."""
@@ -156,8 +143,6 @@ def _known_map(case):
 def before_call(context, case, kwargs):
     if case.method.upper() == "POST" and case.path == "/v1/paths":
         _known_map(case)
-    if case.method.upper() == "GET" and case.path == "/v1/paper":
-        _few_paper_runs(case)
     if case.method.upper() == "POST" and case.path in ("/v1/experiments", "/v1/plan", "/v1/evaluate"):
         _known_worlds(case)
         if case.path != "/v1/evaluate":
