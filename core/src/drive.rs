@@ -360,6 +360,8 @@ pub struct Session {
     /// observation on).
     start: Option<(f64, Progress)>,
     last_t: Option<f64>,
+    /// The velocity last commanded (held on hold and again).
+    commanded: (f64, f64),
     max_steps: u64,
     beams: BeamTable,
     ended: bool,
@@ -396,6 +398,7 @@ impl Session {
             },
             start: None,
             last_t: None,
+            commanded: (0.0, 0.0),
             max_steps: (sim.time_limit / sim.dt).ceil() as u64,
             beams: BeamTable::default(),
             ended: false,
@@ -472,7 +475,7 @@ impl Session {
             Answer::of(Reply::Failed(Failure::Stuck))
         } else {
             let answer = self.driver.decide(&obs.robot, obs.t);
-            within_limits(answer, &self.driver.sim)
+            within_limits(answer, &self.driver.sim, &mut self.commanded)
         };
         self.ended = answer.ends();
         Ok(answer)
@@ -521,12 +524,16 @@ impl Session {
     }
 }
 
-/// `answer` with its velocity within the robot's speed and turn rate, for a
-/// robot that would otherwise have to clamp what it is told. A velocity
-/// within them is left as it is, to the bit (so that runs of planners that
-/// keep to them are unchanged). The stacks take the robot's accelerations
-/// into their own windows ([`crate::planners::dwa::config_for`]).
-fn within_limits(mut answer: Answer, sim: &SimConfig) -> Answer {
+/// `answer` with its velocity within the robot's limits, for a robot that
+/// would otherwise have to clamp what it is told: its speed and turn rate,
+/// and one period's acceleration from the velocity commanded before (`last`,
+/// updated; a ramp, since a robot follows its commands in order whatever
+/// their latency). A velocity within them is left as it is, to the bit; the
+/// ramp's value is the one the simulator's own clamp reaches, so no stored
+/// record moves (records_unchanged holds all 730; with half the acceleration
+/// 663 of them change). The stacks also plan within the robot's limits
+/// ([`crate::planners::dwa::config_for`]).
+fn within_limits(mut answer: Answer, sim: &SimConfig, last: &mut (f64, f64)) -> Answer {
     if let Reply::Drive(v, w) = answer.reply {
         let clamp = |x: f64, limit: f64| {
             if x.abs() > limit {
@@ -535,7 +542,22 @@ fn within_limits(mut answer: Answer, sim: &SimConfig) -> Answer {
                 x
             }
         };
-        answer.reply = Reply::Drive(clamp(v, sim.max_speed), clamp(w, sim.max_turn_rate));
+        let ramp = |x: f64, from: f64, step: f64| {
+            if x - from > step {
+                from + step
+            } else if x - from < -step {
+                from - step
+            } else {
+                x
+            }
+        };
+        let v = clamp(ramp(v, last.0, sim.max_accel * sim.dt), sim.max_speed);
+        let w = clamp(
+            ramp(w, last.1, sim.max_turn_accel * sim.dt),
+            sim.max_turn_rate,
+        );
+        *last = (v, w);
+        answer.reply = Reply::Drive(v, w);
     }
     answer
 }
@@ -712,6 +734,58 @@ mod tests {
         // The refused ones changed nothing: the next good observation drives on.
         let next = session.step(&obs(0.05, at)).unwrap();
         assert!(matches!(next.reply, Reply::Drive(..)), "{next:?}");
+    }
+
+    /// Every command within the robot's limits: from rest a waypoint
+    /// planner's first command (full speed toward its turning point) comes
+    /// up by the robot's acceleration a period, never above its speed and
+    /// turn rate, and a command within them is passed as it is.
+    #[test]
+    fn commands_keep_to_the_robots_limits() {
+        let world = open_world(
+            "open",
+            crate::world::Bounds {
+                min: [0.0, 0.0],
+                max: [10.0, 10.0],
+            },
+            [8.0, 1.0],
+        )
+        .unwrap();
+        let params = Params::default();
+        let sim = &params.sim;
+        let mut session = Session::new(&world, "astar", "astar", 1, 0, &params).unwrap();
+        let mut last = (0.0, 0.0);
+        let mut robot = Robot::at([1.0, 1.0], 0.0);
+        let mut ramped = 0;
+        for k in 0..200 {
+            let obs = Observation {
+                t: k as f64 * sim.dt,
+                robot,
+                scans: vec![],
+            };
+            let answer = session.step(&obs).unwrap();
+            let Reply::Drive(v, w) = answer.reply else {
+                break;
+            };
+            let (want_v, want_w) = robot.command_toward(answer.waypoint.unwrap(), sim);
+            assert!(v.abs() <= sim.max_speed && w.abs() <= sim.max_turn_rate);
+            assert!(
+                (v - last.0).abs() <= sim.max_accel * sim.dt + 1e-12,
+                "{k}: {v} after {}",
+                last.0
+            );
+            assert!(
+                (w - last.1).abs() <= sim.max_turn_accel * sim.dt + 1e-12,
+                "{k}"
+            );
+            if (v, w) != (want_v, want_w) {
+                ramped += 1;
+            }
+            last = (v, w);
+            robot.step(v, w, sim);
+        }
+        assert!(ramped > 0, "no command was beyond the robot's acceleration");
+        assert!(last.0 > 0.2, "the robot got up to speed: {last:?}");
     }
 
     /// The session's own ends: arrived by the pose it is given, the time

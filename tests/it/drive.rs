@@ -136,6 +136,8 @@ struct StreamPilot {
     stats: PlannerStats,
     round_trips: Vec<Duration>,
     pace: Duration,
+    /// The velocity last commanded.
+    commanded: (f64, f64),
 }
 
 impl StreamPilot {
@@ -154,6 +156,7 @@ impl StreamPilot {
             stats: PlannerStats::default(),
             round_trips: Vec::new(),
             pace: Duration::ZERO,
+            commanded: (0.0, 0.0),
         }
     }
 }
@@ -192,15 +195,31 @@ impl Pilot for StreamPilot {
             panic!("not a command: {response:?}");
         };
         self.stats = pathlab::api::grpc::planner_stats_in(&command.stats.unwrap());
-        // Every command within the robot's limits, whatever the planner.
+        // Every command within the robot's limits, whatever the planner: its
+        // speed and turn rate, and a period's acceleration from the last.
         let velocity = command.velocity.unwrap_or_default();
+        let (v, w) = (velocity.linear, velocity.angular);
+        let sim = &self.sim;
         assert!(
-            velocity.linear.abs() <= self.sim.max_speed
-                && velocity.angular.abs() <= self.sim.max_turn_rate,
+            v.abs() <= sim.max_speed && w.abs() <= sim.max_turn_rate,
             "{velocity:?} is outside the robot's {} m/s and {} rad/s",
-            self.sim.max_speed,
-            self.sim.max_turn_rate
+            sim.max_speed,
+            sim.max_turn_rate
         );
+        let driving = matches!(
+            command.state(),
+            proto::DriveState::Driving | proto::DriveState::Recovering
+        );
+        if driving {
+            let (dv, dw) = (v - self.commanded.0, w - self.commanded.1);
+            assert!(
+                dv.abs() <= sim.max_accel * sim.dt + 1e-9
+                    && dw.abs() <= sim.max_turn_accel * sim.dt + 1e-9,
+                "{velocity:?} after {:?}: beyond a period's acceleration",
+                self.commanded
+            );
+            self.commanded = (v, w);
+        }
         Ok(answer_in(&command))
     }
 
