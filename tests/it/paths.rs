@@ -883,3 +883,82 @@ async fn path_queries_beyond_the_concurrency_limit_get_429() {
         assert!(matches!(r.status().as_u16(), 200 | 422), "{}", r.status());
     }
 }
+
+/// A path session shares the drive session's bounds: a client that floods
+/// poses without reading ends its own session with RESOURCE_EXHAUSTED (its
+/// cells freed) while another session on the same connection goes on
+/// answering; and a client claiming to have read an answer not yet sent is
+/// refused by name.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_flooding_path_session_ends_alone_and_says_why() {
+    use tokio_stream::StreamExt as _;
+    let (_server, mut paths) = office_server(&[]).await;
+    let (goal, start) = ([5.5, 4.0], [-1.5, -1.0]);
+    let (steady_tx, mut steady) = session_with(&mut paths, open_on("office", start, goal)).await;
+    assert!(steady.next().await.unwrap().is_ok());
+    let (flood_tx, mut flood) = session_with(&mut paths, open_on("office", start, goal)).await;
+    assert!(flood.next().await.unwrap().is_ok());
+    let mut sent = 0;
+    for i in 0..20_000u32 {
+        let x = if i % 2 == 0 { -1.4 } else { -1.5 };
+        let m = proto::SessionRequest {
+            message: Some(proto::session_request::Message::Pose(proto::Point {
+                x,
+                y: -1.0,
+            })),
+            answered: 1,
+        };
+        match tokio::time::timeout(std::time::Duration::from_secs(2), flood_tx.send(m)).await {
+            Ok(Ok(())) => sent += 1,
+            _ => break,
+        }
+    }
+    let end = loop {
+        match flood.next().await {
+            Some(Ok(_)) => {}
+            Some(Err(e)) => break e,
+            None => panic!("the flooded session ended in OK after {sent} poses"),
+        }
+    };
+    assert_eq!(end.code(), Code::ResourceExhausted, "{end:?}");
+    assert!(
+        end.message()
+            .contains("path session was sent more than 16 messages ahead of their answers"),
+        "{}",
+        end.message()
+    );
+    // The other session, on the same connection, answers on.
+    for (k, x) in [-1.4, -1.5, -1.4].into_iter().enumerate() {
+        steady_tx
+            .send(proto::SessionRequest {
+                message: Some(proto::session_request::Message::Pose(proto::Point {
+                    x,
+                    y: -1.0,
+                })),
+                answered: k as u64 + 1,
+            })
+            .await
+            .unwrap();
+        let answer = steady.next().await.unwrap().unwrap();
+        assert_eq!(answer.sequence, k as u64 + 2);
+    }
+    // Claiming an answer that was never sent.
+    steady_tx
+        .send(proto::SessionRequest {
+            message: Some(proto::session_request::Message::Pose(proto::Point {
+                x: -1.5,
+                y: -1.0,
+            })),
+            answered: 99,
+        })
+        .await
+        .unwrap();
+    let e = steady.next().await.unwrap().unwrap_err();
+    assert_eq!(e.code(), Code::InvalidArgument, "{e:?}");
+    assert!(
+        e.message()
+            .contains("answered is 99, but the last answer sent is 4"),
+        "{}",
+        e.message()
+    );
+}
