@@ -359,3 +359,62 @@ fn the_drive_client_on_its_page_arrives() {
     assert!((x - 4.0).hypot(y - 3.0) <= 0.1 + 0.01, "{printed}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Issue 43's hostile clients as grpcio makes them, with its own default
+/// windows (which absorbed about 1,900 answers before the server saw a stall
+/// and kept the session's place 95 s and more): on one channel, a client that
+/// stops reading but sends at 20 Hz ends with DEADLINE_EXCEEDED within the
+/// idle deadline's reach, a flooder as soon as it meets either bound, and three
+/// sessions keeping to the protocol on the same channel end as they chose, in
+/// OK (`tests/clients/hostile_drive.py`).
+#[test]
+fn grpcio_clients_that_stop_reading_or_flood_end_alone() {
+    if !have("grpc, grpc_tools", None) {
+        return;
+    }
+    let server = Server::start(
+        "sqlite::memory:",
+        &["--workers", "0", "--drive-idle-seconds", "1"],
+    );
+    let dir = common::scratch("hostile-drive");
+    generate_grpc_stubs(&dir);
+    let out = Command::new("python3")
+        .arg(script("hostile_drive.py"))
+        .env("PYTHONPATH", &dir)
+        .env("PATHLAB_GRPC", server.grpc.trim_start_matches("http://"))
+        .output()
+        .unwrap();
+    let printed = ok("the hostile grpcio clients", out);
+    let results: Value = serde_json::from_str(printed.trim()).unwrap();
+    for k in 0..3 {
+        let steady = &results[format!("steady{k}")];
+        assert_eq!(steady["code"], "OK", "{results}");
+        assert!(steady["read"].as_u64().unwrap() > 20, "{results}");
+    }
+    assert_eq!(results["unread"]["code"], "DEADLINE_EXCEEDED", "{results}");
+    // About 20 answers in the deadline's second, of the 80 it was sent.
+    assert!(
+        results["unread"]["read"].as_u64().unwrap() < 40,
+        "{results}"
+    );
+    let says = |what: &str, needle: &str| {
+        results[what]["message"]
+            .as_str()
+            .is_some_and(|m| m.contains(needle))
+    };
+    assert!(
+        says("unread", "read no answer from sequence 2 on"),
+        "{results}"
+    );
+    // Whichever bound the flood meets first: more than 16 messages ahead of
+    // their answers (when the server falls behind), or answers unread for the
+    // idle deadline (when it keeps up with grpcio's sending, as here).
+    let flood = &results["flood"];
+    assert!(
+        (flood["code"] == "RESOURCE_EXHAUSTED" && says("flood", "ahead of their answers"))
+            || (flood["code"] == "DEADLINE_EXCEEDED"
+                && says("flood", "read no answer from sequence 2 on")),
+        "{results}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
