@@ -535,13 +535,6 @@ impl Session {
 /// ([`crate::planners::dwa::config_for`]).
 fn within_limits(mut answer: Answer, sim: &SimConfig, last: &mut (f64, f64)) -> Answer {
     if let Reply::Drive(v, w) = answer.reply {
-        let clamp = |x: f64, limit: f64| {
-            if x.abs() > limit {
-                limit.copysign(x)
-            } else {
-                x
-            }
-        };
         let ramp = |x: f64, from: f64, step: f64| {
             if x - from > step {
                 from + step
@@ -551,11 +544,10 @@ fn within_limits(mut answer: Answer, sim: &SimConfig, last: &mut (f64, f64)) -> 
                 x
             }
         };
-        let v = clamp(ramp(v, last.0, sim.max_accel * sim.dt), sim.max_speed);
-        let w = clamp(
-            ramp(w, last.1, sim.max_turn_accel * sim.dt),
-            sim.max_turn_rate,
-        );
+        // (The limits are validated above 0, so clamp cannot panic.)
+        let (v_max, w_max) = (sim.max_speed, sim.max_turn_rate);
+        let v = ramp(v, last.0, sim.max_accel * sim.dt).clamp(-v_max, v_max);
+        let w = ramp(w, last.1, sim.max_turn_accel * sim.dt).clamp(-w_max, w_max);
         *last = (v, w);
         answer.reply = Reply::Drive(v, w);
     }

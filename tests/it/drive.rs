@@ -798,16 +798,8 @@ async fn steady(
     while !stop.load(std::sync::atomic::Ordering::SeqCst) {
         // (Slowly, so that the referee's stuck time never comes.)
         t += 0.001;
-        let o = proto::Observation {
-            t,
-            pose: Some(pose(at[0], at[1], 0.0)),
-            ..Default::default()
-        };
         ends.tx
-            .send(proto::DriveRequest {
-                message: Some(proto::drive_request::Message::Observation(o)),
-                answered: read,
-            })
+            .send(standing(at, t, read))
             .await
             .map_err(|_| tonic::Status::unknown("the request stream closed"))?;
         let answer = ends.rx.message().await?.expect("a command");
@@ -817,9 +809,9 @@ async fn steady(
     Ok(read)
 }
 
-/// An observation at `at` and time `t` as a flooding client sends it:
-/// small, and saying it read only the open's answer.
-fn flood_message(at: [f64; 2], t: f64) -> proto::DriveRequest {
+/// An observation of a robot standing at `at` at time `t`, after reading
+/// `answered` answers: small, with no scan.
+fn standing(at: [f64; 2], t: f64, answered: u64) -> proto::DriveRequest {
     proto::DriveRequest {
         message: Some(proto::drive_request::Message::Observation(
             proto::Observation {
@@ -828,7 +820,7 @@ fn flood_message(at: [f64; 2], t: f64) -> proto::DriveRequest {
                 ..Default::default()
             },
         )),
-        answered: 1,
+        answered,
     }
 }
 
@@ -873,7 +865,7 @@ async fn a_client_that_floods_or_stops_reading_ends_alone_and_says_why() {
     flood.rx.message().await.unwrap().unwrap();
     let mut sent = 0u32;
     for k in 0..50_000u32 {
-        let m = flood_message(world.start, f64::from(k) * 1e-3);
+        let m = standing(world.start, f64::from(k) * 1e-3, 1);
         match tokio::time::timeout(Duration::from_secs(2), flood.tx.send(m)).await {
             Ok(Ok(())) => sent += 1,
             _ => break,
@@ -934,8 +926,7 @@ async fn a_client_that_floods_or_stops_reading_ends_alone_and_says_why() {
     while matches!(
         tokio::time::timeout(
             Duration::from_secs(2),
-            ends.tx
-                .send(flood_message(world.start, f64::from(k) * 0.05))
+            ends.tx.send(standing(world.start, f64::from(k) * 0.05, 1))
         )
         .await,
         Ok(Ok(()))

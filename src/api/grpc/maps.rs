@@ -198,13 +198,8 @@ impl Paths for GrpcApi {
             shutting_down: "the server is shutting down; open a new session later or elsewhere",
             max_message: service.limits.body_bytes,
         };
-        let ending = std::sync::Arc::new(session::Ending::default());
-        let mut inbound = session::Inbound::start(
-            request.into_inner(),
-            service.clone(),
-            rules.clone(),
-            ending.clone(),
-        );
+        let (mut inbound, ending) =
+            session::Inbound::start(request.into_inner(), service.clone(), rules.clone());
         let steps = {
             let service = service.clone();
             async_stream::try_stream! {

@@ -229,71 +229,32 @@ async fn observe(
         service.limits.body_bytes
     };
     let mut response = next.run(request).await;
-    let headers = response.headers_mut();
-    if let Some(found) = headers
-        .get("grpc-status")
-        .filter(|v| v.as_bytes() == b"11")
-        .and_then(|_| headers.get("grpc-message"))
-        .and_then(|m| percent_decoded(m.as_bytes()))
-        .and_then(|m| session::oversize(&Status::out_of_range(m)))
-    {
-        let status = Status::resource_exhausted(format!(
-            "a message of {found} bytes is over this method's limit of {limit} bytes \
-             (--max-body-bytes, --max-map-bytes for Maps)"
-        ));
-        headers.remove("grpc-message");
-        headers.insert("grpc-status", "8".parse().expect("digits"));
-        if let Ok(v) = percent_encoded(status.message()).parse() {
-            headers.insert("grpc-message", v);
-        }
-    }
-    let telemetry = service.clone();
-    if let Some(code) = response.headers().get("grpc-status").and_then(code_of) {
-        telemetry.telemetry().grpc_request(&method, code);
+    // An answer without a body carries its status in its headers.
+    if let Some(status) = Status::from_header_map(response.headers()) {
+        let status = match session::oversize(&status) {
+            Some(found) => {
+                let exhausted = Status::resource_exhausted(format!(
+                    "a message of {found} bytes is over this method's limit of {limit} bytes \
+                     (--max-body-bytes, --max-map-bytes for Maps)"
+                ));
+                let headers = response.headers_mut();
+                headers.remove("grpc-message");
+                let _ = exhausted.add_header(headers);
+                exhausted
+            }
+            None => status,
+        };
+        service.telemetry().grpc_request(&method, status.code());
         return response;
     }
     response.map(|body| {
         axum::body::Body::new(Counted {
             body,
             method,
-            service: telemetry,
+            service,
             counted: false,
         })
     })
-}
-
-fn code_of(v: &axum::http::HeaderValue) -> Option<tonic::Code> {
-    let n: i32 = v.to_str().ok()?.parse().ok()?;
-    Some(tonic::Code::from_i32(n))
-}
-
-fn percent_decoded(bytes: &[u8]) -> Option<String> {
-    let mut out = Vec::with_capacity(bytes.len());
-    let mut i = 0;
-    while i < bytes.len() {
-        if bytes[i] == b'%' && i + 2 < bytes.len() {
-            let hex = std::str::from_utf8(&bytes[i + 1..i + 3]).ok()?;
-            out.push(u8::from_str_radix(hex, 16).ok()?);
-            i += 3;
-        } else {
-            out.push(bytes[i]);
-            i += 1;
-        }
-    }
-    String::from_utf8(out).ok()
-}
-
-/// grpc-message's encoding: printable ASCII but '%' as is, the rest as %XX.
-fn percent_encoded(s: &str) -> String {
-    s.bytes()
-        .map(|b| {
-            if (0x20..0x7f).contains(&b) && b != b'%' {
-                (b as char).to_string()
-            } else {
-                format!("%{b:02X}")
-            }
-        })
-        .collect()
 }
 
 /// A response body that counts its call when its trailers pass (or when it
@@ -315,14 +276,12 @@ impl http_body::Body for Counted {
     ) -> std::task::Poll<Option<Result<http_body::Frame<Self::Data>, Self::Error>>> {
         let polled = std::pin::Pin::new(&mut self.body).poll_frame(cx);
         if let std::task::Poll::Ready(Some(Ok(frame))) = &polled {
-            if let Some(code) = frame
-                .trailers_ref()
-                .and_then(|t| t.get("grpc-status"))
-                .and_then(code_of)
-            {
+            if let Some(status) = frame.trailers_ref().and_then(Status::from_header_map) {
                 if !self.counted {
                     self.counted = true;
-                    self.service.telemetry().grpc_request(&self.method, code);
+                    self.service
+                        .telemetry()
+                        .grpc_request(&self.method, status.code());
                 }
             }
         }

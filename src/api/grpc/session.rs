@@ -124,8 +124,8 @@ impl Ending {
         }
         *slot = Some((end, status));
         drop(slot);
+        // Wakes every `wait`, whose Notified was made before it looked.
         self.set.notify_waiters();
-        self.set.notify_one();
         true
     }
 
@@ -171,13 +171,14 @@ pub(super) struct Inbound<T> {
 }
 
 impl<T: Send + 'static> Inbound<T> {
-    /// Starts reading `stream` in a task of its own.
+    /// Starts reading `stream` in a task of its own; the session's end, for
+    /// [`respond`], with it.
     pub(super) fn start(
         mut stream: tonic::Streaming<T>,
         service: Service,
         rules: Rules,
-        ending: Arc<Ending>,
-    ) -> Inbound<T> {
+    ) -> (Inbound<T>, Arc<Ending>) {
+        let ending = Arc::new(Ending::default());
         let (tx, rx) = mpsc::channel(PENDING);
         let reader = ending.clone();
         let (what, max_message) = (rules.what, rules.max_message);
@@ -222,15 +223,16 @@ impl<T: Send + 'static> Inbound<T> {
                 }
             }
         });
-        Inbound {
+        let inbound = Inbound {
             rx,
-            ending,
+            ending: ending.clone(),
             service,
             rules,
             unread: VecDeque::new(),
             last_sent: 0,
             last_message: Instant::now(),
-        }
+        };
+        (inbound, ending)
     }
 
     /// The first message, within the open deadline.
