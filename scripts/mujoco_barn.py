@@ -78,9 +78,18 @@ JACKAL = {
     "max_turn_rate": 4.0,
     "max_turn_accel": 25.0,
     "cmd_vel_timeout": 0.25,
-    # The front mount (jackal_description: mid mount + 0.12 m, on the
-    # chassis top) carries the LiDAR; its beam plane 0.05 m above it.
-    "lidar_mount": (0.12, 0.0, 0.184 + 0.05),
+    # BARN's UST-10 (accessories/hokuyo_ust10.urdf.xacro): on the front mount
+    # (mid mount + 0.12 m, on the chassis top at 0.184) plus BARN's
+    # JACKAL_LASER_OFFSET "-0.065 0 0.01", its focal point 0.0474 above the
+    # bracket's base; 1.1 kg with the macro's box inertia.
+    "lidar_mount": (0.12 - 0.065, 0.0, 0.184 + 0.01 + 0.0474),
+    "laser_mass": 1.1,
+    "laser_inertia": (0.0833333 * 1.1 * (0.102 ** 2 + 0.152 ** 2),
+                      0.0833333 * 1.1 * (0.105 ** 2 + 0.152 ** 2),
+                      0.0833333 * 1.1 * (0.105 ** 2 + 0.102 ** 2)),
+    # jackal.gazebo's hector IMU (50 Hz): headingGaussianNoise, headingDrift,
+    # rateGaussianNoise, rateDrift; hector's drift frequency 1/3600 s.
+    "imu": (0.005, 0.005, 0.005, 0.005),
 }
 # What collides, wheels included: from the front tyre's front to the rear's
 # back, and from one wheel's outer face to the other's.
@@ -105,7 +114,7 @@ TYRE_STIFFNESS = 9000.0
 TYRE_DAMPING = 2.0 * math.sqrt(9000.0 * 4.3)
 
 
-def jackal_mjcf(world, timestep):
+def jackal_mjcf(world, timestep, cone="pyramidal"):
     """The MJCF of the Jackal at BARN's start in `world` (pathlab's world JSON)."""
     j = JACKAL
     lx, ly, lz = j["chassis"]
@@ -155,7 +164,7 @@ def jackal_mjcf(world, timestep):
     mx, my, mz = j["lidar_mount"]
     return f"""
 <mujoco model="jackal_barn">
-  <option timestep="{timestep}" integrator="implicitfast" cone="elliptic"/>
+  <option timestep="{timestep}" integrator="implicitfast" cone="{cone}"/>
   <default>
     <default class="robot">
       <geom contype="16" conaffinity="4" mass="0" group="2"/>
@@ -178,6 +187,9 @@ def jackal_mjcf(world, timestep):
                 diaginertia="{' '.join(map(str, j['chassis_inertia']))}"/>
       <geom name="chassis" type="box" size="{lx / 2} {ly / 2} {lz / 2}" pos="0 0 {lz / 2}" class="robot"/>
       <site name="lidar" pos="{mx} {my} {mz}"/>
+      <body name="laser" pos="{mx} {my} {mz}">
+        <inertial pos="0 0 0" mass="{j['laser_mass']}" diaginertia="{' '.join(map(str, j['laser_inertia']))}"/>
+      </body>
       {''.join(wheels)}
     </body>
   </worldbody>
@@ -191,8 +203,8 @@ def jackal_mjcf(world, timestep):
 class Jackal:
     """The Jackal in one BARN world: physics, its velocity controller, its LiDAR."""
 
-    def __init__(self, world, timestep, scan, seed):
-        self.model = mujoco.MjModel.from_xml_string(jackal_mjcf(world, timestep))
+    def __init__(self, world, timestep, scan, seed, cone="pyramidal"):
+        self.model = mujoco.MjModel.from_xml_string(jackal_mjcf(world, timestep, cone))
         self.data = mujoco.MjData(self.model)
         mujoco.mj_forward(self.model, self.data)
         m = self.model
@@ -230,7 +242,8 @@ class Jackal:
         return float(forward), float(self.data.qvel[5])
 
     def ranges(self):
-        """One scan: 1081 beams over 270° from the front mount, Gaussian noise."""
+        """One scan of the session's LiDAR (BARN's: 720 beams over 270°) from
+        the laser's mount, Gaussian noise."""
         m, d = self.model, self.data
         origin = d.site_xpos[self.lidar].copy()
         _, _, yaw = self.pose()
@@ -301,6 +314,65 @@ class Jackal:
                 return True
         return False
 
+class Ekf:
+    """jackal_control's robot_localization EKF in the plane, as pathlab's
+    core/src/sim/ekf.rs has it: state (x, y, yaw, vx, vy, yaw rate),
+    omnidirectional constant velocity, process noise robot_localization.yaml's
+    (0.1, 0.1, 90°, 1, 1, 90° per second), first covariance 1e-9; fused once a
+    control period from the wheel odometry (vx, vy = 0, yaw rate: the
+    controller's as the wheels turn; control.yaml's 0.001, 0.001, 0.03) and the
+    hector IMU (yaw and yaw rate of the truth, with drift and noise, their
+    noise's variances)."""
+
+    Q = np.array([0.1, 0.1, math.pi / 2, 1.0, 1.0, math.pi / 2])
+    WHEELS = np.array([0.001, 0.001, 0.03])
+    DRIFT_FREQUENCY = 1.0 / 3600.0
+
+    def __init__(self, x, y, yaw, rng):
+        self.x = np.array([x, y, yaw, 0.0, 0.0, 0.0])
+        self.p = np.eye(6) * 1e-9
+        self.drift = [0.0, 0.0]
+        self.rng = rng
+
+    def update(self, dt, wheels, yaw, rate):
+        yaw_noise, yaw_drift, rate_noise, rate_drift = JACKAL["imu"]
+        drive = math.sqrt(2 * self.DRIFT_FREQUENCY)
+        z = self.rng.normal(0.0, 1.0, 4)
+        self.drift[0] -= dt * (self.drift[0] * self.DRIFT_FREQUENCY + z[0] * drive * yaw_drift)
+        self.drift[1] -= dt * (self.drift[1] * self.DRIFT_FREQUENCY + z[1] * drive * rate_drift)
+        imu_yaw = wrap(yaw + self.drift[0] + z[2] * yaw_noise)
+        imu_rate = rate + self.drift[1] + z[3] * rate_noise
+        s, c = math.sin(self.x[2]), math.cos(self.x[2])
+        vx, vy = self.x[3], self.x[4]
+        self.x[0] += (vx * c - vy * s) * dt
+        self.x[1] += (vx * s + vy * c) * dt
+        self.x[2] = wrap(self.x[2] + self.x[5] * dt)
+        f = np.eye(6)
+        f[0, 2], f[0, 3], f[0, 4] = (-vx * s - vy * c) * dt, c * dt, -s * dt
+        f[1, 2], f[1, 3], f[1, 4] = (vx * c - vy * s) * dt, s * dt, c * dt
+        f[2, 5] = dt
+        self.p = f @ self.p @ f.T + np.diag(self.Q * dt)
+        for i, zi, r in ((3, wheels[0], self.WHEELS[0]), (4, 0.0, self.WHEELS[1]), (5, wheels[1], self.WHEELS[2]),
+                         (2, imu_yaw, max(yaw_noise ** 2, 1e-12)), (5, imu_rate, max(rate_noise ** 2, 1e-12))):
+            innovation = zi - self.x[i]
+            if i == 2:
+                innovation = wrap(innovation)
+            k = self.p[:, i] / (self.p[i, i] + r)
+            self.x += k * innovation
+            self.x[2] = wrap(self.x[2])
+            self.p -= np.outer(k, self.p[i, :])
+            self.p = 0.5 * (self.p + self.p.T)
+
+    def pose(self):
+        return float(self.x[0]), float(self.x[1]), float(self.x[2])
+
+    def velocity(self):
+        return float(self.x[3]), float(self.x[5])
+
+
+def wrap(a):
+    return (a + math.pi) % (2 * math.pi) - math.pi
+
 
 def stubs():
     """pathlab's gRPC messages and stubs, compiled from proto/ into a temp dir."""
@@ -369,20 +441,24 @@ def score(success, t, t_opt):
     return (t_opt / min(max(t, 2 * t_opt), 8 * t_opt)) if success else 0.0
 
 
-def run(pb, rpc_stub, world, planner, seed, index, timestep, token, applied=None, traction=0.0,
-        explain=False, footprint=None):
+def run(pb, rpc_stub, world, planner, seed, index, timestep, token, applied=None, overrides=None,
+        explain=False, robot="jackal", cone="pyramidal"):
     """One run; (success, collision, timeout, time, wall seconds). `applied`,
     if a dict, gets the control period ("dt") and the command the wheels'
-    controller was given each period ("commands"). With `explain`, a
-    collision is described on stderr."""
+    controller was given each period ("commands"). `overrides`: SimParams
+    fields the session gets beyond BARN's rules. With `explain`, a collision is
+    described on stderr. The robot's pose as the planner gets it is the EKF's
+    when the session's profile says so (sim.pose_estimate "ekf"), the truth
+    otherwise; the run is judged on the truth, timed by BARN's clock (from when
+    the robot is sim.clock_start_distance from its start) and ends 100 s after
+    it starts."""
     point = lambda p: pb.Point(x=p[0], y=p[1])
-    outline = {} if footprint is None else {"footprint_length": footprint[0],
-                                           "footprint_width": footprint[1]}
     requests = queue.Queue()
+    robot_enum = {"jackal": pb.ROBOT_JACKAL, "jackal_kinematic": pb.ROBOT_JACKAL_KINEMATIC}[robot]
     requests.put(pb.DriveRequest(open=pb.DriveOpen(
-        robot=pb.ROBOT_JACKAL, planner=planner, goal=point(world["goal"]), goal_tolerance=1.0,
+        robot=robot_enum, planner=planner, goal=point(world["goal"]), goal_tolerance=1.0,
         bounds=pb.Bounds(min=point(world["bounds"]["min"]), max=point(world["bounds"]["max"])),
-        params=pb.Params(sim=pb.SimParams(time_limit=100.0, traction=traction, **outline)),
+        params=pb.Params(sim=pb.SimParams(time_limit=100.0, **(overrides or {}))),
         seed=seed, run_world=world["name"], run_index=index,
     )))
     metadata = [("authorization", f"Bearer {token}")] if token else None
@@ -398,8 +474,15 @@ def run(pb, rpc_stub, world, planner, seed, index, timestep, token, applied=None
     step = fov / (n - 1)
     scan = {"angles": -fov / 2 + step * np.arange(n), "range_max": sim.range_max,
             "noise": sim.range_noise_sd}
-    jackal = Jackal(world, timestep, scan, seed * 1_000_003 + index)
-    mx, my, _ = JACKAL["lidar_mount"]
+    jackal = Jackal(world, timestep, scan, seed * 1_000_003 + index, cone)
+    # The sensor where the session's profile puts it (BARN's: 0.055 m ahead).
+    jackal.model.site_pos[jackal.lidar][0] = sim.lidar_offset
+    mx, my = sim.lidar_offset, 0.0
+    ekf = None
+    if sim.pose_estimate == "ekf":
+        ekf = Ekf(*jackal.pose(), np.random.default_rng(seed * 1_000_003 + index + 7_919))
+    start = jackal.pose()[:2]
+    clock_start = None
     scan_every = max(1, round(1.0 / (sim.scan_rate_hz * period)))
     scan_delay = round(sim.scan_latency / period)
     command_delay = round(sim.command_latency / period)
@@ -407,15 +490,23 @@ def run(pb, rpc_stub, world, planner, seed, index, timestep, token, applied=None
     current, last_given = (0.0, 0.0), None
     k, wall = 0, time.perf_counter()
     outcome = None
+    timed = lambda t: t - (clock_start or 0.0)
     try:
         while True:
             t = k * period
-            x, y, yaw = jackal.pose()
+            truth = jackal.pose()
+            if clock_start is None and math.dist(truth[:2], start) >= sim.clock_start_distance:
+                clock_start = t
+            # BARN's referee: success when the true pose is within 1 m of the goal.
+            if math.dist(truth[:2], world["goal"]) <= 1.0:
+                outcome = (True, False, False, timed(t))
+                break
+            x, y, yaw = ekf.pose() if ekf else truth
             if k % scan_every == 0:
                 in_flight.append((k + scan_delay, jackal.ranges(), (x, y, yaw)))
             arrived = [s for s in in_flight if s[0] <= k]
             in_flight = [s for s in in_flight if s[0] > k]
-            v, w = jackal.velocity()
+            v, w = ekf.velocity() if ekf else jackal.velocity()
             scans = [pb.LaserScan(
                 angle_min=-fov / 2, angle_increment=step, range_min=sim.range_min,
                 range_max=sim.range_max, ranges=r.tolist(), sensor=pb.Pose2D(x=mx, y=my),
@@ -426,8 +517,9 @@ def run(pb, rpc_stub, world, planner, seed, index, timestep, token, applied=None
             c = next(answers).command
             read += 1
             if c.state in (pb.DRIVE_STATE_ARRIVED, pb.DRIVE_STATE_FAILED):
-                reached = c.state == pb.DRIVE_STATE_ARRIVED and math.dist((x, y), world["goal"]) <= 1.0
-                outcome = (reached, False, not reached, t)
+                # Stopped short of the goal (where the planner believed it was,
+                # or given up): BARN's referee would wait out the clock.
+                outcome = (False, False, True, timed(t))
                 break
             if c.again:
                 continue
@@ -441,14 +533,16 @@ def run(pb, rpc_stub, world, planner, seed, index, timestep, token, applied=None
             if applied is not None:
                 applied.setdefault("commands", []).append(list(current))
             if jackal.drive(current[0], current[1], period):
-                outcome = (False, True, False, t + period)
+                outcome = (False, True, False, timed(t + period))
                 if explain:
                     print(f"{planner} {world['name']} run {index} at {t + period:.2f} s: "
                           f"{jackal.explain(current)}", file=sys.stderr)
                 break
+            if ekf:
+                ekf.update(period, (jackal.v, jackal.w), jackal.pose()[2], float(jackal.data.qvel[5]))
             k += 1
-            if k * period > 100.0 + 1e-9:
-                outcome = (False, False, True, k * period)
+            if timed(k * period) > 100.0 + 1e-9:
+                outcome = (False, False, True, timed(k * period))
                 break
     finally:
         requests.put(None)
@@ -468,12 +562,17 @@ def main():
     ap.add_argument("--token", default=os.environ.get("PATHLAB_TOKEN"))
     ap.add_argument("--pathlab", help="the pathlab binary (default: target/release/pathlab, then PATH)")
     ap.add_argument("--timestep", type=float, default=0.001, help="MuJoCo's step (s)")
-    ap.add_argument("--traction", type=float, default=0.0,
-                    help="tell the planner the tyres' grip (sim.traction; psofs-fast brakes by it)")
+    ap.add_argument("--robot", choices=("jackal", "jackal_kinematic"), default="jackal",
+                    help="the session's profile: BARN's robot (its sensor, outline, grip and EKF "
+                    "pose), or the kinematic Jackal pathlab ran before (its sensor, the true pose)")
+    ap.add_argument("--cone", choices=("pyramidal", "elliptic"), default="pyramidal",
+                    help="MuJoCo's friction cone (docs/mujoco.md: pyramidal is the nearer to ODE)")
+    ap.add_argument("--traction", type=float,
+                    help="tell the planner another grip than the profile's (sim.traction)")
     ap.add_argument("--footprint", type=lambda t: tuple(float(v) for v in t.split(",")),
-                    help="L,W: tell the planner the rectangle it collides with (sim.footprint_length, "
-                    "footprint_width); the chassis with its wheels spans %.3f,%.3f (the profile's is "
-                    "the chassis's 0.42,0.33)" % WHEELS_OUTLINE)
+                    help="L,W: tell the planner another rectangle than the profile's "
+                    "(sim.footprint_length, footprint_width); the chassis with its wheels spans "
+                    "%.3f,%.3f (BARN's profile's), the chassis 0.42,0.33" % WHEELS_OUTLINE)
     ap.add_argument("--explain", action="store_true",
                     help="describe each collision on stderr: the geoms, the pose, the motion")
     ap.add_argument("--record", help="write the first run's commands (as the wheels' controller got "
@@ -493,6 +592,11 @@ def main():
         numbers = sorted(int(f[6:-6]) for f in os.listdir(os.path.join(a.dir, "worlds"))
                          if f.startswith("world_") and f.endswith(".world"))
     planners = a.planners.split(",")
+    overrides = {}
+    if a.traction is not None:
+        overrides["traction"] = a.traction
+    if a.footprint is not None:
+        overrides["footprint_length"], overrides["footprint_width"] = a.footprint
     outputs = {p: [] for p in planners}
     recorded = False
     try:
@@ -503,8 +607,8 @@ def main():
                 for i in range(a.runs):
                     applied = {} if a.record and not recorded else None
                     success, collision, timeout, t, wall = run(pb, stub, world, planner, a.seed, i,
-                                                                a.timestep, a.token, applied, a.traction,
-                                                                a.explain, a.footprint)
+                                                                a.timestep, a.token, applied, overrides,
+                                                                a.explain, a.robot, a.cone)
                     if applied is not None:
                         with open(a.record, "w") as f:
                             json.dump({"world": world["name"], "planner": planner, **applied}, f)

@@ -6,12 +6,14 @@
 Each sequence (steps, in-place turns at several rates, arcs, reversing, a stop
 from full speed, and with --dwa the commands the DWA gave the wheels in a
 calibration world, as `mujoco_barn.py --record` writes them) goes once
-through `examples/open_loop.rs` (pathlab's `sim::base` and `sim::robot`, the
-Jackal profile without its command latency) and once through
+through `examples/open_loop.rs` (pathlab's `sim::base` and `sim::robot`, each
+profile without its command latency) and once through
 `mujoco_barn.Jackal.drive` (the diff-drive controller and MuJoCo's physics),
 both from rest at the origin, one command a control period of pathlab's
-Jackal (0.05 s), pathlab's robot once with its kinematics and once with its
-skid-steer dynamics (sim.traction 0.5, core/src/sim/dynamics.rs). The table
+Jackal (0.05 s), pathlab's robot with its kinematics (`jackal_kinematic`),
+with the skid-steer dynamics of a friction circle (sim.traction 0.5,
+core/src/sim/dynamics.rs), and as BARN's profile (`jackal`: the friction box,
+the laser's mass), MuJoCo's with the cone of --cone. The table
 gives, after 1, 2 and 5 s and at the sequence's end, how far each pathlab robot
 is from MuJoCo's and how far apart their headings (turns counted in full).
 """
@@ -59,19 +61,19 @@ def sequences(dwa_file):
     return seqs
 
 
-def pathlab_poses(binary, commands, traction=0.0, creep=None):
-    sim = {"command_latency": 0.0, "traction": traction}
+def pathlab_poses(binary, commands, robot, sim=None, creep=None):
+    sim = {"command_latency": 0.0, **(sim or {})}
     if creep is not None:
         sim["creep_speed"] = creep
-    seq = {"robot": "jackal", "dt": DT, "sim": sim, "commands": commands}
+    seq = {"robot": robot, "dt": DT, "sim": sim, "commands": commands}
     out = subprocess.run([binary], input=json.dumps(seq), capture_output=True, text=True, check=True)
     return [p[1:] for p in json.loads(out.stdout)]
 
 
-def mujoco_poses(commands, timestep):
+def mujoco_poses(commands, timestep, cone):
     world = {"start": [0.0, 0.0], "goal": [1.0, 0.0], "obstacles": [], "walls": []}
     scan = {"angles": np.zeros(1), "range_max": 10.0, "noise": 0.0}
-    jackal = mujoco_barn.Jackal(world, timestep, scan, 1)
+    jackal = mujoco_barn.Jackal(world, timestep, scan, 1, cone)
     poses = []
     for v, w in commands:
         jackal.drive(v, w, DT)
@@ -85,32 +87,59 @@ def unwrapped(poses):
     return [[q[0], q[1], t] for q, t in zip(poses, th)]
 
 
+# pathlab's robots: today's kinematic Jackal, it with the dynamics of the
+# friction circle (the table of 2026-12-20), and BARN's profile (the
+# dynamics with ODE's friction box and the laser's mass).
+MODELS = (
+    ("kinematics", "jackal_kinematic", {}),
+    ("dynamics, friction circle", "jackal_kinematic", {"traction": 0.5}),
+    ("BARN's profile (box)", "jackal", {}),
+)
+
+
+def turn_rate(poses, commands):
+    """An in-place turn's rate from 1 s to its end, over the rate asked."""
+    v, w = commands[-1]
+    if v != 0.0 or w == 0.0 or any(c != commands[0] for c in commands):
+        return None
+    k0 = round(1.0 / DT) - 1
+    return (poses[-1][2] - poses[k0][2]) / ((len(poses) - 1 - k0) * DT) / w
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--dwa", help="a command record from mujoco_barn.py --record")
     ap.add_argument("--pathlab-example", default=os.path.join(REPO, "target/release/examples/open_loop"),
                     help="the open_loop example (cargo build --release --example open_loop)")
     ap.add_argument("--timestep", type=float, default=0.001)
+    ap.add_argument("--cone", choices=("pyramidal", "elliptic"), default="pyramidal",
+                    help="MuJoCo's friction cone")
     ap.add_argument("--creep", type=float, help="sim.creep_speed for the dynamics (default: the profile's)")
     a = ap.parse_args()
     if not os.path.exists(a.pathlab_example):
         sys.exit(f"{a.pathlab_example} is absent: cargo build --release --example open_loop")
     cols = " | ".join(f"{h:g} s" for h in HORIZONS) + " | end"
-    print(f"| sequence | model | {cols} | at its end (x, y, θ); MuJoCo's |")
-    print("|---|---|" + "---|" * (len(HORIZONS) + 1) + "---|")
+    print(f"MuJoCo's cone: {a.cone}\n")
+    print(f"| sequence | model | {cols} | at its end (x, y, θ); MuJoCo's | in-place turn rate, of asked |")
+    print("|---|---|" + "---|" * (len(HORIZONS) + 1) + "---|---|")
     fmt = lambda q: f"{q[0]:.2f}, {q[1]:.2f}, {q[2]:.2f}"
     for name, commands in sequences(a.dwa).items():
-        m = unwrapped(mujoco_poses(commands, a.timestep))
+        m = unwrapped(mujoco_poses(commands, a.timestep, a.cone))
         ends = [round(h / DT) - 1 for h in HORIZONS] + [len(commands) - 1]
-        for model, traction in (("kinematics", 0.0), ("dynamics", 0.5)):
-            p = unwrapped(pathlab_poses(a.pathlab_example, commands, traction, a.creep))
+        for i, (model, robot, sim) in enumerate(MODELS):
+            p = unwrapped(pathlab_poses(a.pathlab_example, commands, robot, sim, a.creep))
             cells = []
             for k in ends:
                 d = math.dist(p[k][:2], m[k][:2])
                 cells.append(f"{d:.2f} m, {math.degrees(abs(p[k][2] - m[k][2])):.0f}°")
-            end = fmt(p[-1]) + ("; " + fmt(m[-1]) if traction else "")
-            label = f"{name} ({len(commands) * DT:g} s)" if not traction else ""
-            print(f"| {label} | {model} | {' | '.join(cells)} | {end} |")
+            last = i == len(MODELS) - 1
+            end = fmt(p[-1]) + ("; " + fmt(m[-1]) if last else "")
+            rates = turn_rate(p, commands)
+            rate = "" if rates is None else f"{100 * rates:.1f}%"
+            if last and rates is not None:
+                rate += f"; MuJoCo {100 * turn_rate(m, commands):.1f}%"
+            label = f"{name} ({len(commands) * DT:g} s)" if i == 0 else ""
+            print(f"| {label} | {model} | {' | '.join(cells)} | {end} | {rate} |")
 
 
 if __name__ == "__main__":

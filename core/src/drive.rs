@@ -359,6 +359,10 @@ pub struct Session {
     /// The first observation's clock, and progress (both from the first
     /// observation on).
     start: Option<(f64, Progress)>,
+    /// Where the robot truly was at the first observation, and when its
+    /// clock started (`sim.clock_start_distance` from there; BARN's).
+    origin: Option<Point>,
+    clock: Option<f64>,
     last_t: Option<f64>,
     /// The velocity last commanded (held on hold and again).
     commanded: (f64, f64),
@@ -397,6 +401,8 @@ impl Session {
                 sim: sim.clone(),
             },
             start: None,
+            origin: None,
+            clock: None,
             last_t: None,
             commanded: (0.0, 0.0),
             max_steps: (sim.time_limit / sim.dt).ceil() as u64,
@@ -463,13 +469,20 @@ impl Session {
             )
         });
         let t0 = *t0;
+        let origin = *self.origin.get_or_insert(truth);
+        if self.clock.is_none() && dist(truth, origin) >= self.driver.sim.clock_start_distance {
+            self.clock = Some(obs.t);
+        }
+        // The time limit counts from the clock's start (from the first
+        // observation until the robot has moved).
+        let clock = self.clock.unwrap_or(t0);
         for scan in &obs.scans {
             self.driver.sense(scan, &obs.robot, obs.t);
         }
         let sim = &self.driver.sim;
         let answer = if self.driver.at_goal(&obs.robot) {
             Answer::of(Reply::Arrived)
-        } else if ((obs.t - t0) / sim.dt).round() >= self.max_steps as f64 {
+        } else if ((obs.t - clock) / sim.dt).round() >= self.max_steps as f64 {
             Answer::of(Reply::Failed(Failure::Timeout))
         } else if progress.stuck(truth, self.driver.goal, obs.t - t0, sim.stuck_time) {
             Answer::of(Reply::Failed(Failure::Stuck))

@@ -9,6 +9,7 @@
 //! # Layout
 //!
 //! * [`burger`]: the robot's physical figures (docs/robots.md).
+//! * [`jackal`]: the Clearpath Jackal's figures as BARN runs it, each with its source.
 //! * [`geometry`]: points, oriented boxes, circles, exact distances (via `parry2d`).
 //! * [`world`]: the world model, its validation, and the built-in worlds.
 //! * [`import`]: Gazebo SDF and Moving AI importers, text in, world out; ROS
@@ -67,6 +68,7 @@ pub mod geometry;
 pub mod grid;
 pub mod import;
 pub mod integral;
+pub mod jackal;
 pub mod metrics;
 pub mod movebase;
 pub mod names;

@@ -24,7 +24,9 @@ use crate::planners::{PlannerConfig, PlannerStats};
 use crate::seed::{odometry_rng, wheel_rng, world_rng};
 use crate::sim::base::Base;
 use crate::sim::lidar::{self, Scan};
+use crate::sim::ekf::Ekf;
 use crate::sim::odometry::Odometry;
+use crate::sim::PoseEstimate;
 use crate::sim::robot::Robot;
 use crate::world::World;
 use serde::{Deserialize, Serialize};
@@ -46,6 +48,12 @@ pub struct RunStats {
     /// left out of the JSON, without odometry noise.
     #[serde(default, skip_serializing_if = "is_zero")]
     pub pose_error_m: f64,
+    /// When the run's clock started (s of simulated time): when the robot was
+    /// first `sim.clock_start_distance` from its start, as BARN's `run.py`
+    /// times a run; 0, and left out of the JSON, when the clock starts at once
+    /// (or the robot never got that far).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub clock_start_s: f64,
 }
 
 fn is_zero(v: &f64) -> bool {
@@ -237,12 +245,16 @@ pub fn execute_with(
     let mut odometry_noise = odometry_rng(seed, &world.name, run_index);
     let mut wheel_noise = wheel_rng(seed, &world.name, run_index);
     let odometry = Odometry::new(cfg);
+    let ekf_estimate = cfg.pose_estimate == PoseEstimate::Ekf;
     let heading = (world.goal[1] - world.start[1]).atan2(world.goal[0] - world.start[0]);
     // `robot` is the truth; `believed` is the pose the robot knows (the same
     // without odometry noise). The robot maps, plans and steers from its belief;
     // collisions, progress and the goal are judged on the truth.
     let mut robot = Robot::at(world.start, heading);
     let mut believed = robot;
+    let mut ekf = ekf_estimate.then(|| Ekf::new(&robot, cfg));
+    let estimated = odometry.is_some() || ekf.is_some();
+    let mut clock_start: Option<f64> = None;
     let mut base = Base::new();
     let body = cfg.body();
     let mut stats = RunStats::default();
@@ -268,6 +280,14 @@ pub fn execute_with(
         let t = stats.steps as f64 * cfg.dt;
         let here = believed.position();
         let truth = robot.position();
+        if clock_start.is_none() && dist(truth, world.start) >= cfg.clock_start_distance {
+            clock_start = Some(t);
+        }
+        // With the EKF's pose the referee ends the run on the truth, as BARN's
+        // does; the planner may not know it has arrived.
+        if ekf_estimate && dist(truth, world.goal) <= cfg.goal_tolerance {
+            break Outcome::Reached;
+        }
         if stats.steps % steps_per_scan == 0 {
             let mount = |p: Point, theta: f64| {
                 [
@@ -276,7 +296,7 @@ pub fn execute_with(
                 ]
             };
             let mut scan = lidar.scan(mount(truth, robot.theta), robot.theta, &mut world_noise);
-            if odometry.is_some() {
+            if estimated {
                 scan = scan.seen_from(mount(here, believed.theta), believed.theta);
             }
             stats.scans += 1;
@@ -323,9 +343,14 @@ pub fn execute_with(
         compute = std::time::Duration::ZERO;
         let before = robot;
         base.step(&mut robot, stats.steps, cfg, &mut wheel_noise);
-        match &odometry {
-            Some(o) => o.update(&mut believed, &before, &robot, &mut odometry_noise),
-            None => believed = robot,
+        match (&odometry, &mut ekf) {
+            (_, Some(f)) => {
+                let wheels = base.wheel_odometry(&robot, cfg);
+                f.update(cfg.dt, wheels, &robot, &mut odometry_noise);
+                believed = f.estimate();
+            }
+            (Some(o), None) => o.update(&mut believed, &before, &robot, &mut odometry_noise),
+            (None, None) => believed = robot,
         }
         stats.steps += 1;
         if body.collides(robot.position(), robot.theta, &shapes, &world.bounds) {
@@ -334,6 +359,7 @@ pub fn execute_with(
     };
     stats.planner = pilot.stats();
     stats.pose_error_m = dist(believed.position(), robot.position());
+    stats.clock_start_s = clock_start.unwrap_or(0.0);
     let end = robot.position();
     if path.last() != Some(&end) {
         path.push(end);

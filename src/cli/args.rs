@@ -69,8 +69,13 @@ pub(super) enum Poses {
 pub(super) enum RobotArg {
     /// The TurtleBot3 Burger (docs/robots.md).
     Burger,
-    /// The Clearpath Jackal (docs/barn.md): 0.27 m, 0.5 m/s, a 270° LiDAR to 10 m.
+    /// The Clearpath Jackal as BARN runs it (docs/barn.md): its UST-10 LiDAR,
+    /// the chassis and wheels' 0.458 x 0.416 m outline, skid-steer dynamics, the
+    /// EKF's pose, BARN's clock.
     Jackal,
+    /// The Jackal as pathlab ran it before (kinematic, the 0.42 x 0.33 m
+    /// chassis, the true pose, a 1081-beam LiDAR to 10 m): for earlier figures.
+    JackalKinematic,
 }
 
 impl From<RobotArg> for RobotProfile {
@@ -78,6 +83,7 @@ impl From<RobotArg> for RobotProfile {
         match r {
             RobotArg::Burger => RobotProfile::Burger,
             RobotArg::Jackal => RobotProfile::Jackal,
+            RobotArg::JackalKinematic => RobotProfile::JackalKinematic,
         }
     }
 }

@@ -20,8 +20,10 @@ use pathlab_core::profile::RobotProfile;
 use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value};
 
-/// The stored format this code writes.
-pub const FORMAT: u32 = 1;
+/// The stored format this code writes. Format 2 (issue 44) is format 1 with
+/// one meaning changed: the robot "jackal" is BARN's robot as BARN runs it, so a
+/// format 1 row's "jackal" reads as "jackal_kinematic", the profile it ran with.
+pub const FORMAT: u32 = 2;
 
 /// Stored simulation parameter names that differ from today's `SimConfig`
 /// fields: (stored, field). Empty while the two agree.
@@ -70,6 +72,7 @@ fn robot_name(r: RobotProfile) -> &'static str {
     match r {
         RobotProfile::Burger => "burger",
         RobotProfile::Jackal => "jackal",
+        RobotProfile::JackalKinematic => "jackal_kinematic",
     }
 }
 
@@ -77,6 +80,7 @@ fn robot_of(name: &str) -> Option<RobotProfile> {
     match name {
         "burger" => Some(RobotProfile::Burger),
         "jackal" => Some(RobotProfile::Jackal),
+        "jackal_kinematic" => Some(RobotProfile::JackalKinematic),
         _ => None,
     }
 }
@@ -140,14 +144,19 @@ pub fn encode(spec: &ExperimentSpec) -> String {
 pub fn decode(text: &str) -> Result<ExperimentSpec, SpecError> {
     let stored: StoredSpec =
         serde_json::from_str(text).map_err(|e| SpecError::Stored(e.to_string()))?;
-    if stored.format != FORMAT {
+    if !(1..=FORMAT).contains(&stored.format) {
         return Err(SpecError::Stored(format!(
-            "format {} is not one this pathlab reads (it reads format {FORMAT})",
+            "format {} is not one this pathlab reads (it reads formats 1 to {FORMAT})",
             stored.format
         )));
     }
-    let robot = robot_of(&stored.robot)
-        .ok_or_else(|| SpecError::Stored(format!("unknown robot {:?}", stored.robot)))?;
+    let robot = match robot_of(&stored.robot) {
+        // Before format 2 the Jackal profile was the kinematic one.
+        Some(RobotProfile::Jackal) if stored.format == 1 => Some(RobotProfile::JackalKinematic),
+        Some(RobotProfile::JackalKinematic) if stored.format == 1 => None,
+        r => r,
+    }
+    .ok_or_else(|| SpecError::Stored(format!("unknown robot {:?}", stored.robot)))?;
     let overrides = serde_json::json!({
         "sim": rename(stored.params.sim, SIM_NAMES, true),
         "planner": rename(stored.params.planner, PLANNER_NAMES, true),
@@ -198,6 +207,13 @@ mod tests {
         "wheel_separation_multiplier",
         "creep_speed",
         "com_offset",
+        "friction",
+        "pose_estimate",
+        "imu_yaw_noise",
+        "imu_yaw_drift",
+        "imu_rate_noise",
+        "imu_rate_drift",
+        "clock_start_distance",
     ];
 
     /// Planner fields added after the fixture was stored (issue 23).
@@ -215,10 +231,12 @@ mod tests {
         assert_eq!(jackal.planners, ["psofs", "astar"]);
         assert_eq!((jackal.runs, jackal.priority), (3, 7));
         assert_eq!(jackal.seeds.as_deref(), Some(&[4, 9][..]));
-        assert_eq!(jackal.robot, RobotProfile::Jackal);
+        // Format 1's Jackal is the kinematic profile it ran with (issue 44).
+        assert_eq!(jackal.robot, RobotProfile::JackalKinematic);
         // Every stored value as stored (the Jackal's figures of the day), and
-        // the parameters added since (its rectangle, latencies...) today's.
-        let mut expected = RobotProfile::Jackal.params();
+        // the parameters added since (its rectangle, latencies...) the
+        // kinematic profile's.
+        let mut expected = RobotProfile::JackalKinematic.params();
         expected.sim.max_speed = 0.4;
         expected.sim.safety_margin = 0.07;
         expected.planner.population = 25;
@@ -240,6 +258,10 @@ mod tests {
             let mut new: Value = serde_json::from_str(&encode(&spec)).unwrap();
             assert_eq!(new["format"], FORMAT);
             new.as_object_mut().unwrap().remove("format");
+            // Format 1's "jackal" is written by its name today.
+            if new["robot"] == "jackal_kinematic" {
+                new["robot"] = "jackal".into();
+            }
             // The fields added since the fixture was stored are written now too.
             let sim = new["params"]["sim"].as_object_mut().unwrap();
             for added in ADDED_SINCE_FIXTURE {
@@ -262,9 +284,20 @@ mod tests {
         let renamed = line.replace("\"max_speed\"", "\"top_speed\"");
         let e = decode(&renamed).unwrap_err().to_string();
         assert!(e.contains("top_speed"), "{e}");
-        let future = line.replacen('{', "{\"format\":2,", 1);
+        let future = line.replacen('{', "{\"format\":3,", 1);
         let e = decode(&future).unwrap_err().to_string();
-        assert!(e.contains("format 2"), "{e}");
+        assert!(e.contains("format 3"), "{e}");
+        // "jackal_kinematic" came with format 2: a format 1 row naming it is damage.
+        let kinematic = line.replace("\"jackal\"", "\"jackal_kinematic\"");
+        let e = decode(&kinematic).unwrap_err().to_string();
+        assert!(e.contains("jackal_kinematic"), "{e}");
+        // Format 2's "jackal" is BARN's robot, and both Jackals round-trip.
+        let two = line.replacen('{', "{\"format\":2,", 1);
+        assert_eq!(decode(&two).unwrap().robot, RobotProfile::Jackal);
+        let two = kinematic.replacen('{', "{\"format\":2,", 1);
+        let spec = decode(&two).unwrap();
+        assert_eq!(spec.robot, RobotProfile::JackalKinematic);
+        assert_eq!(decode(&encode(&spec)).unwrap(), spec);
         let robot = line.replace("\"jackal\"", "\"husky\"");
         assert!(decode(&robot).unwrap_err().to_string().contains("husky"));
     }

@@ -409,13 +409,15 @@ pub fn score_runs(worlds: &[BarnWorld], planners: &[String], records: &[RunRecor
         .iter()
         .map(|r| {
             let success = r.outcome == Outcome::Reached;
+            // BARN's clock: from when the robot first moved (`run.py`).
+            let time_s = r.sim_time_s - r.stats.clock_start_s;
             BarnRun {
                 world: r.world.clone(),
                 planner: r.planner.clone(),
                 run_index: r.run_index,
                 outcome: r.outcome,
-                time_s: r.sim_time_s,
-                score: score(success, r.sim_time_s, t_opt(&r.world)),
+                time_s,
+                score: score(success, time_s, t_opt(&r.world)),
                 length: r.exact.map(|m| m.length),
                 oracle_length: r.oracle_length,
             }

@@ -383,7 +383,7 @@ mod tests {
     /// The gap world, mapped from a few scans.
     fn gap_world(gap: f64) -> (World, KnownMap) {
         let world = posts_with_gap(gap);
-        let sim = RobotProfile::Jackal.sim();
+        let sim = RobotProfile::JackalKinematic.sim();
         let mut map = KnownMap::new(&world.bounds, &sim);
         let lidar = Lidar::new(&world, &sim);
         let mut rng = crate::seed::run_rng(1, "gap", "test", 0);
@@ -394,7 +394,7 @@ mod tests {
     }
 
     fn jackal_with_margin() -> Rect {
-        let sim = RobotProfile::Jackal.sim();
+        let sim = RobotProfile::JackalKinematic.sim();
         Rect {
             half_length: 0.5 * sim.footprint_length + sim.safety_margin,
             half_width: 0.5 * sim.footprint_width + sim.safety_margin,
@@ -420,7 +420,7 @@ mod tests {
         let route = plan(&map, world.start, 0.0, world.goal, body, 0.5).expect("a route");
         assert_eq!(*route.points.last().unwrap(), world.goal);
         assert!(route.expanded > 0);
-        let true_body = Body::of(&RobotProfile::Jackal.sim());
+        let true_body = Body::of(&RobotProfile::JackalKinematic.sim());
         let (mut at, mut facing) = (world.start, 0.0);
         for &p in &route.points {
             let bearing = (p[1] - at[1]).atan2(p[0] - at[0]);

@@ -388,7 +388,7 @@ mod tests {
     #[test]
     fn it_crawls_into_the_unseen_and_speeds_up_in_what_it_has_seen() {
         let world = crate::world::builtin("easy").unwrap();
-        let params = RobotProfile::Jackal.params();
+        let params = RobotProfile::JackalKinematic.params();
         let sim = &params.sim;
         let mut fast = Fast {
             global: psofs::new_plus(&world, &params.planner).unwrap(),
@@ -438,7 +438,7 @@ mod tests {
     #[test]
     fn it_drives_the_rectangle_through_a_gap_the_disc_cannot_pass() {
         use crate::run::{execute, Outcome};
-        let params = RobotProfile::Jackal.params();
+        let params = RobotProfile::JackalKinematic.params();
         let world = super::super::oriented::posts_with_gap(0.56);
         let disc = execute(&world, "astar", 1, 0, &params, None).unwrap();
         assert_eq!(disc.outcome, Outcome::NoPath);

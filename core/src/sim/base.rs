@@ -37,6 +37,17 @@ impl Base {
         self.pending.push_back((at, v, w));
     }
 
+    /// The velocity the wheels turned at in the last step, as wheel odometry
+    /// measures it: the body's own without the dynamics (`robot`, after the
+    /// step), the wheels' with them.
+    pub fn wheel_odometry(&self, robot: &Robot, cfg: &SimConfig) -> (f64, f64) {
+        if cfg.traction > 0.0 {
+            self.body.wheels()
+        } else {
+            (robot.v, robot.w)
+        }
+    }
+
     /// Moves `robot` through the step `step` (of `cfg.dt`) under the commands
     /// that have reached the controller.
     pub fn step(&mut self, robot: &mut Robot, step: u64, cfg: &SimConfig, noise: &mut RunRng) {

@@ -19,7 +19,7 @@
 //! `creep_speed`; docs/mujoco.md sets it beside MuJoCo.
 
 use super::robot::{wrap_angle, Robot};
-use super::SimConfig;
+use super::{Friction, SimConfig};
 
 /// Standard gravity (m/s²).
 pub const G: f64 = 9.81;
@@ -37,6 +37,12 @@ pub struct SkidSteer {
 }
 
 impl SkidSteer {
+    /// The velocity the wheels turn at, (v, w): what the diff-drive
+    /// controller's odometry reports, whatever the body does.
+    pub fn wheels(&self) -> (f64, f64) {
+        (self.wheels_v, self.wheels_w)
+    }
+
     /// One control period of `cfg.dt` under the command (v, w): the controller
     /// within its acceleration and speed limits, then the body under the
     /// wheels' friction. `robot.v` and `robot.w` are the body's forward speed
@@ -75,8 +81,18 @@ impl SkidSteer {
                 // body frame.
                 let sx = vx - w * py - rim;
                 let sy = vy + w * px;
-                let k = grip / sx.hypot(sy).max(cfg.creep_speed);
-                let (cx, cy) = (-k * sx, -k * sy);
+                let (cx, cy) = match cfg.friction {
+                    Friction::Isotropic => {
+                        let k = grip / sx.hypot(sy).max(cfg.creep_speed);
+                        (-k * sx, -k * sy)
+                    }
+                    // ODE's box: along the wheel (the body's x, `fdir1`) and
+                    // across it, each saturating on its own.
+                    Friction::Box => (
+                        -grip * (sx / cfg.creep_speed).clamp(-1.0, 1.0),
+                        -grip * (sy / cfg.creep_speed).clamp(-1.0, 1.0),
+                    ),
+                };
                 fx += cx;
                 fy += cy;
                 torque += px * cy - py * cx;
@@ -105,7 +121,7 @@ mod tests {
     use crate::profile::RobotProfile;
 
     fn jackal() -> SimConfig {
-        let mut cfg = RobotProfile::Jackal.sim();
+        let mut cfg = RobotProfile::JackalKinematic.sim();
         cfg.traction = 0.5;
         cfg
     }
@@ -176,7 +192,7 @@ mod tests {
     #[test]
     fn braking_is_the_grip_with_the_dynamics_on() {
         assert!((jackal().braking() - 0.5 * G).abs() < 1e-12);
-        let kinematic = RobotProfile::Jackal.sim();
+        let kinematic = RobotProfile::JackalKinematic.sim();
         assert_eq!(kinematic.braking(), kinematic.max_accel);
         let burger = RobotProfile::Burger.sim();
         assert_eq!(burger.braking(), burger.max_accel);

@@ -10,11 +10,14 @@
 //!   wheels (latency, dropped commands, lag).
 //! * [`odometry`]: the pose the robot believes it has, from noisy wheel odometry
 //!   (off by default: the belief is the truth).
+//! * [`ekf`]: or from the Jackal's own filter of its wheels and IMU
+//!   (`pose_estimate: ekf`, BARN's robot).
 //!
 //! The run loop that ties them to a planner lives in [`crate::run`].
 
 pub mod base;
 pub mod dynamics;
+pub mod ekf;
 pub mod footprint;
 pub mod lidar;
 pub mod map;
@@ -216,6 +219,58 @@ pub struct SimConfig {
     /// pivots nearer them and the rear swings out.
     #[cfg_attr(feature = "schema", schema(minimum = -1.0, maximum = 1.0))]
     pub com_offset: f64,
+    /// How the tyres' friction bounds a contact's force, for the dynamics:
+    /// `isotropic` (the default), the same bound in every direction (a
+    /// circle); `box`, each of the force along the wheel and across it bounded
+    /// on its own, as Gazebo's ODE applies `mu1` and `mu2` along `fdir1`.
+    pub friction: Friction,
+    /// The pose the robot's planner is given: `odometry` (the default), the
+    /// wheel odometry of the `odometry_*` settings (the truth when they are 0);
+    /// `ekf`, the Jackal's filter of its wheels and IMU ([`ekf`]), and the run
+    /// ends when the true pose reaches the goal, as BARN's referee ends it.
+    pub pose_estimate: PoseEstimate,
+    /// The IMU's yaw noise (σ, rad) under `pose_estimate: ekf`.
+    #[cfg_attr(feature = "schema", schema(minimum = 0.0, maximum = 1.0))]
+    pub imu_yaw_noise: f64,
+    /// What drives the IMU's yaw drift (rad; hector's `headingDrift`).
+    #[cfg_attr(feature = "schema", schema(minimum = 0.0, maximum = 1.0))]
+    pub imu_yaw_drift: f64,
+    /// The IMU's yaw rate noise (σ, rad/s).
+    #[cfg_attr(feature = "schema", schema(minimum = 0.0, maximum = 1.0))]
+    pub imu_rate_noise: f64,
+    /// What drives the IMU's yaw rate drift (rad/s; hector's `rateDrift`).
+    #[cfg_attr(feature = "schema", schema(minimum = 0.0, maximum = 1.0))]
+    pub imu_rate_drift: f64,
+    /// The run's clock starts when the robot is this far from its start (m), as
+    /// BARN's `run.py` starts it (0.1); the time limit and the reported time
+    /// count from then. 0 (the default): from the first step.
+    #[cfg_attr(feature = "schema", schema(minimum = 0.0, maximum = 10.0))]
+    pub clock_start_distance: f64,
+}
+
+/// How the dynamics bound a tyre's friction force (see
+/// [`SimConfig::friction`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
+#[serde(rename_all = "snake_case")]
+pub enum Friction {
+    /// The same bound in every direction: a friction circle.
+    #[default]
+    Isotropic,
+    /// Along the wheel and across it, each bounded alone: ODE's friction box.
+    Box,
+}
+
+/// Where the planner's pose comes from (see [`SimConfig::pose_estimate`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
+#[serde(rename_all = "snake_case")]
+pub enum PoseEstimate {
+    /// Wheel odometry with the `odometry_*` noise (none: the truth).
+    #[default]
+    Odometry,
+    /// The Jackal's EKF of its wheels and IMU.
+    Ekf,
 }
 
 impl Default for SimConfig {
@@ -268,6 +323,13 @@ impl Default for SimConfig {
             wheel_separation_multiplier: 1.0,
             creep_speed: 0.02,
             com_offset: 0.0,
+            friction: Friction::Isotropic,
+            pose_estimate: PoseEstimate::Odometry,
+            imu_yaw_noise: 0.0,
+            imu_yaw_drift: 0.0,
+            imu_rate_noise: 0.0,
+            imu_rate_drift: 0.0,
+            clock_start_distance: 0.0,
         }
     }
 }
@@ -359,6 +421,11 @@ impl SimConfig {
                 10.0,
             ),
             ("creep_speed", self.creep_speed, 1.0),
+            ("imu_yaw_noise", self.imu_yaw_noise, 1.0),
+            ("imu_yaw_drift", self.imu_yaw_drift, 1.0),
+            ("imu_rate_noise", self.imu_rate_noise, 1.0),
+            ("imu_rate_drift", self.imu_rate_drift, 1.0),
+            ("clock_start_distance", self.clock_start_distance, 10.0),
         ] {
             if !(v.is_finite() && (0.0..=max).contains(&v)) {
                 return Err(ParamError::invalid(format!(
@@ -399,6 +466,17 @@ impl SimConfig {
                     )));
                 }
             }
+        }
+        if self.pose_estimate == PoseEstimate::Ekf
+            && (self.odometry_translation_noise > 0.0
+                || self.odometry_heading_noise > 0.0
+                || self.odometry_turn_noise > 0.0)
+        {
+            return Err(ParamError::invalid(
+                "sim.pose_estimate \"ekf\" takes the wheels' odometry as the wheels turn: \
+                 sim.odometry_translation_noise, odometry_heading_noise and odometry_turn_noise \
+                 must be 0 with it",
+            ));
         }
         if (self.footprint_length > 0.0) != (self.footprint_width > 0.0) {
             return Err(ParamError::invalid(format!(

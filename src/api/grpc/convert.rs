@@ -180,6 +180,7 @@ pub(super) fn robot_in(robot: i32) -> Result<RobotProfile, Status> {
     match proto::Robot::try_from(robot) {
         Ok(proto::Robot::Unspecified | proto::Robot::Burger) => Ok(RobotProfile::Burger),
         Ok(proto::Robot::Jackal) => Ok(RobotProfile::Jackal),
+        Ok(proto::Robot::JackalKinematic) => Ok(RobotProfile::JackalKinematic),
         Err(_) => Err(invalid(format!("robot {robot} is not a Robot"))),
     }
 }
@@ -188,6 +189,7 @@ fn robot_out(r: RobotProfile) -> proto::Robot {
     match r {
         RobotProfile::Burger => proto::Robot::Burger,
         RobotProfile::Jackal => proto::Robot::Jackal,
+        RobotProfile::JackalKinematic => proto::Robot::JackalKinematic,
     }
 }
 
@@ -349,6 +351,7 @@ pub fn run_out(r: &RunRecord) -> proto::Run {
             scans: r.stats.scans,
             steps: r.stats.steps,
             pose_error_m: r.stats.pose_error_m,
+            clock_start_s: r.stats.clock_start_s,
         }),
     }
 }
@@ -407,6 +410,7 @@ pub fn run_in(r: proto::Run) -> Result<RunRecord, Status> {
             scans: s.scans,
             steps: s.steps,
             pose_error_m: s.pose_error_m,
+            clock_start_s: s.clock_start_s,
         },
         step_times: Default::default(),
     })

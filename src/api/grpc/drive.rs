@@ -177,6 +177,7 @@ fn command_out(
             scans: drive.scans,
             steps: drive.steps,
             pose_error_m: 0.0,
+            clock_start_s: 0.0,
         }),
     }
 }
