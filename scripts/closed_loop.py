@@ -12,7 +12,10 @@ recomputed on the 2 t_opt scale from each run's time. Prints, for each source,
 success, collision and timeout rates, the mean time of successes and the mean
 score over the worlds all sources share, and the Spearman correlation of its
 per-world success rate with each --reference's (default: the first source);
-with --per-world, the per-world success rates too.
+with --per-world, the per-world success rates too. Each `--pair A,B` prints
+the difference of A's and B's success and collision rates with its 95%
+interval (Newcombe's hybrid of the two Wilson intervals: a difference whose
+interval holds 0 is one that these runs cannot tell from none).
 """
 
 import argparse
@@ -81,6 +84,22 @@ def spearman(a, b):
     return float(np.corrcoef(ra, rb)[0, 1])
 
 
+def wilson(k, n, z=1.959963984540054):
+    p = k / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return centre - half, centre + half
+
+
+def difference(k1, n1, k2, n2):
+    """p1 - p2 and Newcombe's (1998, method 10) 95% interval."""
+    p1, p2 = k1 / n1, k2 / n2
+    l1, u1 = wilson(k1, n1)
+    l2, u2 = wilson(k2, n2)
+    d = p1 - p2
+    return d, d - math.sqrt((p1 - l1) ** 2 + (u2 - p2) ** 2), d + math.sqrt((u1 - p1) ** 2 + (p2 - l2) ** 2)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("dir")
@@ -88,6 +107,7 @@ def main():
     ap.add_argument("--file", action="append", default=[], help="NAME=FILE")
     ap.add_argument("--reference", action="append", help="a source to correlate against (repeatable)")
     ap.add_argument("--per-world", action="store_true")
+    ap.add_argument("--pair", action="append", default=[], help="A,B: the difference of two sources' rates")
     a = ap.parse_args()
     sources = {}
     for spec in a.run:
@@ -120,6 +140,21 @@ def main():
         )
         print(f"| {name} | {k} | {rate(0):.3f} | {rate(1):.3f} | {rate(2):.3f} | {mean_time:.1f} | "
               f"{mean_score:.3f} | {rhos} |")
+    for pair in a.pair:
+        x, y = pair.split(",")
+        if x not in sources or y not in sources:
+            continue
+        print()
+        print(f"{x} less {y}:")
+        for i, what in ((0, "success"), (1, "collision")):
+            counts = []
+            for name in (x, y):
+                runs = [r for n in worlds for r in sources[name][n]]
+                counts += [sum(1 for r in runs if r[i]), len(runs)]
+            d, lo, hi = difference(*counts)
+            inside = "within" if lo <= 0 <= hi else "outside"
+            print(f"  {what}: {d:+.3f} [{lo:+.3f}, {hi:+.3f}] ({inside} the 95% interval of no difference)")
+        print(f"  Spearman of per-world success: {spearman(per_world[x], per_world[y]):.2f}")
     if a.per_world:
         print()
         print("| world | " + " | ".join(sources) + " |")

@@ -11,9 +11,9 @@ profile without its command latency) and once through
 `mujoco_barn.Jackal.drive` (the diff-drive controller and MuJoCo's physics),
 both from rest at the origin, one command a control period of pathlab's
 Jackal (0.05 s), pathlab's robot with its kinematics (`jackal_kinematic`),
-with the skid-steer dynamics of a friction circle (sim.traction 0.5,
-core/src/sim/dynamics.rs), and as BARN's profile (`jackal`: the friction box,
-the laser's mass), MuJoCo's with the cone of --cone. The table
+as BARN's profile (`jackal`: the skid-steer dynamics of core/src/sim/dynamics.rs
+at the wheels' 0.5 with a friction circle, the laser's mass), and that with
+ODE's friction box (`"friction": "box"`), MuJoCo's with the cone of --cone. The table
 gives, after 1, 2 and 5 s and at the sequence's end, how far each pathlab robot
 is from MuJoCo's and how far apart their headings (turns counted in full).
 """
@@ -87,13 +87,12 @@ def unwrapped(poses):
     return [[q[0], q[1], t] for q, t in zip(poses, th)]
 
 
-# pathlab's robots: today's kinematic Jackal, it with the dynamics of the
-# friction circle (the table of 2026-12-20), and BARN's profile (the
-# dynamics with ODE's friction box and the laser's mass).
+# pathlab's robots: the kinematic Jackal, BARN's profile (the dynamics with a
+# friction circle, the laser's mass), and it with ODE's friction box.
 MODELS = (
-    ("kinematics", "jackal_kinematic", {}),
-    ("dynamics, friction circle", "jackal_kinematic", {"traction": 0.5}),
-    ("BARN's profile (box)", "jackal", {}),
+    ("kinematics (jackal_kinematic)", "jackal_kinematic", {}),
+    ("BARN's profile (jackal: friction circle)", "jackal", {}),
+    ("jackal with ODE's friction box", "jackal", {"friction": "box"}),
 )
 
 

@@ -7,7 +7,9 @@
 //! - the oracle's exact tangent graph (`visibility::shortest_path`);
 //! - one whole Jackal run of PSOFS, and one each of `dwa` (BARN's move_base
 //!   stack), `mppi` (Nav2's MPPI in that stack) and `psofs-fast` by BARN's
-//!   rules, whose simulated times the bench prints;
+//!   rules, whose simulated times the bench prints, and each profile's scan:
+//!   BARN's robot (`jackal_*`) beside the kinematic Jackal of before
+//!   (`jackal_kinematic_*`);
 //! - one control step of the Jackal's base, its kinematics against its
 //!   skid-steer dynamics (`base_step`, needs no outside data).
 //!
@@ -104,32 +106,37 @@ fn barn(c: &mut Criterion) {
         })
     });
     g.sample_size(10);
-    g.bench_function("jackal_psofs_run", |b| {
-        b.iter(|| black_box(execute(&world, "psofs", 1, 0, &params, Some(oracle.length))))
-    });
-    // BARN's baseline stack by BARN's rules: divide the simulated time printed
-    // here by the median to get how much faster than real time it runs.
-    let rules = pathlab_core::barn::rules(params.clone());
-    let dwa = execute(&world, "dwa", 1, 0, &rules, None).expect("dwa runs");
-    eprintln!(
-        "dwa in world_297: {} after {:.2} s simulated",
-        dwa.outcome.name(),
-        dwa.sim_time_s
-    );
-    g.bench_function("jackal_dwa_run", |b| {
-        b.iter(|| black_box(execute(&world, "dwa", 1, 0, &rules, None)))
-    });
-    // Nav2's MPPI in the DWA's place, and psofs-fast, by the same rules.
-    for planner in ["mppi", "psofs-fast"] {
-        let run = execute(&world, planner, 1, 0, &rules, None).expect("it runs");
-        eprintln!(
-            "{planner} in world_297: {} after {:.2} s simulated",
-            run.outcome.name(),
-            run.sim_time_s
-        );
-        g.bench_function(format!("jackal_{}_run", planner.replace('-', "_")), |b| {
-            b.iter(|| black_box(execute(&world, planner, 1, 0, &rules, None)))
+    // Whole runs of BARN's robot (`jackal`: 720 beams to 30 m, the dynamics,
+    // the EKF) beside the kinematic Jackal of before (`jackal_kinematic`: 1081
+    // beams to 10 m), in one run of the bench.
+    for (tag, profile) in [
+        ("jackal", RobotProfile::Jackal),
+        ("jackal_kinematic", RobotProfile::JackalKinematic),
+    ] {
+        let params = profile.params();
+        let lidar = Lidar::new(&world, &params.sim);
+        g.bench_function(format!("{tag}_lidar_scan"), |b| {
+            let mut rng = pathlab_core::seed::world_rng(1, &world.name, 0);
+            b.iter(|| black_box(lidar.scan(origin, heading, &mut rng)))
         });
+        g.bench_function(format!("{tag}_psofs_run"), |b| {
+            b.iter(|| black_box(execute(&world, "psofs", 1, 0, &params, Some(oracle.length))))
+        });
+        // BARN's baseline stack, Nav2's MPPI in its place and psofs-fast by
+        // BARN's rules: divide the simulated time printed here by the median
+        // to get how much faster than real time each runs.
+        let rules = pathlab_core::barn::rules(params.clone());
+        for planner in ["dwa", "mppi", "psofs-fast"] {
+            let run = execute(&world, planner, 1, 0, &rules, None).expect("it runs");
+            eprintln!(
+                "{tag} {planner} in world_297: {} after {:.2} s simulated",
+                run.outcome.name(),
+                run.sim_time_s
+            );
+            g.bench_function(format!("{tag}_{}_run", planner.replace('-', "_")), |b| {
+                b.iter(|| black_box(execute(&world, planner, 1, 0, &rules, None)))
+            });
+        }
     }
     g.finish();
 }
@@ -143,7 +150,7 @@ fn base_step(c: &mut Criterion) {
     use pathlab_core::sim::robot::Robot;
     let mut g = c.benchmark_group("base_step");
     for (name, traction) in [("kinematics", 0.0), ("dynamics", 0.5)] {
-        let mut cfg = pathlab_core::profile::RobotProfile::Jackal.sim();
+        let mut cfg = pathlab_core::profile::RobotProfile::JackalKinematic.sim();
         cfg.command_latency = 0.0;
         cfg.traction = traction;
         let mut base = Base::new();

@@ -268,7 +268,7 @@ impl Driver {
     }
 
     fn at_goal(&self, robot: &Robot) -> bool {
-        dist(robot.position(), self.goal) <= self.sim.goal_tolerance
+        dist(robot.position(), self.goal) <= self.sim.arrival()
     }
 
     fn decide(&mut self, robot: &Robot, t: f64) -> Answer {

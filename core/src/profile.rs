@@ -6,8 +6,8 @@
 //! 50 Hz, 0.1-30 m, σ 1 mm) 0.055 m ahead of the centre; the chassis and wheels'
 //! 0.458 x 0.416 m outline, which is what collides and what its planners are
 //! told (the disc planners plan with the 0.31 m disc that covers it); the
-//! skid-steer dynamics on at the wheels' μ 0.5 with ODE's friction box, the
-//! laser's 1.1 kg counted in the mass, centre of mass and inertia; the EKF's
+//! skid-steer dynamics on at the wheels' μ 0.5 (a friction circle, which the
+//! open-loop table against MuJoCo chose over ODE's box), the laser's 1.1 kg counted in the mass, centre of mass and inertia; the EKF's
 //! pose (`jackal_control`'s filter of the wheels and the IMU) as what planners
 //! see, the run judged on the truth; BARN's clock, from 0.1 m out. What has no
 //! source is kept from `jackal_kinematic` and named there.
@@ -89,7 +89,11 @@ fn barn_jackal() -> SimConfig {
         range_noise_sd: j::LASER_NOISE_SD,
         lidar_offset: j::LASER_X,
         traction: j::WHEEL_MU,
-        friction: Friction::Box,
+        // Gazebo's ODE bounds each wheel's force along and across it alone (a
+        // box, `friction: box`); chosen instead by the open-loop table against
+        // MuJoCo (docs/mujoco.md): the box turns in place at 137-146% of the
+        // rate asked where MuJoCo turns at 91-100% and the circle at 102-103%.
+        friction: Friction::Isotropic,
         mass: j::mass(),
         yaw_inertia: j::yaw_inertia(),
         com_offset: j::com_offset(),
@@ -99,6 +103,10 @@ fn barn_jackal() -> SimConfig {
         imu_rate_noise: j::IMU_RATE_NOISE,
         imu_rate_drift: j::IMU_RATE_DRIFT,
         clock_start_distance: j::CLOCK_START_DISTANCE,
+        // The robot aims at the goal itself, as move_base does (its 0.25 m
+        // xy_goal_tolerance, the stacks' own), and the referee ends the run
+        // at BARN's 1 m of the true pose.
+        arrival_tolerance: 0.25,
         ..kinematic_jackal()
     }
 }
@@ -273,7 +281,7 @@ mod tests {
         assert!((s.mass - 19.531).abs() < 1e-9, "{}", s.mass);
         // (16.523 x 0.012 + 1.1 x 0.055) / 19.531.
         assert!((s.com_offset - 0.013249).abs() < 1e-6, "{}", s.com_offset);
-        assert_eq!((s.traction, s.friction), (0.5, Friction::Box));
+        assert_eq!((s.traction, s.friction), (0.5, Friction::Isotropic));
         assert_eq!(s.pose_estimate, PoseEstimate::Ekf);
         assert_eq!((s.imu_yaw_noise, s.imu_rate_noise), (0.005, 0.005));
         assert_eq!(s.clock_start_distance, 0.1);

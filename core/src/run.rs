@@ -570,4 +570,31 @@ mod tests {
             assert_eq!(json(&direct), json(&wired), "{} {planner}", world.name);
         }
     }
+
+    /// BARN's robot: the planner steers by the EKF's pose (off the truth by
+    /// some centimetres once the wheels have slipped), the referee ends the
+    /// run when the true pose is within the goal tolerance, and the clock
+    /// starts when the robot is 0.1 m out, which BARN's time counts from; the
+    /// kinematic Jackal's run has neither.
+    #[test]
+    fn barns_robot_is_judged_on_the_truth_and_timed_from_its_first_tenth_of_a_metre() {
+        let world = crate::planners::oriented::posts_with_gap(1.2);
+        let params = crate::barn::rules(RobotProfile::Jackal.params());
+        let r = execute(&world, "astar", 1, 0, &params, None).unwrap();
+        assert_eq!(r.outcome, Outcome::Reached);
+        let end = r.trajectory.last().unwrap();
+        assert!(dist([end[1], end[2]], world.goal) <= 1.0);
+        // Ended by the referee at 1 m, not by the planner's 0.25 m.
+        assert!(dist([end[1], end[2]], world.goal) > 0.9, "{end:?}");
+        assert!(r.stats.pose_error_m > 0.0);
+        // The command's 0.1 s latency, then 0.1 m of driving.
+        assert!((0.15..1.0).contains(&r.stats.clock_start_s), "{}", r.stats.clock_start_s);
+        let report = crate::barn::score_runs(&[], &["astar".into()], std::slice::from_ref(&r));
+        assert_eq!(report.runs[0].time_s, r.sim_time_s - r.stats.clock_start_s);
+        let kinematic = crate::barn::rules(RobotProfile::JackalKinematic.params());
+        let k = execute(&world, "astar", 1, 0, &kinematic, None).unwrap();
+        assert_eq!((k.stats.pose_error_m, k.stats.clock_start_s), (0.0, 0.0));
+        let json = serde_json::to_value(&k).unwrap();
+        assert!(json["stats"].get("clock_start_s").is_none(), "{}", json["stats"]);
+    }
 }

@@ -214,6 +214,7 @@ mod tests {
         "imu_rate_noise",
         "imu_rate_drift",
         "clock_start_distance",
+        "arrival_tolerance",
     ];
 
     /// Planner fields added after the fixture was stored (issue 23).

@@ -14,7 +14,7 @@ mod baseline;
 mod dwa;
 mod mppi;
 mod oracle;
-mod oriented;
+pub(crate) mod oriented;
 pub mod pso;
 mod psoa;
 mod psod;

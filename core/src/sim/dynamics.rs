@@ -241,4 +241,21 @@ mod tests {
         }
         assert!((0.02..0.1).contains(&farthest), "{farthest}");
     }
+
+    /// ODE's friction box bounds the force along the wheel and across it
+    /// each alone: straight ahead (slip along the wheel only) it is the
+    /// circle's 4.9 m/s², but a turn in place, whose contacts slip both ways,
+    /// gets more force from it and turns faster than with the circle.
+    #[test]
+    fn the_friction_box_bounds_each_direction_alone() {
+        let circle = jackal();
+        let boxed = SimConfig {
+            friction: Friction::Box,
+            ..jackal()
+        };
+        let (a, b) = (drive(&circle, &[(1.0, 2.0, 0.0)]), drive(&boxed, &[(1.0, 2.0, 0.0)]));
+        assert!((a.x - b.x).abs() < 1e-9, "{} against {}", a.x, b.x);
+        let (a, b) = (drive(&circle, &[(2.0, 0.0, 1.57)]), drive(&boxed, &[(2.0, 0.0, 1.57)]));
+        assert!(b.w > 1.1 * a.w, "box {} rad/s, circle {}", b.w, a.w);
+    }
 }

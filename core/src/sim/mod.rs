@@ -246,6 +246,12 @@ pub struct SimConfig {
     /// count from then. 0 (the default): from the first step.
     #[cfg_attr(feature = "schema", schema(minimum = 0.0, maximum = 10.0))]
     pub clock_start_distance: f64,
+    /// How near the goal the robot's own side holds itself arrived, by the pose
+    /// it believes (m); 0 (the default): `goal_tolerance`. BARN's robot aims at
+    /// the goal itself (move_base's 0.25 m `xy_goal_tolerance`) while the
+    /// referee ends the run at its 1 m of the truth.
+    #[cfg_attr(feature = "schema", schema(minimum = 0.0, maximum = 1e6))]
+    pub arrival_tolerance: f64,
 }
 
 /// How the dynamics bound a tyre's friction force (see
@@ -330,6 +336,7 @@ impl Default for SimConfig {
             imu_rate_noise: 0.0,
             imu_rate_drift: 0.0,
             clock_start_distance: 0.0,
+            arrival_tolerance: 0.0,
         }
     }
 }
@@ -426,6 +433,7 @@ impl SimConfig {
             ("imu_rate_noise", self.imu_rate_noise, 1.0),
             ("imu_rate_drift", self.imu_rate_drift, 1.0),
             ("clock_start_distance", self.clock_start_distance, 10.0),
+            ("arrival_tolerance", self.arrival_tolerance, MAX_QUANTITY),
         ] {
             if !(v.is_finite() && (0.0..=max).contains(&v)) {
                 return Err(ParamError::invalid(format!(
@@ -540,6 +548,16 @@ impl SimConfig {
             )));
         }
         Ok(())
+    }
+
+    /// How near the goal the robot's side holds itself arrived (m): see
+    /// `arrival_tolerance`.
+    pub fn arrival(&self) -> f64 {
+        if self.arrival_tolerance > 0.0 {
+            self.arrival_tolerance
+        } else {
+            self.goal_tolerance
+        }
     }
 
     /// Radius by which the planners inflate occupied cells (m).
