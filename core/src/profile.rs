@@ -107,6 +107,9 @@ fn barn_jackal() -> SimConfig {
         // xy_goal_tolerance, the stacks' own), and the referee ends the run
         // at BARN's 1 m of the true pose.
         arrival_tolerance: 0.25,
+        // BARN's move_base plans with the chassis (costmap_common_params.yaml).
+        costmap_footprint_length: 0.42,
+        costmap_footprint_width: 0.33,
         ..kinematic_jackal()
     }
 }
@@ -272,7 +275,10 @@ mod tests {
     fn the_jackal_is_barns_robot() {
         let s = RobotProfile::Jackal.sim();
         assert_eq!((s.beams, s.scan_rate_hz), (720, 50.0));
-        assert_eq!((s.range_min, s.range_max, s.range_noise_sd), (0.1, 30.0, 0.001));
+        assert_eq!(
+            (s.range_min, s.range_max, s.range_noise_sd),
+            (0.1, 30.0, 0.001)
+        );
         assert!((s.lidar_fov_deg.to_radians() - 2.0 * 2.35619).abs() < 1e-12);
         assert!((s.lidar_offset - 0.055).abs() < 1e-12);
         assert!((s.footprint_length - 0.458).abs() < 1e-12);
@@ -285,10 +291,21 @@ mod tests {
         assert_eq!(s.pose_estimate, PoseEstimate::Ekf);
         assert_eq!((s.imu_yaw_noise, s.imu_rate_noise), (0.005, 0.005));
         assert_eq!(s.clock_start_distance, 0.1);
+        assert_eq!(
+            (s.costmap_footprint_length, s.costmap_footprint_width),
+            (0.42, 0.33)
+        );
+        assert_eq!(s.arrival_tolerance, 0.25);
         // What no source gives stays the kinematic Jackal's.
         let k = RobotProfile::JackalKinematic.sim();
-        assert_eq!((s.command_latency, s.scan_latency), (k.command_latency, k.scan_latency));
-        assert_eq!((s.max_speed, s.max_accel, s.safety_margin), (k.max_speed, k.max_accel, k.safety_margin));
+        assert_eq!(
+            (s.command_latency, s.scan_latency),
+            (k.command_latency, k.scan_latency)
+        );
+        assert_eq!(
+            (s.max_speed, s.max_accel, s.safety_margin),
+            (k.max_speed, k.max_accel, k.safety_margin)
+        );
         s.validate().unwrap();
         assert_eq!(
             RobotProfile::named("jackal_kinematic"),

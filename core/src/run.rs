@@ -23,11 +23,11 @@ use crate::metrics::{ExactMetrics, PaperMetrics, Scorer};
 use crate::planners::{PlannerConfig, PlannerStats};
 use crate::seed::{odometry_rng, wheel_rng, world_rng};
 use crate::sim::base::Base;
-use crate::sim::lidar::{self, Scan};
 use crate::sim::ekf::Ekf;
+use crate::sim::lidar::{self, Scan};
 use crate::sim::odometry::Odometry;
-use crate::sim::PoseEstimate;
 use crate::sim::robot::Robot;
+use crate::sim::PoseEstimate;
 use crate::world::World;
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
@@ -588,13 +588,21 @@ mod tests {
         assert!(dist([end[1], end[2]], world.goal) > 0.9, "{end:?}");
         assert!(r.stats.pose_error_m > 0.0);
         // The command's 0.1 s latency, then 0.1 m of driving.
-        assert!((0.15..1.0).contains(&r.stats.clock_start_s), "{}", r.stats.clock_start_s);
+        assert!(
+            (0.15..1.0).contains(&r.stats.clock_start_s),
+            "{}",
+            r.stats.clock_start_s
+        );
         let report = crate::barn::score_runs(&[], &["astar".into()], std::slice::from_ref(&r));
         assert_eq!(report.runs[0].time_s, r.sim_time_s - r.stats.clock_start_s);
         let kinematic = crate::barn::rules(RobotProfile::JackalKinematic.params());
         let k = execute(&world, "astar", 1, 0, &kinematic, None).unwrap();
         assert_eq!((k.stats.pose_error_m, k.stats.clock_start_s), (0.0, 0.0));
         let json = serde_json::to_value(&k).unwrap();
-        assert!(json["stats"].get("clock_start_s").is_none(), "{}", json["stats"]);
+        assert!(
+            json["stats"].get("clock_start_s").is_none(),
+            "{}",
+            json["stats"]
+        );
     }
 }

@@ -215,6 +215,8 @@ mod tests {
         "imu_rate_drift",
         "clock_start_distance",
         "arrival_tolerance",
+        "costmap_footprint_length",
+        "costmap_footprint_width",
     ];
 
     /// Planner fields added after the fixture was stored (issue 23).

@@ -68,8 +68,15 @@ pub fn config_for(sim: &SimConfig) -> MoveBaseConfig {
     cfg.rotate_max_vel = cfg.rotate_max_vel.min(sim.max_turn_rate);
     cfg.rotate_min_vel = cfg.rotate_min_vel.min(cfg.rotate_max_vel);
     cfg.rotate_acc_lim = cfg.rotate_acc_lim.min(sim.max_turn_accel);
-    if sim.footprint_length > 0.0 && sim.footprint_width > 0.0 {
-        let (hl, hw) = (0.5 * sim.footprint_length, 0.5 * sim.footprint_width);
+    // The costmaps' footprint: the navigation setting where there is one
+    // (BARN's chassis), else the body.
+    let (length, width) = if sim.costmap_footprint_length > 0.0 {
+        (sim.costmap_footprint_length, sim.costmap_footprint_width)
+    } else {
+        (sim.footprint_length, sim.footprint_width)
+    };
+    if length > 0.0 && width > 0.0 {
+        let (hl, hw) = (0.5 * length, 0.5 * width);
         cfg.footprint = vec![[-hl, -hw], [-hl, hw], [hl, hw], [hl, -hw]];
     } else {
         let r = sim.footprint;

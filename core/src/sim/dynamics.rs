@@ -253,9 +253,15 @@ mod tests {
             friction: Friction::Box,
             ..jackal()
         };
-        let (a, b) = (drive(&circle, &[(1.0, 2.0, 0.0)]), drive(&boxed, &[(1.0, 2.0, 0.0)]));
+        let (a, b) = (
+            drive(&circle, &[(1.0, 2.0, 0.0)]),
+            drive(&boxed, &[(1.0, 2.0, 0.0)]),
+        );
         assert!((a.x - b.x).abs() < 1e-9, "{} against {}", a.x, b.x);
-        let (a, b) = (drive(&circle, &[(2.0, 0.0, 1.57)]), drive(&boxed, &[(2.0, 0.0, 1.57)]));
+        let (a, b) = (
+            drive(&circle, &[(2.0, 0.0, 1.57)]),
+            drive(&boxed, &[(2.0, 0.0, 1.57)]),
+        );
         assert!(b.w > 1.1 * a.w, "box {} rad/s, circle {}", b.w, a.w);
     }
 }

@@ -45,7 +45,14 @@ type Cov = SMatrix<f64, 6, 6>;
 /// robot_localization's `process_noise_covariance` diagonal in
 /// `jackal_control`'s `robot_localization.yaml`, in the filter's order (x, y,
 /// yaw, vx, vy, yaw rate); per second.
-const PROCESS_NOISE: [f64; 6] = [0.1, 0.1, std::f64::consts::FRAC_PI_2, 1.0, 1.0, std::f64::consts::FRAC_PI_2];
+const PROCESS_NOISE: [f64; 6] = [
+    0.1,
+    0.1,
+    std::f64::consts::FRAC_PI_2,
+    1.0,
+    1.0,
+    std::f64::consts::FRAC_PI_2,
+];
 /// robot_localization's default initial estimate covariance.
 const INITIAL_COVARIANCE: f64 = 1e-9;
 /// `control.yaml`'s `twist_covariance_diagonal`: vx, vy, yaw rate.
@@ -93,11 +100,19 @@ impl Ekf {
         let imu_rate = truth.w + self.rate_drift + draw() * rate_noise;
         self.predict(dt);
         // The wheels: vx, vy (always 0) and the yaw rate.
-        self.fuse(&[3, 4, 5], &[wheels.0, 0.0, wheels.1], &WHEEL_ODOMETRY_COVARIANCE);
+        self.fuse(
+            &[3, 4, 5],
+            &[wheels.0, 0.0, wheels.1],
+            &WHEEL_ODOMETRY_COVARIANCE,
+        );
         // The IMU: the yaw and the yaw rate, each with its noise's variance
         // (a floor keeps a noiseless IMU's update finite).
         let var = |sd: f64| (sd * sd).max(1e-12);
-        self.fuse(&[2, 5], &[imu_yaw, imu_rate], &[var(yaw_noise), var(rate_noise)]);
+        self.fuse(
+            &[2, 5],
+            &[imu_yaw, imu_rate],
+            &[var(yaw_noise), var(rate_noise)],
+        );
     }
 
     /// The pose and velocities the stack is told.

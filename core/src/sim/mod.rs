@@ -252,6 +252,16 @@ pub struct SimConfig {
     /// referee ends the run at its 1 m of the truth.
     #[cfg_attr(feature = "schema", schema(minimum = 0.0, maximum = 1e6))]
     pub arrival_tolerance: f64,
+    /// Length of the footprint the move_base stacks' costmaps plan with (m),
+    /// before their padding: a navigation setting, not the body (BARN's
+    /// `costmap_common_params.yaml`: the Jackal's 0.42 x 0.33 m chassis, while
+    /// its wheels reach 0.458 x 0.416). 0 (the default): the body's rectangle
+    /// (or disc).
+    #[cfg_attr(feature = "schema", schema(minimum = 0.0, maximum = 10.0))]
+    pub costmap_footprint_length: f64,
+    /// Its width (m); see `costmap_footprint_length`.
+    #[cfg_attr(feature = "schema", schema(minimum = 0.0, maximum = 10.0))]
+    pub costmap_footprint_width: f64,
 }
 
 /// How the dynamics bound a tyre's friction force (see
@@ -337,6 +347,8 @@ impl Default for SimConfig {
             imu_rate_drift: 0.0,
             clock_start_distance: 0.0,
             arrival_tolerance: 0.0,
+            costmap_footprint_length: 0.0,
+            costmap_footprint_width: 0.0,
         }
     }
 }
@@ -434,6 +446,16 @@ impl SimConfig {
             ("imu_rate_drift", self.imu_rate_drift, 1.0),
             ("clock_start_distance", self.clock_start_distance, 10.0),
             ("arrival_tolerance", self.arrival_tolerance, MAX_QUANTITY),
+            (
+                "costmap_footprint_length",
+                self.costmap_footprint_length,
+                10.0,
+            ),
+            (
+                "costmap_footprint_width",
+                self.costmap_footprint_width,
+                10.0,
+            ),
         ] {
             if !(v.is_finite() && (0.0..=max).contains(&v)) {
                 return Err(ParamError::invalid(format!(
@@ -485,6 +507,13 @@ impl SimConfig {
                  sim.odometry_translation_noise, odometry_heading_noise and odometry_turn_noise \
                  must be 0 with it",
             ));
+        }
+        if (self.costmap_footprint_length > 0.0) != (self.costmap_footprint_width > 0.0) {
+            return Err(ParamError::invalid(format!(
+                "sim.costmap_footprint_length and sim.costmap_footprint_width are both 0 (the \
+                 body's) or both > 0; got {} and {}",
+                self.costmap_footprint_length, self.costmap_footprint_width
+            )));
         }
         if (self.footprint_length > 0.0) != (self.footprint_width > 0.0) {
             return Err(ParamError::invalid(format!(
