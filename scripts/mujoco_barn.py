@@ -3,21 +3,26 @@
 
     scripts/mujoco_barn.py DIR --planners P[,Q] --runs N --seed S --out FILE
                            [--worlds 0,12] [--server HOST:PORT] [--token T]
-                           [--pathlab BIN] [--timestep 0.001] [--traction MU]
-                           [--footprint L,W] [--explain] [--record FILE]
+                           [--pathlab BIN] [--timestep 0.001] [--robot jackal]
+                           [--cone pyramidal] [--traction MU] [--footprint L,W]
+                           [--explain] [--record FILE]
 
 DIR holds BARN's worlds/world_N.world and path_files/path_N.npy. Each world is
 read by pathlab itself (`pathlab import --preset barn`: the same cylinders and
 walls its benchmark uses) and built in MuJoCo as static geoms beside a Jackal
-made from jackal_description's figures (JACKAL below). Each run opens a
-`pathlab.v1.Drive/Session` (robot JACKAL, BARN's rules: 1 m, 100 s), then, once
-a control period (the session's sim.dt), sends the robot's odometry pose and
-velocity and the scans of its front LiDAR, and applies the command through the
+made from jackal_description's figures with BARN's UST-10 (JACKAL below). Each
+run opens a `pathlab.v1.Drive/Session` (robot --robot, BARN's robot by default;
+BARN's rules: 1 m, 100 s), then, once a control period (the session's sim.dt),
+sends the pose the profile's planner gets (the EKF's of the wheels and the IMU
+for BARN's robot, Ekf below) and the scans of its LiDAR as the profile has it,
+and applies the command through the
 Jackal's velocity controller (jackal_control's limits and timeout, the
 0.1 s of command and scan latency pathlab's Jackal profile has) to four
 velocity-servoed wheels. A run ends at the first contact of any robot geom
 (chassis or wheel) with an obstacle (BARN's collision_publisher counts any link
-touching anything but the ground), at the session's end, or at 100 s. Each run
+touching anything but the ground), when the true pose is within 1 m of the goal
+(success), at the session's end, or 100 s after BARN's clock starts (when the
+robot is sim.clock_start_distance from its start; its time counts from then). Each run
 is one line of BARN's per-run format, `world success collision timeout time
 score` (score on the 2 t_opt scale), which `pathlab benchmark barn DIR
 --compare P=FILE` reads as it reads Gazebo's files.

@@ -27,10 +27,12 @@ fn have_mujoco() -> bool {
     ok
 }
 
-/// `dwa` at its 0.5 m/s in MuJoCo's world_36 reaches the goal without a
-/// contact, in a time beside Gazebo's (its ten published runs: all successes,
-/// 20.2-21.1 s), and the per-run file it writes is one `pathlab benchmark
-/// barn --compare` reads.
+/// `dwa` at its 0.5 m/s drives BARN's robot (the session's `jackal` profile:
+/// the UST-10 at its mount, the laser's mass, the EKF's pose, BARN's clock;
+/// MuJoCo's pyramidal cone) through world_36 to the goal without a contact, in
+/// a time beside Gazebo's (its ten published runs: all successes, 20.2-21.1 s),
+/// and the per-run file it writes is one `pathlab benchmark barn --compare`
+/// reads.
 #[test]
 fn mujoco_drives_a_barn_world_through_the_stream() {
     let Some(shared) = common::shared_data("barn-calibration") else {

@@ -1,7 +1,9 @@
-//! Every run's record, to the byte, as main made it before the speed work of
-//! issue 33 (commit 238733f): the 180 runs of the paper's experiment and two
+//! Every run's record, to the byte: the 180 runs of the paper's experiment as
+//! main made them before the speed work of issue 33 (commit 238733f), and two
 //! runs of every registered planner in each of BARN's 25 calibration worlds
-//! (`../shared/data/barn-calibration/`, the Jackal under BARN's rules).
+//! (`../shared/data/barn-calibration/`, BARN's Jackal under BARN's rules) as
+//! issue 44 made them when the `jackal` profile became BARN's robot (the
+//! kinematic Jackal's references are in the file's history before then).
 //! A faster NavFn, costmap or simulation loop must not move one of them.
 //!
 //! Each record is serialised whole (outcome, path, trajectory, both metric
