@@ -452,7 +452,9 @@ def run(pb, rpc_stub, world, planner, seed, index, timestep, token, applied=None
     if a dict, gets the control period ("dt") and the command the wheels'
     controller was given each period ("commands"). `overrides`: SimParams
     fields the session gets beyond BARN's rules. With `explain`, a collision is
-    described on stderr. The robot's pose as the planner gets it is the EKF's
+    described on stderr, and so is every run that does not succeed (how it
+    ended, where the planner believed the robot was and where it was) or that
+    backed up (the recoveries' escape at escape_vel: how far, how long). The robot's pose as the planner gets it is the EKF's
     when the session's profile says so (sim.pose_estimate "ekf"), the truth
     otherwise; the run is judged on the truth, timed by BARN's clock (from when
     the robot is sim.clock_start_distance from its start) and ends 100 s after
@@ -496,6 +498,8 @@ def run(pb, rpc_stub, world, planner, seed, index, timestep, token, applied=None
     k, wall = 0, time.perf_counter()
     outcome = None
     timed = lambda t: t - (clock_start or 0.0)
+    backed, backing = 0.0, 0  # metres driven backwards under a backward command, periods
+    ended = "the clock"
     try:
         while True:
             t = k * period
@@ -525,6 +529,8 @@ def run(pb, rpc_stub, world, planner, seed, index, timestep, token, applied=None
                 # Stopped short of the goal (where the planner believed it was,
                 # or given up): BARN's referee would wait out the clock.
                 outcome = (False, False, True, timed(t))
+                ended = ("the planner's arrival" if c.state == pb.DRIVE_STATE_ARRIVED
+                         else "the planner giving up")
                 break
             if c.again:
                 continue
@@ -537,12 +543,18 @@ def run(pb, rpc_stub, world, planner, seed, index, timestep, token, applied=None
                 current = (0.0, 0.0)
             if applied is not None:
                 applied.setdefault("commands", []).append(list(current))
+            before = jackal.pose()
             if jackal.drive(current[0], current[1], period):
                 outcome = (False, True, False, timed(t + period))
                 if explain:
                     print(f"{planner} {world['name']} run {index} at {t + period:.2f} s: "
                           f"{jackal.explain(current)}", file=sys.stderr)
                 break
+            if current[0] < 0.0:
+                after = jackal.pose()
+                backed -= ((after[0] - before[0]) * math.cos(before[2])
+                           + (after[1] - before[1]) * math.sin(before[2]))
+                backing += 1
             if ekf:
                 ekf.update(period, (jackal.v, jackal.w), jackal.pose()[2], float(jackal.data.qvel[5]))
             k += 1
@@ -552,6 +564,15 @@ def run(pb, rpc_stub, world, planner, seed, index, timestep, token, applied=None
     finally:
         requests.put(None)
         answers.cancel()
+    if explain and (not (outcome[0] or outcome[1]) or backing):
+        truth = jackal.pose()
+        believed = ekf.pose() if ekf else truth
+        how = "succeeded" if outcome[0] else "collided" if outcome[1] else f"timed out by {ended}"
+        print(f"{planner} {world['name']} run {index}: {how} at {outcome[3]:.2f} s, "
+              f"believed at ({believed[0]:.2f}, {believed[1]:.2f}), truly at ({truth[0]:.2f}, "
+              f"{truth[1]:.2f}), {math.dist(truth[:2], world['goal']):.2f} m from the goal, "
+              f"pose error {math.dist(truth[:2], believed[:2]):.2f} m; backed up {backed:.2f} m "
+              f"over {backing * period:.2f} s", file=sys.stderr)
     return (*outcome, time.perf_counter() - wall)
 
 

@@ -579,7 +579,10 @@ fn the_jackal_profile_and_overrides() {
                 "--robot",
                 "jackal",
                 "--params",
-                r#"{"sim": {"max_speed": 0.3}}"#,
+                // BARN's robot stops when it believes itself within move_base's
+                // 0.25 m and is judged on the truth: the paper's 0.1 m radius
+                // is tighter than the EKF's pose, so a referee's 0.5 m here.
+                r#"{"sim": {"max_speed": 0.3, "goal_tolerance": 0.5}}"#,
             ],
         ]
         .concat(),
@@ -587,12 +590,27 @@ fn the_jackal_profile_and_overrides() {
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
     let sim = &v["experiment"]["params"]["sim"];
-    assert_eq!(sim["footprint"], 0.27);
-    assert_eq!(sim["beams"], 1081);
+    // BARN's robot: the disc over the wheels' outline, the UST-10, the EKF.
+    assert_eq!(sim["footprint"], 0.31);
+    assert_eq!(sim["beams"], 720);
     assert_eq!(sim["max_speed"], 0.3);
-    assert_eq!(sim["range_max"], 10.0);
-    assert_eq!(sim["lidar_fov_deg"], 270.0);
+    assert_eq!(sim["range_max"], 30.0);
+    assert!((sim["lidar_fov_deg"].as_f64().unwrap() - 270.0).abs() < 1e-3);
+    assert_eq!(sim["pose_estimate"], "ekf");
     assert_eq!(v["runs"][0]["outcome"], "reached");
+    // The Jackal pathlab ran before issue 44, by its own name.
+    let (code, out, err) = pathlab(&[&base[..], &["--robot", "jackal-kinematic"]].concat());
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    let sim = &v["experiment"]["params"]["sim"];
+    assert_eq!(
+        (sim["footprint"].clone(), sim["beams"].clone()),
+        (0.27.into(), 1081.into())
+    );
+    assert_eq!(
+        (sim["range_max"].clone(), sim["pose_estimate"].clone()),
+        (10.0.into(), "odometry".into())
+    );
     let (code, out, _) = pathlab(&base);
     assert_eq!(code, 0);
     let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();

@@ -298,7 +298,8 @@ fn quantile(times: &[Duration], q: f64) -> Duration {
 /// stream, are one record to the byte: the Burger's waypoint planners in the
 /// paper's worlds (their world given to the session only by bounds and goal),
 /// and the Jackal's DWA stack and `psofs-fast` in a BARN world by BARN's rules
-/// (1081 beams over 270°, the scans and commands 0.1 s late) when
+/// (BARN's robot: the UST-10's 720 beams over 270°, the dynamics, the EKF's
+/// pose, the scans and commands 0.1 s late) when
 /// `../shared/` is there. The round trip is printed (the bench measures it).
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_run_driven_through_the_stream_is_the_run() {

@@ -1944,7 +1944,7 @@ async fn barn_worlds_upload_and_score_with_the_jackal_as_the_library_does() {
     let view: Value = common::get_json(&c, &server.url(&format!("/v1/experiments/{id}"))).await;
     // Stored with the parameters the robot and the overrides resolved to.
     assert_eq!(view["spec"]["robot"], "jackal");
-    assert_eq!(view["spec"]["params"]["sim"]["beams"], 1081);
+    assert_eq!(view["spec"]["params"]["sim"]["beams"], 720);
     assert_eq!(view["spec"]["params"]["sim"]["goal_tolerance"], 1.0);
     let served: Value =
         common::get_json(&c, &server.url(&format!("/v1/experiments/{id}/barn"))).await;

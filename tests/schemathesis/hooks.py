@@ -85,9 +85,10 @@ def _cheapen_body(body):
         sim = params["sim"]
         if isinstance(sim, dict) and "time_limit" not in sim:
             sim["time_limit"] = 20.0
-        # The Jackal's profile scans 1081 beams 40 times a second up to 10 m:
+        # The Jackals' profiles scan 720 beams 50 times a second up to 30 m
+        # (BARN's UST-10) or 1081 at 40 Hz up to 10 m (the kinematic one):
         # where the body leaves them to the profile, the cheap values stand in.
-        if isinstance(sim, dict) and body.get("robot") == "jackal":
+        if isinstance(sim, dict) and body.get("robot") in ("jackal", "jackal_kinematic"):
             for key in ("beams", "scan_rate_hz", "range_max"):
                 sim.setdefault(key, SIM_CEILINGS[key])
 

@@ -247,9 +247,11 @@ pub struct SimConfig {
     #[cfg_attr(feature = "schema", schema(minimum = 0.0, maximum = 10.0))]
     pub clock_start_distance: f64,
     /// How near the goal the robot's own side holds itself arrived, by the pose
-    /// it believes (m); 0 (the default): `goal_tolerance`. BARN's robot aims at
-    /// the goal itself (move_base's 0.25 m `xy_goal_tolerance`) while the
-    /// referee ends the run at its 1 m of the truth.
+    /// it believes (m), never more than `goal_tolerance` (a robot that stopped
+    /// outside the referee's radius would wait out the clock); 0 (the
+    /// default): `goal_tolerance`. BARN's robot aims at the goal itself
+    /// (move_base's 0.25 m `xy_goal_tolerance`) while the referee ends the run
+    /// at its 1 m of the truth.
     #[cfg_attr(feature = "schema", schema(minimum = 0.0, maximum = 1e6))]
     pub arrival_tolerance: f64,
     /// Length of the footprint the move_base stacks' costmaps plan with (m),
@@ -583,7 +585,7 @@ impl SimConfig {
     /// `arrival_tolerance`.
     pub fn arrival(&self) -> f64 {
         if self.arrival_tolerance > 0.0 {
-            self.arrival_tolerance
+            self.arrival_tolerance.min(self.goal_tolerance)
         } else {
             self.goal_tolerance
         }

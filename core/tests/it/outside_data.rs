@@ -488,8 +488,10 @@ fn barn_reference_paths_read_as_numpy_reads_them() {
 /// (`../shared/data/barn-calibration/`, world_36, whose reference path is
 /// nearly straight and where Gazebo's DWA succeeds in all ten published runs)
 /// by BARN's rules with the Jackal: it reaches the goal, never faster than
-/// DWA's 0.5 m/s between two scans, so in no less than the 9 m it must cover
-/// at that speed, and the Jackal's rectangle touched nothing.
+/// DWA's 0.5 m/s between two scans (within 1%: BARN's robot is the skid-steer
+/// dynamics, whose centre slides sideways a little in a turn, beside what its
+/// wheels roll), so in no less than the 9 m it must cover at that speed, and
+/// the Jackal's outline touched nothing.
 /// BARN's calibration world_36 with its reference path, and the Jackal's
 /// parameters under BARN's rules; `None` (said) without `../shared/`.
 fn calibration_world_36() -> Option<(pathlab_core::world::World, pathlab_core::run::Params)> {
@@ -527,7 +529,7 @@ fn barns_dwa_stack_drives_a_calibration_world() {
     for pair in run.trajectory.windows(2) {
         let (a, b) = (pair[0], pair[1]);
         let speed = (b[1] - a[1]).hypot(b[2] - a[2]) / (b[0] - a[0]);
-        assert!(speed <= 0.5 + 1e-6, "{speed} m/s at t = {}", a[0]);
+        assert!(speed <= 0.5 * 1.01, "{speed} m/s at t = {}", a[0]);
     }
     assert!(run.stats.planner.grid_searches > 100, "{:?}", run.stats);
 }
