@@ -181,7 +181,7 @@ impl RobotProfile {
     /// let p = RobotProfile::Jackal
     ///     .params_with(&serde_json::json!({"sim": {"max_speed": 0.3}}))
     ///     .unwrap();
-    /// assert_eq!((p.sim.max_speed, p.sim.footprint), (0.3, 0.27));
+    /// assert_eq!((p.sim.max_speed, p.sim.footprint), (0.3, 0.31));
     /// ```
     ///
     /// An error names the field's path: `sim.max_speed: invalid type: ...`.
