@@ -32,7 +32,9 @@
 //!
 //! Never faster than its grip allows in a turn either: `v |w|` at most the
 //! deceleration it counts on (the sideways acceleration the tyres must give;
-//! it binds only with the dynamics on).
+//! it binds only with the dynamics on). Nor does it ask to speed up faster
+//! than that grip: spun wheels would put its odometry, and so its pose,
+//! ahead of the robot (with the dynamics on only).
 //!
 //! Where `psofs+` finds no way (its disc, covering the body, does not fit),
 //! it plans with the rectangle it drives ([`super::oriented`]: the body and
@@ -256,7 +258,26 @@ impl Controller for Fast {
         };
         let (v, w) = ctx.robot.command_toward(wp, ctx.sim);
         let cap = self.speed_cap(ctx, wp);
-        Control::Velocity(v.min(cap).min(turning_cap(ctx.sim, w)), w)
+        let v = v.min(cap).min(turning_cap(ctx.sim, w));
+        Control::Velocity(within_grip(ctx.sim, ctx.robot.v, v), w)
+    }
+}
+
+/// `v` raised above the robot's `v_now` by no more than its grip gives in a
+/// control period: with the dynamics on, a speed the tyres cannot follow
+/// spins the wheels, and the wheel odometry the robot's pose is estimated
+/// from runs ahead of where it is (the controller's own limit, 20 m/s² on
+/// the Jackal, is four times the grip; in MuJoCo the planner then stopped
+/// believing itself at the goal a metre short of it). Braking is left as
+/// asked: the stopping distances already count on the grip, and a braking
+/// ramp behind the robot's latency stopped it too late (41.6% collisions on
+/// the calibration worlds against 2.4%). Without the dynamics, nothing
+/// changes.
+fn within_grip(sim: &crate::sim::SimConfig, v_now: f64, v: f64) -> f64 {
+    if sim.traction > 0.0 {
+        v.min(v_now + sim.braking() * sim.dt)
+    } else {
+        v
     }
 }
 
@@ -308,7 +329,8 @@ impl Fast {
             .sqrt()
             .min(sim.max_speed)
             .max(self.tuning.crawl_speed.min(sim.max_speed));
-        Control::Velocity(v.min(cap).min(turning_cap(sim, w)), w)
+        let v = v.min(cap).min(turning_cap(sim, w));
+        Control::Velocity(within_grip(sim, robot.v, v), w)
     }
 
     /// The fastest the robot may go now (see the module's comment).
@@ -450,5 +472,19 @@ mod tests {
         let narrow = super::super::oriented::posts_with_gap(0.38);
         let fast = execute(&narrow, "psofs-fast", 1, 0, &params, None).unwrap();
         assert_eq!(fast.outcome, Outcome::NoPath);
+    }
+
+    /// BARN's robot speeds up no faster than its tyres' grip (μ g a control
+    /// period) and brakes as its stopping model says; the kinematic Jackal,
+    /// whose controller's limit is the whole story, is left as asked.
+    #[test]
+    fn it_speeds_up_within_the_grip_and_brakes_as_asked() {
+        let barn = RobotProfile::Jackal.params().sim;
+        let step = 0.5 * crate::sim::dynamics::G * barn.dt;
+        assert!((within_grip(&barn, 1.0, 2.0) - (1.0 + step)).abs() < 1e-12);
+        assert_eq!(within_grip(&barn, 1.0, 1.1), 1.1);
+        assert_eq!(within_grip(&barn, 1.0, 0.0), 0.0);
+        let kinematic = RobotProfile::JackalKinematic.params().sim;
+        assert_eq!(within_grip(&kinematic, 0.0, 2.0), 2.0);
     }
 }
