@@ -454,8 +454,9 @@ def run(pb, rpc_stub, world, planner, seed, index, timestep, token, applied=None
     fields the session gets beyond BARN's rules. With `explain`, a collision is
     described on stderr, and so is every run that does not succeed (how it
     ended, where the planner believed the robot was and where it was) or that
-    backed up (the recoveries' escape at escape_vel: how far, how long). The robot's pose as the planner gets it is the EKF's
-    when the session's profile says so (sim.pose_estimate "ekf"), the truth
+    backed up (the recoveries' escape at escape_vel: how far, how long). The
+    robot's pose as the planner gets it is the EKF's when the session's
+    profile says so (sim.pose_estimate "ekf"), the truth
     otherwise; the run is judged on the truth, timed by BARN's clock (from when
     the robot is sim.clock_start_distance from its start) and ends 100 s after
     it starts."""
@@ -543,14 +544,14 @@ def run(pb, rpc_stub, world, planner, seed, index, timestep, token, applied=None
                 current = (0.0, 0.0)
             if applied is not None:
                 applied.setdefault("commands", []).append(list(current))
-            before = jackal.pose()
+            before = jackal.pose() if current[0] < 0.0 else None
             if jackal.drive(current[0], current[1], period):
                 outcome = (False, True, False, timed(t + period))
                 if explain:
                     print(f"{planner} {world['name']} run {index} at {t + period:.2f} s: "
                           f"{jackal.explain(current)}", file=sys.stderr)
                 break
-            if current[0] < 0.0:
+            if before is not None:
                 after = jackal.pose()
                 backed -= ((after[0] - before[0]) * math.cos(before[2])
                            + (after[1] - before[1]) * math.sin(before[2]))

@@ -603,14 +603,10 @@ fn the_jackal_profile_and_overrides() {
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
     let sim = &v["experiment"]["params"]["sim"];
-    assert_eq!(
-        (sim["footprint"].clone(), sim["beams"].clone()),
-        (0.27.into(), 1081.into())
-    );
-    assert_eq!(
-        (sim["range_max"].clone(), sim["pose_estimate"].clone()),
-        (10.0.into(), "odometry".into())
-    );
+    assert_eq!(sim["footprint"], 0.27);
+    assert_eq!(sim["beams"], 1081);
+    assert_eq!(sim["range_max"], 10.0);
+    assert_eq!(sim["pose_estimate"], "odometry");
     let (code, out, _) = pathlab(&base);
     assert_eq!(code, 0);
     let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();

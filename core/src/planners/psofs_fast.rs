@@ -258,12 +258,12 @@ impl Controller for Fast {
         };
         let (v, w) = ctx.robot.command_toward(wp, ctx.sim);
         let cap = self.speed_cap(ctx, wp);
-        let v = v.min(cap).min(turning_cap(ctx.sim, w));
-        Control::Velocity(within_grip(ctx.sim, ctx.robot.v, v), w)
+        Control::Velocity(within_grip(ctx.sim, ctx.robot.v, v.min(cap), w), w)
     }
 }
 
-/// `v` raised above the robot's `v_now` by no more than its grip gives in a
+/// `v` no faster than the grip holds the turn at `w` ([`turning_cap`]), and
+/// raised above the robot's `v_now` by no more than its grip gives in a
 /// control period: with the dynamics on, a speed the tyres cannot follow
 /// spins the wheels, and the wheel odometry the robot's pose is estimated
 /// from runs ahead of where it is (the controller's own limit, 20 m/s² on
@@ -273,7 +273,8 @@ impl Controller for Fast {
 /// ramp behind the robot's latency stopped it too late (41.6% collisions on
 /// the calibration worlds against 2.4%). Without the dynamics, nothing
 /// changes.
-fn within_grip(sim: &crate::sim::SimConfig, v_now: f64, v: f64) -> f64 {
+fn within_grip(sim: &crate::sim::SimConfig, v_now: f64, v: f64, w: f64) -> f64 {
+    let v = v.min(turning_cap(sim, w));
     if sim.traction > 0.0 {
         v.min(v_now + sim.braking() * sim.dt)
     } else {
@@ -329,8 +330,7 @@ impl Fast {
             .sqrt()
             .min(sim.max_speed)
             .max(self.tuning.crawl_speed.min(sim.max_speed));
-        let v = v.min(cap).min(turning_cap(sim, w));
-        Control::Velocity(within_grip(sim, robot.v, v), w)
+        Control::Velocity(within_grip(sim, robot.v, v.min(cap), w), w)
     }
 
     /// The fastest the robot may go now (see the module's comment).
@@ -481,10 +481,10 @@ mod tests {
     fn it_speeds_up_within_the_grip_and_brakes_as_asked() {
         let barn = RobotProfile::Jackal.params().sim;
         let step = 0.5 * crate::sim::dynamics::G * barn.dt;
-        assert!((within_grip(&barn, 1.0, 2.0) - (1.0 + step)).abs() < 1e-12);
-        assert_eq!(within_grip(&barn, 1.0, 1.1), 1.1);
-        assert_eq!(within_grip(&barn, 1.0, 0.0), 0.0);
+        assert!((within_grip(&barn, 1.0, 2.0, 0.0) - (1.0 + step)).abs() < 1e-12);
+        assert_eq!(within_grip(&barn, 1.0, 1.1, 0.0), 1.1);
+        assert_eq!(within_grip(&barn, 1.0, 0.0, 0.0), 0.0);
         let kinematic = RobotProfile::JackalKinematic.params().sim;
-        assert_eq!(within_grip(&kinematic, 0.0, 2.0), 2.0);
+        assert_eq!(within_grip(&kinematic, 0.0, 2.0, 0.0), 2.0);
     }
 }
