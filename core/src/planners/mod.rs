@@ -16,6 +16,7 @@ mod mppi;
 mod oracle;
 pub(crate) mod oriented;
 pub mod pso;
+mod pso_mpc;
 mod psoa;
 mod psod;
 mod psofs;
@@ -57,6 +58,14 @@ pub struct PlannerStats {
     /// Times the robot stopped because the way ahead was blocked, or a baseline's
     /// plan was invalidated by the map.
     pub replans: u32,
+    /// Trajectories rolled out through a motion model, summed over control
+    /// steps (`pso-mpc`; left out of JSON while zero).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub rollouts: u64,
+}
+
+fn is_zero(n: &u64) -> bool {
+    *n == 0
 }
 
 /// What a planner sees when it decides.
@@ -348,6 +357,7 @@ pub const REGISTRY: &[(&str, Factory)] = &[
     ("dwa", dwa::new),
     ("mppi", mppi::new),
     ("psofs-fast", psofs_fast::new),
+    ("pso-mpc", pso_mpc::new),
 ];
 
 /// The registered planner names.

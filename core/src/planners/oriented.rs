@@ -98,6 +98,21 @@ fn footprint(angle: f64, body: Rect, res: f64) -> Vec<(i32, i32)> {
     out
 }
 
+/// Whether the rectangle (not grown) at `p` facing `theta` lies on the grid.
+pub(crate) fn pose_on_map(g: &crate::grid::Grid, p: Point, theta: f64, body: Rect) -> bool {
+    let res = g.resolution();
+    let (s, c) = theta.sin_cos();
+    let o = g.origin();
+    let (w, h) = (g.width() as f64 * res, g.height() as f64 * res);
+    [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)]
+        .iter()
+        .all(|&(a, b)| {
+            let x = p[0] + c * a * body.half_length - s * b * body.half_width - o[0];
+            let y = p[1] + s * a * body.half_length + c * b * body.half_width - o[1];
+            x >= 0.0 && y >= 0.0 && x <= w && y <= h
+        })
+}
+
 /// Whether the rectangle at `p` facing `theta` is clear of every occupied cell
 /// of `map` (and within it): the exact check, for any pose.
 pub(crate) fn pose_clear(map: &KnownMap, p: Point, theta: f64, body: Rect) -> bool {
@@ -106,16 +121,7 @@ pub(crate) fn pose_clear(map: &KnownMap, p: Point, theta: f64, body: Rect) -> bo
     let (hl, hw) = (body.half_length + 0.5 * res, body.half_width + 0.5 * res);
     let (s, c) = theta.sin_cos();
     let o = g.origin();
-    let (w, h) = (g.width() as f64 * res, g.height() as f64 * res);
-    // The body itself (not grown) must lie on the map.
-    let inside = [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)]
-        .iter()
-        .all(|&(a, b)| {
-            let x = p[0] + c * a * body.half_length - s * b * body.half_width - o[0];
-            let y = p[1] + s * a * body.half_length + c * b * body.half_width - o[1];
-            x >= 0.0 && y >= 0.0 && x <= w && y <= h
-        });
-    if !inside {
+    if !pose_on_map(g, p, theta, body) {
         return false;
     }
     let reach = hl.hypot(hw);

@@ -352,6 +352,7 @@ pub fn run_out(r: &RunRecord) -> proto::Run {
             steps: r.stats.steps,
             pose_error_m: r.stats.pose_error_m,
             clock_start_s: r.stats.clock_start_s,
+            rollouts: r.stats.planner.rollouts,
         }),
     }
 }
@@ -365,6 +366,7 @@ pub fn planner_stats_in(s: &proto::RunStats) -> pathlab_core::planners::PlannerS
         expansions: s.expansions,
         fallbacks: s.fallbacks,
         replans: s.replans,
+        rollouts: s.rollouts,
     }
 }
 

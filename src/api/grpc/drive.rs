@@ -178,6 +178,7 @@ fn command_out(
             steps: drive.steps,
             pose_error_m: 0.0,
             clock_start_s: 0.0,
+            rollouts: p.rollouts,
         }),
     }
 }

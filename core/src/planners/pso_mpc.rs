@@ -1,0 +1,938 @@
+//! `pso-mpc`: the paper's PSO carried from turning points to motion. Each
+//! control step it chooses the robot's velocities by rolling candidate
+//! control sequences out through a model of the robot's motion and scoring
+//! the trajectories against a cost-to-go over its map; the candidates are a
+//! lattice of arcs, refined by PSO.
+//!
+//! It steers itself (a [`Controller`]), from its own map of the scans it is
+//! handed (in the belief's frame, as every planner's):
+//! - **The route**: the cost to go from every cell to the goal (Dijkstra from
+//!   the goal over the map's cells, 8-connected), over the cells where the
+//!   robot's centre can be when it is turned to pass: farther than its half
+//!   width plus [`MARGIN`] from every occupied cell, unknown cells free. A
+//!   metre near an obstacle costs up to twice a metre in the open, so that
+//!   the route goes down the middle of a gap. It is made again when the map
+//!   changes.
+//! - **The candidates**: a control sequence is a speed held for
+//!   [`HORIZON`] seconds with one turn rate for the first [`TURN_SPLIT`] and a
+//!   second after (three numbers); the lattice spans the robot's limits
+//!   (backing up at most [`REVERSE`]), and PSO (the paper's inertia and
+//!   coefficients, its population) moves the best of them for [`ITERATIONS`]
+//!   iterations.
+//! - **The model** each is rolled out through, at the control period: the
+//!   commands already sent and not yet acting (`command_latency`) first,
+//!   then the candidate's; speed and turn rate follow the command within the
+//!   deceleration the robot can count on (`sim.braking()`: the tyres' grip,
+//!   μ g, when the dynamics are on) and `max_turn_accel`; a turn rate is
+//!   held to what the grip keeps sideways (`v |w| ≤ μ g`); then a stop at
+//!   that deceleration, so that what it commits to can always end safely.
+//! - **What rules a trajectory out**: any pose of it, the stop included,
+//!   where the robot's outline grown by [`MARGIN`] meets an occupied cell or
+//!   leaves the map, or where the centre is on a cell never seen (beyond a
+//!   robot length of where it starts): it drives only where it has looked.
+//! - **The score**, the time to the goal it promises: the horizon's seconds
+//!   (or those to the goal, where it arrives within them), plus the cost to
+//!   go from where it ends at full speed, averaged with that from a point
+//!   [`LOOK_AHEAD`] ahead of it (so that it ends facing the way on), plus a
+//!   penalty for each second spent within [`CLEAR_SOFT`] of an obstacle's
+//!   reach.
+//!
+//! Where every candidate is ruled out (the pose's drift has put the margin
+//! into an obstacle), the bare outline is tried; where that fails too, it
+//! stops (counted as a fallback). Where the route finds no way, the bare
+//! outline's route is tried; where that fails too, it gives up (`no_path`).
+//!
+//! Counters: `decisions` control steps, `pso_iterations` PSO iterations,
+//! `rollouts` trajectories rolled out, `grid_searches` routes made,
+//! `expansions` cells the routes settled, `fallbacks` steps with no safe
+//! candidate.
+
+use super::oriented::{self, Rect};
+use super::{
+    Control, ControlContext, Controller, CreateError, Decision, PlanContext, Planner, PlannerConfig,
+};
+use crate::geometry::{dist, Point};
+use crate::grid::Grid;
+use crate::sim::footprint::Body;
+use crate::sim::lidar::Scan;
+use crate::sim::map::KnownMap;
+use crate::sim::robot::{wrap_angle, Robot};
+use crate::sim::SimConfig;
+use crate::world::{Bounds, World};
+use rand::Rng;
+use std::cmp::Reverse;
+use std::collections::{BinaryHeap, VecDeque};
+
+/// How far ahead a candidate plans (s): time to brake from the Jackal's full
+/// 2 m/s at its grip (0.41 s) and to swerve around the obstacle after,
+/// with its 0.25 s of latency.
+pub(crate) const HORIZON: f64 = 1.5;
+/// How long a candidate holds its first turn rate (s).
+pub(crate) const TURN_SPLIT: f64 = 0.5;
+/// The fastest it backs up (m/s): backing up is blind (the LiDAR looks
+/// forward), so only slowly, to get out of a corner.
+pub(crate) const REVERSE: f64 = 0.3;
+/// What the outline is grown by (m): the pose's error that builds up while
+/// an obstacle is out of the LiDAR's view, about a second as the robot
+/// passes it: the IMU's heading drift (0.005 rad) over the metre to it, and
+/// the wheels' slip within the grip, about a centimetre.
+pub(crate) const MARGIN: f64 = 0.02;
+/// Where the pose's drift has already put the margin into an obstacle: the
+/// margins tried after it, down to none and past it by a map cell, so that
+/// the robot can always move away but never closer.
+const ESCAPE: [f64; 7] = [MARGIN, 0.0, -0.01, -0.02, -0.03, -0.04, -0.05];
+/// How fast the model's error grows along a trajectory (m per metre
+/// driven), up to [`GROWTH_TIME`]: the skid-steer slides out of a fast arc
+/// and answers a turn late, 2-6 cm after 0.3 s at 1-2 m/s in pathlab's own
+/// dynamics (docs/planners.md). The outline is grown by it, so that a gap
+/// is taken fast only where it is wide.
+const GROWTH: f64 = 0.1;
+/// The time the model's error grows for (s): after it, the trajectory is a
+/// plan that later steps will make again from a new pose.
+const GROWTH_TIME: f64 = 0.5;
+/// Within this of the outline's reach (its circumradius) an obstacle costs
+/// (m).
+pub(crate) const CLEAR_SOFT: f64 = 0.15;
+/// What a second with an obstacle at the outline's reach costs (s).
+pub(crate) const CLEAR_WEIGHT: f64 = 1.0;
+/// How far ahead of a trajectory's end its heading is judged (m).
+pub(crate) const LOOK_AHEAD: f64 = 0.3;
+/// How often the route is made again while the map changes (s): the
+/// trajectories are checked against the map of every step; the route only
+/// guides them.
+const ROUTE_PERIOD: f64 = 0.25;
+/// Where the cost to go has not fallen by [`PROGRESS`] metres in [`STALL`]
+/// seconds, the gap the route leads to is one the outline does not pass
+/// (the route counts only the half width): the route's next metre (from
+/// [`TABU_FROM`] on, [`TABU_RADIUS`] around) is closed to it and it is made
+/// again; all closed cells open again where that leaves no way.
+const STALL: f64 = 2.0;
+const PROGRESS: f64 = 0.25;
+const TABU_FROM: f64 = 0.3;
+const TABU_TO: f64 = 1.0;
+const TABU_RADIUS: f64 = 0.1;
+/// PSO iterations a control step.
+pub(crate) const ITERATIONS: usize = 8;
+
+/// The registry's factory.
+pub fn new(world: &World, cfg: &PlannerConfig) -> Result<Box<dyn Planner>, CreateError> {
+    Ok(Box::new(PsoMpc {
+        bounds: world.bounds,
+        swarm: Swarm {
+            population: cfg.population.clamp(1, 64),
+            w: cfg.inertia,
+            c1: cfg.cognitive,
+            c2: cfg.social,
+        },
+        state: None,
+        pending: Vec::new(),
+        sent: VecDeque::new(),
+        best: None,
+    }))
+}
+
+#[derive(Clone, Copy, Debug)]
+struct Swarm {
+    population: usize,
+    w: f64,
+    c1: f64,
+    c2: f64,
+}
+
+struct PsoMpc {
+    bounds: Bounds,
+    swarm: Swarm,
+    state: Option<State>,
+    pending: Vec<Scan>,
+    /// The commands sent within the last `command_latency`, oldest first.
+    sent: VecDeque<(f64, f64)>,
+    /// The last step's best candidate.
+    best: Option<[f64; 3]>,
+}
+
+/// The robot's shape as checked: its outline grown by a margin.
+#[derive(Clone, Copy, Debug)]
+enum Shape {
+    Rect(Rect),
+    Disc(f64),
+}
+
+impl Shape {
+    fn of(body: Body, margin: f64) -> Shape {
+        match body {
+            Body::Rect {
+                half_length,
+                half_width,
+            } => Shape::Rect(Rect {
+                half_length: half_length + margin,
+                half_width: half_width + margin,
+            }),
+            Body::Disc(r) => Shape::Disc(r + margin),
+        }
+    }
+
+    fn inscribed(self) -> f64 {
+        match self {
+            Shape::Rect(r) => r.half_width.min(r.half_length),
+            Shape::Disc(r) => r,
+        }
+    }
+
+    fn reach(self) -> f64 {
+        match self {
+            Shape::Rect(r) => r.half_length.hypot(r.half_width),
+            Shape::Disc(r) => r,
+        }
+    }
+}
+
+/// The map and what is derived from it.
+struct State {
+    map: KnownMap,
+    /// The robot's outline.
+    body: Body,
+    /// Per cell: metres from its centre to the nearest occupied cell's
+    /// centre (`f32::INFINITY` with none).
+    clearance: Vec<f32>,
+    /// Per cell: the cost to go (m), `f32::INFINITY` where there is none.
+    cost: Vec<f32>,
+    /// The margin the route was made for ([`MARGIN`], or 0 where that has
+    /// none), or `None` where neither has one.
+    route_margin: Option<f64>,
+    /// (planning-grid changes, occupied cells) when the clearance was last
+    /// derived, and when the route was.
+    stamp: Option<(usize, usize)>,
+    route_stamp: Option<(usize, usize)>,
+    /// When the route was made (s).
+    route_at: f64,
+    /// Cells closed to the route (see [`STALL`]).
+    tabu: Vec<bool>,
+    /// The least cost to go the robot has been at, and since when (s).
+    progress: (f64, f64),
+}
+
+impl Planner for PsoMpc {
+    fn decide(&mut self, _ctx: &mut PlanContext) -> Decision {
+        // Never asked: the run loop steers through `controller`.
+        Decision::NoPath
+    }
+
+    fn controller(&mut self) -> Option<&mut dyn Controller> {
+        Some(self)
+    }
+}
+
+impl Controller for PsoMpc {
+    fn observe(&mut self, scan: &Scan, _robot: &Robot, _t: f64) {
+        match &mut self.state {
+            Some(state) => {
+                state.map.integrate(scan);
+            }
+            None => self.pending.push(scan.clone()),
+        }
+    }
+
+    fn control(&mut self, ctx: &mut ControlContext) -> Control {
+        let sim = ctx.sim;
+        let state = self.state.get_or_insert_with(|| {
+            let body = sim.body();
+            // The map's own inflation is unused here; the smallest keeps its
+            // upkeep cheap.
+            let cfg = SimConfig {
+                footprint: Shape::of(body, 0.0).inscribed(),
+                safety_margin: 0.0,
+                ..sim.clone()
+            };
+            State {
+                map: KnownMap::new(&self.bounds, &cfg),
+                body,
+                clearance: Vec::new(),
+                cost: Vec::new(),
+                route_margin: None,
+                stamp: None,
+                route_stamp: None,
+                route_at: 0.0,
+                tabu: Vec::new(),
+                progress: (f64::INFINITY, 0.0),
+            }
+        });
+        for scan in self.pending.drain(..) {
+            state.map.integrate(&scan);
+        }
+        state.derive(ctx.goal, ctx.robot.position(), ctx.t, ctx.stats);
+        state.watch(ctx.robot.position(), ctx.t, ctx.stats);
+        if state.route_margin.is_none() {
+            return Control::Abort;
+        }
+        ctx.stats.decisions += 1;
+        // Where the commands already sent will have put it.
+        let model = Model::of(sim);
+        let mut start = Motion::of(&ctx.robot);
+        for &(v, w) in &self.sent {
+            model.advance(&mut start, v, w);
+        }
+        let judge = Judge {
+            state,
+            model,
+            goal: ctx.goal,
+            from: start.position(),
+            arrival: sim.arrival(),
+        };
+        let mut chosen = None;
+        for margin in ESCAPE {
+            if !state.pose_clear(Shape::of(state.body, margin), start.position(), start.theta) {
+                continue;
+            }
+            if let Some(best) = self.swarm.search(&judge, margin, start, self.best, ctx) {
+                chosen = Some(best);
+                break;
+            }
+        }
+        if std::env::var_os("PSO_MPC_DEBUG").is_some() && (ctx.t * 20.0).round() as i64 % 20 == 0 {
+            let feasible: Vec<(f64, [f64; 3])> = {
+                let mut f = vec![];
+                for v in [-0.3, 0.0, 0.25, 0.5, 1.0] {
+                    for w in [-2.0, -1.0, 0.0, 1.0, 2.0] {
+                        for margin in [MARGIN, 0.0] {
+                            if let Some(sc) = judge.score(margin, start, [v, w, w]) {
+                                f.push((sc, [v, w, margin]));
+                                break;
+                            }
+                        }
+                    }
+                }
+                f
+            };
+            eprintln!(
+                "t={:.2} at ({:.2},{:.2},{:.2}) cost {:?} chosen {:?} feasible {:?}",
+                ctx.t,
+                start.x,
+                start.y,
+                start.theta,
+                state.cost_at(start.position()),
+                chosen,
+                feasible
+            );
+        }
+        let (v, w) = match chosen {
+            Some(p) => {
+                self.best = Some(p);
+                model.command(start.v, p[0], p[1])
+            }
+            None => {
+                ctx.stats.fallbacks += 1;
+                self.best = None;
+                (0.0, 0.0)
+            }
+        };
+        self.sent.push_back((v, w));
+        while self.sent.len() > sim.steps_of(sim.command_latency) {
+            self.sent.pop_front();
+        }
+        Control::Velocity(v, w)
+    }
+}
+
+impl State {
+    /// The clearance and the route, made again when the map has changed.
+    fn derive(&mut self, goal: Point, here: Point, t: f64, stats: &mut super::PlannerStats) {
+        let stamp = (self.map.change_count(), self.map.occupied_count());
+        let grid = self.map.planning();
+        if self.tabu.len() != grid.width() * grid.height() {
+            self.tabu = vec![false; grid.width() * grid.height()];
+        }
+        if self.stamp != Some(stamp) {
+            self.stamp = Some(stamp);
+            self.clearance = clearance(grid, self.map.occupied_mask());
+        }
+        let due = self.route_margin.is_none() || t - self.route_at >= ROUTE_PERIOD - 1e-9;
+        if self.route_stamp == Some(stamp) || !due {
+            return;
+        }
+        self.route_stamp = Some(stamp);
+        self.route_at = t;
+        self.route_margin = None;
+        for reopen in [false, true] {
+            if reopen {
+                if !self.tabu.iter().any(|&b| b) {
+                    return;
+                }
+                self.tabu.fill(false);
+            }
+            for margin in [MARGIN, 0.0] {
+                let shape = Shape::of(self.body, margin);
+                let grid = self.map.planning();
+                let res = grid.resolution();
+                let pass = shape.inscribed() + 0.5 * res;
+                let soft = shape.reach() + CLEAR_SOFT;
+                let (cost, settled) =
+                    cost_to_go(grid, &self.clearance, &self.tabu, goal, pass, soft);
+                stats.grid_searches += 1;
+                stats.expansions += settled as u64;
+                self.cost = cost;
+                if self.cost_at(here).is_some() {
+                    self.route_margin = Some(margin);
+                    return;
+                }
+            }
+        }
+    }
+
+    /// Watches the progress along the route (see [`STALL`]).
+    fn watch(&mut self, here: Point, t: f64, stats: &mut super::PlannerStats) {
+        let Some(now) = self.cost_at(here) else {
+            return;
+        };
+        if now < self.progress.0 - PROGRESS || !self.progress.0.is_finite() {
+            self.progress = (now, t);
+            return;
+        }
+        if t - self.progress.1 < STALL {
+            return;
+        }
+        self.progress = (f64::INFINITY, t);
+        stats.replans += 1;
+        // The route's next metre, by steepest descent.
+        let g = self.map.planning();
+        let (w, h) = (g.width() as i64, g.height() as i64);
+        let Some(mut c) = g.cell_at(here) else {
+            return;
+        };
+        let res = g.resolution();
+        let mut along = 0.0;
+        let mut closed = Vec::new();
+        while along < TABU_TO {
+            let i = g.index(c);
+            let mut next = None;
+            let mut best = self.cost[i];
+            for dy in -1..=1i64 {
+                for dx in -1..=1i64 {
+                    let (x, y) = (i64::from(c.x) + dx, i64::from(c.y) + dy);
+                    if (dx, dy) == (0, 0) || x < 0 || y < 0 || x >= w || y >= h {
+                        continue;
+                    }
+                    let n = crate::grid::Cell::new(x as u32, y as u32);
+                    let k = self.cost[g.index(n)];
+                    if k < best {
+                        best = k;
+                        next = Some((n, (dx as f64).hypot(dy as f64) * res));
+                    }
+                }
+            }
+            let Some((n, step)) = next else {
+                break;
+            };
+            along += step;
+            c = n;
+            if along >= TABU_FROM {
+                closed.push(g.center(c));
+            }
+        }
+        let r = (TABU_RADIUS / res).ceil() as i64;
+        for p in closed {
+            let Some(c) = g.cell_at(p) else { continue };
+            for dy in -r..=r {
+                for dx in -r..=r {
+                    let (x, y) = (i64::from(c.x) + dx, i64::from(c.y) + dy);
+                    if x >= 0
+                        && y >= 0
+                        && x < w
+                        && y < h
+                        && (dx as f64).hypot(dy as f64) * res <= TABU_RADIUS
+                    {
+                        self.tabu[(y * w + x) as usize] = true;
+                    }
+                }
+            }
+        }
+        // Made again at the next step.
+        self.route_stamp = None;
+        self.route_at = f64::NEG_INFINITY;
+    }
+
+    /// The cost to go from `p`: the least over its cell and the eight around
+    /// of their cost plus the way to their centre.
+    fn cost_at(&self, p: Point) -> Option<f64> {
+        let g = self.map.planning();
+        let c = g.cell_at(p)?;
+        let (w, h) = (g.width() as i64, g.height() as i64);
+        let mut best = f64::INFINITY;
+        for dy in -1..=1 {
+            for dx in -1..=1 {
+                let (x, y) = (i64::from(c.x) + dx, i64::from(c.y) + dy);
+                if x < 0 || y < 0 || x >= w || y >= h {
+                    continue;
+                }
+                let n = crate::grid::Cell::new(x as u32, y as u32);
+                let k = f64::from(self.cost[g.index(n)]);
+                if k.is_finite() {
+                    best = best.min(k + dist(p, g.center(n)));
+                }
+            }
+        }
+        best.is_finite().then_some(best)
+    }
+
+    /// Whether `shape` at `p` facing `theta` is clear of every occupied cell
+    /// and on the map.
+    fn pose_clear(&self, shape: Shape, p: Point, theta: f64) -> bool {
+        let g = self.map.planning();
+        let Some(c) = g.cell_at(p) else {
+            return false;
+        };
+        let res = g.resolution();
+        let near = f64::from(self.clearance[g.index(c)]);
+        // An occupied cell counts as its whole square: its centre within the
+        // shape grown by half a cell. The inscribed disc settles most poses
+        // one way, the circumscribed one the other.
+        if near <= shape.inscribed() + 0.5 * res {
+            return false;
+        }
+        match shape {
+            Shape::Disc(_) => true,
+            Shape::Rect(rect) => {
+                if near > shape.reach() + res * std::f64::consts::SQRT_2 {
+                    // No occupied cell within reach; on the map still?
+                    return oriented::pose_on_map(g, p, theta, rect);
+                }
+                oriented::pose_clear(&self.map, p, theta, rect)
+            }
+        }
+    }
+}
+
+/// Per cell, metres from its centre to the nearest occupied cell's centre:
+/// the exact Euclidean distance transform (Felzenszwalb and Huttenlocher's
+/// lower envelope of parabolas, by columns then by rows).
+fn clearance(grid: &Grid, occupied: &[bool]) -> Vec<f32> {
+    let (w, h) = (grid.width(), grid.height());
+    let big = ((w * w + h * h) as f64) * 4.0;
+    let mut d2: Vec<f64> = occupied
+        .iter()
+        .map(|&o| if o { 0.0 } else { big })
+        .collect();
+    let mut line = Vec::with_capacity(w.max(h));
+    let mut out = Vec::with_capacity(w.max(h));
+    for x in 0..w {
+        line.clear();
+        line.extend((0..h).map(|y| d2[y * w + x]));
+        envelope(&line, &mut out);
+        for y in 0..h {
+            d2[y * w + x] = out[y];
+        }
+    }
+    for y in 0..h {
+        line.clear();
+        line.extend_from_slice(&d2[y * w..(y + 1) * w]);
+        envelope(&line, &mut out);
+        d2[y * w..(y + 1) * w].copy_from_slice(&out);
+    }
+    let res = grid.resolution();
+    d2.iter()
+        .map(|&d| {
+            if d >= big {
+                f32::INFINITY
+            } else {
+                (d.sqrt() * res) as f32
+            }
+        })
+        .collect()
+}
+
+/// One dimension of the distance transform: `out[q] = min_p (q - p)² + f[p]`.
+fn envelope(f: &[f64], out: &mut Vec<f64>) {
+    let n = f.len();
+    out.clear();
+    out.resize(n, 0.0);
+    if n == 0 {
+        return;
+    }
+    // The parabolas of the lower envelope (`v`) and where each takes over (`z`).
+    let mut v = vec![0usize; n];
+    let mut z = vec![0.0f64; n + 1];
+    let mut k = 0usize;
+    z[0] = f64::NEG_INFINITY;
+    z[1] = f64::INFINITY;
+    let meet = |q: usize, p: usize| {
+        ((f[q] + (q * q) as f64) - (f[p] + (p * p) as f64)) / (2.0 * (q as f64 - p as f64))
+    };
+    for q in 1..n {
+        let mut s = meet(q, v[k]);
+        while s <= z[k] {
+            k -= 1;
+            s = meet(q, v[k]);
+        }
+        k += 1;
+        v[k] = q;
+        z[k] = s;
+        z[k + 1] = f64::INFINITY;
+    }
+    let mut k = 0;
+    for (q, o) in out.iter_mut().enumerate() {
+        while z[k + 1] < q as f64 {
+            k += 1;
+        }
+        let d = q as f64 - v[k] as f64;
+        *o = d * d + f[v[k]];
+    }
+}
+
+/// The cost to go to `goal` from every cell whose clearance is more than
+/// `pass`, and how many cells were settled: a metre costs `1 + s`, with `s`
+/// rising from 0 at clearance `soft` to 1 at `pass`.
+fn cost_to_go(
+    grid: &Grid,
+    clearance: &[f32],
+    tabu: &[bool],
+    goal: Point,
+    pass: f64,
+    soft: f64,
+) -> (Vec<f32>, usize) {
+    let n = grid.width() * grid.height();
+    let mut cost = vec![f32::INFINITY; n];
+    let open = |i: usize| f64::from(clearance[i]) > pass && !tabu[i];
+    let Some(gc) = grid.cell_at(goal) else {
+        return (cost, 0);
+    };
+    let res = grid.resolution();
+    let weight = |i: usize| {
+        let c = f64::from(clearance[i]);
+        1.0 + ((soft - c) / (soft - pass).max(1e-9)).clamp(0.0, 1.0)
+    };
+    // The goal's cell, or the nearest open one within a robot's reach.
+    let mut heap = BinaryHeap::new();
+    let reach = (soft / res).ceil() as i64;
+    let (w, h) = (grid.width() as i64, grid.height() as i64);
+    for dy in -reach..=reach {
+        for dx in -reach..=reach {
+            let (x, y) = (i64::from(gc.x) + dx, i64::from(gc.y) + dy);
+            if x < 0 || y < 0 || x >= w || y >= h {
+                continue;
+            }
+            let i = (y * w + x) as usize;
+            let d = (dx as f64).hypot(dy as f64) * res;
+            if open(i) && d <= soft {
+                let k = d as f32;
+                if k < cost[i] {
+                    cost[i] = k;
+                    heap.push(Reverse((k.to_bits(), i)));
+                }
+            }
+        }
+    }
+    // The open cells form the graph: a plain grid of them (diagonals with
+    // both sides open).
+    let mut settled = 0;
+    while let Some(Reverse((bits, i))) = heap.pop() {
+        let k = f32::from_bits(bits);
+        if k > cost[i] {
+            continue;
+        }
+        settled += 1;
+        let here = weight(i);
+        let (x, y) = ((i as i64) % w, (i as i64) / w);
+        let free =
+            |x: i64, y: i64| x >= 0 && y >= 0 && x < w && y < h && open((y * w + x) as usize);
+        for (dx, dy) in [
+            (1, 0),
+            (-1, 0),
+            (0, 1),
+            (0, -1),
+            (1, 1),
+            (1, -1),
+            (-1, 1),
+            (-1, -1),
+        ] {
+            let (nx, ny) = (x + dx, y + dy);
+            if !free(nx, ny) || (dx != 0 && dy != 0 && !(free(x + dx, y) && free(x, y + dy))) {
+                continue;
+            }
+            let j = (ny * w + nx) as usize;
+            let step = if dx != 0 && dy != 0 {
+                std::f64::consts::SQRT_2
+            } else {
+                1.0
+            } * res;
+            let nk = (f64::from(k) + step * 0.5 * (here + weight(j))) as f32;
+            if nk < cost[j] {
+                cost[j] = nk;
+                heap.push(Reverse((nk.to_bits(), j)));
+            }
+        }
+    }
+    (cost, settled)
+}
+
+/// The robot's motion as the model keeps it.
+#[derive(Clone, Copy, Debug)]
+struct Motion {
+    x: f64,
+    y: f64,
+    theta: f64,
+    v: f64,
+    w: f64,
+}
+
+impl Motion {
+    fn of(r: &Robot) -> Motion {
+        Motion {
+            x: r.x,
+            y: r.y,
+            theta: r.theta,
+            v: r.v,
+            w: r.w,
+        }
+    }
+
+    fn position(&self) -> Point {
+        [self.x, self.y]
+    }
+}
+
+/// The motion model: the robot's limits, at the control period.
+#[derive(Clone, Copy, Debug)]
+struct Model {
+    dt: f64,
+    accel: f64,
+    turn_accel: f64,
+    max_speed: f64,
+    max_turn: f64,
+}
+
+impl Model {
+    fn of(sim: &SimConfig) -> Model {
+        Model {
+            dt: sim.dt,
+            accel: sim.braking().max(1e-6),
+            turn_accel: sim.max_turn_accel,
+            max_speed: sim.max_speed,
+            max_turn: sim.max_turn_rate,
+        }
+    }
+
+    /// The command for a candidate's (v, w) at speed `v_now`: the speed no
+    /// more than a period's acceleration away (a bigger step would only
+    /// spin the wheels and put the odometry ahead), the turn rate within
+    /// what the grip holds sideways at the speed.
+    fn command(&self, v_now: f64, v: f64, w: f64) -> (f64, f64) {
+        let step = self.accel * self.dt;
+        let v = if v > v_now && v > 0.0 {
+            v.min(v_now.max(0.0) + step)
+        } else if v < v_now && v < 0.0 {
+            v.max(v_now.min(0.0) - step)
+        } else {
+            v
+        }
+        .clamp(-self.max_speed, self.max_speed);
+        let lateral = self.accel / v.abs().max(1e-6);
+        (
+            v,
+            w.clamp(-lateral, lateral)
+                .clamp(-self.max_turn, self.max_turn),
+        )
+    }
+
+    /// One control period under the command (v, w).
+    fn advance(&self, m: &mut Motion, v: f64, w: f64) {
+        let dt = self.dt;
+        let (v, w) = self.command(m.v, v, w);
+        m.v += (v - m.v).clamp(-self.accel * dt, self.accel * dt);
+        m.w += (w - m.w).clamp(-self.turn_accel * dt, self.turn_accel * dt);
+        let th2 = m.theta + m.w * dt;
+        if m.w.abs() < 1e-9 {
+            m.x += m.v * dt * m.theta.cos();
+            m.y += m.v * dt * m.theta.sin();
+        } else {
+            let r = m.v / m.w;
+            m.x += r * (th2.sin() - m.theta.sin());
+            m.y -= r * (th2.cos() - m.theta.cos());
+        }
+        m.theta = wrap_angle(th2);
+    }
+}
+
+/// What scores a candidate.
+struct Judge<'a> {
+    state: &'a State,
+    model: Model,
+    goal: Point,
+    from: Point,
+    arrival: f64,
+}
+
+impl Judge<'_> {
+    /// The time to the goal candidate `p` promises, the outline grown by
+    /// `margin` (and by the model's error, [`GROWTH`]); `None` where it is
+    /// ruled out.
+    fn score(&self, margin: f64, start: Motion, p: [f64; 3]) -> Option<f64> {
+        let st = self.state;
+        let shape = Shape::of(st.body, margin);
+        let model = self.model;
+        let dt = model.dt;
+        let steps = (HORIZON / dt).round() as usize;
+        let split = (TURN_SPLIT / dt).round() as usize;
+        let blind = shape.reach() * 2.0;
+        let soft = shape.reach() + CLEAR_SOFT;
+        let mut m = start;
+        let mut penalty = 0.0;
+        let mut driven = 0.0;
+        let growth_steps = (GROWTH_TIME / dt).round() as usize;
+        let ok = |m: &Motion, driven: f64, penalty: &mut f64| -> bool {
+            let here = m.position();
+            let shape = Shape::of(st.body, margin + GROWTH * driven);
+            if !st.pose_clear(shape, here, m.theta) {
+                return false;
+            }
+            if dist(here, self.from) > blind && st.map.log_odds_at(here).is_none_or(|l| l == 0.0) {
+                return false;
+            }
+            if let Some(c) = st.map.planning().cell_at(here) {
+                let near = f64::from(st.clearance[st.map.planning().index(c)]);
+                let x = ((soft - near) / CLEAR_SOFT).clamp(0.0, 1.0);
+                *penalty += CLEAR_WEIGHT * x * x * dt;
+            }
+            true
+        };
+        for k in 0..steps {
+            let w = if k < split { p[1] } else { p[2] };
+            model.advance(&mut m, p[0], w);
+            if k < growth_steps {
+                driven += m.v.abs() * dt;
+            }
+            if !ok(&m, driven, &mut penalty) {
+                return None;
+            }
+            if dist(m.position(), self.goal) <= self.arrival {
+                return Some((k + 1) as f64 * dt + penalty);
+            }
+        }
+        let end = m;
+        // The stop it can always fall back on.
+        for _ in 0..steps {
+            if m.v.abs() < 1e-3 && m.w.abs() < 1e-3 {
+                break;
+            }
+            model.advance(&mut m, 0.0, 0.0);
+            if !ok(&m, driven, &mut penalty) {
+                return None;
+            }
+        }
+        let here = st.cost_at(end.position())?;
+        let ahead = [
+            end.x + LOOK_AHEAD * end.theta.cos(),
+            end.y + LOOK_AHEAD * end.theta.sin(),
+        ];
+        let there = st.cost_at(ahead).unwrap_or(here + LOOK_AHEAD);
+        Some(steps as f64 * dt + 0.5 * (here + there) / model.max_speed + penalty)
+    }
+}
+
+impl Swarm {
+    /// The best candidate with `margin` from `start`, or `None` where all
+    /// are ruled out: the lattice (with the last step's best), then PSO from
+    /// the best of it.
+    fn search(
+        &self,
+        judge: &Judge,
+        margin: f64,
+        start: Motion,
+        last: Option<[f64; 3]>,
+        ctx: &mut ControlContext,
+    ) -> Option<[f64; 3]> {
+        let model = judge.model;
+        let (vmax, wmax) = (model.max_speed, model.max_turn);
+        let lo = [-REVERSE.min(vmax), -wmax, -wmax];
+        let hi = [vmax, wmax, wmax];
+        let mut scored: Vec<(f64, [f64; 3])> = Vec::new();
+        let mut rollouts = 0u64;
+        let eval = |p: [f64; 3], rollouts: &mut u64| {
+            *rollouts += 1;
+            judge.score(margin, start, p).unwrap_or(f64::INFINITY)
+        };
+        let speeds = [
+            -REVERSE.min(vmax),
+            0.0,
+            0.25 * vmax,
+            0.5 * vmax,
+            0.75 * vmax,
+            vmax,
+        ];
+        let turns = [-1.0, -0.5, -0.25, -0.1, 0.0, 0.1, 0.25, 0.5, 1.0];
+        for &v in &speeds {
+            for &a in &turns {
+                let w1 = a * wmax;
+                let seconds: &[f64] = if a == 0.0 { &[0.0] } else { &[w1, 0.0, -w1] };
+                for &w2 in seconds {
+                    let p = [v, w1, w2];
+                    scored.push((eval(p, &mut rollouts), p));
+                }
+            }
+        }
+        if let Some(p) = last {
+            scored.push((eval(p, &mut rollouts), p));
+        }
+        scored.sort_by(|a, b| a.0.total_cmp(&b.0));
+        if !scored[0].0.is_finite() {
+            ctx.stats.rollouts += rollouts;
+            return None;
+        }
+        // The swarm: the best of the lattice, each its own best so far.
+        let n = self.population.min(scored.len());
+        let mut x: Vec<[f64; 3]> = scored[..n].iter().map(|s| s.1).collect();
+        let mut pbest: Vec<(f64, [f64; 3])> = scored[..n].to_vec();
+        let mut gbest = scored[0];
+        let mut vel = vec![[0.0; 3]; n];
+        for _ in 0..ITERATIONS {
+            for i in 0..n {
+                for d in 0..3 {
+                    let (r1, r2): (f64, f64) = (ctx.rng.random(), ctx.rng.random());
+                    let span = hi[d] - lo[d];
+                    vel[i][d] = (self.w * vel[i][d]
+                        + self.c1 * r1 * (pbest[i].1[d] - x[i][d])
+                        + self.c2 * r2 * (gbest.1[d] - x[i][d]))
+                        .clamp(-0.5 * span, 0.5 * span);
+                    x[i][d] = (x[i][d] + vel[i][d]).clamp(lo[d], hi[d]);
+                }
+                let f = eval(x[i], &mut rollouts);
+                if f < pbest[i].0 {
+                    pbest[i] = (f, x[i]);
+                    if f < gbest.0 {
+                        gbest = (f, x[i]);
+                    }
+                }
+            }
+            ctx.stats.pso_iterations += 1;
+        }
+        ctx.stats.rollouts += rollouts;
+        Some(gbest.1)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The distance transform against brute force on a scattered map.
+    #[test]
+    fn the_clearance_is_the_distance_to_the_nearest_occupied_cell() {
+        let (w, h) = (23, 17);
+        let grid = Grid::from_blocked(w, h, vec![false; w * h], [0.0, 0.0], 0.05);
+        let occupied: Vec<bool> = (0..w * h).map(|i| (i * 7919) % 31 == 0).collect();
+        let got = clearance(&grid, &occupied);
+        for y in 0..h {
+            for x in 0..w {
+                let mut best = f64::INFINITY;
+                for (j, &o) in occupied.iter().enumerate() {
+                    if o {
+                        let (ox, oy) = ((j % w) as f64, (j / w) as f64);
+                        best = best.min((x as f64 - ox).hypot(y as f64 - oy) * 0.05);
+                    }
+                }
+                let g = f64::from(got[y * w + x]);
+                assert!((g - best).abs() < 1e-5, "({x}, {y}): {g} vs {best}");
+            }
+        }
+        let none = clearance(&grid, &vec![false; w * h]);
+        assert!(none.iter().all(|d| d.is_infinite()));
+    }
+}
