@@ -81,11 +81,12 @@ pub(crate) const MARGIN: f64 = 0.02;
 /// margins tried after it, down to none and past it by a map cell, so that
 /// the robot can always move away but never closer.
 const ESCAPE: [f64; 7] = [MARGIN, 0.0, -0.01, -0.02, -0.03, -0.04, -0.05];
-/// How fast the model's error grows along a trajectory (m per metre
-/// driven), up to [`GROWTH_TIME`]: the skid-steer slides out of a fast arc
-/// and answers a turn late, 2-6 cm after 0.3 s at 1-2 m/s in pathlab's own
-/// dynamics (docs/planners.md). The outline is grown by it, so that a gap
-/// is taken fast only where it is wide.
+/// How fast the model's error grows along a trajectory (m per metre the
+/// outline's corners travel, driving and turning), up to [`GROWTH_TIME`]:
+/// the skid-steer slides out of a fast arc and answers a turn late, 2-6 cm
+/// after 0.3 s at 1-2 m/s in pathlab's own dynamics (docs/planners.md). The
+/// outline is grown by it, so that a gap is taken fast, or a turn swung
+/// fast, only where there is room.
 const GROWTH: f64 = 0.1;
 /// The time the model's error grows for (s): after it, the trajectory is a
 /// plan that later steps will make again from a new pose.
@@ -772,6 +773,7 @@ impl Judge<'_> {
         let steps = (HORIZON / dt).round() as usize;
         let split = (TURN_SPLIT / dt).round() as usize;
         let blind = shape.reach() * 2.0;
+        let reach = shape.reach();
         let soft = shape.reach() + CLEAR_SOFT;
         let mut m = start;
         let mut penalty = 0.0;
@@ -797,7 +799,7 @@ impl Judge<'_> {
             let w = if k < split { p[1] } else { p[2] };
             model.advance(&mut m, p[0], w);
             if k < growth_steps {
-                driven += m.v.abs() * dt;
+                driven += (m.v.abs() + reach * m.w.abs()) * dt;
             }
             if !ok(&m, driven, &mut penalty) {
                 return None;
