@@ -107,11 +107,18 @@ const ROUTE_PERIOD: f64 = 0.25;
 /// (the route counts only the half width): the route's next metre (from
 /// [`TABU_FROM`] on, [`TABU_RADIUS`] around) is closed to it and it is made
 /// again; all closed cells open again where that leaves no way.
-const STALL: f64 = 2.0;
+const STALL: f64 = 1.0;
 const PROGRESS: f64 = 0.25;
 const TABU_FROM: f64 = 0.3;
 const TABU_TO: f64 = 1.0;
 const TABU_RADIUS: f64 = 0.1;
+/// The clearance is kept exact up to this (m): past the farthest anything
+/// reads it at (the outline's reach, [`CLEAR_SOFT`] and a cell).
+const CLEARANCE_EXACT: f64 = 0.8;
+/// The share of the grip a turn may ask sideways (`v |w|`): a skid-steer
+/// slides its axles sideways to turn at all, and what that leaves holds
+/// the arc (MuJoCo's Jackal slid 0.4-0.8 m/s sideways at 2.5-3 m/s² asked).
+const LATERAL_GRIP: f64 = 0.5;
 /// PSO iterations a control step.
 pub(crate) const ITERATIONS: usize = 8;
 
@@ -195,6 +202,8 @@ struct State {
     /// Per cell: metres from its centre to the nearest occupied cell's
     /// centre (`f32::INFINITY` with none).
     clearance: Vec<f32>,
+    /// The occupied cells the clearance is of.
+    occupied: Vec<bool>,
     /// Per cell: the cost to go (m), `f32::INFINITY` where there is none.
     cost: Vec<f32>,
     /// The margin the route was made for ([`MARGIN`], or 0 where that has
@@ -248,6 +257,7 @@ impl Controller for PsoMpc {
                 map: KnownMap::new(&self.bounds, &cfg),
                 body,
                 clearance: Vec::new(),
+                occupied: Vec::new(),
                 cost: Vec::new(),
                 route_margin: None,
                 stamp: None,
@@ -344,7 +354,7 @@ impl State {
         }
         if self.stamp != Some(stamp) {
             self.stamp = Some(stamp);
-            self.clearance = clearance(grid, self.map.occupied_mask());
+            self.update_clearance();
         }
         let due = self.route_margin.is_none() || t - self.route_at >= ROUTE_PERIOD - 1e-9;
         if self.route_stamp == Some(stamp) || !due {
@@ -377,6 +387,47 @@ impl State {
                 }
             }
         }
+    }
+
+    /// The clearance for the map's occupied cells now: the transform made
+    /// again over the box of the cells that changed, grown by
+    /// [`CLEARANCE_EXACT`] (and read from a box twice as grown), so that
+    /// every value up to it is exact; farther values may stay high, and
+    /// nothing reads them exactly.
+    fn update_clearance(&mut self) {
+        let grid = self.map.planning();
+        let now = self.map.occupied_mask();
+        let (w, h) = (grid.width(), grid.height());
+        if self.occupied.len() != now.len() {
+            self.clearance = clearance(grid, now, [0, 0, w, h]);
+        } else {
+            let mut bbox: Option<[usize; 4]> = None;
+            for (i, (&was, &is)) in self.occupied.iter().zip(now).enumerate() {
+                if was != is {
+                    let (x, y) = (i % w, i / w);
+                    let b = bbox.get_or_insert([x, y, x + 1, y + 1]);
+                    *b = [b[0].min(x), b[1].min(y), b[2].max(x + 1), b[3].max(y + 1)];
+                }
+            }
+            if let Some([x0, y0, x1, y1]) = bbox {
+                let r = (CLEARANCE_EXACT / grid.resolution()).ceil() as usize;
+                let outer = [
+                    x0.saturating_sub(2 * r),
+                    y0.saturating_sub(2 * r),
+                    (x1 + 2 * r).min(w),
+                    (y1 + 2 * r).min(h),
+                ];
+                let part = clearance(grid, now, outer);
+                let ow = outer[2] - outer[0];
+                for y in y0.saturating_sub(r)..(y1 + r).min(h) {
+                    for x in x0.saturating_sub(r)..(x1 + r).min(w) {
+                        self.clearance[y * w + x] = part[(y - outer[1]) * ow + (x - outer[0])];
+                    }
+                }
+            }
+        }
+        self.occupied.clear();
+        self.occupied.extend_from_slice(now);
     }
 
     /// Watches the progress along the route (see [`STALL`]).
@@ -502,22 +553,29 @@ impl State {
     }
 }
 
-/// Per cell, metres from its centre to the nearest occupied cell's centre:
+/// Per cell of the box `[x0, y0, x1, y1)` of `grid` (row-major within it),
+/// metres from its centre to the nearest occupied cell's centre in the box:
 /// the exact Euclidean distance transform (Felzenszwalb and Huttenlocher's
 /// lower envelope of parabolas, by columns then by rows).
-fn clearance(grid: &Grid, occupied: &[bool]) -> Vec<f32> {
-    let (w, h) = (grid.width(), grid.height());
-    let big = ((w * w + h * h) as f64) * 4.0;
-    let mut d2: Vec<f64> = occupied
-        .iter()
-        .map(|&o| if o { 0.0 } else { big })
-        .collect();
+fn clearance(grid: &Grid, occupied: &[bool], [x0, y0, x1, y1]: [usize; 4]) -> Vec<f32> {
+    let full = grid.width();
+    let (w, h) = (x1 - x0, y1 - y0);
+    let big = ((w * w + h * h) as f64) * 4.0 + 1.0;
+    let mut d2 = vec![big; w * h];
+    for y in 0..h {
+        for x in 0..w {
+            if occupied[(y + y0) * full + x + x0] {
+                d2[y * w + x] = 0.0;
+            }
+        }
+    }
     let mut line = Vec::with_capacity(w.max(h));
     let mut out = Vec::with_capacity(w.max(h));
+    let mut scratch = (Vec::new(), Vec::new());
     for x in 0..w {
         line.clear();
         line.extend((0..h).map(|y| d2[y * w + x]));
-        envelope(&line, &mut out);
+        envelope(&line, &mut out, &mut scratch);
         for y in 0..h {
             d2[y * w + x] = out[y];
         }
@@ -525,7 +583,7 @@ fn clearance(grid: &Grid, occupied: &[bool]) -> Vec<f32> {
     for y in 0..h {
         line.clear();
         line.extend_from_slice(&d2[y * w..(y + 1) * w]);
-        envelope(&line, &mut out);
+        envelope(&line, &mut out, &mut scratch);
         d2[y * w..(y + 1) * w].copy_from_slice(&out);
     }
     let res = grid.resolution();
@@ -541,7 +599,7 @@ fn clearance(grid: &Grid, occupied: &[bool]) -> Vec<f32> {
 }
 
 /// One dimension of the distance transform: `out[q] = min_p (q - p)² + f[p]`.
-fn envelope(f: &[f64], out: &mut Vec<f64>) {
+fn envelope(f: &[f64], out: &mut Vec<f64>, (v, z): &mut (Vec<usize>, Vec<f64>)) {
     let n = f.len();
     out.clear();
     out.resize(n, 0.0);
@@ -549,8 +607,10 @@ fn envelope(f: &[f64], out: &mut Vec<f64>) {
         return;
     }
     // The parabolas of the lower envelope (`v`) and where each takes over (`z`).
-    let mut v = vec![0usize; n];
-    let mut z = vec![0.0f64; n + 1];
+    v.clear();
+    v.resize(n, 0);
+    z.clear();
+    z.resize(n + 1, 0.0);
     let mut k = 0usize;
     z[0] = f64::NEG_INFINITY;
     z[1] = f64::INFINITY;
@@ -725,7 +785,7 @@ impl Model {
             v
         }
         .clamp(-self.max_speed, self.max_speed);
-        let lateral = self.accel / v.abs().max(1e-6);
+        let lateral = LATERAL_GRIP * self.accel / v.abs().max(1e-6);
         (
             v,
             w.clamp(-lateral, lateral)
@@ -920,7 +980,7 @@ mod tests {
         let (w, h) = (23, 17);
         let grid = Grid::from_blocked(w, h, vec![false; w * h], [0.0, 0.0], 0.05);
         let occupied: Vec<bool> = (0..w * h).map(|i| (i * 7919) % 31 == 0).collect();
-        let got = clearance(&grid, &occupied);
+        let got = clearance(&grid, &occupied, [0, 0, w, h]);
         for y in 0..h {
             for x in 0..w {
                 let mut best = f64::INFINITY;
@@ -934,7 +994,10 @@ mod tests {
                 assert!((g - best).abs() < 1e-5, "({x}, {y}): {g} vs {best}");
             }
         }
-        let none = clearance(&grid, &vec![false; w * h]);
+        let none = clearance(&grid, &vec![false; w * h], [0, 0, w, h]);
+        // A box of it: its own occupied cells only.
+        let part = clearance(&grid, &occupied, [3, 2, 20, 9]);
+        assert_eq!(part.len(), 17 * 7);
         assert!(none.iter().all(|d| d.is_infinite()));
     }
 }
