@@ -124,19 +124,25 @@ pub(crate) const ITERATIONS: usize = 8;
 
 /// The registry's factory.
 pub fn new(world: &World, cfg: &PlannerConfig) -> Result<Box<dyn Planner>, CreateError> {
-    Ok(Box::new(PsoMpc {
-        bounds: world.bounds,
-        swarm: Swarm {
-            population: cfg.population.clamp(1, 64),
-            w: cfg.inertia,
-            c1: cfg.cognitive,
-            c2: cfg.social,
-        },
-        state: None,
-        pending: Vec::new(),
-        sent: VecDeque::new(),
-        best: None,
-    }))
+    Ok(Box::new(PsoMpc::of(world, cfg)))
+}
+
+impl PsoMpc {
+    fn of(world: &World, cfg: &PlannerConfig) -> PsoMpc {
+        PsoMpc {
+            bounds: world.bounds,
+            swarm: Swarm {
+                population: cfg.population.clamp(1, 64),
+                w: cfg.inertia,
+                c1: cfg.cognitive,
+                c2: cfg.social,
+            },
+            state: None,
+            pending: Vec::new(),
+            sent: VecDeque::new(),
+            best: None,
+        }
+    }
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -298,32 +304,6 @@ impl Controller for PsoMpc {
                 chosen = Some(best);
                 break;
             }
-        }
-        if std::env::var_os("PSO_MPC_DEBUG").is_some() && (ctx.t * 20.0).round() as i64 % 20 == 0 {
-            let feasible: Vec<(f64, [f64; 3])> = {
-                let mut f = vec![];
-                for v in [-0.3, 0.0, 0.25, 0.5, 1.0] {
-                    for w in [-2.0, -1.0, 0.0, 1.0, 2.0] {
-                        for margin in [MARGIN, 0.0] {
-                            if let Some(sc) = judge.score(margin, start, [v, w, w]) {
-                                f.push((sc, [v, w, margin]));
-                                break;
-                            }
-                        }
-                    }
-                }
-                f
-            };
-            eprintln!(
-                "t={:.2} at ({:.2},{:.2},{:.2}) cost {:?} chosen {:?} feasible {:?}",
-                ctx.t,
-                start.x,
-                start.y,
-                start.theta,
-                state.cost_at(start.position()),
-                chosen,
-                feasible
-            );
         }
         let (v, w) = match chosen {
             Some(p) => {
@@ -999,5 +979,76 @@ mod tests {
         let part = clearance(&grid, &occupied, [3, 2, 20, 9]);
         assert_eq!(part.len(), 17 * 7);
         assert!(none.iter().all(|d| d.is_infinite()));
+    }
+
+    /// Kept up over a run, the clearance is the whole transform's wherever
+    /// anything reads it (within `CLEARANCE_EXACT`), and the counters count.
+    #[test]
+    fn the_kept_clearance_matches_the_whole_transform() {
+        use crate::profile::RobotProfile;
+        let params = RobotProfile::Jackal.params();
+        let sim = &params.sim;
+        let world = crate::world::builtin("medium").unwrap();
+        let mut mpc = PsoMpc::of(&world, &params.planner);
+        let mut rng = crate::seed::run_rng(1, "medium", "pso-mpc", 0);
+        let lidar = crate::sim::lidar::Lidar::new(&world, sim);
+        let mut stats = crate::planners::PlannerStats::default();
+        let mut robot = Robot::at(world.start, 0.0);
+        for k in 0..60 {
+            let t = k as f64 * sim.dt;
+            let scan = lidar.scan(robot.position(), robot.theta, &mut rng);
+            mpc.observe(&scan, &robot, t);
+            let mut ctx = ControlContext {
+                robot,
+                goal: world.goal,
+                t,
+                sim,
+                stats: &mut stats,
+                rng: &mut rng,
+            };
+            if let Control::Velocity(v, w) = mpc.control(&mut ctx) {
+                robot.step(v, w, sim);
+            }
+        }
+        let state = mpc.state.as_ref().unwrap();
+        let grid = state.map.planning();
+        let whole = clearance(
+            grid,
+            state.map.occupied_mask(),
+            [0, 0, grid.width(), grid.height()],
+        );
+        let mut compared = 0;
+        for (kept, exact) in state.clearance.iter().zip(&whole) {
+            if f64::from(kept.min(*exact)) < CLEARANCE_EXACT - 1e-6 {
+                assert!((kept - exact).abs() < 1e-6, "{kept} vs {exact}");
+                compared += 1;
+            }
+        }
+        assert!(compared > 1000, "{compared}");
+        assert!(stats.rollouts > 0 && stats.pso_iterations > 0 && stats.decisions == 60);
+        assert!(dist(robot.position(), world.start) > 0.5, "it drove");
+    }
+
+    /// Through a gap BARN's Jackal's disc does not pass but its outline does
+    /// (0.66 m between posts: the disc with its margin needs 0.72, the
+    /// outline with its margin 0.46), `astar` ends `no_path` and `pso-mpc`
+    /// drives through, touching nothing; through one the outline cannot
+    /// pass either (0.38 m) it ends `no_path`.
+    #[test]
+    fn it_turns_the_outline_through_a_gap_the_disc_cannot_pass() {
+        use crate::profile::RobotProfile;
+        use crate::run::{execute, Outcome};
+        let params = RobotProfile::Jackal.params();
+        let world = super::super::oriented::posts_with_gap(0.66);
+        let disc = execute(&world, "astar", 1, 0, &params, None).unwrap();
+        assert_eq!(disc.outcome, Outcome::NoPath);
+        for run in 0..3 {
+            let r = execute(&world, "pso-mpc", 1, run, &params, None).unwrap();
+            assert_eq!(r.outcome, Outcome::Reached, "run {run}");
+            assert!(r.trajectory_exact.unwrap().margin > 0.0);
+        }
+        let narrow = super::super::oriented::posts_with_gap(0.38);
+        let r = execute(&narrow, "pso-mpc", 1, 0, &params, None).unwrap();
+        assert_eq!(r.outcome, Outcome::NoPath);
     }
 }
