@@ -17,7 +17,7 @@ pub(super) struct Args {
     /// defaults to the file stem.
     #[arg(long, value_enum)]
     preset: Option<PresetArg>,
-    /// The planner (psofs, psofs+, psoa, psod, astar, fringe, dstar-lite, oracle, dwa, mppi, psofs-fast).
+    /// The planner (psofs, psofs+, psoa, psod, astar, fringe, dstar-lite, oracle, dwa, mppi, psofs-fast, pso-mpc).
     #[arg(long, default_value = "psofs")]
     planner: String,
     /// The experiment seed.
