@@ -98,10 +98,10 @@ fn footprint(angle: f64, body: Rect, res: f64) -> Vec<(i32, i32)> {
     out
 }
 
-/// Whether the rectangle (not grown) at `p` facing `theta` lies on the grid.
-pub(crate) fn pose_on_map(g: &crate::grid::Grid, p: Point, theta: f64, body: Rect) -> bool {
+/// Whether the rectangle (not grown) at `p`, its heading's (cos, sin), lies
+/// on the grid.
+pub(crate) fn on_map(g: &crate::grid::Grid, p: Point, [c, s]: [f64; 2], body: Rect) -> bool {
     let res = g.resolution();
-    let (s, c) = theta.sin_cos();
     let o = g.origin();
     let (w, h) = (g.width() as f64 * res, g.height() as f64 * res);
     [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)]
@@ -116,12 +116,17 @@ pub(crate) fn pose_on_map(g: &crate::grid::Grid, p: Point, theta: f64, body: Rec
 /// Whether the rectangle at `p` facing `theta` is clear of every occupied cell
 /// of `map` (and within it): the exact check, for any pose.
 pub(crate) fn pose_clear(map: &KnownMap, p: Point, theta: f64, body: Rect) -> bool {
+    let (s, c) = theta.sin_cos();
+    clear(map, p, [c, s], body)
+}
+
+/// [`pose_clear`] with the heading as its (cos, sin).
+pub(crate) fn clear(map: &KnownMap, p: Point, [c, s]: [f64; 2], body: Rect) -> bool {
     let g = map.planning();
     let res = g.resolution();
     let (hl, hw) = (body.half_length + 0.5 * res, body.half_width + 0.5 * res);
-    let (s, c) = theta.sin_cos();
     let o = g.origin();
-    if !pose_on_map(g, p, theta, body) {
+    if !on_map(g, p, [c, s], body) {
         return false;
     }
     let reach = hl.hypot(hw);
