@@ -233,6 +233,8 @@ struct State {
     tabu: Vec<bool>,
     /// The least cost to go the robot has been at, and since when (s).
     progress: (f64, f64),
+    /// Whether, stalled, it tries the gap without the margin.
+    squeeze: bool,
 }
 
 impl Planner for PsoMpc {
@@ -281,6 +283,7 @@ impl Controller for PsoMpc {
                 route_at: 0.0,
                 tabu: Vec::new(),
                 progress: (f64::INFINITY, 0.0),
+                squeeze: false,
             }
         });
         for scan in self.pending.drain(..) {
@@ -306,7 +309,7 @@ impl Controller for PsoMpc {
             arrival: sim.arrival(),
         };
         let mut chosen = None;
-        for margin in ESCAPE {
+        for margin in ESCAPE.into_iter().filter(|&m| !state.squeeze || m <= 0.0) {
             if !state.pose_clear(Shape::of(state.body, margin), start.position(), start.theta) {
                 continue;
             }
@@ -402,7 +405,13 @@ impl State {
         let now = self.map.occupied_mask();
         let (w, h) = (grid.width(), grid.height());
         if self.occupied.len() != now.len() {
-            clearance_into(grid, now, [0, 0, w, h], &mut self.scratch, &mut self.clearance);
+            clearance_into(
+                grid,
+                now,
+                [0, 0, w, h],
+                &mut self.scratch,
+                &mut self.clearance,
+            );
             self.occupied.clear();
             self.occupied.extend_from_slice(now);
             self.stale = false;
@@ -411,7 +420,12 @@ impl State {
             let local = near.and_then(|p| grid.cell_at(p)).map(|c| {
                 let r = (CLEARANCE_LOCAL / res).ceil() as usize;
                 let (x, y) = (c.x as usize, c.y as usize);
-                [x.saturating_sub(r), y.saturating_sub(r), x + r + 1, y + r + 1]
+                [
+                    x.saturating_sub(r),
+                    y.saturating_sub(r),
+                    x + r + 1,
+                    y + r + 1,
+                ]
             });
             let mut bbox: Option<[usize; 4]> = None;
             let mut skipped = false;
@@ -459,15 +473,27 @@ impl State {
         let Some(now) = self.cost_at(here) else {
             return;
         };
-        if now < self.progress.0 - PROGRESS || !self.progress.0.is_finite() {
+        if !self.progress.0.is_finite() {
             self.progress = (now, t);
+            return;
+        }
+        if now < self.progress.0 - PROGRESS {
+            self.progress = (now, t);
+            self.squeeze = false;
             return;
         }
         if t - self.progress.1 < STALL {
             return;
         }
-        self.progress = (f64::INFINITY, t);
         stats.replans += 1;
+        // First without the margin; then the gap is closed.
+        if !self.squeeze {
+            self.squeeze = true;
+            self.progress.1 = t;
+            return;
+        }
+        self.squeeze = false;
+        self.progress = (f64::INFINITY, t);
         // The route's next metre, by steepest descent.
         let g = self.map.planning();
         let (w, h) = (g.width() as i64, g.height() as i64);
