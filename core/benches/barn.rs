@@ -122,11 +122,11 @@ fn barn(c: &mut Criterion) {
         g.bench_function(format!("{tag}_psofs_run"), |b| {
             b.iter(|| black_box(execute(&world, "psofs", 1, 0, &params, Some(oracle.length))))
         });
-        // BARN's baseline stack, Nav2's MPPI in its place and psofs-fast by
+        // BARN's baseline stack, Nav2's MPPI in its place, psofs-fast and pso-mpc by
         // BARN's rules: divide the simulated time printed here by the median
         // to get how much faster than real time each runs.
         let rules = pathlab_core::barn::rules(params.clone());
-        for planner in ["dwa", "mppi", "psofs-fast"] {
+        for planner in ["dwa", "mppi", "psofs-fast", "pso-mpc"] {
             let run = execute(&world, planner, 1, 0, &rules, None).expect("it runs");
             eprintln!(
                 "{tag} {planner} in world_297: {} after {:.2} s simulated",

@@ -102,13 +102,16 @@ pub(crate) const LOOK_AHEAD: f64 = 0.3;
 /// trajectories are checked against the map of every step; the route only
 /// guides them.
 const ROUTE_PERIOD: f64 = 0.25;
-/// Where the cost to go has not fallen by [`PROGRESS`] metres in [`STALL`]
-/// seconds, the gap the route leads to is one the outline does not pass
-/// (the route counts only the half width): the route's next metre (from
-/// [`TABU_FROM`] on, [`TABU_RADIUS`] around) is closed to it and it is made
-/// again; all closed cells open again where that leaves no way.
+/// Where the cost to go has not fallen by [`PROGRESS`] of what full speed
+/// covers in [`STALL`] seconds (0.25 m for the Jackal), the robot first
+/// tries the gap ahead without its margin; stalled again, the gap is one the
+/// outline does not pass (the route counts only the half width): the
+/// route's next metre (from [`TABU_FROM`] on, [`TABU_RADIUS`] around) is
+/// closed to it and it is made again; all closed cells open again where
+/// that leaves no way. A turn in place of half a circle takes the Jackal
+/// 0.8 s: a second without progress is not turning.
 const STALL: f64 = 1.0;
-const PROGRESS: f64 = 0.25;
+const PROGRESS: f64 = 0.125;
 const TABU_FROM: f64 = 0.3;
 const TABU_TO: f64 = 1.0;
 const TABU_RADIUS: f64 = 0.1;
@@ -210,6 +213,8 @@ struct State {
     map: KnownMap,
     /// The robot's outline.
     body: Body,
+    /// Its top speed (m/s).
+    max_speed: f64,
     /// Per cell: metres from its centre to the nearest occupied cell's
     /// centre (`f32::INFINITY` with none).
     clearance: Vec<f32>,
@@ -272,6 +277,7 @@ impl Controller for PsoMpc {
             State {
                 map: KnownMap::new(&self.bounds, &cfg),
                 body,
+                max_speed: sim.max_speed,
                 clearance: Vec::new(),
                 occupied: Vec::new(),
                 stale: false,
@@ -477,7 +483,7 @@ impl State {
             self.progress = (now, t);
             return;
         }
-        if now < self.progress.0 - PROGRESS {
+        if now < self.progress.0 - PROGRESS * self.max_speed * STALL {
             self.progress = (now, t);
             self.squeeze = false;
             return;
