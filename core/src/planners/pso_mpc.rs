@@ -11,8 +11,8 @@
 //!   robot's centre can be when it is turned to pass: farther than its half
 //!   width plus [`MARGIN`] from every occupied cell, unknown cells free. A
 //!   metre near an obstacle costs up to twice a metre in the open, so that
-//!   the route goes down the middle of a gap. It is made again when the map
-//!   changes.
+//!   the route goes down the middle of a gap. It is made again at most every
+//!   [`ROUTE_PERIOD`] while the map changes.
 //! - **The candidates**: a control sequence is a speed held for
 //!   [`HORIZON`] seconds with one turn rate for the first [`TURN_SPLIT`] and a
 //!   second after (three numbers); the lattice spans the robot's limits
@@ -24,12 +24,14 @@
 //!   then the candidate's; speed and turn rate follow the command within the
 //!   deceleration the robot can count on (`sim.braking()`: the tyres' grip,
 //!   μ g, when the dynamics are on) and `max_turn_accel`; a turn rate is
-//!   held to what the grip keeps sideways (`v |w| ≤ μ g`); then a stop at
-//!   that deceleration, so that what it commits to can always end safely.
+//!   held to a share of what the grip keeps sideways ([`LATERAL_GRIP`]);
+//!   then a stop at that deceleration, so that what it commits to can
+//!   always end safely.
 //! - **What rules a trajectory out**: any pose of it, the stop included,
-//!   where the robot's outline grown by [`MARGIN`] meets an occupied cell or
-//!   leaves the map, or where the centre is on a cell never seen (beyond a
-//!   robot length of where it starts): it drives only where it has looked.
+//!   where the robot's outline grown by [`MARGIN`] (and by the model's error,
+//!   [`GROWTH`]) meets an occupied cell or leaves the map, or where the
+//!   centre is on a cell never seen (beyond a robot length of where it
+//!   starts): it drives only where it has looked.
 //! - **The score**, the time to the goal it promises: the horizon's seconds
 //!   (or those to the goal, where it arrives within them), plus the cost to
 //!   go from where it ends at full speed, averaged with that from a point
@@ -37,15 +39,17 @@
 //!   penalty for each second spent within [`CLEAR_SOFT`] of an obstacle's
 //!   reach.
 //!
-//! Where every candidate is ruled out (the pose's drift has put the margin
-//! into an obstacle), the bare outline is tried; where that fails too, it
-//! stops (counted as a fallback). Where the route finds no way, the bare
-//! outline's route is tried; where that fails too, it gives up (`no_path`).
+//! Where the pose's drift has put the margin into an obstacle, smaller
+//! margins are tried ([`ESCAPE`]); where every candidate is ruled out, it
+//! stops (counted as a fallback). Where it stalls, it tries the gap without
+//! its margin, then closes the gap to the route ([`STALL`]). Where the route
+//! finds no way, the bare outline's route is tried; where that fails too, it
+//! gives up (`no_path`).
 //!
 //! Counters: `decisions` control steps, `pso_iterations` PSO iterations,
 //! `rollouts` trajectories rolled out, `grid_searches` routes made,
 //! `expansions` cells the routes settled, `fallbacks` steps with no safe
-//! candidate.
+//! candidate, `replans` stalls.
 
 use super::oriented::{self, Rect};
 use super::{
@@ -536,20 +540,13 @@ impl State {
                 closed.push(g.center(c));
             }
         }
-        let r = (TABU_RADIUS / res).ceil() as i64;
+        let disc = crate::grid::disc_offsets(TABU_RADIUS / res);
         for p in closed {
             let Some(c) = g.cell_at(p) else { continue };
-            for dy in -r..=r {
-                for dx in -r..=r {
-                    let (x, y) = (i64::from(c.x) + dx, i64::from(c.y) + dy);
-                    if x >= 0
-                        && y >= 0
-                        && x < w
-                        && y < h
-                        && (dx as f64).hypot(dy as f64) * res <= TABU_RADIUS
-                    {
-                        self.tabu[(y * w + x) as usize] = true;
-                    }
+            for &(dx, dy) in &disc {
+                let (x, y) = (i64::from(c.x) + dx as i64, i64::from(c.y) + dy as i64);
+                if x >= 0 && y >= 0 && x < w && y < h {
+                    self.tabu[(y * w + x) as usize] = true;
                 }
             }
         }
@@ -611,8 +608,10 @@ impl State {
         let res = g.resolution();
         let near = f64::from(self.clearance[g.index(c)]);
         // An occupied cell counts as its whole square: its centre within the
-        // shape grown by half a cell. The inscribed disc settles most poses
-        // one way, the circumscribed one the other.
+        // shape grown by half a cell. The inscribed disc rules out most poses
+        // (read from the cell `p` is in, so by up to half its diagonal more
+        // than the exact check would), the circumscribed one clears most of
+        // the rest.
         if near <= shape.inscribed() + 0.5 * res {
             return false;
         }
