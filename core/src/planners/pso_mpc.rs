@@ -616,7 +616,12 @@ impl State {
             return false;
         }
         match shape {
-            Shape::Disc(_) => true,
+            // Clear by the cell's clearance only beyond half its diagonal;
+            // nearer, the exact distance from `p`.
+            Shape::Disc(r) => {
+                near > r + 0.5 * res * (1.0 + std::f64::consts::SQRT_2)
+                    || self.map.nearest_occupied(p, r + 0.5 * res).is_none()
+            }
             Shape::Rect(rect) => {
                 // Half a cell's diagonal for the cell a point is in, half for
                 // an occupied cell's square.
