@@ -501,7 +501,7 @@ pub fn barn_text(report: &pathlab_core::barn::BarnReport, runs: u32, seed: u64) 
          t_opt s | {}",
         planners
             .iter()
-            .map(|p| format!("{p} success / score"))
+            .map(|p| format!("{p} success / score (/ step p99 ms)"))
             .collect::<Vec<_>>()
             .join(" | ")
     );
@@ -517,7 +517,12 @@ pub fn barn_text(report: &pathlab_core::barn::BarnReport, runs: u32, seed: u64) 
         let Some(first) = cells.first() else { continue };
         let per: Vec<String> = cells
             .iter()
-            .map(|r| format!("{:.2} / {:.3}", r.success, r.mean_score))
+            .map(|r| {
+                let p99 = r
+                    .step_p99_ms
+                    .map_or(String::new(), |t| format!(" / {t:.1}"));
+                format!("{:.2} / {:.3}{p99}", r.success, r.mean_score)
+            })
             .collect();
         let _ = writeln!(
             out,

@@ -388,6 +388,7 @@ fn benchmark_barn_scores_by_barns_rules() {
     ]);
     assert_eq!(code, 0, "{err}");
     let mut served: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    let mut overall = Vec::new();
     // Each planner's compute per control step, measured as the runs went (so
     // not compared with the library's run below): p50 <= p99, and the flag
     // says whether p99 is within the 20 Hz budget.
@@ -396,6 +397,7 @@ fn benchmark_barn_scores_by_barns_rules() {
         let p50 = s.remove("step_p50_ms").unwrap().as_f64().unwrap();
         let p99 = s.remove("step_p99_ms").unwrap().as_f64().unwrap();
         let real_time = s.remove("real_time").unwrap().as_bool().unwrap();
+        overall.push((s["planner"].as_str().unwrap().to_string(), p99));
         assert!(0.0 <= p50 && p50 <= p99, "{p50} {p99}");
         assert_eq!(real_time, p99 <= 50.0);
         // The 95% intervals hold their estimates (Wilson's is checked against
@@ -405,6 +407,20 @@ fn benchmark_barn_scores_by_barns_rules() {
             let i: Vec<f64> = serde_json::from_value(s[interval].clone()).unwrap();
             assert!(i[0] <= v + 1e-12 && v <= i[1] + 1e-12, "{value} {v} {i:?}");
         }
+    }
+    // And per world: the overall p99 is no more than the worst world's.
+    let mut worst = std::collections::HashMap::<String, f64>::new();
+    for row in served["worlds"].as_array_mut().unwrap() {
+        let row = row.as_object_mut().unwrap();
+        let p99 = row.remove("step_p99_ms").unwrap().as_f64().unwrap();
+        assert!(p99 > 0.0, "{p99}");
+        let w = worst
+            .entry(row["planner"].as_str().unwrap().to_string())
+            .or_insert(0.0);
+        *w = w.max(p99);
+    }
+    for (planner, p99) in &overall {
+        assert!(*p99 <= worst[planner], "{planner}: {p99} over {:?}", worst);
     }
     // The library over the same worlds.
     use pathlab_core::import::sdf::{import_sdf, Preset, SdfOptions};
@@ -436,6 +452,9 @@ fn benchmark_barn_scores_by_barns_rules() {
         for timed in ["step_p50_ms", "step_p99_ms", "real_time"] {
             s.as_object_mut().unwrap().remove(timed);
         }
+    }
+    for row in library["worlds"].as_array_mut().unwrap() {
+        row.as_object_mut().unwrap().remove("step_p99_ms");
     }
     assert_eq!(served, library);
     assert_eq!(served["runs"].as_array().unwrap().len(), 8);

@@ -363,6 +363,11 @@ pub struct BarnWorldRow {
     pub success: f64,
     /// Mean score.
     pub mean_score: f64,
+    /// The 99th percentile of the robot's compute per control step over
+    /// the world's runs (ms), where they were measured as they ran (as
+    /// [`BarnSummary::step_p99_ms`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub step_p99_ms: Option<f64>,
 }
 
 /// How one planner's runs failed one way: BARN's "say why".
@@ -486,6 +491,10 @@ pub fn score_runs(worlds: &[BarnWorld], planners: &[String], records: &[RunRecor
                 .filter(|r| &r.planner == p && r.world == w.world.name)
                 .collect();
             let scores: Vec<f64> = of.iter().map(|r| r.score).collect();
+            let steps = records
+                .iter()
+                .filter(|r| &r.planner == p && r.world == w.world.name)
+                .map(|r| &r.step_times);
             rows.push(BarnWorldRow {
                 world: w.world.name.clone(),
                 planner: p.clone(),
@@ -493,6 +502,7 @@ pub fn score_runs(worlds: &[BarnWorld], planners: &[String], records: &[RunRecor
                 optimal_time_s: w.optimal_time(),
                 success: fraction(&of, &|r| r.outcome == Outcome::Reached),
                 mean_score: mean(&scores).unwrap_or(0.0),
+                step_p99_ms: StepTimes::quantile(steps, 0.99),
             });
         }
     }
