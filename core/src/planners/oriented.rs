@@ -121,41 +121,147 @@ pub(crate) fn pose_clear(map: &KnownMap, p: Point, theta: f64, body: Rect) -> bo
 }
 
 /// [`pose_clear`] with the heading as its (cos, sin).
-pub(crate) fn clear(map: &KnownMap, p: Point, [c, s]: [f64; 2], body: Rect) -> bool {
+pub(crate) fn clear(map: &KnownMap, p: Point, heading: [f64; 2], body: Rect) -> bool {
     let g = map.planning();
-    let res = g.resolution();
-    let (hl, hw) = (body.half_length + 0.5 * res, body.half_width + 0.5 * res);
-    let o = g.origin();
-    if !on_map(g, p, [c, s], body) {
+    if !on_map(g, p, heading, body) {
         return false;
     }
-    let reach = hl.hypot(hw);
-    let cell = |v: f64, o: f64, n: usize| {
-        (((v - o) / res).floor().max(0.0) as usize).min(n.saturating_sub(1))
-    };
+    let near = Near::of(g, p, heading, body);
     let occupied = map.occupied_mask();
-    let (x0, x1) = (
-        cell(p[0] - reach, o[0], g.width()),
-        cell(p[0] + reach, o[0], g.width()),
-    );
-    let (y0, y1) = (
-        cell(p[1] - reach, o[1], g.height()),
-        cell(p[1] + reach, o[1], g.height()),
-    );
-    for y in y0..=y1 {
-        for x in x0..=x1 {
-            let i = y * g.width() + x;
-            if !occupied[i] {
-                continue;
-            }
-            let q = g.center(Cell::new(x as u32, y as u32));
-            let (dx, dy) = (q[0] - p[0], q[1] - p[1]);
-            if (c * dx + s * dy).abs() <= hl && (-s * dx + c * dy).abs() <= hw {
+    for y in near.rows() {
+        for x in near.columns() {
+            if occupied[y * g.width() + x] && near.hits(x, y) {
                 return false;
             }
         }
     }
     true
+}
+
+/// The cells around a pose that the rectangle can reach, and the exact test
+/// of one: its centre within the rectangle grown by half a cell.
+struct Near<'a> {
+    g: &'a crate::grid::Grid,
+    p: Point,
+    heading: [f64; 2],
+    /// The grown half length and half width.
+    half: [f64; 2],
+    /// The box of cells within the grown rectangle's reach, inclusive.
+    cells: [usize; 4],
+}
+
+impl<'a> Near<'a> {
+    fn of(g: &'a crate::grid::Grid, p: Point, heading: [f64; 2], body: Rect) -> Near<'a> {
+        let res = g.resolution();
+        let (hl, hw) = (body.half_length + 0.5 * res, body.half_width + 0.5 * res);
+        let o = g.origin();
+        let reach = hl.hypot(hw);
+        let cell = |v: f64, o: f64, n: usize| {
+            (((v - o) / res).floor().max(0.0) as usize).min(n.saturating_sub(1))
+        };
+        Near {
+            g,
+            p,
+            heading,
+            half: [hl, hw],
+            cells: [
+                cell(p[0] - reach, o[0], g.width()),
+                cell(p[1] - reach, o[1], g.height()),
+                cell(p[0] + reach, o[0], g.width()),
+                cell(p[1] + reach, o[1], g.height()),
+            ],
+        }
+    }
+
+    fn rows(&self) -> std::ops::RangeInclusive<usize> {
+        self.cells[1]..=self.cells[3]
+    }
+
+    fn columns(&self) -> std::ops::RangeInclusive<usize> {
+        self.cells[0]..=self.cells[2]
+    }
+
+    #[inline]
+    fn hits(&self, x: usize, y: usize) -> bool {
+        let q = self.g.center(Cell::new(x as u32, y as u32));
+        let (dx, dy) = (q[0] - self.p[0], q[1] - self.p[1]);
+        let [c, s] = self.heading;
+        (c * dx + s * dy).abs() <= self.half[0] && (-s * dx + c * dy).abs() <= self.half[1]
+    }
+}
+
+/// A map's occupied cells as bits, 64 to a word, row by row: [`clear`]'s
+/// test reads a row's cells near the robot in a word or two and tests only
+/// those occupied, where the mask is read a cell at a time.
+#[derive(Default)]
+pub(crate) struct OccupiedBits {
+    words: Vec<u64>,
+    /// Words a row.
+    stride: usize,
+}
+
+impl OccupiedBits {
+    /// Made again from the map's mask.
+    pub(crate) fn update(&mut self, map: &KnownMap) {
+        let g = map.planning();
+        let (w, h) = (g.width(), g.height());
+        self.stride = w.div_ceil(64);
+        self.words.clear();
+        self.words.resize(self.stride * h, 0);
+        for (row, bits) in map
+            .occupied_mask()
+            .chunks_exact(w.max(1))
+            .zip(self.words.chunks_exact_mut(self.stride.max(1)))
+        {
+            for (word, cells) in bits.iter_mut().zip(row.chunks(64)) {
+                *word = cells
+                    .iter()
+                    .enumerate()
+                    .fold(0, |a, (k, &o)| a | (u64::from(o) << k));
+            }
+        }
+    }
+
+    /// The bits of cells `x0..=x1` of row `y` (at most 64 of them), from bit 0.
+    fn span(&self, y: usize, x0: usize, x1: usize) -> u64 {
+        let row = &self.words[y * self.stride..(y + 1) * self.stride];
+        let (k, b) = (x0 / 64, x0 % 64);
+        let mut bits = row[k] >> b;
+        if b > 0 && k + 1 < row.len() {
+            bits |= row[k + 1] << (64 - b);
+        }
+        let n = x1 - x0 + 1;
+        if n < 64 {
+            bits &= (1 << n) - 1;
+        }
+        bits
+    }
+
+    /// [`clear`], with the map's occupied cells as these bits (made from
+    /// it since it last changed): the same answer.
+    pub(crate) fn clear(&self, map: &KnownMap, p: Point, heading: [f64; 2], body: Rect) -> bool {
+        let g = map.planning();
+        if !on_map(g, p, heading, body) {
+            return false;
+        }
+        let near = Near::of(g, p, heading, body);
+        let [x0, _, x1, _] = near.cells;
+        if x1 - x0 >= 64 {
+            // Wider than a word: cell by cell.
+            return clear(map, p, heading, body);
+        }
+        for y in near.rows() {
+            let mut bits = self.span(y, x0, x1);
+            while bits != 0 {
+                let x = x0 + bits.trailing_zeros() as usize;
+                if near.hits(x, y) {
+                    return false;
+                }
+                bits &= bits - 1;
+            }
+        }
+        true
+    }
 }
 
 /// Whether the rectangle can drive straight from `a` to `b`, facing `b`,

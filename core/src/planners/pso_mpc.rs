@@ -64,8 +64,7 @@ use crate::sim::robot::{wrap_angle, Robot};
 use crate::sim::SimConfig;
 use crate::world::{Bounds, World};
 use rand::Rng;
-use std::cmp::Reverse;
-use std::collections::{BinaryHeap, VecDeque};
+use std::collections::VecDeque;
 
 /// How far ahead a candidate plans (s): time to brake from the Jackal's full
 /// 2 m/s at its grip (0.41 s) and to swerve around the obstacle after,
@@ -224,6 +223,12 @@ struct State {
     clearance: Vec<f32>,
     /// The occupied cells the clearance is of.
     occupied: Vec<bool>,
+    /// The map's occupied cells as bits, for the outline's check, and the
+    /// scans they were made after.
+    bits: oriented::OccupiedBits,
+    bits_scans: usize,
+    /// Scans folded into the map.
+    scans: usize,
     /// Whether cells have changed that the clearance has not taken yet.
     stale: bool,
     scratch: Scratch,
@@ -262,6 +267,7 @@ impl Controller for PsoMpc {
         match &mut self.state {
             Some(state) => {
                 state.map.integrate(scan);
+                state.scans += 1;
             }
             None => self.pending.push(scan.clone()),
         }
@@ -284,6 +290,9 @@ impl Controller for PsoMpc {
                 max_speed: sim.max_speed,
                 clearance: Vec::new(),
                 occupied: Vec::new(),
+                bits: oriented::OccupiedBits::default(),
+                bits_scans: usize::MAX,
+                scans: 0,
                 stale: false,
                 scratch: Scratch::default(),
                 cost: Vec::new(),
@@ -298,6 +307,11 @@ impl Controller for PsoMpc {
         });
         for scan in self.pending.drain(..) {
             state.map.integrate(&scan);
+            state.scans += 1;
+        }
+        if state.bits_scans != state.scans {
+            state.bits.update(&state.map);
+            state.bits_scans = state.scans;
         }
         state.derive(ctx.goal, ctx.robot.position(), ctx.t, ctx.stats);
         state.watch(ctx.robot.position(), ctx.t, ctx.stats);
@@ -390,7 +404,7 @@ impl State {
                     pass,
                     soft,
                     &mut self.cost,
-                    &mut self.scratch.heap,
+                    &mut self.scratch.queue,
                 );
                 stats.grid_searches += 1;
                 stats.expansions += settled as u64;
@@ -419,6 +433,7 @@ impl State {
                 grid,
                 now,
                 [0, 0, w, h],
+                [0, h],
                 &mut self.scratch,
                 &mut self.clearance,
             );
@@ -460,9 +475,11 @@ impl State {
                     (y1 + 2 * r).min(h),
                 ];
                 let mut part = std::mem::take(&mut self.scratch.part);
-                clearance_into(grid, now, outer, &mut self.scratch, &mut part);
+                // Only the rows kept need the transform's second pass.
+                let rows = [y0.saturating_sub(r), (y1 + r).min(h)];
+                clearance_into(grid, now, outer, rows, &mut self.scratch, &mut part);
                 let ow = outer[2] - outer[0];
-                for y in y0.saturating_sub(r)..(y1 + r).min(h) {
+                for y in rows[0]..rows[1] {
                     for x in x0.saturating_sub(r)..(x1 + r).min(w) {
                         self.clearance[y * w + x] = part[(y - outer[1]) * ow + (x - outer[0])];
                     }
@@ -630,7 +647,7 @@ impl State {
                     // No occupied cell within reach; on the map still?
                     return oriented::on_map(g, p, heading, rect);
                 }
-                oriented::clear(&self.map, p, heading, rect)
+                self.bits.clear(&self.map, p, heading, rect)
             }
         }
     }
@@ -643,7 +660,14 @@ impl State {
 #[cfg(test)]
 fn clearance(grid: &Grid, occupied: &[bool], bbox: [usize; 4]) -> Vec<f32> {
     let mut out = Vec::new();
-    clearance_into(grid, occupied, bbox, &mut Scratch::default(), &mut out);
+    clearance_into(
+        grid,
+        occupied,
+        bbox,
+        [bbox[1], bbox[3]],
+        &mut Scratch::default(),
+        &mut out,
+    );
     out
 }
 
@@ -651,102 +675,188 @@ fn clearance(grid: &Grid, occupied: &[bool], bbox: [usize; 4]) -> Vec<f32> {
 /// page faults than the transform itself).
 #[derive(Default)]
 struct Scratch {
-    d2: Vec<f64>,
-    line: Vec<f64>,
-    out: Vec<f64>,
-    envelope: (Vec<usize>, Vec<f64>),
+    d2: Vec<i64>,
+    /// Per column, the row of the nearest occupied cell swept past.
+    nearest: Vec<usize>,
+    out: Vec<i64>,
+    envelope: (Vec<usize>, Vec<(i64, i64)>),
     part: Vec<f32>,
-    heap: BinaryHeap<Reverse<(u32, usize)>>,
+    queue: Buckets,
 }
 
-/// [`clearance`] into `result`, with `scratch`'s buffers.
+/// Dijkstra's queue for the route (Dial's buckets): a key goes into the
+/// bucket of its multiple of [`Buckets::width`], half a cell. Every step
+/// of the route costs at least a cell, so no cell in the bucket being
+/// emptied can lower another's cost: taking them in any order settles the
+/// same costs as a heap (to the bit) and the same number of cells, in time
+/// that does not grow with the queue.
+#[derive(Default)]
+struct Buckets {
+    width: f64,
+    ring: Vec<Vec<(f32, usize)>>,
+    /// The bucket being emptied (counted from 0, not wrapped).
+    current: usize,
+    len: usize,
+}
+
+impl Buckets {
+    /// Empties it for keys in buckets of `width`, which the keys in the
+    /// queue at any time span no more than `span` of: the ring holds that
+    /// many buckets and a few more.
+    fn reset(&mut self, width: f64, span: f64) {
+        self.width = width;
+        let n = (span / width).ceil() as usize + 4;
+        self.ring.resize_with(n, Vec::new);
+        self.ring.iter_mut().for_each(Vec::clear);
+        self.current = 0;
+        self.len = 0;
+    }
+
+    fn push(&mut self, key: f32, i: usize) {
+        let n = self.ring.len();
+        let b = ((f64::from(key) / self.width) as usize).max(self.current);
+        debug_assert!(b < self.current + n, "{b} {} {n}", self.current);
+        self.ring[b % n].push((key, i));
+        self.len += 1;
+    }
+
+    fn pop(&mut self) -> Option<(f32, usize)> {
+        if self.len == 0 {
+            return None;
+        }
+        loop {
+            let n = self.ring.len();
+            if let Some(e) = self.ring[self.current % n].pop() {
+                self.len -= 1;
+                return Some(e);
+            }
+            self.current += 1;
+        }
+    }
+}
+
+/// [`clearance`] into `result`, with `scratch`'s buffers, for the rows
+/// `rows` (of the grid) only: the others are left infinite.
 fn clearance_into(
     grid: &Grid,
     occupied: &[bool],
     [x0, y0, x1, y1]: [usize; 4],
+    rows: [usize; 2],
     scratch: &mut Scratch,
     result: &mut Vec<f32>,
 ) {
     let full = grid.width();
     let (w, h) = (x1 - x0, y1 - y0);
-    let big = ((w * w + h * h) as f64) * 4.0 + 1.0;
+    // Squared distances in cells, exact in integers.
+    let big = ((w * w + h * h) as i64) * 4 + 1;
     let Scratch {
         d2,
-        line,
         out,
         envelope: env,
+        nearest,
         ..
     } = scratch;
     d2.clear();
     d2.resize(w * h, big);
+    // By columns: the squared distance to the nearest occupied cell above or
+    // below, in two sweeps down the rows (what the lower envelope gives on a
+    // map of 0 and `big`, in row order).
+    const NONE: usize = usize::MAX;
+    nearest.clear();
+    nearest.resize(w, NONE);
     for y in 0..h {
-        for x in 0..w {
-            if occupied[(y + y0) * full + x + x0] {
-                d2[y * w + x] = 0.0;
+        let row = &occupied[(y + y0) * full + x0..(y + y0) * full + x1];
+        for (x, &o) in row.iter().enumerate() {
+            if o {
+                nearest[x] = y;
+            }
+            if nearest[x] != NONE {
+                let d = (y - nearest[x]) as i64;
+                d2[y * w + x] = d * d;
             }
         }
     }
-    for x in 0..w {
-        line.clear();
-        line.extend((0..h).map(|y| d2[y * w + x]));
-        envelope(line, out, env);
-        for y in 0..h {
-            d2[y * w + x] = out[y];
+    nearest.fill(NONE);
+    for y in (0..h).rev() {
+        let row = &occupied[(y + y0) * full + x0..(y + y0) * full + x1];
+        for (x, &o) in row.iter().enumerate() {
+            if o {
+                nearest[x] = y;
+            }
+            if nearest[x] != NONE {
+                let d = (nearest[x] - y) as i64;
+                let cell = &mut d2[y * w + x];
+                *cell = (*cell).min(d * d);
+            }
         }
     }
-    for y in 0..h {
-        line.clear();
-        line.extend_from_slice(&d2[y * w..(y + 1) * w]);
-        envelope(line, out, env);
-        d2[y * w..(y + 1) * w].copy_from_slice(out);
-    }
+    // By rows, those asked for; a row with nothing above or below any cell
+    // stays `big`.
+    let (r0, r1) = (rows[0].clamp(y0, y1) - y0, rows[1].clamp(y0, y1) - y0);
     let res = grid.resolution();
     result.clear();
-    result.extend(d2.iter().map(|&d| {
-        if d >= big {
-            f32::INFINITY
-        } else {
-            (d.sqrt() * res) as f32
+    result.resize(w * h, f32::INFINITY);
+    if w == 0 {
+        return;
+    }
+    for y in r0..r1.max(r0) {
+        let row = &mut d2[y * w..(y + 1) * w];
+        if row.iter().all(|&d| d >= big) {
+            continue;
         }
-    }));
+        envelope(row, out, env);
+        for (r, &d) in result[y * w..(y + 1) * w].iter_mut().zip(out.iter()) {
+            if d < big {
+                *r = ((d as f64).sqrt() * res) as f32;
+            }
+        }
+    }
 }
 
-/// One dimension of the distance transform: `out[q] = min_p (q - p)² + f[p]`.
-fn envelope(f: &[f64], out: &mut Vec<f64>, (v, z): &mut (Vec<usize>, Vec<f64>)) {
+/// One dimension of the distance transform: `out[q] = min_p (q - p)² + f[p]`
+/// (Felzenszwalb and Huttenlocher's lower envelope of parabolas), in
+/// integers: where two parabolas meet is kept as a fraction and compared by
+/// cross-multiplying, so no rounding can pick the wrong one.
+fn envelope(f: &[i64], out: &mut Vec<i64>, (v, z): &mut (Vec<usize>, Vec<(i64, i64)>)) {
     let n = f.len();
     out.clear();
-    out.resize(n, 0.0);
+    out.resize(n, 0);
     if n == 0 {
         return;
     }
-    // The parabolas of the lower envelope (`v`) and where each takes over (`z`).
+    // The parabolas of the lower envelope (`v`) and where each takes over
+    // (`z`, as numerator and a denominator >= 0: (±1, 0) is ±infinity).
+    const BELOW: (i64, i64) = (-1, 0);
+    const ABOVE: (i64, i64) = (1, 0);
+    let le = |(a, b): (i64, i64), (c, d): (i64, i64)| a * d <= c * b;
     v.clear();
     v.resize(n, 0);
     z.clear();
-    z.resize(n + 1, 0.0);
+    z.resize(n + 1, ABOVE);
     let mut k = 0usize;
-    z[0] = f64::NEG_INFINITY;
-    z[1] = f64::INFINITY;
+    z[0] = BELOW;
     let meet = |q: usize, p: usize| {
-        ((f[q] + (q * q) as f64) - (f[p] + (p * p) as f64)) / (2.0 * (q as f64 - p as f64))
+        let (qi, pi) = (q as i64, p as i64);
+        ((f[q] + qi * qi) - (f[p] + pi * pi), 2 * (qi - pi))
     };
     for q in 1..n {
         let mut s = meet(q, v[k]);
-        while s <= z[k] {
+        while le(s, z[k]) {
             k -= 1;
             s = meet(q, v[k]);
         }
         k += 1;
         v[k] = q;
         z[k] = s;
-        z[k + 1] = f64::INFINITY;
+        z[k + 1] = ABOVE;
     }
     let mut k = 0;
     for (q, o) in out.iter_mut().enumerate() {
-        while z[k + 1] < q as f64 {
+        // z[k + 1] < q
+        while !le((q as i64, 1), z[k + 1]) {
             k += 1;
         }
-        let d = q as f64 - v[k] as f64;
+        let d = q as i64 - v[k] as i64;
         *o = d * d + f[v[k]];
     }
 }
@@ -763,17 +873,19 @@ fn cost_to_go(
     pass: f64,
     soft: f64,
     cost: &mut Vec<f32>,
-    heap: &mut BinaryHeap<Reverse<(u32, usize)>>,
+    queue: &mut Buckets,
 ) -> usize {
     let n = grid.width() * grid.height();
     cost.clear();
     cost.resize(n, f32::INFINITY);
-    heap.clear();
+    let res = grid.resolution();
+    // The keys span the goal's cells (up to `soft` from it), then a step of
+    // at most a diagonal at twice the cost.
+    queue.reset(0.5 * res, soft + 2.0 * std::f64::consts::SQRT_2 * res);
     let open = |i: usize| f64::from(clearance[i]) > pass && !tabu[i];
     let Some(gc) = grid.cell_at(goal) else {
         return 0;
     };
-    let res = grid.resolution();
     let weight = |i: usize| {
         let c = f64::from(clearance[i]);
         1.0 + ((soft - c) / (soft - pass).max(1e-9)).clamp(0.0, 1.0)
@@ -793,7 +905,7 @@ fn cost_to_go(
                 let k = d as f32;
                 if k < cost[i] {
                     cost[i] = k;
-                    heap.push(Reverse((k.to_bits(), i)));
+                    queue.push(k, i);
                 }
             }
         }
@@ -801,8 +913,7 @@ fn cost_to_go(
     // The open cells form the graph: a plain grid of them (diagonals with
     // both sides open).
     let mut settled = 0;
-    while let Some(Reverse((bits, i))) = heap.pop() {
-        let k = f32::from_bits(bits);
+    while let Some((k, i)) = queue.pop() {
         if k > cost[i] {
             continue;
         }
@@ -834,7 +945,7 @@ fn cost_to_go(
             let nk = (f64::from(k) + step * 0.5 * (here + weight(j))) as f32;
             if nk < cost[j] {
                 cost[j] = nk;
-                heap.push(Reverse((nk.to_bits(), j)));
+                queue.push(nk, j);
             }
         }
     }
