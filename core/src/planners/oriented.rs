@@ -155,7 +155,8 @@ impl<'a> Near<'a> {
         let res = g.resolution();
         let (hl, hw) = (body.half_length + 0.5 * res, body.half_width + 0.5 * res);
         let o = g.origin();
-        let reach = hl.hypot(hw);
+        // Past rounding: a cell more in the box is only one more tested.
+        let reach = (hl * hl + hw * hw).sqrt() + 1e-9;
         let cell = |v: f64, o: f64, n: usize| {
             (((v - o) / res).floor().max(0.0) as usize).min(n.saturating_sub(1))
         };

@@ -205,7 +205,8 @@ impl Shape {
 
     fn reach(self) -> f64 {
         match self {
-            Shape::Rect(r) => r.half_length.hypot(r.half_width),
+            // Not `hypot`, which costs several times more, a pose at a time.
+            Shape::Rect(r) => (r.half_length * r.half_length + r.half_width * r.half_width).sqrt(),
             Shape::Disc(r) => r,
         }
     }
@@ -404,6 +405,7 @@ impl State {
                     pass,
                     soft,
                     &mut self.cost,
+                    &mut self.scratch.weights,
                     &mut self.scratch.queue,
                 );
                 stats.grid_searches += 1;
@@ -609,7 +611,7 @@ impl State {
         let g = self.map.planning();
         let res = g.resolution();
         let (hl, hw) = (rect.half_length + 0.5 * res, rect.half_width + 0.5 * res);
-        let r = (0.5 * hl).hypot(hw) + slack - 0.5 * res * std::f64::consts::SQRT_2;
+        let r = (0.25 * hl * hl + hw * hw).sqrt() + slack - 0.5 * res * std::f64::consts::SQRT_2;
         [0.5 * hl, -0.5 * hl].iter().all(|&d| {
             g.cell_at([p[0] + c * d, p[1] + s * d])
                 .is_some_and(|q| f64::from(self.clearance[g.index(q)]) > r)
@@ -619,11 +621,15 @@ impl State {
     /// [`State::pose_clear`] with the heading as its (cos, sin).
     fn clear(&self, shape: Shape, p: Point, heading: [f64; 2]) -> bool {
         let g = self.map.planning();
-        let Some(c) = g.cell_at(p) else {
-            return false;
-        };
+        g.cell_at(p)
+            .is_some_and(|c| self.clear_in(shape, p, heading, g.index(c)))
+    }
+
+    /// [`State::clear`], `p` being in cell `i`.
+    fn clear_in(&self, shape: Shape, p: Point, heading: [f64; 2], i: usize) -> bool {
+        let g = self.map.planning();
         let res = g.resolution();
-        let near = f64::from(self.clearance[g.index(c)]);
+        let near = f64::from(self.clearance[i]);
         // An occupied cell counts as its whole square: its centre within the
         // shape grown by half a cell. The inscribed disc rules out most poses
         // (read from the cell `p` is in, so by up to half its diagonal more
@@ -681,6 +687,8 @@ struct Scratch {
     out: Vec<i64>,
     envelope: (Vec<usize>, Vec<(i64, i64)>),
     part: Vec<f32>,
+    /// The route's cost of a metre per cell.
+    weights: Vec<f64>,
     queue: Buckets,
 }
 
@@ -692,7 +700,8 @@ struct Scratch {
 /// that does not grow with the queue.
 #[derive(Default)]
 struct Buckets {
-    width: f64,
+    /// 1 / the buckets' width.
+    per_width: f64,
     ring: Vec<Vec<(f32, usize)>>,
     /// The bucket being emptied (counted from 0, not wrapped).
     current: usize,
@@ -704,8 +713,8 @@ impl Buckets {
     /// queue at any time span no more than `span` of: the ring holds that
     /// many buckets and a few more.
     fn reset(&mut self, width: f64, span: f64) {
-        self.width = width;
-        let n = (span / width).ceil() as usize + 4;
+        self.per_width = 1.0 / width;
+        let n = ((span / width).ceil() as usize + 4).next_power_of_two();
         self.ring.resize_with(n, Vec::new);
         self.ring.iter_mut().for_each(Vec::clear);
         self.current = 0;
@@ -714,9 +723,9 @@ impl Buckets {
 
     fn push(&mut self, key: f32, i: usize) {
         let n = self.ring.len();
-        let b = ((f64::from(key) / self.width) as usize).max(self.current);
+        let b = ((f64::from(key) * self.per_width) as usize).max(self.current);
         debug_assert!(b < self.current + n, "{b} {} {n}", self.current);
-        self.ring[b % n].push((key, i));
+        self.ring[b & (n - 1)].push((key, i));
         self.len += 1;
     }
 
@@ -726,7 +735,7 @@ impl Buckets {
         }
         loop {
             let n = self.ring.len();
-            if let Some(e) = self.ring[self.current % n].pop() {
+            if let Some(e) = self.ring[self.current & (n - 1)].pop() {
                 self.len -= 1;
                 return Some(e);
             }
@@ -873,6 +882,7 @@ fn cost_to_go(
     pass: f64,
     soft: f64,
     cost: &mut Vec<f32>,
+    weights: &mut Vec<f64>,
     queue: &mut Buckets,
 ) -> usize {
     let n = grid.width() * grid.height();
@@ -882,14 +892,22 @@ fn cost_to_go(
     // The keys span the goal's cells (up to `soft` from it), then a step of
     // at most a diagonal at twice the cost.
     queue.reset(0.5 * res, soft + 2.0 * std::f64::consts::SQRT_2 * res);
-    let open = |i: usize| f64::from(clearance[i]) > pass && !tabu[i];
     let Some(gc) = grid.cell_at(goal) else {
         return 0;
     };
-    let weight = |i: usize| {
-        let c = f64::from(clearance[i]);
-        1.0 + ((soft - c) / (soft - pass).max(1e-9)).clamp(0.0, 1.0)
-    };
+    // Per cell, what a metre through it costs; infinite where it is closed.
+    let span = (soft - pass).max(1e-9);
+    weights.clear();
+    weights.extend(clearance.iter().zip(tabu).map(|(&c, &closed)| {
+        let c = f64::from(c);
+        if c > pass && !closed {
+            1.0 + ((soft - c) / span).clamp(0.0, 1.0)
+        } else {
+            f64::INFINITY
+        }
+    }));
+    let weights = &weights[..];
+    let open = |i: usize| weights[i].is_finite();
     // The goal's cell, or the nearest open one within a robot's reach.
     let reach = (soft / res).ceil() as i64;
     let (w, h) = (grid.width() as i64, grid.height() as i64);
@@ -913,39 +931,38 @@ fn cost_to_go(
     // The open cells form the graph: a plain grid of them (diagonals with
     // both sides open).
     let mut settled = 0;
+    let (straight, diagonal) = (res, std::f64::consts::SQRT_2 * res);
     while let Some((k, i)) = queue.pop() {
         if k > cost[i] {
             continue;
         }
         settled += 1;
-        let here = weight(i);
+        let here = weights[i];
         let (x, y) = ((i as i64) % w, (i as i64) / w);
         let free =
             |x: i64, y: i64| x >= 0 && y >= 0 && x < w && y < h && open((y * w + x) as usize);
-        for (dx, dy) in [
-            (1, 0),
-            (-1, 0),
-            (0, 1),
-            (0, -1),
-            (1, 1),
-            (1, -1),
-            (-1, 1),
-            (-1, -1),
-        ] {
-            let (nx, ny) = (x + dx, y + dy);
-            if !free(nx, ny) || (dx != 0 && dy != 0 && !(free(x + dx, y) && free(x, y + dy))) {
-                continue;
-            }
-            let j = (ny * w + nx) as usize;
-            let step = if dx != 0 && dy != 0 {
-                std::f64::consts::SQRT_2
-            } else {
-                1.0
-            } * res;
-            let nk = (f64::from(k) + step * 0.5 * (here + weight(j))) as f32;
+        // The four sides first: a diagonal needs both of its.
+        let sides = [
+            free(x + 1, y),
+            free(x - 1, y),
+            free(x, y + 1),
+            free(x, y - 1),
+        ];
+        let mut relax = |j: usize, step: f64| {
+            let nk = (f64::from(k) + step * 0.5 * (here + weights[j])) as f32;
             if nk < cost[j] {
                 cost[j] = nk;
                 queue.push(nk, j);
+            }
+        };
+        for (d, &(dx, dy)) in [(1, 0), (-1, 0), (0, 1), (0, -1)].iter().enumerate() {
+            if sides[d] {
+                relax(((y + dy) * w + x + dx) as usize, straight);
+            }
+        }
+        for (dx, dy, a, b) in [(1, 1, 0, 2), (1, -1, 0, 3), (-1, 1, 1, 2), (-1, -1, 1, 3)] {
+            if sides[a] && sides[b] && free(x + dx, y + dy) {
+                relax(((y + dy) * w + x + dx) as usize, diagonal);
             }
         }
     }
@@ -1086,20 +1103,21 @@ impl Judge<'_> {
         let growth_steps = (GROWTH_TIME / dt).round() as usize;
         let ok = |m: &Motion, driven: f64, penalty: &mut f64| -> bool {
             let here = m.position();
+            let g = st.map.planning();
+            let Some(c) = g.cell_at(here) else {
+                return false;
+            };
+            let i = g.index(c);
             let shape = Shape::of(st.body, margin + GROWTH * driven);
-            if !st.clear(shape, here, m.heading) {
+            if !st.clear_in(shape, here, m.heading, i) {
                 return false;
             }
-            if dist2(here, self.from) > blind * blind
-                && st.map.log_odds_at(here).is_none_or(|l| l == 0.0)
-            {
+            if dist2(here, self.from) > blind * blind && st.map.log_odds()[i] == 0.0 {
                 return false;
             }
-            if let Some(c) = st.map.planning().cell_at(here) {
-                let near = f64::from(st.clearance[st.map.planning().index(c)]);
-                let x = ((soft - near) / CLEAR_SOFT).clamp(0.0, 1.0);
-                *penalty += CLEAR_WEIGHT * x * x * dt;
-            }
+            let near = f64::from(st.clearance[i]);
+            let x = ((soft - near) / CLEAR_SOFT).clamp(0.0, 1.0);
+            *penalty += CLEAR_WEIGHT * x * x * dt;
             true
         };
         for k in 0..steps {

@@ -133,6 +133,11 @@ impl KnownMap {
         g.cell_at(p).map(|c| self.log_odds[g.index(c)])
     }
 
+    /// Per cell, row-major as the planning grid: its log-odds (0: never seen).
+    pub fn log_odds(&self) -> &[f32] {
+        &self.log_odds
+    }
+
     /// Per cell, row-major as the planning grid: whether it is believed occupied.
     pub fn occupied_mask(&self) -> &[bool] {
         &self.occupied
