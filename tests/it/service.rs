@@ -1958,6 +1958,9 @@ async fn barn_worlds_upload_and_score_with_the_jackal_as_the_library_does() {
             assert!(s.as_object_mut().unwrap().remove(timed).is_some());
         }
     }
+    for row in library_json["worlds"].as_array_mut().unwrap() {
+        assert!(row.as_object_mut().unwrap().remove("step_p99_ms").is_some());
+    }
     assert_eq!(served, library_json);
     assert_eq!(served["runs"].as_array().unwrap().len(), 16);
     // The dashboard's page carries BARN's tables for such an experiment only.
