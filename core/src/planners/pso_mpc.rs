@@ -224,12 +224,10 @@ struct State {
     clearance: Vec<f32>,
     /// The occupied cells the clearance is of.
     occupied: Vec<bool>,
-    /// The map's occupied cells as bits, for the outline's check, and the
-    /// scans they were made after.
+    /// The map's occupied cells as bits, for the outline's check, and
+    /// whether a scan has been folded in since they were made.
     bits: oriented::OccupiedBits,
-    bits_scans: usize,
-    /// Scans folded into the map.
-    scans: usize,
+    bits_stale: bool,
     /// Whether cells have changed that the clearance has not taken yet.
     stale: bool,
     scratch: Scratch,
@@ -268,7 +266,7 @@ impl Controller for PsoMpc {
         match &mut self.state {
             Some(state) => {
                 state.map.integrate(scan);
-                state.scans += 1;
+                state.bits_stale = true;
             }
             None => self.pending.push(scan.clone()),
         }
@@ -292,8 +290,7 @@ impl Controller for PsoMpc {
                 clearance: Vec::new(),
                 occupied: Vec::new(),
                 bits: oriented::OccupiedBits::default(),
-                bits_scans: usize::MAX,
-                scans: 0,
+                bits_stale: true,
                 stale: false,
                 scratch: Scratch::default(),
                 cost: Vec::new(),
@@ -308,11 +305,10 @@ impl Controller for PsoMpc {
         });
         for scan in self.pending.drain(..) {
             state.map.integrate(&scan);
-            state.scans += 1;
         }
-        if state.bits_scans != state.scans {
+        if state.bits_stale {
             state.bits.update(&state.map);
-            state.bits_scans = state.scans;
+            state.bits_stale = false;
         }
         state.derive(ctx.goal, ctx.robot.position(), ctx.t, ctx.stats);
         state.watch(ctx.robot.position(), ctx.t, ctx.stats);
