@@ -1026,7 +1026,7 @@ pub fn index_page(experiments: &[ExperimentView], worlds: &[WorldCard<'_>]) -> S
                  <td>{4}</td><td>{5}</td><td>{6}</td><td>{cancel}</td></tr>",
                 esc(&v.id),
                 esc(&v.spec.worlds.join(", ")),
-                esc(&v.spec.planners.join(", ")),
+                esc(&v.spec.all_planners().join(", ")),
                 v.spec.runs,
                 v.spec.seed,
                 progress(v, false),
@@ -1127,7 +1127,7 @@ pub fn experiment_page(view: &ExperimentView, report: &str) -> String {
                 view.spec.seeds.as_deref().unwrap_or_default()
             ),
             esc(&view.spec.worlds.join(", ")),
-            esc(&view.spec.planners.join(", ")),
+            esc(&view.spec.all_planners().join(", ")),
             esc(&view.created_at)
         )
     };

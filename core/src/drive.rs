@@ -267,10 +267,6 @@ impl Driver {
         }
     }
 
-    fn at_goal(&self, robot: &Robot) -> bool {
-        dist(robot.position(), self.goal) <= self.sim.arrival()
-    }
-
     fn decide(&mut self, robot: &Robot, t: f64) -> Answer {
         if self.steers {
             let controller = self.planner.controller().expect("a steering planner");
@@ -353,9 +349,20 @@ impl Progress {
     }
 }
 
-/// One robot's drive toward one goal: the planner, its map and the referee.
-pub struct Session {
-    driver: Driver,
+/// The rules a run ends by, whoever plans: at the goal (by the pose the robot
+/// side knows, within `sim.arrival()`), out of time (`sim.time_limit` in
+/// control periods from when the clock started), or stuck (no progress for
+/// `sim.stuck_time`, judged where the robot truly is). A [`Session`] keeps one
+/// for pathlab's planners; a planner pathlab does not run is held to the same
+/// one ([`crate::run::Refereed`]).
+#[derive(Clone, Debug)]
+pub struct Referee {
+    goal: Point,
+    arrival: f64,
+    dt: f64,
+    stuck_time: f64,
+    clock_start_distance: f64,
+    max_steps: u64,
     /// The first observation's clock, and progress (both from the first
     /// observation on).
     start: Option<(f64, Progress)>,
@@ -363,10 +370,64 @@ pub struct Session {
     /// clock started (`sim.clock_start_distance` from there; BARN's).
     origin: Option<Point>,
     clock: Option<f64>,
+}
+
+impl Referee {
+    /// The referee of a drive toward `goal` by `sim`'s rules.
+    pub fn new(goal: Point, sim: &SimConfig) -> Referee {
+        Referee {
+            goal,
+            arrival: sim.arrival(),
+            dt: sim.dt,
+            stuck_time: sim.stuck_time,
+            clock_start_distance: sim.clock_start_distance,
+            max_steps: (sim.time_limit / sim.dt).ceil() as u64,
+            start: None,
+            origin: None,
+            clock: None,
+        }
+    }
+
+    /// The end at an observation at time `t` of a robot that believes it is
+    /// at `believed` and truly is at `truth`, or `None` to go on.
+    pub fn judge(&mut self, t: f64, believed: Point, truth: Point) -> Option<Reply> {
+        let goal = self.goal;
+        let (t0, progress) = self.start.get_or_insert_with(|| {
+            (
+                t,
+                Progress {
+                    best: dist(truth, goal),
+                    since: 0.0,
+                },
+            )
+        });
+        let t0 = *t0;
+        let origin = *self.origin.get_or_insert(truth);
+        if self.clock.is_none() && dist(truth, origin) >= self.clock_start_distance {
+            self.clock = Some(t);
+        }
+        // The time limit counts from the clock's start (from the first
+        // observation until the robot has moved).
+        let clock = self.clock.unwrap_or(t0);
+        if dist(believed, goal) <= self.arrival {
+            Some(Reply::Arrived)
+        } else if ((t - clock) / self.dt).round() >= self.max_steps as f64 {
+            Some(Reply::Failed(Failure::Timeout))
+        } else if progress.stuck(truth, goal, t - t0, self.stuck_time) {
+            Some(Reply::Failed(Failure::Stuck))
+        } else {
+            None
+        }
+    }
+}
+
+/// One robot's drive toward one goal: the planner, its map and the referee.
+pub struct Session {
+    driver: Driver,
+    referee: Referee,
     last_t: Option<f64>,
     /// The velocity last commanded (held on hold and again).
     commanded: (f64, f64),
-    max_steps: u64,
     beams: BeamTable,
     ended: bool,
 }
@@ -400,12 +461,9 @@ impl Session {
                 waypoint: None,
                 sim: sim.clone(),
             },
-            start: None,
-            origin: None,
-            clock: None,
+            referee: Referee::new(world.goal, &sim),
             last_t: None,
             commanded: (0.0, 0.0),
-            max_steps: (sim.time_limit / sim.dt).ceil() as u64,
             beams: BeamTable::default(),
             ended: false,
         })
@@ -458,37 +516,16 @@ impl Session {
     ) -> Result<Answer, ObservationError> {
         self.check(obs)?;
         self.last_t = Some(obs.t);
-        let goal = self.driver.goal;
-        let (t0, progress) = self.start.get_or_insert_with(|| {
-            (
-                obs.t,
-                Progress {
-                    best: dist(truth, goal),
-                    since: 0.0,
-                },
-            )
-        });
-        let t0 = *t0;
-        let origin = *self.origin.get_or_insert(truth);
-        if self.clock.is_none() && dist(truth, origin) >= self.driver.sim.clock_start_distance {
-            self.clock = Some(obs.t);
-        }
-        // The time limit counts from the clock's start (from the first
-        // observation until the robot has moved).
-        let clock = self.clock.unwrap_or(t0);
         for scan in &obs.scans {
             self.driver.sense(scan, &obs.robot, obs.t);
         }
-        let sim = &self.driver.sim;
-        let answer = if self.driver.at_goal(&obs.robot) {
-            Answer::of(Reply::Arrived)
-        } else if ((obs.t - clock) / sim.dt).round() >= self.max_steps as f64 {
-            Answer::of(Reply::Failed(Failure::Timeout))
-        } else if progress.stuck(truth, self.driver.goal, obs.t - t0, sim.stuck_time) {
-            Answer::of(Reply::Failed(Failure::Stuck))
-        } else {
-            let answer = self.driver.decide(&obs.robot, obs.t);
-            within_limits(answer, &self.driver.sim, &mut self.commanded)
+        // (The referee reads only the poses and the clock, not the scans.)
+        let answer = match self.referee.judge(obs.t, obs.robot.position(), truth) {
+            Some(end) => Answer::of(end),
+            None => {
+                let answer = self.driver.decide(&obs.robot, obs.t);
+                within_limits(answer, &self.driver.sim, &mut self.commanded)
+            }
         };
         self.ended = answer.ends();
         Ok(answer)
@@ -546,7 +583,7 @@ impl Session {
 /// record moves (records_unchanged holds all 730; with half the acceleration
 /// 663 of them change). The stacks also plan within the robot's limits
 /// ([`crate::planners::dwa::config_for`]).
-fn within_limits(mut answer: Answer, sim: &SimConfig, last: &mut (f64, f64)) -> Answer {
+pub fn within_limits(mut answer: Answer, sim: &SimConfig, last: &mut (f64, f64)) -> Answer {
     if let Reply::Drive(v, w) = answer.reply {
         let ramp = |x: f64, from: f64, step: f64| {
             if x - from > step {

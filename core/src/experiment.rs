@@ -237,6 +237,13 @@ fn once_each<T: PartialEq>(
 impl Experiment {
     /// Checks the experiment before anything runs.
     pub fn validate(&self) -> Result<(), ExperimentError> {
+        self.validate_beside(&[])
+    }
+
+    /// [`validate`](Self::validate), where the planners named in `external`
+    /// are not the registry's: planners pathlab does not run, whose runs
+    /// come from outside (the service's simulation episodes).
+    pub fn validate_beside(&self, external: &[String]) -> Result<(), ExperimentError> {
         if self.worlds.is_empty() {
             return Err(ExperimentError::Empty("worlds"));
         }
@@ -264,7 +271,7 @@ impl Experiment {
                 .map_err(|source| ExperimentError::World { index, source })?;
         }
         for (index, p) in self.planners.iter().enumerate() {
-            if !crate::planners::names().any(|n| n == p) {
+            if !external.contains(p) && !crate::planners::names().any(|n| n == p) {
                 return Err(ExperimentError::UnknownPlanner {
                     index,
                     name: p.clone(),

@@ -13,7 +13,7 @@
 //! The run's path (the paper's "path") is the start, each position at which the
 //! planner chose a new turning point, and the goal when reached.
 
-use crate::drive::Session;
+use crate::drive::{within_limits, Referee, Session};
 use crate::exchange::{Answer, Observation, Reply};
 // The run's settings and endings live below the run loop and the session
 // (`exchange`); here under their old paths.
@@ -193,6 +193,91 @@ impl Pilot for Session {
 
     fn stats(&self) -> PlannerStats {
         Session::stats(self)
+    }
+}
+
+/// What a planner pathlab does not run answers to one observation: the
+/// answer, and its counters when it reports them.
+pub type Reported = (Answer, Option<PlannerStats>);
+
+/// The most `again` answers in a row (turning points reached with no time
+/// passing) a planner pathlab does not run may give before its run fails:
+/// pathlab's own planners give one, then a new turning point.
+pub const MAX_AGAINS: u32 = 1000;
+
+/// The robot side of a run whose planner pathlab does not run (a client of
+/// the simulation stream): `ask` is handed each observation and answers for
+/// the planner. The run ends by the rules pathlab's own planners' runs end by
+/// ([`Referee`]), judged before the planner is asked, and every velocity is
+/// held within the robot's limits as theirs are ([`within_limits`]), so a
+/// planner outside is scored as one inside.
+pub struct Refereed<F> {
+    ask: F,
+    referee: Referee,
+    sim: crate::sim::SimConfig,
+    steers: bool,
+    stats: PlannerStats,
+    commanded: (f64, f64),
+    agains: u32,
+}
+
+impl<F> Refereed<F>
+where
+    F: FnMut(&Observation, &[Robot]) -> Result<Reported, RunError>,
+{
+    /// The robot side toward `world.goal` under `params`; `steers` says the
+    /// planner commands a velocity every period (its path is sampled every
+    /// half metre) rather than choosing turning points it marks
+    /// `new_waypoint` (its path is those).
+    pub fn new(world: &World, params: &Params, steers: bool, ask: F) -> Refereed<F> {
+        Refereed {
+            ask,
+            referee: Referee::new(world.goal, &params.sim),
+            sim: params.sim.clone(),
+            steers,
+            stats: PlannerStats::default(),
+            commanded: (0.0, 0.0),
+            agains: 0,
+        }
+    }
+}
+
+impl<F> Pilot for Refereed<F>
+where
+    F: FnMut(&Observation, &[Robot]) -> Result<Reported, RunError>,
+{
+    fn step(
+        &mut self,
+        obs: &Observation,
+        taken_at: &[Robot],
+        truth: Point,
+    ) -> Result<Answer, RunError> {
+        if let Some(end) = self.referee.judge(obs.t, obs.robot.position(), truth) {
+            return Ok(Answer::of(end));
+        }
+        let (answer, stats) = (self.ask)(obs, taken_at)?;
+        if let Some(stats) = stats {
+            self.stats = stats;
+        }
+        if answer.reply == Reply::Again {
+            self.agains += 1;
+            if self.agains > MAX_AGAINS {
+                return Err(RunError::Pilot(format!(
+                    "more than {MAX_AGAINS} answers in a row were again, and no time passed"
+                )));
+            }
+        } else {
+            self.agains = 0;
+        }
+        Ok(within_limits(answer, &self.sim, &mut self.commanded))
+    }
+
+    fn steers(&self) -> bool {
+        self.steers
+    }
+
+    fn stats(&self) -> PlannerStats {
+        self.stats
     }
 }
 
@@ -569,6 +654,72 @@ mod tests {
             assert!(direct.stats.steps > 20, "{planner}: {:?}", direct.outcome);
             assert_eq!(json(&direct), json(&wired), "{} {planner}", world.name);
         }
+    }
+
+    /// A planner held by the referee from outside ([`Refereed`]), reached
+    /// through the wire, is the run itself to the byte: the referee ends it
+    /// where pathlab's own session would, by the truth, and its velocity
+    /// limits leave the session's commands as they are. With BARN's robot
+    /// too (the EKF's pose, the referee's clock).
+    #[test]
+    fn a_planner_held_by_the_referee_from_outside_is_the_run() {
+        let barn = crate::barn::rules(RobotProfile::Jackal.params());
+        let cases = [
+            ("easy", "psofs", Params::default()),
+            ("medium", "astar", Params::default()),
+            ("hard", "dwa", Params::default()),
+            ("medium", "psofs-fast", barn),
+        ];
+        for (world, planner, params) in cases {
+            let world = builtin(world).unwrap();
+            let direct = execute(&world, planner, 7, 1, &params, None).unwrap();
+            let mut wire = Wire(Session::new(&world, planner, planner, 7, 1, &params).unwrap());
+            let steers = wire.steers();
+            let ask = |obs: &Observation, taken_at: &[Robot]| {
+                let answer = wire.step(obs, taken_at, [0.0, 0.0])?;
+                Ok((answer, Some(wire.stats())))
+            };
+            let mut outside = Refereed::new(&world, &params, steers, ask);
+            let held = execute_with(&world, planner, 7, 1, &params, None, &mut outside).unwrap();
+            let json = |r: &RunRecord| {
+                let mut v = serde_json::to_value(r).unwrap();
+                v["wall_ms"] = 0.into();
+                v.to_string()
+            };
+            assert!(direct.stats.steps > 20, "{planner}: {:?}", direct.outcome);
+            assert_eq!(json(&direct), json(&held), "{} {planner}", world.name);
+        }
+    }
+
+    /// The referee ends a run whose planner never stops: a client that
+    /// drives in a circle times out at the time limit, one that stands still
+    /// is stuck after `stuck_time`, one that answers again forever fails.
+    #[test]
+    fn the_referee_ends_an_outside_planners_run() {
+        let world = builtin("easy").unwrap();
+        let mut params = Params::default();
+        params.sim.time_limit = 20.0;
+        params.sim.stuck_time = 8.0;
+        let run = |reply: Reply, params: &Params| {
+            let ask = |_: &Observation, _: &[Robot]| Ok((Answer::of(reply), None));
+            let mut outside = Refereed::new(&world, params, true, ask);
+            execute_with(&world, "mine", 1, 0, params, None, &mut outside)
+        };
+        let circling = run(Reply::Drive(0.1, 1.0), &params).unwrap();
+        assert_eq!(circling.outcome, Outcome::Stuck);
+        params.sim.stuck_time = 60.0;
+        let circling = run(Reply::Drive(0.1, 1.0), &params).unwrap();
+        assert_eq!(circling.outcome, Outcome::Timeout);
+        assert_eq!(circling.planner, "mine");
+        assert!(
+            (circling.sim_time_s - 20.0).abs() < 0.2,
+            "{}",
+            circling.sim_time_s
+        );
+        let still = run(Reply::Drive(0.0, 0.0), &Params::default()).unwrap();
+        assert_eq!(still.outcome, Outcome::Stuck);
+        let err = run(Reply::Again, &params).unwrap_err();
+        assert!(err.to_string().contains("again"), "{err}");
     }
 
     /// BARN's robot: the planner steers by the EKF's pose (off the truth by

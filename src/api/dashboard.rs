@@ -90,9 +90,9 @@ impl Service {
             format!("{}-{}", view.progress.done, view.progress.failed),
         );
         let report = blocking("rendering", move || {
-            let barn = pathlab_core::barn::scorable(&worlds, &spec.params).map(|barn_worlds| {
-                pathlab_core::barn::score_runs(&barn_worlds, &spec.planners, &runs)
-            });
+            let planners = spec.all_planners();
+            let barn = pathlab_core::barn::scorable(&worlds, &spec.params)
+                .map(|barn_worlds| pathlab_core::barn::score_runs(&barn_worlds, &planners, &runs));
             // Every run of a world carries the same oracle length.
             let oracles: Vec<Option<f64>> = worlds
                 .iter()
@@ -102,7 +102,7 @@ impl Service {
                         .and_then(|r| r.oracle_length)
                 })
                 .collect();
-            let reference = pathlab_core::experiment::default_reference(&spec.planners);
+            let reference = pathlab_core::experiment::default_reference(&planners);
             let named: Vec<(String, Option<f64>)> = worlds
                 .iter()
                 .zip(&oracles)
@@ -121,7 +121,7 @@ impl Service {
             };
             let sections = crate::html::report(&crate::html::Report {
                 worlds: &worlds,
-                planners: &spec.planners,
+                planners: &planners,
                 runs: &runs,
                 oracles: &oracles,
                 clearance: spec.params.planner.oracle_clearance,
@@ -133,7 +133,7 @@ impl Service {
             let table = crate::html::runs_page_table(
                 &id,
                 &world_names,
-                &spec.planners,
+                &planners,
                 &first.runs,
                 first.next.as_deref(),
                 runs.len() as u64,

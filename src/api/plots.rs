@@ -39,10 +39,11 @@ impl Service {
             PlotRequest::Metrics { .. } => None,
         };
         if let Some(p) = &planner {
-            if !view.spec.planners.contains(p) {
+            let planners = view.spec.all_planners();
+            if !planners.contains(p) {
                 return Err(ApiError::not_found(format!(
                     "planner {p:?} is not in experiment {id} (its planners: {})",
-                    view.spec.planners.join(", ")
+                    planners.join(", ")
                 )));
             }
         }

@@ -221,7 +221,7 @@ impl Service {
         let key = self.summary_key(id, None, None).await?;
         let report = self
             .summarise(&self.summaries.barn, &key, "BARN's report", move |runs| {
-                pathlab_core::barn::score_runs(&worlds, &spec.planners, &runs)
+                pathlab_core::barn::score_runs(&worlds, &spec.all_planners(), &runs)
             })
             .await?;
         Ok((*report).clone())
@@ -232,15 +232,15 @@ impl Service {
     /// The comparisons' reference planner: the one asked for, if the experiment
     /// ran it, else the default.
     async fn reference(&self, id: &str, asked: Option<&str>) -> Result<String, ApiError> {
-        let spec = self.experiment(id).await?.spec;
+        let planners = self.experiment(id).await?.spec.all_planners();
         let reference = match asked {
             Some(r) => r.to_string(),
-            None => pathlab_core::experiment::default_reference(&spec.planners),
+            None => pathlab_core::experiment::default_reference(&planners),
         };
-        if !spec.planners.contains(&reference) {
+        if !planners.contains(&reference) {
             return Err(ApiError::invalid(format!(
                 "reference {reference:?} is not among the experiment's planners ({})",
-                spec.planners.join(", ")
+                planners.join(", ")
             )));
         }
         Ok(reference)

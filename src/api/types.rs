@@ -2,7 +2,7 @@
 //! views of worlds and experiments, the paging and filter parameters, and the
 //! service's limits. Both transports translate to and from these.
 
-pub use crate::job::{is_world_id, PlannerName, WorldId, WORLD_ID_PATTERN};
+pub use crate::job::{is_world_id, PlannerLabel, PlannerName, WorldId, WORLD_ID_PATTERN};
 use crate::job::{ExperimentView, Status};
 use pathlab_core::geometry::Point;
 use pathlab_core::run::{Params, RunRecord};

@@ -44,6 +44,41 @@ impl utoipa::ToSchema for PlannerName {
 /// `-`, starting with a letter or digit).
 pub struct WorldId;
 
+/// The schema of a planner in a query or a result: a registry planner's name,
+/// or an external planner's label ([`PLANNER_LABEL_PATTERN`]).
+pub struct PlannerLabel;
+
+/// The pattern an external planner's label matches (every registry name
+/// does too).
+pub const PLANNER_LABEL_PATTERN: &str = "^[A-Za-z0-9][A-Za-z0-9._+-]{0,63}$";
+
+/// Whether `s` matches [`PLANNER_LABEL_PATTERN`].
+pub fn is_planner_label(s: &str) -> bool {
+    (1..=64).contains(&s.len())
+        && s.chars()
+            .all(|c| c.is_ascii_alphanumeric() || matches!(c, '.' | '_' | '+' | '-'))
+        && s.chars().next().is_some_and(|c| c.is_ascii_alphanumeric())
+}
+
+impl utoipa::PartialSchema for PlannerLabel {
+    fn schema() -> utoipa::openapi::RefOr<utoipa::openapi::schema::Schema> {
+        use utoipa::openapi::schema::{ObjectBuilder, Type};
+        ObjectBuilder::new()
+            .schema_type(Type::String)
+            .pattern(Some(PLANNER_LABEL_PATTERN))
+            .description(Some(
+                "A planner of the registry, or an external planner's label (ExperimentSpec.external)",
+            ))
+            .into()
+    }
+}
+
+impl utoipa::ToSchema for PlannerLabel {
+    fn name() -> std::borrow::Cow<'static, str> {
+        "PlannerLabel".into()
+    }
+}
+
 /// The pattern every world name (and so every world id) matches.
 pub const WORLD_ID_PATTERN: &str = "^[A-Za-z0-9][A-Za-z0-9._-]{0,63}$";
 
@@ -81,7 +116,9 @@ pub struct ExperimentSpec {
     #[schema(value_type = Vec<WorldId>, min_items = 1)]
     pub worlds: Vec<String>,
     /// Planner names, each once.
-    #[schema(value_type = Vec<PlannerName>, min_items = 1)]
+    /// (Empty only beside `external`.)
+    #[schema(value_type = Vec<PlannerName>)]
+    #[serde(default)]
     pub planners: Vec<String>,
     /// Runs per (world, planner); worlds x planners x runs may not pass the
     /// server's limit per experiment.
@@ -124,6 +161,14 @@ pub struct ExperimentSpec {
     #[serde(default, deserialize_with = "pathlab_core::integral::unsigned")]
     #[schema(minimum = 0, maximum = 100, default = 0)]
     pub priority: u32,
+    /// Planners of `planners` that pathlab does not run: labels of the
+    /// client's choosing (not registry names), whose runs wait for simulation
+    /// episodes (gRPC `pathlab.v1.Simulate`, docs/simulate-stream.md) to fill
+    /// them, each run the one pathlab's own planners' run of that index is
+    /// beside. The experiment is done when every run, theirs too, is stored.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    #[schema(value_type = Vec<PlannerLabel>, max_items = 16)]
+    pub external: Vec<String>,
 }
 
 /// An [`ExperimentSpec`] as it arrives: `params` still as JSON, since its fields
@@ -132,6 +177,7 @@ pub struct ExperimentSpec {
 #[serde(deny_unknown_fields)]
 struct SpecInput {
     worlds: Vec<String>,
+    #[serde(default)]
     planners: Vec<String>,
     #[serde(
         default = "default_runs",
@@ -154,6 +200,8 @@ struct SpecInput {
     params: Option<serde_json::Value>,
     #[serde(default, deserialize_with = "pathlab_core::integral::unsigned")]
     priority: u32,
+    #[serde(default)]
+    external: Vec<String>,
 }
 
 impl TryFrom<SpecInput> for ExperimentSpec {
@@ -176,6 +224,7 @@ impl TryFrom<SpecInput> for ExperimentSpec {
             robot: s.robot,
             params,
             priority: s.priority,
+            external: s.external,
         })
     }
 }
@@ -193,17 +242,29 @@ impl ExperimentSpec {
             robot: RobotProfile::default(),
             params: RobotProfile::default().params(),
             priority: 0,
+            external: Vec::new(),
         }
     }
 
-    /// The experiment this spec asks for, over `worlds` (its worlds, resolved).
+    /// Every planner the experiment compares: pathlab's, then the external
+    /// ones. The summaries list them in this order.
+    pub fn all_planners(&self) -> Vec<String> {
+        self.planners
+            .iter()
+            .chain(&self.external)
+            .cloned()
+            .collect()
+    }
+
+    /// The experiment this spec asks for, over `worlds` (its worlds, resolved;
+    /// its planners [`all_planners`](Self::all_planners)).
     pub fn experiment(
         &self,
         worlds: Vec<pathlab_core::world::World>,
     ) -> pathlab_core::experiment::Experiment {
         pathlab_core::experiment::Experiment {
             worlds,
-            planners: self.planners.clone(),
+            planners: self.all_planners(),
             runs: self.runs,
             seed: self.seed,
             seeds: self.seeds.clone().unwrap_or_default(),

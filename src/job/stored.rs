@@ -49,6 +49,8 @@ struct StoredSpec {
     params: StoredParams,
     #[serde(default)]
     priority: u32,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    external: Vec<String>,
 }
 
 #[derive(Serialize, Deserialize)]
@@ -136,6 +138,7 @@ pub fn encode(spec: &ExperimentSpec) -> String {
             planner: rename(planner, PLANNER_NAMES, false),
         },
         priority: spec.priority,
+        external: spec.external.clone(),
     };
     serde_json::to_string(&stored).expect("stored specs serialise")
 }
@@ -173,6 +176,7 @@ pub fn decode(text: &str) -> Result<ExperimentSpec, SpecError> {
         robot,
         params,
         priority: stored.priority,
+        external: stored.external,
     })
 }
 

@@ -103,17 +103,23 @@ impl Store {
         let spec_json = stored::encode(&new.spec);
         let worlds_json = serde_json::to_string(&new.worlds).expect("worlds serialise");
         let experiment = new.spec.experiment(new.worlds.clone());
-        let runs: Vec<(&str, &str, u32)> = experiment
+        // An external planner's runs wait for their episodes, never for a
+        // worker, and take no place in the queue.
+        let runs: Vec<(&str, &str, u32, &str)> = experiment
             .slots()
             .iter()
             .map(|s| {
+                let planner = experiment.planners[s.planner].as_str();
+                let external = new.spec.external.iter().any(|e| e == planner);
                 (
                     experiment.worlds[s.world].name.as_str(),
-                    experiment.planners[s.planner].as_str(),
+                    planner,
                     s.run_index,
+                    if external { EXTERNAL } else { "pending" },
                 )
             })
             .collect();
+        let queueing = runs.iter().filter(|r| r.3 == "pending").count() as u64;
         let priority = i64::from(new.spec.priority);
         retry_conflicts(|| {
             self.write(WriteKind::Adds, async |conn| {
@@ -129,7 +135,7 @@ impl Store {
                 )
                 .fetch_one(&mut *conn)
                 .await?;
-                if queued as u64 + runs.len() as u64 > max_queued {
+                if queueing > 0 && queued as u64 + queueing > max_queued {
                     return Ok(Err(queued as u64));
                 }
                 sqlx::query(&format!(
@@ -149,17 +155,29 @@ impl Store {
                     // (sqlx's query builder writes `?` for Any, which PostgreSQL does not).
                     let values: Vec<String> = (0..chunk.len())
                         .map(|i| {
-                            let n = 4 * i;
-                            format!("(${}, ${}, ${}, ${})", n + 1, n + 2, n + 3, n + 4)
+                            let n = 5 * i;
+                            format!(
+                                "(${}, ${}, ${}, ${}, ${})",
+                                n + 1,
+                                n + 2,
+                                n + 3,
+                                n + 4,
+                                n + 5
+                            )
                         })
                         .collect();
                     let sql = format!(
-                        "INSERT INTO runs (experiment_id, world, planner, run_index) VALUES {}",
+                        "INSERT INTO runs (experiment_id, world, planner, run_index, state) VALUES {}",
                         values.join(", ")
                     );
                     let mut q = sqlx::query(&sql);
-                    for &(world, planner, index) in chunk {
-                        q = q.bind(id).bind(world).bind(planner).bind(i64::from(index));
+                    for &(world, planner, index, state) in chunk {
+                        q = q
+                            .bind(id)
+                            .bind(world)
+                            .bind(planner)
+                            .bind(i64::from(index))
+                            .bind(state);
                     }
                     q.execute(&mut *conn).await?;
                 }
@@ -236,7 +254,7 @@ impl Store {
                 // Runs before their experiment, the order every writer locks them in.
                 sqlx::query(
                     "UPDATE runs SET state = 'cancelled', lease_owner = NULL, lease_expires = NULL
-                 WHERE experiment_id = $1 AND state IN ('pending', 'running')",
+                 WHERE experiment_id = $1 AND state IN ('pending', 'running', 'external')",
                 )
                 .bind(id)
                 .execute(&mut *conn)
@@ -268,6 +286,9 @@ impl Store {
         .await
     }
 }
+
+/// The state of an external planner's run until its episode stores it.
+pub(crate) const EXTERNAL: &str = "external";
 
 const EXPERIMENT_COLUMNS: &str = "SELECT id, spec_json, planned, done, failed, created_at,
     started_at, finished_at, cancelled_at FROM experiments";

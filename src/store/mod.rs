@@ -43,6 +43,7 @@
 //! on it and a second process is refused at start.
 
 mod disk;
+mod episodes;
 mod experiments;
 mod health;
 mod maps;
@@ -53,6 +54,7 @@ mod tx;
 mod worlds;
 
 pub use disk::{FreeSpace, MinFree};
+pub use episodes::SlotState;
 pub use experiments::{CancelOutcome, ExperimentFilter, ExperimentRow, NewExperiment};
 pub use health::NotReady;
 pub use maps::MapEntry;

@@ -324,7 +324,7 @@ impl Store {
     }
 
     /// Adds one finished run to an experiment's counters.
-    async fn count_finished(
+    pub(super) async fn count_finished(
         &self,
         conn: &mut AnyConnection,
         experiment: &str,
@@ -373,13 +373,12 @@ impl Store {
     ) -> Result<bool> {
         let (state, outcome, record, trajectory, error) = match result {
             Ok(r) => {
-                let mut without = r.clone();
-                let traj = std::mem::take(&mut without.trajectory);
+                let (record, trajectory) = record_columns(r);
                 (
                     "done",
                     Some(r.outcome.name()),
-                    Some(serde_json::to_string(&without).expect("records serialise")),
-                    Some(serde_json::to_string(&traj).expect("trajectories serialise")),
+                    Some(record),
+                    Some(trajectory),
                     None,
                 )
             }
@@ -487,6 +486,17 @@ fn claim_row(r: &AnyRow) -> Claim {
         planner: r.get("planner"),
         run_index: r.get::<i64, _>("run_index") as u32,
     }
+}
+
+/// A record as its row keeps it: the record without its trajectory, and the
+/// trajectory (apart, so that pages of runs need not read it).
+pub(super) fn record_columns(r: &RunRecord) -> (String, String) {
+    let mut without = r.clone();
+    let trajectory = std::mem::take(&mut without.trajectory);
+    (
+        serde_json::to_string(&without).expect("records serialise"),
+        serde_json::to_string(&trajectory).expect("trajectories serialise"),
+    )
 }
 
 #[cfg(test)]

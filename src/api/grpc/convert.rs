@@ -282,6 +282,7 @@ pub(super) fn spec_out(s: &ExperimentSpec) -> proto::ExperimentSpec {
         robot: robot_out(s.robot).into(),
         params: Some(params_out(&s.params)),
         priority: s.priority,
+        external: s.external.clone(),
     }
 }
 

@@ -37,6 +37,7 @@ impl Experiments for GrpcApi {
             robot,
             params: params_in(r.params, robot)?,
             priority: r.priority,
+            external: r.external,
         };
         Ok(Response::new(experiment_out(
             self.service.submit(spec).await?,

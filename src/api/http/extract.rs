@@ -172,17 +172,17 @@ pub(crate) fn world_param(value: Option<String>, name: &str) -> Result<Option<St
     }
 }
 
-/// A planner name in a query: it must be one of the registry's.
+/// A planner in a query: one of the registry's, or an external planner's
+/// label.
 pub(crate) fn planner_param(value: Option<String>, name: &str) -> Result<Option<String>, ApiError> {
     match value {
-        Some(v) if !pathlab_core::planners::names().any(|n| n == v) => {
-            Err(ApiError::bad_request(format!(
-                "query parameter {name}: {v:?} is not a planner; expected one of {}",
-                pathlab_core::planners::names()
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            )))
-        }
+        Some(v) if !crate::job::is_planner_label(&v) => Err(ApiError::bad_request(format!(
+            "query parameter {name}: {v:?} is not a planner (one of {}) or an external \
+             planner's label (1 to 64 letters, digits, '.', '_', '+' or '-')",
+            pathlab_core::planners::names()
+                .collect::<Vec<_>>()
+                .join(", ")
+        ))),
         v => Ok(v),
     }
 }

@@ -39,7 +39,7 @@ pub(super) fn router() -> Router<Service> {
         super::maps::map_png, super::maps::plan_path),
     // The schemas that only query parameters name (utoipa collects the others).
     components(schemas(super::ErrorBody, pathlab_core::experiment::Metric, pathlab_core::experiment::MetricSet,
-        crate::job::Status, crate::job::ProgressEvent, crate::api::types::WorldId, crate::api::types::PlannerName,
+        crate::job::Status, crate::job::ProgressEvent, crate::api::types::WorldId, crate::api::types::PlannerName, crate::api::types::PlannerLabel,
         super::results::Include, super::plots::Flag, super::worlds::Poses, super::worlds::PresetName,
         super::maps::AlgorithmName, pathlab_core::paths::Unknown))
 )]

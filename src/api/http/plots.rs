@@ -65,7 +65,7 @@ pub(super) struct PathsQuery {
     #[param(value_type = crate::api::types::WorldId)]
     world: String,
     /// Only this planner.
-    #[param(value_type = Option<crate::api::types::PlannerName>)]
+    #[param(value_type = Option<crate::api::types::PlannerLabel>)]
     planner: Option<String>,
     /// `1`: executed trajectories instead of turning points.
     trajectory: Option<Flag>,
@@ -108,7 +108,7 @@ pub(super) struct ParetoPlotQuery {
     #[param(value_type = crate::api::types::WorldId)]
     world: String,
     /// Planner.
-    #[param(value_type = crate::api::types::PlannerName)]
+    #[param(value_type = crate::api::types::PlannerLabel)]
     planner: String,
     /// `paper` (default) or `exact`.
     metrics: Option<MetricSet>,

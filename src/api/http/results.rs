@@ -59,7 +59,7 @@ pub(super) struct RunsQuery {
     #[param(value_type = Option<crate::api::types::WorldId>)]
     world: Option<String>,
     /// Only this planner.
-    #[param(value_type = Option<crate::api::types::PlannerName>)]
+    #[param(value_type = Option<crate::api::types::PlannerLabel>)]
     planner: Option<String>,
     /// Only runs that ended so.
     outcome: Option<pathlab_core::run::Outcome>,
@@ -161,7 +161,7 @@ pub(super) struct TTestsQuery {
     /// `paper` (default) or `exact`.
     metrics: Option<MetricSet>,
     /// The reference planner (default psofs if it ran, else the first).
-    #[param(value_type = Option<crate::api::types::PlannerName>)]
+    #[param(value_type = Option<crate::api::types::PlannerLabel>)]
     reference: Option<String>,
 }
 
