@@ -10,8 +10,9 @@
 //! * [`error`]: [`ApiError`] and its [`ErrorKind`].
 //! * [`types`]: what the operations take and return ([`ExperimentView`], the paging queries, [`Limits`]).
 //! * `worlds`, `experiments`, `results`, `planning`, `plots`, `maps` (maps and
-//!   path queries), `drive` (control-stream sessions): the [`Service`] methods
-//!   of each resource.
+//!   path queries), `drive` (control-stream sessions), `simulate` (simulation
+//!   episodes, an outside planner driving pathlab's robot): the [`Service`]
+//!   methods of each resource.
 
 pub mod error;
 pub mod grpc;
@@ -27,10 +28,15 @@ mod paper;
 mod planning;
 mod plots;
 pub(crate) mod results;
+mod simulate;
 mod worlds;
 
 pub use drive::{DriveObservation, DriveOpen, DrivePermit, DriveSession, DriveStart};
 pub use error::{ApiError, ErrorKind};
+pub use simulate::{
+    Episode, EpisodeCommand, EpisodeObservation, EpisodeOpen, EpisodePermit, EpisodeStart,
+    EpisodeStep,
+};
 pub use maps::{
     MapPage, MapSummary, PathQuery, PathReply, PlanningGrid, Session, SessionAnswer, SessionStep,
 };
@@ -57,6 +63,8 @@ pub struct Service {
     streams: costly::Gate,
     /// Open drive sessions (gRPC Drive/Session).
     drives: costly::Gate,
+    /// Open simulation episodes (gRPC Simulate/Episode).
+    episodes: costly::Gate,
     /// The dashboard's rendered reports.
     pub(crate) reports: dashboard::ReportCache,
     /// Pareto fronts, t-tests, comparison tables and BARN reports.
@@ -84,6 +92,7 @@ impl Service {
             imports: costly::Gate::new("map uploads", limits.concurrent_reports),
             streams: costly::Gate::new("progress streams", limits.streams),
             drives: costly::Gate::open_ones("drive sessions", limits.drive_sessions),
+            episodes: costly::Gate::open_ones("simulation episodes", limits.episodes),
             reports: dashboard::cache(&reports),
             summaries: results::Summaries::new(&reports),
             paper_reports: paper::cache(),

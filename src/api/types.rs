@@ -41,6 +41,12 @@ pub struct Limits {
     /// How long a drive session waits for its robot's next observation, and
     /// for its client to take an answer.
     pub drive_idle: std::time::Duration,
+    /// The most simulation episodes (gRPC Simulate/Episode) open at once:
+    /// each keeps a simulated robot and its world on a thread of its own.
+    pub episodes: usize,
+    /// How long an episode waits for its planner's next command, and for
+    /// its client to take an observation.
+    pub episode_idle: std::time::Duration,
     /// How long a path or drive session's stream may take to send its open
     /// message (a drive session holds its place under `drive_sessions`
     /// meanwhile).
@@ -62,6 +68,8 @@ impl Default for Limits {
             streams: 256,
             drive_sessions: 32,
             drive_idle: std::time::Duration::from_secs(10),
+            episodes: 32,
+            episode_idle: std::time::Duration::from_secs(10),
             session_open: std::time::Duration::from_secs(5),
         }
     }

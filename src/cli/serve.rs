@@ -77,6 +77,15 @@ pub(super) struct Args {
     /// for its client to take an answer, before the server ends it.
     #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..))]
     drive_idle_seconds: u64,
+    /// The most simulation episodes (gRPC Simulate/Episode, an outside
+    /// planner driving pathlab's simulated robot) open at once; more get
+    /// RESOURCE_EXHAUSTED with Retry-After.
+    #[arg(long, default_value_t = 32)]
+    max_episodes: usize,
+    /// Seconds an episode may wait for its planner's next command, or for
+    /// its client to take an observation, before the server ends it.
+    #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..))]
+    episode_idle_seconds: u64,
     /// Seconds a path or drive session's stream may take to send its open
     /// message before the server ends it (DEADLINE_EXCEEDED); a drive session
     /// counts against --max-drive-sessions from the moment its stream starts.
@@ -116,6 +125,8 @@ pub(super) fn exec(a: Args) -> Result<(), CliError> {
             streams: a.max_streams,
             drive_sessions: a.max_drive_sessions,
             drive_idle: std::time::Duration::from_secs(a.drive_idle_seconds),
+            episodes: a.max_episodes,
+            episode_idle: std::time::Duration::from_secs(a.episode_idle_seconds),
             session_open: std::time::Duration::from_secs_f64(a.session_open_seconds),
         },
         shutdown_grace,
