@@ -88,6 +88,8 @@ pub struct EpisodeStart {
     pub world: World,
     /// The run's seed.
     pub seed: u64,
+    /// The run's index in its identity (with the seed).
+    pub index: u32,
 }
 
 /// An open episode: the channels to its run's thread, and its place.
@@ -168,6 +170,7 @@ impl Service {
             params: r.params.clone(),
             world: r.world.clone(),
             seed: r.seed,
+            index: r.index,
         };
         let (observe, observations) = tokio::sync::mpsc::channel(1);
         let (commands, commanded) = std::sync::mpsc::sync_channel::<EpisodeCommand>(1);

@@ -10,7 +10,7 @@ use crate::common;
 use crate::common::Server;
 use pathlab::api::grpc::proto;
 use pathlab::api::grpc::proto::drive_client::DriveClient;
-use pathlab_core::drive::{Answer, Failure, LaserScan, Observation, Reply};
+use pathlab_core::drive::{Answer, LaserScan, Observation};
 use pathlab_core::planners::PlannerStats;
 use pathlab_core::profile::RobotProfile;
 use pathlab_core::run::{execute, execute_with, Params, Pilot, RunError, RunRecord};
@@ -99,30 +99,6 @@ fn observation_out(
         .map(|(scan, at)| LaserScan::of(scan, sim, at))
         .collect();
     pathlab::api::grpc::observation_out(obs.t, &obs.robot, &lasers)
-}
-
-/// The answer a command message stands for.
-fn answer_in(c: &proto::DriveCommand) -> Answer {
-    use proto::{DriveFailure as F, DriveState as S};
-    let v = c.velocity.unwrap();
-    let reply = match c.state() {
-        S::Arrived => Reply::Arrived,
-        S::Failed => Reply::Failed(match c.failure() {
-            F::NoPath => Failure::NoPath,
-            F::Stuck => Failure::Stuck,
-            F::Timeout => Failure::Timeout,
-            F::Unspecified => panic!("failed without a failure: {c:?}"),
-        }),
-        _ if c.hold => Reply::Hold,
-        _ if c.again => Reply::Again,
-        _ => Reply::Drive(v.linear, v.angular),
-    };
-    Answer {
-        reply,
-        new_waypoint: c.new_waypoint,
-        waypoint: c.waypoint.map(|p| [p.x, p.y]),
-        recovering: c.state() == S::Recovering,
-    }
 }
 
 /// The robot side of a run, reached over the stream: each observation goes
@@ -220,7 +196,7 @@ impl Pilot for StreamPilot {
             );
             self.commanded = (v, w);
         }
-        Ok(answer_in(&command))
+        Ok(pathlab::api::grpc::answer_in(&command).unwrap())
     }
 
     fn steers(&self) -> bool {

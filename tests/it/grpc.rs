@@ -275,6 +275,7 @@ async fn grpc_mirrors_rest_and_the_library_on(db: &str) {
             priority: 0,
             seeds: vec![5, 6],
             robot: 0,
+            external: vec![],
         })
         .await
         .unwrap()
@@ -598,6 +599,7 @@ async fn health_and_both_reflection_versions_describe_every_service() {
         "pathlab.v1.Maps",
         "pathlab.v1.Paths",
         "pathlab.v1.Drive",
+        "pathlab.v1.Simulate",
     ] {
         let r = health
             .check(HealthCheckRequest {
@@ -640,6 +642,7 @@ async fn health_and_both_reflection_versions_describe_every_service() {
         "pathlab.v1.Maps",
         "pathlab.v1.Paths",
         "pathlab.v1.Planning",
+        "pathlab.v1.Simulate",
         "pathlab.v1.Worlds",
     ];
     macro_rules! check_reflection {
@@ -838,6 +841,7 @@ fn python_grpcio_works_from_reflection_alone() {
             "pathlab.v1.Maps",
             "pathlab.v1.Paths",
             "pathlab.v1.Planning",
+            "pathlab.v1.Simulate",
             "pathlab.v1.Worlds"
         ])
     );

@@ -22,4 +22,5 @@ mod mujoco;
 mod paths;
 mod python_clients;
 mod service;
+mod simulate;
 mod store;

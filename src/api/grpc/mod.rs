@@ -1,14 +1,14 @@
 //! The gRPC edge (tonic): `pathlab.v1.Worlds`, `Experiments`, `Planning`, `Maps`,
-//! `Paths` and `Drive`, the
+//! `Paths`, `Drive` and `Simulate`, the
 //! same operations as REST through the same [`Service`]. [`ApiError`] kinds map
 //! to gRPC codes here; an internal error's detail is logged under a request id and
 //! the client gets a generic message with that id (also in the `x-request-id`
 //! metadata).
 //!
 //! * `convert`: protobuf messages to and from the core's types.
-//! * `worlds`, `experiments`, `planning`, `drive`: one service each; `maps`
-//!   holds `Maps` and `Paths`.
-//! * `session`: what the two bidirectional sessions share against a broken
+//! * `worlds`, `experiments`, `planning`, `drive`, `simulate`: one service
+//!   each; `maps` holds `Maps` and `Paths`.
+//! * `session`: what the three bidirectional sessions share against a broken
 //!   or hostile client (their inbound reader, deadlines, hand-over, ends).
 //!
 //! Every call through [`routes`] is counted in `/metrics` by method and code
@@ -22,11 +22,13 @@ mod health;
 mod maps;
 mod planning;
 mod session;
+mod simulate;
 mod worlds;
 
 pub use convert::{planner_stats_in, run_in, run_out, world_out};
 pub use drive::observation_out;
 pub use health::{health_service, Readiness};
+pub use simulate::answer_in;
 
 use crate::api::error::new_request_id;
 use crate::api::{ApiError, ErrorKind, Service};
@@ -47,6 +49,7 @@ use proto::experiments_server::ExperimentsServer;
 use proto::maps_server::MapsServer;
 use proto::paths_server::PathsServer;
 use proto::planning_server::PlanningServer;
+use proto::simulate_server::SimulateServer;
 use proto::worlds_server::WorldsServer;
 
 impl From<ApiError> for Status {
@@ -103,7 +106,8 @@ pub fn routes(service: Service) -> tonic::service::Routes {
             .max_encoding_message_size(map_limit),
     )
     .add_service(PathsServer::new(api.clone()).max_decoding_message_size(limit))
-    .add_service(DriveServer::new(api).max_decoding_message_size(limit));
+    .add_service(DriveServer::new(api.clone()).max_decoding_message_size(limit))
+    .add_service(SimulateServer::new(api).max_decoding_message_size(limit));
     let guarded = routes
         .into_axum_router()
         .layer(axum::middleware::from_fn_with_state(
@@ -115,7 +119,7 @@ pub fn routes(service: Service) -> tonic::service::Routes {
 }
 
 /// The names of every pathlab service, for health reporting.
-pub fn service_names() -> [&'static str; 6] {
+pub fn service_names() -> [&'static str; 7] {
     use tonic::server::NamedService;
     [
         <WorldsServer<GrpcApi> as NamedService>::NAME,
@@ -124,6 +128,7 @@ pub fn service_names() -> [&'static str; 6] {
         <MapsServer<GrpcApi> as NamedService>::NAME,
         <PathsServer<GrpcApi> as NamedService>::NAME,
         <DriveServer<GrpcApi> as NamedService>::NAME,
+        <SimulateServer<GrpcApi> as NamedService>::NAME,
     ]
 }
 

@@ -1,0 +1,201 @@
+//! `pathlab.v1.Simulate`: the simulation stream, `Drive` turned round. pathlab
+//! is the robot and the world; the client is the planner. The episode's run
+//! is the run loop's own on a thread of its own ([`crate::api::Episode`]);
+//! this file reads the client's commands and answers each with the next
+//! observation, under the same session rules as `Drive` (`session`): the
+//! token, admission, the open and idle deadlines, `answered`, and a stalled
+//! episode ending alone.
+
+use super::convert::{params_in, params_out, planner_stats_in, point_out, robot_in, run_out};
+use super::drive::observation_out;
+use super::proto::simulate_server::Simulate;
+use super::{invalid, proto, session, GrpcApi};
+use crate::api::{EpisodeCommand, EpisodeOpen, EpisodeStep};
+use pathlab_core::drive::{Answer, Failure, Reply};
+use tonic::{Request, Response, Status};
+
+fn open_in(open: proto::SimulateOpen) -> Result<EpisodeOpen, Status> {
+    // Unset robot and params stay unset: an experiment's episode takes the
+    // experiment's, and says so when the client sets them.
+    let robot = (open.robot != 0).then(|| robot_in(open.robot)).transpose()?;
+    let params = match open.params {
+        Some(p) => Some(params_in(Some(p), robot.unwrap_or_default())?),
+        None => None,
+    };
+    Ok(EpisodeOpen {
+        world_id: open.world_id,
+        robot,
+        params,
+        seed: open.seed,
+        run_index: open.run_index,
+        planner: open.planner,
+        experiment_id: (!open.experiment_id.is_empty()).then_some(open.experiment_id),
+        waypoints: open.waypoints,
+    })
+}
+
+/// The answer a command message stands for: what `Drive` sends for
+/// pathlab's planners, read back. A velocity must be finite; a failure must
+/// say which.
+pub fn answer_in(c: &proto::DriveCommand) -> Result<Answer, Status> {
+    use proto::{DriveFailure as F, DriveState as S};
+    let state = S::try_from(c.state)
+        .map_err(|_| invalid(format!("command.state {} is not a DriveState", c.state)))?;
+    let reply = match state {
+        S::Arrived => Reply::Arrived,
+        S::Failed => Reply::Failed(match F::try_from(c.failure) {
+            Ok(F::NoPath) => Failure::NoPath,
+            Ok(F::Stuck) => Failure::Stuck,
+            Ok(F::Timeout) => Failure::Timeout,
+            Ok(F::Unspecified) => {
+                return Err(invalid(
+                    "command.failure is required with state FAILED: no_path, stuck or timeout",
+                ))
+            }
+            Err(_) => {
+                return Err(invalid(format!(
+                    "command.failure {} is not a DriveFailure",
+                    c.failure
+                )))
+            }
+        }),
+        _ if c.hold => Reply::Hold,
+        _ if c.again => Reply::Again,
+        S::Unspecified | S::Driving | S::Recovering => {
+            let v = c.velocity.ok_or_else(|| {
+                invalid("command.velocity is required (or hold, again, or state ARRIVED or FAILED)")
+            })?;
+            for (field, x) in [("linear", v.linear), ("angular", v.angular)] {
+                if !x.is_finite() {
+                    return Err(invalid(format!(
+                        "command.velocity.{field} must be a finite number, not {x}"
+                    )));
+                }
+            }
+            Reply::Drive(v.linear, v.angular)
+        }
+    };
+    Ok(Answer {
+        reply,
+        new_waypoint: c.new_waypoint,
+        waypoint: c.waypoint.map(|p| [p.x, p.y]),
+        recovering: state == S::Recovering,
+    })
+}
+
+fn command_in(c: proto::DriveCommand) -> Result<EpisodeCommand, Status> {
+    Ok(EpisodeCommand {
+        answer: answer_in(&c)?,
+        stats: c.stats.as_ref().map(planner_stats_in),
+    })
+}
+
+fn end_out(record: &pathlab_core::run::RunRecord, stored_in: Option<String>) -> proto::SimulateEnd {
+    proto::SimulateEnd {
+        run: Some(run_out(record)),
+        experiment_id: stored_in.unwrap_or_default(),
+    }
+}
+
+#[tonic::async_trait]
+impl Simulate for GrpcApi {
+    type EpisodeStream = std::pin::Pin<
+        Box<dyn tokio_stream::Stream<Item = Result<proto::SimulateResponse, Status>> + Send>,
+    >;
+
+    async fn episode(
+        &self,
+        request: Request<tonic::Streaming<proto::SimulateRequest>>,
+    ) -> Result<Response<Self::EpisodeStream>, Status> {
+        let service = self.service.clone();
+        let rules = session::Rules {
+            what: "simulation episode",
+            kind: "episode",
+            idle: service.limits.episode_idle,
+            open: service.limits.session_open,
+            shutting_down: "the server is shutting down; open the episode again later or elsewhere",
+            max_message: service.limits.body_bytes,
+        };
+        let (mut inbound, ending) =
+            session::Inbound::start(request.into_inner(), service.clone(), rules.clone());
+        let steps = {
+            let service = service.clone();
+            async_stream::try_stream! {
+                // The place is taken as the stream starts, as Drive's.
+                let permit = service.admit_episode()?;
+                let first = inbound.open().await?;
+                let open = match first.message {
+                    Some(proto::simulate_request::Message::Open(open)) => open,
+                    _ => Err::<proto::SimulateOpen, Status>(invalid(
+                        "the first message of a simulation episode must be open",
+                    ))?,
+                };
+                let (mut episode, start) = service.open_episode(permit, open_in(open)?).await?;
+                let first = service.episode_step(&mut episode, None).await?;
+                let (observation, end) = match first {
+                    EpisodeStep::Observation(o) => (Some(observation_out(o.t, &o.robot, &o.scans)), None),
+                    // Over before the planner was asked (it started at the goal).
+                    EpisodeStep::End { record, stored_in } => (None, Some(end_out(&record, stored_in))),
+                };
+                inbound.sent(1);
+                yield proto::SimulateResponse {
+                    sequence: 1,
+                    answer: Some(proto::simulate_response::Answer::Opened(proto::SimulateOpened {
+                        params: Some(params_out(&start.params)),
+                        goal: Some(point_out(start.world.goal)),
+                        start: Some(point_out(start.world.start)),
+                        bounds: Some(proto::Bounds {
+                            min: Some(point_out(start.world.bounds.min)),
+                            max: Some(point_out(start.world.bounds.max)),
+                        }),
+                        world: start.world.name.clone(),
+                        seed: start.seed,
+                        observation,
+                        run_index: start.index,
+                    })),
+                };
+                let mut sequence = 1;
+                if let Some(end) = end {
+                    sequence += 1;
+                    inbound.sent(sequence);
+                    yield proto::SimulateResponse {
+                        sequence,
+                        answer: Some(proto::simulate_response::Answer::End(end)),
+                    };
+                } else {
+                    loop {
+                        let Some(message) = inbound.next().await? else { break };
+                        sequence += 1;
+                        inbound.answered(message.answered, "answered")?;
+                        let command = match message.message {
+                            Some(proto::simulate_request::Message::Command(c)) => command_in(c)?,
+                            Some(proto::simulate_request::Message::Open(_)) => Err::<EpisodeCommand, Status>(
+                                invalid("the episode is open already: send commands"),
+                            )?,
+                            None => Err::<EpisodeCommand, Status>(invalid(
+                                "an episode's message needs a command",
+                            ))?,
+                        };
+                        let answer = match service.episode_step(&mut episode, Some(command)).await? {
+                            EpisodeStep::Observation(o) => proto::simulate_response::Answer::Observation(
+                                observation_out(o.t, &o.robot, &o.scans),
+                            ),
+                            EpisodeStep::End { record, stored_in } => {
+                                proto::simulate_response::Answer::End(end_out(&record, stored_in))
+                            }
+                        };
+                        let over = matches!(answer, proto::simulate_response::Answer::End(_));
+                        inbound.sent(sequence);
+                        yield proto::SimulateResponse { sequence, answer: Some(answer) };
+                        if over {
+                            break;
+                        }
+                    }
+                }
+            }
+        };
+        Ok(Response::new(Box::pin(session::respond(
+            steps, service, rules, ending,
+        ))))
+    }
+}

@@ -1,0 +1,688 @@
+//! The simulation stream (`pathlab.v1.Simulate`, issue 46) on a real socket:
+//! pathlab is the robot and the world, the client the planner. Held to the
+//! truth back to back: pathlab's own planner, reached through a `Drive`
+//! session, drives a `Simulate` episode (observations from one to the other,
+//! commands back), and the episode's record is `pathlab run`'s to the byte.
+//! An experiment's external planner fills its runs through episodes and is
+//! summarised beside pathlab's; the session rules are `Drive`'s.
+
+use crate::common::{self, Server};
+use pathlab::api::grpc::proto;
+use pathlab::api::grpc::proto::drive_client::DriveClient;
+use pathlab::api::grpc::proto::simulate_client::SimulateClient;
+use pathlab_core::profile::RobotProfile;
+use pathlab_core::run::{execute, oracle_length, Params, RunRecord};
+use pathlab_core::world::{builtin, World};
+use serde_json::{json, Value};
+use std::time::Duration;
+use tonic::transport::Channel;
+use tonic::{Code, Status};
+
+async fn channel(server: &Server) -> Channel {
+    Channel::from_shared(server.grpc.clone())
+        .unwrap()
+        .connect()
+        .await
+        .unwrap()
+}
+
+/// A bidirectional stream's two ends, and how many answers were read.
+struct Ends<Q, A> {
+    tx: tokio::sync::mpsc::Sender<Q>,
+    rx: tonic::Streaming<A>,
+    read: u64,
+}
+
+impl<Q, A> Ends<Q, A> {
+    async fn send(&mut self, q: Q) {
+        // A send to a stream the server has ended fails; its status comes
+        // with the next read.
+        let _ = self.tx.send(q).await;
+    }
+
+    /// The next answer, or the stream's end status (OK: ended without one).
+    async fn read(&mut self) -> Result<A, Status> {
+        let a = self
+            .rx
+            .message()
+            .await?
+            .ok_or_else(|| Status::ok("the stream ended"))?;
+        self.read += 1;
+        Ok(a)
+    }
+}
+
+type Episode = Ends<proto::SimulateRequest, proto::SimulateResponse>;
+type DriveEnds = Ends<proto::DriveRequest, proto::DriveResponse>;
+
+async fn open_episode<T>(client: &mut SimulateClient<T>, open: proto::SimulateOpen) -> Episode
+where
+    T: tonic::client::GrpcService<tonic::body::Body>,
+    T::Error: Into<tonic::codegen::StdError>,
+    T::ResponseBody: tonic::codegen::Body<Data = tonic::codegen::Bytes> + Send + 'static,
+    <T::ResponseBody as tonic::codegen::Body>::Error: Into<tonic::codegen::StdError> + Send,
+{
+    let (tx, rx) = tokio::sync::mpsc::channel(8);
+    tx.send(proto::SimulateRequest {
+        message: Some(proto::simulate_request::Message::Open(open)),
+        answered: 0,
+    })
+    .await
+    .unwrap();
+    let rx = client
+        .episode(tokio_stream::wrappers::ReceiverStream::new(rx))
+        .await
+        .unwrap()
+        .into_inner();
+    Ends { tx, rx, read: 0 }
+}
+
+async fn open_drive(client: &mut DriveClient<Channel>, open: proto::DriveOpen) -> DriveEnds {
+    let (tx, rx) = tokio::sync::mpsc::channel(8);
+    tx.send(proto::DriveRequest {
+        message: Some(proto::drive_request::Message::Open(open)),
+        answered: 0,
+    })
+    .await
+    .unwrap();
+    let rx = client
+        .session(tokio_stream::wrappers::ReceiverStream::new(rx))
+        .await
+        .unwrap()
+        .into_inner();
+    Ends { tx, rx, read: 0 }
+}
+
+/// Every parameter as a message (the proto's fields are the structs' own).
+fn params_msg(p: &Params) -> proto::Params {
+    let v = serde_json::to_value(p).unwrap();
+    proto::Params {
+        sim: Some(serde_json::from_value(v["sim"].clone()).unwrap()),
+        planner: Some(serde_json::from_value(v["planner"].clone()).unwrap()),
+    }
+}
+
+fn command(c: proto::DriveCommand, answered: u64) -> proto::SimulateRequest {
+    proto::SimulateRequest {
+        message: Some(proto::simulate_request::Message::Command(c)),
+        answered,
+    }
+}
+
+fn drive_at(linear: f64, angular: f64) -> proto::DriveCommand {
+    proto::DriveCommand {
+        velocity: Some(proto::Twist2D { linear, angular }),
+        state: proto::DriveState::Driving as i32,
+        ..Default::default()
+    }
+}
+
+fn opened(first: proto::SimulateResponse) -> proto::SimulateOpened {
+    assert_eq!(first.sequence, 1);
+    match first.answer {
+        Some(proto::simulate_response::Answer::Opened(o)) => o,
+        other => panic!("not opened: {other:?}"),
+    }
+}
+
+/// Episode `open` driven by pathlab's `planner` through a `Drive` session on
+/// the same channel, back to back: the episode's observations go to the
+/// session as they are, its commands back as they are. The episode's end.
+async fn back_to_back(
+    ch: &Channel,
+    open: proto::SimulateOpen,
+    planner: &str,
+    robot: proto::Robot,
+    params: &Params,
+) -> proto::SimulateEnd {
+    let mut episode = open_episode(&mut SimulateClient::new(ch.clone()), open.clone()).await;
+    let start = opened(episode.read().await.unwrap());
+    let mut drive = open_drive(
+        &mut DriveClient::new(ch.clone()),
+        proto::DriveOpen {
+            robot: robot as i32,
+            params: Some(params_msg(params)),
+            planner: planner.into(),
+            goal: start.goal,
+            goal_tolerance: Some(params.sim.goal_tolerance),
+            bounds: start.bounds,
+            world_id: String::new(),
+            seed: start.seed,
+            run_world: start.world.clone(),
+            run_index: start.run_index,
+        },
+    )
+    .await;
+    let d = drive.read().await.unwrap();
+    let Some(proto::drive_response::Answer::Opened(d)) = d.answer else {
+        panic!("drive session not opened: {d:?}");
+    };
+    assert_eq!(d.steers, !open.waypoints, "{planner} steers: {}", d.steers);
+    let mut observation = start.observation.expect("a first observation");
+    loop {
+        let answered = drive.read;
+        drive
+            .send(proto::DriveRequest {
+                message: Some(proto::drive_request::Message::Observation(observation)),
+                answered,
+            })
+            .await;
+        let c = drive.read().await.unwrap();
+        let Some(proto::drive_response::Answer::Command(c)) = c.answer else {
+            panic!("not a command: {c:?}");
+        };
+        let answered = episode.read;
+        episode.send(command(c, answered)).await;
+        let r = episode.read().await.unwrap();
+        assert_eq!(r.sequence, episode.read);
+        match r.answer {
+            Some(proto::simulate_response::Answer::Observation(o)) => observation = o,
+            Some(proto::simulate_response::Answer::End(end)) => return end,
+            other => panic!("{other:?}"),
+        }
+    }
+}
+
+/// A record's bytes, its wall-clock time left out.
+fn bytes(r: &RunRecord) -> String {
+    let mut v = serde_json::to_value(r).unwrap();
+    v["wall_ms"] = 0.into();
+    v.to_string()
+}
+
+/// Asserts two records are one to the byte, saying where they part.
+fn same(a: &RunRecord, b: &RunRecord, what: &str) {
+    let (a, b) = (bytes(a), bytes(b));
+    if a != b {
+        let at = a.bytes().zip(b.bytes()).take_while(|(x, y)| x == y).count();
+        let from = at.saturating_sub(80);
+        panic!(
+            "{what}: the records part at byte {at}:\n{}\n{}",
+            &a[from..(at + 80).min(a.len())],
+            &b[from..(at + 80).min(b.len())]
+        );
+    }
+}
+
+/// Uploads `world` as JSON (REST), under its name.
+async fn upload(c: &reqwest::Client, server: &Server, world: &World) {
+    let r = c
+        .post(server.url("/v1/worlds"))
+        .json(world)
+        .send()
+        .await
+        .unwrap();
+    assert!(r.status().is_success(), "{}", r.text().await.unwrap());
+}
+
+/// pathlab's planners, driven from outside through the stream, make the
+/// run `pathlab run` makes, to the byte: the Burger's astar (turning points),
+/// dwa and psofs-fast (steering) in the paper's worlds, and the Jackal's dwa
+/// and psofs-fast in BARN's world_36 by BARN's rules when `../shared/` is
+/// there (its 720 beams, its dynamics and EKF pose, the latencies).
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_planner_driving_the_episode_from_outside_makes_pathlab_runs_record() {
+    let server = Server::start("sqlite::memory:", &["--workers", "0"]);
+    let ch = channel(&server).await;
+    let c = reqwest::Client::new();
+    let burger = Params::default();
+    let mut cases: Vec<(World, &str, bool, proto::Robot, Params)> = vec![
+        (builtin("hard").unwrap(), "astar", true, proto::Robot::Burger, burger.clone()),
+        (builtin("medium").unwrap(), "dwa", false, proto::Robot::Burger, burger.clone()),
+        (builtin("easy").unwrap(), "psofs-fast", false, proto::Robot::Burger, burger.clone()),
+    ];
+    if let Some(world) = common::barn_world("barn-calibration", 36) {
+        upload(&c, &server, &world).await;
+        let rules = pathlab_core::barn::rules(RobotProfile::Jackal.params());
+        for planner in ["dwa", "psofs-fast", "astar"] {
+            cases.push((world.clone(), planner, planner == "astar", proto::Robot::Jackal, rules.clone()));
+        }
+    }
+    for (world, planner, waypoints, robot, params) in cases {
+        let open = proto::SimulateOpen {
+            world_id: world.name.clone(),
+            robot: robot as i32,
+            params: Some(params_msg(&params)),
+            seed: Some(7),
+            run_index: 1,
+            planner: planner.into(),
+            experiment_id: String::new(),
+            waypoints,
+        };
+        let end = back_to_back(&ch, open, planner, robot, &params).await;
+        assert_eq!(end.experiment_id, "", "not stored");
+        let record = pathlab::api::grpc::run_in(end.run.unwrap()).unwrap();
+        let oracle = oracle_length(&world, &params.planner);
+        let direct = execute(&world, planner, 7, 1, &params, oracle).unwrap();
+        let what = format!("{planner} in {} ({robot:?})", world.name);
+        same(&record, &direct, &what);
+        assert!(!record.trajectory.is_empty(), "{what}: the trajectory comes too");
+        eprintln!("{what}: {:?} in {:.1} s", record.outcome, record.sim_time_s);
+    }
+}
+
+/// Submits `spec` and waits until the experiment's progress reaches `done`.
+async fn wait_done(c: &reqwest::Client, server: &Server, id: &str, done: u64) -> Value {
+    for _ in 0..1200 {
+        let v = common::get_json(c, &server.url(&format!("/v1/experiments/{id}"))).await;
+        if v["progress"]["done"].as_u64() == Some(done) {
+            return v;
+        }
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    }
+    panic!("experiment {id} never reached {done} runs done");
+}
+
+/// Every summary the service serves of an experiment, by name.
+async fn summaries(c: &reqwest::Client, server: &Server, id: &str, barn: bool) -> Vec<(String, String)> {
+    let mut paths = vec![
+        "pareto".to_string(),
+        "ttests".to_string(),
+        "stats".to_string(),
+    ];
+    if barn {
+        paths.push("barn".into());
+    }
+    let mut out = Vec::new();
+    for p in paths {
+        let r = c
+            .get(server.url(&format!("/v1/experiments/{id}/{p}")))
+            .send()
+            .await
+            .unwrap();
+        let status = r.status();
+        let text = r.text().await.unwrap();
+        assert_eq!(status, 200, "{p}: {text}");
+        out.push((p, text));
+    }
+    out
+}
+
+/// An experiment of an external planner beside pathlab's dwa: its runs wait
+/// in the experiment until episodes fill them (the experiment is running
+/// until then), each episode takes the experiment's world, robot, rules and
+/// seed, and every summary the service has (runs, the Pareto fronts, t-tests,
+/// rank tests, `runs.csv`, BARN's report, the dashboard) is the one of an
+/// experiment where pathlab ran the same planner itself, relabelled. Episodes
+/// that name a run the experiment does not keep, or one stored already, are
+/// refused by name and store nothing.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn an_external_planners_runs_sit_in_the_experiment_beside_pathlabs() {
+    let server = Server::start("sqlite::memory:", &["--workers", "2"]);
+    let ch = channel(&server).await;
+    let c = reqwest::Client::new();
+    let mut cases = vec![(
+        vec!["easy".to_string(), "medium".to_string()],
+        json!({}),
+        proto::Robot::Burger,
+        Params::default(),
+        "psofs",
+        true,
+        false,
+    )];
+    if let Some(world) = common::barn_world("barn-calibration", 36) {
+        upload(&c, &server, &world).await;
+        let rules = pathlab_core::barn::rules(RobotProfile::Jackal.params());
+        cases.push((
+            vec![world.name.clone()],
+            json!({"sim": {"goal_tolerance": 1.0, "time_limit": 100.0}}),
+            proto::Robot::Jackal,
+            rules,
+            "psofs-fast",
+            false,
+            true,
+        ));
+    }
+    for (worlds, overrides, drive_robot, params, inner, waypoints, barn) in cases {
+        let robot_name = if barn { "jackal" } else { "burger" };
+        let spec = |planners: Value, external: Value| {
+            json!({"worlds": worlds, "planners": planners, "external": external, "runs": 3,
+                   "seed": 11, "robot": robot_name, "params": overrides})
+        };
+        let id = common::submit(&c, &server, spec(json!(["dwa"]), json!(["mine"]))).await;
+        let pathlabs = common::submit(&c, &server, spec(json!(["dwa", inner]), json!([]))).await;
+        let per_planner = 3 * worlds.len() as u64;
+        // pathlab's runs are done; the external planner's wait.
+        let view = wait_done(&c, &server, &id, per_planner).await;
+        assert_eq!(view["progress"]["planned"], 2 * per_planner);
+        assert_eq!(view["status"], "running", "{view}");
+        assert_eq!(view["spec"]["external"], json!(["mine"]));
+        let open = |world: &str, run_index: u32| proto::SimulateOpen {
+            world_id: world.into(),
+            robot: 0,
+            params: None,
+            seed: None,
+            run_index,
+            planner: "mine".into(),
+            experiment_id: id.clone(),
+            waypoints,
+        };
+        for world in &worlds {
+            for run_index in 0..3 {
+                let end = back_to_back(&ch, open(world, run_index), inner, drive_robot, &params).await;
+                assert_eq!(end.experiment_id, id);
+                let run = end.run.unwrap();
+                assert_eq!((run.planner.as_str(), run.run_index), ("mine", run_index));
+            }
+        }
+        wait_done(&c, &server, &id, 2 * per_planner).await;
+        wait_done(&c, &server, &pathlabs, 2 * per_planner).await;
+        let view = common::get_json(&c, &server.url(&format!("/v1/experiments/{id}"))).await;
+        assert_eq!(view["status"], "done", "{view}");
+        // Every summary is pathlab's own planner's, relabelled.
+        let relabel = |text: &str| text.replace(inner, "mine");
+        let ours = summaries(&c, &server, &id, barn).await;
+        let theirs = summaries(&c, &server, &pathlabs, barn).await;
+        for ((what, a), (_, b)) in ours.iter().zip(&theirs) {
+            let (a, b): (Value, Value) = (
+                serde_json::from_str(a).unwrap(),
+                serde_json::from_str(&relabel(b)).unwrap(),
+            );
+            assert_eq!(a, b, "{what} of {robot_name}'s experiment");
+            assert!(
+                ours.iter().any(|(_, t)| t.contains("\"mine\"")),
+                "{what}: no line for mine"
+            );
+        }
+        // The runs, through the listing, one to the byte (their wall time aside).
+        let runs = |id: String| {
+            let c = c.clone();
+            let url = server.url(&format!("/v1/experiments/{id}/runs?limit=100"));
+            async move {
+                let page = common::get_json(&c, &url).await;
+                let mut runs: Vec<RunRecord> =
+                    serde_json::from_value(page["runs"].clone()).unwrap();
+                for r in &mut runs {
+                    r.wall_ms = 0.0;
+                    if r.planner != "dwa" {
+                        r.planner = "mine".into();
+                    }
+                }
+                runs.sort_by(|a, b| {
+                    (&a.world, &a.planner, a.run_index).cmp(&(&b.world, &b.planner, b.run_index))
+                });
+                runs
+            }
+        };
+        let (a, b) = (runs(id.clone()).await, runs(pathlabs.clone()).await);
+        assert_eq!(a.len() as u64, 2 * per_planner);
+        for (a, b) in a.iter().zip(&b) {
+            same(a, b, &format!("{}'s run {} in {}", a.planner, a.run_index, a.world));
+        }
+        // runs.csv has the planner's rows.
+        let csv = common::get_text(&c, &server.url(&format!("/v1/experiments/{id}/runs.csv"))).await;
+        assert_eq!(
+            csv.lines().filter(|l| l.contains(",mine,")).count() as u64,
+            per_planner,
+            "{csv}"
+        );
+        // The dashboard's page names it beside dwa.
+        let page = common::get_text(&c, &server.url(&format!("/experiments/{id}"))).await;
+        assert!(page.contains("mine") && page.contains("dwa"));
+        if barn {
+            assert!(page.contains("<td>mine</td>"), "BARN's table has its row");
+        }
+
+        // Refusals, by name; nothing is stored.
+        let refused = |open: proto::SimulateOpen| {
+            let ch = ch.clone();
+            async move {
+                let mut e = open_episode(&mut SimulateClient::new(ch), open).await;
+                e.read().await.unwrap_err()
+            }
+        };
+        let w = worlds[0].as_str();
+        for (open, code, needle) in [
+            (open(w, 0), Code::FailedPrecondition, "is stored already"),
+            (proto::SimulateOpen { seed: Some(3), ..open(w, 0) }, Code::InvalidArgument, "open.seed"),
+            (
+                proto::SimulateOpen { params: Some(params_msg(&params)), ..open(w, 0) },
+                Code::InvalidArgument,
+                "open.params",
+            ),
+            (
+                proto::SimulateOpen { planner: "yours".into(), ..open(w, 0) },
+                Code::InvalidArgument,
+                "open.planner \"yours\" is not one of",
+            ),
+            (
+                proto::SimulateOpen { planner: "dwa".into(), ..open(w, 0) },
+                Code::InvalidArgument,
+                "open.planner \"dwa\" is not one of",
+            ),
+            (open("hard", 0), Code::InvalidArgument, "open.world_id \"hard\" is not one of"),
+            (open(w, 3), Code::InvalidArgument, "open.run_index 3 is past"),
+            (
+                proto::SimulateOpen { experiment_id: "nope".into(), ..open(w, 0) },
+                Code::NotFound,
+                "no experiment with id \"nope\"",
+            ),
+            (
+                proto::SimulateOpen { experiment_id: pathlabs.clone(), ..open(w, 0) },
+                Code::InvalidArgument,
+                "it has none",
+            ),
+        ] {
+            let e = refused(open.clone()).await;
+            assert_eq!(e.code(), code, "{open:?}: {e:?}");
+            assert!(e.message().contains(needle), "{needle:?}: {}", e.message());
+        }
+        let a2 = runs(id.clone()).await;
+        assert_eq!(
+            a.iter().map(bytes).collect::<Vec<_>>(),
+            a2.iter().map(bytes).collect::<Vec<_>>(),
+            "the refusals stored nothing"
+        );
+    }
+}
+
+/// Submitting external planners: labels checked by name, nothing stored.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn external_planners_are_checked_at_submission() {
+    let server = Server::start("sqlite::memory:", &["--workers", "0"]);
+    let c = reqwest::Client::new();
+    for (external, needle) in [
+        (json!(["dwa"]), "dwa"),
+        (json!(["mine", "mine"]), "mine"),
+        (json!(["my planner"]), "my planner"),
+        (json!(["astar"]), "astar"),
+        (json!((0..17).map(|i| format!("p{i}")).collect::<Vec<_>>()), "16"),
+    ] {
+        let r = c
+            .post(server.url("/v1/experiments"))
+            .json(&json!({"worlds": ["easy"], "planners": ["astar"], "external": external}))
+            .send()
+            .await
+            .unwrap();
+        let status = r.status();
+        let text = r.text().await.unwrap();
+        assert_eq!(status, 422, "{external}: {text}");
+        assert!(text.contains(needle), "{needle}: {text}");
+    }
+    // An experiment of external planners alone.
+    let id = common::submit(
+        &c,
+        &server,
+        json!({"worlds": ["easy"], "external": ["mine"], "runs": 2}),
+    )
+    .await;
+    let list = common::get_json(&c, &server.url("/v1/experiments")).await;
+    assert_eq!(list["experiments"].as_array().unwrap().len(), 1, "{list}");
+    let view = common::get_json(&c, &server.url(&format!("/v1/experiments/{id}"))).await;
+    assert_eq!(view["progress"]["planned"], 2);
+    assert_eq!(view["spec"]["planners"], json!([]));
+}
+
+/// The session rules are Drive's: the token; RESOURCE_EXHAUSTED past
+/// --max-episodes, naming it; INVALID_ARGUMENT naming the field; and two
+/// episodes on one channel, one of which stops sending, that one ending alone
+/// with DEADLINE_EXCEEDED after --episode-idle-seconds while the other runs
+/// on to its end and frees its place.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn episodes_keep_the_session_rules() {
+    let server = Server::start(
+        "sqlite::memory:",
+        &[
+            "--workers",
+            "0",
+            "--token",
+            "t0k",
+            "--max-episodes",
+            "2",
+            "--episode-idle-seconds",
+            "1",
+        ],
+    );
+    let ch = channel(&server).await;
+    let good = proto::SimulateOpen {
+        world_id: "easy".into(),
+        planner: "mine".into(),
+        ..Default::default()
+    };
+    // Without the token.
+    let (tx, rx) = tokio::sync::mpsc::channel(1);
+    tx.send(proto::SimulateRequest {
+        message: Some(proto::simulate_request::Message::Open(good.clone())),
+        answered: 0,
+    })
+    .await
+    .unwrap();
+    let refused = SimulateClient::new(ch.clone())
+        .episode(tokio_stream::wrappers::ReceiverStream::new(rx))
+        .await
+        .unwrap_err();
+    assert_eq!(refused.code(), Code::Unauthenticated);
+    let token = |mut r: tonic::Request<()>| {
+        r.metadata_mut()
+            .insert("authorization", "Bearer t0k".parse().unwrap());
+        Ok(r)
+    };
+    let mut client = SimulateClient::with_interceptor(ch.clone(), token);
+
+    // Opens that cannot start.
+    for (open, code, needle) in [
+        (proto::SimulateOpen { planner: String::new(), ..good.clone() }, Code::InvalidArgument, "open.planner"),
+        (proto::SimulateOpen { planner: "a b".into(), ..good.clone() }, Code::InvalidArgument, "open.planner \"a b\""),
+        (proto::SimulateOpen { world_id: String::new(), ..good.clone() }, Code::InvalidArgument, "open.world_id is required"),
+        (proto::SimulateOpen { world_id: "atlantis".into(), ..good.clone() }, Code::NotFound, "atlantis"),
+        (proto::SimulateOpen { robot: 99, ..good.clone() }, Code::InvalidArgument, "robot 99"),
+        (
+            proto::SimulateOpen {
+                params: Some(proto::Params {
+                    sim: Some(proto::SimParams { dt: Some(-1.0), ..Default::default() }),
+                    planner: None,
+                }),
+                ..good.clone()
+            },
+            Code::InvalidArgument,
+            "dt",
+        ),
+    ] {
+        let mut e = open_episode(&mut client, open.clone()).await;
+        let status = e.read().await.unwrap_err();
+        assert_eq!(status.code(), code, "{open:?}: {status:?}");
+        assert!(status.message().contains(needle), "{needle:?}: {}", status.message());
+    }
+    // Malformed commands end the episode naming the field.
+    let nan = proto::DriveCommand {
+        velocity: Some(proto::Twist2D { linear: f64::NAN, angular: 0.0 }),
+        ..Default::default()
+    };
+    let failed_bare = proto::DriveCommand {
+        state: proto::DriveState::Failed as i32,
+        ..Default::default()
+    };
+    let bad_state = proto::DriveCommand { state: 42, ..drive_at(0.1, 0.0) };
+    let no_velocity = proto::DriveCommand::default();
+    for (message, needle) in [
+        (command(nan, 1), "command.velocity.linear"),
+        (command(failed_bare, 1), "command.failure"),
+        (command(bad_state, 1), "command.state 42"),
+        (command(no_velocity, 1), "command.velocity is required"),
+        (command(drive_at(0.1, 0.0), 5), "answered is 5"),
+        (
+            proto::SimulateRequest {
+                message: Some(proto::simulate_request::Message::Open(good.clone())),
+                answered: 1,
+            },
+            "open already",
+        ),
+        (proto::SimulateRequest { message: None, answered: 1 }, "needs a command"),
+    ] {
+        let mut e = open_episode(&mut client, good.clone()).await;
+        let o = opened(e.read().await.unwrap());
+        assert!(o.observation.is_some());
+        e.send(message).await;
+        let status = e.read().await.unwrap_err();
+        assert_eq!(status.code(), Code::InvalidArgument, "{needle}: {status:?}");
+        assert!(status.message().contains(needle), "{needle:?}: {}", status.message());
+    }
+
+    // Two episodes on one channel: the quiet one opens and says nothing.
+    let mut quiet = open_episode(&mut client, good.clone()).await;
+    opened(quiet.read().await.unwrap());
+    let patient = proto::SimulateOpen {
+        params: Some(proto::Params {
+            sim: Some(proto::SimParams {
+                stuck_time: Some(1000.0),
+                time_limit: Some(1000.0),
+                ..Default::default()
+            }),
+            planner: None,
+        }),
+        ..good.clone()
+    };
+    let mut busy = open_episode(&mut client, patient).await;
+    let start = opened(busy.read().await.unwrap());
+    assert_eq!(start.world, "easy");
+    assert_eq!(start.seed, 1, "the default seed");
+    // Past the cap while both are open.
+    let mut third = open_episode(&mut client, good.clone()).await;
+    let full = third.read().await.unwrap_err();
+    assert_eq!(full.code(), Code::ResourceExhausted, "{full:?}");
+    assert!(full.message().contains("2 simulation episodes are open"), "{}", full.message());
+    // The busy one commands for longer than the idle deadline, every 10 ms
+    // (standing still), then gives up. Meanwhile the quiet one is closed on
+    // its deadline, and its place is free for another.
+    let mut t = 0.0;
+    let mut admitted = None;
+    let began = std::time::Instant::now();
+    let end = loop {
+        let answered = busy.read;
+        if admitted.is_none() && began.elapsed() > Duration::from_millis(1400) {
+            let mut next = open_episode(&mut client, good.clone()).await;
+            opened(next.read().await.unwrap());
+            admitted = Some(next);
+        }
+        let c = if began.elapsed() < Duration::from_millis(1500) {
+            tokio::time::sleep(Duration::from_millis(10)).await;
+            drive_at(0.0, 0.0)
+        } else {
+            proto::DriveCommand {
+                state: proto::DriveState::Failed as i32,
+                failure: proto::DriveFailure::NoPath as i32,
+                ..Default::default()
+            }
+        };
+        busy.send(command(c, answered)).await;
+        match busy.read().await.unwrap().answer {
+            Some(proto::simulate_response::Answer::Observation(o)) => {
+                assert!(o.t > t || t == 0.0, "the clock runs");
+                t = o.t;
+            }
+            Some(proto::simulate_response::Answer::End(end)) => break end,
+            other => panic!("{other:?}"),
+        }
+    };
+    let run = end.run.unwrap();
+    assert_eq!(run.outcome, proto::Outcome::NoPath as i32, "the planner's own end");
+    assert!(run.sim_time_s > 1.0, "{}", run.sim_time_s);
+    assert!(admitted.is_some());
+    // The quiet one ended alone on its deadline.
+    let status = quiet.read().await.unwrap_err();
+    assert_eq!(status.code(), Code::DeadlineExceeded, "{status:?}");
+    assert!(status.message().contains("simulation episode"), "{}", status.message());
+    // And the busy one's place is free again.
+    let mut again = open_episode(&mut client, good).await;
+    opened(again.read().await.unwrap());
+}
