@@ -33,14 +33,14 @@ mod worlds;
 
 pub use drive::{DriveObservation, DriveOpen, DrivePermit, DriveSession, DriveStart};
 pub use error::{ApiError, ErrorKind};
-pub use simulate::{
-    Episode, EpisodeCommand, EpisodeObservation, EpisodeOpen, EpisodePermit, EpisodeStart,
-    EpisodeStep,
-};
 pub use maps::{
     MapPage, MapSummary, PathQuery, PathReply, PlanningGrid, Session, SessionAnswer, SessionStep,
 };
 pub use paper::PaperAnswer;
+pub use simulate::{
+    Episode, EpisodeCommand, EpisodeObservation, EpisodeOpen, EpisodePermit, EpisodeStart,
+    EpisodeStep,
+};
 pub use types::{
     ExperimentPage, ExperimentQuery, Limits, PlanRequest, PlotRequest, RunPage, RunQuery,
     WorldEntry, WorldPage, WorldRef, PAGE,

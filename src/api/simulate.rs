@@ -192,9 +192,7 @@ impl Service {
                         scans,
                     })
                     .map_err(|_| RunError::Pilot(GONE.into()))?;
-                let c = commanded
-                    .recv()
-                    .map_err(|_| RunError::Pilot(GONE.into()))?;
+                let c = commanded.recv().map_err(|_| RunError::Pilot(GONE.into()))?;
                 Ok((c.answer, c.stats))
             };
             let oracle = oracle_length(&world, &params.planner);

@@ -227,15 +227,39 @@ async fn a_planner_driving_the_episode_from_outside_makes_pathlab_runs_record() 
     let c = reqwest::Client::new();
     let burger = Params::default();
     let mut cases: Vec<(World, &str, bool, proto::Robot, Params)> = vec![
-        (builtin("hard").unwrap(), "astar", true, proto::Robot::Burger, burger.clone()),
-        (builtin("medium").unwrap(), "dwa", false, proto::Robot::Burger, burger.clone()),
-        (builtin("easy").unwrap(), "psofs-fast", false, proto::Robot::Burger, burger.clone()),
+        (
+            builtin("hard").unwrap(),
+            "astar",
+            true,
+            proto::Robot::Burger,
+            burger.clone(),
+        ),
+        (
+            builtin("medium").unwrap(),
+            "dwa",
+            false,
+            proto::Robot::Burger,
+            burger.clone(),
+        ),
+        (
+            builtin("easy").unwrap(),
+            "psofs-fast",
+            false,
+            proto::Robot::Burger,
+            burger.clone(),
+        ),
     ];
     if let Some(world) = common::barn_world("barn-calibration", 36) {
         upload(&c, &server, &world).await;
         let rules = pathlab_core::barn::rules(RobotProfile::Jackal.params());
         for planner in ["dwa", "psofs-fast", "astar"] {
-            cases.push((world.clone(), planner, planner == "astar", proto::Robot::Jackal, rules.clone()));
+            cases.push((
+                world.clone(),
+                planner,
+                planner == "astar",
+                proto::Robot::Jackal,
+                rules.clone(),
+            ));
         }
     }
     for (world, planner, waypoints, robot, params) in cases {
@@ -256,7 +280,10 @@ async fn a_planner_driving_the_episode_from_outside_makes_pathlab_runs_record() 
         let direct = execute(&world, planner, 7, 1, &params, oracle).unwrap();
         let what = format!("{planner} in {} ({robot:?})", world.name);
         same(&record, &direct, &what);
-        assert!(!record.trajectory.is_empty(), "{what}: the trajectory comes too");
+        assert!(
+            !record.trajectory.is_empty(),
+            "{what}: the trajectory comes too"
+        );
         eprintln!("{what}: {:?} in {:.1} s", record.outcome, record.sim_time_s);
     }
 }
@@ -274,11 +301,17 @@ async fn wait_done(c: &reqwest::Client, server: &Server, id: &str, done: u64) ->
 }
 
 /// Every summary the service serves of an experiment, by name.
-async fn summaries(c: &reqwest::Client, server: &Server, id: &str, barn: bool) -> Vec<(String, String)> {
+async fn summaries(
+    c: &reqwest::Client,
+    server: &Server,
+    id: &str,
+    barn: bool,
+) -> Vec<(String, String)> {
     let mut paths = vec![
         "pareto".to_string(),
-        "ttests".to_string(),
-        "stats".to_string(),
+        // The reference named: pathlab's default is psofs where it runs.
+        "ttests?reference=dwa".to_string(),
+        "stats?reference=dwa".to_string(),
     ];
     if barn {
         paths.push("barn".into());
@@ -359,7 +392,8 @@ async fn an_external_planners_runs_sit_in_the_experiment_beside_pathlabs() {
         };
         for world in &worlds {
             for run_index in 0..3 {
-                let end = back_to_back(&ch, open(world, run_index), inner, drive_robot, &params).await;
+                let end =
+                    back_to_back(&ch, open(world, run_index), inner, drive_robot, &params).await;
                 assert_eq!(end.experiment_id, id);
                 let run = end.run.unwrap();
                 assert_eq!((run.planner.as_str(), run.run_index), ("mine", run_index));
@@ -378,7 +412,19 @@ async fn an_external_planners_runs_sit_in_the_experiment_beside_pathlabs() {
                 serde_json::from_str(a).unwrap(),
                 serde_json::from_str(&relabel(b)).unwrap(),
             );
-            assert_eq!(a, b, "{what} of {robot_name}'s experiment");
+            // The bootstrap's draws come from the opponent's name (a
+            // comparison's identity), so its interval alone moves.
+            let unseeded = |mut v: Value| {
+                for row in v["rows"].as_array_mut().into_iter().flatten() {
+                    row.as_object_mut().unwrap().remove("mean_diff_ci95");
+                }
+                v
+            };
+            assert_eq!(
+                unseeded(a),
+                unseeded(b),
+                "{what} of {robot_name}'s experiment"
+            );
             assert!(
                 ours.iter().any(|(_, t)| t.contains("\"mine\"")),
                 "{what}: no line for mine"
@@ -407,10 +453,15 @@ async fn an_external_planners_runs_sit_in_the_experiment_beside_pathlabs() {
         let (a, b) = (runs(id.clone()).await, runs(pathlabs.clone()).await);
         assert_eq!(a.len() as u64, 2 * per_planner);
         for (a, b) in a.iter().zip(&b) {
-            same(a, b, &format!("{}'s run {} in {}", a.planner, a.run_index, a.world));
+            same(
+                a,
+                b,
+                &format!("{}'s run {} in {}", a.planner, a.run_index, a.world),
+            );
         }
         // runs.csv has the planner's rows.
-        let csv = common::get_text(&c, &server.url(&format!("/v1/experiments/{id}/runs.csv"))).await;
+        let csv =
+            common::get_text(&c, &server.url(&format!("/v1/experiments/{id}/runs.csv"))).await;
         assert_eq!(
             csv.lines().filter(|l| l.contains(",mine,")).count() as u64,
             per_planner,
@@ -434,31 +485,61 @@ async fn an_external_planners_runs_sit_in_the_experiment_beside_pathlabs() {
         let w = worlds[0].as_str();
         for (open, code, needle) in [
             (open(w, 0), Code::FailedPrecondition, "is stored already"),
-            (proto::SimulateOpen { seed: Some(3), ..open(w, 0) }, Code::InvalidArgument, "open.seed"),
             (
-                proto::SimulateOpen { params: Some(params_msg(&params)), ..open(w, 0) },
+                proto::SimulateOpen {
+                    seed: Some(3),
+                    ..open(w, 0)
+                },
+                Code::InvalidArgument,
+                "open.seed",
+            ),
+            (
+                proto::SimulateOpen {
+                    params: Some(params_msg(&params)),
+                    ..open(w, 0)
+                },
                 Code::InvalidArgument,
                 "open.params",
             ),
             (
-                proto::SimulateOpen { planner: "yours".into(), ..open(w, 0) },
+                proto::SimulateOpen {
+                    planner: "yours".into(),
+                    ..open(w, 0)
+                },
                 Code::InvalidArgument,
                 "open.planner \"yours\" is not one of",
             ),
             (
-                proto::SimulateOpen { planner: "dwa".into(), ..open(w, 0) },
+                proto::SimulateOpen {
+                    planner: "dwa".into(),
+                    ..open(w, 0)
+                },
                 Code::InvalidArgument,
                 "open.planner \"dwa\" is not one of",
             ),
-            (open("hard", 0), Code::InvalidArgument, "open.world_id \"hard\" is not one of"),
-            (open(w, 3), Code::InvalidArgument, "open.run_index 3 is past"),
             (
-                proto::SimulateOpen { experiment_id: "nope".into(), ..open(w, 0) },
+                open("hard", 0),
+                Code::InvalidArgument,
+                "open.world_id \"hard\" is not one of",
+            ),
+            (
+                open(w, 3),
+                Code::InvalidArgument,
+                "open.run_index 3 is past",
+            ),
+            (
+                proto::SimulateOpen {
+                    experiment_id: "nope".into(),
+                    ..open(w, 0)
+                },
                 Code::NotFound,
                 "no experiment with id \"nope\"",
             ),
             (
-                proto::SimulateOpen { experiment_id: pathlabs.clone(), ..open(w, 0) },
+                proto::SimulateOpen {
+                    experiment_id: pathlabs.clone(),
+                    ..open(w, 0)
+                },
                 Code::InvalidArgument,
                 "it has none",
             ),
@@ -486,7 +567,10 @@ async fn external_planners_are_checked_at_submission() {
         (json!(["mine", "mine"]), "mine"),
         (json!(["my planner"]), "my planner"),
         (json!(["astar"]), "astar"),
-        (json!((0..17).map(|i| format!("p{i}")).collect::<Vec<_>>()), "16"),
+        (
+            json!((0..17).map(|i| format!("p{i}")).collect::<Vec<_>>()),
+            "16",
+        ),
     ] {
         let r = c
             .post(server.url("/v1/experiments"))
@@ -561,15 +645,53 @@ async fn episodes_keep_the_session_rules() {
 
     // Opens that cannot start.
     for (open, code, needle) in [
-        (proto::SimulateOpen { planner: String::new(), ..good.clone() }, Code::InvalidArgument, "open.planner"),
-        (proto::SimulateOpen { planner: "a b".into(), ..good.clone() }, Code::InvalidArgument, "open.planner \"a b\""),
-        (proto::SimulateOpen { world_id: String::new(), ..good.clone() }, Code::InvalidArgument, "open.world_id is required"),
-        (proto::SimulateOpen { world_id: "atlantis".into(), ..good.clone() }, Code::NotFound, "atlantis"),
-        (proto::SimulateOpen { robot: 99, ..good.clone() }, Code::InvalidArgument, "robot 99"),
+        (
+            proto::SimulateOpen {
+                planner: String::new(),
+                ..good.clone()
+            },
+            Code::InvalidArgument,
+            "open.planner",
+        ),
+        (
+            proto::SimulateOpen {
+                planner: "a b".into(),
+                ..good.clone()
+            },
+            Code::InvalidArgument,
+            "open.planner \"a b\"",
+        ),
+        (
+            proto::SimulateOpen {
+                world_id: String::new(),
+                ..good.clone()
+            },
+            Code::InvalidArgument,
+            "open.world_id is required",
+        ),
+        (
+            proto::SimulateOpen {
+                world_id: "atlantis".into(),
+                ..good.clone()
+            },
+            Code::NotFound,
+            "atlantis",
+        ),
+        (
+            proto::SimulateOpen {
+                robot: 99,
+                ..good.clone()
+            },
+            Code::InvalidArgument,
+            "robot 99",
+        ),
         (
             proto::SimulateOpen {
                 params: Some(proto::Params {
-                    sim: Some(proto::SimParams { dt: Some(-1.0), ..Default::default() }),
+                    sim: Some(proto::SimParams {
+                        dt: Some(-1.0),
+                        ..Default::default()
+                    }),
                     planner: None,
                 }),
                 ..good.clone()
@@ -581,18 +703,28 @@ async fn episodes_keep_the_session_rules() {
         let mut e = open_episode(&mut client, open.clone()).await;
         let status = e.read().await.unwrap_err();
         assert_eq!(status.code(), code, "{open:?}: {status:?}");
-        assert!(status.message().contains(needle), "{needle:?}: {}", status.message());
+        assert!(
+            status.message().contains(needle),
+            "{needle:?}: {}",
+            status.message()
+        );
     }
     // Malformed commands end the episode naming the field.
     let nan = proto::DriveCommand {
-        velocity: Some(proto::Twist2D { linear: f64::NAN, angular: 0.0 }),
+        velocity: Some(proto::Twist2D {
+            linear: f64::NAN,
+            angular: 0.0,
+        }),
         ..Default::default()
     };
     let failed_bare = proto::DriveCommand {
         state: proto::DriveState::Failed as i32,
         ..Default::default()
     };
-    let bad_state = proto::DriveCommand { state: 42, ..drive_at(0.1, 0.0) };
+    let bad_state = proto::DriveCommand {
+        state: 42,
+        ..drive_at(0.1, 0.0)
+    };
     let no_velocity = proto::DriveCommand::default();
     for (message, needle) in [
         (command(nan, 1), "command.velocity.linear"),
@@ -607,7 +739,13 @@ async fn episodes_keep_the_session_rules() {
             },
             "open already",
         ),
-        (proto::SimulateRequest { message: None, answered: 1 }, "needs a command"),
+        (
+            proto::SimulateRequest {
+                message: None,
+                answered: 1,
+            },
+            "needs a command",
+        ),
     ] {
         let mut e = open_episode(&mut client, good.clone()).await;
         let o = opened(e.read().await.unwrap());
@@ -615,7 +753,11 @@ async fn episodes_keep_the_session_rules() {
         e.send(message).await;
         let status = e.read().await.unwrap_err();
         assert_eq!(status.code(), Code::InvalidArgument, "{needle}: {status:?}");
-        assert!(status.message().contains(needle), "{needle:?}: {}", status.message());
+        assert!(
+            status.message().contains(needle),
+            "{needle:?}: {}",
+            status.message()
+        );
     }
 
     // Two episodes on one channel: the quiet one opens and says nothing.
@@ -640,7 +782,11 @@ async fn episodes_keep_the_session_rules() {
     let mut third = open_episode(&mut client, good.clone()).await;
     let full = third.read().await.unwrap_err();
     assert_eq!(full.code(), Code::ResourceExhausted, "{full:?}");
-    assert!(full.message().contains("2 simulation episodes are open"), "{}", full.message());
+    assert!(
+        full.message().contains("2 simulation episodes are open"),
+        "{}",
+        full.message()
+    );
     // The busy one commands for longer than the idle deadline, every 10 ms
     // (standing still), then gives up. Meanwhile the quiet one is closed on
     // its deadline, and its place is free for another.
@@ -675,13 +821,21 @@ async fn episodes_keep_the_session_rules() {
         }
     };
     let run = end.run.unwrap();
-    assert_eq!(run.outcome, proto::Outcome::NoPath as i32, "the planner's own end");
+    assert_eq!(
+        run.outcome,
+        proto::Outcome::NoPath as i32,
+        "the planner's own end"
+    );
     assert!(run.sim_time_s > 1.0, "{}", run.sim_time_s);
     assert!(admitted.is_some());
     // The quiet one ended alone on its deadline.
     let status = quiet.read().await.unwrap_err();
     assert_eq!(status.code(), Code::DeadlineExceeded, "{status:?}");
-    assert!(status.message().contains("simulation episode"), "{}", status.message());
+    assert!(
+        status.message().contains("simulation episode"),
+        "{}",
+        status.message()
+    );
     // And the busy one's place is free again.
     let mut again = open_episode(&mut client, good).await;
     opened(again.read().await.unwrap());

@@ -17,7 +17,9 @@ use tonic::{Request, Response, Status};
 fn open_in(open: proto::SimulateOpen) -> Result<EpisodeOpen, Status> {
     // Unset robot and params stay unset: an experiment's episode takes the
     // experiment's, and says so when the client sets them.
-    let robot = (open.robot != 0).then(|| robot_in(open.robot)).transpose()?;
+    let robot = (open.robot != 0)
+        .then(|| robot_in(open.robot))
+        .transpose()?;
     let params = match open.params {
         Some(p) => Some(params_in(Some(p), robot.unwrap_or_default())?),
         None => None,
