@@ -840,3 +840,30 @@ async fn episodes_keep_the_session_rules() {
     let mut again = open_episode(&mut client, good).await;
     opened(again.read().await.unwrap());
 }
+
+/// A BARN world over gRPC as `pathlab import --preset barn --reference` makes
+/// it (what the Python package's `pathlab/Barn-v0` uploads), and a reference
+/// that is not NumPy's refused by name.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_barn_world_uploads_with_its_reference_path() {
+    let Some(dir) = common::shared_data("barn-calibration") else {
+        return;
+    };
+    let server = Server::start("sqlite::memory:", &["--workers", "0"]);
+    let mut worlds = proto::worlds_client::WorldsClient::new(channel(&server).await);
+    let sdf = std::fs::read_to_string(dir.join("worlds/world_36.world")).unwrap();
+    let npy = std::fs::read(dir.join("path_files/path_36.npy")).unwrap();
+    let request = |reference_npy: Vec<u8>| proto::CreateWorldRequest {
+        source: Some(proto::create_world_request::Source::Sdf(sdf.clone())),
+        name: "world_36".into(),
+        preset: "barn".into(),
+        reference_npy,
+        ..Default::default()
+    };
+    let bad = worlds.create_world(request(b"not numpy".to_vec())).await.unwrap_err();
+    assert_eq!(bad.code(), Code::InvalidArgument);
+    assert!(bad.message().contains("reference_npy"), "{}", bad.message());
+    let made = worlds.create_world(request(npy)).await.unwrap().into_inner();
+    let expected = common::barn_world("barn-calibration", 36).unwrap();
+    assert_eq!(made.world.unwrap(), pathlab::api::grpc::world_out(&expected));
+}

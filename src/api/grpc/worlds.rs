@@ -20,9 +20,11 @@ impl Worlds for GrpcApi {
                     || r.goal.is_some()
                     || !r.poses.is_empty()
                     || !r.preset.is_empty()
+                    || !r.reference_npy.is_empty()
                 {
                     return Err(invalid(
-                        "name, start, goal, poses and preset are SDF import options; a world carries its own",
+                        "name, start, goal, poses, preset and reference_npy are SDF import options; \
+                         a world carries its own",
                     ));
                 }
                 world_in(w)?
@@ -52,7 +54,14 @@ impl Worlds for GrpcApi {
                     poses,
                     preset,
                 };
-                self.service.import_sdf(&text, &options)?
+                let mut world = self.service.import_sdf(&text, &options)?;
+                if !r.reference_npy.is_empty() {
+                    let cells = pathlab_core::barn::read_npy_pairs(&r.reference_npy)
+                        .map_err(|e| invalid(format!("reference_npy: {e}")))?;
+                    world.reference_path =
+                        pathlab_core::barn::reference_path(&cells, world.start, world.goal);
+                }
+                world
             }
             None => return Err(invalid("world or sdf is required")),
         };

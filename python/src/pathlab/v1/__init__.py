@@ -1,0 +1,1 @@
+"""pathlab's generated gRPC messages and stubs (tools/generate_proto.py)."""
