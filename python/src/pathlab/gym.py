@@ -162,6 +162,8 @@ class PathlabEnv(gymnasium.Env):
         self._own_client = client is None
         self.client = client or Client()
         self._runner = _Runner(self.client, worlds, robot, params, planner, prepare)
+        self.worlds: list[str] = list(worlds)
+        """The worlds a reset draws from."""
         self.observation_space = self._runner.observation_space
         self.action_space = self._runner.action_space
 
@@ -206,11 +208,12 @@ class BarnEnv(PathlabEnv):
 
     def __init__(self, barn_dir: str | None = None, worlds: Sequence[int] | None = None, *,
                  robot: str = "jackal", planner: str = "gym", client: Client | None = None) -> None:
+        own = client is None
         client = client or Client()
         barn = _Barn(client, barn_dir, worlds)
         super().__init__(barn.names, robot=robot, params=BARN_RULES, planner=planner, client=client,
                          prepare=barn.prepare)
-        self._own_client = True
+        self._own_client = own
 
 
 class RoomEnv(PathlabEnv):
@@ -302,11 +305,12 @@ class BarnVectorEnv(PathlabVectorEnv):
 
     def __init__(self, num_envs: int, barn_dir: str | None = None, worlds: Sequence[int] | None = None, *,
                  robot: str = "jackal", planner: str = "gym", client: Client | None = None) -> None:
+        own = client is None
         client = client or Client()
         barn = _Barn(client, barn_dir, worlds)
         super().__init__(num_envs, barn.names, robot=robot, params=BARN_RULES, planner=planner,
                          client=client, prepare=barn.prepare)
-        self._own_client = True
+        self._own_client = own
 
 
 class RoomVectorEnv(PathlabVectorEnv):

@@ -1,0 +1,85 @@
+#!/usr/bin/env python3
+"""A gap-following planner of your own, scored on BARN's worlds beside pathlab's
+`dwa` and `psofs-fast`, in one experiment (the book: "Your own planner").
+
+    python3 python/examples/gap_follow.py BARN_DIR [--runs 10]
+
+BARN_DIR holds worlds/world_N.world and path_files/path_N.npy. The planner
+sees what any planner on the robot sees: the LiDAR's ranges, odometry's
+pose and the goal. It prints BARN's score of each planner, the t-tests of
+its path against dwa's, and the dashboard's page of the experiment.
+"""
+
+import argparse
+import math
+from concurrent.futures import ThreadPoolExecutor
+
+import numpy as np
+
+import pathlab
+
+HALF_WIDTH = 0.35  # the Jackal's half width (0.215 m) and a margin
+
+
+def gap_follow(ep: pathlab.Episode, r: np.ndarray, angles: np.ndarray) -> tuple[float, float]:
+    """The velocity toward the free direction nearest the goal's."""
+    ahead, left = ep.goal()
+    goal_distance, goal_bearing = math.hypot(ahead, left), math.atan2(left, ahead)
+    # A direction is as free as the nearest return within the robot's half
+    # width of it: each return blocks the directions it subtends at its range.
+    half = np.arcsin(np.minimum(1.0, HALF_WIDTH / np.maximum(r, 1e-3)))
+    blocks = np.abs(angles[:, None] - angles[None, :]) <= half[None, :]
+    free = np.where(blocks, r[None, :] - HALF_WIDTH, np.inf).min(axis=1)
+    free = np.minimum(free, np.minimum(r, goal_distance))
+    # The direction with the most room, less a cost for turning from the goal.
+    score = np.minimum(free, 3.0) - 1.5 * np.abs(angles - goal_bearing)
+    best = int(np.argmax(score))
+    heading = float(angles[best])
+    room = float(free[np.abs(angles) < 0.3].min(initial=3.0))
+    linear = float(np.clip(0.7 * room, 0.0, 1.5)) * max(0.0, math.cos(heading))
+    return linear, 2.5 * heading
+
+
+def drive(ep: pathlab.Episode) -> pathlab.v1.pathlab_pb2.Run:
+    scan = None
+    while not ep.over:
+        scan = ep.scan() or scan
+        if scan is None:
+            ep.drive(0.0, 0.0)
+            continue
+        # Every fourth beam is enough to steer by.
+        ep.drive(*gap_follow(ep, pathlab.ranges(scan)[::4], pathlab.beam_angles(scan)[::4]))
+    assert ep.record is not None
+    return ep.record
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("barn_dir")
+    parser.add_argument("--runs", type=int, default=10)
+    args = parser.parse_args()
+    client = pathlab.Client()
+    numbers = pathlab.gym.barn_worlds(args.barn_dir)
+    for n in numbers:
+        client.upload_barn_world(args.barn_dir, n)
+    exp = client.submit([f"world_{n}" for n in numbers], ["dwa", "psofs-fast"], external=["gap"],
+                        runs=args.runs, robot="jackal", params=pathlab.BARN_RULES)
+    print(f"experiment {exp.id}: {len(numbers)} worlds, {args.runs} runs each")
+
+    def run(slot: tuple[str, int]) -> pathlab.v1.pathlab_pb2.Run:
+        with client.episode(slot[0], "gap", experiment_id=exp.id, run_index=slot[1]) as ep:
+            return drive(ep)
+
+    slots = [(w, i) for w in exp.worlds for i in range(args.runs)]
+    with ThreadPoolExecutor(2) as pool:
+        list(pool.map(run, slots))
+    client.wait(exp.id)
+    for s in client.barn(exp.id).summary:
+        print(f"{s.planner:>10}: success {s.success:.3f}, BARN score {s.mean_score:.4f}")
+    for line in client.ttests(exp.id, reference="dwa").summary.text:
+        print(line)
+    print("dashboard:", client.dashboard(exp.id))
+
+
+if __name__ == "__main__":
+    main()
