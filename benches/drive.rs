@@ -3,7 +3,9 @@
 //! one at a time through a session in process (the robot side's own compute)
 //! and through the gRPC stream on loopback (the same compute, plus protobuf,
 //! HTTP/2 and the blocking pool), each observation timed; medians and p99s
-//! side by side, and the transport's share as their difference.
+//! side by side, and the transport's share as their difference. Then whole
+//! runs through the simulation stream (`pathlab.v1.Simulate`, issue 46), the
+//! planner on the client's side, beside the same runs inside pathlab.
 //!
 //! Run with `cargo bench --bench drive`; docs/service-benchmarks.md records the figures.
 
@@ -193,5 +195,171 @@ fn main() {
             ms(quantile(&mut transport, 0.5)),
             ms(quantile(&mut transport, 0.99)),
         );
+    }
+    whole_runs(&rt, &service, addr);
+}
+
+/// BARN's calibration world_36 with its reference path, when `../shared/` is there.
+fn barn_world_36() -> Option<World> {
+    use pathlab_core::import::sdf::{import_sdf, Preset, SdfOptions};
+    let dir =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/barn-calibration");
+    let text = std::fs::read_to_string(dir.join("worlds/world_36.world")).ok()?;
+    let options = SdfOptions {
+        name: Some("world_36".into()),
+        preset: Some(Preset::Barn),
+        ..Default::default()
+    };
+    let mut world = import_sdf(&text, &options).ok()?;
+    let npy = std::fs::read(dir.join("path_files/path_36.npy")).ok()?;
+    let cells = pathlab_core::barn::read_npy_pairs(&npy).ok()?;
+    world.reference_path = pathlab_core::barn::reference_path(&cells, world.start, world.goal);
+    Some(world)
+}
+
+/// Whole runs through the simulation stream (`pathlab.v1.Simulate`, issue
+/// 46): the planner in this process, as a client's would be (pathlab's own,
+/// through `Session`), the robot and the world in the service, one round trip
+/// a control period; beside the same run inside pathlab (`execute`). Medians
+/// of 5 and their ratio.
+fn whole_runs(rt: &tokio::runtime::Runtime, service: &Service, addr: std::net::SocketAddr) {
+    let mut client = rt.block_on(async {
+        proto::simulate_client::SimulateClient::connect(format!("http://{addr}"))
+            .await
+            .unwrap()
+    });
+    let barn = pathlab_core::barn::rules(pathlab_core::profile::RobotProfile::Jackal.params());
+    let mut cases = vec![
+        (
+            builtin("easy").unwrap(),
+            "astar",
+            proto::Robot::Burger,
+            Params::default(),
+        ),
+        (
+            builtin("easy").unwrap(),
+            "dwa",
+            proto::Robot::Burger,
+            Params::default(),
+        ),
+    ];
+    match barn_world_36() {
+        Some(world) => {
+            rt.block_on(service.create_world(world.clone())).unwrap();
+            for planner in ["dwa", "psofs-fast"] {
+                cases.push((world.clone(), planner, proto::Robot::Jackal, barn.clone()));
+            }
+        }
+        None => eprintln!("SKIPPED: BARN's world_36 (../shared/data/barn-calibration) is absent"),
+    }
+    println!();
+    println!("| run | steps | in pathlab p50 | through Simulate p50 | ratio |");
+    println!("|---|---|---|---|---|");
+    for (world, planner, robot, params) in cases {
+        let oracle = pathlab_core::run::oracle_length(&world, &params.planner);
+        let (mut inside, mut outside) = (Vec::new(), Vec::new());
+        let mut steps = 0;
+        for _ in 0..5 {
+            let started = Instant::now();
+            let direct =
+                pathlab_core::run::execute(&world, planner, 1, 0, &params, oracle).unwrap();
+            inside.push(started.elapsed());
+            let started = Instant::now();
+            let end = rt.block_on(episode(&mut client, &world, planner, robot, &params));
+            outside.push(started.elapsed());
+            let run = grpc::run_in(end.run.unwrap()).unwrap();
+            assert_eq!(run.outcome, direct.outcome, "{planner} in {}", world.name);
+            steps = run.stats.steps;
+        }
+        let (a, b) = (quantile(&mut inside, 0.5), quantile(&mut outside, 0.5));
+        println!(
+            "| {} {planner} ({robot:?}) | {steps} | {:.1} ms | {:.1} ms | {:.2}x |",
+            world.name,
+            a.as_secs_f64() * 1e3,
+            b.as_secs_f64() * 1e3,
+            b.as_secs_f64() / a.as_secs_f64()
+        );
+    }
+}
+
+/// One episode of `planner` (run here) in `world`, to its end.
+async fn episode(
+    client: &mut proto::simulate_client::SimulateClient<tonic::transport::Channel>,
+    world: &World,
+    planner: &str,
+    robot: proto::Robot,
+    params: &Params,
+) -> proto::SimulateEnd {
+    let mut session = Session::new(world, planner, planner, 1, 0, params).unwrap();
+    let v = serde_json::to_value(params).unwrap();
+    let open = proto::SimulateOpen {
+        world_id: world.name.clone(),
+        robot: robot as i32,
+        params: Some(proto::Params {
+            sim: Some(serde_json::from_value(v["sim"].clone()).unwrap()),
+            planner: Some(serde_json::from_value(v["planner"].clone()).unwrap()),
+        }),
+        seed: Some(1),
+        run_index: 0,
+        planner: planner.into(),
+        experiment_id: String::new(),
+        waypoints: !session.steers(),
+    };
+    let (tx, rx) = tokio::sync::mpsc::channel(2);
+    tx.send(proto::SimulateRequest {
+        message: Some(proto::simulate_request::Message::Open(open)),
+        answered: 0,
+    })
+    .await
+    .unwrap();
+    let mut answers = client
+        .episode(tokio_stream::wrappers::ReceiverStream::new(rx))
+        .await
+        .unwrap()
+        .into_inner();
+    let first = answers.message().await.unwrap().unwrap();
+    let Some(proto::simulate_response::Answer::Opened(opened)) = first.answer else {
+        panic!("not opened: {first:?}");
+    };
+    let (mut observation, mut read, mut last) = (opened.observation.unwrap(), 1, (0.0, 0.0));
+    loop {
+        let o = grpc::observation_in(observation).unwrap();
+        let scans = o
+            .scans
+            .iter()
+            .map(|l| session.scan_of(l, &o.robot, "s").unwrap())
+            .collect();
+        let answer = session
+            .step(&Observation {
+                t: o.t,
+                robot: o.robot,
+                scans,
+            })
+            .unwrap();
+        let mut command = grpc::answer_out(&answer, &mut last);
+        let p = session.stats();
+        command.stats = Some(proto::RunStats {
+            decisions: p.decisions,
+            pso_iterations: p.pso_iterations,
+            grid_searches: p.grid_searches,
+            expansions: p.expansions,
+            fallbacks: p.fallbacks,
+            replans: p.replans,
+            rollouts: p.rollouts,
+            ..Default::default()
+        });
+        tx.send(proto::SimulateRequest {
+            message: Some(proto::simulate_request::Message::Command(command)),
+            answered: read,
+        })
+        .await
+        .unwrap();
+        let r = answers.message().await.unwrap().unwrap();
+        read = r.sequence;
+        match r.answer {
+            Some(proto::simulate_response::Answer::Observation(o)) => observation = o,
+            Some(proto::simulate_response::Answer::End(end)) => return end,
+            other => panic!("{other:?}"),
+        }
     }
 }

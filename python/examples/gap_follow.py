@@ -18,12 +18,14 @@ import numpy as np
 
 import pathlab
 
-HALF_WIDTH = 0.35  # the Jackal's half width (0.215 m) and a margin
+HALF_WIDTH = 0.26  # the Jackal's half width (0.215 m) and a margin
 
 
-def gap_follow(ep: pathlab.Episode, r: np.ndarray, angles: np.ndarray) -> tuple[float, float]:
-    """The velocity toward the free direction nearest the goal's."""
+def gap_follow(ep: pathlab.Episode, r: np.ndarray, angles: np.ndarray, memory: dict) -> tuple[float, float]:
+    """The velocity toward the free direction nearest the goal's (and the last one chosen)."""
     ahead, left = ep.goal()
+    theta = ep.pose()[2]
+    last = math.remainder(memory.get("heading", theta) - theta, math.tau)
     goal_distance, goal_bearing = math.hypot(ahead, left), math.atan2(left, ahead)
     # A direction is as free as the nearest return within the robot's half
     # width of it: each return blocks the directions it subtends at its range.
@@ -31,24 +33,30 @@ def gap_follow(ep: pathlab.Episode, r: np.ndarray, angles: np.ndarray) -> tuple[
     blocks = np.abs(angles[:, None] - angles[None, :]) <= half[None, :]
     free = np.where(blocks, r[None, :] - HALF_WIDTH, np.inf).min(axis=1)
     free = np.minimum(free, np.minimum(r, goal_distance))
-    # The direction with the most room, less a cost for turning from the goal.
-    score = np.minimum(free, 3.0) - 1.5 * np.abs(angles - goal_bearing)
-    best = int(np.argmax(score))
+    # Of the directions open for a metre (or to the goal), the one nearest the
+    # goal's; with none open, the one with the most room.
+    open_ = free >= min(1.0, goal_distance)
+    if open_.any():
+        cost = np.abs(angles - goal_bearing) + np.abs(angles - last)
+        best = int(np.argmin(np.where(open_, cost, np.inf)))
+    else:
+        best = int(np.argmax(free))
     heading = float(angles[best])
-    room = float(free[np.abs(angles) < 0.3].min(initial=3.0))
-    linear = float(np.clip(0.7 * room, 0.0, 1.5)) * max(0.0, math.cos(heading))
-    return linear, 2.5 * heading
+    memory["heading"] = theta + heading
+    room = float(free[np.abs(angles) < 0.2].min(initial=3.0))
+    linear = float(np.clip(0.8 * room, 0.0, 1.2)) * max(0.0, math.cos(heading))
+    return linear, 1.5 * heading
 
 
 def drive(ep: pathlab.Episode) -> pathlab.v1.pathlab_pb2.Run:
-    scan = None
+    scan, memory = None, {}
     while not ep.over:
         scan = ep.scan() or scan
         if scan is None:
             ep.drive(0.0, 0.0)
             continue
         # Every fourth beam is enough to steer by.
-        ep.drive(*gap_follow(ep, pathlab.ranges(scan)[::4], pathlab.beam_angles(scan)[::4]))
+        ep.drive(*gap_follow(ep, pathlab.ranges(scan)[::4], pathlab.beam_angles(scan)[::4], memory))
     assert ep.record is not None
     return ep.record
 

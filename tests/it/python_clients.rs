@@ -418,3 +418,31 @@ fn grpcio_clients_that_stop_reading_or_flood_end_alone() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The `pathlab` Python package (`python/`, issue 46; `.ci/run` installs it
+/// with `pip install ./python[test]`): its pytest suite, against `pathlab
+/// serve` of this build: the generated code against `proto/`, the client's
+/// t-tests against SciPy's, episodes, Gymnasium's checker on both
+/// environments, the vector environment, a service started on its own, and
+/// the book's example as written.
+#[test]
+fn the_python_package_passes_its_tests() {
+    if !have("pathlab, gymnasium, pytest, grpc_tools", None) {
+        return;
+    }
+    let out = Command::new("python3")
+        .args([
+            "-m",
+            "pytest",
+            "-q",
+            "-p",
+            "no:cacheprovider",
+            "python/tests",
+        ])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .env("PATHLAB_BIN", env!("CARGO_BIN_EXE_pathlab"))
+        .output()
+        .unwrap();
+    let stdout = ok("pytest python/tests", out);
+    eprintln!("{stdout}");
+}

@@ -860,10 +860,20 @@ async fn a_barn_world_uploads_with_its_reference_path() {
         reference_npy,
         ..Default::default()
     };
-    let bad = worlds.create_world(request(b"not numpy".to_vec())).await.unwrap_err();
+    let bad = worlds
+        .create_world(request(b"not numpy".to_vec()))
+        .await
+        .unwrap_err();
     assert_eq!(bad.code(), Code::InvalidArgument);
     assert!(bad.message().contains("reference_npy"), "{}", bad.message());
-    let made = worlds.create_world(request(npy)).await.unwrap().into_inner();
+    let made = worlds
+        .create_world(request(npy))
+        .await
+        .unwrap()
+        .into_inner();
     let expected = common::barn_world("barn-calibration", 36).unwrap();
-    assert_eq!(made.world.unwrap(), pathlab::api::grpc::world_out(&expected));
+    assert_eq!(
+        made.world.unwrap(),
+        pathlab::api::grpc::world_out(&expected)
+    );
 }

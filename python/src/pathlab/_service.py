@@ -5,7 +5,8 @@ PATHLAB_URL (the REST base URL) and PATHLAB_TOKEN; with neither address set it
 starts `pathlab serve` itself (an in-memory store, no workers unless asked,
 loopback ports the OS picks), as scripts/mujoco_barn.py does, and stops it
 when the interpreter exits. The binary is PATHLAB_BIN, else `pathlab` on PATH,
-else the repository's target/release or target/debug build.
+else the repository's (or the working directory's) target/release or
+target/debug build.
 """
 
 from __future__ import annotations
@@ -44,6 +45,9 @@ def binary() -> str:
         shutil.which("pathlab"),
         os.path.join(_REPO, "target", "release", "pathlab"),
         os.path.join(_REPO, "target", "debug", "pathlab"),
+        # An installed package run from the repository.
+        os.path.join(os.getcwd(), "target", "release", "pathlab"),
+        os.path.join(os.getcwd(), "target", "debug", "pathlab"),
     ]
     for c in candidates:
         if c and os.path.isfile(c) and os.access(c, os.X_OK):

@@ -44,7 +44,9 @@ fn open_in(open: proto::DriveOpen) -> Result<DriveOpen, Status> {
     })
 }
 
-fn observation_in(o: proto::Observation) -> Result<DriveObservation, Status> {
+/// An observation message as the service reads it (what a Rust client of the
+/// simulation stream reads back): INVALID_ARGUMENT naming a missing pose.
+pub fn observation_in(o: proto::Observation) -> Result<DriveObservation, Status> {
     let pose = o
         .pose
         .ok_or_else(|| invalid("observation.pose is required"))?;
@@ -111,13 +113,10 @@ pub fn observation_out(t: f64, robot: &Robot, lasers: &[LaserScan]) -> proto::Ob
     }
 }
 
-/// The command for `answer`; `last` is the velocity last commanded, which
-/// holds on `hold` and `again`.
-fn command_out(
-    answer: &Answer,
-    last: &mut (f64, f64),
-    drive: &DriveSession,
-) -> proto::DriveCommand {
+/// The command message for `answer` (without counters): what a planner's
+/// client sends the simulation stream; `last` is the velocity last
+/// commanded, which holds on `hold` and `again`.
+pub fn answer_out(answer: &Answer, last: &mut (f64, f64)) -> proto::DriveCommand {
     use proto::{DriveFailure as F, DriveState as S};
     let (mut state, mut failure, mut reason) = (S::Driving, F::Unspecified, "");
     let (mut hold, mut again) = (false, false);
@@ -154,7 +153,6 @@ fn command_out(
     if state == S::Driving && answer.recovering {
         state = S::Recovering;
     }
-    let p = drive.stats();
     proto::DriveCommand {
         velocity: Some(proto::Twist2D {
             linear: velocity.0,
@@ -167,6 +165,18 @@ fn command_out(
         reason: reason.to_string(),
         waypoint: answer.waypoint.map(point_out),
         new_waypoint: answer.new_waypoint,
+        stats: None,
+    }
+}
+
+/// The command for `answer`, with the session's counters.
+fn command_out(
+    answer: &Answer,
+    last: &mut (f64, f64),
+    drive: &DriveSession,
+) -> proto::DriveCommand {
+    let p = drive.stats();
+    proto::DriveCommand {
         stats: Some(proto::RunStats {
             decisions: p.decisions,
             pso_iterations: p.pso_iterations,
@@ -180,6 +190,7 @@ fn command_out(
             clock_start_s: 0.0,
             rollouts: p.rollouts,
         }),
+        ..answer_out(answer, last)
     }
 }
 
