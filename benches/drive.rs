@@ -253,14 +253,17 @@ fn whole_runs(rt: &tokio::runtime::Runtime, service: &Service, addr: std::net::S
         None => eprintln!("SKIPPED: BARN's world_36 (../shared/data/barn-calibration) is absent"),
     }
     println!();
-    println!("| run | steps | in pathlab p50 | through Simulate p50 | ratio |");
-    println!("|---|---|---|---|---|");
+    println!("| run | steps | oracle p50 | in pathlab p50 | through Simulate p50 | ratio |");
+    println!("|---|---|---|---|---|---|");
     for (world, planner, robot, params) in cases {
-        let oracle = pathlab_core::run::oracle_length(&world, &params.planner);
-        let (mut inside, mut outside) = (Vec::new(), Vec::new());
+        let (mut inside, mut outside, mut oracles) = (Vec::new(), Vec::new(), Vec::new());
         let mut steps = 0;
         for _ in 0..5 {
+            // As `pathlab run` makes a run (and an episode does): the world's
+            // oracle length, then the run.
             let started = Instant::now();
+            let oracle = pathlab_core::run::oracle_length(&world, &params.planner);
+            oracles.push(started.elapsed());
             let direct =
                 pathlab_core::run::execute(&world, planner, 1, 0, &params, oracle).unwrap();
             inside.push(started.elapsed());
@@ -273,8 +276,9 @@ fn whole_runs(rt: &tokio::runtime::Runtime, service: &Service, addr: std::net::S
         }
         let (a, b) = (quantile(&mut inside, 0.5), quantile(&mut outside, 0.5));
         println!(
-            "| {} {planner} ({robot:?}) | {steps} | {:.1} ms | {:.1} ms | {:.2}x |",
+            "| {} {planner} ({robot:?}) | {steps} | {:.1} ms | {:.1} ms | {:.1} ms | {:.2}x |",
             world.name,
+            quantile(&mut oracles, 0.5).as_secs_f64() * 1e3,
             a.as_secs_f64() * 1e3,
             b.as_secs_f64() * 1e3,
             b.as_secs_f64() / a.as_secs_f64()
