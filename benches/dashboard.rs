@@ -94,6 +94,7 @@ fn experiment_page(c: &mut Criterion) {
         robot: Default::default(),
         params: Params::default(),
         priority: 0,
+        external: Vec::new(),
     };
     let id = "00000000000010k0";
     rt.block_on(async {

@@ -261,6 +261,7 @@ fn experiment(c: &mut Criterion) {
                         robot: Default::default(),
                         params: Params::default(),
                         priority: 0,
+                        external: Vec::new(),
                     })
                     .await
                     .unwrap();

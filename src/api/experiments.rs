@@ -278,6 +278,40 @@ fn new_id() -> String {
     format!("{:016x}", rand::random::<u64>())
 }
 
+/// The most external planners an experiment may have.
+pub const MAX_EXTERNAL: usize = 16;
+
+/// An experiment's external planners: each a label, none a planner pathlab
+/// runs (which would make two kinds of run one name), none among `planners`.
+fn check_external(spec: &ExperimentSpec) -> Result<(), ApiError> {
+    if spec.external.len() > MAX_EXTERNAL {
+        return Err(ApiError::invalid(format!(
+            "external: {} planners; at most {MAX_EXTERNAL}",
+            spec.external.len()
+        )));
+    }
+    for (i, label) in spec.external.iter().enumerate() {
+        if !crate::job::is_planner_label(label) {
+            return Err(ApiError::invalid(format!(
+                "external[{i}] {label:?} must be 1 to 64 letters, digits, '.', '_', '+' or '-', \
+                 starting with a letter or digit"
+            )));
+        }
+        if pathlab_core::planners::names().any(|n| n == label) {
+            return Err(ApiError::invalid(format!(
+                "external[{i}] {label:?} is a planner pathlab runs: list it in planners, or \
+                 label yours otherwise"
+            )));
+        }
+        if spec.planners.contains(label) || spec.external[..i].contains(label) {
+            return Err(ApiError::invalid(format!(
+                "external[{i}] {label:?} is listed twice"
+            )));
+        }
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::{normalise_time, parse_cursor};
@@ -311,38 +345,4 @@ mod tests {
             .message
             .contains("since"));
     }
-}
-
-/// The most external planners an experiment may have.
-pub const MAX_EXTERNAL: usize = 16;
-
-/// An experiment's external planners: each a label, none a planner pathlab
-/// runs (which would make two kinds of run one name), none among `planners`.
-fn check_external(spec: &ExperimentSpec) -> Result<(), ApiError> {
-    if spec.external.len() > MAX_EXTERNAL {
-        return Err(ApiError::invalid(format!(
-            "external: {} planners; at most {MAX_EXTERNAL}",
-            spec.external.len()
-        )));
-    }
-    for (i, label) in spec.external.iter().enumerate() {
-        if !crate::job::is_planner_label(label) {
-            return Err(ApiError::invalid(format!(
-                "external[{i}] {label:?} must be 1 to 64 letters, digits, '.', '_', '+' or '-', \
-                 starting with a letter or digit"
-            )));
-        }
-        if pathlab_core::planners::names().any(|n| n == label) {
-            return Err(ApiError::invalid(format!(
-                "external[{i}] {label:?} is a planner pathlab runs: list it in planners, or \
-                 label yours otherwise"
-            )));
-        }
-        if spec.planners.contains(label) || spec.external[..i].contains(label) {
-            return Err(ApiError::invalid(format!(
-                "external[{i}] {label:?} is listed twice"
-            )));
-        }
-    }
-    Ok(())
 }
