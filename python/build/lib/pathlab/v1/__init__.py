@@ -1,1 +1,0 @@
-"""pathlab's generated gRPC messages and stubs (tools/generate_proto.py)."""
