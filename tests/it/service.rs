@@ -657,12 +657,22 @@ async fn bad_requests_get_clear_errors_and_change_nothing_on(db: &str) {
             400,
             "fancy",
         ),
+        // A label an external planner could have, but none in this
+        // experiment: 422, as a planner that did not run; one no planner
+        // could have: 400.
         bad(
             "GET",
             &format!("/v1/experiments/{id}/ttests?reference=rrt"),
             "",
-            400,
+            422,
             "rrt",
+        ),
+        bad(
+            "GET",
+            &format!("/v1/experiments/{id}/ttests?reference=r%2Ft"),
+            "",
+            400,
+            "r/t",
         ),
         bad(
             "GET",
