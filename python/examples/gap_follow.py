@@ -27,11 +27,13 @@ def gap_follow(ep: pathlab.Episode, r: np.ndarray, angles: np.ndarray, memory: d
     theta = ep.pose()[2]
     last = math.remainder(memory.get("heading", theta) - theta, math.tau)
     goal_distance, goal_bearing = math.hypot(ahead, left), math.atan2(left, ahead)
-    # A direction is as free as the nearest return within the robot's half
-    # width of it: each return blocks the directions it subtends at its range.
-    half = np.arcsin(np.minimum(1.0, HALF_WIDTH / np.maximum(r, 1e-3)))
-    blocks = np.abs(angles[:, None] - angles[None, :]) <= half[None, :]
-    free = np.where(blocks, r[None, :] - HALF_WIDTH, np.inf).min(axis=1)
+    # How far the robot's width can go in each direction: to the first return
+    # within its half width of the line (not one beside it already), less the
+    # half chord there.
+    d = angles[:, None] - angles[None, :]
+    lateral, along = r * np.abs(np.sin(d)), r * np.cos(d)
+    reach = along - np.sqrt(np.maximum(HALF_WIDTH**2 - lateral**2, 0.0))
+    free = np.where((lateral <= HALF_WIDTH) & (along > 0.1), reach, np.inf).min(axis=1)
     free = np.minimum(free, np.minimum(r, goal_distance))
     # Of the directions open for a metre (or to the goal), the one nearest the
     # goal's; with none open, the one with the most room.
