@@ -153,7 +153,10 @@ async fn the_experiment_list_pages_newest_first_with_filters_on(db: &str) {
         (format!("/v1/experiments/{id}/runs?world=%20"), "world"),
         // Not a planner's name nor a label an external planner could have
         // (a label that could is a filter like any planner's: no runs match).
-        (format!("/v1/experiments/{id}/runs?planner=r%2Ft"), "planner"),
+        (
+            format!("/v1/experiments/{id}/runs?planner=r%2Ft"),
+            "planner",
+        ),
         (
             format!("/v1/experiments/{id}/runs?include=everything"),
             "everything",
