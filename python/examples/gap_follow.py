@@ -30,8 +30,10 @@ def gap_follow(ep: pathlab.Episode, r: np.ndarray, angles: np.ndarray, memory: d
     # How far the robot's width can go in each direction: to the first return
     # within its half width of the line (not one beside it already), less the
     # half chord there.
-    d = angles[:, None] - angles[None, :]
-    lateral, along = r * np.abs(np.sin(d)), r * np.cos(d)
+    if "sin" not in memory:  # The beams' angles to one another, once.
+        d = angles[:, None] - angles[None, :]
+        memory["sin"], memory["cos"] = np.abs(np.sin(d)), np.cos(d)
+    lateral, along = r * memory["sin"], r * memory["cos"]
     reach = along - np.sqrt(np.maximum(HALF_WIDTH**2 - lateral**2, 0.0))
     free = np.where((lateral <= HALF_WIDTH) & (along > 0.1), reach, np.inf).min(axis=1)
     free = np.minimum(free, np.minimum(r, goal_distance))
@@ -51,8 +53,15 @@ def gap_follow(ep: pathlab.Episode, r: np.ndarray, angles: np.ndarray, memory: d
 
 
 def drive(ep: pathlab.Episode) -> pathlab.v1.pathlab_pb2.Run:
-    scan, memory = None, {}
+    scan, memory, best = None, {}, (math.inf, 0.0)
     while not ep.over:
+        # Giving up after 15 s without coming 0.25 m closer to the goal.
+        distance, t = math.hypot(*ep.goal()), ep.observation.t
+        if distance < best[0] - 0.25:
+            best = (distance, t)
+        elif t - best[1] > 15.0:
+            ep.give_up("stuck", "no progress for 15 s")
+            break
         scan = ep.scan() or scan
         if scan is None:
             ep.drive(0.0, 0.0)
