@@ -295,14 +295,10 @@ async fn episode(
     params: &Params,
 ) -> proto::SimulateEnd {
     let mut session = Session::new(world, planner, planner, 1, 0, params).unwrap();
-    let v = serde_json::to_value(params).unwrap();
     let open = proto::SimulateOpen {
         world_id: world.name.clone(),
         robot: robot as i32,
-        params: Some(proto::Params {
-            sim: Some(serde_json::from_value(v["sim"].clone()).unwrap()),
-            planner: Some(serde_json::from_value(v["planner"].clone()).unwrap()),
-        }),
+        params: Some(grpc::params_out(params)),
         seed: Some(1),
         run_index: 0,
         planner: planner.into(),
@@ -341,17 +337,7 @@ async fn episode(
             })
             .unwrap();
         let mut command = grpc::answer_out(&answer, &mut last);
-        let p = session.stats();
-        command.stats = Some(proto::RunStats {
-            decisions: p.decisions,
-            pso_iterations: p.pso_iterations,
-            grid_searches: p.grid_searches,
-            expansions: p.expansions,
-            fallbacks: p.fallbacks,
-            replans: p.replans,
-            rollouts: p.rollouts,
-            ..Default::default()
-        });
+        command.stats = Some(grpc::planner_stats_out(&session.stats()));
         tx.send(proto::SimulateRequest {
             message: Some(proto::simulate_request::Message::Command(command)),
             answered: read,

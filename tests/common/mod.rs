@@ -399,3 +399,29 @@ pub fn py_room() -> pathlab_core::occupancy::OccupancyMap {
         data,
     }
 }
+
+/// A run record's bytes (its JSON), its wall-clock time left out.
+pub fn record_bytes(r: &pathlab_core::run::RunRecord) -> String {
+    let mut v = serde_json::to_value(r).unwrap();
+    v["wall_ms"] = 0.into();
+    v.to_string()
+}
+
+/// Asserts two records are one to the byte (their wall-clock time aside),
+/// saying where they part.
+pub fn assert_same_record(
+    a: &pathlab_core::run::RunRecord,
+    b: &pathlab_core::run::RunRecord,
+    what: &str,
+) {
+    let (a, b) = (record_bytes(a), record_bytes(b));
+    if a != b {
+        let at = a.bytes().zip(b.bytes()).take_while(|(x, y)| x == y).count();
+        let from = at.saturating_sub(80);
+        panic!(
+            "{what}: the records part at byte {at}:\n{}\n{}",
+            &a[from..(at + 80).min(a.len())],
+            &b[from..(at + 80).min(b.len())]
+        );
+    }
+}

@@ -208,27 +208,6 @@ impl Pilot for StreamPilot {
     }
 }
 
-/// A record's bytes, its wall-clock time left out.
-fn bytes(r: &RunRecord) -> String {
-    let mut v = serde_json::to_value(r).unwrap();
-    v["wall_ms"] = 0.into();
-    v.to_string()
-}
-
-/// Asserts two records are one to the byte, saying where they part.
-fn same(a: &RunRecord, b: &RunRecord, what: &str) {
-    let (a, b) = (bytes(a), bytes(b));
-    if a != b {
-        let at = a.bytes().zip(b.bytes()).take_while(|(x, y)| x == y).count();
-        let from = at.saturating_sub(80);
-        panic!(
-            "{what}: the records part at byte {at}:\n{}\n{}",
-            &a[from..(at + 80).min(a.len())],
-            &b[from..(at + 80).min(b.len())]
-        );
-    }
-}
-
 /// `planner`'s run in `world` with the robot side reached over the stream,
 /// and its round trips.
 async fn through_the_stream(
@@ -331,7 +310,7 @@ async fn a_run_driven_through_the_stream_is_the_run() {
                 "1",
             ]);
             let printed: RunRecord = serde_json::from_slice(&out).unwrap();
-            same(&printed, &direct, &format!("{planner}: pathlab run"));
+            common::assert_same_record(&printed, &direct, &format!("{planner}: pathlab run"));
         }
         let (streamed, round_trips) = through_the_stream(
             ch.clone(),
@@ -344,7 +323,7 @@ async fn a_run_driven_through_the_stream_is_the_run() {
         )
         .await;
         assert!(direct.stats.steps > 50, "{planner}: {:?}", direct.outcome);
-        same(&streamed, &direct, &format!("{} {planner}", world.name));
+        common::assert_same_record(&streamed, &direct, &format!("{} {planner}", world.name));
         eprintln!(
             "{} {planner}: {:?} in {} steps; round trip median {:?}, p99 {:?}",
             world.name,
@@ -485,7 +464,7 @@ async fn a_stalled_session_ends_alone_and_the_other_arrives() {
         "the driving session arrived before the stalled one was closed"
     );
     let direct = execute(&world, "psofs", 7, 1, &params, None).unwrap();
-    same(&record, &direct, "the driving session");
+    common::assert_same_record(&record, &direct, "the driving session");
     assert_eq!(record.outcome, pathlab_core::run::Outcome::Reached);
     // The quiet client, reading at last: the commands sent before its session
     // was closed, then the end.
@@ -881,7 +860,7 @@ async fn a_client_that_floods_or_stops_reading_ends_alone_and_says_why() {
         Duration::ZERO,
     )
     .await;
-    same(
+    common::assert_same_record(
         &record,
         &execute(&world, "psofs", 7, 1, &params, None).unwrap(),
         "a run after the flood, on its connection",

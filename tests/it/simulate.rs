@@ -93,15 +93,6 @@ async fn open_drive(client: &mut DriveClient<Channel>, open: proto::DriveOpen) -
     Ends { tx, rx, read: 0 }
 }
 
-/// Every parameter as a message (the proto's fields are the structs' own).
-fn params_msg(p: &Params) -> proto::Params {
-    let v = serde_json::to_value(p).unwrap();
-    proto::Params {
-        sim: Some(serde_json::from_value(v["sim"].clone()).unwrap()),
-        planner: Some(serde_json::from_value(v["planner"].clone()).unwrap()),
-    }
-}
-
 fn command(c: proto::DriveCommand, answered: u64) -> proto::SimulateRequest {
     proto::SimulateRequest {
         message: Some(proto::simulate_request::Message::Command(c)),
@@ -141,7 +132,7 @@ async fn back_to_back(
         &mut DriveClient::new(ch.clone()),
         proto::DriveOpen {
             robot: robot as i32,
-            params: Some(params_msg(params)),
+            params: Some(pathlab::api::grpc::params_out(params)),
             planner: planner.into(),
             goal: start.goal,
             goal_tolerance: Some(params.sim.goal_tolerance),
@@ -180,27 +171,6 @@ async fn back_to_back(
             Some(proto::simulate_response::Answer::End(end)) => return end,
             other => panic!("{other:?}"),
         }
-    }
-}
-
-/// A record's bytes, its wall-clock time left out.
-fn bytes(r: &RunRecord) -> String {
-    let mut v = serde_json::to_value(r).unwrap();
-    v["wall_ms"] = 0.into();
-    v.to_string()
-}
-
-/// Asserts two records are one to the byte, saying where they part.
-fn same(a: &RunRecord, b: &RunRecord, what: &str) {
-    let (a, b) = (bytes(a), bytes(b));
-    if a != b {
-        let at = a.bytes().zip(b.bytes()).take_while(|(x, y)| x == y).count();
-        let from = at.saturating_sub(80);
-        panic!(
-            "{what}: the records part at byte {at}:\n{}\n{}",
-            &a[from..(at + 80).min(a.len())],
-            &b[from..(at + 80).min(b.len())]
-        );
     }
 }
 
@@ -266,7 +236,7 @@ async fn a_planner_driving_the_episode_from_outside_makes_pathlab_runs_record() 
         let open = proto::SimulateOpen {
             world_id: world.name.clone(),
             robot: robot as i32,
-            params: Some(params_msg(&params)),
+            params: Some(pathlab::api::grpc::params_out(&params)),
             seed: Some(7),
             run_index: 1,
             planner: planner.into(),
@@ -279,7 +249,7 @@ async fn a_planner_driving_the_episode_from_outside_makes_pathlab_runs_record() 
         let oracle = oracle_length(&world, &params.planner);
         let direct = execute(&world, planner, 7, 1, &params, oracle).unwrap();
         let what = format!("{planner} in {} ({robot:?})", world.name);
-        same(&record, &direct, &what);
+        common::assert_same_record(&record, &direct, &what);
         assert!(
             !record.trajectory.is_empty(),
             "{what}: the trajectory comes too"
@@ -453,7 +423,7 @@ async fn an_external_planners_runs_sit_in_the_experiment_beside_pathlabs() {
         let (a, b) = (runs(id.clone()).await, runs(pathlabs.clone()).await);
         assert_eq!(a.len() as u64, 2 * per_planner);
         for (a, b) in a.iter().zip(&b) {
-            same(
+            common::assert_same_record(
                 a,
                 b,
                 &format!("{}'s run {} in {}", a.planner, a.run_index, a.world),
@@ -495,7 +465,7 @@ async fn an_external_planners_runs_sit_in_the_experiment_beside_pathlabs() {
             ),
             (
                 proto::SimulateOpen {
-                    params: Some(params_msg(&params)),
+                    params: Some(pathlab::api::grpc::params_out(&params)),
                     ..open(w, 0)
                 },
                 Code::InvalidArgument,
@@ -550,8 +520,8 @@ async fn an_external_planners_runs_sit_in_the_experiment_beside_pathlabs() {
         }
         let a2 = runs(id.clone()).await;
         assert_eq!(
-            a.iter().map(bytes).collect::<Vec<_>>(),
-            a2.iter().map(bytes).collect::<Vec<_>>(),
+            a.iter().map(common::record_bytes).collect::<Vec<_>>(),
+            a2.iter().map(common::record_bytes).collect::<Vec<_>>(),
             "the refusals stored nothing"
         );
     }

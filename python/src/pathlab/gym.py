@@ -67,10 +67,15 @@ class _Runner:
     """One environment's episodes: opening them, and their observations and rewards."""
 
     def __init__(self, client: Client, worlds: Sequence[str], robot: str | None, params: dict | None,
-                 planner: str, prepare: Any = None) -> None:
+                 planner: str, prepare: Any = None, like: _Runner | None = None) -> None:
         self.client, self.worlds, self.robot, self.params = client, list(worlds), robot, params
         self.planner, self.prepare = planner, prepare
         self.episode: Episode | None = None
+        if like is not None:  # Another env of the same kind: its spaces, no probe.
+            self.beams, self.range_max = like.beams, like.range_max
+            self.max_speed, self.max_turn_rate = like.max_speed, like.max_turn_rate
+            self.observation_space, self.action_space = like.observation_space, like.action_space
+            return
         # The spaces, from a first episode's parameters and first scan.
         probe = self.open(self.worlds[0], seed=0)
         sim = probe.params.sim
@@ -236,7 +241,9 @@ class PathlabVectorEnv(VectorEnv):
         self._own_client = client is None
         self.client = client or Client()
         first = _Runner(self.client, worlds, robot, params, planner, prepare)
-        self.runners = [first] + [_copy_runner(first) for _ in range(num_envs - 1)]
+        self.runners = [first] + [
+            _Runner(self.client, worlds, robot, params, planner, prepare, like=first) for _ in range(num_envs - 1)
+        ]
         self.num_envs = num_envs
         self.single_observation_space = first.observation_space
         self.single_action_space = first.action_space
@@ -290,14 +297,6 @@ class PathlabVectorEnv(VectorEnv):
             r.close()
         if self._own_client:
             self.client.close()
-
-
-def _copy_runner(first: _Runner) -> _Runner:
-    # The spaces are the first's; no second probe.
-    r = _Runner.__new__(_Runner)
-    r.__dict__.update({k: v for k, v in first.__dict__.items() if k != "episode"})
-    r.episode = None
-    return r
 
 
 class BarnVectorEnv(PathlabVectorEnv):

@@ -160,8 +160,9 @@ fn drop_unset(v: &mut serde_json::Value) {
     }
 }
 
-/// Every parameter, set.
-pub(super) fn params_out(p: &Params) -> proto::Params {
+/// Every parameter, set, as a message (what a client sends to run with
+/// exactly these).
+pub fn params_out(p: &Params) -> proto::Params {
     // Through text, so that f32 fields keep their own digits.
     let v: serde_json::Value =
         serde_json::from_str(&serde_json::to_string(p).expect("params serialise"))
@@ -343,18 +344,27 @@ pub fn run_out(r: &RunRecord) -> proto::Run {
             .map(|&[t, x, y, theta]| proto::TrajectoryPoint { t, x, y, theta })
             .collect(),
         stats: Some(proto::RunStats {
-            decisions: r.stats.planner.decisions,
-            pso_iterations: r.stats.planner.pso_iterations,
-            grid_searches: r.stats.planner.grid_searches,
-            expansions: r.stats.planner.expansions,
-            fallbacks: r.stats.planner.fallbacks,
-            replans: r.stats.planner.replans,
             scans: r.stats.scans,
             steps: r.stats.steps,
             pose_error_m: r.stats.pose_error_m,
             clock_start_s: r.stats.clock_start_s,
-            rollouts: r.stats.planner.rollouts,
+            ..planner_stats_out(&r.stats.planner)
         }),
+    }
+}
+
+/// A planner's counters as a run's counters message (the robot's own
+/// counters, `scans` to `clock_start_s`, left at 0 for the caller to set).
+pub fn planner_stats_out(p: &pathlab_core::planners::PlannerStats) -> proto::RunStats {
+    proto::RunStats {
+        decisions: p.decisions,
+        pso_iterations: p.pso_iterations,
+        grid_searches: p.grid_searches,
+        expansions: p.expansions,
+        fallbacks: p.fallbacks,
+        replans: p.replans,
+        rollouts: p.rollouts,
+        ..Default::default()
     }
 }
 

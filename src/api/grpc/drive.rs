@@ -3,7 +3,7 @@
 //! sessions do: a client that stops reading loses its own session after the
 //! deadline, and the connection it shares with other sessions stays open.
 
-use super::convert::{params_in, params_out, point_in, point_out, robot_in};
+use super::convert::{params_in, params_out, planner_stats_out, point_in, point_out, robot_in};
 use super::proto::drive_server::Drive;
 use super::{invalid, proto, session, GrpcApi};
 use crate::api::{DriveObservation, DriveOpen, DriveSession};
@@ -175,20 +175,11 @@ fn command_out(
     last: &mut (f64, f64),
     drive: &DriveSession,
 ) -> proto::DriveCommand {
-    let p = drive.stats();
     proto::DriveCommand {
         stats: Some(proto::RunStats {
-            decisions: p.decisions,
-            pso_iterations: p.pso_iterations,
-            grid_searches: p.grid_searches,
-            expansions: p.expansions,
-            fallbacks: p.fallbacks,
-            replans: p.replans,
             scans: drive.scans,
             steps: drive.steps,
-            pose_error_m: 0.0,
-            clock_start_s: 0.0,
-            rollouts: p.rollouts,
+            ..planner_stats_out(&drive.stats())
         }),
         ..answer_out(answer, last)
     }

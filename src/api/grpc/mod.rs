@@ -25,7 +25,7 @@ mod session;
 mod simulate;
 mod worlds;
 
-pub use convert::{planner_stats_in, run_in, run_out, world_out};
+pub use convert::{params_out, planner_stats_in, planner_stats_out, run_in, run_out, world_out};
 pub use drive::{answer_out, observation_in, observation_out};
 pub use health::{health_service, Readiness};
 pub use simulate::answer_in;
