@@ -30,6 +30,7 @@ use crate::sim::robot::Robot;
 use crate::sim::PoseEstimate;
 use crate::world::World;
 use serde::{Deserialize, Serialize};
+use std::borrow::Cow;
 use std::collections::VecDeque;
 use std::time::Instant;
 
@@ -205,14 +206,12 @@ pub type Reported = (Answer, Option<PlannerStats>);
 /// pathlab's own planners give one, then a new turning point.
 pub const MAX_AGAINS: u32 = 1000;
 
-/// The robot side of a run whose planner pathlab does not run (a client of
-/// the simulation stream): `ask` is handed each observation and answers for
-/// the planner. The run ends by the rules pathlab's own planners' runs end by
-/// ([`Referee`]), judged before the planner is asked, and every velocity is
-/// held within the robot's limits as theirs are ([`within_limits`]), so a
-/// planner outside is scored as one inside.
-pub struct Refereed<F> {
-    ask: F,
+/// The rules a planner pathlab does not run (a client of the simulation
+/// stream) is held to: the run ends by the rules pathlab's own planners' runs
+/// end by ([`Referee`]), judged before the planner is asked, and every
+/// velocity is held within the robot's limits as theirs are
+/// ([`within_limits`]), so a planner outside is scored as one inside.
+pub struct Held {
     referee: Referee,
     sim: crate::sim::SimConfig,
     steers: bool,
@@ -221,17 +220,13 @@ pub struct Refereed<F> {
     agains: u32,
 }
 
-impl<F> Refereed<F>
-where
-    F: FnMut(&Observation, &[Robot]) -> Result<Reported, RunError>,
-{
-    /// The robot side toward `world.goal` under `params`; `steers` says the
+impl Held {
+    /// The rules toward `world.goal` under `params`; `steers` says the
     /// planner commands a velocity every period (its path is sampled every
     /// half metre) rather than choosing turning points it marks
     /// `new_waypoint` (its path is those).
-    pub fn new(world: &World, params: &Params, steers: bool, ask: F) -> Refereed<F> {
-        Refereed {
-            ask,
+    pub fn new(world: &World, params: &Params, steers: bool) -> Held {
+        Held {
             referee: Referee::new(world.goal, &params.sim),
             sim: params.sim.clone(),
             steers,
@@ -240,22 +235,18 @@ where
             agains: 0,
         }
     }
-}
 
-impl<F> Pilot for Refereed<F>
-where
-    F: FnMut(&Observation, &[Robot]) -> Result<Reported, RunError>,
-{
-    fn step(
-        &mut self,
-        obs: &Observation,
-        taken_at: &[Robot],
-        truth: Point,
-    ) -> Result<Answer, RunError> {
-        if let Some(end) = self.referee.judge(obs.t, obs.robot.position(), truth) {
-            return Ok(Answer::of(end));
-        }
-        let (answer, stats) = (self.ask)(obs, taken_at)?;
+    /// The referee's end of the run before the planner is asked about `obs`
+    /// (`truth`: the true position), as an answer.
+    pub fn judge(&mut self, obs: &Observation, truth: Point) -> Option<Answer> {
+        self.referee
+            .judge(obs.t, obs.robot.position(), truth)
+            .map(Answer::of)
+    }
+
+    /// The planner's answer as the run takes it: within the robot's limits,
+    /// its counters kept; an error past [`MAX_AGAINS`] agains in a row.
+    pub fn hold(&mut self, (answer, stats): Reported) -> Result<Answer, RunError> {
         if let Some(stats) = stats {
             self.stats = stats;
         }
@@ -272,12 +263,61 @@ where
         Ok(within_limits(answer, &self.sim, &mut self.commanded))
     }
 
-    fn steers(&self) -> bool {
+    /// Whether the planner steers itself.
+    pub fn steers(&self) -> bool {
         self.steers
     }
 
-    fn stats(&self) -> PlannerStats {
+    /// The planner's counters as it last reported them.
+    pub fn stats(&self) -> PlannerStats {
         self.stats
+    }
+}
+
+/// The robot side of a run whose planner pathlab does not run, held to
+/// [`Held`]'s rules: `ask` is handed each observation and answers for the
+/// planner.
+pub struct Refereed<F> {
+    ask: F,
+    held: Held,
+}
+
+impl<F> Refereed<F>
+where
+    F: FnMut(&Observation, &[Robot]) -> Result<Reported, RunError>,
+{
+    /// The robot side toward `world.goal` under `params` (see [`Held::new`]).
+    pub fn new(world: &World, params: &Params, steers: bool, ask: F) -> Refereed<F> {
+        Refereed {
+            ask,
+            held: Held::new(world, params, steers),
+        }
+    }
+}
+
+impl<F> Pilot for Refereed<F>
+where
+    F: FnMut(&Observation, &[Robot]) -> Result<Reported, RunError>,
+{
+    fn step(
+        &mut self,
+        obs: &Observation,
+        taken_at: &[Robot],
+        truth: Point,
+    ) -> Result<Answer, RunError> {
+        if let Some(end) = self.held.judge(obs, truth) {
+            return Ok(end);
+        }
+        let reported = (self.ask)(obs, taken_at)?;
+        self.held.hold(reported)
+    }
+
+    fn steers(&self) -> bool {
+        self.held.steers()
+    }
+
+    fn stats(&self) -> PlannerStats {
+        self.held.stats()
     }
 }
 
@@ -316,173 +356,347 @@ pub fn execute_with(
     oracle: Option<f64>,
     pilot: &mut dyn Pilot,
 ) -> Result<RunRecord, RunError> {
-    params.validate()?;
-    params.sim.check_map_size(&world.bounds)?;
-    let wall = Instant::now();
-    let cfg = &params.sim;
-    // A planner that steers itself (move_base's stack) is asked for a
-    // velocity every step and its path is sampled; the others pick waypoints
-    // the controller drives to, and the path records where they chose them.
-    let steers = pilot.steers();
-    // The world's noise shared by every planner's run `run_index` (common
-    // random numbers: see `seed`); the planner's own draws are the pilot's.
-    let mut world_noise = world_rng(seed, &world.name, run_index);
-    let mut odometry_noise = odometry_rng(seed, &world.name, run_index);
-    let mut wheel_noise = wheel_rng(seed, &world.name, run_index);
-    let odometry = Odometry::new(cfg);
-    let ekf_estimate = cfg.pose_estimate == PoseEstimate::Ekf;
-    let heading = (world.goal[1] - world.start[1]).atan2(world.goal[0] - world.start[0]);
-    // `robot` is the truth; `believed` is the pose the robot knows (the same
-    // without odometry noise). The robot maps, plans and steers from its belief;
-    // collisions, progress and the goal are judged on the truth.
-    let mut robot = Robot::at(world.start, heading);
-    let mut believed = robot;
-    let mut ekf = ekf_estimate.then(|| Ekf::new(&robot, cfg));
-    let estimated = odometry.is_some() || ekf.is_some();
-    let mut clock_start: Option<f64> = None;
-    let mut base = Base::new();
-    let body = cfg.body();
-    let mut stats = RunStats::default();
-    let mut path = vec![world.start];
-    let mut trajectory = Vec::new();
-    let steps_per_scan = cfg.steps_per_scan();
-    let scan_delay = cfg.steps_of(cfg.scan_latency) as u64;
-    // Scans on their way: (step they arrive, the scan, the belief when taken).
-    let mut scans_in_flight: VecDeque<(u64, Scan, Robot)> = VecDeque::new();
-    // The robot's compute of the step under way (see `StepTimes`).
-    let mut step_times: Vec<f32> = Vec::new();
-    let mut compute = std::time::Duration::ZERO;
-    let shapes: Vec<_> = world.shapes().copied().collect();
-    let lidar = lidar::Lidar::new(world, cfg);
-    let judged = |truth: Point| {
-        if dist(truth, world.goal) <= cfg.goal_tolerance {
-            Outcome::Reached
-        } else {
-            Outcome::Missed
-        }
+    let ids = RunIds {
+        planner: planner_name.to_string(),
+        seed,
+        run_index,
+        oracle,
     };
-    let outcome = loop {
-        let t = stats.steps as f64 * cfg.dt;
-        let here = believed.position();
-        let truth = robot.position();
-        if clock_start.is_none() && dist(truth, world.start) >= cfg.clock_start_distance {
-            clock_start = Some(t);
+    let mut run = Stepped::start(Cow::Borrowed(world), Cow::Borrowed(params), ids, pilot.steers())?;
+    while let Some(asked) = run.observe() {
+        let deciding = Instant::now();
+        let answer = pilot.step(&asked.obs, &asked.taken_at, asked.truth)?;
+        run.answer(answer, deciding.elapsed());
+    }
+    Ok(run.finish(pilot.stats()))
+}
+
+/// What a run is called in its record: the planner's label, the seed and
+/// run index of its identity, and the world's oracle length.
+#[derive(Clone, Debug)]
+pub struct RunIds {
+    /// The planner's label.
+    pub planner: String,
+    /// The run's seed.
+    pub seed: u64,
+    /// The run's index (with the seed, its identity).
+    pub run_index: u32,
+    /// The world's oracle length, for the length ratio.
+    pub oracle: Option<f64>,
+}
+
+/// One control period's question to the planner: what the robot senses,
+/// where it believed it was when each scan was taken (`taken_at[i]` for
+/// `obs.scans[i]`), and the true position (for a referee's progress).
+#[derive(Clone, Debug)]
+pub struct Asked {
+    /// What the robot senses.
+    pub obs: Observation,
+    /// The belief at each scan's taking.
+    pub taken_at: Vec<Robot>,
+    /// The true position.
+    pub truth: Point,
+}
+
+/// A run's world side stepped from outside, one question at a time: the
+/// run loop of [`execute_with`] (which is it, with a [`Pilot`] answering),
+/// for a caller that cannot block on its planner (the simulation stream's
+/// task, whose planner is across the network). [`observe`](Self::observe)
+/// runs the world up to the next question; [`answer`](Self::answer) applies
+/// the planner's answer; [`finish`](Self::finish) makes the record.
+pub struct Stepped<'a> {
+    world: Cow<'a, World>,
+    params: Cow<'a, Params>,
+    ids: RunIds,
+    wall: Instant,
+    steers: bool,
+    world_noise: crate::seed::RunRng,
+    odometry_noise: crate::seed::RunRng,
+    wheel_noise: crate::seed::RunRng,
+    odometry: Option<Odometry>,
+    ekf_estimate: bool,
+    estimated: bool,
+    // `robot` is the truth; `believed` is the pose the robot knows (the same
+    // without odometry noise). The robot maps, plans and steers from its
+    // belief; collisions, progress and the goal are judged on the truth.
+    robot: Robot,
+    believed: Robot,
+    ekf: Option<Ekf>,
+    clock_start: Option<f64>,
+    base: Base,
+    body: crate::sim::footprint::Body,
+    stats: RunStats,
+    path: Vec<Point>,
+    trajectory: Vec<[f64; 4]>,
+    steps_per_scan: u64,
+    scan_delay: u64,
+    // Scans on their way: (step they arrive, the scan, the belief when taken).
+    scans_in_flight: VecDeque<(u64, Scan, Robot)>,
+    // The robot's compute of the step under way (see `StepTimes`).
+    step_times: Vec<f32>,
+    compute: std::time::Duration,
+    shapes: Vec<crate::geometry::Shape>,
+    lidar: lidar::Lidar,
+    outcome: Option<Outcome>,
+}
+
+impl<'a> Stepped<'a> {
+    /// The run of `ids` in `world` under `params`, at its start; `steers`
+    /// says the planner steers itself (a stack asked for a velocity every
+    /// step, its path sampled) rather than picking waypoints the controller
+    /// drives to (its path is where it chose them).
+    pub fn start(
+        world: Cow<'a, World>,
+        params: Cow<'a, Params>,
+        ids: RunIds,
+        steers: bool,
+    ) -> Result<Stepped<'a>, RunError> {
+        params.validate()?;
+        params.sim.check_map_size(&world.bounds)?;
+        let wall = Instant::now();
+        let cfg = &params.sim;
+        // The world's noise shared by every planner's run `run_index` (common
+        // random numbers: see `seed`); the planner's own draws are the pilot's.
+        let (seed, index) = (ids.seed, ids.run_index);
+        let world_noise = world_rng(seed, &world.name, index);
+        let odometry_noise = odometry_rng(seed, &world.name, index);
+        let wheel_noise = wheel_rng(seed, &world.name, index);
+        let odometry = Odometry::new(cfg);
+        let ekf_estimate = cfg.pose_estimate == PoseEstimate::Ekf;
+        let heading = (world.goal[1] - world.start[1]).atan2(world.goal[0] - world.start[0]);
+        let robot = Robot::at(world.start, heading);
+        let ekf = ekf_estimate.then(|| Ekf::new(&robot, cfg));
+        Ok(Stepped {
+            estimated: odometry.is_some() || ekf.is_some(),
+            body: cfg.body(),
+            steps_per_scan: cfg.steps_per_scan(),
+            scan_delay: cfg.steps_of(cfg.scan_latency) as u64,
+            shapes: world.shapes().copied().collect(),
+            lidar: lidar::Lidar::new(&world, cfg),
+            path: vec![world.start],
+            world_noise,
+            odometry_noise,
+            wheel_noise,
+            odometry,
+            ekf_estimate,
+            robot,
+            believed: robot,
+            ekf,
+            clock_start: None,
+            base: Base::new(),
+            stats: RunStats::default(),
+            trajectory: Vec::new(),
+            scans_in_flight: VecDeque::new(),
+            step_times: Vec::new(),
+            compute: std::time::Duration::ZERO,
+            outcome: None,
+            wall,
+            steers,
+            ids,
+            world,
+            params,
+        })
+    }
+
+    /// The parameters the run keeps.
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+
+    /// The world the run is in.
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+
+    /// The next question to the planner, the world run up to it; `None` once
+    /// the run is over.
+    pub fn observe(&mut self) -> Option<Asked> {
+        if self.outcome.is_some() {
+            return None;
+        }
+        let cfg = &self.params.sim;
+        let t = self.stats.steps as f64 * cfg.dt;
+        let here = self.believed.position();
+        let truth = self.robot.position();
+        if self.clock_start.is_none() && dist(truth, self.world.start) >= cfg.clock_start_distance
+        {
+            self.clock_start = Some(t);
         }
         // With the EKF's pose the referee ends the run on the truth, as BARN's
         // does; the planner may not know it has arrived.
-        if ekf_estimate && dist(truth, world.goal) <= cfg.goal_tolerance {
-            break Outcome::Reached;
+        if self.ekf_estimate && dist(truth, self.world.goal) <= cfg.goal_tolerance {
+            self.outcome = Some(Outcome::Reached);
+            return None;
         }
-        if stats.steps % steps_per_scan == 0 {
+        if self.stats.steps % self.steps_per_scan == 0 {
             let mount = |p: Point, theta: f64| {
                 [
                     p[0] + cfg.lidar_offset * theta.cos(),
                     p[1] + cfg.lidar_offset * theta.sin(),
                 ]
             };
-            let mut scan = lidar.scan(mount(truth, robot.theta), robot.theta, &mut world_noise);
-            if estimated {
+            let (robot, believed) = (self.robot, self.believed);
+            let mut scan = self.lidar.scan(
+                mount(truth, robot.theta),
+                robot.theta,
+                &mut self.world_noise,
+            );
+            if self.estimated {
                 scan = scan.seen_from(mount(here, believed.theta), believed.theta);
             }
-            stats.scans += 1;
-            trajectory.push([t, robot.x, robot.y, robot.theta]);
-            scans_in_flight.push_back((stats.steps + scan_delay, scan, believed));
+            self.stats.scans += 1;
+            self.trajectory.push([t, robot.x, robot.y, robot.theta]);
+            self.scans_in_flight
+                .push_back((self.stats.steps + self.scan_delay, scan, believed));
         }
-        let mut arrived = Vec::new();
+        let mut scans = Vec::new();
         let mut taken_at = Vec::new();
-        while scans_in_flight
-            .front()
-            .is_some_and(|(due, _, _)| *due <= stats.steps)
+        while let Some((_, scan, at)) = self
+            .scans_in_flight
+            .pop_front_if(|(due, _, _)| *due <= self.stats.steps)
         {
-            let (_, scan, at) = scans_in_flight.pop_front().expect("checked");
-            arrived.push(scan);
+            scans.push(scan);
             taken_at.push(at);
         }
-        let obs = Observation {
-            t,
-            robot: believed,
-            scans: arrived,
-        };
-        let deciding = Instant::now();
-        let answer = pilot.step(&obs, &taken_at, truth)?;
-        compute += deciding.elapsed();
-        if answer.new_waypoint && path.last() != Some(&truth) {
-            path.push(truth);
+        Some(Asked {
+            obs: Observation {
+                t,
+                robot: self.believed,
+                scans,
+            },
+            taken_at,
+            truth,
+        })
+    }
+
+    /// Applies the planner's answer to the last question (`took`: the time
+    /// the planner took), one control period on unless it decides again or
+    /// the run ends.
+    pub fn answer(&mut self, answer: Answer, took: std::time::Duration) {
+        let cfg = &self.params.sim;
+        let truth = self.robot.position();
+        self.compute += took;
+        if answer.new_waypoint && self.path.last() != Some(&truth) {
+            self.path.push(truth);
         }
         match answer.reply {
             // The robot stops where it believes the goal is (or where the
             // stack holds it reached), judged where it truly is.
-            Reply::Arrived => break judged(truth),
-            Reply::Failed(failure) => break failure.outcome(),
+            Reply::Arrived => {
+                let reached = dist(truth, self.world.goal) <= cfg.goal_tolerance;
+                self.outcome = Some(if reached {
+                    Outcome::Reached
+                } else {
+                    Outcome::Missed
+                });
+                return;
+            }
+            Reply::Failed(failure) => {
+                self.outcome = Some(failure.outcome());
+                return;
+            }
             // A turning point reached: the planner decides again at once,
             // no time passing.
-            Reply::Again => continue,
-            Reply::Drive(v, w) => base.command(stats.steps, v, w, cfg),
+            Reply::Again => return,
+            Reply::Drive(v, w) => self.base.command(self.stats.steps, v, w, cfg),
             Reply::Hold => {}
         }
         // The path of a steering planner: where it was every half metre.
-        if steers && path.last().is_none_or(|&last| dist(last, truth) >= 0.5) {
-            path.push(truth);
+        if self.steers && self.path.last().is_none_or(|&last| dist(last, truth) >= 0.5) {
+            self.path.push(truth);
         }
-        step_times.push((compute.as_secs_f64() * 1e3) as f32);
-        compute = std::time::Duration::ZERO;
-        let before = robot;
-        base.step(&mut robot, stats.steps, cfg, &mut wheel_noise);
-        match (&odometry, &mut ekf) {
+        self.step_times
+            .push((self.compute.as_secs_f64() * 1e3) as f32);
+        self.compute = std::time::Duration::ZERO;
+        let before = self.robot;
+        self.base
+            .step(&mut self.robot, self.stats.steps, cfg, &mut self.wheel_noise);
+        match (&self.odometry, &mut self.ekf) {
             (_, Some(f)) => {
-                let wheels = base.wheel_odometry(&robot, cfg);
-                f.update(cfg.dt, wheels, &robot, &mut odometry_noise);
-                believed = f.estimate();
+                let wheels = self.base.wheel_odometry(&self.robot, cfg);
+                f.update(cfg.dt, wheels, &self.robot, &mut self.odometry_noise);
+                self.believed = f.estimate();
             }
-            (Some(o), None) => o.update(&mut believed, &before, &robot, &mut odometry_noise),
-            (None, None) => believed = robot,
+            (Some(o), None) => o.update(
+                &mut self.believed,
+                &before,
+                &self.robot,
+                &mut self.odometry_noise,
+            ),
+            (None, None) => self.believed = self.robot,
         }
-        stats.steps += 1;
-        if body.collides(robot.position(), robot.theta, &shapes, &world.bounds) {
-            break Outcome::Collision;
+        self.stats.steps += 1;
+        let world = &self.world;
+        if self
+            .body
+            .collides(self.robot.position(), self.robot.theta, &self.shapes, &world.bounds)
+        {
+            self.outcome = Some(Outcome::Collision);
         }
-    };
-    stats.planner = pilot.stats();
-    stats.pose_error_m = dist(believed.position(), robot.position());
-    stats.clock_start_s = clock_start.unwrap_or(0.0);
-    let end = robot.position();
-    if path.last() != Some(&end) {
-        path.push(end);
     }
-    if outcome == Outcome::Reached && path.last() != Some(&world.goal) {
-        path.push(world.goal);
+
+    /// The run's record, with the planner's counters `planner`; a run not
+    /// over is recorded as it stands (ended by its caller).
+    pub fn finish(self, planner: PlannerStats) -> RunRecord {
+        let Stepped {
+            world,
+            params,
+            ids,
+            mut stats,
+            mut path,
+            mut trajectory,
+            robot,
+            believed,
+            clock_start,
+            outcome,
+            step_times,
+            wall,
+            ..
+        } = self;
+        let outcome = outcome.unwrap_or(Outcome::Missed);
+        let cfg = &params.sim;
+        stats.planner = planner;
+        stats.pose_error_m = dist(believed.position(), robot.position());
+        stats.clock_start_s = clock_start.unwrap_or(0.0);
+        let end = robot.position();
+        if path.last() != Some(&end) {
+            path.push(end);
+        }
+        if outcome == Outcome::Reached && path.last() != Some(&world.goal) {
+            path.push(world.goal);
+        }
+        let t_end = stats.steps as f64 * cfg.dt;
+        if trajectory.last().is_none_or(|last| last[0] != t_end) {
+            trajectory.push([t_end, robot.x, robot.y, robot.theta]);
+        }
+        let scorer = Scorer::with_footprint(&world, cfg.footprint);
+        let paper = scorer.paper(&path).ok();
+        let exact = scorer.exact(&path).ok();
+        let traj_points: Vec<Point> = trajectory.iter().map(|s| [s[1], s[2]]).collect();
+        let trajectory_exact = scorer.exact(&traj_points).ok();
+        let length_ratio = match (ids.oracle, &paper) {
+            (Some(o), Some(m)) if o > 0.0 => Some(m.length / o),
+            _ => None,
+        };
+        RunRecord {
+            world: world.name.clone(),
+            planner: ids.planner,
+            run_index: ids.run_index,
+            seed: ids.seed,
+            outcome,
+            path,
+            trajectory,
+            paper,
+            exact,
+            trajectory_exact,
+            oracle_length: ids.oracle,
+            length_ratio,
+            sim_time_s: t_end,
+            wall_ms: wall.elapsed().as_secs_f64() * 1e3,
+            step_times: StepTimes(step_times),
+            stats,
+        }
     }
-    let t_end = stats.steps as f64 * cfg.dt;
-    if trajectory.last().is_none_or(|last| last[0] != t_end) {
-        trajectory.push([t_end, robot.x, robot.y, robot.theta]);
-    }
-    let scorer = Scorer::with_footprint(world, cfg.footprint);
-    let paper = scorer.paper(&path).ok();
-    let exact = scorer.exact(&path).ok();
-    let traj_points: Vec<Point> = trajectory.iter().map(|s| [s[1], s[2]]).collect();
-    let trajectory_exact = scorer.exact(&traj_points).ok();
-    let length_ratio = match (oracle, &paper) {
-        (Some(o), Some(m)) if o > 0.0 => Some(m.length / o),
-        _ => None,
-    };
-    Ok(RunRecord {
-        world: world.name.clone(),
-        planner: planner_name.to_string(),
-        run_index,
-        seed,
-        outcome,
-        path,
-        trajectory,
-        paper,
-        exact,
-        trajectory_exact,
-        oracle_length: oracle,
-        length_ratio,
-        sim_time_s: t_end,
-        wall_ms: wall.elapsed().as_secs_f64() * 1e3,
-        step_times: StepTimes(step_times),
-        stats,
-    })
 }
 
 #[cfg(test)]
