@@ -1,21 +1,25 @@
 //! Simulation episodes, the simulation stream's operations: a planner pathlab
 //! does not run (the client's) drives pathlab's simulated robot through a
-//! world. The run is the run loop's own ([`pathlab_core::run::execute_with`]),
-//! on a blocking thread of its own, with a robot side that hands each
-//! observation to the client and waits for its command
-//! ([`pathlab_core::run::Refereed`]: the referee and the robot's limits of
-//! pathlab's own planners). Episodes are admitted under `--max-episodes`; one
-//! that names an experiment fills the run the experiment keeps for it, and
-//! only a finished run is stored.
+//! world. The run is the run loop's own, stepped by the stream's task one
+//! command at a time ([`pathlab_core::run::Stepped`], the loop of
+//! [`pathlab_core::run::execute_with`]) and held to the rules of pathlab's
+//! own planners ([`pathlab_core::run::Held`]: the referee and the robot's
+//! limits). A step is the simulator's few tens of microseconds, done in the
+//! task: a thread of its own would cost two thread hand-overs a step, more
+//! than the step. Episodes are admitted under `--max-episodes`; one that
+//! names an experiment fills the run the experiment keeps for it, and only a
+//! finished run is stored.
 
 use super::{ApiError, ErrorKind, Service, WorldRef};
 use crate::store::SlotState;
 use pathlab_core::drive::{Answer, LaserScan};
 use pathlab_core::planners::PlannerStats;
 use pathlab_core::profile::RobotProfile;
-use pathlab_core::run::{execute_with, oracle_length, Params, Refereed, RunError, RunRecord};
+use pathlab_core::run::{oracle_length, Held, Params, RunError, RunIds, RunRecord, Stepped};
 use pathlab_core::sim::robot::Robot;
 use pathlab_core::world::World;
+use std::borrow::Cow;
+use std::time::{Duration, Instant};
 
 /// What opens an episode.
 #[derive(Clone, Debug)]
@@ -92,18 +96,17 @@ pub struct EpisodeStart {
     pub index: u32,
 }
 
-/// An open episode: the channels to its run's thread, and its place.
+/// An open episode: its run, the rules its planner is held to, and its place.
 pub struct Episode {
-    observations: tokio::sync::mpsc::Receiver<EpisodeObservation>,
-    commands: std::sync::mpsc::SyncSender<EpisodeCommand>,
-    run: Option<tokio::task::JoinHandle<Result<RunRecord, RunError>>>,
+    /// The run, until it ends.
+    run: Option<Stepped<'static>>,
+    held: Held,
+    /// When the question the client is answering was asked (`None`: none is).
+    asked: Option<Instant>,
     /// The experiment, and the run index in it.
     slot: Option<(String, u32)>,
     _permit: EpisodePermit,
 }
-
-/// Why the run's thread stopped asking: the client's side is gone.
-const GONE: &str = "the episode's client went away";
 
 /// What a run needs to start: the world, the rules, the identity, and the
 /// experiment's slot.
@@ -172,38 +175,30 @@ impl Service {
             seed: r.seed,
             index: r.index,
         };
-        let (observe, observations) = tokio::sync::mpsc::channel(1);
-        let (commands, commanded) = std::sync::mpsc::sync_channel::<EpisodeCommand>(1);
         let (world, params, planner) = (r.world, r.params, open.planner);
-        let (seed, index, steers) = (r.seed, r.index, !open.waypoints);
-        let run = tokio::task::spawn_blocking(move || {
-            let sim = params.sim.clone();
-            let ask = |obs: &pathlab_core::drive::Observation, taken_at: &[Robot]| {
-                let scans = obs
-                    .scans
-                    .iter()
-                    .zip(taken_at)
-                    .map(|(scan, at)| LaserScan::of(scan, &sim, at))
-                    .collect();
-                observe
-                    .blocking_send(EpisodeObservation {
-                        t: obs.t,
-                        robot: obs.robot,
-                        scans,
-                    })
-                    .map_err(|_| RunError::Pilot(GONE.into()))?;
-                let c = commanded.recv().map_err(|_| RunError::Pilot(GONE.into()))?;
-                Ok((c.answer, c.stats))
-            };
-            let oracle = oracle_length(&world, &params.planner);
-            let mut pilot = Refereed::new(&world, &params, steers, ask);
-            execute_with(&world, &planner, seed, index, &params, oracle, &mut pilot)
-        });
+        let steers = !open.waypoints;
+        // The world's oracle length, as `pathlab run` records it: a search of
+        // the whole world, off the runtime's threads.
+        let oracle = {
+            let (world, params) = (world.clone(), params.planner.clone());
+            tokio::task::spawn_blocking(move || oracle_length(&world, &params))
+                .await
+                .map_err(|e| ApiError::internal(format!("the episode's oracle failed: {e}")))?
+        };
+        let held = Held::new(&world, &params, steers);
+        let ids = RunIds {
+            planner,
+            seed: r.seed,
+            run_index: r.index,
+            oracle,
+        };
+        let run = Stepped::start(Cow::Owned(world), Cow::Owned(params), ids, steers)
+            .map_err(|e| ApiError::invalid(format!("open: {e}")))?;
         Ok((
             Episode {
-                observations,
-                commands,
                 run: Some(run),
+                held,
+                asked: None,
                 slot: r.slot,
                 _permit: permit,
             },
@@ -304,24 +299,51 @@ impl Service {
         episode: &mut Episode,
         command: Option<EpisodeCommand>,
     ) -> Result<EpisodeStep, ApiError> {
-        if let Some(command) = command {
-            // The run's thread is waiting for it; if it has ended meanwhile
-            // (it never has: it ends only after a command), the end follows.
-            let _ = episode.commands.try_send(command);
-        }
-        if let Some(observation) = episode.observations.recv().await {
-            return Ok(EpisodeStep::Observation(observation));
-        }
         let run = episode
             .run
-            .take()
+            .as_mut()
             .ok_or_else(|| ApiError::invalid("the episode has ended; open a new one"))?;
-        let mut record = match run.await {
-            Ok(Ok(record)) => record,
-            Ok(Err(RunError::Pilot(reason))) => return Err(ApiError::invalid(reason)),
-            Ok(Err(e)) => return Err(ApiError::invalid(format!("open: {e}"))),
-            Err(e) => return Err(ApiError::internal(format!("the episode's run failed: {e}"))),
-        };
+        if let (Some(command), Some(asked)) = (command, episode.asked.take()) {
+            let answer = match episode.held.hold((command.answer, command.stats)) {
+                Ok(answer) => answer,
+                Err(e) => {
+                    episode.run = None;
+                    return Err(ApiError::invalid(match e {
+                        RunError::Pilot(reason) => reason,
+                        e => e.to_string(),
+                    }));
+                }
+            };
+            run.answer(answer, asked.elapsed());
+        }
+        while let Some(asked) = run.observe() {
+            // The referee's end comes before the planner is asked.
+            if let Some(end) = episode.held.judge(&asked.obs, asked.truth) {
+                run.answer(end, Duration::ZERO);
+                continue;
+            }
+            let sim = &run.params().sim;
+            let scans = asked
+                .obs
+                .scans
+                .iter()
+                .zip(&asked.taken_at)
+                .map(|(scan, at)| LaserScan::of(scan, sim, at))
+                .collect();
+            episode.asked = Some(Instant::now());
+            return Ok(EpisodeStep::Observation(EpisodeObservation {
+                t: asked.obs.t,
+                robot: asked.obs.robot,
+                scans,
+            }));
+        }
+        let run = episode.run.take().expect("checked above");
+        let stats = episode.held.stats();
+        // The record's metrics (clearances along the path and trajectory)
+        // are the run's heaviest part: off the runtime's threads.
+        let mut record = tokio::task::spawn_blocking(move || run.finish(stats))
+            .await
+            .map_err(|e| ApiError::internal(format!("the episode's record failed: {e}")))?;
         let stored_in = match &episode.slot {
             None => None,
             Some((id, run_index)) => {

@@ -4,13 +4,15 @@
 //! this file reads the client's commands and answers each with the next
 //! observation, under the same session rules as `Drive` (`session`): the
 //! token, admission, the open and idle deadlines, `answered`, and a stalled
-//! episode ending alone.
+//! episode ending alone. `Episodes` steps many episodes in lanes of one
+//! stream, one message a step for all of them (a vectorised environment's):
+//! each message costs the loopback round trip once, not once an episode.
 
 use super::convert::{params_in, params_out, planner_stats_in, point_out, robot_in, run_out};
 use super::drive::observation_out;
 use super::proto::simulate_server::Simulate;
 use super::{invalid, proto, session, GrpcApi};
-use crate::api::{EpisodeCommand, EpisodeOpen, EpisodeStep};
+use crate::api::{Episode, EpisodeCommand, EpisodeOpen, EpisodeStart, EpisodeStep, Service};
 use pathlab_core::drive::{Answer, Failure, Reply};
 use tonic::{Request, Response, Status};
 
@@ -99,6 +101,127 @@ fn end_out(record: &pathlab_core::run::RunRecord, stored_in: Option<String>) -> 
     }
 }
 
+/// The lanes of an `Episodes` stream: 0 to `LANES - 1`.
+pub const LANES: usize = 64;
+
+fn opened_out(start: &EpisodeStart, observation: Option<proto::Observation>) -> proto::SimulateOpened {
+    proto::SimulateOpened {
+        params: Some(params_out(&start.params)),
+        goal: Some(point_out(start.world.goal)),
+        start: Some(point_out(start.world.start)),
+        bounds: Some(proto::Bounds {
+            min: Some(point_out(start.world.bounds.min)),
+            max: Some(point_out(start.world.bounds.max)),
+        }),
+        world: start.world.name.clone(),
+        seed: start.seed,
+        observation,
+        run_index: start.index,
+    }
+}
+
+/// `status` with its message said of `field` (its code and metadata kept).
+fn of_field(field: &str, status: Status) -> Status {
+    Status::with_metadata(
+        status.code(),
+        format!("{field}: {}", status.message()),
+        status.metadata().clone(),
+    )
+}
+
+/// One message of an `Episodes` stream: each lane's request answered, in
+/// order. A lane's error is the stream's, naming the lane.
+async fn step_lanes(
+    service: &Service,
+    lanes: &mut [Option<Episode>],
+    requests: Vec<proto::SimulateLaneRequest>,
+) -> Result<Vec<proto::SimulateLaneResponse>, Status> {
+    use proto::simulate_lane_request::Message;
+    use proto::simulate_lane_response::Answer;
+    if requests.is_empty() {
+        return Err(invalid(
+            "lanes is empty: a message needs a request (open or command) for at least one lane",
+        ));
+    }
+    let mut seen = [false; LANES];
+    for (i, r) in requests.iter().enumerate() {
+        let lane = r.lane as usize;
+        if lane >= LANES {
+            return Err(invalid(format!(
+                "lanes[{i}].lane {lane} is past the last lane, {}",
+                LANES - 1
+            )));
+        }
+        if std::mem::replace(&mut seen[lane], true) {
+            return Err(invalid(format!(
+                "lanes[{i}].lane {lane} is in the message twice: one request a lane a message"
+            )));
+        }
+    }
+    let mut out = Vec::with_capacity(requests.len());
+    for (i, r) in requests.into_iter().enumerate() {
+        let lane = r.lane as usize;
+        let field = format!("lanes[{i}] (lane {lane})");
+        let at = |status: Status| of_field(&field, status);
+        let (answer, opened_end) = match r.message {
+            Some(Message::Open(open)) => {
+                // A run the lane still has is dropped, never stored.
+                lanes[lane] = None;
+                let permit = service.admit_episode().map_err(|e| at(e.into()))?;
+                let open = open_in(open).map_err(at)?;
+                let (mut episode, start) = service
+                    .open_episode(permit, open)
+                    .await
+                    .map_err(|e| at(e.into()))?;
+                match service
+                    .episode_step(&mut episode, None)
+                    .await
+                    .map_err(|e| at(e.into()))?
+                {
+                    EpisodeStep::Observation(o) => {
+                        lanes[lane] = Some(episode);
+                        let o = observation_out(o.t, &o.robot, &o.scans);
+                        (Answer::Opened(opened_out(&start, Some(o))), None)
+                    }
+                    EpisodeStep::End { record, stored_in } => (
+                        Answer::Opened(opened_out(&start, None)),
+                        Some(end_out(&record, stored_in)),
+                    ),
+                }
+            }
+            Some(Message::Command(c)) => {
+                let episode = lanes[lane].as_mut().ok_or_else(|| {
+                    at(invalid(
+                        "the lane has no run: open one first (a lane's run ends with its end)",
+                    ))
+                })?;
+                let command = command_in(c).map_err(at)?;
+                match service
+                    .episode_step(episode, Some(command))
+                    .await
+                    .map_err(|e| at(e.into()))?
+                {
+                    EpisodeStep::Observation(o) => (
+                        Answer::Observation(observation_out(o.t, &o.robot, &o.scans)),
+                        None,
+                    ),
+                    EpisodeStep::End { record, stored_in } => {
+                        lanes[lane] = None;
+                        (Answer::End(end_out(&record, stored_in)), None)
+                    }
+                }
+            }
+            None => return Err(at(invalid("a lane's request needs open or command"))),
+        };
+        out.push(proto::SimulateLaneResponse {
+            lane: r.lane,
+            answer: Some(answer),
+            opened_end,
+        });
+    }
+    Ok(out)
+}
+
 #[tonic::async_trait]
 impl Simulate for GrpcApi {
     type EpisodeStream = std::pin::Pin<
@@ -142,19 +265,7 @@ impl Simulate for GrpcApi {
                 inbound.sent(1);
                 yield proto::SimulateResponse {
                     sequence: 1,
-                    answer: Some(proto::simulate_response::Answer::Opened(proto::SimulateOpened {
-                        params: Some(params_out(&start.params)),
-                        goal: Some(point_out(start.world.goal)),
-                        start: Some(point_out(start.world.start)),
-                        bounds: Some(proto::Bounds {
-                            min: Some(point_out(start.world.bounds.min)),
-                            max: Some(point_out(start.world.bounds.max)),
-                        }),
-                        world: start.world.name.clone(),
-                        seed: start.seed,
-                        observation,
-                        run_index: start.index,
-                    })),
+                    answer: Some(proto::simulate_response::Answer::Opened(opened_out(&start, observation))),
                 };
                 let mut sequence = 1;
                 if let Some(end) = end {
@@ -193,6 +304,46 @@ impl Simulate for GrpcApi {
                             break;
                         }
                     }
+                }
+            }
+        };
+        Ok(Response::new(Box::pin(session::respond(
+            steps, service, rules, ending,
+        ))))
+    }
+
+    type EpisodesStream = std::pin::Pin<
+        Box<dyn tokio_stream::Stream<Item = Result<proto::SimulateBatchResponse, Status>> + Send>,
+    >;
+
+    async fn episodes(
+        &self,
+        request: Request<tonic::Streaming<proto::SimulateBatchRequest>>,
+    ) -> Result<Response<Self::EpisodesStream>, Status> {
+        let service = self.service.clone();
+        let rules = session::Rules {
+            what: "simulation batch",
+            kind: "episodes",
+            idle: service.limits.episode_idle,
+            open: service.limits.session_open,
+            shutting_down: "the server is shutting down; open the episodes again later or elsewhere",
+            max_message: service.limits.body_bytes,
+        };
+        let (mut inbound, ending) =
+            session::Inbound::start(request.into_inner(), service.clone(), rules.clone());
+        let steps = {
+            let service = service.clone();
+            async_stream::try_stream! {
+                let mut lanes: Vec<Option<Episode>> = (0..LANES).map(|_| None).collect();
+                let mut message = Some(inbound.open().await?);
+                let mut sequence = 0;
+                while let Some(m) = message {
+                    inbound.answered(m.answered, "answered")?;
+                    let answers = step_lanes(&service, &mut lanes, m.lanes).await?;
+                    sequence += 1;
+                    inbound.sent(sequence);
+                    yield proto::SimulateBatchResponse { sequence, lanes: answers };
+                    message = inbound.next().await?;
                 }
             }
         };
