@@ -108,6 +108,21 @@ pub struct Episode {
     _permit: EpisodePermit,
 }
 
+/// Whose world an oracle length is of: an experiment's (its id) or a stored
+/// or built-in one (`None`), the world's name, and the oracle's clearance
+/// (its bits). Worlds are immutable under their names, and an experiment's
+/// are fixed with it, so the key names the length for good.
+pub(crate) type OracleKey = (Option<String>, String, u64);
+
+/// Episodes' oracle lengths: an open would otherwise spend a millisecond on
+/// a search whose answer is the last open's (a vectorised environment opens
+/// the same worlds over and over).
+pub(crate) type OracleCache = std::sync::Arc<quick_cache::sync::Cache<OracleKey, Option<f64>>>;
+
+pub(crate) fn oracle_cache() -> OracleCache {
+    std::sync::Arc::new(quick_cache::sync::Cache::new(1024))
+}
+
 /// What a run needs to start: the world, the rules, the identity, and the
 /// experiment's slot.
 struct Resolved {
@@ -178,12 +193,24 @@ impl Service {
         let (world, params, planner) = (r.world, r.params, open.planner);
         let steers = !open.waypoints;
         // The world's oracle length, as `pathlab run` records it: a search of
-        // the whole world, off the runtime's threads.
-        let oracle = {
-            let (world, params) = (world.clone(), params.planner.clone());
-            tokio::task::spawn_blocking(move || oracle_length(&world, &params))
-                .await
-                .map_err(|e| ApiError::internal(format!("the episode's oracle failed: {e}")))?
+        // the whole world, off the runtime's threads, once a world.
+        let key = (
+            open.experiment_id.clone(),
+            world.name.clone(),
+            params.planner.oracle_clearance.to_bits(),
+        );
+        let oracle = match self.oracles.get(&key) {
+            Some(oracle) => oracle,
+            None => {
+                let (world, params) = (world.clone(), params.planner.clone());
+                let oracle = tokio::task::spawn_blocking(move || oracle_length(&world, &params))
+                    .await
+                    .map_err(|e| {
+                        ApiError::internal(format!("the episode's oracle failed: {e}"))
+                    })?;
+                self.oracles.insert(key, oracle);
+                oracle
+            }
         };
         let held = Held::new(&world, &params, steers);
         let ids = RunIds {

@@ -1,5 +1,6 @@
 """pathlab from Python: the service's APIs (`Client`), its simulator for a
-planner of your own (`Episode`, over the `pathlab.v1.Simulate` stream), and
+planner of your own (`Episode`, over the `pathlab.v1.Simulate` stream; `Episodes`,
+many in lanes of one stream), and
 Gymnasium environments (`pathlab.gym`: `pathlab/Barn-v0`, `pathlab/Room-v0`,
 registered on import).
 
@@ -9,7 +10,7 @@ with neither set, a `pathlab serve` is started for the process (`pathlab._servic
 
 from ._service import Address, Server, ServiceError
 from .client import ApiError, Client, Experiment, Progress
-from .episode import BARN_RULES, Episode, EpisodeError, beam_angles, ranges
+from .episode import BARN_RULES, Episode, EpisodeError, Episodes, Lane, beam_angles, ranges
 
 __all__ = [
     "Address",
@@ -18,7 +19,9 @@ __all__ = [
     "Client",
     "Episode",
     "EpisodeError",
+    "Episodes",
     "Experiment",
+    "Lane",
     "Progress",
     "Server",
     "ServiceError",

@@ -24,7 +24,7 @@ from typing import Any, Iterator, Sequence
 import grpc
 
 from . import _service
-from .episode import Episode, params_message, robot_code
+from .episode import Episode, Episodes, params_message, robot_code
 from .v1 import pathlab_pb2 as pb
 from .v1 import pathlab_pb2_grpc as pb_grpc
 
@@ -230,6 +230,10 @@ class Client:
     def episode(self, world: str, planner: str, **kwargs: Any) -> Episode:
         """Opens an episode (see `pathlab.Episode` for the arguments)."""
         return Episode(self.channel, world, planner, token=self.address.token, **kwargs)
+
+    def episodes(self) -> Episodes:
+        """A stream of many episodes in lanes, stepped together (see `pathlab.Episodes`)."""
+        return Episodes(self.channel, token=self.address.token)
 
     # REST
 

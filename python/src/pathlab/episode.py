@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import math
 import queue
-from typing import Iterator
+from typing import Any, Iterator
 
 import grpc
 import numpy as np
@@ -73,7 +73,106 @@ def params_message(overrides: dict | None) -> pb.Params | None:
     )
 
 
-class Episode:
+def open_message(
+    world: str,
+    planner: str,
+    *,
+    robot: str | None = None,
+    params: dict | None = None,
+    seed: int | None = None,
+    run_index: int = 0,
+    experiment_id: str | None = None,
+    waypoints: bool = False,
+) -> pb.SimulateOpen:
+    """The `SimulateOpen` of an episode (see `Episode` for the arguments)."""
+    open_ = pb.SimulateOpen(
+        world_id=world,
+        robot=robot_code(robot),
+        params=params_message(params),
+        run_index=run_index,
+        planner=planner,
+        experiment_id=experiment_id or "",
+        waypoints=waypoints,
+    )
+    if seed is not None:
+        open_.seed = seed
+    return open_
+
+
+class _Observed:
+    """What a planner usually wants of an episode's latest observation."""
+
+    opened: pb.SimulateOpened
+    observation: pb.Observation | None
+
+    def pose(self) -> tuple[float, float, float]:
+        """Odometry's pose (x, y, heading) of the latest observation."""
+        o = self._observed()
+        return o.pose.x, o.pose.y, o.pose.theta
+
+    def velocity(self) -> tuple[float, float]:
+        """Odometry's velocity (m/s, rad/s)."""
+        o = self._observed()
+        return o.velocity.linear, o.velocity.angular
+
+    def goal(self) -> tuple[float, float]:
+        """The goal in the robot's frame: (ahead, to the left), in metres."""
+        x, y, theta = self.pose()
+        dx, dy = self.opened.goal.x - x, self.opened.goal.y - y
+        c, s = math.cos(theta), math.sin(theta)
+        return c * dx + s * dy, -s * dx + c * dy
+
+    def scan(self) -> pb.LaserScan | None:
+        """The newest scan that arrived with the latest observation (None: none did)."""
+        o = self._observed()
+        return o.scans[-1] if o.scans else None
+
+    def _observed(self) -> pb.Observation:
+        if self.observation is None:
+            raise RuntimeError("the episode is over: no observation")
+        return self.observation
+
+
+class _Stream:
+    """A bidirectional call fed from a queue (grpc's sync API reads the
+    requests from an iterator, in a thread of its own)."""
+
+    def __init__(self, method: Any, first: Any, token: str | None) -> None:
+        self._requests: queue.SimpleQueue[Any] = queue.SimpleQueue()
+        self._requests.put(first)
+        metadata = (("authorization", f"Bearer {token}"),) if token else None
+        self.call = method(self._outgoing(), metadata=metadata)
+        self._answers: Iterator[Any] = iter(self.call)
+        self.read = 0
+
+    def _outgoing(self) -> Iterator[Any]:
+        while True:
+            r = self._requests.get()
+            if r is None:
+                return
+            yield r
+
+    def put(self, request: Any) -> None:
+        self._requests.put(request)
+
+    def next(self) -> Any:
+        try:
+            r = next(self._answers)
+        except grpc.RpcError as e:
+            self._requests.put(None)
+            raise EpisodeError(e) from None
+        except StopIteration:
+            raise RuntimeError("the episode's stream ended without its end") from None
+        self.read = r.sequence
+        return r
+
+    def close(self, cancel: bool) -> None:
+        self._requests.put(None)
+        if cancel:
+            self.call.cancel()
+
+
+class Episode(_Observed):
     """An open episode. Close it (or use it as a context manager) to end it early."""
 
     def __init__(
@@ -90,23 +189,11 @@ class Episode:
         waypoints: bool = False,
         token: str | None = None,
     ) -> None:
-        open_ = pb.SimulateOpen(
-            world_id=world,
-            robot=robot_code(robot),
-            params=params_message(params),
-            run_index=run_index,
-            planner=planner,
-            experiment_id=experiment_id or "",
-            waypoints=waypoints,
+        open_ = open_message(
+            world, planner, robot=robot, params=params, seed=seed, run_index=run_index,
+            experiment_id=experiment_id, waypoints=waypoints,
         )
-        if seed is not None:
-            open_.seed = seed
-        self._requests: queue.SimpleQueue[pb.SimulateRequest | None] = queue.SimpleQueue()
-        self._requests.put(pb.SimulateRequest(open=open_))
-        metadata = (("authorization", f"Bearer {token}"),) if token else None
-        self._call = pb_grpc.SimulateStub(channel).Episode(self._outgoing(), metadata=metadata)
-        self._answers: Iterator[pb.SimulateResponse] = iter(self._call)
-        self._read = 0
+        self._stream = _Stream(pb_grpc.SimulateStub(channel).Episode, pb.SimulateRequest(open=open_), token)
         self.record: pb.Run | None = None
         """The run's record, once it is over."""
         self.stored_in: str | None = None
@@ -126,22 +213,8 @@ class Episode:
         if self.observation is None:
             self._end(self._next())
 
-    def _outgoing(self) -> Iterator[pb.SimulateRequest]:
-        while True:
-            r = self._requests.get()
-            if r is None:
-                return
-            yield r
-
     def _next(self) -> pb.SimulateResponse:
-        try:
-            r = next(self._answers)
-        except grpc.RpcError as e:
-            self._requests.put(None)
-            raise EpisodeError(e) from None
-        except StopIteration:
-            raise RuntimeError("the episode's stream ended without its end") from None
-        self._read = r.sequence
+        r: pb.SimulateResponse = self._stream.next()
         return r
 
     def _end(self, r: pb.SimulateResponse) -> None:
@@ -150,7 +223,7 @@ class Episode:
         self.record = r.end.run
         self.stored_in = r.end.experiment_id or None
         self.observation = None
-        self._requests.put(None)
+        self._stream.close(cancel=False)
 
     @property
     def over(self) -> bool:
@@ -167,7 +240,7 @@ class Episode:
         many episodes on one channel step at once)."""
         if self.over:
             raise RuntimeError("the episode is over; open a new one")
-        self._requests.put(pb.SimulateRequest(command=command, answered=self._read))
+        self._stream.put(pb.SimulateRequest(command=command, answered=self._stream.read))
 
     def receive(self) -> pb.Observation | None:
         """The answer to the command posted: the next observation, or `None`."""
@@ -205,9 +278,7 @@ class Episode:
 
     def close(self) -> None:
         """Ends the episode (a run not over is dropped, never stored)."""
-        self._requests.put(None)
-        if not self.over:
-            self._call.cancel()
+        self._stream.close(cancel=not self.over)
 
     def __enter__(self) -> Episode:
         return self
@@ -215,42 +286,158 @@ class Episode:
     def __exit__(self, *exc: object) -> None:
         self.close()
 
-    # What a planner usually wants of an observation.
 
-    def pose(self) -> tuple[float, float, float]:
-        """Odometry's pose (x, y, heading) of the latest observation."""
-        o = self._observed()
-        return o.pose.x, o.pose.y, o.pose.theta
+LANES = 64
+"""The lanes of an `Episodes` stream: 0 to 63."""
 
-    def velocity(self) -> tuple[float, float]:
-        """Odometry's velocity (m/s, rad/s)."""
-        o = self._observed()
-        return o.velocity.linear, o.velocity.angular
 
-    def goal(self) -> tuple[float, float]:
-        """The goal in the robot's frame: (ahead, to the left), in metres."""
-        x, y, theta = self.pose()
-        dx, dy = self.opened.goal.x - x, self.opened.goal.y - y
-        c, s = math.cos(theta), math.sin(theta)
-        return c * dx + s * dy, -s * dx + c * dy
+class Episodes:
+    """Many episodes in the lanes of one `Simulate.Episodes` stream, stepped
+    together: every lane's request goes in one message and every answer comes
+    back in one, so a step costs the round trip once, not once an episode (a
+    vectorised environment's way).
 
-    def scan(self) -> pb.LaserScan | None:
-        """The newest scan that arrived with the latest observation (None: none did)."""
-        o = self._observed()
-        return o.scans[-1] if o.scans else None
+        with client.episodes() as batch:
+            lanes = [batch.lane(i) for i in range(8)]
+            for lane in lanes:
+                lane.open("world_36", "mine", robot="jackal", params=BARN_RULES)
+            batch.flush()
+            while not all(lane.over for lane in lanes):
+                for lane in lanes:
+                    if not lane.over:
+                        lane.post(command_for(lane))
+                batch.flush()
 
-    def _observed(self) -> pb.Observation:
-        if self.observation is None:
-            raise RuntimeError("the episode is over: no observation")
+    A lane is an `Episode` to its planner (the same observation helpers,
+    `record` at its end); `Lane.receive` flushes when its answer has not come.
+    """
+
+    def __init__(self, channel: grpc.Channel, *, token: str | None = None) -> None:
+        self._stub = pb_grpc.SimulateStub(channel)
+        self._token = token
+        self._stream: _Stream | None = None
+        self._pending: list[pb.SimulateLaneRequest] = []
+        self._lanes: dict[int, Lane] = {}
+
+    def lane(self, i: int) -> Lane:
+        """Lane `i` (0 to 63)."""
+        if not 0 <= i < LANES:
+            raise ValueError(f"lane {i} is not one of 0 to {LANES - 1}")
+        if i not in self._lanes:
+            self._lanes[i] = Lane(self, i)
+        return self._lanes[i]
+
+    def _queue(self, request: pb.SimulateLaneRequest) -> None:
+        self._pending.append(request)
+
+    def flush(self) -> None:
+        """Sends the lanes' requests queued in one message and hands each lane
+        its answer."""
+        if not self._pending:
+            return
+        message = pb.SimulateBatchRequest(lanes=self._pending)
+        self._pending = []
+        if self._stream is None:
+            self._stream = _Stream(self._stub.Episodes, message, self._token)
+        else:
+            message.answered = self._stream.read
+            self._stream.put(message)
+        r: pb.SimulateBatchResponse = self._stream.next()
+        for answer in r.lanes:
+            self._lanes[answer.lane]._answered(answer)
+
+    def close(self) -> None:
+        """Ends the stream: every lane's run not over is dropped, never stored."""
+        if self._stream is not None:
+            self._stream.close(cancel=True)
+            self._stream = None
+
+    def __enter__(self) -> Episodes:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+class Lane(_Observed):
+    """One lane of an `Episodes` stream: an episode at a time."""
+
+    def __init__(self, batch: Episodes, index: int) -> None:
+        self.batch, self.index = batch, index
+        self.record: pb.Run | None = None
+        """The lane's run's record, once it is over."""
+        self.stored_in: str | None = None
+        self.observation: pb.Observation | None = None
+        self.steps = 0
+        self._waiting = False
+        self._opened = False
+
+    def open(self, world: str, planner: str, **kwargs: Any) -> None:
+        """Queues an episode's open in the lane (`Episode`'s arguments); a run
+        the lane still has is dropped. The next flush opens it."""
+        self.record, self.stored_in, self.observation, self.steps = None, None, None, 0
+        self._opened = False
+        self.batch._queue(pb.SimulateLaneRequest(lane=self.index, open=open_message(world, planner, **kwargs)))
+        self._waiting = True
+
+    @property
+    def over(self) -> bool:
+        """Whether the lane's run is over (or none was opened)."""
+        if self._waiting:
+            self.batch.flush()
+        return self.record is not None or not self._opened
+
+    @property
+    def params(self) -> pb.Params:
+        if self._waiting:
+            self.batch.flush()
+        return self.opened.params
+
+    def post(self, command: pb.DriveCommand) -> None:
+        """Queues `command` for the lane's run; the next flush sends it."""
+        if self._waiting:
+            raise RuntimeError(f"lane {self.index}'s last request has no answer yet: flush first")
+        if self.record is not None or not self._opened:
+            raise RuntimeError(f"lane {self.index} has no run: open one")
+        self.batch._queue(pb.SimulateLaneRequest(lane=self.index, command=command))
+        self._waiting = True
+
+    def receive(self) -> pb.Observation | None:
+        """The answer to the lane's last request (flushing, if it has not
+        come): the observation, or `None` when the run is over."""
+        if self._waiting:
+            self.batch.flush()
         return self.observation
+
+    def _answered(self, a: pb.SimulateLaneResponse) -> None:
+        self._waiting = False
+        kind = a.WhichOneof("answer")
+        if kind == "opened":
+            self.opened, self._opened = a.opened, True
+            self.observation = a.opened.observation if a.opened.HasField("observation") else None
+            if a.HasField("opened_end"):
+                self._end(a.opened_end)
+            return
+        self.steps += 1
+        if kind == "observation":
+            self.observation = a.observation
+        else:
+            self._end(a.end)
+
+    def _end(self, end: pb.SimulateEnd) -> None:
+        self.record, self.stored_in, self.observation = end.run, end.experiment_id or None, None
+
+    def close(self) -> None:
+        """Nothing to do: a lane's run ends with its end, a new open, or the stream."""
 
 
 def ranges(scan: pb.LaserScan) -> np.ndarray:
     """A scan's ranges as float32, each beam with no return (inf, NaN, beyond
     range_max, below range_min) at range_max."""
     r = np.asarray(scan.ranges, dtype=np.float32)
-    bad = ~np.isfinite(r) | (r > scan.range_max) | (r < scan.range_min)
-    return np.where(bad, np.float32(scan.range_max), r)
+    # NaN fails both comparisons; inf fails the second.
+    r[~((r >= scan.range_min) & (r <= scan.range_max))] = scan.range_max
+    return r
 
 
 def beam_angles(scan: pb.LaserScan) -> np.ndarray:

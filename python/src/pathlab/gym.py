@@ -39,10 +39,10 @@ import gymnasium
 import numpy as np
 from gymnasium import spaces
 from gymnasium.vector import VectorEnv
-from gymnasium.vector.utils import batch_space, concatenate, create_empty_array
+from gymnasium.vector.utils import batch_space
 
 from .client import Client
-from .episode import BARN_RULES, Episode, ranges
+from .episode import BARN_RULES, Episode, Episodes, Lane, ranges
 from .v1 import pathlab_pb2 as pb
 
 ARRIVAL_REWARD = 10.0
@@ -67,17 +67,19 @@ class _Runner:
     """One environment's episodes: opening them, and their observations and rewards."""
 
     def __init__(self, client: Client, worlds: Sequence[str], robot: str | None, params: dict | None,
-                 planner: str, prepare: Any = None, like: _Runner | None = None) -> None:
+                 planner: str, prepare: Any = None, like: _Runner | None = None,
+                 lane: Lane | None = None) -> None:
         self.client, self.worlds, self.robot, self.params = client, list(worlds), robot, params
-        self.planner, self.prepare = planner, prepare
-        self.episode: Episode | None = None
+        self.planner, self.prepare, self.lane = planner, prepare, lane
+        self.episode: Episode | Lane | None = None
         if like is not None:  # Another env of the same kind: its spaces, no probe.
             self.beams, self.range_max = like.beams, like.range_max
             self.max_speed, self.max_turn_rate = like.max_speed, like.max_turn_rate
             self.observation_space, self.action_space = like.observation_space, like.action_space
             return
         # The spaces, from a first episode's parameters and first scan.
-        probe = self.open(self.worlds[0], seed=0)
+        probe = self.open(self.worlds[0], seed=0, alone=True)
+        assert isinstance(probe, Episode)
         sim = probe.params.sim
         while probe.scan() is None and probe.drive(0.0, 0.0) is not None:
             pass
@@ -100,20 +102,38 @@ class _Runner:
             dtype=f32,
         )
 
-    def open(self, world: str, seed: int) -> Episode:
+    def open(self, world: str, seed: int, alone: bool = False) -> Episode | Lane:
+        """The episode in `world` with `seed`: in the runner's lane (queued:
+        the next flush opens it), or else on a stream of its own."""
         if self.prepare is not None:
             self.prepare(world)
-        return self.client.episode(world, self.planner, robot=self.robot, params=self.params, seed=seed)
+        kwargs = {"robot": self.robot, "params": self.params, "seed": seed}
+        if self.lane is not None and not alone:
+            self.lane.open(world, self.planner, **kwargs)
+            return self.lane
+        return self.client.episode(world, self.planner, **kwargs)
 
     def reset(self, rng: np.random.Generator, options: dict | None) -> tuple[dict, dict]:
+        self.begin(rng, options)
+        return self.started()
+
+    def begin(self, rng: np.random.Generator, options: dict | None) -> None:
+        """Opens the next episode (in a lane: queues its open)."""
         self.close()
         world = (options or {}).get("world") or self.worlds[int(rng.integers(len(self.worlds)))]
         seed = int(rng.integers(2**63))
         self.episode = self.open(world, seed)
+        self.info = {"world": world, "seed": seed}
+
+    def started(self) -> tuple[dict, dict]:
+        """The first observation of the episode `begin` opened."""
+        assert self.episode is not None
+        if isinstance(self.episode, Lane):
+            self.episode.receive()
         self.scan = np.full(self.beams, self.range_max, np.float32)
         obs = self.observe()
-        self.distance = math.hypot(*self.episode.goal()) if not self.episode.over else 0.0
-        return obs, {"world": world, "seed": seed}
+        self.distance = math.hypot(*self.goal_xy) if not self.episode.over else 0.0
+        return obs, self.info
 
     def observe(self) -> dict:
         ep = self.episode
@@ -122,15 +142,17 @@ class _Runner:
             scan = ep.scan()
             if scan is not None:
                 self.scan = ranges(scan)[: self.beams]
-            self.goal = np.array(ep.goal(), np.float32)
+            self.goal_xy = ep.goal()
+            self.goal = np.array(self.goal_xy, np.float32)
             self.velocity = np.array(ep.velocity(), np.float32)
         return {"scan": self.scan.copy(), "goal": self.goal.copy(), "velocity": self.velocity.copy()}
 
     def post(self, action: np.ndarray) -> None:
         assert self.episode is not None, "reset first"
-        a = np.clip(np.asarray(action, np.float64), self.action_space.low, self.action_space.high)
+        linear = min(max(float(action[0]), -self.max_speed), self.max_speed)
+        angular = min(max(float(action[1]), -self.max_turn_rate), self.max_turn_rate)
         self.episode.post(pb.DriveCommand(
-            velocity=pb.Twist2D(linear=float(a[0]), angular=float(a[1])), state=pb.DRIVE_STATE_DRIVING,
+            velocity=pb.Twist2D(linear=linear, angular=angular), state=pb.DRIVE_STATE_DRIVING,
         ))
 
     def receive(self) -> tuple[dict, float, bool, bool, dict]:
@@ -139,7 +161,7 @@ class _Runner:
         ep.receive()
         obs = self.observe()
         if not ep.over:
-            d = math.hypot(*ep.goal())
+            d = math.hypot(*self.goal_xy)
             reward, self.distance = self.distance - d, d
             return obs, float(reward), False, False, {}
         record = ep.record
@@ -231,18 +253,21 @@ class RoomEnv(PathlabEnv):
 
 
 class PathlabVectorEnv(VectorEnv):
-    """`num_envs` environments whose episodes share one gRPC channel: each step
-    sends every command first, then reads every answer, so the service steps
-    the episodes at once. Resets as Gymnasium's next-step autoreset does."""
+    """`num_envs` environments whose episodes share one stream
+    (`pathlab.Episodes`, a lane each): each step sends every command in one
+    message and reads every answer in one, and the service steps the lanes at
+    once. Resets as Gymnasium's next-step autoreset does."""
 
     def __init__(self, num_envs: int, worlds: Sequence[str], *, robot: str | None = None,
                  params: dict | None = None, planner: str = "gym", client: Client | None = None,
                  prepare: Any = None) -> None:
         self._own_client = client is None
         self.client = client or Client()
-        first = _Runner(self.client, worlds, robot, params, planner, prepare)
+        self.batch: Episodes = self.client.episodes()
+        first = _Runner(self.client, worlds, robot, params, planner, prepare, lane=self.batch.lane(0))
         self.runners = [first] + [
-            _Runner(self.client, worlds, robot, params, planner, prepare, like=first) for _ in range(num_envs - 1)
+            _Runner(self.client, worlds, robot, params, planner, prepare, like=first, lane=self.batch.lane(i))
+            for i in range(1, num_envs)
         ]
         self.num_envs = num_envs
         self.single_observation_space = first.observation_space
@@ -261,9 +286,12 @@ class PathlabVectorEnv(VectorEnv):
         else:
             seeds = list(seed)
         self._rngs = [np.random.default_rng(s) for s in seeds]
+        for i, r in enumerate(self.runners):
+            r.begin(self._rngs[i], options)
+        self.batch.flush()
         observations, infos = [], {}
         for i, r in enumerate(self.runners):
-            obs, info = r.reset(self._rngs[i], options)
+            obs, info = r.started()
             observations.append(obs)
             infos = self._add_info(infos, info, i)
         self._done[:] = False
@@ -271,8 +299,11 @@ class PathlabVectorEnv(VectorEnv):
 
     def step(self, actions: np.ndarray) -> tuple[dict, np.ndarray, np.ndarray, np.ndarray, dict]:
         for i, r in enumerate(self.runners):
-            if not self._done[i]:
+            if self._done[i]:
+                r.begin(self._rngs[i], None)
+            else:
                 r.post(actions[i])
+        self.batch.flush()
         observations = []
         rewards = np.zeros(self.num_envs)
         terminated = np.zeros(self.num_envs, bool)
@@ -280,7 +311,7 @@ class PathlabVectorEnv(VectorEnv):
         infos: dict = {}
         for i, r in enumerate(self.runners):
             if self._done[i]:
-                obs, info = r.reset(self._rngs[i], None)
+                obs, info = r.started()
             else:
                 obs, rewards[i], terminated[i], truncated[i], info = r.receive()
             observations.append(obs)
@@ -289,12 +320,12 @@ class PathlabVectorEnv(VectorEnv):
         return self._batch(observations), rewards, terminated, truncated, infos
 
     def _batch(self, observations: list[dict]) -> dict:
-        out = create_empty_array(self.single_observation_space, self.num_envs)
-        return concatenate(self.single_observation_space, observations, out)
+        return {key: np.stack([o[key] for o in observations]) for key in ("scan", "goal", "velocity")}
 
     def close_extras(self, **kwargs: Any) -> None:
         for r in self.runners:
             r.close()
+        self.batch.close()
         if self._own_client:
             self.client.close()
 

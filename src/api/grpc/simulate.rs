@@ -129,15 +129,72 @@ fn of_field(field: &str, status: Status) -> Status {
     )
 }
 
+/// A lane's answer: the episode it keeps, the answer, and with an open
+/// whose run was over at once, that run's end.
+type LaneStep = (
+    Option<Episode>,
+    proto::simulate_lane_response::Answer,
+    Option<proto::SimulateEnd>,
+);
+
+/// One lane's request, with the run the lane has.
+async fn step_lane(
+    service: &Service,
+    episode: Option<Episode>,
+    message: Option<proto::simulate_lane_request::Message>,
+) -> Result<LaneStep, Status> {
+    use proto::simulate_lane_request::Message;
+    use proto::simulate_lane_response::Answer;
+    match message {
+        Some(Message::Open(open)) => {
+            // A run the lane still has is dropped, never stored.
+            drop(episode);
+            let permit = service.admit_episode()?;
+            let (mut episode, start) = service.open_episode(permit, open_in(open)?).await?;
+            Ok(match service.episode_step(&mut episode, None).await? {
+                EpisodeStep::Observation(o) => {
+                    let o = observation_out(o.t, &o.robot, &o.scans);
+                    (
+                        Some(episode),
+                        Answer::Opened(opened_out(&start, Some(o))),
+                        None,
+                    )
+                }
+                EpisodeStep::End { record, stored_in } => (
+                    None,
+                    Answer::Opened(opened_out(&start, None)),
+                    Some(end_out(&record, stored_in)),
+                ),
+            })
+        }
+        Some(Message::Command(c)) => {
+            let mut episode = episode.ok_or_else(|| {
+                invalid("the lane has no run: open one first (a lane's run ends with its end)")
+            })?;
+            let command = command_in(c)?;
+            Ok(match service.episode_step(&mut episode, Some(command)).await? {
+                EpisodeStep::Observation(o) => (
+                    Some(episode),
+                    Answer::Observation(observation_out(o.t, &o.robot, &o.scans)),
+                    None,
+                ),
+                EpisodeStep::End { record, stored_in } => {
+                    (None, Answer::End(end_out(&record, stored_in)), None)
+                }
+            })
+        }
+        None => Err(invalid("a lane's request needs open or command")),
+    }
+}
+
 /// One message of an `Episodes` stream: each lane's request answered, in
-/// order. A lane's error is the stream's, naming the lane.
+/// order, the lanes stepped at once on the runtime's threads. A lane's error
+/// is the stream's, naming the lane.
 async fn step_lanes(
     service: &Service,
     lanes: &mut [Option<Episode>],
     requests: Vec<proto::SimulateLaneRequest>,
 ) -> Result<Vec<proto::SimulateLaneResponse>, Status> {
-    use proto::simulate_lane_request::Message;
-    use proto::simulate_lane_response::Answer;
     if requests.is_empty() {
         return Err(invalid(
             "lanes is empty: a message needs a request (open or command) for at least one lane",
@@ -158,66 +215,45 @@ async fn step_lanes(
             )));
         }
     }
-    let mut out = Vec::with_capacity(requests.len());
-    for (i, r) in requests.into_iter().enumerate() {
-        let lane = r.lane as usize;
-        let field = format!("lanes[{i}] (lane {lane})");
-        let at = |status: Status| of_field(&field, status);
-        let (answer, opened_end) = match r.message {
-            Some(Message::Open(open)) => {
-                // A run the lane still has is dropped, never stored.
-                lanes[lane] = None;
-                let permit = service.admit_episode().map_err(|e| at(e.into()))?;
-                let open = open_in(open).map_err(at)?;
-                let (mut episode, start) = service
-                    .open_episode(permit, open)
+    // One task for each of the runtime's threads, each stepping its share of
+    // the lanes in turn: a task a lane would cost a wake-up a lane.
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let share = requests.len().div_ceil(threads);
+    let mut requests = requests.into_iter().enumerate().peekable();
+    let mut tasks = Vec::with_capacity(threads);
+    while requests.peek().is_some() {
+        let chunk: Vec<_> = requests
+            .by_ref()
+            .take(share)
+            .map(|(i, r)| (i, r.lane, lanes[r.lane as usize].take(), r.message))
+            .collect();
+        let service = service.clone();
+        tasks.push(tokio::spawn(async move {
+            let mut done = Vec::with_capacity(chunk.len());
+            for (i, lane, episode, message) in chunk {
+                let step = step_lane(&service, episode, message)
                     .await
-                    .map_err(|e| at(e.into()))?;
-                match service
-                    .episode_step(&mut episode, None)
-                    .await
-                    .map_err(|e| at(e.into()))?
-                {
-                    EpisodeStep::Observation(o) => {
-                        lanes[lane] = Some(episode);
-                        let o = observation_out(o.t, &o.robot, &o.scans);
-                        (Answer::Opened(opened_out(&start, Some(o))), None)
-                    }
-                    EpisodeStep::End { record, stored_in } => (
-                        Answer::Opened(opened_out(&start, None)),
-                        Some(end_out(&record, stored_in)),
-                    ),
-                }
+                    .map_err(|e| of_field(&format!("lanes[{i}] (lane {lane})"), e));
+                done.push((lane, step));
             }
-            Some(Message::Command(c)) => {
-                let episode = lanes[lane].as_mut().ok_or_else(|| {
-                    at(invalid(
-                        "the lane has no run: open one first (a lane's run ends with its end)",
-                    ))
-                })?;
-                let command = command_in(c).map_err(at)?;
-                match service
-                    .episode_step(episode, Some(command))
-                    .await
-                    .map_err(|e| at(e.into()))?
-                {
-                    EpisodeStep::Observation(o) => (
-                        Answer::Observation(observation_out(o.t, &o.robot, &o.scans)),
-                        None,
-                    ),
-                    EpisodeStep::End { record, stored_in } => {
-                        lanes[lane] = None;
-                        (Answer::End(end_out(&record, stored_in)), None)
-                    }
-                }
-            }
-            None => return Err(at(invalid("a lane's request needs open or command"))),
-        };
-        out.push(proto::SimulateLaneResponse {
-            lane: r.lane,
-            answer: Some(answer),
-            opened_end,
-        });
+            done
+        }));
+    }
+    let mut out = Vec::with_capacity(lanes.len());
+    for task in tasks {
+        let done = task.await.map_err(|e| {
+            tracing::error!("a simulation batch's lanes failed: {e}");
+            Status::internal("the lanes' step failed")
+        })?;
+        for (lane, step) in done {
+            let (episode, answer, opened_end) = step?;
+            lanes[lane as usize] = episode;
+            out.push(proto::SimulateLaneResponse {
+                lane,
+                answer: Some(answer),
+                opened_end,
+            });
+        }
     }
     Ok(out)
 }

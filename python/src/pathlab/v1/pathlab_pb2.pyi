@@ -1352,3 +1352,43 @@ class SimulateResponse(_message.Message):
     observation: Observation
     end: SimulateEnd
     def __init__(self, sequence: _Optional[int] = ..., opened: _Optional[_Union[SimulateOpened, _Mapping]] = ..., observation: _Optional[_Union[Observation, _Mapping]] = ..., end: _Optional[_Union[SimulateEnd, _Mapping]] = ...) -> None: ...
+
+class SimulateBatchRequest(_message.Message):
+    __slots__ = ("lanes", "answered")
+    LANES_FIELD_NUMBER: _ClassVar[int]
+    ANSWERED_FIELD_NUMBER: _ClassVar[int]
+    lanes: _containers.RepeatedCompositeFieldContainer[SimulateLaneRequest]
+    answered: int
+    def __init__(self, lanes: _Optional[_Iterable[_Union[SimulateLaneRequest, _Mapping]]] = ..., answered: _Optional[int] = ...) -> None: ...
+
+class SimulateLaneRequest(_message.Message):
+    __slots__ = ("lane", "open", "command")
+    LANE_FIELD_NUMBER: _ClassVar[int]
+    OPEN_FIELD_NUMBER: _ClassVar[int]
+    COMMAND_FIELD_NUMBER: _ClassVar[int]
+    lane: int
+    open: SimulateOpen
+    command: DriveCommand
+    def __init__(self, lane: _Optional[int] = ..., open: _Optional[_Union[SimulateOpen, _Mapping]] = ..., command: _Optional[_Union[DriveCommand, _Mapping]] = ...) -> None: ...
+
+class SimulateBatchResponse(_message.Message):
+    __slots__ = ("sequence", "lanes")
+    SEQUENCE_FIELD_NUMBER: _ClassVar[int]
+    LANES_FIELD_NUMBER: _ClassVar[int]
+    sequence: int
+    lanes: _containers.RepeatedCompositeFieldContainer[SimulateLaneResponse]
+    def __init__(self, sequence: _Optional[int] = ..., lanes: _Optional[_Iterable[_Union[SimulateLaneResponse, _Mapping]]] = ...) -> None: ...
+
+class SimulateLaneResponse(_message.Message):
+    __slots__ = ("lane", "opened", "observation", "end", "opened_end")
+    LANE_FIELD_NUMBER: _ClassVar[int]
+    OPENED_FIELD_NUMBER: _ClassVar[int]
+    OBSERVATION_FIELD_NUMBER: _ClassVar[int]
+    END_FIELD_NUMBER: _ClassVar[int]
+    OPENED_END_FIELD_NUMBER: _ClassVar[int]
+    lane: int
+    opened: SimulateOpened
+    observation: Observation
+    end: SimulateEnd
+    opened_end: SimulateEnd
+    def __init__(self, lane: _Optional[int] = ..., opened: _Optional[_Union[SimulateOpened, _Mapping]] = ..., observation: _Optional[_Union[Observation, _Mapping]] = ..., end: _Optional[_Union[SimulateEnd, _Mapping]] = ..., opened_end: _Optional[_Union[SimulateEnd, _Mapping]] = ...) -> None: ...

@@ -1152,6 +1152,11 @@ class SimulateStub:
                 request_serializer=pathlab_dot_v1_dot_pathlab__pb2.SimulateRequest.SerializeToString,
                 response_deserializer=pathlab_dot_v1_dot_pathlab__pb2.SimulateResponse.FromString,
                 _registered_method=True)
+        self.Episodes = channel.stream_stream(
+                '/pathlab.v1.Simulate/Episodes',
+                request_serializer=pathlab_dot_v1_dot_pathlab__pb2.SimulateBatchRequest.SerializeToString,
+                response_deserializer=pathlab_dot_v1_dot_pathlab__pb2.SimulateBatchResponse.FromString,
+                _registered_method=True)
 
 
 class SimulateServicer:
@@ -1176,6 +1181,20 @@ class SimulateServicer:
         context.set_details('Method not implemented!')
         raise NotImplementedError('Method not implemented!')
 
+    def Episodes(self, request_iterator, context):
+        """Many episodes on one stream, stepped together: a vectorised
+        environment's. The stream has lanes (0 to 63), each with at most one
+        episode at a time; every message carries one request for each lane that
+        takes part (an open, which drops a run the lane still has, or a command
+        for the lane's run), and is answered by one message with an answer for
+        each, in the same order, as Episode answers them. The episodes are
+        Episode's, under its rules (each open counts against --max-episodes);
+        a lane's error ends the stream, naming the lane's field.
+        """
+        context.set_code(grpc.StatusCode.UNIMPLEMENTED)
+        context.set_details('Method not implemented!')
+        raise NotImplementedError('Method not implemented!')
+
 
 def add_SimulateServicer_to_server(servicer, server):
     rpc_method_handlers = {
@@ -1183,6 +1202,11 @@ def add_SimulateServicer_to_server(servicer, server):
                     servicer.Episode,
                     request_deserializer=pathlab_dot_v1_dot_pathlab__pb2.SimulateRequest.FromString,
                     response_serializer=pathlab_dot_v1_dot_pathlab__pb2.SimulateResponse.SerializeToString,
+            ),
+            'Episodes': grpc.stream_stream_rpc_method_handler(
+                    servicer.Episodes,
+                    request_deserializer=pathlab_dot_v1_dot_pathlab__pb2.SimulateBatchRequest.FromString,
+                    response_serializer=pathlab_dot_v1_dot_pathlab__pb2.SimulateBatchResponse.SerializeToString,
             ),
     }
     generic_handler = grpc.method_handlers_generic_handler(
@@ -1212,6 +1236,33 @@ class Simulate:
             '/pathlab.v1.Simulate/Episode',
             pathlab_dot_v1_dot_pathlab__pb2.SimulateRequest.SerializeToString,
             pathlab_dot_v1_dot_pathlab__pb2.SimulateResponse.FromString,
+            options,
+            channel_credentials,
+            insecure,
+            call_credentials,
+            compression,
+            wait_for_ready,
+            timeout,
+            metadata,
+            _registered_method=True)
+
+    @staticmethod
+    def Episodes(request_iterator,
+            target,
+            options=(),
+            channel_credentials=None,
+            call_credentials=None,
+            insecure=False,
+            compression=None,
+            wait_for_ready=None,
+            timeout=None,
+            metadata=None):
+        return grpc.experimental.stream_stream(
+            request_iterator,
+            target,
+            '/pathlab.v1.Simulate/Episodes',
+            pathlab_dot_v1_dot_pathlab__pb2.SimulateBatchRequest.SerializeToString,
+            pathlab_dot_v1_dot_pathlab__pb2.SimulateBatchResponse.FromString,
             options,
             channel_credentials,
             insecure,
