@@ -362,7 +362,12 @@ pub fn execute_with(
         run_index,
         oracle,
     };
-    let mut run = Stepped::start(Cow::Borrowed(world), Cow::Borrowed(params), ids, pilot.steers())?;
+    let mut run = Stepped::start(
+        Cow::Borrowed(world),
+        Cow::Borrowed(params),
+        ids,
+        pilot.steers(),
+    )?;
     while let Some(asked) = run.observe() {
         let deciding = Instant::now();
         let answer = pilot.step(&asked.obs, &asked.taken_at, asked.truth)?;
@@ -518,8 +523,7 @@ impl<'a> Stepped<'a> {
         let t = self.stats.steps as f64 * cfg.dt;
         let here = self.believed.position();
         let truth = self.robot.position();
-        if self.clock_start.is_none() && dist(truth, self.world.start) >= cfg.clock_start_distance
-        {
+        if self.clock_start.is_none() && dist(truth, self.world.start) >= cfg.clock_start_distance {
             self.clock_start = Some(t);
         }
         // With the EKF's pose the referee ends the run on the truth, as BARN's
@@ -602,15 +606,24 @@ impl<'a> Stepped<'a> {
             Reply::Hold => {}
         }
         // The path of a steering planner: where it was every half metre.
-        if self.steers && self.path.last().is_none_or(|&last| dist(last, truth) >= 0.5) {
+        if self.steers
+            && self
+                .path
+                .last()
+                .is_none_or(|&last| dist(last, truth) >= 0.5)
+        {
             self.path.push(truth);
         }
         self.step_times
             .push((self.compute.as_secs_f64() * 1e3) as f32);
         self.compute = std::time::Duration::ZERO;
         let before = self.robot;
-        self.base
-            .step(&mut self.robot, self.stats.steps, cfg, &mut self.wheel_noise);
+        self.base.step(
+            &mut self.robot,
+            self.stats.steps,
+            cfg,
+            &mut self.wheel_noise,
+        );
         match (&self.odometry, &mut self.ekf) {
             (_, Some(f)) => {
                 let wheels = self.base.wheel_odometry(&self.robot, cfg);
@@ -627,10 +640,12 @@ impl<'a> Stepped<'a> {
         }
         self.stats.steps += 1;
         let world = &self.world;
-        if self
-            .body
-            .collides(self.robot.position(), self.robot.theta, &self.shapes, &world.bounds)
-        {
+        if self.body.collides(
+            self.robot.position(),
+            self.robot.theta,
+            &self.shapes,
+            &world.bounds,
+        ) {
             self.outcome = Some(Outcome::Collision);
         }
     }

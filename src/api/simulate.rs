@@ -205,9 +205,7 @@ impl Service {
                 let (world, params) = (world.clone(), params.planner.clone());
                 let oracle = tokio::task::spawn_blocking(move || oracle_length(&world, &params))
                     .await
-                    .map_err(|e| {
-                        ApiError::internal(format!("the episode's oracle failed: {e}"))
-                    })?;
+                    .map_err(|e| ApiError::internal(format!("the episode's oracle failed: {e}")))?;
                 self.oracles.insert(key, oracle);
                 oracle
             }

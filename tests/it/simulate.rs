@@ -847,3 +847,331 @@ async fn a_barn_world_uploads_with_its_reference_path() {
         pathlab::api::grpc::world_out(&expected)
     );
 }
+
+type Batch = Ends<proto::SimulateBatchRequest, proto::SimulateBatchResponse>;
+
+/// A `Simulate.Episodes` stream whose first message is `lanes`.
+async fn open_batch(ch: &Channel, lanes: Vec<proto::SimulateLaneRequest>) -> Batch {
+    let (tx, rx) = tokio::sync::mpsc::channel(8);
+    tx.send(proto::SimulateBatchRequest { lanes, answered: 0 })
+        .await
+        .unwrap();
+    let rx = SimulateClient::new(ch.clone())
+        .episodes(tokio_stream::wrappers::ReceiverStream::new(rx))
+        .await
+        .unwrap()
+        .into_inner();
+    Ends { tx, rx, read: 0 }
+}
+
+fn lane_open(lane: u32, open: proto::SimulateOpen) -> proto::SimulateLaneRequest {
+    proto::SimulateLaneRequest {
+        lane,
+        message: Some(proto::simulate_lane_request::Message::Open(open)),
+    }
+}
+
+fn lane_command(lane: u32, c: proto::DriveCommand) -> proto::SimulateLaneRequest {
+    proto::SimulateLaneRequest {
+        lane,
+        message: Some(proto::simulate_lane_request::Message::Command(c)),
+    }
+}
+
+/// A lane's run and its planner, pathlab's own, in this process.
+struct LaneRun {
+    world: World,
+    planner: &'static str,
+    seed: u64,
+    params: Params,
+    session: pathlab_core::drive::Session,
+    last: (f64, f64),
+}
+
+impl LaneRun {
+    fn new(world: World, planner: &'static str, seed: u64, params: Params) -> LaneRun {
+        let session =
+            pathlab_core::drive::Session::new(&world, planner, planner, seed, 0, &params).unwrap();
+        LaneRun {
+            world,
+            planner,
+            seed,
+            params,
+            session,
+            last: (0.0, 0.0),
+        }
+    }
+
+    fn open(&self, robot: proto::Robot) -> proto::SimulateOpen {
+        proto::SimulateOpen {
+            world_id: self.world.name.clone(),
+            robot: robot as i32,
+            params: Some(pathlab::api::grpc::params_out(&self.params)),
+            seed: Some(self.seed),
+            run_index: 0,
+            planner: self.planner.into(),
+            experiment_id: String::new(),
+            waypoints: !self.session.steers(),
+        }
+    }
+
+    /// The planner's command for observation `o`.
+    fn command(&mut self, o: proto::Observation) -> proto::DriveCommand {
+        let o = pathlab::api::grpc::observation_in(o).unwrap();
+        let scans = o
+            .scans
+            .iter()
+            .map(|l| self.session.scan_of(l, &o.robot, "scans").unwrap())
+            .collect();
+        let answer = self
+            .session
+            .step(&pathlab_core::drive::Observation {
+                t: o.t,
+                robot: o.robot,
+                scans,
+            })
+            .unwrap();
+        let mut c = pathlab::api::grpc::answer_out(&answer, &mut self.last);
+        c.stats = Some(pathlab::api::grpc::planner_stats_out(&self.session.stats()));
+        c
+    }
+
+    /// Asserts `end` is `pathlab run`'s record of this run, to the byte.
+    fn check(&self, end: proto::SimulateEnd) {
+        let record = pathlab::api::grpc::run_in(end.run.unwrap()).unwrap();
+        let oracle = oracle_length(&self.world, &self.params.planner);
+        let direct = execute(
+            &self.world,
+            self.planner,
+            self.seed,
+            0,
+            &self.params,
+            oracle,
+        )
+        .unwrap();
+        let what = format!("{} in {} (lane)", self.planner, self.world.name);
+        common::assert_same_record(&record, &direct, &what);
+        eprintln!("{what}: {:?} in {:.1} s", record.outcome, record.sim_time_s);
+    }
+}
+
+/// Many episodes in the lanes of one `Episodes` stream, stepped by one
+/// message a step, each make `pathlab run`'s record to the byte, as each
+/// alone does: lanes anywhere in 0 to 63, a lane opened again after its end,
+/// and a lane whose run is dropped by a new open (its new run is the one
+/// recorded). With the Jackal in BARN's world_36 when `../shared/` is there.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn lanes_of_one_stream_make_each_runs_record() {
+    use proto::simulate_lane_response::Answer;
+    let server = Server::start("sqlite::memory:", &["--workers", "0"]);
+    let ch = channel(&server).await;
+    let burger = Params::default();
+    let mut runs: Vec<(u32, LaneRun, proto::Robot)> = vec![
+        (
+            0,
+            LaneRun::new(builtin("easy").unwrap(), "astar", 3, burger.clone()),
+            proto::Robot::Burger,
+        ),
+        (
+            5,
+            LaneRun::new(builtin("medium").unwrap(), "dwa", 4, burger.clone()),
+            proto::Robot::Burger,
+        ),
+        (
+            63,
+            LaneRun::new(builtin("hard").unwrap(), "psofs-fast", 5, burger.clone()),
+            proto::Robot::Burger,
+        ),
+        // Dropped after a few steps by the open of `later` below.
+        (
+            9,
+            LaneRun::new(builtin("hard").unwrap(), "dwa", 6, burger.clone()),
+            proto::Robot::Burger,
+        ),
+    ];
+    if let Some(world) = common::barn_world("barn-calibration", 36) {
+        upload(&reqwest::Client::new(), &server, &world).await;
+        let rules = pathlab_core::barn::rules(RobotProfile::Jackal.params());
+        runs.push((
+            2,
+            LaneRun::new(world, "psofs-fast", 7, rules),
+            proto::Robot::Jackal,
+        ));
+    }
+    // Lane 0 runs again after its end; lane 9 is opened anew mid-run.
+    let mut again = Some(LaneRun::new(
+        builtin("medium").unwrap(),
+        "astar",
+        8,
+        burger.clone(),
+    ));
+    let mut later = Some(LaneRun::new(
+        builtin("easy").unwrap(),
+        "psofs-fast",
+        9,
+        burger.clone(),
+    ));
+    let first = runs
+        .iter()
+        .map(|(lane, r, robot)| lane_open(*lane, r.open(*robot)))
+        .collect();
+    let mut batch = open_batch(&ch, first).await;
+    let mut live: std::collections::BTreeMap<u32, (LaneRun, Option<proto::Observation>)> = runs
+        .into_iter()
+        .map(|(lane, r, _)| (lane, (r, None)))
+        .collect();
+    let mut ended = 0;
+    let mut step = 0;
+    loop {
+        let r = batch.read().await.unwrap();
+        assert_eq!(r.sequence, batch.read);
+        let mut next = Vec::new();
+        for a in r.lanes {
+            let lane = a.lane;
+            match a.answer.unwrap() {
+                Answer::Opened(o) => {
+                    assert!(a.opened_end.is_none(), "lane {lane} over at its open");
+                    live.get_mut(&lane).unwrap().1 = o.observation;
+                }
+                Answer::Observation(o) => live.get_mut(&lane).unwrap().1 = Some(o),
+                Answer::End(end) => {
+                    let (run, _) = live.remove(&lane).unwrap();
+                    run.check(end);
+                    ended += 1;
+                    if let Some(r) = again.take_if(|_| lane == 0) {
+                        next.push(lane_open(0, r.open(proto::Robot::Burger)));
+                        live.insert(0, (r, None));
+                    }
+                }
+            }
+        }
+        step += 1;
+        if step == 5 {
+            let r = later.take().unwrap();
+            next.push(lane_open(9, r.open(proto::Robot::Burger)));
+            live.insert(9, (r, None));
+        }
+        if live.is_empty() {
+            break;
+        }
+        let reopened: Vec<u32> = next.iter().map(|r| r.lane).collect();
+        for (lane, (run, observation)) in live.iter_mut() {
+            if !reopened.contains(lane) {
+                next.push(lane_command(
+                    *lane,
+                    run.command(observation.take().unwrap()),
+                ));
+            }
+        }
+        let answered = batch.read;
+        batch
+            .send(proto::SimulateBatchRequest {
+                lanes: next,
+                answered,
+            })
+            .await;
+    }
+    assert!(again.is_none() && later.is_none());
+    assert!(ended >= 5, "{ended} runs ended");
+}
+
+/// A lane's error ends the stream, naming the lane's field: an empty
+/// message, a lane past 63 or twice in a message, a command to a lane
+/// without a run, a bad command, a world not there; every open counts
+/// against --max-episodes.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_lanes_error_ends_the_stream_naming_the_lane() {
+    let server = Server::start(
+        "sqlite::memory:",
+        &["--workers", "0", "--max-episodes", "2"],
+    );
+    let ch = channel(&server).await;
+    let easy = proto::SimulateOpen {
+        world_id: "easy".into(),
+        planner: "mine".into(),
+        ..Default::default()
+    };
+    let nowhere = proto::SimulateOpen {
+        world_id: "nowhere".into(),
+        ..easy.clone()
+    };
+    let mut bad = drive_at(0.1, 0.0);
+    bad.velocity.as_mut().unwrap().linear = f64::NAN;
+    let cases: Vec<(
+        Vec<proto::SimulateLaneRequest>,
+        Option<proto::SimulateLaneRequest>,
+        Code,
+        &str,
+    )> = vec![
+        (vec![], None, Code::InvalidArgument, "lanes is empty"),
+        (
+            vec![lane_open(64, easy.clone())],
+            None,
+            Code::InvalidArgument,
+            "lanes[0].lane 64 is past the last lane, 63",
+        ),
+        (
+            vec![lane_open(1, easy.clone()), lane_open(1, easy.clone())],
+            None,
+            Code::InvalidArgument,
+            "lanes[1].lane 1 is in the message twice",
+        ),
+        (
+            vec![
+                lane_open(0, easy.clone()),
+                lane_command(3, drive_at(0.1, 0.0)),
+            ],
+            None,
+            Code::InvalidArgument,
+            "lanes[1] (lane 3): the lane has no run",
+        ),
+        (
+            vec![lane_open(0, easy.clone()), lane_open(1, easy.clone())],
+            Some(lane_command(1, bad)),
+            Code::InvalidArgument,
+            "lanes[0] (lane 1): command.velocity.linear must be a finite number",
+        ),
+        (
+            vec![lane_open(4, nowhere)],
+            None,
+            Code::NotFound,
+            "lanes[0] (lane 4): ",
+        ),
+        (
+            vec![
+                lane_open(0, easy.clone()),
+                lane_open(1, easy.clone()),
+                lane_open(2, easy.clone()),
+            ],
+            None,
+            Code::ResourceExhausted,
+            "lanes[2] (lane 2): ",
+        ),
+    ];
+    for (first, then, code, says) in cases {
+        let mut batch = open_batch(&ch, first.clone()).await;
+        let status = match then {
+            None => batch.read().await.unwrap_err(),
+            Some(then) => {
+                let r = batch.read().await.unwrap();
+                assert_eq!(r.lanes.len(), first.len());
+                batch
+                    .send(proto::SimulateBatchRequest {
+                        lanes: vec![then],
+                        answered: 1,
+                    })
+                    .await;
+                batch.read().await.unwrap_err()
+            }
+        };
+        assert_eq!(status.code(), code, "{}", status.message());
+        assert!(
+            status.message().contains(says),
+            "{} (wanted {says:?})",
+            status.message()
+        );
+    }
+    // Every lane's place was given back with its stream's end.
+    let mut batch = open_batch(&ch, vec![lane_open(0, easy.clone()), lane_open(1, easy)]).await;
+    assert_eq!(batch.read().await.unwrap().lanes.len(), 2);
+}

@@ -12,7 +12,9 @@ use super::convert::{params_in, params_out, planner_stats_in, point_out, robot_i
 use super::drive::observation_out;
 use super::proto::simulate_server::Simulate;
 use super::{invalid, proto, session, GrpcApi};
-use crate::api::{Episode, EpisodeCommand, EpisodeOpen, EpisodeStart, EpisodeStep, Service};
+use crate::api::{
+    Episode, EpisodeCommand, EpisodeOpen, EpisodePermit, EpisodeStart, EpisodeStep, Service,
+};
 use pathlab_core::drive::{Answer, Failure, Reply};
 use tonic::{Request, Response, Status};
 
@@ -104,7 +106,10 @@ fn end_out(record: &pathlab_core::run::RunRecord, stored_in: Option<String>) -> 
 /// The lanes of an `Episodes` stream: 0 to `LANES - 1`.
 pub const LANES: usize = 64;
 
-fn opened_out(start: &EpisodeStart, observation: Option<proto::Observation>) -> proto::SimulateOpened {
+fn opened_out(
+    start: &EpisodeStart,
+    observation: Option<proto::Observation>,
+) -> proto::SimulateOpened {
     proto::SimulateOpened {
         params: Some(params_out(&start.params)),
         goal: Some(point_out(start.world.goal)),
@@ -140,16 +145,17 @@ type LaneStep = (
 /// One lane's request, with the run the lane has.
 async fn step_lane(
     service: &Service,
-    episode: Option<Episode>,
+    held: Hold,
     message: Option<proto::simulate_lane_request::Message>,
 ) -> Result<LaneStep, Status> {
     use proto::simulate_lane_request::Message;
     use proto::simulate_lane_response::Answer;
-    match message {
-        Some(Message::Open(open)) => {
-            // A run the lane still has is dropped, never stored.
-            drop(episode);
-            let permit = service.admit_episode()?;
+    let (episode, permit) = match held {
+        Hold::Run(episode) => (episode, None),
+        Hold::Place(permit) => (None, Some(permit)),
+    };
+    match (message, permit) {
+        (Some(Message::Open(open)), Some(permit)) => {
             let (mut episode, start) = service.open_episode(permit, open_in(open)?).await?;
             Ok(match service.episode_step(&mut episode, None).await? {
                 EpisodeStep::Observation(o) => {
@@ -167,24 +173,55 @@ async fn step_lane(
                 ),
             })
         }
-        Some(Message::Command(c)) => {
+        (Some(Message::Command(c)), _) => {
             let mut episode = episode.ok_or_else(|| {
                 invalid("the lane has no run: open one first (a lane's run ends with its end)")
             })?;
             let command = command_in(c)?;
-            Ok(match service.episode_step(&mut episode, Some(command)).await? {
-                EpisodeStep::Observation(o) => (
-                    Some(episode),
-                    Answer::Observation(observation_out(o.t, &o.robot, &o.scans)),
-                    None,
-                ),
-                EpisodeStep::End { record, stored_in } => {
-                    (None, Answer::End(end_out(&record, stored_in)), None)
-                }
-            })
+            Ok(
+                match service.episode_step(&mut episode, Some(command)).await? {
+                    EpisodeStep::Observation(o) => (
+                        Some(episode),
+                        Answer::Observation(observation_out(o.t, &o.robot, &o.scans)),
+                        None,
+                    ),
+                    EpisodeStep::End { record, stored_in } => {
+                        (None, Answer::End(end_out(&record, stored_in)), None)
+                    }
+                },
+            )
         }
-        None => Err(invalid("a lane's request needs open or command")),
+        (Some(Message::Open(_)), None) => Err(Status::internal("an open without its place")),
+        (None, _) => Err(invalid("a lane's request needs open or command")),
     }
+}
+
+/// What a lane's request is stepped with: the lane's run (a command's), or
+/// the place taken for a new one (an open's).
+enum Hold {
+    Run(Option<Episode>),
+    Place(EpisodePermit),
+}
+
+/// A share of a message's lanes: (index in the message, lane, its run, its
+/// request).
+type Share = Vec<(
+    usize,
+    u32,
+    Hold,
+    Option<proto::simulate_lane_request::Message>,
+)>;
+
+/// Steps a share's lanes in turn: each lane's step, its error naming it.
+async fn step_share(service: Service, share: Share) -> Vec<(u32, Result<LaneStep, Status>)> {
+    let mut done = Vec::with_capacity(share.len());
+    for (i, lane, held, message) in share {
+        let step = step_lane(&service, held, message)
+            .await
+            .map_err(|e| of_field(&format!("lanes[{i}] (lane {lane})"), e));
+        done.push((lane, step));
+    }
+    done
 }
 
 /// One message of an `Episodes` stream: each lane's request answered, in
@@ -215,45 +252,54 @@ async fn step_lanes(
             )));
         }
     }
-    // One task for each of the runtime's threads, each stepping its share of
-    // the lanes in turn: a task a lane would cost a wake-up a lane.
+    // The lanes in a share for each of the runtime's threads, each share
+    // stepped in turn by a task of its own (a task a lane would cost a
+    // wake-up a lane).
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
     let share = requests.len().div_ceil(threads);
-    let mut requests = requests.into_iter().enumerate().peekable();
-    let mut tasks = Vec::with_capacity(threads);
-    while requests.peek().is_some() {
-        let chunk: Vec<_> = requests
-            .by_ref()
-            .take(share)
-            .map(|(i, r)| (i, r.lane, lanes[r.lane as usize].take(), r.message))
-            .collect();
-        let service = service.clone();
-        tasks.push(tokio::spawn(async move {
-            let mut done = Vec::with_capacity(chunk.len());
-            for (i, lane, episode, message) in chunk {
-                let step = step_lane(&service, episode, message)
-                    .await
-                    .map_err(|e| of_field(&format!("lanes[{i}] (lane {lane})"), e));
-                done.push((lane, step));
+    // In the message's order: each open's place (a run the lane still has is
+    // dropped first, never stored, its place given back), so that which
+    // opens --max-episodes admits does not depend on the threads.
+    let mut held = Vec::with_capacity(requests.len());
+    for (i, r) in requests.into_iter().enumerate() {
+        let lane = r.lane as usize;
+        let hold = match &r.message {
+            Some(proto::simulate_lane_request::Message::Open(_)) => {
+                lanes[lane] = None;
+                let permit = service
+                    .admit_episode()
+                    .map_err(|e| of_field(&format!("lanes[{i}] (lane {lane})"), e.into()))?;
+                Hold::Place(permit)
             }
-            done
-        }));
+            _ => Hold::Run(lanes[lane].take()),
+        };
+        held.push((i, r.lane, hold, r.message));
     }
-    let mut out = Vec::with_capacity(lanes.len());
+    let mut requests = held.into_iter().peekable();
+    let mut shares = Vec::with_capacity(threads);
+    while requests.peek().is_some() {
+        shares.push(requests.by_ref().take(share).collect::<Share>());
+    }
+    let tasks: Vec<_> = shares
+        .into_iter()
+        .map(|share| tokio::spawn(step_share(service.clone(), share)))
+        .collect();
+    let mut done = Vec::with_capacity(lanes.len());
     for task in tasks {
-        let done = task.await.map_err(|e| {
+        done.extend(task.await.map_err(|e| {
             tracing::error!("a simulation batch's lanes failed: {e}");
             Status::internal("the lanes' step failed")
-        })?;
-        for (lane, step) in done {
-            let (episode, answer, opened_end) = step?;
-            lanes[lane as usize] = episode;
-            out.push(proto::SimulateLaneResponse {
-                lane,
-                answer: Some(answer),
-                opened_end,
-            });
-        }
+        })?);
+    }
+    let mut out = Vec::with_capacity(done.len());
+    for (lane, step) in done {
+        let (episode, answer, opened_end) = step?;
+        lanes[lane as usize] = episode;
+        out.push(proto::SimulateLaneResponse {
+            lane,
+            answer: Some(answer),
+            opened_end,
+        });
     }
     Ok(out)
 }
@@ -362,7 +408,8 @@ impl Simulate for GrpcApi {
             kind: "episodes",
             idle: service.limits.episode_idle,
             open: service.limits.session_open,
-            shutting_down: "the server is shutting down; open the episodes again later or elsewhere",
+            shutting_down:
+                "the server is shutting down; open the episodes again later or elsewhere",
             max_message: service.limits.body_bytes,
         };
         let (mut inbound, ending) =
@@ -375,7 +422,15 @@ impl Simulate for GrpcApi {
                 let mut sequence = 0;
                 while let Some(m) = message {
                     inbound.answered(m.answered, "answered")?;
-                    let answers = step_lanes(&service, &mut lanes, m.lanes).await?;
+                    let answers = match step_lanes(&service, &mut lanes, m.lanes).await {
+                        Ok(answers) => answers,
+                        Err(status) => {
+                            // Every lane's place is given back before the
+                            // status goes out.
+                            lanes.clear();
+                            Err(status)?
+                        }
+                    };
                     sequence += 1;
                     inbound.sent(sequence);
                     yield proto::SimulateBatchResponse { sequence, lanes: answers };
