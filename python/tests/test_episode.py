@@ -81,3 +81,49 @@ def test_refusals_name_the_field(client: pathlab.Client) -> None:
     with pytest.raises(pathlab.EpisodeError) as e:
         ep.drive(float("nan"), 0.0)
     assert "command.velocity.linear" in e.value.details
+
+
+def test_lanes_of_one_stream_run_as_episodes_alone(client: pathlab.Client) -> None:
+    cases = [("easy", 5), ("medium", 9), ("hard", 2)]
+
+    def alone(world: str, seed: int) -> bytes:
+        with client.episode(world, "mine", seed=seed) as ep:
+            while not ep.over:
+                ep.drive(*toward_goal(ep))
+            assert ep.record is not None
+            ep.record.wall_ms = 0
+            return ep.record.SerializeToString()
+
+    with client.episodes() as batch:
+        lanes = [batch.lane(i * 20) for i in range(len(cases))]
+        for lane, (world, seed) in zip(lanes, cases):
+            lane.open(world, "mine", seed=seed)
+        batch.flush()
+        assert [lane.opened.world for lane in lanes] == [w for w, _ in cases]
+        steps = 0
+        while not all(lane.over for lane in lanes):
+            for lane in lanes:
+                if not lane.over:
+                    linear, angular = toward_goal(lane)  # type: ignore[arg-type]
+                    lane.post(pb.DriveCommand(velocity=pb.Twist2D(linear=linear, angular=angular),
+                                              state=pb.DRIVE_STATE_DRIVING))
+            batch.flush()
+            steps += 1
+        for lane, (world, seed) in zip(lanes, cases):
+            assert lane.record is not None and lane.record.world == world
+            lane.record.wall_ms = 0
+            assert lane.record.SerializeToString() == alone(world, seed), world
+        assert steps == max(lane.steps for lane in lanes)
+
+
+def test_a_lanes_refusal_names_the_lane(client: pathlab.Client) -> None:
+    with client.episodes() as batch:
+        with pytest.raises(ValueError, match="lane 64"):
+            batch.lane(64)
+        with pytest.raises(RuntimeError, match="lane 3 has no run"):
+            batch.lane(3).post(pb.DriveCommand(hold=True))
+        batch.lane(0).open("easy", "mine")
+        batch.lane(1).open("nowhere", "mine")
+        with pytest.raises(pathlab.EpisodeError) as e:
+            batch.flush()
+        assert e.value.code.name == "NOT_FOUND" and "lanes[1] (lane 1)" in e.value.details

@@ -73,6 +73,27 @@ def test_the_vector_env_steps_its_episodes_over_one_channel(client: pathlab.Clie
     envs.close()
 
 
+def test_each_of_the_vector_envs_is_the_env_alone_with_its_seed(client: pathlab.Client) -> None:
+    envs = gymnasium.make_vec("pathlab/Room-v0", num_envs=3, vectorization_mode="vector_entry_point", client=client)
+    env = gymnasium.make("pathlab/Room-v0", client=client)
+    action = np.array([0.2, 0.4], np.float32)
+    many, _ = envs.reset(seed=11)
+    together = [many] + [envs.step(np.tile(action, (3, 1)))[0] for _ in range(60)]
+    for i in range(3):
+        obs, _ = env.reset(seed=11 + i)
+        trace = [obs]
+        for _ in range(60):
+            obs, reward, terminated, truncated, _ = env.step(action)
+            trace.append(obs)
+            if terminated or truncated:
+                break
+        assert len(trace) > 10
+        for k in ("scan", "goal", "velocity"):
+            assert all(np.array_equal(a[k], b[k][i]) for a, b in zip(trace, together)), (i, k)
+    envs.close()
+    env.close()
+
+
 def test_an_env_with_no_service_starts_its_own(calibration: str) -> None:
     env = dict(os.environ, PATHLAB_BIN=pathlab._service.binary(), PATHLAB_BARN_DIR=calibration)
     for name in ("PATHLAB_GRPC", "PATHLAB_URL", "PATHLAB_TOKEN"):
