@@ -354,7 +354,7 @@ impl Progress {
 /// control periods from when the clock started), or stuck (no progress for
 /// `sim.stuck_time`, judged where the robot truly is). A [`Session`] keeps one
 /// for pathlab's planners; a planner pathlab does not run is held to the same
-/// one ([`crate::run::Refereed`]).
+/// one ([`crate::run::Held`]).
 #[derive(Clone, Debug)]
 pub struct Referee {
     goal: Point,

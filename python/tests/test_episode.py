@@ -11,7 +11,7 @@ import pathlab
 from pathlab.v1 import pathlab_pb2 as pb
 
 
-def toward_goal(ep: pathlab.Episode) -> tuple[float, float]:
+def toward_goal(ep: pathlab.Episode | pathlab.Lane) -> tuple[float, float]:
     ahead, left = ep.goal()
     bearing = math.atan2(left, ahead)
     return (0.2 if abs(bearing) < 0.5 else 0.0), 2.0 * bearing
@@ -104,7 +104,7 @@ def test_lanes_of_one_stream_run_as_episodes_alone(client: pathlab.Client) -> No
         while not all(lane.over for lane in lanes):
             for lane in lanes:
                 if not lane.over:
-                    linear, angular = toward_goal(lane)  # type: ignore[arg-type]
+                    linear, angular = toward_goal(lane)
                     lane.post(pb.DriveCommand(velocity=pb.Twist2D(linear=linear, angular=angular),
                                               state=pb.DRIVE_STATE_DRIVING))
             batch.flush()

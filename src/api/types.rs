@@ -41,8 +41,9 @@ pub struct Limits {
     /// How long a drive session waits for its robot's next observation, and
     /// for its client to take an answer.
     pub drive_idle: std::time::Duration,
-    /// The most simulation episodes (gRPC Simulate/Episode) open at once:
-    /// each keeps a simulated robot and its world on a thread of its own.
+    /// The most simulation episodes (gRPC Simulate/Episode, and each lane's
+    /// of Simulate/Episodes) open at once: each keeps a simulated robot and
+    /// its world.
     pub episodes: usize,
     /// How long an episode waits for its planner's next command, and for
     /// its client to take an observation.

@@ -1,6 +1,6 @@
 //! `pathlab.v1.Simulate`: the simulation stream, `Drive` turned round. pathlab
 //! is the robot and the world; the client is the planner. The episode's run
-//! is the run loop's own on a thread of its own ([`crate::api::Episode`]);
+//! is the run loop's own, stepped by the stream's task ([`crate::api::Episode`]);
 //! this file reads the client's commands and answers each with the next
 //! observation, under the same session rules as `Drive` (`session`): the
 //! token, admission, the open and idle deadlines, `answered`, and a stalled
