@@ -532,7 +532,7 @@ impl<'a> Stepped<'a> {
             self.outcome = Some(Outcome::Reached);
             return None;
         }
-        if self.stats.steps % self.steps_per_scan == 0 {
+        if self.stats.steps.is_multiple_of(self.steps_per_scan) {
             let mount = |p: Point, theta: f64| {
                 [
                     p[0] + cfg.lidar_offset * theta.cos(),

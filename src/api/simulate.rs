@@ -98,9 +98,10 @@ pub struct EpisodeStart {
 
 /// An open episode: its run, the rules its planner is held to, and its place.
 pub struct Episode {
-    /// The run, until it ends.
-    run: Option<Stepped<'static>>,
-    held: Held,
+    /// The run, until it ends (boxed: an episode moves between a stream's
+    /// lanes and their tasks).
+    run: Option<Box<Stepped<'static>>>,
+    held: Box<Held>,
     /// When the question the client is answering was asked (`None`: none is).
     asked: Option<Instant>,
     /// The experiment, and the run index in it.
@@ -210,7 +211,7 @@ impl Service {
                 oracle
             }
         };
-        let held = Held::new(&world, &params, steers);
+        let held = Box::new(Held::new(&world, &params, steers));
         let ids = RunIds {
             planner,
             seed: r.seed,
@@ -221,7 +222,7 @@ impl Service {
             .map_err(|e| ApiError::invalid(format!("open: {e}")))?;
         Ok((
             Episode {
-                run: Some(run),
+                run: Some(Box::new(run)),
                 held,
                 asked: None,
                 slot: r.slot,
