@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Environment steps a second through the simulation stream, on loopback:
-one `pathlab/Barn-v0` (or Room-v0) alone, then 8 over one channel (one
-`make_vec`), each env's rate beside the one alone. Medians of 3 rounds.
+one `pathlab/Barn-v0` (or Room-v0) alone, then 8 in one vector env (one
+`make_vec`: the lanes of one `Episodes` stream), each env's rate beside the
+one alone. Medians of 3 rounds.
 
     python3 python/benchmarks/steps.py [BARN_DIR] [--steps 4000]
 
@@ -43,7 +44,7 @@ def main() -> None:
     alone = statistics.median(rate(one, args.steps, 1) for _ in range(3))
     each = statistics.median(rate(many, args.steps * 2, 8) for _ in range(3))
     print(f"| {env_id} | one env | {alone:.0f} steps/s |")
-    print(f"| {env_id} | each of 8 on one channel | {each:.0f} steps/s ({8 * each:.0f} together) | {alone / each:.2f}x slower |")
+    print(f"| {env_id} | each of 8 in one vector env | {each:.0f} steps/s ({8 * each:.0f} together) | {alone / each:.2f}x slower |")
 
 
 if __name__ == "__main__":

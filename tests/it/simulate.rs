@@ -963,7 +963,12 @@ impl LaneRun {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn lanes_of_one_stream_make_each_runs_record() {
     use proto::simulate_lane_response::Answer;
-    let server = Server::start("sqlite::memory:", &["--workers", "0"]);
+    // The planners run in this test's task between messages, under the whole
+    // suite's load: more time than the default idle deadline.
+    let server = Server::start(
+        "sqlite::memory:",
+        &["--workers", "0", "--episode-idle-seconds", "120"],
+    );
     let ch = channel(&server).await;
     let burger = Params::default();
     let mut runs: Vec<(u32, LaneRun, proto::Robot)> = vec![
@@ -1020,7 +1025,7 @@ async fn lanes_of_one_stream_make_each_runs_record() {
         .into_iter()
         .map(|(lane, r, _)| (lane, (r, None)))
         .collect();
-    let mut ended = 0;
+    let mut ended = Vec::new();
     let mut step = 0;
     loop {
         let r = batch.read().await.unwrap();
@@ -1036,8 +1041,8 @@ async fn lanes_of_one_stream_make_each_runs_record() {
                 Answer::Observation(o) => live.get_mut(&lane).unwrap().1 = Some(o),
                 Answer::End(end) => {
                     let (run, _) = live.remove(&lane).unwrap();
-                    run.check(end);
-                    ended += 1;
+                    // Checked once the stream is over: `pathlab run` takes long.
+                    ended.push((run, end));
                     if let Some(r) = again.take_if(|_| lane == 0) {
                         next.push(lane_open(0, r.open(proto::Robot::Burger)));
                         live.insert(0, (r, None));
@@ -1072,7 +1077,10 @@ async fn lanes_of_one_stream_make_each_runs_record() {
             .await;
     }
     assert!(again.is_none() && later.is_none());
-    assert!(ended >= 5, "{ended} runs ended");
+    assert!(ended.len() >= 5, "{} runs ended", ended.len());
+    for (run, end) in ended {
+        run.check(end);
+    }
 }
 
 /// A lane's error ends the stream, naming the lane's field: an empty

@@ -4,7 +4,7 @@
     env = gymnasium.make("pathlab/Barn-v0", barn_dir="path/to/barn")   # BARN's worlds, the Jackal, BARN's rules
     env = gymnasium.make("pathlab/Room-v0")                            # the paper's worlds, the Burger
     envs = gymnasium.make_vec("pathlab/Barn-v0", num_envs=8, vectorization_mode="vector_entry_point",
-                              barn_dir="path/to/barn")                  # 8 episodes over one channel
+                              barn_dir="path/to/barn")                  # 8 in lanes of one stream
 
 Each reset opens an episode in a world drawn from the environment's worlds
 (`options={"world": name}` picks one) with a seed drawn from the
