@@ -203,6 +203,13 @@ enum Hold {
     Place(EpisodePermit),
 }
 
+/// The runtime's threads (tokio's default: one a core), read once: the
+/// count is read from the cgroup's files, tens of microseconds a time.
+fn runtime_threads() -> usize {
+    static THREADS: std::sync::OnceLock<usize> = std::sync::OnceLock::new();
+    *THREADS.get_or_init(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+}
+
 /// A share of a message's lanes: (index in the message, lane, its run, its
 /// request).
 type Share = Vec<(
@@ -255,7 +262,7 @@ async fn step_lanes(
     // The lanes in a share for each of the runtime's threads, each share
     // stepped in turn by a task of its own (a task a lane would cost a
     // wake-up a lane).
-    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let threads = runtime_threads();
     let share = requests.len().div_ceil(threads);
     // In the message's order: each open's place (a run the lane still has is
     // dropped first, never stored, its place given back), so that which
