@@ -73,8 +73,8 @@ pub struct Service {
     pub(crate) paper_reports: paper::PaperCache,
     /// Decoded maps and their planning grids.
     map_cache: maps::MapCache,
-    /// Episodes' oracle lengths (see [`simulate::OracleKey`]).
-    oracles: simulate::OracleCache,
+    /// Episodes' oracle lengths and worlds.
+    episode_cache: simulate::EpisodeCache,
     /// Map cells held by open path sessions.
     sessions: maps::SessionBudget,
     /// Request limits.
@@ -99,7 +99,7 @@ impl Service {
             summaries: results::Summaries::new(&reports),
             paper_reports: paper::cache(),
             map_cache: Default::default(),
-            oracles: simulate::oracle_cache(),
+            episode_cache: Default::default(),
             sessions: maps::SessionBudget::new(limits.session_cells),
             limits,
             token,

@@ -115,13 +115,32 @@ pub struct Episode {
 /// are fixed with it, so the key names the length for good.
 pub(crate) type OracleKey = (Option<String>, String, u64);
 
-/// Episodes' oracle lengths: an open would otherwise spend a millisecond on
-/// a search whose answer is the last open's (a vectorised environment opens
-/// the same worlds over and over).
-pub(crate) type OracleCache = std::sync::Arc<quick_cache::sync::Cache<OracleKey, Option<f64>>>;
+/// What an episode's open would otherwise find anew each time (a vectorised
+/// environment opens the same worlds over and over): the oracle length, a
+/// millisecond's search, and the stored world, a store query and its JSON.
+/// Both stay true: worlds are immutable under their names.
+#[derive(Clone)]
+pub(crate) struct EpisodeCache {
+    oracles: std::sync::Arc<quick_cache::sync::Cache<OracleKey, Option<f64>>>,
+    worlds: std::sync::Arc<quick_cache::sync::Cache<String, std::sync::Arc<World>>>,
+}
 
-pub(crate) fn oracle_cache() -> OracleCache {
-    std::sync::Arc::new(quick_cache::sync::Cache::new(1024))
+impl Default for EpisodeCache {
+    fn default() -> Self {
+        EpisodeCache {
+            oracles: std::sync::Arc::new(quick_cache::sync::Cache::new(1024)),
+            worlds: std::sync::Arc::new(quick_cache::sync::Cache::new(256)),
+        }
+    }
+}
+
+impl std::fmt::Debug for EpisodeCache {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("EpisodeCache")
+            .field("oracles", &self.oracles.len())
+            .field("worlds", &self.worlds.len())
+            .finish()
+    }
 }
 
 /// What a run needs to start: the world, the rules, the identity, and the
@@ -166,7 +185,17 @@ impl Service {
         let r = match &open.experiment_id {
             Some(id) => self.episode_slot(id, &open).await?,
             None => {
-                let world = self.resolve(WorldRef::Id(open.world_id.clone())).await?;
+                let world = match self.episode_cache.worlds.get(&open.world_id) {
+                    Some(world) => World::clone(&world),
+                    None => {
+                        let world = self.resolve(WorldRef::Id(open.world_id.clone())).await?;
+                        let cached = std::sync::Arc::new(world.clone());
+                        self.episode_cache
+                            .worlds
+                            .insert(open.world_id.clone(), cached);
+                        world
+                    }
+                };
                 let params = match open.params {
                     Some(p) => p,
                     None => open.robot.unwrap_or_default().params(),
@@ -200,14 +229,14 @@ impl Service {
             world.name.clone(),
             params.planner.oracle_clearance.to_bits(),
         );
-        let oracle = match self.oracles.get(&key) {
+        let oracle = match self.episode_cache.oracles.get(&key) {
             Some(oracle) => oracle,
             None => {
                 let (world, params) = (world.clone(), params.planner.clone());
                 let oracle = tokio::task::spawn_blocking(move || oracle_length(&world, &params))
                     .await
                     .map_err(|e| ApiError::internal(format!("the episode's oracle failed: {e}")))?;
-                self.oracles.insert(key, oracle);
+                self.episode_cache.oracles.insert(key, oracle);
                 oracle
             }
         };
