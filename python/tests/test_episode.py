@@ -104,9 +104,7 @@ def test_lanes_of_one_stream_run_as_episodes_alone(client: pathlab.Client) -> No
         while not all(lane.over for lane in lanes):
             for lane in lanes:
                 if not lane.over:
-                    linear, angular = toward_goal(lane)
-                    lane.post(pb.DriveCommand(velocity=pb.Twist2D(linear=linear, angular=angular),
-                                              state=pb.DRIVE_STATE_DRIVING))
+                    lane.drive(*toward_goal(lane))
             batch.flush()
             steps += 1
         for lane, (world, seed) in zip(lanes, cases):

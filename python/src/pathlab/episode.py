@@ -305,7 +305,7 @@ class Episodes:
             while not all(lane.over for lane in lanes):
                 for lane in lanes:
                     if not lane.over:
-                        lane.post(command_for(lane))
+                        lane.drive(*velocity_for(lane))
                 batch.flush()
 
     A lane is an `Episode` to its planner (the same observation helpers,
@@ -395,12 +395,24 @@ class Lane(_Observed):
 
     def post(self, command: pb.DriveCommand) -> None:
         """Queues `command` for the lane's run; the next flush sends it."""
+        self._request().command.CopyFrom(command)
+
+    def drive(self, linear: float, angular: float) -> None:
+        """Queues a velocity (m/s, rad/s) for the next control period, as
+        `Episode.drive`; the next flush sends it."""
+        c = self._request().command
+        c.velocity.linear, c.velocity.angular = linear, angular
+        c.state = pb.DRIVE_STATE_DRIVING
+
+    def _request(self) -> pb.SimulateLaneRequest:
         if self._waiting:
             raise RuntimeError(f"lane {self.index}'s last request has no answer yet: flush first")
         if self.record is not None or not self._opened:
             raise RuntimeError(f"lane {self.index} has no run: open one")
-        self.batch._queue(pb.SimulateLaneRequest(lane=self.index, command=command))
+        r = pb.SimulateLaneRequest(lane=self.index)
+        self.batch._queue(r)
         self._waiting = True
+        return r
 
     def receive(self) -> pb.Observation | None:
         """The answer to the lane's last request (flushing, if it has not

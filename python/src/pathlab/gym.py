@@ -151,9 +151,12 @@ class _Runner:
         assert self.episode is not None, "reset first"
         linear = min(max(float(action[0]), -self.max_speed), self.max_speed)
         angular = min(max(float(action[1]), -self.max_turn_rate), self.max_turn_rate)
-        self.episode.post(pb.DriveCommand(
-            velocity=pb.Twist2D(linear=linear, angular=angular), state=pb.DRIVE_STATE_DRIVING,
-        ))
+        if isinstance(self.episode, Lane):
+            self.episode.drive(linear, angular)
+        else:
+            self.episode.post(pb.DriveCommand(
+                velocity=pb.Twist2D(linear=linear, angular=angular), state=pb.DRIVE_STATE_DRIVING,
+            ))
 
     def receive(self) -> tuple[dict, float, bool, bool, dict]:
         ep = self.episode
