@@ -419,8 +419,6 @@ pub struct Stepped<'a> {
     odometry_noise: crate::seed::RunRng,
     wheel_noise: crate::seed::RunRng,
     odometry: Option<Odometry>,
-    ekf_estimate: bool,
-    estimated: bool,
     // `robot` is the truth; `believed` is the pose the robot knows (the same
     // without odometry noise). The robot maps, plans and steers from its
     // belief; collisions, progress and the goal are judged on the truth.
@@ -467,12 +465,10 @@ impl<'a> Stepped<'a> {
         let odometry_noise = odometry_rng(seed, &world.name, index);
         let wheel_noise = wheel_rng(seed, &world.name, index);
         let odometry = Odometry::new(cfg);
-        let ekf_estimate = cfg.pose_estimate == PoseEstimate::Ekf;
         let heading = (world.goal[1] - world.start[1]).atan2(world.goal[0] - world.start[0]);
         let robot = Robot::at(world.start, heading);
-        let ekf = ekf_estimate.then(|| Ekf::new(&robot, cfg));
+        let ekf = (cfg.pose_estimate == PoseEstimate::Ekf).then(|| Ekf::new(&robot, cfg));
         Ok(Stepped {
-            estimated: odometry.is_some() || ekf.is_some(),
             body: cfg.body(),
             steps_per_scan: cfg.steps_per_scan(),
             scan_delay: cfg.steps_of(cfg.scan_latency) as u64,
@@ -483,7 +479,6 @@ impl<'a> Stepped<'a> {
             odometry_noise,
             wheel_noise,
             odometry,
-            ekf_estimate,
             robot,
             believed: robot,
             ekf,
@@ -528,7 +523,7 @@ impl<'a> Stepped<'a> {
         }
         // With the EKF's pose the referee ends the run on the truth, as BARN's
         // does; the planner may not know it has arrived.
-        if self.ekf_estimate && dist(truth, self.world.goal) <= cfg.goal_tolerance {
+        if self.ekf.is_some() && dist(truth, self.world.goal) <= cfg.goal_tolerance {
             self.outcome = Some(Outcome::Reached);
             return None;
         }
@@ -545,7 +540,8 @@ impl<'a> Stepped<'a> {
                 robot.theta,
                 &mut self.world_noise,
             );
-            if self.estimated {
+            // A noisy pose: the scan as the robot believes it was taken.
+            if self.odometry.is_some() || self.ekf.is_some() {
                 scan = scan.seen_from(mount(here, believed.theta), believed.theta);
             }
             self.stats.scans += 1;

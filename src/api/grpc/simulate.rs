@@ -103,6 +103,23 @@ fn end_out(record: &pathlab_core::run::RunRecord, stored_in: Option<String>) -> 
     }
 }
 
+/// The session rules of both streams: the episodes' idle deadline.
+fn episode_rules(
+    service: &Service,
+    what: &'static str,
+    kind: &'static str,
+    shutting_down: &'static str,
+) -> session::Rules {
+    session::Rules {
+        what,
+        kind,
+        idle: service.limits.episode_idle,
+        open: service.limits.session_open,
+        shutting_down,
+        max_message: service.limits.body_bytes,
+    }
+}
+
 /// The lanes of an `Episodes` stream: 0 to `LANES - 1`.
 pub const LANES: usize = 64;
 
@@ -150,12 +167,8 @@ async fn step_lane(
 ) -> Result<LaneStep, Status> {
     use proto::simulate_lane_request::Message;
     use proto::simulate_lane_response::Answer;
-    let (episode, permit) = match held {
-        Hold::Run(episode) => (episode, None),
-        Hold::Place(permit) => (None, Some(permit)),
-    };
-    match (message, permit) {
-        (Some(Message::Open(open)), Some(permit)) => {
+    match (message, held) {
+        (Some(Message::Open(open)), Hold::Place(permit)) => {
             let (mut episode, start) = service.open_episode(permit, open_in(open)?).await?;
             Ok(match service.episode_step(&mut episode, None).await? {
                 EpisodeStep::Observation(o) => {
@@ -173,7 +186,7 @@ async fn step_lane(
                 ),
             })
         }
-        (Some(Message::Command(c)), _) => {
+        (Some(Message::Command(c)), Hold::Run(episode)) => {
             let mut episode = episode.ok_or_else(|| {
                 invalid("the lane has no run: open one first (a lane's run ends with its end)")
             })?;
@@ -191,8 +204,9 @@ async fn step_lane(
                 },
             )
         }
-        (Some(Message::Open(_)), None) => Err(Status::internal("an open without its place")),
         (None, _) => Err(invalid("a lane's request needs open or command")),
+        // `step_lanes` takes a place for each open and the run for the rest.
+        (Some(_), _) => Err(Status::internal("a lane's request without what it needs")),
     }
 }
 
@@ -322,14 +336,12 @@ impl Simulate for GrpcApi {
         request: Request<tonic::Streaming<proto::SimulateRequest>>,
     ) -> Result<Response<Self::EpisodeStream>, Status> {
         let service = self.service.clone();
-        let rules = session::Rules {
-            what: "simulation episode",
-            kind: "episode",
-            idle: service.limits.episode_idle,
-            open: service.limits.session_open,
-            shutting_down: "the server is shutting down; open the episode again later or elsewhere",
-            max_message: service.limits.body_bytes,
-        };
+        let rules = episode_rules(
+            &service,
+            "simulation episode",
+            "episode",
+            "the server is shutting down; open the episode again later or elsewhere",
+        );
         let (mut inbound, ending) =
             session::Inbound::start(request.into_inner(), service.clone(), rules.clone());
         let steps = {
@@ -410,15 +422,12 @@ impl Simulate for GrpcApi {
         request: Request<tonic::Streaming<proto::SimulateBatchRequest>>,
     ) -> Result<Response<Self::EpisodesStream>, Status> {
         let service = self.service.clone();
-        let rules = session::Rules {
-            what: "simulation batch",
-            kind: "episodes",
-            idle: service.limits.episode_idle,
-            open: service.limits.session_open,
-            shutting_down:
-                "the server is shutting down; open the episodes again later or elsewhere",
-            max_message: service.limits.body_bytes,
-        };
+        let rules = episode_rules(
+            &service,
+            "simulation batch",
+            "episodes",
+            "the server is shutting down; open the episodes again later or elsewhere",
+        );
         let (mut inbound, ending) =
             session::Inbound::start(request.into_inner(), service.clone(), rules.clone());
         let steps = {
