@@ -19,6 +19,7 @@ import numpy as np
 import pathlab
 
 HALF_WIDTH = 0.26  # the Jackal's half width (0.215 m) and a margin
+STOP_RANGE, SLOWING = 0.18, 1.5  # stopped with a return 0.18 m away, +1.5 m/s a metre beyond
 
 
 def gap_follow(ep: pathlab.Episode, r: np.ndarray, angles: np.ndarray, memory: dict) -> tuple[float, float]:
@@ -47,7 +48,9 @@ def gap_follow(ep: pathlab.Episode, r: np.ndarray, angles: np.ndarray, memory: d
         best = int(np.argmax(free))
     heading = float(angles[best])
     memory["heading"] = theta + heading
-    room = float(free[np.abs(angles) < 0.2].min(initial=3.0))
+    # As fast as the chosen direction is open, and slower the nearer anything is
+    # (a turn sweeps the body's corners through what is beside it).
+    room = min(float(free[best]), SLOWING * (float(r.min()) - STOP_RANGE))
     linear = float(np.clip(0.8 * room, 0.0, 1.2)) * max(0.0, math.cos(heading))
     return linear, 1.5 * heading
 
