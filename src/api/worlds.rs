@@ -46,6 +46,25 @@ impl Service {
         sdf::import_sdf(text, o).map_err(|e| ApiError::invalid(format!("SDF world: {e}")))
     }
 
+    /// Parses a Gazebo SDF world, with BARN's reference path from a
+    /// `path_N.npy` file's bytes (its lattice cells, from start to goal) when
+    /// one is given: what BARN's score takes t_opt from.
+    pub fn import_sdf_with_reference(
+        &self,
+        text: &str,
+        o: &sdf::SdfOptions,
+        reference_npy: Option<&[u8]>,
+    ) -> Result<World, ApiError> {
+        let mut world = self.import_sdf(text, o)?;
+        if let Some(npy) = reference_npy {
+            let cells = pathlab_core::barn::read_npy_pairs(npy)
+                .map_err(|e| ApiError::invalid(format!("reference_npy: {e}")))?;
+            world.reference_path =
+                pathlab_core::barn::reference_path(&cells, world.start, world.goal);
+        }
+        Ok(world)
+    }
+
     /// A world by id.
     pub async fn world(&self, id: &str) -> Result<WorldEntry, ApiError> {
         if let Some(w) = world::builtin(id) {

@@ -811,11 +811,14 @@ async fn episodes_keep_the_session_rules() {
     opened(again.read().await.unwrap());
 }
 
-/// A BARN world over gRPC as `pathlab import --preset barn --reference` makes
-/// it (what the Python package's `pathlab/Barn-v0` uploads), and a reference
-/// that is not NumPy's refused by name.
+/// A BARN world as `pathlab import --preset barn --reference` makes it, over
+/// REST as a multipart upload (`sdf` and `reference_npy`, what curl sends)
+/// and over gRPC (what the Python package's `pathlab/Barn-v0` uploads); a
+/// reference that is not NumPy's, and parts missing, unknown or twice, are
+/// refused by name and store nothing.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_barn_world_uploads_with_its_reference_path() {
+    use reqwest::multipart::{Form, Part};
     let Some(dir) = common::shared_data("barn-calibration") else {
         return;
     };
@@ -823,6 +826,64 @@ async fn a_barn_world_uploads_with_its_reference_path() {
     let mut worlds = proto::worlds_client::WorldsClient::new(channel(&server).await);
     let sdf = std::fs::read_to_string(dir.join("worlds/world_36.world")).unwrap();
     let npy = std::fs::read(dir.join("path_files/path_36.npy")).unwrap();
+    let expected = common::barn_world("barn-calibration", 36).unwrap();
+    let http = reqwest::Client::new();
+    let upload = |form: Form| {
+        http.post(server.url("/v1/worlds?preset=barn&name=world_36"))
+            .multipart(form)
+            .send()
+    };
+    let part = |bytes: &[u8], file: &str| Part::bytes(bytes.to_vec()).file_name(file.to_string());
+    let sdf_part = || part(sdf.as_bytes(), "world_36.world");
+    for (form, needle) in [
+        (
+            Form::new()
+                .part("sdf", sdf_part())
+                .part("reference_npy", part(b"not numpy", "path_36.npy")),
+            "reference_npy: ",
+        ),
+        (
+            Form::new().part("reference_npy", part(&npy, "path_36.npy")),
+            "multipart part \"sdf\" is missing",
+        ),
+        (
+            Form::new()
+                .part("sdf", sdf_part())
+                .part("path", part(&npy, "p.npy")),
+            "multipart part \"path\" is not one of sdf, reference_npy",
+        ),
+        (
+            Form::new().part("sdf", sdf_part()).part("sdf", sdf_part()),
+            "multipart part \"sdf\" is given twice",
+        ),
+    ] {
+        let r = upload(form).await.unwrap();
+        assert_eq!(r.status().as_u16(), 422, "{needle}");
+        let body: Value = r.json().await.unwrap();
+        let message = body["error"]["message"].as_str().unwrap_or_default();
+        assert!(message.contains(needle), "{needle}: {body}");
+    }
+    let none = http
+        .get(server.url("/v1/worlds/world_36"))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(
+        none.status().as_u16(),
+        404,
+        "a refused upload stored nothing"
+    );
+    let r = upload(
+        Form::new()
+            .part("sdf", sdf_part())
+            .part("reference_npy", part(&npy, "path_36.npy")),
+    )
+    .await
+    .unwrap();
+    assert_eq!(r.status().as_u16(), 201);
+    let stored: World =
+        serde_json::from_value(r.json::<Value>().await.unwrap()["world"].clone()).unwrap();
+    assert_eq!(stored, expected);
     let request = |reference_npy: Vec<u8>| proto::CreateWorldRequest {
         source: Some(proto::create_world_request::Source::Sdf(sdf.clone())),
         name: "world_36".into(),
@@ -836,12 +897,12 @@ async fn a_barn_world_uploads_with_its_reference_path() {
         .unwrap_err();
     assert_eq!(bad.code(), Code::InvalidArgument);
     assert!(bad.message().contains("reference_npy"), "{}", bad.message());
+    // The same world again over gRPC: the one stored.
     let made = worlds
         .create_world(request(npy))
         .await
         .unwrap()
         .into_inner();
-    let expected = common::barn_world("barn-calibration", 36).unwrap();
     assert_eq!(
         made.world.unwrap(),
         pathlab::api::grpc::world_out(&expected)

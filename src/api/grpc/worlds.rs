@@ -54,14 +54,9 @@ impl Worlds for GrpcApi {
                     poses,
                     preset,
                 };
-                let mut world = self.service.import_sdf(&text, &options)?;
-                if !r.reference_npy.is_empty() {
-                    let cells = pathlab_core::barn::read_npy_pairs(&r.reference_npy)
-                        .map_err(|e| invalid(format!("reference_npy: {e}")))?;
-                    world.reference_path =
-                        pathlab_core::barn::reference_path(&cells, world.start, world.goal);
-                }
-                world
+                let npy = (!r.reference_npy.is_empty()).then_some(&r.reference_npy[..]);
+                self.service
+                    .import_sdf_with_reference(&text, &options, npy)?
             }
             None => return Err(invalid("world or sdf is required")),
         };

@@ -6,10 +6,11 @@
 //! * [`Query`]: query parameters into a struct with `deny_unknown_fields`, so an
 //!   unknown or repeated parameter is refused (400) by name.
 //! * [`Path`]: path parameters.
+//! * [`multipart_parts`]: the named parts of a `multipart/form-data` upload.
 
 use crate::api::{ApiError, ErrorKind, Service};
 use axum::body::Bytes;
-use axum::extract::{FromRequest, FromRequestParts, Request};
+use axum::extract::{FromRequest, FromRequestParts, Multipart, Request};
 use axum::http::request::Parts;
 use axum::http::{header, HeaderMap, StatusCode};
 use serde::de::DeserializeOwned;
@@ -185,4 +186,78 @@ pub(crate) fn planner_param(value: Option<String>, name: &str) -> Result<Option<
         ))),
         v => Ok(v),
     }
+}
+
+/// One part of a multipart upload: its bytes, and the file name it came with.
+pub(crate) struct Part {
+    pub(crate) bytes: Vec<u8>,
+    pub(crate) file_name: Option<String>,
+}
+
+/// Whether the Content-Type is `multipart/form-data`.
+pub(crate) fn is_multipart(content_type: Option<&str>) -> bool {
+    content_type.is_some_and(|t| t.starts_with("multipart/form-data"))
+}
+
+/// The parts of a `multipart/form-data` request named `names`, in that
+/// order, each at most once (a part of another name is refused by name). On
+/// a refusal the rest of the body is read first, so that the connection stays
+/// usable for the client's next request. `what` ("the map upload") and
+/// `limit` name a body over its route's limit.
+pub(crate) async fn multipart_parts(
+    request: Request,
+    service: &Service,
+    names: &[&str],
+    what: &str,
+    limit: usize,
+) -> Result<Vec<Option<Part>>, ApiError> {
+    let mut multipart = Multipart::from_request(request, service)
+        .await
+        .map_err(|e| ApiError::bad_request(format!("multipart body: {}", e.body_text())))?;
+    let parts = read_parts(&mut multipart, names, what, limit).await;
+    if parts.is_err() {
+        while let Ok(Some(field)) = multipart.next_field().await {
+            if field.bytes().await.is_err() {
+                break;
+            }
+        }
+    }
+    parts
+}
+
+async fn read_parts(
+    multipart: &mut Multipart,
+    names: &[&str],
+    what: &str,
+    limit: usize,
+) -> Result<Vec<Option<Part>>, ApiError> {
+    let part_error = |e: axum::extract::multipart::MultipartError| {
+        if e.status() == StatusCode::PAYLOAD_TOO_LARGE {
+            ApiError::new(
+                ErrorKind::TooLarge,
+                format!("{what} is larger than the limit of {limit} bytes"),
+            )
+        } else {
+            ApiError::bad_request(format!("multipart body: {}", e.body_text()))
+        }
+    };
+    let mut parts: Vec<Option<Part>> = names.iter().map(|_| None).collect();
+    while let Some(field) = multipart.next_field().await.map_err(part_error)? {
+        let name = field.name().unwrap_or("").to_string();
+        let Some(i) = names.iter().position(|n| *n == name) else {
+            return Err(ApiError::invalid(format!(
+                "multipart part {name:?} is not one of {}",
+                names.join(", ")
+            )));
+        };
+        if parts[i].is_some() {
+            return Err(ApiError::invalid(format!(
+                "multipart part {name:?} is given twice"
+            )));
+        }
+        let file_name = field.file_name().map(str::to_string);
+        let bytes = field.bytes().await.map_err(part_error)?.to_vec();
+        parts[i] = Some(Part { bytes, file_name });
+    }
+    Ok(parts)
 }

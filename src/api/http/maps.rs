@@ -7,7 +7,7 @@ use super::{ApiResult, ErrorBody};
 use crate::api::{
     ApiError, ErrorKind, MapPage, MapSummary, PathQuery, PathReply, PlanningGrid, Service,
 };
-use axum::extract::{DefaultBodyLimit, FromRequest, Multipart, Request, State};
+use axum::extract::{DefaultBodyLimit, Request, State};
 use axum::http::{header, StatusCode};
 use axum::response::{IntoResponse, Response};
 use axum::routing::{get, post};
@@ -83,14 +83,8 @@ pub(super) async fn create_map(
     request: Request,
 ) -> ApiResult<Response> {
     let ct = extract::content_type(request.headers()).map(|t| t.to_ascii_lowercase());
-    let map = if ct
-        .as_deref()
-        .is_some_and(|t| t.starts_with("multipart/form-data"))
-    {
-        let multipart = Multipart::from_request(request, &service)
-            .await
-            .map_err(|e| ApiError::bad_request(format!("multipart body: {}", e.body_text())))?;
-        let upload = read_upload(multipart, service.limits.map_body_bytes).await?;
+    let map = if extract::is_multipart(ct.as_deref()) {
+        let upload = read_upload(request, &service).await?;
         let name =
             match (q.name, upload.name, upload.yaml_stem) {
                 (Some(n), _, _) | (None, Some(n), _) | (None, None, Some(n)) => n,
@@ -149,66 +143,38 @@ struct Upload {
     yaml_stem: Option<String>,
 }
 
-/// Reads the upload's parts; on a refusal, reads the rest of the body first, so
-/// that the connection stays usable for the client's next request.
-async fn read_upload(mut multipart: Multipart, limit: usize) -> ApiResult<Upload> {
-    let parts = read_parts(&mut multipart, limit).await;
-    if parts.is_err() {
-        while let Ok(Some(field)) = multipart.next_field().await {
-            if field.bytes().await.is_err() {
-                break;
-            }
-        }
-    }
-    parts
-}
-
-async fn read_parts(multipart: &mut Multipart, limit: usize) -> ApiResult<Upload> {
-    let part_error = |e: axum::extract::multipart::MultipartError| {
-        if e.status() == StatusCode::PAYLOAD_TOO_LARGE {
-            ApiError::new(
-                ErrorKind::TooLarge,
-                format!("the map upload is larger than the limit of {limit} bytes"),
-            )
-        } else {
-            ApiError::bad_request(format!("multipart body: {}", e.body_text()))
-        }
-    };
-    let (mut yaml, mut image, mut name, mut yaml_stem) = (None, None, None, None);
-    while let Some(field) = multipart.next_field().await.map_err(part_error)? {
-        let part = field.name().unwrap_or("").to_string();
-        let slot = match part.as_str() {
-            "yaml" => {
-                yaml_stem = field
-                    .file_name()
-                    .and_then(|f| std::path::Path::new(f).file_stem())
-                    .map(|s| s.to_string_lossy().into_owned());
-                &mut yaml
-            }
-            "image" => &mut image,
-            "name" => &mut name,
-            other => {
-                return Err(ApiError::invalid(format!(
-                    "multipart part {other:?} is not one of yaml, image, name"
-                )))
-            }
-        };
-        if slot.is_some() {
-            return Err(ApiError::invalid(format!(
-                "multipart part {part:?} is given twice"
-            )));
-        }
-        *slot = Some(field.bytes().await.map_err(part_error)?.to_vec());
-    }
-    let name = name
+/// Reads the upload's parts.
+async fn read_upload(request: Request, service: &Service) -> ApiResult<Upload> {
+    let limit = service.limits.map_body_bytes;
+    let mut parts = extract::multipart_parts(
+        request,
+        service,
+        &["yaml", "image", "name"],
+        "the map upload",
+        limit,
+    )
+    .await?;
+    let name = parts[2]
+        .take()
         .map(|n| {
-            String::from_utf8(n)
+            String::from_utf8(n.bytes)
                 .map_err(|_| ApiError::invalid("multipart part \"name\" is not UTF-8"))
         })
         .transpose()?;
+    let yaml = parts[0]
+        .take()
+        .ok_or_else(|| ApiError::invalid("multipart part \"yaml\" is missing"))?;
+    let image = parts[1]
+        .take()
+        .ok_or_else(|| ApiError::invalid("multipart part \"image\" is missing"))?;
+    let yaml_stem = yaml
+        .file_name
+        .as_deref()
+        .and_then(|f| std::path::Path::new(f).file_stem())
+        .map(|s| s.to_string_lossy().into_owned());
     Ok(Upload {
-        yaml: yaml.ok_or_else(|| ApiError::invalid("multipart part \"yaml\" is missing"))?,
-        image: image.ok_or_else(|| ApiError::invalid("multipart part \"image\" is missing"))?,
+        yaml: yaml.bytes,
+        image: image.bytes,
         name,
         yaml_stem,
     })

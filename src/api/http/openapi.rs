@@ -70,6 +70,8 @@ pub fn document(service: &Service) -> Value {
     spec["seeds"]["items"] = json!({"type": "integer", "minimum": 0, "maximum": u64::MAX});
     // A map upload's parts are yaml, image and name; any other part is refused.
     doc["components"]["schemas"]["MapUpload"]["additionalProperties"] = json!(false);
+    // A world upload's parts are sdf and reference_npy; any other part is refused.
+    doc["components"]["schemas"]["WorldUpload"]["additionalProperties"] = json!(false);
     let error = json!({"application/json": {"schema": {"$ref": "#/components/schemas/ErrorBody"}}});
     doc["components"]["headers"] = json!({"RequestId": {"description": "The request's id: the \
         client's x-request-id if it sent a sane one (1 to 128 letters, digits, '-', '_', '.', \

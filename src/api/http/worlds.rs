@@ -1,4 +1,5 @@
-//! `/v1/worlds`: list, get, and create from a JSON world or a Gazebo SDF world.
+//! `/v1/worlds`: list, get, and create from a JSON world or a Gazebo SDF world
+//! (as XML, or as a multipart upload with BARN's reference path).
 
 use super::extract::{self, NoParams, Path, Query};
 use super::{ApiResult, ErrorBody};
@@ -109,15 +110,46 @@ fn parse_point(text: &str, what: &str) -> ApiResult<Point> {
     Ok([nums[0], nums[1]])
 }
 
+fn is_xml(content_type: Option<&str>) -> bool {
+    content_type.is_some_and(|t| t.starts_with("application/xml") || t.starts_with("text/xml"))
+}
+
+/// The SDF import options of an upload's query.
+fn sdf_options(q: SdfQuery) -> ApiResult<SdfOptions> {
+    Ok(SdfOptions {
+        name: q.name,
+        start: q.start.map(|s| parse_point(&s, "start")).transpose()?,
+        goal: q.goal.map(|s| parse_point(&s, "goal")).transpose()?,
+        poses: match q.poses {
+            None | Some(Poses::State) => PoseSource::State,
+            Some(Poses::Model) => PoseSource::Model,
+        },
+        preset: q.preset.map(|PresetName::Barn| Preset::Barn),
+    })
+}
+
+/// A Gazebo SDF world as `multipart/form-data`, with BARN's reference path.
+#[derive(utoipa::ToSchema)]
+#[allow(dead_code)] // A schema only: the parts are read one by one.
+pub(super) struct WorldUpload {
+    /// The Gazebo SDF world (a BARN `world_N.world`, with `?preset=barn&name=world_N`).
+    #[schema(format = Binary, value_type = String)]
+    sdf: Vec<u8>,
+    /// BARN's `path_N.npy` for the world: the reference path BARN's score takes
+    /// t_opt from (`/v1/experiments/{id}/barn` needs it).
+    #[schema(format = Binary, value_type = String)]
+    reference_npy: Option<Vec<u8>>,
+}
+
 #[utoipa::path(post, path = "/v1/worlds", tag = "worlds",
-    request_body(description = "A world as JSON, or a Gazebo SDF world as XML (then name, start, goal and poses may be given in the query; with a JSON body they are refused)",
-        content((World = "application/json"), (String = "application/xml"))),
+    request_body(description = "A world as JSON, or a Gazebo SDF world as XML, or as multipart/form-data with the parts `sdf` and optionally `reference_npy` (BARN's path_N.npy, the reference path BARN's score needs); with SDF, name, start, goal, poses and preset may be given in the query (with a JSON body they are refused)",
+        content((World = "application/json"), (String = "application/xml"), (WorldUpload = "multipart/form-data"))),
     params(SdfQuery),
     responses((status = 201, description = "Stored; Location names it", body = WorldEntry),
         (status = 507, description = "No room in the store: its filesystem is under --min-free-disk, or its disk is full; nothing stored", body = ErrorBody),
         (status = 200, description = "The same world was already stored", body = WorldEntry),
-        (status = 400, description = "Malformed JSON or query", body = ErrorBody), (status = 409, description = "A different world has that name, or it is a built-in world's", body = ErrorBody),
-        (status = 413, description = "Body over the limit", body = ErrorBody), (status = 415, description = "Neither JSON nor XML", body = ErrorBody), (status = 422, description = "Invalid world (start or goal blocked, too many boxes, too large) or SDF, or SDF options with a JSON body", body = ErrorBody)),
+        (status = 400, description = "Malformed JSON, multipart body or query", body = ErrorBody), (status = 409, description = "A different world has that name, or it is a built-in world's", body = ErrorBody),
+        (status = 413, description = "Body over the limit", body = ErrorBody), (status = 415, description = "Neither JSON, XML nor multipart", body = ErrorBody), (status = 422, description = "Invalid world (start or goal blocked, too many boxes, too large), SDF or reference_npy, a multipart part missing, unknown or twice, or SDF options with a JSON body", body = ErrorBody)),
     security(("bearer" = [])))]
 pub(super) async fn create_world(
     State(service): State<Service>,
@@ -125,25 +157,30 @@ pub(super) async fn create_world(
     request: Request,
 ) -> ApiResult<Response> {
     let ct = extract::content_type(request.headers()).map(|t| t.to_ascii_lowercase());
-    let bytes = extract::body(request, &service).await?;
-    let is_xml = ct
-        .as_deref()
-        .is_some_and(|t| t.starts_with("application/xml") || t.starts_with("text/xml"));
-    let world: World = if is_xml {
+    let world: World = if extract::is_multipart(ct.as_deref()) {
+        let limit = service.limits.body_bytes;
+        let mut parts = extract::multipart_parts(
+            request,
+            &service,
+            &["sdf", "reference_npy"],
+            "the world upload",
+            limit,
+        )
+        .await?;
+        let sdf = parts[0]
+            .take()
+            .ok_or_else(|| ApiError::invalid("multipart part \"sdf\" is missing"))?;
+        let text = std::str::from_utf8(&sdf.bytes)
+            .map_err(|e| ApiError::invalid(format!("multipart part \"sdf\" is not UTF-8: {e}")))?;
+        let npy = parts[1].take().map(|p| p.bytes);
+        service.import_sdf_with_reference(text, &sdf_options(q)?, npy.as_deref())?
+    } else if is_xml(ct.as_deref()) {
+        let bytes = extract::body(request, &service).await?;
         let text = std::str::from_utf8(&bytes)
             .map_err(|e| ApiError::bad_request(format!("the SDF body is not UTF-8: {e}")))?;
-        let options = SdfOptions {
-            name: q.name,
-            start: q.start.map(|s| parse_point(&s, "start")).transpose()?,
-            goal: q.goal.map(|s| parse_point(&s, "goal")).transpose()?,
-            poses: match q.poses {
-                None | Some(Poses::State) => PoseSource::State,
-                Some(Poses::Model) => PoseSource::Model,
-            },
-            preset: q.preset.map(|PresetName::Barn| Preset::Barn),
-        };
-        service.import_sdf(text, &options)?
+        service.import_sdf(text, &sdf_options(q)?)?
     } else if extract::is_json_type(ct.as_deref()) {
+        let bytes = extract::body(request, &service).await?;
         // Refused as invalid (422) rather than malformed: the query is well formed,
         // it just does not go with this body, which a schema cannot say.
         if !q.is_empty() {
@@ -153,11 +190,14 @@ pub(super) async fn create_world(
         }
         extract::parse_json(&bytes, "world")?
     } else {
+        // The body is read before the refusal, so that the connection stays usable.
+        extract::body(request, &service).await?;
         return Err(ApiError::new(
             ErrorKind::UnsupportedMediaType,
             format!(
-                "Content-Type {:?} is not accepted; send a world as application/json or a \
-                 Gazebo SDF world as application/xml",
+                "Content-Type {:?} is not accepted; send a world as application/json, a \
+                 Gazebo SDF world as application/xml, or one as multipart/form-data (parts \
+                 sdf and, for BARN's score, reference_npy)",
                 ct.unwrap_or_default()
             ),
         ));
